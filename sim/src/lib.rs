@@ -1,0 +1,25 @@
+//! tennis-sim: the paper's tennis match simulator (`shared/SIMULATOR.md`), its baseline policies
+//! (uniformly random and the exact win-maximising oracle) and per-match statistics.
+//!
+//! A match is an episode: `Match::new(config, seed)`, then `Match::step(action)` once per agent
+//! shot until `Match::is_over()`. Nothing here depends on tch, zenoh or tokio.
+
+pub mod action;
+pub mod oracle;
+pub mod policy;
+pub mod rules;
+pub mod score;
+pub mod shot;
+pub mod stats;
+pub mod tennis_match;
+
+pub use action::{Action, Phase, ACTION_COUNT, PHASE_COUNT};
+pub use oracle::{OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities};
+pub use policy::{play_out, Policy, RandomPolicy};
+pub use score::{BestOf, Player, Score};
+pub use shot::{shot_odds, ShotContext, ShotOdds};
+pub use stats::{MatchStats, PointSplit, PointTally};
+pub use tennis_match::{
+    BallDepth, ConfigError, Match, MatchConfig, Observation, Position, RewardMode, StepError,
+    StepOutcome, OBSERVATION_SIZE,
+};

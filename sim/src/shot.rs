@@ -1,0 +1,195 @@
+//! The outcome probabilities of one shot: base table, modifiers in the contract's order, clamp and
+//! rescale. Shared by the match and by the oracle's dynamic programme.
+
+use crate::action::Action;
+use crate::rules::*;
+
+/// Everything the outcome of a shot depends on besides the action.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShotContext {
+    /// Opponent skill in [0, 1].
+    pub skill: f64,
+    /// Agent fatigue minus opponent fatigue.
+    pub fatigue_difference: f64,
+    /// Both players have at least three points in the current game or tiebreak.
+    pub pressure: bool,
+    /// Shots the agent has already played in this point.
+    pub rally_length: u16,
+    pub agent_at_net: bool,
+    pub opponent_at_net: bool,
+}
+
+/// Probability that the shot wins the point now and that it loses the point now; the rally
+/// continues with the remaining probability.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShotOdds {
+    pub win: f64,
+    pub lose: f64,
+}
+
+impl ShotOdds {
+    pub fn carry_on(self) -> f64 {
+        1.0 - self.win - self.lose
+    }
+}
+
+/// The opponent's multipliers on win and lose probabilities, `(1 - f, 1 + f)`.
+pub fn opponent_factors(skill: f64) -> (f64, f64) {
+    let f = OPPONENT_SKILL_SCALE * (skill - OPPONENT_SKILL_CENTRE);
+    (1.0 - f, 1.0 + f)
+}
+
+pub fn shot_odds(action: Action, context: &ShotContext) -> ShotOdds {
+    let (opponent_win, opponent_lose) = opponent_factors(context.skill);
+    shot_odds_with_opponent(action, context, opponent_win, opponent_lose)
+}
+
+/// `shot_odds` with the opponent factors precomputed (the match computes them once).
+#[inline]
+pub(crate) fn shot_odds_with_opponent(
+    action: Action,
+    context: &ShotContext,
+    opponent_win: f64,
+    opponent_lose: f64,
+) -> ShotOdds {
+    let (mut w, mut l) = BASE_OUTCOME[action.id()];
+    w *= opponent_win;
+    l *= opponent_lose;
+    let d = context.fatigue_difference;
+    w *= 1.0 - FATIGUE_WIN_SLOPE * d;
+    l *= 1.0 + FATIGUE_LOSE_SLOPE * d;
+    if context.pressure {
+        w *= PRESSURE_WIN_FACTOR;
+        l *= PRESSURE_LOSE_FACTOR;
+    }
+    if context.rally_length > LONG_RALLY {
+        w *= LONG_RALLY_WIN_FACTOR;
+        l *= LONG_RALLY_LOSE_FACTOR;
+        if context.rally_length > VERY_LONG_RALLY {
+            w *= VERY_LONG_RALLY_WIN_FACTOR;
+            l *= VERY_LONG_RALLY_LOSE_FACTOR;
+        }
+    }
+    if context.agent_at_net {
+        match action {
+            Action::ApproachNet => w *= NET_APPROACH_WIN_FACTOR,
+            Action::RallyAggressive | Action::RallyNeutral => w *= NET_RALLY_WIN_FACTOR,
+            _ => {}
+        }
+    }
+    if context.opponent_at_net && action == Action::RallyAggressive {
+        w *= OPPONENT_NET_AGGRESSIVE_FACTOR;
+        l *= OPPONENT_NET_AGGRESSIVE_FACTOR;
+    }
+    w = w.clamp(0.0, MAX_OUTCOME_PROBABILITY);
+    l = l.clamp(0.0, MAX_OUTCOME_PROBABILITY);
+    let total = w + l;
+    if total > 1.0 {
+        w *= RESCALED_OUTCOME_TOTAL / total;
+        l *= RESCALED_OUTCOME_TOTAL / total;
+    }
+    ShotOdds { win: w, lose: l }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn neutral() -> ShotContext {
+        ShotContext {
+            skill: 0.5,
+            fatigue_difference: 0.0,
+            pressure: false,
+            rally_length: 0,
+            agent_at_net: false,
+            opponent_at_net: false,
+        }
+    }
+
+    fn assert_odds(odds: ShotOdds, win: f64, lose: f64) {
+        assert!((odds.win - win).abs() < 1e-12, "win {} != {}", odds.win, win);
+        assert!((odds.lose - lose).abs() < 1e-12, "lose {} != {}", odds.lose, lose);
+    }
+
+    #[test]
+    fn neutral_context_gives_the_base_table() {
+        for action in Action::ALL {
+            let (w, l) = BASE_OUTCOME[action.id()];
+            assert_odds(shot_odds(action, &neutral()), w, l);
+        }
+        assert_odds(shot_odds(Action::ServeFlatWide, &neutral()), 0.42, 0.13);
+        assert_odds(shot_odds(Action::DefensiveLob, &neutral()), 0.06, 0.05);
+    }
+
+    #[test]
+    fn opponent_skill_scales_win_down_and_loss_up() {
+        // skill 0.9: f = 0.2, so w *= 0.8, l *= 1.2.
+        let context = ShotContext { skill: 0.9, ..neutral() };
+        assert_odds(shot_odds(Action::ServeFlatWide, &context), 0.42 * 0.8, 0.13 * 1.2);
+        // skill 0.1: f = -0.2.
+        let context = ShotContext { skill: 0.1, ..neutral() };
+        assert_odds(shot_odds(Action::RallyNeutral, &context), 0.09 * 1.2, 0.07 * 0.8);
+    }
+
+    #[test]
+    fn fatigue_difference_hurts_the_more_tired_agent() {
+        let context = ShotContext { fatigue_difference: 0.5, ..neutral() };
+        assert_odds(shot_odds(Action::ReturnBlock, &context), 0.09 * 0.85, 0.06 * 1.2);
+        let context = ShotContext { fatigue_difference: -0.25, ..neutral() };
+        assert_odds(shot_odds(Action::ReturnBlock, &context), 0.09 * 1.075, 0.06 * 0.9);
+    }
+
+    #[test]
+    fn pressure_and_long_rallies_compound() {
+        let context = ShotContext { pressure: true, ..neutral() };
+        assert_odds(shot_odds(Action::ServeFlatT, &context), 0.40 * 0.95, 0.12 * 1.05);
+        let context = ShotContext { rally_length: 8, ..neutral() };
+        assert_odds(shot_odds(Action::RallyNeutral, &context), 0.09, 0.07);
+        let context = ShotContext { rally_length: 9, ..neutral() };
+        assert_odds(shot_odds(Action::RallyNeutral, &context), 0.09 * 0.98, 0.07 * 1.02);
+        let context = ShotContext { rally_length: 15, ..neutral() };
+        assert_odds(shot_odds(Action::RallyNeutral, &context), 0.09 * 0.98, 0.07 * 1.02);
+        let context = ShotContext { rally_length: 16, pressure: true, ..neutral() };
+        assert_odds(
+            shot_odds(Action::RallyNeutral, &context),
+            0.09 * 0.95 * 0.98 * 0.95,
+            0.07 * 1.05 * 1.02 * 1.05,
+        );
+    }
+
+    #[test]
+    fn net_positions_change_the_right_actions() {
+        let context = ShotContext { agent_at_net: true, rally_length: 2, ..neutral() };
+        assert_odds(shot_odds(Action::ApproachNet, &context), 0.14 * 1.15, 0.13);
+        assert_odds(shot_odds(Action::RallyAggressive, &context), 0.16 * 1.1, 0.15);
+        assert_odds(shot_odds(Action::RallyNeutral, &context), 0.09 * 1.1, 0.07);
+        assert_odds(shot_odds(Action::DefensiveLob, &context), 0.06, 0.05);
+        let context = ShotContext { opponent_at_net: true, rally_length: 2, ..neutral() };
+        assert_odds(shot_odds(Action::RallyAggressive, &context), 0.16 * 1.1, 0.15 * 1.1);
+        assert_odds(shot_odds(Action::RallyNeutral, &context), 0.09, 0.07);
+    }
+
+    // Within the model's range (skill and fatigues in [0, 1]) no probability leaves [0, 0.92] and
+    // the two never sum past 1; the clamp and rescale are reached here with inputs outside it.
+    #[test]
+    fn clamp_without_rescale() {
+        // w = 0.42 * (1 + 0.3 * 10) = 1.68 -> 0.92; l = 0.13 * (1 - 4) < 0 -> 0; sum below 1.
+        let context = ShotContext { fatigue_difference: -10.0, ..neutral() };
+        assert_odds(shot_odds(Action::ServeFlatWide, &context), 0.92, 0.0);
+        // w = 0.42 * 0.75 * (1 - 1.2) < 0 -> 0; l = 0.13 * 1.25 * 2.6 = 0.4225.
+        let context = ShotContext { skill: 1.0, fatigue_difference: 4.0, ..neutral() };
+        assert_odds(shot_odds(Action::ServeFlatWide, &context), 0.0, 0.13 * 1.25 * 2.6);
+    }
+
+    #[test]
+    fn clamp_then_rescale_to_point_nine_five() {
+        // skill 10.5 gives f = 5 (w *= -4, l *= 6); d = 10 gives w *= -2, l *= 5.
+        let context = ShotContext { skill: 10.5, fatigue_difference: 10.0, ..neutral() };
+        // rally_aggressive: w = 0.16 * 8 -> 0.92, l = 0.15 * 30 -> 0.92; sum 1.84 -> 0.475 each.
+        assert_odds(shot_odds(Action::RallyAggressive, &context), 0.475, 0.475);
+        // defensive_lob: w = 0.06 * 8 = 0.48, l = 0.05 * 30 -> 0.92; sum 1.40 -> scaled by 0.95/1.4.
+        let odds = shot_odds(Action::DefensiveLob, &context);
+        assert_odds(odds, 0.48 * 0.95 / 1.40, 0.92 * 0.95 / 1.40);
+        assert!((odds.win + odds.lose - 0.95).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,419 @@
+//! One match as an RL episode: configuration, state, the 18-float observation, phase masks and
+//! `Match::step`, which plays one agent shot with the match's own seeded generator.
+
+use crate::action::{Action, Phase, ACTION_COUNT};
+use crate::rules::*;
+use crate::score::{BestOf, PointEffect, Player, Score};
+use crate::shot::{opponent_factors, shot_odds_with_opponent, ShotContext, ShotOdds};
+use crate::stats::MatchStats;
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+pub const OBSERVATION_SIZE: usize = 18;
+pub type Observation = [f32; OBSERVATION_SIZE];
+
+/// How a step's reward is computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardMode {
+    /// The paper's shaped reward.
+    #[default]
+    Paper,
+    /// +1 for a point won, -1 for a point lost, 0 otherwise.
+    Points,
+    /// +1 or -1 on the step that ends the match, 0 otherwise.
+    Match,
+}
+
+impl std::str::FromStr for RewardMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "paper" => Ok(RewardMode::Paper),
+            "points" => Ok(RewardMode::Points),
+            "match" => Ok(RewardMode::Match),
+            other => Err(format!("unknown reward mode {other:?} (paper, points, match)")),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MatchConfig {
+    /// Opponent skill in [0, 1].
+    pub skill: f64,
+    pub best_of: BestOf,
+    pub reward_mode: RewardMode,
+    /// Fatigue dynamics on (the paper's model) or off (both fatigues stay 0; exactly solvable).
+    pub fatigue: bool,
+    /// The match is truncated after this many agent shots.
+    pub max_steps: u32,
+}
+
+impl MatchConfig {
+    /// A training episode: truncated after 750 steps.
+    pub fn training(skill: f64) -> MatchConfig {
+        MatchConfig {
+            skill,
+            best_of: BestOf::Three,
+            reward_mode: RewardMode::Paper,
+            fatigue: true,
+            max_steps: TRAINING_MAX_STEPS,
+        }
+    }
+
+    /// An evaluation match: played to the end, with only a safety cap.
+    pub fn evaluation(skill: f64) -> MatchConfig {
+        MatchConfig { max_steps: EVALUATION_SAFETY_CAP_STEPS, ..MatchConfig::training(skill) }
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(0.0..=1.0).contains(&self.skill) {
+            return Err(ConfigError::SkillOutOfRange(self.skill));
+        }
+        if self.max_steps == 0 {
+            return Err(ConfigError::ZeroStepLimit);
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Error, PartialEq)]
+pub enum ConfigError {
+    #[error("opponent skill {0} is outside [0, 1]")]
+    SkillOutOfRange(f64),
+    #[error("the step limit must be at least 1")]
+    ZeroStepLimit,
+}
+
+#[derive(Debug, Error, PartialEq, Eq)]
+pub enum StepError {
+    #[error("action {action} is not valid in the {phase} phase (valid: {valid:?})")]
+    InvalidAction { action: Action, phase: Phase, valid: &'static [Action] },
+    #[error("the match is over")]
+    MatchOver,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[repr(u8)]
+pub enum Position {
+    Baseline = 0,
+    Midcourt = 1,
+    Net = 2,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[repr(u8)]
+pub enum BallDepth {
+    Short = 0,
+    Neutral = 1,
+    Deep = 2,
+}
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepOutcome {
+    pub reward: f64,
+    /// The winner of the point, if the shot ended it.
+    pub point_winner: Option<Player>,
+    /// The match ended by the rules: no bootstrapping from the next state.
+    pub terminated: bool,
+    /// The match hit its step limit: the next state must still be bootstrapped.
+    pub truncated: bool,
+}
+
+impl StepOutcome {
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Match {
+    config: MatchConfig,
+    /// Opponent factors on win and lose probabilities, fixed for the match.
+    opponent_factors: (f64, f64),
+    score: Score,
+    rally_length: u16,
+    agent_position: Position,
+    opponent_position: Position,
+    ball_depth: BallDepth,
+    agent_fatigue: f64,
+    opponent_fatigue: f64,
+    rng: Xoshiro256PlusPlus,
+    stats: MatchStats,
+}
+
+impl Match {
+    pub fn new(config: MatchConfig, seed: u64) -> Result<Match, ConfigError> {
+        config.validate()?;
+        Ok(Match {
+            config,
+            opponent_factors: opponent_factors(config.skill),
+            score: Score::new(config.best_of),
+            rally_length: 0,
+            agent_position: Position::Baseline,
+            opponent_position: Position::Baseline,
+            ball_depth: BallDepth::Neutral,
+            agent_fatigue: 0.0,
+            opponent_fatigue: 0.0,
+            rng: Xoshiro256PlusPlus::seed_from_u64(seed),
+            stats: MatchStats::default(),
+        })
+    }
+
+    pub fn config(&self) -> &MatchConfig {
+        &self.config
+    }
+
+    pub fn score(&self) -> &Score {
+        &self.score
+    }
+
+    pub fn stats(&self) -> &MatchStats {
+        &self.stats
+    }
+
+    pub fn into_stats(self) -> MatchStats {
+        self.stats
+    }
+
+    pub fn rally_length(&self) -> u16 {
+        self.rally_length
+    }
+
+    pub fn agent_position(&self) -> Position {
+        self.agent_position
+    }
+
+    pub fn opponent_position(&self) -> Position {
+        self.opponent_position
+    }
+
+    pub fn ball_depth(&self) -> BallDepth {
+        self.ball_depth
+    }
+
+    pub fn fatigue(&self) -> (f64, f64) {
+        (self.agent_fatigue, self.opponent_fatigue)
+    }
+
+    pub fn agent_serving(&self) -> bool {
+        self.score.server() == Player::Agent
+    }
+
+    pub fn is_pressure_point(&self) -> bool {
+        self.score.is_pressure_point()
+    }
+
+    /// Over by the rules or by the step limit.
+    pub fn is_over(&self) -> bool {
+        self.score.is_over() || self.stats.truncated
+    }
+
+    pub fn phase(&self) -> Phase {
+        Phase::of(self.rally_length, self.agent_serving())
+    }
+
+    pub fn valid_actions(&self) -> &'static [Action] {
+        self.phase().actions()
+    }
+
+    pub fn action_mask(&self) -> [bool; ACTION_COUNT] {
+        self.phase().mask()
+    }
+
+    /// The shot context the next shot is played in.
+    pub fn shot_context(&self) -> ShotContext {
+        ShotContext {
+            skill: self.config.skill,
+            fatigue_difference: self.agent_fatigue - self.opponent_fatigue,
+            pressure: self.score.is_pressure_point(),
+            rally_length: self.rally_length,
+            agent_at_net: self.agent_position == Position::Net,
+            opponent_at_net: self.opponent_position == Position::Net,
+        }
+    }
+
+    /// The 18-float observation, unscaled, in the contract's order.
+    pub fn observation(&self) -> Observation {
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        let [agent_points, opponent_points] = self.score.display_points();
+        let [deuce, agent_advantage, opponent_advantage] = self.score.deuce_flags();
+        [
+            f32::from(agent_points),
+            f32::from(opponent_points),
+            f32::from(self.score.games(Player::Agent)),
+            f32::from(self.score.games(Player::Opponent)),
+            f32::from(self.score.sets(Player::Agent)),
+            f32::from(self.score.sets(Player::Opponent)),
+            flag(self.agent_serving()),
+            flag(deuce),
+            flag(agent_advantage),
+            flag(opponent_advantage),
+            flag(self.score.in_tiebreak()),
+            self.agent_fatigue as f32,
+            self.opponent_fatigue as f32,
+            flag(self.score.is_ad_court()),
+            f32::from(self.rally_length),
+            f32::from(self.agent_position as u8),
+            f32::from(self.opponent_position as u8),
+            f32::from(self.ball_depth as u8),
+        ]
+    }
+
+    /// Plays one agent shot.
+    pub fn step(&mut self, action: Action) -> Result<StepOutcome, StepError> {
+        if self.is_over() {
+            return Err(StepError::MatchOver);
+        }
+        let phase = self.phase();
+        if action.phase() != phase {
+            return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
+        }
+        let context = self.shot_context();
+        let (opponent_win, opponent_lose) = self.opponent_factors;
+        let odds = shot_odds_with_opponent(action, &context, opponent_win, opponent_lose);
+        let point_winner = self.draw_point_winner(odds);
+
+        let agent_serving = self.agent_serving();
+        let reward = self.reward(action, point_winner, agent_serving);
+        let mut terminated = false;
+        self.stats.record_action(action);
+        match point_winner {
+            Some(winner) => {
+                let won = winner == Player::Agent;
+                let points = if agent_serving {
+                    &mut self.stats.serve_points
+                } else {
+                    &mut self.stats.return_points
+                };
+                points.record(context.pressure, won);
+                match self.score.award_point(winner) {
+                    PointEffect::None => {}
+                    PointEffect::Game(w) | PointEffect::Set(w) => self.stats.games[w.index()] += 1,
+                    PointEffect::Match(w) => {
+                        self.stats.games[w.index()] += 1;
+                        terminated = true;
+                    }
+                }
+                self.rally_length = 0;
+                self.agent_position = Position::Baseline;
+                self.opponent_position = Position::Baseline;
+                self.ball_depth = BallDepth::Neutral;
+            }
+            None => {
+                self.rally_length += 1;
+                self.move_players(action);
+            }
+        }
+        if self.config.fatigue {
+            self.update_fatigue(action, point_winner.is_some());
+        }
+        let reward = reward
+            + match (self.config.reward_mode, terminated) {
+                (RewardMode::Match, true) if self.score.winner() == Some(Player::Agent) => 1.0,
+                (RewardMode::Match, true) => -1.0,
+                _ => 0.0,
+            };
+
+        self.stats.steps += 1;
+        self.stats.episode_return += reward;
+        let truncated = !terminated && self.stats.steps >= self.config.max_steps;
+        if terminated {
+            self.stats.winner = self.score.winner();
+        } else if truncated {
+            self.stats.truncated = true;
+            self.stats.winner = self.score.leader();
+            self.stats.episode_return += TRUNCATION_RETURN_PENALTY;
+        }
+        if terminated || truncated {
+            self.stats.sets = self.score.finished_sets().to_vec();
+        }
+        Ok(StepOutcome { reward, point_winner, terminated, truncated })
+    }
+
+    fn draw_point_winner(&mut self, odds: ShotOdds) -> Option<Player> {
+        let u: f64 = self.rng.random();
+        if u < odds.win {
+            Some(Player::Agent)
+        } else if u < odds.win + odds.lose {
+            Some(Player::Opponent)
+        } else {
+            None
+        }
+    }
+
+    /// The step reward of the `paper` and `points` modes, on the score before the point is
+    /// recorded; the `match` mode's reward is added once the score is updated.
+    fn reward(&self, action: Action, point_winner: Option<Player>, agent_serving: bool) -> f64 {
+        use paper_reward::*;
+        let pp = self.score.points(Player::Agent);
+        let op = self.score.points(Player::Opponent);
+        match (self.config.reward_mode, point_winner) {
+            (RewardMode::Match, _) | (RewardMode::Points, None) => 0.0,
+            (RewardMode::Points, Some(Player::Agent)) => 1.0,
+            (RewardMode::Points, Some(Player::Opponent)) => -1.0,
+            (RewardMode::Paper, None) => RALLY_CONTINUES,
+            (RewardMode::Paper, Some(Player::Agent)) => {
+                let mut r = POINT_WON;
+                if pp >= GAME_POINT || op >= GAME_POINT {
+                    r += WON_AT_GAME_POINT_EITHER;
+                }
+                if !agent_serving {
+                    r += if pp >= GAME_POINT { RETURN_WON_AT_GAME_POINT } else { RETURN_WON };
+                } else if pp >= GAME_POINT {
+                    r += SERVE_WON_AT_GAME_POINT;
+                }
+                if self.rally_length > LONG_RALLY {
+                    r += WON_LONG_RALLY;
+                }
+                r
+            }
+            (RewardMode::Paper, Some(Player::Opponent)) => {
+                let mut r = POINT_LOST;
+                if op >= GAME_POINT {
+                    r += LOST_AT_OPPONENT_GAME_POINT;
+                    if agent_serving {
+                        r += SERVE_LOST_AT_OPPONENT_GAME_POINT;
+                    }
+                }
+                if is_aggressive(action) {
+                    r += LOST_AGGRESSIVELY;
+                }
+                r
+            }
+        }
+    }
+
+    /// Where the players and the ball are after a shot that keeps the rally going.
+    fn move_players(&mut self, action: Action) {
+        match action {
+            Action::ApproachNet => {
+                self.agent_position = Position::Net;
+                self.ball_depth = BallDepth::Deep;
+            }
+            Action::DefensiveLob => {
+                self.agent_position = Position::Baseline;
+                self.opponent_position = Position::Baseline;
+                self.ball_depth = BallDepth::Deep;
+            }
+            Action::RallyAggressive => self.ball_depth = BallDepth::Deep,
+            Action::RallyNeutral => self.ball_depth = BallDepth::Neutral,
+            _ => {}
+        }
+    }
+
+    /// Fatigue after the shot; `rally_length` is already the value after the shot.
+    fn update_fatigue(&mut self, action: Action, point_ended: bool) {
+        self.agent_fatigue = (self.agent_fatigue + AGENT_INTENSITY[action.id()]).min(MAX_FATIGUE);
+        let opponent_effort =
+            OPPONENT_INTENSITY * (1.0 + OPPONENT_RALLY_COEFFICIENT * f64::from(self.rally_length));
+        self.opponent_fatigue = (self.opponent_fatigue + opponent_effort).min(MAX_FATIGUE);
+        if point_ended {
+            self.agent_fatigue = (self.agent_fatigue - POINT_RECOVERY).max(0.0);
+            self.opponent_fatigue = (self.opponent_fatigue - POINT_RECOVERY).max(0.0);
+        }
+    }
+}
