@@ -7,6 +7,7 @@
 pub mod action;
 pub mod oracle;
 pub mod policy;
+pub mod reward;
 pub mod rules;
 pub mod score;
 pub mod shot;
@@ -14,12 +15,15 @@ pub mod stats;
 pub mod tennis_match;
 
 pub use action::{Action, Phase, ACTION_COUNT, PHASE_COUNT};
-pub use oracle::{OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities};
+pub use oracle::{
+    OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
+};
 pub use policy::{play_out, Policy, RandomPolicy};
+pub use reward::{step_reward, RewardMode, ShotResult};
 pub use score::{BestOf, Player, Score};
 pub use shot::{shot_odds, ShotContext, ShotOdds};
 pub use stats::{MatchStats, PointSplit, PointTally};
 pub use tennis_match::{
-    BallDepth, ConfigError, Match, MatchConfig, Observation, Position, RewardMode, StepError,
-    StepOutcome, OBSERVATION_SIZE,
+    BallDepth, ConfigError, Match, MatchConfig, Observation, Position, StepError, StepOutcome,
+    OBSERVATION_SIZE,
 };

@@ -54,7 +54,10 @@ pub struct PointModel {
 
 impl PointModel {
     pub fn solve(skill: f64, objective: PointObjective) -> PointModel {
-        let unset = Choice { value: f64::NAN, action: Action::RallyNeutral };
+        let unset = Choice {
+            value: f64::NAN,
+            action: Action::RallyNeutral,
+        };
         let mut model = PointModel {
             skill,
             objective,
@@ -93,7 +96,10 @@ impl PointModel {
         });
         match self.objective {
             PointObjective::WinMaximising => {
-                let mut best = Choice { value: f64::NEG_INFINITY, action: phase.actions()[0] };
+                let mut best = Choice {
+                    value: f64::NEG_INFINITY,
+                    action: phase.actions()[0],
+                };
                 for (action, value) in values {
                     if value > best.value {
                         best = Choice { value, action };
@@ -104,7 +110,10 @@ impl PointModel {
             PointObjective::UniformRandom => {
                 let n = phase.actions().len() as f64;
                 let value = values.map(|(_, v)| v).sum::<f64>() / n;
-                Choice { value, action: phase.actions()[0] }
+                Choice {
+                    value,
+                    action: phase.actions()[0],
+                }
             }
         }
     }
@@ -120,14 +129,19 @@ impl PointModel {
         // every shot ends the point with probability at least 0.11.
         let mut tail = [0.0f64; 2];
         for _ in 0..10_000 {
-            let mut next = [Choice { value: 0.0, action: Action::RallyNeutral }; 2];
+            let mut next = [Choice {
+                value: 0.0,
+                action: Action::RallyNeutral,
+            }; 2];
             for (net, slot) in next.iter_mut().enumerate() {
                 let context = self.context(pressure, STATIONARY_RALLY, net == 1);
                 *slot = self.choose(Phase::Rally, &context, |a| {
                     tail[usize::from(at_net_after(a, net == 1))]
                 });
             }
-            let change = (next[0].value - tail[0]).abs().max((next[1].value - tail[1]).abs());
+            let change = (next[0].value - tail[0])
+                .abs()
+                .max((next[1].value - tail[1]).abs());
             tail = [next[0].value, next[1].value];
             self.rally[p][STATIONARY_RALLY] = next;
             if change < 1e-15 {
@@ -190,7 +204,9 @@ pub struct OraclePolicy {
 
 impl OraclePolicy {
     pub fn new(skill: f64) -> OraclePolicy {
-        OraclePolicy { model: PointModel::solve(skill, PointObjective::WinMaximising) }
+        OraclePolicy {
+            model: PointModel::solve(skill, PointObjective::WinMaximising),
+        }
     }
 
     pub fn model(&self) -> &PointModel {
@@ -225,11 +241,11 @@ pub struct ScoringProbabilities {
 
 impl ScoringProbabilities {
     pub fn compute(points: &PointWinProbabilities, best_of: BestOf) -> ScoringProbabilities {
-        let chain = ScoringChain { points: *points };
+        let chain = ScoringChain::new(*points);
         ScoringProbabilities {
-            game_on_serve: chain.game(true),
-            game_on_return: chain.game(false),
-            tiebreak_serving_first: chain.tiebreak(true, 0, 0),
+            game_on_serve: chain.game[1],
+            game_on_return: chain.game[0],
+            tiebreak_serving_first: chain.tiebreak[1],
             set_serving_first: chain.set(true, 0, 0)[1].iter().sum(),
             match_win: chain.match_from(best_of.sets_to_win(), true, 0, 0),
         }
@@ -244,9 +260,26 @@ fn level_race(win_both: f64, lose_both: f64) -> f64 {
 
 struct ScoringChain {
     points: PointWinProbabilities,
+    /// A game won, by whether the agent serves it.
+    game: [f64; 2],
+    /// A tiebreak won, by whether the agent serves its first point.
+    tiebreak: [f64; 2],
 }
 
 impl ScoringChain {
+    fn new(points: PointWinProbabilities) -> ScoringChain {
+        let mut chain = ScoringChain {
+            points,
+            game: [0.0; 2],
+            tiebreak: [0.0; 2],
+        };
+        for agent_serving in [false, true] {
+            chain.game[usize::from(agent_serving)] = chain.game_from_love(agent_serving);
+            chain.tiebreak[usize::from(agent_serving)] = chain.tiebreak_from(agent_serving, 0, 0);
+        }
+        chain
+    }
+
     fn point(&self, agent_serving: bool, pressure: bool) -> f64 {
         let p = usize::from(pressure);
         if agent_serving {
@@ -257,7 +290,7 @@ impl ScoringChain {
     }
 
     /// A normal game with a fixed server.
-    fn game(&self, agent_serving: bool) -> f64 {
+    fn game_from_love(&self, agent_serving: bool) -> f64 {
         let deuce = {
             let p = self.point(agent_serving, true);
             level_race(p * p, (1.0 - p) * (1.0 - p))
@@ -281,7 +314,7 @@ impl ScoringChain {
     }
 
     /// A tiebreak from `a`-`b`; the first point's server serves again every four points.
-    fn tiebreak(&self, agent_served_first: bool, a: u16, b: u16) -> f64 {
+    fn tiebreak_from(&self, agent_served_first: bool, a: u16, b: u16) -> f64 {
         if a >= TIEBREAK_POINTS && a >= b + WIN_MARGIN {
             return 1.0;
         }
@@ -296,8 +329,8 @@ impl ScoringChain {
         }
         let first_server_serves = (a + b + 1) / 2 % 2 == 0;
         let p = self.point(first_server_serves == agent_served_first, pressure);
-        p * self.tiebreak(agent_served_first, a + 1, b)
-            + (1.0 - p) * self.tiebreak(agent_served_first, a, b + 1)
+        p * self.tiebreak_from(agent_served_first, a + 1, b)
+            + (1.0 - p) * self.tiebreak_from(agent_served_first, a, b + 1)
     }
 
     /// A set from `a`-`b` games: `[lost, won][next set's first server is the agent]`.
@@ -308,12 +341,12 @@ impl ScoringChain {
         let next_agent = usize::from(!agent_serves);
         let mut outcome = [[0.0; 2]; 2];
         if a == SET_GAMES && b == SET_GAMES {
-            let p = self.tiebreak(agent_serves, 0, 0);
+            let p = self.tiebreak[usize::from(agent_serves)];
             outcome[1][next_agent] = p;
             outcome[0][next_agent] = 1.0 - p;
             return outcome;
         }
-        let p = self.game(agent_serves);
+        let p = self.game[usize::from(agent_serves)];
         for (probability, (a, b)) in [(p, (a + 1, b)), (1.0 - p, (a, b + 1))] {
             let margin = u16::from(a.abs_diff(b));
             if a.max(b) >= SET_GAMES && margin >= WIN_MARGIN {

@@ -69,8 +69,12 @@ pub struct MatchStats {
     pub winner: Option<Player>,
     pub serve_points: PointSplit,
     pub return_points: PointSplit,
-    /// Games won by the agent and by the opponent over the whole match.
+    /// Games won by the agent and by the opponent over the whole match, tiebreaks included.
     pub games: [u32; 2],
+    /// Normal games the agent served and received, and tiebreaks, won by the agent.
+    pub service_games: PointTally,
+    pub return_games: PointTally,
+    pub tiebreaks: PointTally,
     /// Games of each finished set, agent first.
     pub sets: Vec<[u8; 2]>,
     /// How often each action was played, by action id.

@@ -2,8 +2,9 @@
 //! `Match::step`, which plays one agent shot with the match's own seeded generator.
 
 use crate::action::{Action, Phase, ACTION_COUNT};
+use crate::reward::{step_reward, RewardMode, ShotResult};
 use crate::rules::*;
-use crate::score::{BestOf, PointEffect, Player, Score};
+use crate::score::{BestOf, Player, PointEffect, Score};
 use crate::shot::{opponent_factors, shot_odds_with_opponent, ShotContext, ShotOdds};
 use crate::stats::MatchStats;
 use rand::{Rng, SeedableRng};
@@ -13,31 +14,6 @@ use thiserror::Error;
 
 pub const OBSERVATION_SIZE: usize = 18;
 pub type Observation = [f32; OBSERVATION_SIZE];
-
-/// How a step's reward is computed.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RewardMode {
-    /// The paper's shaped reward.
-    #[default]
-    Paper,
-    /// +1 for a point won, -1 for a point lost, 0 otherwise.
-    Points,
-    /// +1 or -1 on the step that ends the match, 0 otherwise.
-    Match,
-}
-
-impl std::str::FromStr for RewardMode {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "paper" => Ok(RewardMode::Paper),
-            "points" => Ok(RewardMode::Points),
-            "match" => Ok(RewardMode::Match),
-            other => Err(format!("unknown reward mode {other:?} (paper, points, match)")),
-        }
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MatchConfig {
@@ -65,7 +41,10 @@ impl MatchConfig {
 
     /// An evaluation match: played to the end, with only a safety cap.
     pub fn evaluation(skill: f64) -> MatchConfig {
-        MatchConfig { max_steps: EVALUATION_SAFETY_CAP_STEPS, ..MatchConfig::training(skill) }
+        MatchConfig {
+            max_steps: EVALUATION_SAFETY_CAP_STEPS,
+            ..MatchConfig::training(skill)
+        }
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -90,7 +69,11 @@ pub enum ConfigError {
 #[derive(Debug, Error, PartialEq, Eq)]
 pub enum StepError {
     #[error("action {action} is not valid in the {phase} phase (valid: {valid:?})")]
-    InvalidAction { action: Action, phase: Phase, valid: &'static [Action] },
+    InvalidAction {
+        action: Action,
+        phase: Phase,
+        valid: &'static [Action],
+    },
     #[error("the match is over")]
     MatchOver,
 }
@@ -270,7 +253,11 @@ impl Match {
         }
         let phase = self.phase();
         if action.phase() != phase {
-            return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
+            return Err(StepError::InvalidAction {
+                action,
+                phase,
+                valid: phase.actions(),
+            });
         }
         let context = self.shot_context();
         let (opponent_win, opponent_lose) = self.opponent_factors;
@@ -278,7 +265,15 @@ impl Match {
         let point_winner = self.draw_point_winner(odds);
 
         let agent_serving = self.agent_serving();
-        let reward = self.reward(action, point_winner, agent_serving);
+        let mut shot = ShotResult {
+            action,
+            point_winner,
+            agent_points: self.score.points(Player::Agent),
+            opponent_points: self.score.points(Player::Opponent),
+            agent_serving,
+            rally_length: self.rally_length,
+            match_winner: None,
+        };
         let mut terminated = false;
         self.stats.record_action(action);
         match point_winner {
@@ -290,13 +285,23 @@ impl Match {
                     &mut self.stats.return_points
                 };
                 points.record(context.pressure, won);
-                match self.score.award_point(winner) {
-                    PointEffect::None => {}
-                    PointEffect::Game(w) | PointEffect::Set(w) => self.stats.games[w.index()] += 1,
+                let tiebreak = self.score.in_tiebreak();
+                let game_winner = match self.score.award_point(winner) {
+                    PointEffect::None => None,
+                    PointEffect::Game(w) | PointEffect::Set(w) => Some(w),
                     PointEffect::Match(w) => {
-                        self.stats.games[w.index()] += 1;
                         terminated = true;
+                        Some(w)
                     }
+                };
+                if let Some(w) = game_winner {
+                    self.stats.games[w.index()] += 1;
+                    let games = match (tiebreak, agent_serving) {
+                        (true, _) => &mut self.stats.tiebreaks,
+                        (false, true) => &mut self.stats.service_games,
+                        (false, false) => &mut self.stats.return_games,
+                    };
+                    games.record(w == Player::Agent);
                 }
                 self.rally_length = 0;
                 self.agent_position = Position::Baseline;
@@ -311,12 +316,8 @@ impl Match {
         if self.config.fatigue {
             self.update_fatigue(action, point_winner.is_some());
         }
-        let reward = reward
-            + match (self.config.reward_mode, terminated) {
-                (RewardMode::Match, true) if self.score.winner() == Some(Player::Agent) => 1.0,
-                (RewardMode::Match, true) => -1.0,
-                _ => 0.0,
-            };
+        shot.match_winner = self.score.winner();
+        let reward = step_reward(self.config.reward_mode, &shot);
 
         self.stats.steps += 1;
         self.stats.episode_return += reward;
@@ -331,7 +332,12 @@ impl Match {
         if terminated || truncated {
             self.stats.sets = self.score.finished_sets().to_vec();
         }
-        Ok(StepOutcome { reward, point_winner, terminated, truncated })
+        Ok(StepOutcome {
+            reward,
+            point_winner,
+            terminated,
+            truncated,
+        })
     }
 
     fn draw_point_winner(&mut self, odds: ShotOdds) -> Option<Player> {
@@ -342,48 +348,6 @@ impl Match {
             Some(Player::Opponent)
         } else {
             None
-        }
-    }
-
-    /// The step reward of the `paper` and `points` modes, on the score before the point is
-    /// recorded; the `match` mode's reward is added once the score is updated.
-    fn reward(&self, action: Action, point_winner: Option<Player>, agent_serving: bool) -> f64 {
-        use paper_reward::*;
-        let pp = self.score.points(Player::Agent);
-        let op = self.score.points(Player::Opponent);
-        match (self.config.reward_mode, point_winner) {
-            (RewardMode::Match, _) | (RewardMode::Points, None) => 0.0,
-            (RewardMode::Points, Some(Player::Agent)) => 1.0,
-            (RewardMode::Points, Some(Player::Opponent)) => -1.0,
-            (RewardMode::Paper, None) => RALLY_CONTINUES,
-            (RewardMode::Paper, Some(Player::Agent)) => {
-                let mut r = POINT_WON;
-                if pp >= GAME_POINT || op >= GAME_POINT {
-                    r += WON_AT_GAME_POINT_EITHER;
-                }
-                if !agent_serving {
-                    r += if pp >= GAME_POINT { RETURN_WON_AT_GAME_POINT } else { RETURN_WON };
-                } else if pp >= GAME_POINT {
-                    r += SERVE_WON_AT_GAME_POINT;
-                }
-                if self.rally_length > LONG_RALLY {
-                    r += WON_LONG_RALLY;
-                }
-                r
-            }
-            (RewardMode::Paper, Some(Player::Opponent)) => {
-                let mut r = POINT_LOST;
-                if op >= GAME_POINT {
-                    r += LOST_AT_OPPONENT_GAME_POINT;
-                    if agent_serving {
-                        r += SERVE_LOST_AT_OPPONENT_GAME_POINT;
-                    }
-                }
-                if is_aggressive(action) {
-                    r += LOST_AGGRESSIVELY;
-                }
-                r
-            }
         }
     }
 
