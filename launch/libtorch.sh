@@ -62,6 +62,7 @@ install_cpu() {
   echo 'void tennis_rl_libtorch_stub(void) {}' > "$work/stub.c"
   cc -shared -fPIC -o "$stage/lib/libtorch.so" "$work/stub.c" \
     -Wl,--no-as-needed -L"$stage/lib" -ltorch_cpu -lc10 -Wl,-rpath,'$ORIGIN'
+  echo "$TORCH_VERSION" > "$stage/build-version"   # torch-sys checks it against the version it expects
   touch "$stage/.complete"
   rm -rf "$dest"
   mv "$stage" "$dest"

@@ -1,0 +1,7 @@
+//! tennis-evaluator: measures policies the way the paper does (match win rate with confidence
+//! intervals, returns, serve and return efficiency, action usage by phase) over a sweep of
+//! opponent skills, with the random baseline and the exact optimum beside every result.
+
+pub mod metrics;
+pub mod report;
+pub mod sweep;

@@ -1,0 +1,117 @@
+//! The `tennis-evaluator` binary: argument parsing and output around the library.
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use tennis_evaluator::report::{action_usage_table, exact_table, outcome_table};
+use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
+use tennis_sim::{BestOf, RewardMode};
+
+#[derive(Parser)]
+#[command(
+    name = "tennis-evaluator",
+    about = "Evaluate tennis policies over opponent skills"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Play matches to the end at each skill and report the paper's metrics.
+    Sweep(SweepArgs),
+}
+
+#[derive(clap::Args)]
+struct SweepArgs {
+    /// The policy to evaluate.
+    #[arg(long, value_enum)]
+    policy: Baseline,
+    /// Opponent skills, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_SKILLS)]
+    skills: Vec<f64>,
+    /// Matches per skill.
+    #[arg(long, default_value_t = 1000)]
+    matches: u64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Turn fatigue off (the exactly solvable model).
+    #[arg(long)]
+    no_fatigue: bool,
+    /// Sets per match: 1 or 3.
+    #[arg(long, default_value = "3", value_parser = parse_best_of)]
+    best_of: BestOf,
+    /// Reward mode: paper, points or match.
+    #[arg(long, default_value = "paper")]
+    reward: RewardMode,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Append one JSON line per skill to this file.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+fn parse_best_of(s: &str) -> Result<BestOf, String> {
+    match s {
+        "1" => Ok(BestOf::One),
+        "3" => Ok(BestOf::Three),
+        other => Err(format!("best of {other:?}: use 1 or 3")),
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
+        .init();
+    match Cli::parse().command {
+        Command::Sweep(args) => sweep(args),
+    }
+}
+
+fn sweep(args: SweepArgs) -> anyhow::Result<()> {
+    if let Some(threads) = args.threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build_global()?;
+    }
+    let config = SweepConfig {
+        matches: args.matches,
+        seed: args.seed,
+        best_of: args.best_of,
+        reward_mode: args.reward,
+        fatigue: !args.no_fatigue,
+    };
+    let started = std::time::Instant::now();
+    let results = sweep_baseline(args.policy, &args.skills, &config)?;
+    tracing::info!(
+        policy = args.policy.name(),
+        matches = config.matches * args.skills.len() as u64,
+        seconds = started.elapsed().as_secs_f64(),
+        "sweep finished"
+    );
+    println!("{}", outcome_table(&results));
+    println!(
+        "Action usage within each phase (%):\n\n{}",
+        action_usage_table(&results)
+    );
+    println!(
+        "Simulated against exact (the exact values are for the fatigue-free model; %):\n\n{}",
+        exact_table(&results)
+    );
+    if let Some(path) = args.json {
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .with_context(|| format!("opening {}", path.display()))?;
+        for result in &results {
+            writeln!(file, "{}", serde_json::to_string(result)?)?;
+        }
+        tracing::info!(path = %path.display(), lines = results.len(), "wrote JSON lines");
+    }
+    Ok(())
+}

@@ -1,0 +1,109 @@
+//! Markdown tables of sweep results, laid out like the paper's: outcomes, action usage by phase,
+//! and simulated rates beside the exact fatigue-free values.
+
+use crate::sweep::SkillResult;
+use std::fmt::Write;
+use tennis_sim::{Phase, PointTally};
+
+fn percent(x: f64) -> String {
+    format!("{:.1}", 100.0 * x)
+}
+
+/// Win rates sit close to 100% at low skills, so they get a second decimal.
+fn win_percent(x: f64) -> String {
+    format!("{:.2}", 100.0 * x)
+}
+
+/// Outcomes per policy and skill.
+pub fn outcome_table(results: &[SkillResult]) -> String {
+    let mut out = String::from(
+        "| policy | skill | matches | win % (95% CI) | return mean ± sd | steps | serve % | return % | truncated |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in results {
+        let s = &r.summary;
+        let _ = writeln!(
+            out,
+            "| {} | {:.2} | {} | {} ({}–{}) | {:.2} ± {:.2} | {:.1} | {} | {} | {} |",
+            r.policy,
+            r.skill,
+            s.matches,
+            win_percent(s.win_rate),
+            win_percent(s.win_ci95.0),
+            win_percent(s.win_ci95.1),
+            s.return_mean,
+            s.return_sd,
+            s.steps_mean,
+            percent(s.serve_win),
+            percent(s.return_win),
+            s.truncated
+        );
+    }
+    out
+}
+
+/// Share of each action within its phase, in percent.
+pub fn action_usage_table(results: &[SkillResult]) -> String {
+    let mut header = String::from("| policy | skill |");
+    let mut rule = String::from("|---|---|");
+    for phase in Phase::ALL {
+        for action in phase.actions() {
+            let _ = write!(header, " {} |", action.name());
+            rule.push_str("---|");
+        }
+    }
+    let mut out = format!("{header}\n{rule}\n");
+    for r in results {
+        let _ = write!(out, "| {} | {:.2} |", r.policy, r.skill);
+        for phase in Phase::ALL {
+            let usage = &r.summary.action_usage[phase.name()];
+            for action in phase.actions() {
+                let _ = write!(out, " {} |", percent(usage[action.name()]));
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+fn versus(tally: &PointTally, exact: f64) -> String {
+    let rate = tally.rate();
+    format!(
+        "{:.2} / {:.2} ({:+.2})",
+        100.0 * rate,
+        100.0 * exact,
+        100.0 * (rate - exact)
+    )
+}
+
+/// Simulated against exact: match win and point-win rates on serve and on return, normal and
+/// pressure points apart, as "simulated / exact (difference)" in percent.
+pub fn exact_table(results: &[SkillResult]) -> String {
+    let mut out = String::from(
+        "| policy | skill | fatigue | match win % sim / exact | exact in 95% CI | serve, normal | serve, pressure | return, normal | return, pressure |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in results {
+        let Some(exact) = &r.exact else { continue };
+        let s = &r.summary;
+        let _ = writeln!(
+            out,
+            "| {} | {:.2} | {} | {} / {} | {} | {} | {} | {} | {} |",
+            r.policy,
+            r.skill,
+            if r.config.fatigue { "on" } else { "off" },
+            win_percent(s.win_rate),
+            win_percent(exact.scoring.match_win),
+            if (s.win_ci95.0..=s.win_ci95.1).contains(&exact.scoring.match_win) {
+                "yes"
+            } else {
+                "no"
+            },
+            versus(&s.serve_points.normal, exact.points.serve[0]),
+            versus(&s.serve_points.pressure, exact.points.serve[1]),
+            versus(&s.return_points.normal, exact.points.ret[0]),
+            versus(&s.return_points.pressure, exact.points.ret[1]),
+        );
+    }
+    out
+}

@@ -1,0 +1,163 @@
+//! The offline sweep: many matches per opponent skill, played in parallel across cores with
+//! seeds derived from (sweep seed, skill, match index) so results do not depend on scheduling.
+
+use crate::metrics::{Aggregate, Summary};
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use tennis_sim::{
+    play_out, BestOf, Match, MatchConfig, OraclePolicy, PointModel, PointObjective,
+    PointWinProbabilities, Policy, RandomPolicy, RewardMode, ScoringProbabilities,
+};
+
+/// The paper's sweep (0.35 to 0.55) and beyond it, where policies actually differ.
+pub const DEFAULT_SKILLS: [f64; 9] = [0.35, 0.40, 0.45, 0.50, 0.55, 0.70, 0.80, 0.90, 1.00];
+
+/// The baseline policies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Baseline {
+    /// Uniform over the valid actions.
+    Random,
+    /// The exact win-maximising policy for the skill played.
+    Oracle,
+}
+
+impl Baseline {
+    pub fn name(self) -> &'static str {
+        match self {
+            Baseline::Random => "random",
+            Baseline::Oracle => "oracle",
+        }
+    }
+
+    /// The policy's exact point and match probabilities with fatigue off.
+    pub fn exact(self, skill: f64, best_of: BestOf) -> Exact {
+        let objective = match self {
+            Baseline::Random => PointObjective::UniformRandom,
+            Baseline::Oracle => PointObjective::WinMaximising,
+        };
+        let points = PointModel::solve(skill, objective).point_win_probabilities();
+        Exact {
+            points,
+            scoring: ScoringProbabilities::compute(&points, best_of),
+        }
+    }
+}
+
+/// A policy's exact probabilities in the fatigue-free model.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Exact {
+    pub points: PointWinProbabilities,
+    pub scoring: ScoringProbabilities,
+}
+
+/// What every match of a sweep shares besides the skill.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SweepConfig {
+    pub matches: u64,
+    pub seed: u64,
+    pub best_of: BestOf,
+    pub reward_mode: RewardMode,
+    pub fatigue: bool,
+}
+
+impl SweepConfig {
+    pub fn match_config(&self, skill: f64) -> MatchConfig {
+        MatchConfig {
+            best_of: self.best_of,
+            reward_mode: self.reward_mode,
+            fatigue: self.fatigue,
+            ..MatchConfig::evaluation(skill)
+        }
+    }
+}
+
+/// One line of the sweep's JSON output.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SkillResult {
+    pub policy: String,
+    pub skill: f64,
+    pub config: SweepConfig,
+    #[serde(flatten)]
+    pub summary: Summary,
+    /// The policy's exact values in the fatigue-free model, where the policy has them.
+    pub exact: Option<Exact>,
+}
+
+/// SplitMix64: decorrelated seeds from structured inputs.
+pub fn derive_seed(parts: &[u64]) -> u64 {
+    let mut z = 0x9e37_79b9_7f4a_7c15u64;
+    for &part in parts {
+        z = (z ^ part).wrapping_add(0x9e37_79b9_7f4a_7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+    }
+    z
+}
+
+/// Plays `config.matches` matches at `skill`, each with a policy from `make_policy(match seed)`.
+pub fn evaluate_skill<P: Policy>(
+    skill: f64,
+    config: &SweepConfig,
+    progress: &ProgressBar,
+    make_policy: impl Fn(u64) -> P + Sync,
+) -> anyhow::Result<Aggregate> {
+    let match_config = config.match_config(skill);
+    match_config.validate()?;
+    let skill_key = skill.to_bits();
+    let aggregate = (0..config.matches)
+        .into_par_iter()
+        .map(|index| -> anyhow::Result<Aggregate> {
+            let seed = derive_seed(&[config.seed, skill_key, index]);
+            let mut state = Match::new(match_config, seed)?;
+            let mut policy = make_policy(derive_seed(&[seed, 1]));
+            play_out(&mut state, &mut policy)?;
+            let mut one = Aggregate::default();
+            one.record(state.stats());
+            progress.inc(1);
+            Ok(one)
+        })
+        .try_reduce(Aggregate::default, |a, b| Ok(a.merge(b)))?;
+    Ok(aggregate)
+}
+
+pub fn progress_bar(total: u64) -> ProgressBar {
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} matches ({per_sec}, eta {eta})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// Runs a baseline over every skill.
+pub fn sweep_baseline(
+    baseline: Baseline,
+    skills: &[f64],
+    config: &SweepConfig,
+) -> anyhow::Result<Vec<SkillResult>> {
+    let progress = progress_bar(config.matches * skills.len() as u64);
+    let mut results = Vec::with_capacity(skills.len());
+    for &skill in skills {
+        progress.set_message(format!("{} @ {skill:.2}", baseline.name()));
+        let aggregate = match baseline {
+            Baseline::Random => evaluate_skill(skill, config, &progress, RandomPolicy::new)?,
+            Baseline::Oracle => {
+                let oracle = OraclePolicy::new(skill);
+                evaluate_skill(skill, config, &progress, |_| oracle.clone())?
+            }
+        };
+        results.push(SkillResult {
+            policy: baseline.name().to_string(),
+            skill,
+            config: *config,
+            summary: aggregate.summary(),
+            exact: Some(baseline.exact(skill, config.best_of)),
+        });
+    }
+    progress.finish_and_clear();
+    Ok(results)
+}
