@@ -12,19 +12,12 @@ pub const STREAM_UNITS: i64 = 64;
 /// +-1/sqrt(fan_in) (tch's own default weight init is Kaiming with the ReLU gain, which differs).
 fn pytorch_linear(path: nn::Path, inputs: i64, outputs: i64) -> nn::Linear {
     let bound = 1.0 / (inputs as f64).sqrt();
-    let uniform = nn::Init::Uniform {
-        lo: -bound,
-        up: bound,
-    };
+    let uniform = nn::Init::Uniform { lo: -bound, up: bound };
     nn::linear(
         path,
         inputs,
         outputs,
-        nn::LinearConfig {
-            ws_init: uniform,
-            bs_init: Some(uniform),
-            bias: true,
-        },
+        nn::LinearConfig { ws_init: uniform, bs_init: Some(uniform), bias: true },
     )
 }
 
@@ -85,11 +78,8 @@ mod tests {
     #[test]
     fn parameters_have_pytorch_names_and_shapes() {
         let (store, _) = network();
-        let mut shapes: Vec<(String, Vec<i64>)> = store
-            .variables()
-            .into_iter()
-            .map(|(name, t)| (name, t.size()))
-            .collect();
+        let mut shapes: Vec<(String, Vec<i64>)> =
+            store.variables().into_iter().map(|(name, t)| (name, t.size())).collect();
         shapes.sort();
         let expected = [
             ("adv_fc.bias", vec![64]),
@@ -105,10 +95,8 @@ mod tests {
             ("value_out.bias", vec![1]),
             ("value_out.weight", vec![1, 64]),
         ];
-        let expected: Vec<(String, Vec<i64>)> = expected
-            .into_iter()
-            .map(|(n, s)| (n.to_string(), s))
-            .collect();
+        let expected: Vec<(String, Vec<i64>)> =
+            expected.into_iter().map(|(n, s)| (n.to_string(), s)).collect();
         assert_eq!(shapes, expected);
         let count: i64 = store.variables().values().map(|t| t.numel() as i64).sum();
         assert_eq!(

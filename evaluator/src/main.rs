@@ -9,10 +9,7 @@ use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig, DEFAULT_SKI
 use tennis_sim::{BestOf, RewardMode};
 
 #[derive(Parser)]
-#[command(
-    name = "tennis-evaluator",
-    about = "Evaluate tennis policies over opponent skills"
-)]
+#[command(name = "tennis-evaluator", about = "Evaluate tennis policies over opponent skills")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -74,9 +71,7 @@ fn main() -> anyhow::Result<()> {
 
 fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     if let Some(threads) = args.threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build_global()?;
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build_global()?;
     }
     let config = SweepConfig {
         matches: args.matches,
@@ -94,10 +89,7 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         "sweep finished"
     );
     println!("{}", outcome_table(&results));
-    println!(
-        "Action usage within each phase (%):\n\n{}",
-        action_usage_table(&results)
-    );
+    println!("Action usage within each phase (%):\n\n{}", action_usage_table(&results));
     println!(
         "Simulated against exact (the exact values are for the fatigue-free model; %):\n\n{}",
         exact_table(&results)

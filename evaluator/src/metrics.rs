@@ -19,16 +19,8 @@ pub fn wilson_interval(successes: u64, trials: u64) -> (f64, f64) {
     let centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
     let half = Z_95 * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / (1.0 + z2 / n);
     // At the extremes the interval touches 0 or 1 exactly; rounding would leave a tiny gap.
-    let lo = if successes == 0 {
-        0.0
-    } else {
-        (centre - half).max(0.0)
-    };
-    let hi = if successes == trials {
-        1.0
-    } else {
-        (centre + half).min(1.0)
-    };
+    let lo = if successes == 0 { 0.0 } else { (centre - half).max(0.0) };
+    let hi = if successes == trials { 1.0 } else { (centre + half).min(1.0) };
     (lo, hi)
 }
 
@@ -51,27 +43,28 @@ pub struct Aggregate {
 }
 
 impl Aggregate {
-    pub fn record(&mut self, stats: &MatchStats) {
+    /// The aggregate of one match.
+    pub fn of(stats: &MatchStats) -> Aggregate {
         let r = stats.episode_return;
-        if self.matches == 0 {
-            self.return_best = r;
-            self.return_worst = r;
+        Aggregate {
+            matches: 1,
+            wins: u64::from(stats.agent_won()),
+            truncated: u64::from(stats.truncated),
+            return_sum: r,
+            return_square_sum: r * r,
+            return_best: r,
+            return_worst: r,
+            steps: u64::from(stats.steps),
+            serve_points: stats.serve_points,
+            return_points: stats.return_points,
+            service_games: stats.service_games,
+            return_games: stats.return_games,
+            action_counts: stats.action_counts,
         }
-        self.matches += 1;
-        self.wins += u64::from(stats.agent_won());
-        self.truncated += u64::from(stats.truncated);
-        self.return_sum += r;
-        self.return_square_sum += r * r;
-        self.return_best = self.return_best.max(r);
-        self.return_worst = self.return_worst.min(r);
-        self.steps += u64::from(stats.steps);
-        self.serve_points.add(&stats.serve_points);
-        self.return_points.add(&stats.return_points);
-        self.service_games.add(&stats.service_games);
-        self.return_games.add(&stats.return_games);
-        for (total, count) in self.action_counts.iter_mut().zip(stats.action_counts) {
-            *total += count;
-        }
+    }
+
+    pub fn record(&mut self, stats: &MatchStats) {
+        *self = std::mem::take(self).merge(Aggregate::of(stats));
     }
 
     pub fn merge(mut self, other: Aggregate) -> Aggregate {
@@ -105,20 +98,11 @@ impl Aggregate {
         let variance = (self.return_square_sum - n * mean * mean) / (n - 1.0).max(1.0);
         let mut action_usage = BTreeMap::new();
         for phase in Phase::ALL {
-            let total: u64 = phase
-                .actions()
-                .iter()
-                .map(|a| self.action_counts[a.id()])
-                .sum();
+            let total: u64 = phase.actions().iter().map(|a| self.action_counts[a.id()]).sum();
             let shares = phase
                 .actions()
                 .iter()
-                .map(|a| {
-                    (
-                        a.name().to_string(),
-                        self.action_counts[a.id()] as f64 / total as f64,
-                    )
-                })
+                .map(|a| (a.name().to_string(), self.action_counts[a.id()] as f64 / total as f64))
                 .collect();
             action_usage.insert(phase.name().to_string(), shares);
         }
@@ -181,10 +165,7 @@ mod tests {
     fn wilson_matches_reference_values() {
         // 8 of 10: the textbook interval (0.4902, 0.9433).
         let (lo, hi) = wilson_interval(8, 10);
-        assert!(
-            (lo - 0.4902).abs() < 1e-4 && (hi - 0.9433).abs() < 1e-4,
-            "{lo} {hi}"
-        );
+        assert!((lo - 0.4902).abs() < 1e-4 && (hi - 0.9433).abs() < 1e-4, "{lo} {hi}");
         // All successes: the upper end is 1 and the lower end n / (n + z^2).
         let (lo, hi) = wilson_interval(50, 50);
         assert!((lo - 50.0 / (50.0 + Z_95 * Z_95)).abs() < 1e-12 && hi == 1.0);
@@ -224,18 +205,11 @@ mod tests {
         let summary = all.summary();
         // Debug formatting compares the NaN rates of these point-less matches as equal.
         let merged = first.merge(second).summary();
-        assert_eq!(
-            format!("{summary:?}"),
-            format!("{merged:?}"),
-            "merging equals recording"
-        );
+        assert_eq!(format!("{summary:?}"), format!("{merged:?}"), "merging equals recording");
         assert_eq!(summary.matches, 3);
         assert!((summary.win_rate - 2.0 / 3.0).abs() < 1e-12);
         assert!((summary.return_mean - 20.0).abs() < 1e-12);
-        assert!(
-            (summary.return_sd - 10.0).abs() < 1e-12,
-            "sample standard deviation"
-        );
+        assert!((summary.return_sd - 10.0).abs() < 1e-12, "sample standard deviation");
         assert_eq!((summary.return_best, summary.return_worst), (30.0, 10.0));
         assert!((summary.steps_mean - 19.0 / 3.0).abs() < 1e-12);
         assert_eq!(summary.action_usage["serve"]["serve_flat_wide"], 0.8);

@@ -68,12 +68,7 @@ pub fn action_usage_table(results: &[SkillResult]) -> String {
 
 fn versus(tally: &PointTally, exact: f64) -> String {
     let rate = tally.rate();
-    format!(
-        "{:.2} / {:.2} ({:+.2})",
-        100.0 * rate,
-        100.0 * exact,
-        100.0 * (rate - exact)
-    )
+    format!("{:.2} / {:.2} ({:+.2})", 100.0 * rate, 100.0 * exact, 100.0 * (rate - exact))
 }
 
 /// Simulated against exact: match win and point-win rates on serve and on return, normal and

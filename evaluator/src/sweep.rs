@@ -38,10 +38,7 @@ impl Baseline {
             Baseline::Oracle => PointObjective::WinMaximising,
         };
         let points = PointModel::solve(skill, objective).point_win_probabilities();
-        Exact {
-            points,
-            scoring: ScoringProbabilities::compute(&points, best_of),
-        }
+        Exact { points, scoring: ScoringProbabilities::compute(&points, best_of) }
     }
 }
 
@@ -114,10 +111,8 @@ pub fn evaluate_skill<P: Policy>(
             let mut state = Match::new(match_config, seed)?;
             let mut policy = make_policy(derive_seed(&[seed, 1]));
             play_out(&mut state, &mut policy)?;
-            let mut one = Aggregate::default();
-            one.record(state.stats());
             progress.inc(1);
-            Ok(one)
+            Ok(Aggregate::of(state.stats()))
         })
         .try_reduce(Aggregate::default, |a, b| Ok(a.merge(b)))?;
     Ok(aggregate)

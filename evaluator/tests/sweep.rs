@@ -15,10 +15,7 @@ fn config(matches: u64) -> SweepConfig {
 }
 
 fn run_with_threads(threads: usize, baseline: Baseline) -> Vec<SkillResult> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
     pool.install(|| sweep_baseline(baseline, &[0.5, 0.9], &config(400)).unwrap())
 }
 
@@ -42,15 +39,8 @@ fn results_do_not_depend_on_the_thread_count() {
 #[test]
 fn a_different_seed_gives_different_matches() {
     let a = sweep_baseline(Baseline::Random, &[0.8], &config(300)).unwrap();
-    let b = sweep_baseline(
-        Baseline::Random,
-        &[0.8],
-        &SweepConfig {
-            seed: 8,
-            ..config(300)
-        },
-    )
-    .unwrap();
+    let b =
+        sweep_baseline(Baseline::Random, &[0.8], &SweepConfig { seed: 8, ..config(300) }).unwrap();
     assert_ne!(a[0].summary.action_counts, b[0].summary.action_counts);
 }
 
@@ -77,11 +67,7 @@ fn the_oracle_beats_random_where_policies_differ() {
 #[test]
 fn tables_and_json_lines_cover_every_skill() {
     let results = sweep_baseline(Baseline::Oracle, &[0.4, 0.6, 1.0], &config(50)).unwrap();
-    for table in [
-        outcome_table(&results),
-        action_usage_table(&results),
-        exact_table(&results),
-    ] {
+    for table in [outcome_table(&results), action_usage_table(&results), exact_table(&results)] {
         assert_eq!(table.lines().count(), 2 + results.len(), "{table}");
     }
     assert!(outcome_table(&results).contains("| oracle | 0.60 | 50 |"));

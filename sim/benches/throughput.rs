@@ -27,10 +27,7 @@ fn measure(name: &str, budget: Duration, mut policy: impl Policy) {
 }
 
 fn main() {
-    let seconds = std::env::args()
-        .skip(1)
-        .find_map(|a| a.parse::<f64>().ok())
-        .unwrap_or(3.0);
+    let seconds = std::env::args().skip(1).find_map(|a| a.parse::<f64>().ok()).unwrap_or(3.0);
     let budget = Duration::from_secs_f64(seconds);
     measure("random", budget, RandomPolicy::new(7));
     measure("oracle", budget, OraclePolicy::new(0.5));

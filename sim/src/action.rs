@@ -97,16 +97,10 @@ impl Phase {
 
     /// The valid actions of this phase, in id order.
     pub const fn actions(self) -> &'static [Action] {
-        const SERVE: [Action; 3] = [
-            Action::ServeFlatWide,
-            Action::ServeFlatT,
-            Action::ServeKickBody,
-        ];
-        const RETURN: [Action; 3] = [
-            Action::ReturnAggressive,
-            Action::ReturnNeutral,
-            Action::ReturnBlock,
-        ];
+        const SERVE: [Action; 3] =
+            [Action::ServeFlatWide, Action::ServeFlatT, Action::ServeKickBody];
+        const RETURN: [Action; 3] =
+            [Action::ReturnAggressive, Action::ReturnNeutral, Action::ReturnBlock];
         const RALLY: [Action; 4] = [
             Action::RallyAggressive,
             Action::RallyNeutral,

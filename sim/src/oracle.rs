@@ -54,10 +54,7 @@ pub struct PointModel {
 
 impl PointModel {
     pub fn solve(skill: f64, objective: PointObjective) -> PointModel {
-        let unset = Choice {
-            value: f64::NAN,
-            action: Action::RallyNeutral,
-        };
+        let unset = Choice { value: f64::NAN, action: Action::RallyNeutral };
         let mut model = PointModel {
             skill,
             objective,
@@ -96,10 +93,7 @@ impl PointModel {
         });
         match self.objective {
             PointObjective::WinMaximising => {
-                let mut best = Choice {
-                    value: f64::NEG_INFINITY,
-                    action: phase.actions()[0],
-                };
+                let mut best = Choice { value: f64::NEG_INFINITY, action: phase.actions()[0] };
                 for (action, value) in values {
                     if value > best.value {
                         best = Choice { value, action };
@@ -110,10 +104,7 @@ impl PointModel {
             PointObjective::UniformRandom => {
                 let n = phase.actions().len() as f64;
                 let value = values.map(|(_, v)| v).sum::<f64>() / n;
-                Choice {
-                    value,
-                    action: phase.actions()[0],
-                }
+                Choice { value, action: phase.actions()[0] }
             }
         }
     }
@@ -129,19 +120,14 @@ impl PointModel {
         // every shot ends the point with probability at least 0.11.
         let mut tail = [0.0f64; 2];
         for _ in 0..10_000 {
-            let mut next = [Choice {
-                value: 0.0,
-                action: Action::RallyNeutral,
-            }; 2];
+            let mut next = [Choice { value: 0.0, action: Action::RallyNeutral }; 2];
             for (net, slot) in next.iter_mut().enumerate() {
                 let context = self.context(pressure, STATIONARY_RALLY, net == 1);
                 *slot = self.choose(Phase::Rally, &context, |a| {
                     tail[usize::from(at_net_after(a, net == 1))]
                 });
             }
-            let change = (next[0].value - tail[0])
-                .abs()
-                .max((next[1].value - tail[1]).abs());
+            let change = (next[0].value - tail[0]).abs().max((next[1].value - tail[1]).abs());
             tail = [next[0].value, next[1].value];
             self.rally[p][STATIONARY_RALLY] = next;
             if change < 1e-15 {
@@ -204,9 +190,7 @@ pub struct OraclePolicy {
 
 impl OraclePolicy {
     pub fn new(skill: f64) -> OraclePolicy {
-        OraclePolicy {
-            model: PointModel::solve(skill, PointObjective::WinMaximising),
-        }
+        OraclePolicy { model: PointModel::solve(skill, PointObjective::WinMaximising) }
     }
 
     pub fn model(&self) -> &PointModel {
@@ -268,11 +252,7 @@ struct ScoringChain {
 
 impl ScoringChain {
     fn new(points: PointWinProbabilities) -> ScoringChain {
-        let mut chain = ScoringChain {
-            points,
-            game: [0.0; 2],
-            tiebreak: [0.0; 2],
-        };
+        let mut chain = ScoringChain { points, game: [0.0; 2], tiebreak: [0.0; 2] };
         for agent_serving in [false, true] {
             chain.game[usize::from(agent_serving)] = chain.game_from_love(agent_serving);
             chain.tiebreak[usize::from(agent_serving)] = chain.tiebreak_from(agent_serving, 0, 0);

@@ -19,9 +19,7 @@ pub struct RandomPolicy {
 
 impl RandomPolicy {
     pub fn new(seed: u64) -> RandomPolicy {
-        RandomPolicy {
-            rng: Xoshiro256PlusPlus::seed_from_u64(seed),
-        }
+        RandomPolicy { rng: Xoshiro256PlusPlus::seed_from_u64(seed) }
     }
 }
 

@@ -26,9 +26,7 @@ impl std::str::FromStr for RewardMode {
             "paper" => Ok(RewardMode::Paper),
             "points" => Ok(RewardMode::Points),
             "match" => Ok(RewardMode::Match),
-            other => Err(format!(
-                "unknown reward mode {other:?} (paper, points, match)"
-            )),
+            other => Err(format!("unknown reward mode {other:?} (paper, points, match)")),
         }
     }
 }
@@ -75,11 +73,7 @@ fn paper(shot: &ShotResult) -> f64 {
                 r += WON_AT_GAME_POINT_EITHER;
             }
             if !shot.agent_serving {
-                r += if pp >= GAME_POINT {
-                    RETURN_WON_AT_GAME_POINT
-                } else {
-                    RETURN_WON
-                };
+                r += if pp >= GAME_POINT { RETURN_WON_AT_GAME_POINT } else { RETURN_WON };
             } else if pp >= GAME_POINT {
                 r += SERVE_WON_AT_GAME_POINT;
             }
@@ -131,10 +125,7 @@ mod tests {
 
     fn assert_reward(shot: ShotResult, expected: f64) {
         let got = step_reward(RewardMode::Paper, &shot);
-        assert!(
-            (got - expected).abs() < 1e-12,
-            "{shot:?}: {got} != {expected}"
-        );
+        assert!((got - expected).abs() < 1e-12, "{shot:?}: {got} != {expected}");
     }
 
     #[test]
@@ -169,27 +160,11 @@ mod tests {
         // Passive loss, no game point: -1.0.
         assert_reward(shot(RallyNeutral, Some(Opponent), 0, 0, true, 2), -1.0);
         // Aggressive loss: +0.2 for each of the five aggressive actions.
-        for action in [
-            ServeFlatWide,
-            ServeFlatT,
-            ReturnAggressive,
-            RallyAggressive,
-            ApproachNet,
-        ] {
-            let at = if action.phase() == crate::Phase::Rally {
-                1
-            } else {
-                0
-            };
+        for action in [ServeFlatWide, ServeFlatT, ReturnAggressive, RallyAggressive, ApproachNet] {
+            let at = if action.phase() == crate::Phase::Rally { 1 } else { 0 };
             assert_reward(shot(action, Some(Opponent), 0, 0, true, at), -0.8);
         }
-        for action in [
-            ServeKickBody,
-            ReturnNeutral,
-            ReturnBlock,
-            RallyNeutral,
-            DefensiveLob,
-        ] {
+        for action in [ServeKickBody, ReturnNeutral, ReturnBlock, RallyNeutral, DefensiveLob] {
             assert_reward(shot(action, Some(Opponent), 0, 0, false, 0), -1.0);
         }
         // Opponent on 3, agent returning: -0.4.
@@ -211,14 +186,8 @@ mod tests {
         assert_eq!(step_reward(RewardMode::Points, &lost), -1.0);
         assert_eq!(step_reward(RewardMode::Points, &on), 0.0);
         assert_eq!(step_reward(RewardMode::Match, &won), 0.0);
-        let match_won = ShotResult {
-            match_winner: Some(Agent),
-            ..won
-        };
-        let match_lost = ShotResult {
-            match_winner: Some(Opponent),
-            ..lost
-        };
+        let match_won = ShotResult { match_winner: Some(Agent), ..won };
+        let match_lost = ShotResult { match_winner: Some(Opponent), ..lost };
         assert_eq!(step_reward(RewardMode::Match, &match_won), 1.0);
         assert_eq!(step_reward(RewardMode::Match, &match_lost), -1.0);
         assert_eq!(

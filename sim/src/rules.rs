@@ -17,9 +17,8 @@ pub const BASE_OUTCOME: [(f64, f64); ACTION_COUNT] = [
 ];
 
 /// Fatigue each action adds to the agent, in action-id order.
-pub const AGENT_INTENSITY: [f64; ACTION_COUNT] = [
-    0.022, 0.022, 0.018, 0.024, 0.020, 0.016, 0.028, 0.020, 0.030, 0.018,
-];
+pub const AGENT_INTENSITY: [f64; ACTION_COUNT] =
+    [0.022, 0.022, 0.018, 0.024, 0.020, 0.016, 0.028, 0.020, 0.030, 0.018];
 
 /// Opponent skill modifier: `f = OPPONENT_SKILL_SCALE * (skill - OPPONENT_SKILL_CENTRE)`.
 pub const OPPONENT_SKILL_SCALE: f64 = 0.5;

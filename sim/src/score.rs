@@ -176,11 +176,7 @@ impl Score {
         debug_assert!(!self.is_over(), "a point was awarded after the match ended");
         let w = winner.index();
         self.points[w] += 1;
-        let target = if self.tiebreak {
-            TIEBREAK_POINTS
-        } else {
-            GAME_POINTS
-        };
+        let target = if self.tiebreak { TIEBREAK_POINTS } else { GAME_POINTS };
         let lead = self.points[w].saturating_sub(self.points[1 - w]);
         if self.points[w] < target || lead < WIN_MARGIN {
             return PointEffect::None;
@@ -261,10 +257,7 @@ mod tests {
     #[test]
     fn deuce_advantage_and_display() {
         let mut score = Score::new(BestOf::Three);
-        play(
-            &mut score,
-            &[Agent, Opponent, Agent, Opponent, Agent, Opponent],
-        );
+        play(&mut score, &[Agent, Opponent, Agent, Opponent, Agent, Opponent]);
         assert!(score.is_pressure_point());
         assert_eq!(score.display_points(), [3, 3]);
         assert_eq!(score.deuce_flags(), [true, false, false]);
@@ -291,17 +284,10 @@ mod tests {
         let mut score = Score::new(BestOf::Three);
         assert!(!score.is_ad_court());
         let mut expected_ad = false;
-        for winner in [
-            Agent, Opponent, Agent, Opponent, Agent, Opponent, Agent, Opponent,
-        ] {
+        for winner in [Agent, Opponent, Agent, Opponent, Agent, Opponent, Agent, Opponent] {
             score.award_point(winner);
             expected_ad = !expected_ad;
-            assert_eq!(
-                score.is_ad_court(),
-                expected_ad,
-                "after {} points",
-                score.points_played()
-            );
+            assert_eq!(score.is_ad_court(), expected_ad, "after {} points", score.points_played());
         }
         // Eight points played (deuce for the fourth time): deuce side although display says 3-3.
         assert!(!score.is_ad_court());
@@ -368,9 +354,7 @@ mod tests {
         assert!(score.in_tiebreak());
         // Twelve games played, agent served game 1, so the agent is due to serve: points 1, then
         // opponent 2-3, agent 4-5, opponent 6-7, ...
-        let expected = [
-            Agent, Opponent, Opponent, Agent, Agent, Opponent, Opponent, Agent, Agent,
-        ];
+        let expected = [Agent, Opponent, Opponent, Agent, Agent, Opponent, Opponent, Agent, Agent];
         for (k, &server) in expected.iter().enumerate() {
             assert_eq!(score.server(), server, "tiebreak point {}", k + 1);
             assert_eq!(score.is_ad_court(), k % 2 == 1);

@@ -107,18 +107,8 @@ mod tests {
     }
 
     fn assert_odds(odds: ShotOdds, win: f64, lose: f64) {
-        assert!(
-            (odds.win - win).abs() < 1e-12,
-            "win {} != {}",
-            odds.win,
-            win
-        );
-        assert!(
-            (odds.lose - lose).abs() < 1e-12,
-            "lose {} != {}",
-            odds.lose,
-            lose
-        );
+        assert!((odds.win - win).abs() < 1e-12, "win {} != {}", odds.win, win);
+        assert!((odds.lose - lose).abs() < 1e-12, "lose {} != {}", odds.lose, lose);
     }
 
     #[test]
@@ -131,124 +121,56 @@ mod tests {
         assert_odds(shot_odds(Action::DefensiveLob, &neutral()), 0.06, 0.05);
     }
 
+    /// Each modifier on its own and in combination, against values worked out by hand.
     #[test]
-    fn opponent_skill_scales_win_down_and_loss_up() {
-        // skill 0.9: f = 0.2, so w *= 0.8, l *= 1.2.
-        let context = ShotContext {
-            skill: 0.9,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::ServeFlatWide, &context),
-            0.42 * 0.8,
-            0.13 * 1.2,
-        );
-        // skill 0.1: f = -0.2.
-        let context = ShotContext {
-            skill: 0.1,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::RallyNeutral, &context),
-            0.09 * 1.2,
-            0.07 * 0.8,
-        );
-    }
-
-    #[test]
-    fn fatigue_difference_hurts_the_more_tired_agent() {
-        let context = ShotContext {
-            fatigue_difference: 0.5,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::ReturnBlock, &context),
-            0.09 * 0.85,
-            0.06 * 1.2,
-        );
-        let context = ShotContext {
-            fatigue_difference: -0.25,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::ReturnBlock, &context),
-            0.09 * 1.075,
-            0.06 * 0.9,
-        );
-    }
-
-    #[test]
-    fn pressure_and_long_rallies_compound() {
-        let context = ShotContext {
-            pressure: true,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::ServeFlatT, &context),
-            0.40 * 0.95,
-            0.12 * 1.05,
-        );
-        let context = ShotContext {
-            rally_length: 8,
-            ..neutral()
-        };
-        assert_odds(shot_odds(Action::RallyNeutral, &context), 0.09, 0.07);
-        let context = ShotContext {
-            rally_length: 9,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::RallyNeutral, &context),
-            0.09 * 0.98,
-            0.07 * 1.02,
-        );
-        let context = ShotContext {
-            rally_length: 15,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::RallyNeutral, &context),
-            0.09 * 0.98,
-            0.07 * 1.02,
-        );
-        let context = ShotContext {
-            rally_length: 16,
-            pressure: true,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::RallyNeutral, &context),
-            0.09 * 0.95 * 0.98 * 0.95,
-            0.07 * 1.05 * 1.02 * 1.05,
-        );
-    }
-
-    #[test]
-    fn net_positions_change_the_right_actions() {
-        let context = ShotContext {
-            agent_at_net: true,
-            rally_length: 2,
-            ..neutral()
-        };
-        assert_odds(shot_odds(Action::ApproachNet, &context), 0.14 * 1.15, 0.13);
-        assert_odds(
-            shot_odds(Action::RallyAggressive, &context),
-            0.16 * 1.1,
-            0.15,
-        );
-        assert_odds(shot_odds(Action::RallyNeutral, &context), 0.09 * 1.1, 0.07);
-        assert_odds(shot_odds(Action::DefensiveLob, &context), 0.06, 0.05);
-        let context = ShotContext {
-            opponent_at_net: true,
-            rally_length: 2,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::RallyAggressive, &context),
-            0.16 * 1.1,
-            0.15 * 1.1,
-        );
-        assert_odds(shot_odds(Action::RallyNeutral, &context), 0.09, 0.07);
+    fn modifiers_against_hand_computed_values() {
+        let n = neutral();
+        let cases = [
+            // opponent: skill 0.9 gives f = 0.2 (w *= 0.8, l *= 1.2); skill 0.1 gives f = -0.2.
+            (Action::ServeFlatWide, ShotContext { skill: 0.9, ..n }, 0.42 * 0.8, 0.13 * 1.2),
+            (Action::RallyNeutral, ShotContext { skill: 0.1, ..n }, 0.09 * 1.2, 0.07 * 0.8),
+            // fatigue: d = 0.5 gives w *= 0.85, l *= 1.2; d = -0.25 gives w *= 1.075, l *= 0.9.
+            (
+                Action::ReturnBlock,
+                ShotContext { fatigue_difference: 0.5, ..n },
+                0.09 * 0.85,
+                0.06 * 1.2,
+            ),
+            (
+                Action::ReturnBlock,
+                ShotContext { fatigue_difference: -0.25, ..n },
+                0.09 * 1.075,
+                0.06 * 0.9,
+            ),
+            // pressure.
+            (Action::ServeFlatT, ShotContext { pressure: true, ..n }, 0.40 * 0.95, 0.12 * 1.05),
+            // long rallies: nothing up to 8, one factor from 9, both from 16.
+            (Action::RallyNeutral, ShotContext { rally_length: 8, ..n }, 0.09, 0.07),
+            (Action::RallyNeutral, ShotContext { rally_length: 9, ..n }, 0.09 * 0.98, 0.07 * 1.02),
+            (Action::RallyNeutral, ShotContext { rally_length: 15, ..n }, 0.09 * 0.98, 0.07 * 1.02),
+            (
+                Action::RallyNeutral,
+                ShotContext { rally_length: 16, pressure: true, ..n },
+                0.09 * 0.95 * 0.98 * 0.95,
+                0.07 * 1.05 * 1.02 * 1.05,
+            ),
+            // agent at the net: approach, aggressive and neutral rally shots win more; a lob not.
+            (Action::ApproachNet, ShotContext { agent_at_net: true, ..n }, 0.14 * 1.15, 0.13),
+            (Action::RallyAggressive, ShotContext { agent_at_net: true, ..n }, 0.16 * 1.1, 0.15),
+            (Action::RallyNeutral, ShotContext { agent_at_net: true, ..n }, 0.09 * 1.1, 0.07),
+            (Action::DefensiveLob, ShotContext { agent_at_net: true, ..n }, 0.06, 0.05),
+            // opponent at the net: an aggressive rally shot both wins and loses more.
+            (
+                Action::RallyAggressive,
+                ShotContext { opponent_at_net: true, ..n },
+                0.16 * 1.1,
+                0.15 * 1.1,
+            ),
+            (Action::RallyNeutral, ShotContext { opponent_at_net: true, ..n }, 0.09, 0.07),
+        ];
+        for (action, context, win, lose) in cases {
+            assert_odds(shot_odds(action, &context), win, lose);
+        }
     }
 
     // Within the model's range (skill and fatigues in [0, 1]) no probability leaves [0, 0.92] and
@@ -256,32 +178,17 @@ mod tests {
     #[test]
     fn clamp_without_rescale() {
         // w = 0.42 * (1 + 0.3 * 10) = 1.68 -> 0.92; l = 0.13 * (1 - 4) < 0 -> 0; sum below 1.
-        let context = ShotContext {
-            fatigue_difference: -10.0,
-            ..neutral()
-        };
+        let context = ShotContext { fatigue_difference: -10.0, ..neutral() };
         assert_odds(shot_odds(Action::ServeFlatWide, &context), 0.92, 0.0);
         // w = 0.42 * 0.75 * (1 - 1.2) < 0 -> 0; l = 0.13 * 1.25 * 2.6 = 0.4225.
-        let context = ShotContext {
-            skill: 1.0,
-            fatigue_difference: 4.0,
-            ..neutral()
-        };
-        assert_odds(
-            shot_odds(Action::ServeFlatWide, &context),
-            0.0,
-            0.13 * 1.25 * 2.6,
-        );
+        let context = ShotContext { skill: 1.0, fatigue_difference: 4.0, ..neutral() };
+        assert_odds(shot_odds(Action::ServeFlatWide, &context), 0.0, 0.13 * 1.25 * 2.6);
     }
 
     #[test]
     fn clamp_then_rescale_to_point_nine_five() {
         // skill 10.5 gives f = 5 (w *= -4, l *= 6); d = 10 gives w *= -2, l *= 5.
-        let context = ShotContext {
-            skill: 10.5,
-            fatigue_difference: 10.0,
-            ..neutral()
-        };
+        let context = ShotContext { skill: 10.5, fatigue_difference: 10.0, ..neutral() };
         // rally_aggressive: w = 0.16 * 8 -> 0.92, l = 0.15 * 30 -> 0.92; sum 1.84 -> 0.475 each.
         assert_odds(shot_odds(Action::RallyAggressive, &context), 0.475, 0.475);
         // defensive_lob: w = 0.06 * 8 = 0.48, l = 0.05 * 30 -> 0.92; sum 1.40 -> scaled by 0.95/1.4.

@@ -41,10 +41,7 @@ impl MatchConfig {
 
     /// An evaluation match: played to the end, with only a safety cap.
     pub fn evaluation(skill: f64) -> MatchConfig {
-        MatchConfig {
-            max_steps: EVALUATION_SAFETY_CAP_STEPS,
-            ..MatchConfig::training(skill)
-        }
+        MatchConfig { max_steps: EVALUATION_SAFETY_CAP_STEPS, ..MatchConfig::training(skill) }
     }
 
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -69,11 +66,7 @@ pub enum ConfigError {
 #[derive(Debug, Error, PartialEq, Eq)]
 pub enum StepError {
     #[error("action {action} is not valid in the {phase} phase (valid: {valid:?})")]
-    InvalidAction {
-        action: Action,
-        phase: Phase,
-        valid: &'static [Action],
-    },
+    InvalidAction { action: Action, phase: Phase, valid: &'static [Action] },
     #[error("the match is over")]
     MatchOver,
 }
@@ -253,11 +246,7 @@ impl Match {
         }
         let phase = self.phase();
         if action.phase() != phase {
-            return Err(StepError::InvalidAction {
-                action,
-                phase,
-                valid: phase.actions(),
-            });
+            return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
         }
         let context = self.shot_context();
         let (opponent_win, opponent_lose) = self.opponent_factors;
@@ -332,12 +321,7 @@ impl Match {
         if terminated || truncated {
             self.stats.sets = self.score.finished_sets().to_vec();
         }
-        Ok(StepOutcome {
-            reward,
-            point_winner,
-            terminated,
-            truncated,
-        })
+        Ok(StepOutcome { reward, point_winner, terminated, truncated })
     }
 
     fn draw_point_winner(&mut self, odds: ShotOdds) -> Option<Player> {

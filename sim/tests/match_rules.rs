@@ -13,46 +13,27 @@ fn the_start_of_a_match() {
     assert_eq!(state.phase(), Phase::Serve);
     assert_eq!(
         state.valid_actions(),
-        &[
-            Action::ServeFlatWide,
-            Action::ServeFlatT,
-            Action::ServeKickBody
-        ]
+        &[Action::ServeFlatWide, Action::ServeFlatT, Action::ServeKickBody]
     );
     let mut mask = [false; ACTION_COUNT];
     mask[..3].fill(true);
     assert_eq!(state.action_mask(), mask);
-    let expected: Observation = [
-        0., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.,
-    ];
+    let expected: Observation =
+        [0., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1.];
     assert_eq!(state.observation(), expected);
 }
 
 #[test]
 fn invalid_actions_are_errors_never_replaced() {
     let mut state = Match::new(training(0.5), 3).unwrap();
-    for action in [
-        Action::ReturnBlock,
-        Action::RallyNeutral,
-        Action::DefensiveLob,
-    ] {
+    for action in [Action::ReturnBlock, Action::RallyNeutral, Action::DefensiveLob] {
         let error = state.step(action).unwrap_err();
         assert!(
-            matches!(
-                error,
-                StepError::InvalidAction {
-                    phase: Phase::Serve,
-                    ..
-                }
-            ),
+            matches!(error, StepError::InvalidAction { phase: Phase::Serve, .. }),
             "{action}: {error}"
         );
     }
-    assert_eq!(
-        state.stats().steps,
-        0,
-        "a rejected action must not change the match"
-    );
+    assert_eq!(state.stats().steps, 0, "a rejected action must not change the match");
     // Play until the agent receives, then serving is invalid.
     let mut policy = RandomPolicy::new(0);
     while state.phase() != Phase::Return {
@@ -60,10 +41,7 @@ fn invalid_actions_are_errors_never_replaced() {
     }
     assert!(matches!(
         state.step(Action::ServeFlatT),
-        Err(StepError::InvalidAction {
-            phase: Phase::Return,
-            ..
-        })
+        Err(StepError::InvalidAction { phase: Phase::Return, .. })
     ));
     // Play until a rally, then serves and returns are invalid.
     while state.phase() != Phase::Rally {
@@ -72,10 +50,7 @@ fn invalid_actions_are_errors_never_replaced() {
     for action in [Action::ServeFlatWide, Action::ReturnAggressive] {
         assert!(matches!(
             state.step(action),
-            Err(StepError::InvalidAction {
-                phase: Phase::Rally,
-                ..
-            })
+            Err(StepError::InvalidAction { phase: Phase::Rally, .. })
         ));
     }
 }
@@ -91,10 +66,7 @@ fn a_finished_match_refuses_more_steps() {
 
 #[test]
 fn skill_outside_the_unit_interval_is_refused() {
-    assert_eq!(
-        Match::new(training(1.2), 0).unwrap_err(),
-        ConfigError::SkillOutOfRange(1.2)
-    );
+    assert_eq!(Match::new(training(1.2), 0).unwrap_err(), ConfigError::SkillOutOfRange(1.2));
     assert!(Match::new(training(-0.01), 0).is_err());
     assert!(Match::new(training(f64::NAN), 0).is_err());
     assert!(Match::new(training(1.0), 0).is_ok());
@@ -104,9 +76,7 @@ fn skill_outside_the_unit_interval_is_refused() {
 /// physical rules (positions, ball depth, rally length, fatigue) and the observation layout.
 #[test]
 fn positions_fatigue_and_observation_follow_every_shot() {
-    let intensity = [
-        0.022, 0.022, 0.018, 0.024, 0.020, 0.016, 0.028, 0.020, 0.030, 0.018,
-    ];
+    let intensity = [0.022, 0.022, 0.018, 0.024, 0.020, 0.016, 0.028, 0.020, 0.030, 0.018];
     for seed in 0..40 {
         let mut state = Match::new(training(0.47), seed).unwrap();
         let mut policy = RandomPolicy::new(seed + 1000);
@@ -119,11 +89,7 @@ fn positions_fatigue_and_observation_follow_every_shot() {
             let ended = outcome.point_winner.is_some();
             if ended {
                 assert_eq!(after[14], 0.0, "rally length resets");
-                assert_eq!(
-                    (after[15], after[16], after[17]),
-                    (0.0, 0.0, 1.0),
-                    "positions reset"
-                );
+                assert_eq!((after[15], after[16], after[17]), (0.0, 0.0, 1.0), "positions reset");
             } else {
                 assert_eq!(after[14], before[14] + 1.0);
                 let (agent, depth) = match action {
@@ -133,11 +99,7 @@ fn positions_fatigue_and_observation_follow_every_shot() {
                     Action::RallyNeutral => (before[15], 1.0),
                     _ => (before[15], before[17]),
                 };
-                assert_eq!(
-                    (after[15], after[16], after[17]),
-                    (agent, 0.0, depth),
-                    "{action}"
-                );
+                assert_eq!((after[15], after[16], after[17]), (agent, 0.0, depth), "{action}");
             }
             agent_fatigue = (agent_fatigue + intensity[action.id()]).min(1.0);
             opponent_fatigue =
@@ -164,10 +126,7 @@ fn positions_fatigue_and_observation_follow_every_shot() {
 
 #[test]
 fn fatigue_switched_off_stays_zero() {
-    let config = MatchConfig {
-        fatigue: false,
-        ..training(0.5)
-    };
+    let config = MatchConfig { fatigue: false, ..training(0.5) };
     let mut state = Match::new(config, 11).unwrap();
     let mut policy = RandomPolicy::new(11);
     while !state.is_over() {
@@ -183,10 +142,7 @@ fn fatigue_accumulates_over_a_long_rally() {
     let seed = (0..)
         .find(|&s| {
             let mut m = Match::new(training(0.5), s).unwrap();
-            m.step(Action::ServeKickBody)
-                .unwrap()
-                .point_winner
-                .is_none()
+            m.step(Action::ServeKickBody).unwrap().point_winner.is_none()
         })
         .unwrap();
     let mut state = Match::new(training(0.5), seed).unwrap();
@@ -198,10 +154,7 @@ fn fatigue_accumulates_over_a_long_rally() {
 
 #[test]
 fn truncation_is_not_termination() {
-    let config = MatchConfig {
-        max_steps: 25,
-        ..training(0.5)
-    };
+    let config = MatchConfig { max_steps: 25, ..training(0.5) };
     let mut state = Match::new(config, 2).unwrap();
     let mut policy = RandomPolicy::new(2);
     let mut rewards = 0.0;
@@ -229,10 +182,7 @@ fn truncation_is_not_termination() {
 fn reward_modes_add_up_as_documented() {
     for seed in 0..20 {
         for mode in [RewardMode::Points, RewardMode::Match] {
-            let config = MatchConfig {
-                reward_mode: mode,
-                ..MatchConfig::evaluation(0.8)
-            };
+            let config = MatchConfig { reward_mode: mode, ..MatchConfig::evaluation(0.8) };
             let mut state = Match::new(config, seed).unwrap();
             let mut policy = RandomPolicy::new(seed);
             let mut nonzero = 0;
@@ -260,10 +210,7 @@ fn reward_modes_add_up_as_documented() {
                     assert_eq!(nonzero as u64, played);
                 }
                 _ => {
-                    assert_eq!(
-                        stats.episode_return,
-                        if stats.agent_won() { 1.0 } else { -1.0 }
-                    );
+                    assert_eq!(stats.episode_return, if stats.agent_won() { 1.0 } else { -1.0 });
                     assert_eq!(nonzero, 1);
                 }
             }
@@ -313,10 +260,7 @@ fn match_statistics_are_consistent() {
             stats.service_games.won + stats.return_games.won + stats.tiebreaks.won,
             u64::from(stats.games[0])
         );
-        assert_eq!(
-            stats.action_counts.iter().sum::<u64>(),
-            u64::from(stats.steps)
-        );
+        assert_eq!(stats.action_counts.iter().sum::<u64>(), u64::from(stats.steps));
         let serve_actions: u64 = stats.action_counts[0..3].iter().sum();
         assert_eq!(
             serve_actions,

@@ -60,10 +60,7 @@ fn shot_outcomes_follow_the_computed_odds() {
         let z_win = (t.wins as f64 - t.expected_wins) / t.win_variance.sqrt();
         let z_loss = (t.losses as f64 - t.expected_losses) / t.loss_variance.sqrt();
         assert!(z_win.abs() < Z_TOLERANCE, "{action}: wins z = {z_win:.2}");
-        assert!(
-            z_loss.abs() < Z_TOLERANCE,
-            "{action}: losses z = {z_loss:.2}"
-        );
+        assert!(z_loss.abs() < Z_TOLERANCE, "{action}: losses z = {z_loss:.2}");
     }
 }
 
@@ -79,10 +76,7 @@ struct Totals {
 }
 
 fn simulate(skill: f64, matches: u64, mut policy: impl Policy) -> Totals {
-    let config = MatchConfig {
-        fatigue: false,
-        ..MatchConfig::evaluation(skill)
-    };
+    let config = MatchConfig { fatigue: false, ..MatchConfig::evaluation(skill) };
     let mut totals = Totals::default();
     for seed in 0..matches {
         let mut state = Match::new(config, seed + 1_000_000).unwrap();
@@ -108,34 +102,17 @@ fn assert_matches_analytic(skill: f64, objective: PointObjective, totals: &Total
     let chain = ScoringProbabilities::compute(&points, BestOf::Three);
     let at = |what: &str| format!("{objective:?} at skill {skill}: {what}");
     let pairs = [
-        (
-            "serve, normal points",
-            &totals.serve.normal,
-            points.serve[0],
-        ),
-        (
-            "serve, pressure points",
-            &totals.serve.pressure,
-            points.serve[1],
-        ),
+        ("serve, normal points", &totals.serve.normal, points.serve[0]),
+        ("serve, pressure points", &totals.serve.pressure, points.serve[1]),
         ("return, normal points", &totals.ret.normal, points.ret[0]),
-        (
-            "return, pressure points",
-            &totals.ret.pressure,
-            points.ret[1],
-        ),
+        ("return, pressure points", &totals.ret.pressure, points.ret[1]),
         ("service games", &totals.service_games, chain.game_on_serve),
         ("return games", &totals.return_games, chain.game_on_return),
     ];
     for (what, tally, expected) in pairs {
         assert_binomial(&at(what), tally.won, tally.played, expected);
     }
-    assert_binomial(
-        &at("first set"),
-        totals.first_sets,
-        totals.matches,
-        chain.set_serving_first,
-    );
+    assert_binomial(&at("first set"), totals.first_sets, totals.matches, chain.set_serving_first);
     assert_binomial(&at("match"), totals.wins, totals.matches, chain.match_win);
 }
 
@@ -167,20 +144,14 @@ fn the_oracle_is_never_worse_than_random() {
         }
         let best_match = ScoringProbabilities::compute(&best, BestOf::Three).match_win;
         let random_match = ScoringProbabilities::compute(&random, BestOf::Three).match_win;
-        assert!(
-            best_match >= random_match,
-            "skill {skill}: {best_match} < {random_match}"
-        );
+        assert!(best_match >= random_match, "skill {skill}: {best_match} < {random_match}");
     }
 }
 
 /// Closed forms of the scoring chain at hand-checkable points.
 #[test]
 fn scoring_chain_closed_forms() {
-    let even = PointWinProbabilities {
-        serve: [0.5; 2],
-        ret: [0.5; 2],
-    };
+    let even = PointWinProbabilities { serve: [0.5; 2], ret: [0.5; 2] };
     let chain = ScoringProbabilities::compute(&even, BestOf::Three);
     for p in [
         chain.game_on_serve,
@@ -189,10 +160,7 @@ fn scoring_chain_closed_forms() {
         chain.set_serving_first,
         chain.match_win,
     ] {
-        assert!(
-            (p - 0.5).abs() < 1e-12,
-            "a fair coin wins half of everything: {p}"
-        );
+        assert!((p - 0.5).abs() < 1e-12, "a fair coin wins half of everything: {p}");
     }
     // A game at p = 0.6 throughout: the textbook value 0.735729...
     let p = 0.6f64;
@@ -200,10 +168,7 @@ fn scoring_chain_closed_forms() {
     let deuce = p * p / (p * p + q * q);
     let textbook =
         p.powi(4) * (1.0 + 4.0 * q + 10.0 * q * q) + 20.0 * p.powi(3) * q.powi(3) * deuce;
-    let sixty = PointWinProbabilities {
-        serve: [p; 2],
-        ret: [0.5; 2],
-    };
+    let sixty = PointWinProbabilities { serve: [p; 2], ret: [0.5; 2] };
     let chain = ScoringProbabilities::compute(&sixty, BestOf::Three);
     assert!((chain.game_on_serve - textbook).abs() < 1e-12);
     assert!((chain.game_on_serve - 0.735729).abs() < 1e-6);
