@@ -63,10 +63,6 @@ impl Aggregate {
         }
     }
 
-    pub fn record(&mut self, stats: &MatchStats) {
-        *self = std::mem::take(self).merge(Aggregate::of(stats));
-    }
-
     pub fn merge(mut self, other: Aggregate) -> Aggregate {
         if other.matches == 0 {
             return self;
@@ -190,22 +186,20 @@ mod tests {
 
     #[test]
     fn summary_of_known_matches() {
-        let mut all = Aggregate::default();
-        let mut first = Aggregate::default();
-        let mut second = Aggregate::default();
         let a = stats(10.0, true, [3, 1, 0, 0, 0, 4, 1, 1, 1, 1]);
         let b = stats(20.0, false, [1, 0, 0, 1, 1, 0, 0, 0, 0, 4]);
         let c = stats(30.0, true, [0; ACTION_COUNT]);
-        for s in [&a, &b, &c] {
-            all.record(s);
-        }
-        first.record(&a);
-        second.record(&b);
-        second.record(&c);
+        let all = Aggregate::of(&a).merge(Aggregate::of(&b)).merge(Aggregate::of(&c));
+        let first = Aggregate::default().merge(Aggregate::of(&a));
+        let second = Aggregate::of(&b).merge(Aggregate::of(&c).merge(Aggregate::default()));
         let summary = all.summary();
         // Debug formatting compares the NaN rates of these point-less matches as equal.
         let merged = first.merge(second).summary();
-        assert_eq!(format!("{summary:?}"), format!("{merged:?}"), "merging equals recording");
+        assert_eq!(
+            format!("{summary:?}"),
+            format!("{merged:?}"),
+            "merging is associative and has the empty aggregate as identity"
+        );
         assert_eq!(summary.matches, 3);
         assert!((summary.win_rate - 2.0 / 3.0).abs() < 1e-12);
         assert!((summary.return_mean - 20.0).abs() < 1e-12);
