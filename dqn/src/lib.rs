@@ -1,6 +1,12 @@
-//! tennis-dqn: the paper's dueling Q-network on libtorch (tch). Parameters carry the names an
-//! equivalent PyTorch module would give them, so checkpoints load into PyTorch by name.
+//! tennis-dqn: the paper's Q-networks on libtorch (tch), action selection over the phase's valid
+//! actions, the DDQN update and its ablations, and checkpoint files.
 
+pub mod adam;
+pub mod checkpoint;
 pub mod network;
+pub mod select;
+pub mod update;
 
-pub use network::DuelingQNet;
+pub use network::{Architecture, QNetwork};
+pub use select::{epsilon_greedy_batch, greedy_action, ActionMask, GreedyPolicy};
+pub use update::{Algorithm, Batch, HostBatch, NextActions, Trainer, UpdateConfig, UpdateStats};

@@ -6,7 +6,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tennis_sim::{
-    play_out, BestOf, Match, MatchConfig, OraclePolicy, PointModel, PointObjective,
+    derive_seed, play_out, BestOf, Match, MatchConfig, OraclePolicy, PointModel, PointObjective,
     PointWinProbabilities, Policy, RandomPolicy, RewardMode, ScoringProbabilities,
 };
 
@@ -80,18 +80,6 @@ pub struct SkillResult {
     pub summary: Summary,
     /// The policy's exact values in the fatigue-free model, where the policy has them.
     pub exact: Option<Exact>,
-}
-
-/// SplitMix64: decorrelated seeds from structured inputs.
-pub fn derive_seed(parts: &[u64]) -> u64 {
-    let mut z = 0x9e37_79b9_7f4a_7c15u64;
-    for &part in parts {
-        z = (z ^ part).wrapping_add(0x9e37_79b9_7f4a_7c15);
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^= z >> 31;
-    }
-    z
 }
 
 /// Plays `config.matches` matches at `skill`, each with a policy from `make_policy(match seed)`.

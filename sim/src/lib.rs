@@ -10,6 +10,7 @@ pub mod policy;
 pub mod reward;
 pub mod rules;
 pub mod score;
+pub mod seed;
 pub mod shot;
 pub mod stats;
 pub mod tennis_match;
@@ -21,6 +22,7 @@ pub use oracle::{
 pub use policy::{play_out, Policy, RandomPolicy};
 pub use reward::{step_reward, RewardMode, ShotResult};
 pub use score::{BestOf, Player, Score};
+pub use seed::derive_seed;
 pub use shot::{shot_odds, ShotContext, ShotOdds};
 pub use stats::{MatchStats, PointSplit, PointTally};
 pub use tennis_match::{

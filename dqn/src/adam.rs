@@ -1,0 +1,130 @@
+//! Adam (PyTorch's algorithm, no weight decay) and the global gradient-norm clip, each a few
+//! operations on the network's one flat parameter buffer.
+
+use tch::Tensor;
+
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AdamConfig {
+    pub learning_rate: f64,
+    pub beta1: f64,
+    pub beta2: f64,
+    pub epsilon: f64,
+}
+
+impl Default for AdamConfig {
+    /// The paper's learning rate with PyTorch's default betas and epsilon.
+    fn default() -> AdamConfig {
+        AdamConfig { learning_rate: 5e-4, beta1: 0.9, beta2: 0.999, epsilon: 1e-8 }
+    }
+}
+
+#[derive(Debug)]
+pub struct Adam {
+    config: AdamConfig,
+    first_moment: Tensor,
+    second_moment: Tensor,
+    steps: u64,
+}
+
+impl Adam {
+    pub fn new(config: AdamConfig, parameters: &Tensor) -> Adam {
+        Adam {
+            config,
+            first_moment: parameters.zeros_like().detach(),
+            second_moment: parameters.zeros_like().detach(),
+            steps: 0,
+        }
+    }
+
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The moment buffers and step count, for checkpoints.
+    pub fn state(&self) -> (&Tensor, &Tensor, u64) {
+        (&self.first_moment, &self.second_moment, self.steps)
+    }
+
+    pub fn restore(&mut self, first_moment: &Tensor, second_moment: &Tensor, steps: u64) {
+        tch::no_grad(|| {
+            self.first_moment.copy_(first_moment);
+            self.second_moment.copy_(second_moment);
+        });
+        self.steps = steps;
+    }
+
+    /// One step on `parameters` with their accumulated gradient.
+    pub fn step(&mut self, parameters: &mut Tensor) {
+        let c = self.config;
+        self.steps += 1;
+        let t = self.steps as i32;
+        let bias_correction1 = 1.0 - c.beta1.powi(t);
+        let bias_correction2 = 1.0 - c.beta2.powi(t);
+        tch::no_grad(|| {
+            let grad = parameters.grad();
+            let _ = self.first_moment.lerp_(&grad, 1.0 - c.beta1);
+            let _ = self.second_moment.lerp_(&grad.square(), 1.0 - c.beta2);
+            let denominator = (self.second_moment.sqrt() / bias_correction2.sqrt()) + c.epsilon;
+            let step = (&self.first_moment / denominator) * (c.learning_rate / bias_correction1);
+            let _ = parameters.g_sub_(&step);
+        });
+    }
+}
+
+/// Scales the gradient so its 2-norm is at most `max_norm` (PyTorch's `clip_grad_norm_`: the
+/// factor is `max_norm / (norm + 1e-6)`, capped at 1), without a round trip to the host. Returns
+/// the norm before clipping.
+pub fn clip_grad_norm(parameters: &Tensor, max_norm: f64) -> Tensor {
+    tch::no_grad(|| {
+        let mut grad = parameters.grad();
+        let norm = grad.norm();
+        let factor = (max_norm / (&norm + 1e-6)).clamp_max(1.0);
+        let _ = grad.g_mul_(&factor);
+        norm
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tch::nn::{self, OptimizerConfig};
+    use tch::{Device, Kind};
+
+    /// The flat Adam follows libtorch's own Adam step for step on the same gradients.
+    #[test]
+    fn matches_libtorch_adam() {
+        tch::manual_seed(0);
+        let store = nn::VarStore::new(Device::Cpu);
+        let reference = store.root().randn("w", &[300], 0.0, 1.0);
+        let mut optimizer = nn::Adam::default().build(&store, 5e-4).unwrap();
+        let mut flat = reference.detach().copy().set_requires_grad(true);
+        let mut adam = Adam::new(AdamConfig::default(), &flat);
+        for step in 0..50 {
+            let target = Tensor::randn([300], (Kind::Float, Device::Cpu)) * (step as f64 + 1.0);
+            optimizer.zero_grad();
+            (&reference - &target).square().sum(Kind::Float).backward();
+            optimizer.step();
+            flat.zero_grad();
+            (&flat - &target).square().sum(Kind::Float).backward();
+            adam.step(&mut flat);
+        }
+        let difference = (&flat - &reference).abs().max().double_value(&[]);
+        assert!(difference < 1e-6, "flat Adam drifted from libtorch's by {difference}");
+        assert_eq!(adam.steps(), 50);
+    }
+
+    #[test]
+    fn clipping_caps_the_norm_and_leaves_small_gradients() {
+        let p = Tensor::zeros([4], (Kind::Float, Device::Cpu)).set_requires_grad(true);
+        (&p * Tensor::from_slice(&[3.0f32, 4.0, 0.0, 0.0])).sum(Kind::Float).backward();
+        let norm = clip_grad_norm(&p, 1.0).double_value(&[]);
+        assert!((norm - 5.0).abs() < 1e-6);
+        let clipped = p.grad();
+        assert!((clipped.norm().double_value(&[]) - 5.0 / (5.0 + 1e-6)).abs() < 1e-6);
+        assert!((clipped.double_value(&[0]) - 0.6).abs() < 1e-5);
+        let q = Tensor::zeros([2], (Kind::Float, Device::Cpu)).set_requires_grad(true);
+        (&q * Tensor::from_slice(&[0.3f32, 0.4])).sum(Kind::Float).backward();
+        let _ = clip_grad_norm(&q, 1.0);
+        assert!((q.grad().double_value(&[1]) - 0.4).abs() < 1e-7, "a small gradient stays");
+    }
+}

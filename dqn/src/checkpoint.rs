@@ -1,0 +1,228 @@
+//! Checkpoint files. A checkpoint is a directory: `online.safetensors` and `target.safetensors`
+//! (tensors named as PyTorch names them, so `load_state_dict` takes them as they are),
+//! `optimizer.safetensors` (Adam's moments and the replay buffer's contents), and
+//! `checkpoint.json`, the sidecar with the architecture, the progress and whatever the trainer
+//! stores. The directory is written under a temporary name and renamed, so a reader never sees
+//! half of one.
+
+use crate::network::{Architecture, QNetwork};
+use serde::{de::DeserializeOwned, Serialize};
+use std::path::{Path, PathBuf};
+use tch::Tensor;
+use thiserror::Error;
+
+pub const ONLINE_FILE: &str = "online.safetensors";
+pub const TARGET_FILE: &str = "target.safetensors";
+pub const STATE_FILE: &str = "optimizer.safetensors";
+pub const SIDECAR_FILE: &str = "checkpoint.json";
+/// Bumped whenever the files change meaning.
+pub const CHECKPOINT_FORMAT: u32 = 1;
+
+#[derive(Debug, Error)]
+pub enum CheckpointError {
+    #[error("checkpoint {path}: {message}")]
+    Invalid { path: PathBuf, message: String },
+    #[error("checkpoint {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+}
+
+fn invalid(path: &Path, message: impl Into<String>) -> CheckpointError {
+    CheckpointError::Invalid { path: path.to_path_buf(), message: message.into() }
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {
+    move |source| CheckpointError::Io { path: path.to_path_buf(), source }
+}
+
+/// The sidecar: the format, the architecture and the trainer's own record.
+#[derive(Debug, Serialize, serde::Deserialize)]
+pub struct Sidecar<T> {
+    pub format: u32,
+    pub architecture: Architecture,
+    pub parameter_count: i64,
+    pub has_target: bool,
+    #[serde(flatten)]
+    pub record: T,
+}
+
+pub struct CheckpointContents<'a, T> {
+    pub online: &'a QNetwork,
+    pub target: Option<&'a QNetwork>,
+    /// Further named tensors (optimizer state, replay buffer).
+    pub state: Vec<(String, Tensor)>,
+    pub record: &'a T,
+}
+
+/// Writes a checkpoint directory atomically (temporary directory, then rename).
+pub fn save<T: Serialize>(
+    directory: &Path,
+    contents: &CheckpointContents<'_, T>,
+) -> Result<(), CheckpointError> {
+    let parent = directory.parent().ok_or_else(|| invalid(directory, "has no parent directory"))?;
+    std::fs::create_dir_all(parent).map_err(io(parent))?;
+    let name = directory.file_name().ok_or_else(|| invalid(directory, "has no name"))?;
+    let staging = parent.join(format!(".{}.partial", name.to_string_lossy()));
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging).map_err(io(&staging))?;
+    }
+    std::fs::create_dir_all(&staging).map_err(io(&staging))?;
+    let write_network = |network: &QNetwork, file: &str| {
+        let path = staging.join(file);
+        Tensor::write_safetensors(&network.named_parameters(), &path)
+            .map_err(|e| invalid(&path, e.to_string()))
+    };
+    write_network(contents.online, ONLINE_FILE)?;
+    if let Some(target) = contents.target {
+        write_network(target, TARGET_FILE)?;
+    }
+    let state_path = staging.join(STATE_FILE);
+    Tensor::write_safetensors(&contents.state, &state_path)
+        .map_err(|e| invalid(&state_path, e.to_string()))?;
+    let sidecar = Sidecar {
+        format: CHECKPOINT_FORMAT,
+        architecture: contents.online.architecture(),
+        parameter_count: contents.online.architecture().parameter_count(),
+        has_target: contents.target.is_some(),
+        record: contents.record,
+    };
+    let sidecar_path = staging.join(SIDECAR_FILE);
+    let json =
+        serde_json::to_vec_pretty(&sidecar).map_err(|e| invalid(&sidecar_path, e.to_string()))?;
+    std::fs::write(&sidecar_path, json).map_err(io(&sidecar_path))?;
+    if directory.exists() {
+        std::fs::remove_dir_all(directory).map_err(io(directory))?;
+    }
+    std::fs::rename(&staging, directory).map_err(io(directory))?;
+    Ok(())
+}
+
+/// Reads the sidecar of a checkpoint directory.
+pub fn read_sidecar<T: DeserializeOwned>(directory: &Path) -> Result<Sidecar<T>, CheckpointError> {
+    let path = directory.join(SIDECAR_FILE);
+    let bytes = std::fs::read(&path).map_err(io(&path))?;
+    let sidecar: Sidecar<T> = serde_json::from_slice(&bytes)
+        .map_err(|e| invalid(&path, format!("unreadable sidecar: {e}")))?;
+    if sidecar.format != CHECKPOINT_FORMAT {
+        return Err(invalid(
+            &path,
+            format!("format {} (this build reads {CHECKPOINT_FORMAT})", sidecar.format),
+        ));
+    }
+    if sidecar.parameter_count != sidecar.architecture.parameter_count() {
+        return Err(invalid(&path, "parameter count does not match the architecture"));
+    }
+    Ok(sidecar)
+}
+
+/// Loads a network file into `network`, checking every name, shape and value.
+pub fn load_network(path: &Path, network: &mut QNetwork) -> Result<(), CheckpointError> {
+    let tensors = Tensor::read_safetensors(path)
+        .map_err(|e| invalid(path, format!("not a safetensors file: {e}")))?;
+    let mut by_name: std::collections::HashMap<String, Tensor> = tensors.into_iter().collect();
+    let mut flat = Vec::with_capacity(network.architecture().parameter_count() as usize);
+    for slot in network.layout().to_vec() {
+        let tensor = by_name.remove(slot.name).ok_or_else(|| {
+            invalid(
+                path,
+                format!("missing tensor {} for a {:?} network", slot.name, network.architecture()),
+            )
+        })?;
+        if tensor.size() != slot.shape {
+            return Err(invalid(
+                path,
+                format!("{} has shape {:?}, expected {:?}", slot.name, tensor.size(), slot.shape),
+            ));
+        }
+        flat.extend(crate::network::host_floats(&tensor.to_kind(tch::Kind::Float)));
+    }
+    if let Some(extra) = by_name.keys().next() {
+        return Err(invalid(
+            path,
+            format!("unexpected tensor {extra}: not a {:?} network", network.architecture()),
+        ));
+    }
+    network.load_flat(&flat).map_err(|message| invalid(path, message))
+}
+
+/// Loads the further named tensors of a checkpoint.
+pub fn load_state(
+    directory: &Path,
+) -> Result<std::collections::HashMap<String, Tensor>, CheckpointError> {
+    let path = directory.join(STATE_FILE);
+    let tensors = Tensor::read_safetensors(&path)
+        .map_err(|e| invalid(&path, format!("not a safetensors file: {e}")))?;
+    Ok(tensors.into_iter().collect())
+}
+
+/// A greedy-evaluation network from a checkpoint directory or its `online.safetensors`.
+pub fn load_online_network(path: &Path) -> Result<QNetwork, CheckpointError> {
+    let directory = if path.is_dir() { path } else { path.parent().unwrap_or(Path::new(".")) };
+    let sidecar: Sidecar<serde_json::Value> = read_sidecar(directory)?;
+    let mut network = QNetwork::new(sidecar.architecture, tch::Device::Cpu);
+    load_network(&directory.join(ONLINE_FILE), &mut network)?;
+    Ok(network)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tch::Device;
+
+    #[derive(Debug, Serialize, serde::Deserialize, PartialEq)]
+    struct Progress {
+        matches: u64,
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("tennis-dqn-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    #[test]
+    fn round_trip_and_refusals() {
+        tch::manual_seed(3);
+        let online = QNetwork::new(Architecture::Dueling, Device::Cpu);
+        let target = QNetwork::new(Architecture::Dueling, Device::Cpu);
+        let root = scratch("round-trip");
+        let directory = root.join("match-00100");
+        let state = vec![("adam.steps".to_string(), Tensor::from_slice(&[7i64]))];
+        save(
+            &directory,
+            &CheckpointContents {
+                online: &online,
+                target: Some(&target),
+                state,
+                record: &Progress { matches: 100 },
+            },
+        )
+        .unwrap();
+        let sidecar: Sidecar<Progress> = read_sidecar(&directory).unwrap();
+        assert_eq!(sidecar.record, Progress { matches: 100 });
+        assert!(sidecar.has_target);
+        let loaded = load_online_network(&directory.join(ONLINE_FILE)).unwrap();
+        assert_eq!(loaded.to_flat_vec(), online.to_flat_vec());
+        let mut target_again = QNetwork::new(Architecture::Dueling, Device::Cpu);
+        load_network(&directory.join(TARGET_FILE), &mut target_again).unwrap();
+        assert_eq!(target_again.to_flat_vec(), target.to_flat_vec());
+        assert_eq!(load_state(&directory).unwrap()["adam.steps"].int64_value(&[0]), 7);
+        assert!(!root.join(".match-00100.partial").exists());
+
+        // A network file of another architecture is refused by name.
+        let mut plain = QNetwork::new(Architecture::Plain, Device::Cpu);
+        let message =
+            load_network(&directory.join(ONLINE_FILE), &mut plain).unwrap_err().to_string();
+        assert!(message.contains("missing tensor out.weight"), "{message}");
+        // A truncated file is refused.
+        let online_path = directory.join(ONLINE_FILE);
+        let bytes = std::fs::read(&online_path).unwrap();
+        std::fs::write(&online_path, &bytes[..bytes.len() / 2]).unwrap();
+        let message = load_online_network(&online_path).unwrap_err().to_string();
+        assert!(message.contains("not a safetensors file"), "{message}");
+        // A broken sidecar is refused.
+        std::fs::write(directory.join(SIDECAR_FILE), b"{\"format\": 1").unwrap();
+        let message = load_online_network(&directory).unwrap_err().to_string();
+        assert!(message.contains("unreadable sidecar"), "{message}");
+        std::fs::remove_dir_all(&root).unwrap();
+    }
+}

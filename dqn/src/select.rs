@@ -1,0 +1,122 @@
+//! Action selection over the phase's valid actions only: greedy, or epsilon-greedy with a seeded
+//! generator, for one state or a batch (one forward pass for the whole batch).
+
+use crate::network::QNetwork;
+use rand::Rng;
+use tennis_sim::{Action, Match, Policy, ACTION_COUNT};
+
+pub type ActionMask = [bool; ACTION_COUNT];
+
+/// The valid action with the highest Q-value (the lowest id among equals).
+pub fn greedy_action(q_values: &[f32], mask: &ActionMask) -> Action {
+    let mut best: Option<(usize, f32)> = None;
+    for (id, (&q, &valid)) in q_values.iter().zip(mask).enumerate() {
+        if valid && best.is_none_or(|(_, b)| q > b) {
+            best = Some((id, q));
+        }
+    }
+    let (id, _) = best.expect("a phase has at least one valid action");
+    Action::from_id(id).expect("ten action ids")
+}
+
+/// A uniformly random valid action.
+pub fn random_action(mask: &ActionMask, rng: &mut impl Rng) -> Action {
+    let valid = mask.iter().filter(|&&v| v).count();
+    let pick = rng.random_range(0..valid);
+    let id = mask.iter().enumerate().filter(|(_, &v)| v).nth(pick).map(|(id, _)| id);
+    Action::from_id(id.expect("pick < valid")).expect("ten action ids")
+}
+
+/// Epsilon-greedy actions for a batch of observations (rows of 18 floats) and their masks. Each
+/// row draws its exploration coin first; the network runs only if some row exploits.
+pub fn epsilon_greedy_batch(
+    network: &QNetwork,
+    observations: &[f32],
+    masks: &[ActionMask],
+    epsilon: f64,
+    rng: &mut impl Rng,
+) -> Vec<Action> {
+    let explore: Vec<bool> = masks.iter().map(|_| rng.random::<f64>() < epsilon).collect();
+    let q = if explore.iter().all(|&e| e) { Vec::new() } else { network.q_values(observations) };
+    masks
+        .iter()
+        .zip(explore)
+        .enumerate()
+        .map(|(row, (mask, explore))| {
+            if explore {
+                random_action(mask, rng)
+            } else {
+                greedy_action(&q[row * ACTION_COUNT..(row + 1) * ACTION_COUNT], mask)
+            }
+        })
+        .collect()
+}
+
+/// The greedy policy of a network (epsilon 0), for evaluation.
+pub struct GreedyPolicy {
+    network: QNetwork,
+}
+
+impl GreedyPolicy {
+    pub fn new(network: QNetwork) -> GreedyPolicy {
+        GreedyPolicy { network }
+    }
+}
+
+impl Policy for GreedyPolicy {
+    fn select_action(&mut self, state: &Match) -> Action {
+        let q = self.network.q_values(&state.observation());
+        greedy_action(&q, &state.action_mask())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::Architecture;
+    use rand::SeedableRng;
+    use rand_xoshiro::Xoshiro256PlusPlus;
+    use tennis_sim::Phase;
+
+    #[test]
+    fn greedy_ignores_invalid_actions() {
+        let q = [9.0, 1.0, 2.0, 8.0, 0.5, 0.7, -1.0, -0.5, -3.0, -0.5];
+        assert_eq!(greedy_action(&q, &Phase::Serve.mask()), Action::ServeFlatWide);
+        assert_eq!(greedy_action(&q, &Phase::Return.mask()), Action::ReturnAggressive);
+        // Ties go to the lowest id.
+        assert_eq!(greedy_action(&q, &Phase::Rally.mask()), Action::RallyNeutral);
+    }
+
+    #[test]
+    fn random_actions_are_uniform_over_the_valid_ones() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        let mut counts = [0u32; ACTION_COUNT];
+        let draws = 40_000;
+        for _ in 0..draws {
+            counts[random_action(&Phase::Rally.mask(), &mut rng).id()] += 1;
+        }
+        assert_eq!(counts[..6].iter().sum::<u32>(), 0);
+        // Each of four has p = 0.25: standard error of a count is sqrt(40000 * 0.1875) = 87.
+        for &c in &counts[6..] {
+            assert!((c as f64 - 10_000.0).abs() < 4.5 * 87.0, "{counts:?}");
+        }
+    }
+
+    #[test]
+    fn epsilon_zero_is_greedy_and_epsilon_one_is_random() {
+        tch::manual_seed(1);
+        let net = QNetwork::new(Architecture::Dueling, tch::Device::Cpu);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        let observations: Vec<f32> = (0..64 * 18).map(|i| ((i * 7) % 11) as f32 / 3.0).collect();
+        let masks: Vec<ActionMask> = (0..64).map(|i| Phase::ALL[i % 3].mask()).collect();
+        let q = net.q_values(&observations);
+        let greedy = epsilon_greedy_batch(&net, &observations, &masks, 0.0, &mut rng);
+        for (row, action) in greedy.iter().enumerate() {
+            assert_eq!(*action, greedy_action(&q[row * 10..row * 10 + 10], &masks[row]));
+        }
+        // With epsilon 1 every action is valid for its row and the choices vary.
+        let random = epsilon_greedy_batch(&net, &observations, &masks, 1.0, &mut rng);
+        assert!(random.iter().zip(&masks).all(|(a, m)| m[a.id()]));
+        assert_ne!(random, greedy);
+    }
+}
