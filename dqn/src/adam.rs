@@ -53,17 +53,16 @@ impl Adam {
         self.steps = steps;
     }
 
-    /// One step on `parameters` with their accumulated gradient.
-    pub fn step(&mut self, parameters: &mut Tensor) {
+    /// One step on `parameters` along `gradient` (same shape).
+    pub fn step(&mut self, parameters: &mut Tensor, gradient: &Tensor) {
         let c = self.config;
         self.steps += 1;
         let t = self.steps as i32;
         let bias_correction1 = 1.0 - c.beta1.powi(t);
         let bias_correction2 = 1.0 - c.beta2.powi(t);
         tch::no_grad(|| {
-            let grad = parameters.grad();
-            let _ = self.first_moment.lerp_(&grad, 1.0 - c.beta1);
-            let _ = self.second_moment.lerp_(&grad.square(), 1.0 - c.beta2);
+            let _ = self.first_moment.lerp_(gradient, 1.0 - c.beta1);
+            let _ = self.second_moment.lerp_(&gradient.square(), 1.0 - c.beta2);
             let denominator = (self.second_moment.sqrt() / bias_correction2.sqrt()) + c.epsilon;
             let step = (&self.first_moment / denominator) * (c.learning_rate / bias_correction1);
             let _ = parameters.g_sub_(&step);
@@ -71,15 +70,14 @@ impl Adam {
     }
 }
 
-/// Scales the gradient so its 2-norm is at most `max_norm` (PyTorch's `clip_grad_norm_`: the
-/// factor is `max_norm / (norm + 1e-6)`, capped at 1), without a round trip to the host. Returns
-/// the norm before clipping.
-pub fn clip_grad_norm(parameters: &Tensor, max_norm: f64) -> Tensor {
+/// Scales `gradient` in place so its 2-norm is at most `max_norm` (PyTorch's `clip_grad_norm_`:
+/// the factor is `max_norm / (norm + 1e-6)`, capped at 1), without a round trip to the host.
+/// Returns the norm before clipping.
+pub fn clip_grad_norm(gradient: &mut Tensor, max_norm: f64) -> Tensor {
     tch::no_grad(|| {
-        let mut grad = parameters.grad();
-        let norm = grad.norm();
+        let norm = gradient.norm();
         let factor = (max_norm / (&norm + 1e-6)).clamp_max(1.0);
-        let _ = grad.g_mul_(&factor);
+        let _ = gradient.g_mul_(&factor);
         norm
     })
 }
@@ -106,7 +104,8 @@ mod tests {
             optimizer.step();
             flat.zero_grad();
             (&flat - &target).square().sum(Kind::Float).backward();
-            adam.step(&mut flat);
+            let gradient = flat.grad();
+            adam.step(&mut flat, &gradient);
         }
         let difference = (&flat - &reference).abs().max().double_value(&[]);
         assert!(difference < 1e-6, "flat Adam drifted from libtorch's by {difference}");
@@ -115,16 +114,13 @@ mod tests {
 
     #[test]
     fn clipping_caps_the_norm_and_leaves_small_gradients() {
-        let p = Tensor::zeros([4], (Kind::Float, Device::Cpu)).set_requires_grad(true);
-        (&p * Tensor::from_slice(&[3.0f32, 4.0, 0.0, 0.0])).sum(Kind::Float).backward();
-        let norm = clip_grad_norm(&p, 1.0).double_value(&[]);
+        let mut large = Tensor::from_slice(&[3.0f32, 4.0, 0.0, 0.0]);
+        let norm = clip_grad_norm(&mut large, 1.0).double_value(&[]);
         assert!((norm - 5.0).abs() < 1e-6);
-        let clipped = p.grad();
-        assert!((clipped.norm().double_value(&[]) - 5.0 / (5.0 + 1e-6)).abs() < 1e-6);
-        assert!((clipped.double_value(&[0]) - 0.6).abs() < 1e-5);
-        let q = Tensor::zeros([2], (Kind::Float, Device::Cpu)).set_requires_grad(true);
-        (&q * Tensor::from_slice(&[0.3f32, 0.4])).sum(Kind::Float).backward();
-        let _ = clip_grad_norm(&q, 1.0);
-        assert!((q.grad().double_value(&[1]) - 0.4).abs() < 1e-7, "a small gradient stays");
+        assert!((large.norm().double_value(&[]) - 5.0 / (5.0 + 1e-6)).abs() < 1e-6);
+        assert!((large.double_value(&[0]) - 0.6).abs() < 1e-5);
+        let mut small = Tensor::from_slice(&[0.3f32, 0.4]);
+        let _ = clip_grad_norm(&mut small, 1.0);
+        assert!((small.double_value(&[1]) - 0.4).abs() < 1e-7, "a small gradient stays");
     }
 }

@@ -1,6 +1,8 @@
 //! The Q-networks, with all parameters in one flat buffer (so the optimiser and the gradient clip
 //! are a handful of operations on one tensor, not a dozen on twelve) and named as the equivalent
-//! PyTorch module would name them, so a checkpoint loads into PyTorch by name.
+//! PyTorch module would name them, so a checkpoint loads into PyTorch by name. The backward pass
+//! is written out by hand into a flat gradient buffer of the same layout: for a network this
+//! small, libtorch's autograd bookkeeping costs more than the arithmetic.
 //!
 //! - `Architecture::Dueling`, the paper's: 18 -> 128 -> ReLU -> 128 -> ReLU, then a value stream
 //!   128 -> 64 -> ReLU -> 1 and an advantage stream 128 -> 64 -> ReLU -> 10, combined as
@@ -83,6 +85,17 @@ impl Architecture {
     }
 }
 
+/// What the forward pass keeps for the backward pass.
+#[derive(Debug)]
+pub struct Activations {
+    pub observations: Tensor,
+    pub hidden1: Tensor,
+    pub hidden2: Tensor,
+    /// Both dueling streams after their ReLU, value first (dueling only).
+    pub streams: Option<Tensor>,
+    pub q_values: Tensor,
+}
+
 /// A Q-network: the architecture and its flat parameter buffer.
 #[derive(Debug)]
 pub struct QNetwork {
@@ -119,11 +132,6 @@ impl QNetwork {
         &self.parameters
     }
 
-    /// Marks the parameters as trainable (the online network) or not (a target network).
-    pub fn set_trainable(&mut self, trainable: bool) {
-        self.parameters = self.parameters.detach().set_requires_grad(trainable);
-    }
-
     pub fn device(&self) -> Device {
         self.parameters.device()
     }
@@ -154,37 +162,96 @@ impl QNetwork {
 
     /// Q-values `[B, 10]` for observations `[B, 18]`.
     pub fn forward(&self, observations: &Tensor) -> Tensor {
+        self.forward_saving(observations).q_values
+    }
+
+    /// The forward pass, keeping what the backward pass needs.
+    pub fn forward_saving(&self, observations: &Tensor) -> Activations {
         let p = self.views();
-        let hidden =
-            observations.linear(&p[0], Some(&p[1])).relu().linear(&p[2], Some(&p[3])).relu();
-        match self.architecture {
-            Architecture::Plain => hidden.linear(&p[4], Some(&p[5])),
+        let hidden1 = observations.linear(&p[0], Some(&p[1])).relu();
+        let hidden2 = hidden1.linear(&p[2], Some(&p[3])).relu();
+        let (q_values, streams) = match self.architecture {
+            Architecture::Plain => (hidden2.linear(&p[4], Some(&p[5])), None),
             Architecture::Dueling => {
-                // value_fc and adv_fc run as one layer: their weights, and their biases, are
-                // adjacent in the buffer.
-                let streams_weight = Tensor::cat(&[&p[4], &p[5]], 0);
-                let streams_bias = Tensor::cat(&[&p[6], &p[7]], 0);
-                let streams = hidden.linear(&streams_weight, Some(&streams_bias)).relu();
+                // value_fc and adv_fc run as one 128 -> 128 layer: their weights, and their
+                // biases, are adjacent in the buffer.
+                let streams =
+                    hidden2.linear(&self.stream_weight(), Some(&self.stream_bias())).relu();
                 let value = streams.narrow(1, 0, STREAM_UNITS).linear(&p[8], Some(&p[9]));
                 let advantage =
                     streams.narrow(1, STREAM_UNITS, STREAM_UNITS).linear(&p[10], Some(&p[11]));
                 let centred = &advantage - advantage.mean_dim(1, true, Kind::Float);
-                centred + value
+                (centred + value, Some(streams))
             }
+        };
+        Activations {
+            observations: observations.shallow_clone(),
+            hidden1,
+            hidden2,
+            streams,
+            q_values,
         }
     }
 
-    /// Value and advantage streams of the dueling network, for inspection and tests.
-    pub fn dueling_streams(&self, observations: &Tensor) -> Option<(Tensor, Tensor)> {
-        if self.architecture != Architecture::Dueling {
-            return None;
-        }
+    /// The two dueling streams' first layers as one `[128, 128]` weight and `[128]` bias.
+    fn stream_weight(&self) -> Tensor {
+        self.parameters
+            .narrow(0, self.layout[4].offset, 2 * STREAM_UNITS * HIDDEN_UNITS)
+            .view([2 * STREAM_UNITS, HIDDEN_UNITS])
+    }
+
+    fn stream_bias(&self) -> Tensor {
+        self.parameters.narrow(0, self.layout[6].offset, 2 * STREAM_UNITS)
+    }
+
+    /// Writes d(loss)/d(parameters) into `gradient` (flat, this network's layout), given the
+    /// saved activations and d(loss)/d(Q-values).
+    pub fn backward(&self, saved: &Activations, q_gradient: &Tensor, gradient: &Tensor) {
         let p = self.views();
-        let hidden =
-            observations.linear(&p[0], Some(&p[1])).relu().linear(&p[2], Some(&p[3])).relu();
-        let value = hidden.linear(&p[4], Some(&p[6])).relu().linear(&p[8], Some(&p[9]));
-        let advantage = hidden.linear(&p[5], Some(&p[7])).relu().linear(&p[10], Some(&p[11]));
-        Some((value, advantage))
+        let g: Vec<Tensor> = self
+            .layout
+            .iter()
+            .map(|slot| gradient.narrow(0, slot.offset, slot.numel()).view(slot.shape.as_slice()))
+            .collect();
+        // A linear layer y = x W^T + b: dW = dy^T x, db = sum over rows of dy, dx = dy W.
+        let linear = |dy: &Tensor, x: &Tensor, weight_grad: &Tensor, bias_grad: &Tensor| {
+            let _ = dy.tr().mm_out(weight_grad, x);
+            let _ = dy.sum_intlist_out(bias_grad, 0, false, Kind::Float);
+        };
+        let hidden2_gradient = match (self.architecture, &saved.streams) {
+            (Architecture::Plain, None) => {
+                linear(q_gradient, &saved.hidden2, &g[4], &g[5]);
+                q_gradient.mm(&p[4])
+            }
+            (Architecture::Dueling, Some(streams)) => {
+                // Q = V + A - mean(A): dV = sum over actions of dQ, dA = dQ - mean(dQ).
+                let value_gradient = q_gradient.sum_dim_intlist(1, true, Kind::Float);
+                let advantage_gradient = q_gradient - q_gradient.mean_dim(1, true, Kind::Float);
+                linear(&value_gradient, &streams.narrow(1, 0, STREAM_UNITS), &g[8], &g[9]);
+                linear(
+                    &advantage_gradient,
+                    &streams.narrow(1, STREAM_UNITS, STREAM_UNITS),
+                    &g[10],
+                    &g[11],
+                );
+                let stream_gradient =
+                    Tensor::cat(&[value_gradient.mm(&p[8]), advantage_gradient.mm(&p[10])], 1);
+                let stream_gradient = streams.threshold_backward(&stream_gradient, 0.0);
+                let weight = gradient
+                    .narrow(0, self.layout[4].offset, 2 * STREAM_UNITS * HIDDEN_UNITS)
+                    .view([2 * STREAM_UNITS, HIDDEN_UNITS]);
+                let bias = gradient.narrow(0, self.layout[6].offset, 2 * STREAM_UNITS);
+                linear(&stream_gradient, &saved.hidden2, &weight, &bias);
+                stream_gradient.mm(&self.stream_weight())
+            }
+            (architecture, streams) => {
+                unreachable!("{architecture:?} saved streams: {}", streams.is_some())
+            }
+        };
+        let hidden2_gradient = saved.hidden2.threshold_backward(&hidden2_gradient, 0.0);
+        linear(&hidden2_gradient, &saved.hidden1, &g[2], &g[3]);
+        let hidden1_gradient = saved.hidden1.threshold_backward(&hidden2_gradient.mm(&p[2]), 0.0);
+        linear(&hidden1_gradient, &saved.observations, &g[0], &g[1]);
     }
 
     /// Q-values for a batch of observations given as rows of floats, copied out to the host.
@@ -282,21 +349,65 @@ mod tests {
         }
     }
 
+    /// The network written with plain tensor operations on its named parameters, under autograd.
+    fn reference_forward(net: &QNetwork, parameters: &Tensor, x: &Tensor) -> Tensor {
+        let sizes: Vec<i64> = net.layout().iter().map(ParameterSlot::numel).collect();
+        let p: Vec<Tensor> = parameters
+            .split_with_sizes(&sizes, 0)
+            .into_iter()
+            .zip(net.layout())
+            .map(|(t, slot)| t.view(slot.shape.as_slice()))
+            .collect();
+        let dense = |x: &Tensor, w: &Tensor, b: &Tensor| x.matmul(&w.tr()) + b;
+        let h = dense(&dense(x, &p[0], &p[1]).relu(), &p[2], &p[3]).relu();
+        match net.architecture() {
+            Architecture::Plain => dense(&h, &p[4], &p[5]),
+            Architecture::Dueling => {
+                let value = dense(&dense(&h, &p[4], &p[6]).relu(), &p[8], &p[9]);
+                let advantage = dense(&dense(&h, &p[5], &p[7]).relu(), &p[10], &p[11]);
+                &value + &advantage - advantage.mean_dim(1, true, Kind::Float)
+            }
+        }
+    }
+
     #[test]
-    fn forward_combines_the_streams_as_dueling() {
+    fn forward_and_hand_written_backward_match_autograd() {
+        for architecture in [Architecture::Dueling, Architecture::Plain] {
+            let net = network(architecture);
+            let x = Tensor::randn([64, OBSERVATIONS], (Kind::Float, Device::Cpu)) * 3.0;
+            let parameters = net.parameters().detach().copy().set_requires_grad(true);
+            let reference = reference_forward(&net, &parameters, &x);
+            let saved = net.forward_saving(&x);
+            assert!(
+                saved.q_values.allclose(&reference, 1e-5, 1e-5, false),
+                "{architecture:?} forward"
+            );
+            // An arbitrary upstream gradient, as a loss would give.
+            let upstream = Tensor::randn([64, ACTIONS], (Kind::Float, Device::Cpu));
+            (&reference * &upstream).sum(Kind::Float).backward();
+            let gradient = net.parameters().zeros_like();
+            net.backward(&saved, &upstream, &gradient);
+            let autograd = parameters.grad();
+            let error = (&gradient - &autograd).abs().max().double_value(&[]);
+            let scale = autograd.abs().max().double_value(&[]);
+            assert!(
+                error < 1e-4 * scale,
+                "{architecture:?}: gradient differs by {error} (scale {scale})"
+            );
+        }
+    }
+
+    #[test]
+    fn dueling_q_centres_the_advantages() {
         let net = network(Architecture::Dueling);
-        let observations = Tensor::randn([64, OBSERVATIONS], (Kind::Float, Device::Cpu)) * 3.0;
-        let q = net.forward(&observations);
-        assert_eq!(q.size(), vec![64, ACTIONS]);
-        let (value, advantage) = net.dueling_streams(&observations).unwrap();
-        assert_eq!(value.size(), vec![64, 1]);
-        // The mean over actions of Q is V, and Q - V is A - mean(A).
-        assert!(q.mean_dim(1, true, Kind::Float).allclose(&value, 1e-5, 1e-5, false));
-        let centred = &advantage - advantage.mean_dim(1, true, Kind::Float);
-        assert!((&q - &value).allclose(&centred, 1e-5, 1e-5, false));
-        // One observation alone gives the same Q-values as inside the batch.
-        let single = net.forward(&observations.narrow(0, 5, 1));
-        assert!(single.allclose(&q.narrow(0, 5, 1), 1e-5, 1e-6, false));
+        let x = Tensor::randn([32, OBSERVATIONS], (Kind::Float, Device::Cpu));
+        let saved = net.forward_saving(&x);
+        let p: Vec<Tensor> = net.named_parameters().into_iter().map(|(_, t)| t).collect();
+        let streams = saved.streams.as_ref().unwrap();
+        let value = streams.narrow(1, 0, 64).matmul(&p[8].tr()) + &p[9];
+        // The mean over actions of Q is V.
+        assert!(saved.q_values.mean_dim(1, true, Kind::Float).allclose(&value, 1e-5, 1e-5, false));
+        assert_eq!(saved.q_values.size(), vec![32, ACTIONS]);
     }
 
     #[test]
@@ -308,7 +419,7 @@ mod tests {
             x.matmul(&p[0].tr()).g_add(&p[1]).relu().matmul(&p[2].tr()).g_add(&p[3]).relu();
         let expected = expected.matmul(&p[4].tr()).g_add(&p[5]);
         assert!(net.forward(&x).allclose(&expected, 1e-5, 1e-6, false));
-        assert!(net.dueling_streams(&x).is_none());
+        assert!(net.forward_saving(&x).streams.is_none());
     }
 
     #[test]

@@ -195,21 +195,23 @@ pub struct Trainer {
     online: QNetwork,
     target: Option<QNetwork>,
     optimizer: Adam,
+    /// d(loss)/d(online parameters), flat, reused by every update.
+    gradient: Tensor,
 }
 
 impl Trainer {
     /// Fresh networks (seed libtorch first for reproducible initial weights); the target network
     /// starts as a copy of the online one.
     pub fn new(config: UpdateConfig, device: Device) -> Trainer {
-        let mut online = QNetwork::new(config.algorithm.architecture(), device);
-        online.set_trainable(true);
+        let online = QNetwork::new(config.algorithm.architecture(), device);
         let target = config.algorithm.uses_target_network().then(|| {
             let mut target = QNetwork::new(config.algorithm.architecture(), device);
             target.copy_from(&online);
             target
         });
         let optimizer = Adam::new(config.adam, online.parameters());
-        Trainer { config, online, target, optimizer }
+        let gradient = online.parameters().zeros_like();
+        Trainer { config, online, target, optimizer, gradient }
     }
 
     pub fn config(&self) -> &UpdateConfig {
@@ -273,23 +275,182 @@ impl Trainer {
         }
     }
 
-    /// One gradient step on a batch.
+    /// One gradient step on a batch: Huber loss between Q(s, a) and the bootstrapped targets,
+    /// its gradient by the network's own backward pass, clip, Adam.
     pub fn update(&mut self, batch: &Batch) -> UpdateStats {
-        let targets = tch::no_grad(|| {
+        flush_denormals_on_this_thread();
+        tch::no_grad(|| {
             let bootstrap = self.next_values(batch) * (1.0 - &batch.terminated) * self.config.gamma;
-            &batch.rewards + bootstrap
+            let targets = &batch.rewards + bootstrap;
+            let saved = self.online.forward_saving(&batch.observations);
+            let actions = batch.actions.unsqueeze(1);
+            let predicted = saved.q_values.gather(1, &actions, false).squeeze_dim(1);
+            let beta = self.config.huber_beta;
+            let loss = predicted.smooth_l1_loss(&targets, Reduction::Mean, beta);
+            // d(mean smooth-L1)/d(predicted) = clamp((predicted - target) / beta, -1, 1) / B.
+            let rows = predicted.size()[0] as f64;
+            let loss_gradient = ((&predicted - &targets) / beta).clamp(-1.0, 1.0) / rows;
+            let q_gradient =
+                saved.q_values.zeros_like().scatter(1, &actions, &loss_gradient.unsqueeze(1));
+            self.online.backward(&saved, &q_gradient, &self.gradient);
+            let grad_norm = clip_grad_norm(&mut self.gradient, self.config.max_grad_norm);
+            let mut parameters = self.online.parameters().shallow_clone();
+            self.optimizer.step(&mut parameters, &self.gradient);
+            UpdateStats { loss: loss.double_value(&[]), grad_norm: grad_norm.double_value(&[]) }
+        })
+    }
+}
+
+/// Treats subnormal floats as zero on the calling thread, as `torch.set_flush_denormal(True)`
+/// does. As training converges, Adam's second moments and some gradients sink into the subnormal
+/// range, where x86 arithmetic is many times slower; the values flushed are below 1.2e-38.
+pub fn flush_denormals_on_this_thread() {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: setting the flush-to-zero (bit 15) and denormals-are-zero (bit 6) flags of MXCSR
+    // changes only how subnormal results and inputs are rounded.
+    #[allow(deprecated)]
+    unsafe {
+        use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
+        _mm_setcsr(_mm_getcsr() | 0x8040);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tennis_sim::Phase;
+
+    fn batch(rows: usize) -> HostBatch {
+        let mut host = HostBatch::with_capacity(rows);
+        for row in 0..rows {
+            let observation: Vec<f32> =
+                (0..OBSERVATION_SIZE).map(|i| ((row * 7 + i * 3) % 5) as f32).collect();
+            let next: Vec<f32> =
+                (0..OBSERVATION_SIZE).map(|i| ((row * 5 + i) % 4) as f32).collect();
+            let phase = Phase::ALL[row % 3];
+            let action = phase.actions()[row % phase.actions().len()].id();
+            host.push(
+                &observation,
+                action,
+                (row % 5) as f32 - 1.5,
+                &next,
+                &Phase::ALL[(row + 1) % 3].mask(),
+                row % 9 == 0,
+            );
+        }
+        host
+    }
+
+    /// The same update written with autograd and libtorch's optimiser pieces, for comparison.
+    fn reference_update(trainer: &Trainer, batch: &Batch) -> (f64, Tensor) {
+        let targets = tch::no_grad(|| {
+            &batch.rewards
+                + trainer.next_values(batch) * (1.0 - &batch.terminated) * trainer.config.gamma
         });
-        let predicted = self
-            .online
-            .forward(&batch.observations)
-            .gather(1, &batch.actions.unsqueeze(1), false)
-            .squeeze_dim(1);
-        let loss = predicted.smooth_l1_loss(&targets, Reduction::Mean, self.config.huber_beta);
-        let mut parameters = self.online.parameters().shallow_clone();
-        parameters.zero_grad();
+        let parameters = trainer.online.parameters().detach().copy().set_requires_grad(true);
+        let mut shadow = QNetwork::new(trainer.online.architecture(), Device::Cpu);
+        shadow.load_flat(&trainer.online.to_flat_vec()).unwrap();
+        // Rebuild the forward on `parameters` through the network's own slots.
+        let sizes: Vec<i64> = shadow.layout().iter().map(|s| s.numel()).collect();
+        let p: Vec<Tensor> = parameters
+            .split_with_sizes(&sizes, 0)
+            .into_iter()
+            .zip(shadow.layout())
+            .map(|(t, slot)| t.view(slot.shape.as_slice()))
+            .collect();
+        let dense = |x: &Tensor, w: &Tensor, b: &Tensor| x.matmul(&w.tr()) + b;
+        let h = dense(&dense(&batch.observations, &p[0], &p[1]).relu(), &p[2], &p[3]).relu();
+        let q = match shadow.architecture() {
+            Architecture::Plain => dense(&h, &p[4], &p[5]),
+            Architecture::Dueling => {
+                let v = dense(&dense(&h, &p[4], &p[6]).relu(), &p[8], &p[9]);
+                let a = dense(&dense(&h, &p[5], &p[7]).relu(), &p[10], &p[11]);
+                &v + &a - a.mean_dim(1, true, Kind::Float)
+            }
+        };
+        let predicted = q.gather(1, &batch.actions.unsqueeze(1), false).squeeze_dim(1);
+        let loss = predicted.smooth_l1_loss(&targets, Reduction::Mean, 1.0);
         loss.backward();
-        let grad_norm = clip_grad_norm(&parameters, self.config.max_grad_norm);
-        self.optimizer.step(&mut parameters);
-        UpdateStats { loss: loss.double_value(&[]), grad_norm: grad_norm.double_value(&[]) }
+        (loss.double_value(&[]), parameters.grad())
+    }
+
+    #[test]
+    fn update_follows_autograd_for_every_algorithm() {
+        for algorithm in
+            [Algorithm::DuelingDouble, Algorithm::Double, Algorithm::Dueling, Algorithm::Dqn]
+        {
+            tch::manual_seed(4);
+            let mut trainer =
+                Trainer::new(UpdateConfig { algorithm, ..UpdateConfig::default() }, Device::Cpu);
+            let host = batch(128);
+            let tensors = host.to_tensors(Device::Cpu);
+            let before = trainer.online.parameters().copy();
+            let (reference_loss, reference_gradient) = reference_update(&trainer, &tensors);
+            let stats = trainer.update(&tensors);
+            assert!(
+                (stats.loss - reference_loss).abs() < 1e-5 * reference_loss.max(1.0),
+                "{algorithm:?}"
+            );
+            let norm = reference_gradient.norm().double_value(&[]);
+            assert!(
+                (stats.grad_norm - norm).abs() < 1e-4 * norm.max(1e-3),
+                "{algorithm:?}: {} vs {norm}",
+                stats.grad_norm
+            );
+            // Adam's first step moves every parameter with a non-zero gradient by about the
+            // learning rate, against the sign of its gradient.
+            let moved = trainer.online.parameters() - &before;
+            let agree = (moved.sign() * reference_gradient.sign()).le(0.0).all().int64_value(&[]);
+            assert_eq!(agree, 1, "{algorithm:?}: a parameter moved along its gradient");
+            assert!(moved.abs().max().double_value(&[]) <= 5e-4 * 1.0001);
+            assert_eq!(trainer.updates(), 1);
+        }
+    }
+
+    #[test]
+    fn terminal_transitions_are_not_bootstrapped_but_truncated_ones_are() {
+        tch::manual_seed(5);
+        let trainer = Trainer::new(UpdateConfig::default(), Device::Cpu);
+        let mut host = batch(2);
+        host.terminated = vec![1.0, 0.0];
+        let tensors = host.to_tensors(Device::Cpu);
+        let bootstrap: Tensor =
+            tch::no_grad(|| trainer.next_values(&tensors) * (1.0 - &tensors.terminated));
+        assert_eq!(bootstrap.double_value(&[0]), 0.0);
+        assert_ne!(bootstrap.double_value(&[1]), 0.0);
+    }
+
+    #[test]
+    fn next_actions_valid_or_all() {
+        tch::manual_seed(6);
+        let host = batch(64);
+        let tensors = host.to_tensors(Device::Cpu);
+        for algorithm in [Algorithm::DuelingDouble, Algorithm::Dueling, Algorithm::Dqn] {
+            let valid =
+                Trainer::new(UpdateConfig { algorithm, ..UpdateConfig::default() }, Device::Cpu);
+            let values_valid = tch::no_grad(|| valid.next_values(&tensors));
+            let all = Trainer {
+                config: UpdateConfig { next_actions: NextActions::All, ..valid.config },
+                online: QNetwork::new(valid.online.architecture(), Device::Cpu),
+                target: None,
+                optimizer: Adam::new(AdamConfig::default(), valid.online.parameters()),
+                gradient: valid.online.parameters().zeros_like(),
+            };
+            let mut all = all;
+            all.online.load_flat(&valid.online.to_flat_vec()).unwrap();
+            all.target = valid.target.as_ref().map(|t| {
+                let mut copy = QNetwork::new(t.architecture(), Device::Cpu);
+                copy.copy_from(t);
+                copy
+            });
+            let values_all = tch::no_grad(|| all.next_values(&tensors));
+            // Over all ten actions the maximum can only be higher (Dueling, Dqn); Double's value
+            // is the target's Q at the online argmax, so it differs where the argmax leaves the mask.
+            let differs = values_all.ne_tensor(&values_valid).any().int64_value(&[]) == 1;
+            assert!(differs, "{algorithm:?}: masking changed nothing");
+            if algorithm != Algorithm::DuelingDouble {
+                assert_eq!(values_all.ge_tensor(&values_valid).all().int64_value(&[]), 1);
+            }
+        }
     }
 }
