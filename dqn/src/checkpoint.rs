@@ -22,7 +22,7 @@ pub const CHECKPOINT_FORMAT: u32 = 1;
 pub enum CheckpointError {
     #[error("checkpoint {path}: {message}")]
     Invalid { path: PathBuf, message: String },
-    #[error("checkpoint {path}: {source}")]
+    #[error("checkpoint file {path}")]
     Io { path: PathBuf, source: std::io::Error },
 }
 
@@ -156,6 +156,9 @@ pub fn load_state(
 
 /// A greedy-evaluation network from a checkpoint directory or its `online.safetensors`.
 pub fn load_online_network(path: &Path) -> Result<QNetwork, CheckpointError> {
+    if !path.exists() {
+        return Err(invalid(path, "does not exist"));
+    }
     let directory = if path.is_dir() { path } else { path.parent().unwrap_or(Path::new(".")) };
     let sidecar: Sidecar<serde_json::Value> = read_sidecar(directory)?;
     let mut network = QNetwork::new(sidecar.architecture, tch::Device::Cpu);

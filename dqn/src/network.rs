@@ -119,6 +119,21 @@ impl QNetwork {
         QNetwork { architecture, layout, parameters }
     }
 
+    /// A network with the given parameters (host floats in layout order).
+    pub fn from_flat(
+        architecture: Architecture,
+        values: &[f32],
+        device: Device,
+    ) -> Result<QNetwork, String> {
+        let mut network = QNetwork {
+            architecture,
+            layout: architecture.layout(),
+            parameters: Tensor::zeros([architecture.parameter_count()], (Kind::Float, device)),
+        };
+        network.load_flat(values)?;
+        Ok(network)
+    }
+
     pub fn architecture(&self) -> Architecture {
         self.architecture
     }

@@ -5,3 +5,4 @@
 pub mod metrics;
 pub mod report;
 pub mod sweep;
+pub mod trained;

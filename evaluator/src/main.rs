@@ -6,6 +6,7 @@ use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 use tennis_evaluator::report::{action_usage_table, exact_table, outcome_table};
 use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
+use tennis_evaluator::trained::TrainedPolicy;
 use tennis_sim::{BestOf, RewardMode};
 
 #[derive(Parser)]
@@ -23,9 +24,15 @@ enum Command {
 
 #[derive(clap::Args)]
 struct SweepArgs {
-    /// The policy to evaluate.
-    #[arg(long, value_enum)]
-    policy: Baseline,
+    /// A baseline policy to evaluate.
+    #[arg(long, value_enum, required_unless_present = "checkpoint")]
+    policy: Option<Baseline>,
+    /// A trained network to evaluate greedily: a checkpoint directory or its online.safetensors.
+    #[arg(long, conflicts_with = "policy")]
+    checkpoint: Option<PathBuf>,
+    /// Put both baselines (random and the oracle) in the same table.
+    #[arg(long)]
+    baselines: bool,
     /// Opponent skills, comma separated.
     #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_SKILLS)]
     skills: Vec<f64>,
@@ -81,10 +88,26 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         fatigue: !args.no_fatigue,
     };
     let started = std::time::Instant::now();
-    let results = sweep_baseline(args.policy, &args.skills, &config)?;
+    let mut results = Vec::new();
+    if let Some(path) = &args.checkpoint {
+        let trained =
+            TrainedPolicy::load(path).with_context(|| format!("loading {}", path.display()))?;
+        results.extend(trained.sweep(&args.skills, &config)?);
+    }
+    let mut baselines: Vec<Baseline> = args.policy.into_iter().collect();
+    if args.baselines {
+        baselines.extend(
+            [Baseline::Random, Baseline::Oracle].iter().filter(|b| args.policy != Some(**b)),
+        );
+    }
+    for baseline in baselines {
+        results.extend(sweep_baseline(baseline, &args.skills, &config)?);
+    }
+    // Policies side by side at each skill.
+    results.sort_by(|a, b| a.skill.total_cmp(&b.skill));
     tracing::info!(
-        policy = args.policy.name(),
-        matches = config.matches * args.skills.len() as u64,
+        rows = results.len(),
+        matches_per_row = config.matches,
         seconds = started.elapsed().as_secs_f64(),
         "sweep finished"
     );

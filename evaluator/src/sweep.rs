@@ -116,31 +116,50 @@ pub fn progress_bar(total: u64) -> ProgressBar {
     bar
 }
 
-/// Runs a baseline over every skill.
+/// Runs a policy over every skill; `make_policy(skill, match seed)` gives each match its policy.
+pub fn sweep_policy<P: Policy>(
+    name: &str,
+    skills: &[f64],
+    config: &SweepConfig,
+    make_policy: impl Fn(f64, u64) -> P + Sync,
+    exact: impl Fn(f64) -> Option<Exact>,
+) -> anyhow::Result<Vec<SkillResult>> {
+    let progress = progress_bar(config.matches * skills.len() as u64);
+    let mut results = Vec::with_capacity(skills.len());
+    for &skill in skills {
+        progress.set_message(format!("{name} @ {skill:.2}"));
+        let aggregate = evaluate_skill(skill, config, &progress, |seed| make_policy(skill, seed))?;
+        results.push(SkillResult {
+            policy: name.to_string(),
+            skill,
+            config: *config,
+            summary: aggregate.summary(),
+            exact: exact(skill),
+        });
+    }
+    progress.finish_and_clear();
+    Ok(results)
+}
+
+/// Runs a baseline over every skill, with its exact values beside.
 pub fn sweep_baseline(
     baseline: Baseline,
     skills: &[f64],
     config: &SweepConfig,
 ) -> anyhow::Result<Vec<SkillResult>> {
-    let progress = progress_bar(config.matches * skills.len() as u64);
-    let mut results = Vec::with_capacity(skills.len());
-    for &skill in skills {
-        progress.set_message(format!("{} @ {skill:.2}", baseline.name()));
-        let aggregate = match baseline {
-            Baseline::Random => evaluate_skill(skill, config, &progress, RandomPolicy::new)?,
-            Baseline::Oracle => {
-                let oracle = OraclePolicy::new(skill);
-                evaluate_skill(skill, config, &progress, |_| oracle.clone())?
-            }
-        };
-        results.push(SkillResult {
-            policy: baseline.name().to_string(),
-            skill,
-            config: *config,
-            summary: aggregate.summary(),
-            exact: Some(baseline.exact(skill, config.best_of)),
-        });
+    let exact = |skill| Some(baseline.exact(skill, config.best_of));
+    match baseline {
+        Baseline::Random => {
+            sweep_policy(baseline.name(), skills, config, |_, seed| RandomPolicy::new(seed), exact)
+        }
+        Baseline::Oracle => {
+            // The oracle solves its point model once per skill, not once per match.
+            let oracles: Vec<OraclePolicy> = skills.iter().map(|&s| OraclePolicy::new(s)).collect();
+            let oracle_for = |skill: f64| {
+                let index = skills.iter().position(|&s| s == skill).expect("a skill of this sweep");
+                oracles[index].clone()
+            };
+            sweep_policy(baseline.name(), skills, config, |skill, _| oracle_for(skill), exact)
+        }
     }
-    progress.finish_and_clear();
-    Ok(results)
 }

@@ -1,0 +1,42 @@
+//! Evaluating a trained network: its checkpoint's online weights played greedily (epsilon 0).
+
+use crate::sweep::{sweep_policy, SkillResult, SweepConfig};
+use std::path::Path;
+use tch::Device;
+use tennis_dqn::checkpoint::load_online_network;
+use tennis_dqn::{Architecture, GreedyPolicy, QNetwork};
+
+/// A checkpoint's online network as plain data, shareable across worker threads.
+pub struct TrainedPolicy {
+    pub name: String,
+    architecture: Architecture,
+    weights: Vec<f32>,
+}
+
+impl TrainedPolicy {
+    /// Loads `online.safetensors` (or the checkpoint directory holding it), with every check the
+    /// checkpoint format makes.
+    pub fn load(path: &Path) -> anyhow::Result<TrainedPolicy> {
+        let network = load_online_network(path)?;
+        let directory = if path.is_dir() { path } else { path.parent().unwrap_or(Path::new(".")) };
+        let name = format!("dqn:{}", directory.display());
+        Ok(TrainedPolicy {
+            name,
+            architecture: network.architecture(),
+            weights: network.to_flat_vec(),
+        })
+    }
+
+    fn policy(&self) -> GreedyPolicy {
+        let network = QNetwork::from_flat(self.architecture, &self.weights, Device::Cpu)
+            .expect("weights checked when the checkpoint was loaded");
+        GreedyPolicy::new(network)
+    }
+
+    /// Plays the sweep greedily. libtorch runs one thread per worker (the sweep already uses
+    /// every core).
+    pub fn sweep(&self, skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<SkillResult>> {
+        tch::set_num_threads(1);
+        sweep_policy(&self.name, skills, config, |_, _| self.policy(), |_| None)
+    }
+}
