@@ -307,6 +307,34 @@ pub fn host_floats(tensor: &Tensor) -> Vec<f32> {
     Vec::<f32>::try_from(tensor.to_device(Device::Cpu).flatten(0, -1)).expect("a float tensor")
 }
 
+/// The networks written with plain tensor operations under autograd: the reference the
+/// hand-written passes are tested against.
+#[cfg(test)]
+pub(crate) mod reference {
+    use super::*;
+
+    /// The network written with plain tensor operations on its named parameters, under autograd.
+    pub(crate) fn reference_forward(net: &QNetwork, parameters: &Tensor, x: &Tensor) -> Tensor {
+        let sizes: Vec<i64> = net.layout().iter().map(ParameterSlot::numel).collect();
+        let p: Vec<Tensor> = parameters
+            .split_with_sizes(&sizes, 0)
+            .into_iter()
+            .zip(net.layout())
+            .map(|(t, slot)| t.view(slot.shape.as_slice()))
+            .collect();
+        let dense = |x: &Tensor, w: &Tensor, b: &Tensor| x.matmul(&w.tr()) + b;
+        let h = dense(&dense(x, &p[0], &p[1]).relu(), &p[2], &p[3]).relu();
+        match net.architecture() {
+            Architecture::Plain => dense(&h, &p[4], &p[5]),
+            Architecture::Dueling => {
+                let value = dense(&dense(&h, &p[4], &p[6]).relu(), &p[8], &p[9]);
+                let advantage = dense(&dense(&h, &p[5], &p[7]).relu(), &p[10], &p[11]);
+                &value + &advantage - advantage.mean_dim(1, true, Kind::Float)
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -364,26 +392,7 @@ mod tests {
         }
     }
 
-    /// The network written with plain tensor operations on its named parameters, under autograd.
-    fn reference_forward(net: &QNetwork, parameters: &Tensor, x: &Tensor) -> Tensor {
-        let sizes: Vec<i64> = net.layout().iter().map(ParameterSlot::numel).collect();
-        let p: Vec<Tensor> = parameters
-            .split_with_sizes(&sizes, 0)
-            .into_iter()
-            .zip(net.layout())
-            .map(|(t, slot)| t.view(slot.shape.as_slice()))
-            .collect();
-        let dense = |x: &Tensor, w: &Tensor, b: &Tensor| x.matmul(&w.tr()) + b;
-        let h = dense(&dense(x, &p[0], &p[1]).relu(), &p[2], &p[3]).relu();
-        match net.architecture() {
-            Architecture::Plain => dense(&h, &p[4], &p[5]),
-            Architecture::Dueling => {
-                let value = dense(&dense(&h, &p[4], &p[6]).relu(), &p[8], &p[9]);
-                let advantage = dense(&dense(&h, &p[5], &p[7]).relu(), &p[10], &p[11]);
-                &value + &advantage - advantage.mean_dim(1, true, Kind::Float)
-            }
-        }
-    }
+    use super::reference::reference_forward;
 
     #[test]
     fn forward_and_hand_written_backward_match_autograd() {

@@ -318,6 +318,7 @@ pub fn flush_denormals_on_this_thread() {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::network::reference::reference_forward;
     use tennis_sim::Phase;
 
     fn batch(rows: usize) -> HostBatch {
@@ -348,26 +349,7 @@ mod tests {
                 + trainer.next_values(batch) * (1.0 - &batch.terminated) * trainer.config.gamma
         });
         let parameters = trainer.online.parameters().detach().copy().set_requires_grad(true);
-        let mut shadow = QNetwork::new(trainer.online.architecture(), Device::Cpu);
-        shadow.load_flat(&trainer.online.to_flat_vec()).unwrap();
-        // Rebuild the forward on `parameters` through the network's own slots.
-        let sizes: Vec<i64> = shadow.layout().iter().map(|s| s.numel()).collect();
-        let p: Vec<Tensor> = parameters
-            .split_with_sizes(&sizes, 0)
-            .into_iter()
-            .zip(shadow.layout())
-            .map(|(t, slot)| t.view(slot.shape.as_slice()))
-            .collect();
-        let dense = |x: &Tensor, w: &Tensor, b: &Tensor| x.matmul(&w.tr()) + b;
-        let h = dense(&dense(&batch.observations, &p[0], &p[1]).relu(), &p[2], &p[3]).relu();
-        let q = match shadow.architecture() {
-            Architecture::Plain => dense(&h, &p[4], &p[5]),
-            Architecture::Dueling => {
-                let v = dense(&dense(&h, &p[4], &p[6]).relu(), &p[8], &p[9]);
-                let a = dense(&dense(&h, &p[5], &p[7]).relu(), &p[10], &p[11]);
-                &v + &a - a.mean_dim(1, true, Kind::Float)
-            }
-        };
+        let q = reference_forward(&trainer.online, &parameters, &batch.observations);
         let predicted = q.gather(1, &batch.actions.unsqueeze(1), false).squeeze_dim(1);
         let loss = predicted.smooth_l1_loss(&targets, Reduction::Mean, 1.0);
         loss.backward();
@@ -422,32 +404,24 @@ mod tests {
 
     #[test]
     fn next_actions_valid_or_all() {
-        tch::manual_seed(6);
-        let host = batch(64);
-        let tensors = host.to_tensors(Device::Cpu);
+        let tensors = batch(64).to_tensors(Device::Cpu);
         for algorithm in [Algorithm::DuelingDouble, Algorithm::Dueling, Algorithm::Dqn] {
-            let valid =
-                Trainer::new(UpdateConfig { algorithm, ..UpdateConfig::default() }, Device::Cpu);
-            let values_valid = tch::no_grad(|| valid.next_values(&tensors));
-            let all = Trainer {
-                config: UpdateConfig { next_actions: NextActions::All, ..valid.config },
-                online: QNetwork::new(valid.online.architecture(), Device::Cpu),
-                target: None,
-                optimizer: Adam::new(AdamConfig::default(), valid.online.parameters()),
-                gradient: valid.online.parameters().zeros_like(),
+            // The same seed gives both trainers the same initial weights.
+            let trainer = |next_actions| {
+                tch::manual_seed(6);
+                Trainer::new(
+                    UpdateConfig { algorithm, next_actions, ..UpdateConfig::default() },
+                    Device::Cpu,
+                )
             };
-            let mut all = all;
-            all.online.load_flat(&valid.online.to_flat_vec()).unwrap();
-            all.target = valid.target.as_ref().map(|t| {
-                let mut copy = QNetwork::new(t.architecture(), Device::Cpu);
-                copy.copy_from(t);
-                copy
-            });
+            let (valid, all) = (trainer(NextActions::Valid), trainer(NextActions::All));
+            assert_eq!(valid.online.to_flat_vec(), all.online.to_flat_vec());
+            let values_valid = tch::no_grad(|| valid.next_values(&tensors));
             let values_all = tch::no_grad(|| all.next_values(&tensors));
-            // Over all ten actions the maximum can only be higher (Dueling, Dqn); Double's value
-            // is the target's Q at the online argmax, so it differs where the argmax leaves the mask.
             let differs = values_all.ne_tensor(&values_valid).any().int64_value(&[]) == 1;
             assert!(differs, "{algorithm:?}: masking changed nothing");
+            // A maximum over all ten actions is never lower; Double's value is the target's Q at
+            // the online network's argmax, which may be lower or higher.
             if algorithm != Algorithm::DuelingDouble {
                 assert_eq!(values_all.ge_tensor(&values_valid).all().int64_value(&[]), 1);
             }

@@ -14,17 +14,29 @@ fn a_checkpoint_plays_greedily_and_reproducibly() {
     tch::manual_seed(11);
     let online = QNetwork::new(Architecture::Dueling, Device::Cpu);
     let record = serde_json::json!({"note": "untrained"});
-    save(&dir.join("match-00001"), &CheckpointContents { online: &online, target: None, state: vec![], record: &record })
-        .unwrap();
+    save(
+        &dir.join("match-00001"),
+        &CheckpointContents { online: &online, target: None, state: vec![], record: &record },
+    )
+    .unwrap();
     let trained = TrainedPolicy::load(&dir.join("match-00001").join(ONLINE_FILE)).unwrap();
-    let config = SweepConfig { matches: 20, seed: 3, best_of: BestOf::One, reward_mode: RewardMode::Paper, fatigue: true };
+    let config = SweepConfig {
+        matches: 20,
+        seed: 3,
+        best_of: BestOf::One,
+        reward_mode: RewardMode::Paper,
+        fatigue: true,
+    };
     let first = trained.sweep(&[0.5, 0.9], &config).unwrap();
     let again = trained.sweep(&[0.5, 0.9], &config).unwrap();
     assert_eq!(first.len(), 2);
     assert!(first[0].policy.starts_with("dqn:"));
     assert!(first[0].exact.is_none());
     for (a, b) in first.iter().zip(&again) {
-        assert_eq!(a.summary.action_counts, b.summary.action_counts, "greedy play is deterministic");
+        assert_eq!(
+            a.summary.action_counts, b.summary.action_counts,
+            "greedy play is deterministic"
+        );
     }
     // A greedy policy plays one action per phase-state it sees; an untrained network still
     // never plays an invalid action (the sweep would have failed).
