@@ -63,7 +63,8 @@ report="runs/$prefix-report.md"
     echo
     echo "## $id (\`tennis-learner local ${spec#*|}\`)"
     echo
-    echo "Training wall time: $(cat "runs/$id/wall_seconds") s. Final checkpoint: \`$checkpoint\`."
+    curve=$("$evaluator" curve --train "runs/$id/train.jsonl")
+    echo "Training wall time: $(cat "runs/$id/wall_seconds") s. Final checkpoint: \`$checkpoint\`. Curve: \`$curve\`."
     echo
     "$evaluator" sweep --checkpoint "$checkpoint" --baselines --skills 0.5 --matches "$eval_matches" --seed 1 \
       --threads 2 --json "runs/$id/eval-0.50.jsonl" 2>/dev/null

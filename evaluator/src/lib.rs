@@ -2,6 +2,7 @@
 //! intervals, returns, serve and return efficiency, action usage by phase) over a sweep of
 //! opponent skills, with the random baseline and the exact optimum beside every result.
 
+pub mod figure;
 pub mod metrics;
 pub mod report;
 pub mod sweep;

@@ -4,6 +4,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
+use tennis_evaluator::figure::{read_training_log, training_curve_svg};
 use tennis_evaluator::report::{action_usage_table, exact_table, outcome_table};
 use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
@@ -20,6 +21,18 @@ struct Cli {
 enum Command {
     /// Play matches to the end at each skill and report the paper's metrics.
     Sweep(SweepArgs),
+    /// Draw a run's training curve (train.jsonl) as an SVG figure.
+    Curve(CurveArgs),
+}
+
+#[derive(clap::Args)]
+struct CurveArgs {
+    /// A run's train.jsonl.
+    #[arg(long)]
+    train: PathBuf,
+    /// The SVG to write (default: curve.svg beside train.jsonl).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -73,7 +86,20 @@ fn main() -> anyhow::Result<()> {
         .init();
     match Cli::parse().command {
         Command::Sweep(args) => sweep(args),
+        Command::Curve(args) => curve(args),
     }
+}
+
+fn curve(args: CurveArgs) -> anyhow::Result<()> {
+    let text = std::fs::read_to_string(&args.train)
+        .with_context(|| format!("reading {}", args.train.display()))?;
+    let points = read_training_log(&text)?;
+    let out = args.out.unwrap_or_else(|| args.train.with_file_name("curve.svg"));
+    let title =
+        args.train.parent().map_or_else(|| "training".to_string(), |d| d.display().to_string());
+    std::fs::write(&out, training_curve_svg(&title, &points))?;
+    println!("{}", out.display());
+    Ok(())
 }
 
 fn sweep(args: SweepArgs) -> anyhow::Result<()> {
