@@ -63,8 +63,12 @@ impl Adam {
         tch::no_grad(|| {
             let _ = self.first_moment.lerp_(gradient, 1.0 - c.beta1);
             let _ = self.second_moment.lerp_(&gradient.square(), 1.0 - c.beta2);
-            let denominator = (self.second_moment.sqrt() / bias_correction2.sqrt()) + c.epsilon;
-            let step = (&self.first_moment / denominator) * (c.learning_rate / bias_correction1);
+            // In place where possible: each temporary is a buffer the size of all parameters.
+            let mut denominator = self.second_moment.sqrt();
+            let _ = denominator.g_div_scalar_(bias_correction2.sqrt());
+            let _ = denominator.g_add_scalar_(c.epsilon);
+            let mut step = &self.first_moment / &denominator;
+            let _ = step.g_mul_scalar_(c.learning_rate / bias_correction1);
             let _ = parameters.g_sub_(&step);
         });
     }
