@@ -47,14 +47,13 @@ fn time_per_call(rounds: usize, iterations: usize, mut f: impl FnMut()) -> f64 {
 
 fn main() {
     tch::set_num_threads(1);
-    tch::manual_seed(0);
     let device = Device::Cpu;
     let host = random_batch(1);
     for algorithm in
         [Algorithm::DuelingDouble, Algorithm::Double, Algorithm::Dueling, Algorithm::Dqn]
     {
         let mut trainer =
-            Trainer::new(UpdateConfig { algorithm, ..UpdateConfig::default() }, device);
+            Trainer::new(UpdateConfig { algorithm, ..UpdateConfig::default() }, 0, device);
         let micros = time_per_call(7, 300, || {
             let batch = host.to_tensors(device);
             black_box(trainer.update(&batch));
@@ -64,7 +63,7 @@ fn main() {
             algorithm.name()
         );
     }
-    let net = QNetwork::new(tennis_dqn::Architecture::Dueling, device);
+    let net = QNetwork::new(tennis_dqn::Architecture::Dueling, 0, device);
     for rows in [1usize, 64] {
         let observations: Vec<f32> = (0..rows * OBSERVATION_SIZE).map(|i| (i % 7) as f32).collect();
         let micros = time_per_call(7, 2000, || {

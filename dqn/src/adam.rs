@@ -95,7 +95,6 @@ mod tests {
     /// The flat Adam follows libtorch's own Adam step for step on the same gradients.
     #[test]
     fn matches_libtorch_adam() {
-        tch::manual_seed(0);
         let store = nn::VarStore::new(Device::Cpu);
         let reference = store.root().randn("w", &[300], 0.0, 1.0);
         let mut optimizer = nn::Adam::default().build(&store, 5e-4).unwrap();

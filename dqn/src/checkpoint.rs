@@ -161,7 +161,7 @@ pub fn load_online_network(path: &Path) -> Result<QNetwork, CheckpointError> {
     }
     let directory = if path.is_dir() { path } else { path.parent().unwrap_or(Path::new(".")) };
     let sidecar: Sidecar<serde_json::Value> = read_sidecar(directory)?;
-    let mut network = QNetwork::new(sidecar.architecture, tch::Device::Cpu);
+    let mut network = QNetwork::zeros(sidecar.architecture, tch::Device::Cpu);
     load_network(&directory.join(ONLINE_FILE), &mut network)?;
     Ok(network)
 }
@@ -184,9 +184,8 @@ mod tests {
 
     #[test]
     fn round_trip_and_refusals() {
-        tch::manual_seed(3);
-        let online = QNetwork::new(Architecture::Dueling, Device::Cpu);
-        let target = QNetwork::new(Architecture::Dueling, Device::Cpu);
+        let online = QNetwork::new(Architecture::Dueling, 3, Device::Cpu);
+        let target = QNetwork::new(Architecture::Dueling, 4, Device::Cpu);
         let root = scratch("round-trip");
         let directory = root.join("match-00100");
         let state = vec![("adam.steps".to_string(), Tensor::from_slice(&[7i64]))];
@@ -205,14 +204,14 @@ mod tests {
         assert!(sidecar.has_target);
         let loaded = load_online_network(&directory.join(ONLINE_FILE)).unwrap();
         assert_eq!(loaded.to_flat_vec(), online.to_flat_vec());
-        let mut target_again = QNetwork::new(Architecture::Dueling, Device::Cpu);
+        let mut target_again = QNetwork::zeros(Architecture::Dueling, Device::Cpu);
         load_network(&directory.join(TARGET_FILE), &mut target_again).unwrap();
         assert_eq!(target_again.to_flat_vec(), target.to_flat_vec());
         assert_eq!(load_state(&directory).unwrap()["adam.steps"].int64_value(&[0]), 7);
         assert!(!root.join(".match-00100.partial").exists());
 
         // A network file of another architecture is refused by name.
-        let mut plain = QNetwork::new(Architecture::Plain, Device::Cpu);
+        let mut plain = QNetwork::zeros(Architecture::Plain, Device::Cpu);
         let message =
             load_network(&directory.join(ONLINE_FILE), &mut plain).unwrap_err().to_string();
         assert!(message.contains("missing tensor out.weight"), "{message}");

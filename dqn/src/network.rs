@@ -9,6 +9,8 @@
 //!   Q = V + (A - mean over the 10 actions of A).
 //! - `Architecture::Plain`, for the ablations: 18 -> 128 -> ReLU -> 128 -> ReLU -> 10.
 
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use tch::{Device, Kind, Tensor};
 use tennis_sim::{ACTION_COUNT, OBSERVATION_SIZE};
@@ -106,17 +108,26 @@ pub struct QNetwork {
 
 impl QNetwork {
     /// A network with PyTorch's default initialisation of `nn.Linear`: weights and biases uniform
-    /// in +-1/sqrt(fan_in), drawn from libtorch's generator (seed it with `tch::manual_seed`).
-    pub fn new(architecture: Architecture, device: Device) -> QNetwork {
-        let layout = architecture.layout();
-        let parameters = Tensor::zeros([architecture.parameter_count()], (Kind::Float, device));
-        tch::no_grad(|| {
-            for slot in &layout {
-                let bound = 1.0 / (slot.fan_in as f64).sqrt();
-                let _ = parameters.narrow(0, slot.offset, slot.numel()).uniform_(-bound, bound);
-            }
-        });
-        QNetwork { architecture, layout, parameters }
+    /// in +-1/sqrt(fan_in). The values come from a generator seeded with `seed`, not libtorch's
+    /// global one, so they do not depend on what other threads draw meanwhile.
+    pub fn new(architecture: Architecture, seed: u64, device: Device) -> QNetwork {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        let mut values = Vec::with_capacity(architecture.parameter_count() as usize);
+        for slot in architecture.layout() {
+            let bound = 1.0 / (slot.fan_in as f32).sqrt();
+            values.extend((0..slot.numel()).map(|_| rng.random_range(-bound..bound)));
+        }
+        QNetwork::from_flat(architecture, &values, device)
+            .expect("finite values of the right count")
+    }
+
+    /// A network with every parameter 0, to load weights into.
+    pub fn zeros(architecture: Architecture, device: Device) -> QNetwork {
+        QNetwork {
+            architecture,
+            layout: architecture.layout(),
+            parameters: Tensor::zeros([architecture.parameter_count()], (Kind::Float, device)),
+        }
     }
 
     /// A network with the given parameters (host floats in layout order).
@@ -125,11 +136,7 @@ impl QNetwork {
         values: &[f32],
         device: Device,
     ) -> Result<QNetwork, String> {
-        let mut network = QNetwork {
-            architecture,
-            layout: architecture.layout(),
-            parameters: Tensor::zeros([architecture.parameter_count()], (Kind::Float, device)),
-        };
+        let mut network = QNetwork::zeros(architecture, device);
         network.load_flat(values)?;
         Ok(network)
     }
@@ -180,8 +187,10 @@ impl QNetwork {
         self.forward_saving(observations).q_values
     }
 
-    /// The forward pass, keeping what the backward pass needs.
+    /// The forward pass, keeping what the backward pass needs. Subnormal floats are flushed to
+    /// zero on the calling thread first (see `flush_denormals_on_this_thread`).
     pub fn forward_saving(&self, observations: &Tensor) -> Activations {
+        flush_denormals_on_this_thread();
         let p = self.views();
         let hidden1 = observations.linear(&p[0], Some(&p[1])).relu();
         let hidden2 = hidden1.linear(&p[2], Some(&p[3])).relu();
@@ -302,6 +311,21 @@ impl QNetwork {
     }
 }
 
+/// Treats subnormal floats as zero on the calling thread, as `torch.set_flush_denormal(True)`
+/// does. As training converges, Adam's second moments and some gradients sink into the subnormal
+/// range, where x86 arithmetic is many times slower; the values flushed are below 1.2e-38. Every
+/// pass through a network sets it, so results never depend on which thread ran first.
+pub fn flush_denormals_on_this_thread() {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: setting the flush-to-zero (bit 15) and denormals-are-zero (bit 6) flags of MXCSR
+    // changes only how subnormal results and inputs are rounded.
+    #[allow(deprecated)]
+    unsafe {
+        use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
+        _mm_setcsr(_mm_getcsr() | 0x8040);
+    }
+}
+
 /// A float tensor's elements, flattened, on the host.
 pub fn host_floats(tensor: &Tensor) -> Vec<f32> {
     Vec::<f32>::try_from(tensor.to_device(Device::Cpu).flatten(0, -1)).expect("a float tensor")
@@ -340,8 +364,7 @@ mod tests {
     use super::*;
 
     fn network(architecture: Architecture) -> QNetwork {
-        tch::manual_seed(0);
-        QNetwork::new(architecture, Device::Cpu)
+        QNetwork::new(architecture, 0, Device::Cpu)
     }
 
     #[test]

@@ -104,8 +104,7 @@ mod tests {
 
     #[test]
     fn epsilon_zero_is_greedy_and_epsilon_one_is_random() {
-        tch::manual_seed(1);
-        let net = QNetwork::new(Architecture::Dueling, tch::Device::Cpu);
+        let net = QNetwork::new(Architecture::Dueling, 1, tch::Device::Cpu);
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
         let observations: Vec<f32> = (0..64 * 18).map(|i| ((i * 7) % 11) as f32 / 3.0).collect();
         let masks: Vec<ActionMask> = (0..64).map(|i| Phase::ALL[i % 3].mask()).collect();

@@ -200,12 +200,12 @@ pub struct Trainer {
 }
 
 impl Trainer {
-    /// Fresh networks (seed libtorch first for reproducible initial weights); the target network
-    /// starts as a copy of the online one.
-    pub fn new(config: UpdateConfig, device: Device) -> Trainer {
-        let online = QNetwork::new(config.algorithm.architecture(), device);
+    /// Fresh networks initialised from `seed`; the target network starts as a copy of the online
+    /// one.
+    pub fn new(config: UpdateConfig, seed: u64, device: Device) -> Trainer {
+        let online = QNetwork::new(config.algorithm.architecture(), seed, device);
         let target = config.algorithm.uses_target_network().then(|| {
-            let mut target = QNetwork::new(config.algorithm.architecture(), device);
+            let mut target = QNetwork::zeros(config.algorithm.architecture(), device);
             target.copy_from(&online);
             target
         });
@@ -278,7 +278,6 @@ impl Trainer {
     /// One gradient step on a batch: Huber loss between Q(s, a) and the bootstrapped targets,
     /// its gradient by the network's own backward pass, clip, Adam.
     pub fn update(&mut self, batch: &Batch) -> UpdateStats {
-        flush_denormals_on_this_thread();
         tch::no_grad(|| {
             let bootstrap = self.next_values(batch) * (1.0 - &batch.terminated) * self.config.gamma;
             let targets = &batch.rewards + bootstrap;
@@ -298,20 +297,6 @@ impl Trainer {
             self.optimizer.step(&mut parameters, &self.gradient);
             UpdateStats { loss: loss.double_value(&[]), grad_norm: grad_norm.double_value(&[]) }
         })
-    }
-}
-
-/// Treats subnormal floats as zero on the calling thread, as `torch.set_flush_denormal(True)`
-/// does. As training converges, Adam's second moments and some gradients sink into the subnormal
-/// range, where x86 arithmetic is many times slower; the values flushed are below 1.2e-38.
-pub fn flush_denormals_on_this_thread() {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: setting the flush-to-zero (bit 15) and denormals-are-zero (bit 6) flags of MXCSR
-    // changes only how subnormal results and inputs are rounded.
-    #[allow(deprecated)]
-    unsafe {
-        use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
-        _mm_setcsr(_mm_getcsr() | 0x8040);
     }
 }
 
@@ -361,9 +346,8 @@ mod tests {
         for algorithm in
             [Algorithm::DuelingDouble, Algorithm::Double, Algorithm::Dueling, Algorithm::Dqn]
         {
-            tch::manual_seed(4);
             let mut trainer =
-                Trainer::new(UpdateConfig { algorithm, ..UpdateConfig::default() }, Device::Cpu);
+                Trainer::new(UpdateConfig { algorithm, ..UpdateConfig::default() }, 4, Device::Cpu);
             let host = batch(128);
             let tensors = host.to_tensors(Device::Cpu);
             let before = trainer.online.parameters().copy();
@@ -391,8 +375,7 @@ mod tests {
 
     #[test]
     fn terminal_transitions_are_not_bootstrapped_but_truncated_ones_are() {
-        tch::manual_seed(5);
-        let trainer = Trainer::new(UpdateConfig::default(), Device::Cpu);
+        let trainer = Trainer::new(UpdateConfig::default(), 5, Device::Cpu);
         let mut host = batch(2);
         host.terminated = vec![1.0, 0.0];
         let tensors = host.to_tensors(Device::Cpu);
@@ -408,9 +391,9 @@ mod tests {
         for algorithm in [Algorithm::DuelingDouble, Algorithm::Dueling, Algorithm::Dqn] {
             // The same seed gives both trainers the same initial weights.
             let trainer = |next_actions| {
-                tch::manual_seed(6);
                 Trainer::new(
                     UpdateConfig { algorithm, next_actions, ..UpdateConfig::default() },
+                    6,
                     Device::Cpu,
                 )
             };

@@ -11,8 +11,7 @@ use tennis_sim::{BestOf, RewardMode};
 fn a_checkpoint_plays_greedily_and_reproducibly() {
     let dir = std::env::temp_dir().join(format!("tennis-evaluator-trained-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    tch::manual_seed(11);
-    let online = QNetwork::new(Architecture::Dueling, Device::Cpu);
+    let online = QNetwork::new(Architecture::Dueling, 11, Device::Cpu);
     let record = serde_json::json!({"note": "untrained"});
     save(
         &dir.join("match-00001"),

@@ -26,6 +26,7 @@ use tennis_sim::{derive_seed, Match};
 const MATCH_STREAM: u64 = 1;
 const EXPLORATION_STREAM: u64 = 2;
 const SAMPLING_STREAM: u64 = 3;
+const NETWORK_STREAM: u64 = 4;
 const WIN_RATE_WINDOW: usize = 100;
 
 /// What a checkpoint records besides tensors.
@@ -62,10 +63,10 @@ impl LocalTrainer {
     pub fn new(run_id: &str, config: TrainConfig) -> anyhow::Result<LocalTrainer> {
         config.validate().map_err(anyhow::Error::msg)?;
         tch::set_num_threads(config.threads);
-        tch::manual_seed(config.seed as i64);
+        let network_seed = derive_seed(&[config.seed, NETWORK_STREAM]);
         Ok(LocalTrainer {
             run_id: run_id.to_string(),
-            trainer: Trainer::new(config.update, Device::Cpu),
+            trainer: Trainer::new(config.update, network_seed, Device::Cpu),
             replay: ReplayBuffer::new(config.replay_capacity),
             batch: HostBatch::with_capacity(config.batch_size),
             config,
