@@ -139,7 +139,7 @@ impl LocalTrainer {
             }
         }
         self.matches += 1;
-        if self.matches % self.config.target_sync_matches == 0 {
+        if self.matches.is_multiple_of(self.config.target_sync_matches) {
             self.trainer.sync_target();
         }
         let stats = state.into_stats();
@@ -275,7 +275,7 @@ pub fn train(local: &mut LocalTrainer, files: &mut RunFiles) -> anyhow::Result<(
             record.win_rate_100, record.skill, record.epsilon, record.steps_per_second
         ));
         bar.inc(1);
-        if local.matches % local.config.checkpoint_every == 0 || local.matches == total {
+        if local.matches.is_multiple_of(local.config.checkpoint_every) || local.matches == total {
             local
                 .save_checkpoint(&files.checkpoint_directory(local.matches), record.wall_seconds)?;
             last_checkpoint = local.matches;

@@ -204,7 +204,7 @@ mod tests {
             reward: k as f32 * 0.5,
             next_observation: [k as f32 + 0.25; OBSERVATION_SIZE],
             next_mask: Phase::ALL[k as usize % 3].mask(),
-            terminated: k % 7 == 0,
+            terminated: k.is_multiple_of(7),
         }
     }
 

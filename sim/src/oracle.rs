@@ -307,7 +307,7 @@ impl ScoringChain {
             let (s, r) = (self.point(true, pressure), self.point(false, pressure));
             return level_race(s * r, (1.0 - s) * (1.0 - r));
         }
-        let first_server_serves = (a + b + 1) / 2 % 2 == 0;
+        let first_server_serves = (a + b).div_ceil(2).is_multiple_of(2);
         let p = self.point(first_server_serves == agent_served_first, pressure);
         p * self.tiebreak_from(agent_served_first, a + 1, b)
             + (1.0 - p) * self.tiebreak_from(agent_served_first, a, b + 1)
@@ -315,7 +315,7 @@ impl ScoringChain {
 
     /// A set from `a`-`b` games: `[lost, won][next set's first server is the agent]`.
     fn set(&self, agent_served_first: bool, a: u8, b: u8) -> [[f64; 2]; 2] {
-        let agent_serves = agent_served_first == ((a + b) % 2 == 0);
+        let agent_serves = agent_served_first == (a + b).is_multiple_of(2);
         // The next set's first game goes to whoever receives this game (or the tiebreak's first
         // point).
         let next_agent = usize::from(!agent_serves);

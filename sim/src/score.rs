@@ -131,7 +131,7 @@ impl Score {
     /// The server of the next point. In a tiebreak the player due to serve serves point 1, then
     /// service alternates every two points.
     pub fn server(&self) -> Player {
-        if self.tiebreak && (self.points_played() + 1) / 2 % 2 == 1 {
+        if self.tiebreak && self.points_played().div_ceil(2) % 2 == 1 {
             self.game_server.other()
         } else {
             self.game_server
