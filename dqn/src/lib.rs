@@ -8,5 +8,5 @@ pub mod select;
 pub mod update;
 
 pub use network::{Architecture, QNetwork};
-pub use select::{epsilon_greedy_batch, greedy_action, ActionMask, GreedyPolicy};
+pub use select::{epsilon_greedy_batch, greedy_action, play_greedy_lockstep, ActionMask};
 pub use update::{Algorithm, Batch, HostBatch, NextActions, Trainer, UpdateConfig, UpdateStats};

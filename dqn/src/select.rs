@@ -3,7 +3,7 @@
 
 use crate::network::QNetwork;
 use rand::Rng;
-use tennis_sim::{Action, Match, Policy, ACTION_COUNT};
+use tennis_sim::{Action, Match, StepError, ACTION_COUNT, OBSERVATION_SIZE};
 
 pub type ActionMask = [bool; ACTION_COUNT];
 
@@ -52,21 +52,30 @@ pub fn epsilon_greedy_batch(
         .collect()
 }
 
-/// The greedy policy of a network (epsilon 0), for evaluation.
-pub struct GreedyPolicy {
-    network: QNetwork,
-}
-
-impl GreedyPolicy {
-    pub fn new(network: QNetwork) -> GreedyPolicy {
-        GreedyPolicy { network }
-    }
-}
-
-impl Policy for GreedyPolicy {
-    fn select_action(&mut self, state: &Match) -> Action {
-        let q = self.network.q_values(&state.observation());
-        greedy_action(&q, &state.action_mask())
+/// Plays `matches` to the end greedily (epsilon 0) in lockstep: one batched forward pass per step
+/// for every match still going.
+pub fn play_greedy_lockstep(network: &QNetwork, matches: &mut [Match]) -> Result<(), StepError> {
+    let mut observations = Vec::with_capacity(matches.len() * OBSERVATION_SIZE);
+    let mut live = Vec::with_capacity(matches.len());
+    loop {
+        observations.clear();
+        live.clear();
+        for (index, state) in matches.iter().enumerate().filter(|(_, m)| !m.is_over()) {
+            live.push(index);
+            observations.extend_from_slice(&state.observation());
+        }
+        if live.is_empty() {
+            return Ok(());
+        }
+        let q = network.q_values(&observations);
+        for (row, &index) in live.iter().enumerate() {
+            let state = &mut matches[index];
+            let action = greedy_action(
+                &q[row * ACTION_COUNT..(row + 1) * ACTION_COUNT],
+                &state.action_mask(),
+            );
+            state.step(action)?;
+        }
     }
 }
 
@@ -99,6 +108,23 @@ mod tests {
         // Each of four has p = 0.25: standard error of a count is sqrt(40000 * 0.1875) = 87.
         for &c in &counts[6..] {
             assert!((c as f64 - 10_000.0).abs() < 4.5 * 87.0, "{counts:?}");
+        }
+    }
+
+    /// Lockstep play gives each match the moves it would get alone (Q-values of one row do not
+    /// depend on the other rows beyond rounding, and here they agree exactly on the argmax).
+    #[test]
+    fn lockstep_play_matches_one_at_a_time() {
+        use tennis_sim::MatchConfig;
+        let net = QNetwork::new(Architecture::Dueling, 2, tch::Device::Cpu);
+        let config = MatchConfig { max_steps: 300, ..MatchConfig::training(0.6) };
+        let mut together: Vec<Match> = (0..8).map(|s| Match::new(config, s).unwrap()).collect();
+        play_greedy_lockstep(&net, &mut together).unwrap();
+        for (seed, state) in together.iter().enumerate() {
+            let mut alone = vec![Match::new(config, seed as u64).unwrap()];
+            play_greedy_lockstep(&net, &mut alone).unwrap();
+            assert!(state.is_over());
+            assert_eq!(state.stats().action_counts, alone[0].stats().action_counts, "match {seed}");
         }
     }
 

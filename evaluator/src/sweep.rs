@@ -82,25 +82,52 @@ pub struct SkillResult {
     pub exact: Option<Exact>,
 }
 
-/// Plays `config.matches` matches at `skill`, each with a policy from `make_policy(match seed)`.
-pub fn evaluate_skill<P: Policy>(
+/// Plays a group of matches to the end.
+pub trait MatchPlayer {
+    fn play(&mut self, matches: &mut [Match]) -> anyhow::Result<()>;
+}
+
+/// A policy per match, each match played on its own.
+pub struct OneAtATime<P>(pub P);
+
+impl<P: Policy> MatchPlayer for OneAtATime<P> {
+    fn play(&mut self, matches: &mut [Match]) -> anyhow::Result<()> {
+        for state in matches {
+            play_out(state, &mut self.0)?;
+        }
+        Ok(())
+    }
+}
+
+/// Plays `config.matches` matches at `skill` in groups of `group_size`, groups in parallel; each
+/// group gets its player from `make_player(seed of the group's first match)`. Match seeds depend
+/// only on (sweep seed, skill, match index), never on the grouping or the threads.
+pub fn evaluate_skill<M: MatchPlayer>(
     skill: f64,
     config: &SweepConfig,
     progress: &ProgressBar,
-    make_policy: impl Fn(u64) -> P + Sync,
+    group_size: u64,
+    make_player: impl Fn(u64) -> M + Sync,
 ) -> anyhow::Result<Aggregate> {
     let match_config = config.match_config(skill);
     match_config.validate()?;
     let skill_key = skill.to_bits();
-    let aggregate = (0..config.matches)
+    let groups = config.matches.div_ceil(group_size.max(1));
+    let aggregate = (0..groups)
         .into_par_iter()
-        .map(|index| -> anyhow::Result<Aggregate> {
-            let seed = derive_seed(&[config.seed, skill_key, index]);
-            let mut state = Match::new(match_config, seed)?;
-            let mut policy = make_policy(derive_seed(&[seed, 1]));
-            play_out(&mut state, &mut policy)?;
-            progress.inc(1);
-            Ok(Aggregate::of(state.stats()))
+        .map(|group| -> anyhow::Result<Aggregate> {
+            let indices = group * group_size..((group + 1) * group_size).min(config.matches);
+            let mut matches = indices
+                .map(|index| {
+                    Match::new(match_config, derive_seed(&[config.seed, skill_key, index]))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            let first_seed = derive_seed(&[config.seed, skill_key, group * group_size]);
+            make_player(derive_seed(&[first_seed, 1])).play(&mut matches)?;
+            progress.inc(matches.len() as u64);
+            Ok(matches
+                .iter()
+                .fold(Aggregate::default(), |total, m| total.merge(Aggregate::of(m.stats()))))
         })
         .try_reduce(Aggregate::default, |a, b| Ok(a.merge(b)))?;
     Ok(aggregate)
@@ -116,19 +143,22 @@ pub fn progress_bar(total: u64) -> ProgressBar {
     bar
 }
 
-/// Runs a policy over every skill; `make_policy(skill, match seed)` gives each match its policy.
-pub fn sweep_policy<P: Policy>(
+/// Runs a player over every skill in groups of `group_size` matches; `make_player(skill, seed)`
+/// gives each group its player.
+pub fn sweep_policy<M: MatchPlayer>(
     name: &str,
     skills: &[f64],
     config: &SweepConfig,
-    make_policy: impl Fn(f64, u64) -> P + Sync,
+    group_size: u64,
+    make_player: impl Fn(f64, u64) -> M + Sync,
     exact: impl Fn(f64) -> Option<Exact>,
 ) -> anyhow::Result<Vec<SkillResult>> {
     let progress = progress_bar(config.matches * skills.len() as u64);
     let mut results = Vec::with_capacity(skills.len());
     for &skill in skills {
         progress.set_message(format!("{name} @ {skill:.2}"));
-        let aggregate = evaluate_skill(skill, config, &progress, |seed| make_policy(skill, seed))?;
+        let aggregate =
+            evaluate_skill(skill, config, &progress, group_size, |seed| make_player(skill, seed))?;
         results.push(SkillResult {
             policy: name.to_string(),
             skill,
@@ -150,7 +180,8 @@ pub fn sweep_baseline(
     let exact = |skill| Some(baseline.exact(skill, config.best_of));
     match baseline {
         Baseline::Random => {
-            sweep_policy(baseline.name(), skills, config, |_, seed| RandomPolicy::new(seed), exact)
+            let player = |_, seed| OneAtATime(RandomPolicy::new(seed));
+            sweep_policy(baseline.name(), skills, config, 1, player, exact)
         }
         Baseline::Oracle => {
             // The oracle solves its point model once per skill, not once per match.
@@ -159,7 +190,14 @@ pub fn sweep_baseline(
                 let index = skills.iter().position(|&s| s == skill).expect("a skill of this sweep");
                 oracles[index].clone()
             };
-            sweep_policy(baseline.name(), skills, config, |skill, _| oracle_for(skill), exact)
+            sweep_policy(
+                baseline.name(),
+                skills,
+                config,
+                1,
+                |skill, _| OneAtATime(oracle_for(skill)),
+                exact,
+            )
         }
     }
 }

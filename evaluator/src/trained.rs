@@ -1,10 +1,22 @@
 //! Evaluating a trained network: its checkpoint's online weights played greedily (epsilon 0).
 
-use crate::sweep::{sweep_policy, SkillResult, SweepConfig};
+use crate::sweep::{sweep_policy, MatchPlayer, SkillResult, SweepConfig};
 use std::path::Path;
 use tch::Device;
 use tennis_dqn::checkpoint::load_online_network;
-use tennis_dqn::{Architecture, GreedyPolicy, QNetwork};
+use tennis_dqn::{play_greedy_lockstep, Architecture, QNetwork};
+use tennis_sim::Match;
+
+/// Matches played together, one forward pass per step for all of them.
+const LOCKSTEP_MATCHES: u64 = 64;
+
+struct Lockstep(QNetwork);
+
+impl MatchPlayer for Lockstep {
+    fn play(&mut self, matches: &mut [Match]) -> anyhow::Result<()> {
+        Ok(play_greedy_lockstep(&self.0, matches)?)
+    }
+}
 
 /// A checkpoint's online network as plain data, shareable across worker threads.
 pub struct TrainedPolicy {
@@ -27,16 +39,16 @@ impl TrainedPolicy {
         })
     }
 
-    fn policy(&self) -> GreedyPolicy {
+    fn player(&self) -> Lockstep {
         let network = QNetwork::from_flat(self.architecture, &self.weights, Device::Cpu)
             .expect("weights checked when the checkpoint was loaded");
-        GreedyPolicy::new(network)
+        Lockstep(network)
     }
 
-    /// Plays the sweep greedily. libtorch runs one thread per worker (the sweep already uses
-    /// every core).
+    /// Plays the sweep greedily, 64 matches in lockstep per worker. libtorch runs one thread per
+    /// worker (the sweep already uses every core).
     pub fn sweep(&self, skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<SkillResult>> {
         tch::set_num_threads(1);
-        sweep_policy(&self.name, skills, config, |_, _| self.policy(), |_| None)
+        sweep_policy(&self.name, skills, config, LOCKSTEP_MATCHES, |_, _| self.player(), |_| None)
     }
 }
