@@ -1,0 +1,15 @@
+//! tennis-protocol: every message the actors, the learner and the evaluator exchange, encoded as
+//! MessagePack with float arrays as compact byte blocks; validation of everything received; the
+//! key expressions, namespaced by run. Nothing here depends on tch.
+
+pub mod blocks;
+pub mod codec;
+pub mod keys;
+pub mod messages;
+pub mod validate;
+
+pub use blocks::{ByteBlock, FloatBlock};
+pub use codec::{decode, encode, DecodeError};
+pub use keys::{valid_id, InvalidId, Keys};
+pub use messages::*;
+pub use validate::{receive, validate, Rejection};

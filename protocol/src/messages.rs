@@ -1,0 +1,163 @@
+//! The messages: transition batches and match summaries from actors, weight snapshots and flow
+//! signals from the learner, and status reports. Every message carries the protocol version and
+//! the run id in its header.
+
+use crate::blocks::{ByteBlock, FloatBlock};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use tennis_sim::{MatchStats, ACTION_COUNT};
+
+/// Bumped whenever a message changes meaning; a process rejects other versions.
+pub const PROTOCOL_VERSION: u16 = 1;
+
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Header {
+    pub protocol_version: u16,
+    pub run_id: String,
+}
+
+impl Header {
+    pub fn new(run_id: &str) -> Header {
+        Header { protocol_version: PROTOCOL_VERSION, run_id: run_id.to_string() }
+    }
+}
+
+/// Consecutive transitions from one actor. Row `i` of each block belongs to transition `i`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TransitionBatch {
+    pub header: Header,
+    pub actor_id: String,
+    /// Per actor, counting batches from 0: gaps show lost batches.
+    pub sequence: u64,
+    /// The weight snapshot version the actions were chosen with.
+    pub policy_version: u64,
+    /// `n * 18` values.
+    pub observations: FloatBlock,
+    /// `n` action ids.
+    pub actions: ByteBlock,
+    /// `n` values.
+    pub rewards: FloatBlock,
+    /// `n * 18` values.
+    pub next_observations: FloatBlock,
+    /// `n` valid-action masks of the next states, bit `a` for action `a`, as little-endian u16.
+    pub next_masks: ByteBlock,
+    /// `n` flags (0 or 1): the match ended by the rules.
+    pub terminated: ByteBlock,
+    /// `n` flags (0 or 1): the match hit its step limit (bootstrapped, not terminal).
+    pub truncated: ByteBlock,
+}
+
+/// Packs a valid-action mask into 16 bits.
+pub fn pack_mask(mask: &[bool; ACTION_COUNT]) -> u16 {
+    mask.iter().enumerate().fold(0, |bits, (a, &valid)| bits | (u16::from(valid) << a))
+}
+
+pub fn unpack_mask(bits: u16) -> [bool; ACTION_COUNT] {
+    std::array::from_fn(|a| bits >> a & 1 == 1)
+}
+
+impl TransitionBatch {
+    pub fn len(&self) -> usize {
+        self.actions.0.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.actions.0.is_empty()
+    }
+
+    /// The next-state mask of transition `i`.
+    pub fn next_mask(&self, i: usize) -> [bool; ACTION_COUNT] {
+        unpack_mask(u16::from_le_bytes([self.next_masks.0[2 * i], self.next_masks.0[2 * i + 1]]))
+    }
+}
+
+/// One finished match, for the learner's schedules and the training curve.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MatchSummary {
+    pub header: Header,
+    pub actor_id: String,
+    pub sequence: u64,
+    pub policy_version: u64,
+    pub skill: f64,
+    pub epsilon: f64,
+    pub stats: MatchStats,
+}
+
+/// One parameter tensor by its PyTorch name.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NamedTensor {
+    pub name: String,
+    pub shape: Vec<u32>,
+    pub values: FloatBlock,
+}
+
+/// The learner's weights and schedule position; "latest wins".
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WeightSnapshot {
+    pub header: Header,
+    /// The learner's update count when the snapshot was taken.
+    pub version: u64,
+    /// Matches finished by all actors so far.
+    pub matches: u64,
+    /// The curriculum's skill and epsilon for the next matches.
+    pub skill: f64,
+    pub epsilon: f64,
+    /// The network's architecture, as the checkpoint sidecar names it.
+    pub architecture: String,
+    pub tensors: Vec<NamedTensor>,
+}
+
+/// Sent by the learner when actors must pause or may resume publishing transitions.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FlowControl {
+    pub header: Header,
+    pub paused: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ActorStatus {
+    pub header: Header,
+    pub actor_id: String,
+    pub matches: u64,
+    pub steps: u64,
+    pub steps_per_second: f64,
+    pub policy_version: u64,
+    pub paused: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LearnerStatus {
+    pub header: Header,
+    pub updates: u64,
+    pub transitions_received: u64,
+    pub buffer_len: u64,
+    pub actors_seen: u32,
+    pub transitions_per_second: f64,
+    pub updates_per_second: f64,
+    /// Rejected messages by reason.
+    pub rejected: BTreeMap<String, u64>,
+}
+
+/// Everything that crosses the wire.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Message {
+    Transitions(TransitionBatch),
+    Summary(MatchSummary),
+    Weights(WeightSnapshot),
+    Flow(FlowControl),
+    ActorStatus(ActorStatus),
+    LearnerStatus(LearnerStatus),
+}
+
+impl Message {
+    pub fn header(&self) -> &Header {
+        match self {
+            Message::Transitions(m) => &m.header,
+            Message::Summary(m) => &m.header,
+            Message::Weights(m) => &m.header,
+            Message::Flow(m) => &m.header,
+            Message::ActorStatus(m) => &m.header,
+            Message::LearnerStatus(m) => &m.header,
+        }
+    }
+}

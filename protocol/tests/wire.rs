@@ -1,0 +1,241 @@
+//! The wire format end to end: round trips, compactness, every rejection, and decoding of
+//! arbitrary or corrupted bytes that never panics (property tests).
+
+use proptest::prelude::*;
+use tennis_protocol::*;
+use tennis_sim::{play_out, Match, MatchConfig, Phase, Policy, RandomPolicy, OBSERVATION_SIZE};
+
+const RUN: &str = "test-run";
+
+/// A batch of real transitions from random play.
+fn real_batch(steps: usize, seed: u64) -> TransitionBatch {
+    let mut state = Match::new(MatchConfig::training(0.5), seed).unwrap();
+    let mut policy = RandomPolicy::new(seed);
+    let mut batch = TransitionBatch {
+        header: Header::new(RUN),
+        actor_id: "actor-0".into(),
+        sequence: seed,
+        policy_version: 3,
+        observations: FloatBlock::default(),
+        actions: ByteBlock::default(),
+        rewards: FloatBlock::default(),
+        next_observations: FloatBlock::default(),
+        next_masks: ByteBlock::default(),
+        terminated: ByteBlock::default(),
+        truncated: ByteBlock::default(),
+    };
+    for step in 0..steps {
+        if state.is_over() {
+            // As an actor does: the next match starts.
+            state = Match::new(MatchConfig::training(0.5), seed ^ step as u64).unwrap();
+        }
+        let observation = state.observation();
+        let action = policy.select_action(&state);
+        let outcome = state.step(action).unwrap();
+        batch.observations.0.extend_from_slice(&observation);
+        batch.actions.0.push(action.id() as u8);
+        batch.rewards.0.push(outcome.reward as f32);
+        batch.next_observations.0.extend_from_slice(&state.observation());
+        batch.next_masks.0.extend_from_slice(&pack_mask(&state.action_mask()).to_le_bytes());
+        batch.terminated.0.push(u8::from(outcome.terminated));
+        batch.truncated.0.push(u8::from(outcome.truncated));
+    }
+    batch
+}
+
+fn snapshot() -> WeightSnapshot {
+    WeightSnapshot {
+        header: Header::new(RUN),
+        version: 1200,
+        matches: 40,
+        skill: 0.44,
+        epsilon: 0.9,
+        architecture: "dueling".into(),
+        tensors: vec![
+            NamedTensor {
+                name: "fc1.weight".into(),
+                shape: vec![2, 3],
+                values: FloatBlock(vec![0.5; 6]),
+            },
+            NamedTensor {
+                name: "fc1.bias".into(),
+                shape: vec![2],
+                values: FloatBlock(vec![-0.25, 0.125]),
+            },
+        ],
+    }
+}
+
+fn every_kind() -> Vec<Message> {
+    let mut state = Match::new(MatchConfig::evaluation(0.6), 1).unwrap();
+    play_out(&mut state, &mut RandomPolicy::new(1)).unwrap();
+    vec![
+        Message::Transitions(real_batch(64, 1)),
+        Message::Summary(MatchSummary {
+            header: Header::new(RUN),
+            actor_id: "actor-0".into(),
+            sequence: 7,
+            policy_version: 3,
+            skill: 0.6,
+            epsilon: 0.5,
+            stats: state.into_stats(),
+        }),
+        Message::Weights(snapshot()),
+        Message::Flow(FlowControl { header: Header::new(RUN), paused: true }),
+        Message::ActorStatus(ActorStatus {
+            header: Header::new(RUN),
+            actor_id: "actor-0".into(),
+            matches: 3,
+            steps: 1500,
+            steps_per_second: 900.0,
+            policy_version: 3,
+            paused: false,
+        }),
+        Message::LearnerStatus(LearnerStatus {
+            header: Header::new(RUN),
+            updates: 10,
+            transitions_received: 128,
+            buffer_len: 128,
+            actors_seen: 2,
+            transitions_per_second: 5000.0,
+            updates_per_second: 900.0,
+            rejected: [("foreign_run".to_string(), 2)].into_iter().collect(),
+        }),
+    ]
+}
+
+#[test]
+fn every_message_round_trips_and_validates() {
+    for message in every_kind() {
+        let bytes = encode(&message);
+        assert_eq!(receive(&bytes, RUN).unwrap(), message);
+    }
+}
+
+#[test]
+fn float_arrays_travel_as_byte_blocks() {
+    let batch = real_batch(256, 2);
+    let payload = 256 * (2 * OBSERVATION_SIZE * 4 + 4 + 1 + 2 + 1 + 1);
+    let encoded = encode(&Message::Transitions(batch.clone())).len();
+    // Element by element, MessagePack spends 5 bytes per f32: 25% over the payload.
+    assert!(encoded < payload + 300, "{encoded} bytes for a {payload}-byte payload");
+    let bits = u16::from_le_bytes([batch.next_masks.0[6], batch.next_masks.0[7]]);
+    assert_eq!(batch.next_mask(3), unpack_mask(bits));
+}
+
+#[test]
+fn masks_pack_into_sixteen_bits() {
+    for phase in Phase::ALL {
+        assert_eq!(unpack_mask(pack_mask(&phase.mask())), phase.mask());
+    }
+    assert_eq!(pack_mask(&Phase::Serve.mask()), 0b111);
+    assert_eq!(pack_mask(&Phase::Rally.mask()), 0b11_1100_0000);
+}
+
+fn rejected(message: &Message) -> Rejection {
+    receive(&encode(message), RUN).unwrap_err()
+}
+
+#[test]
+fn foreign_runs_other_versions_and_garbage_are_rejected() {
+    let mut other_run = snapshot();
+    other_run.header.run_id = "another-run".into();
+    assert_eq!(rejected(&Message::Weights(other_run)).reason(), "foreign_run");
+    let mut other_version = snapshot();
+    other_version.header.protocol_version = PROTOCOL_VERSION + 1;
+    assert_eq!(rejected(&Message::Weights(other_version)).reason(), "version");
+    assert_eq!(receive(b"\xc1 not msgpack", RUN).unwrap_err().reason(), "undecodable");
+    assert_eq!(receive(&[], RUN).unwrap_err().reason(), "undecodable");
+}
+
+#[test]
+fn bad_transitions_are_rejected_with_their_reason() {
+    type Corruption = Box<dyn Fn(&mut TransitionBatch)>;
+    let cases: Vec<(&str, Corruption)> = vec![
+        ("non_finite", Box::new(|b| b.rewards.0[5] = f32::NAN)),
+        ("non_finite", Box::new(|b| b.next_observations.0[40] = f32::INFINITY)),
+        (
+            "malformed",
+            Box::new(|b| {
+                b.rewards.0.pop();
+            }),
+        ),
+        (
+            "malformed",
+            Box::new(|b| {
+                b.observations.0.truncate(17);
+            }),
+        ),
+        ("malformed", Box::new(|b| b.terminated.0[0] = 2)),
+        (
+            "malformed",
+            Box::new(|b| {
+                b.next_masks.0[0] = 0;
+                b.next_masks.0[1] = 0;
+            }),
+        ),
+        ("malformed", Box::new(|b| b.next_masks.0[1] = 0x80)),
+        (
+            "malformed",
+            Box::new(|b| {
+                b.terminated.0[3] = 1;
+                b.truncated.0[3] = 1;
+            }),
+        ),
+        ("malformed", Box::new(|b| b.actor_id = "a/b".into())),
+        ("action", Box::new(|b| b.actions.0[2] = 10)),
+        // The first transition is a serve: a rally shot is invalid in its phase.
+        ("action", Box::new(|b| b.actions.0[0] = 7)),
+    ];
+    for (reason, corrupt) in cases {
+        let mut batch = real_batch(32, 4);
+        corrupt(&mut batch);
+        let rejection = rejected(&Message::Transitions(batch));
+        assert_eq!(rejection.reason(), reason, "{rejection}");
+    }
+}
+
+#[test]
+fn bad_snapshots_are_rejected() {
+    let mut wrong_shape = snapshot();
+    wrong_shape.tensors[0].shape = vec![3, 3];
+    assert_eq!(rejected(&Message::Weights(wrong_shape)).reason(), "malformed");
+    let mut nan = snapshot();
+    nan.tensors[1].values.0[0] = f32::NAN;
+    assert_eq!(rejected(&Message::Weights(nan)).reason(), "non_finite");
+    let mut twice = snapshot();
+    twice.tensors[1].name = "fc1.weight".into();
+    twice.tensors[1].shape = vec![2, 3];
+    twice.tensors[1].values = FloatBlock(vec![0.0; 6]);
+    assert_eq!(rejected(&Message::Weights(twice)).reason(), "malformed");
+    let mut skill = snapshot();
+    skill.skill = 1.5;
+    assert_eq!(rejected(&Message::Weights(skill)).reason(), "malformed");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+        let _ = receive(&bytes, RUN);
+    }
+
+    #[test]
+    fn corrupted_messages_never_panic(kind in 0usize..6, flips in proptest::collection::vec((any::<usize>(), any::<u8>()), 1..8), cut in any::<usize>()) {
+        let mut bytes = encode(&every_kind()[kind]);
+        for (at, value) in flips {
+            let at = at % bytes.len();
+            bytes[at] ^= value;
+        }
+        let _ = receive(&bytes, RUN);
+        bytes.truncate(cut % (bytes.len() + 1));
+        let _ = receive(&bytes, RUN);
+    }
+
+    #[test]
+    fn random_transition_batches_round_trip(steps in 1usize..200, seed in any::<u64>()) {
+        let message = Message::Transitions(real_batch(steps, seed));
+        prop_assert_eq!(receive(&encode(&message), RUN).unwrap(), message);
+    }
+}
