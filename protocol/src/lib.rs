@@ -1,15 +1,18 @@
 //! tennis-protocol: every message the actors, the learner and the evaluator exchange, encoded as
 //! MessagePack with float arrays as compact byte blocks; validation of everything received; the
-//! key expressions, namespaced by run. Nothing here depends on tch.
+//! key expressions, namespaced by run; and the Zenoh session every process opens from the same
+//! options. Nothing here depends on tch.
 
 pub mod blocks;
 pub mod codec;
 pub mod keys;
 pub mod messages;
+pub mod session;
 pub mod validate;
 
 pub use blocks::{ByteBlock, FloatBlock};
 pub use codec::{decode, encode, DecodeError};
 pub use keys::{valid_id, InvalidId, Keys};
 pub use messages::*;
+pub use session::{open_session, zenoh_config, SessionError, ZenohArgs};
 pub use validate::{receive, validate, Rejection};

@@ -1,0 +1,65 @@
+//! The one place a Zenoh session is built: the common options every process takes (`--connect`,
+//! `--listen`, `--config FILE` for a full Zenoh JSON5 configuration), with multicast scouting
+//! always disabled (it would leave the machine).
+
+use std::path::PathBuf;
+use thiserror::Error;
+
+/// Zenoh options shared by every process.
+#[derive(clap::Args, Clone, Debug, Default, PartialEq, Eq)]
+pub struct ZenohArgs {
+    /// An endpoint to connect to, such as tcp/127.0.0.1:7447 (repeatable).
+    #[arg(long = "connect", value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// An endpoint to listen on, such as tcp/127.0.0.1:7447 (repeatable).
+    #[arg(long = "listen", value_name = "ENDPOINT")]
+    pub listen: Vec<String>,
+    /// A Zenoh JSON5 configuration file (TLS, authentication, access control); --connect and
+    /// --listen are applied on top of it.
+    #[arg(long = "config", value_name = "FILE")]
+    pub config: Option<PathBuf>,
+}
+
+#[derive(Debug, Error)]
+#[error("zenoh configuration: {0}")]
+pub struct SessionError(String);
+
+fn endpoints_json(endpoints: &[String]) -> String {
+    let quoted: Vec<String> = endpoints.iter().map(|e| format!("{e:?}")).collect();
+    format!("[{}]", quoted.join(","))
+}
+
+/// The configuration these options describe. Multicast scouting is switched off whatever a
+/// configuration file says, and nothing listens unless asked to.
+pub fn zenoh_config(args: &ZenohArgs) -> Result<zenoh::Config, SessionError> {
+    let error = |what: &str, e: zenoh::Error| SessionError(format!("{what}: {e}"));
+    let mut config = match &args.config {
+        Some(path) => {
+            zenoh::Config::from_file(path).map_err(|e| error(&path.display().to_string(), e))?
+        }
+        None => zenoh::Config::default(),
+    };
+    if config.get_json("scouting/multicast/enabled").is_ok_and(|v| v.trim() == "true") {
+        tracing::warn!("multicast scouting is enabled in the configuration file; disabling it");
+    }
+    config.insert_json5("scouting/multicast/enabled", "false").map_err(|e| error("scouting", e))?;
+    if !args.connect.is_empty() {
+        config
+            .insert_json5("connect/endpoints", &endpoints_json(&args.connect))
+            .map_err(|e| error("--connect", e))?;
+    }
+    // Zenoh's own default listens on every interface; without --listen (or a file that says
+    // otherwise) a process listens nowhere and only connects.
+    if !args.listen.is_empty() || args.config.is_none() {
+        config
+            .insert_json5("listen/endpoints", &endpoints_json(&args.listen))
+            .map_err(|e| error("--listen", e))?;
+    }
+    Ok(config)
+}
+
+/// Opens a session from the common options.
+pub async fn open_session(args: &ZenohArgs) -> Result<zenoh::Session, SessionError> {
+    let config = zenoh_config(args)?;
+    zenoh::open(config).await.map_err(|e| SessionError(format!("opening the session: {e}")))
+}
