@@ -1,0 +1,188 @@
+//! Transport on loopback between real Zenoh sessions (run with `cargo bench -p tennis-protocol`):
+//! 1. transitions per second one subscriber receives, decodes and validates, from one publisher
+//!    sending batches of 256 with blocking congestion control;
+//! 2. the delay from publishing a dueling network's weight snapshot to its arrival at each of 4
+//!    subscriber sessions (median and 99th percentile over 200 snapshots).
+//!
+//! Everything runs on 127.0.0.1 and stops by itself.
+
+use std::net::TcpListener;
+use std::time::{Duration, Instant};
+use tennis_protocol::*;
+use tennis_sim::{Match, MatchConfig, Policy, RandomPolicy, OBSERVATION_SIZE};
+use zenoh::qos::CongestionControl;
+
+const RUN: &str = "bench";
+const BATCH: usize = 256;
+const BATCHES: usize = 4000;
+const SNAPSHOTS: usize = 200;
+const SUBSCRIBERS: usize = 4;
+const DUELING_PARAMETERS: usize = 36_171;
+
+fn free_endpoint() -> String {
+    let port = TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    format!("tcp/127.0.0.1:{port}")
+}
+
+fn batch() -> Vec<u8> {
+    let mut state = Match::new(MatchConfig::training(0.5), 1).unwrap();
+    let mut policy = RandomPolicy::new(1);
+    let mut b = TransitionBatch {
+        header: Header::new(RUN),
+        actor_id: "bench".into(),
+        sequence: 0,
+        policy_version: 0,
+        observations: FloatBlock(Vec::with_capacity(BATCH * OBSERVATION_SIZE)),
+        actions: ByteBlock::default(),
+        rewards: FloatBlock::default(),
+        next_observations: FloatBlock::default(),
+        next_masks: ByteBlock::default(),
+        terminated: ByteBlock::default(),
+        truncated: ByteBlock::default(),
+    };
+    for _ in 0..BATCH {
+        if state.is_over() {
+            state = Match::new(MatchConfig::training(0.5), 2).unwrap();
+        }
+        let observation = state.observation();
+        let action = policy.select_action(&state);
+        let outcome = state.step(action).unwrap();
+        b.observations.0.extend_from_slice(&observation);
+        b.actions.0.push(action.id() as u8);
+        b.rewards.0.push(outcome.reward as f32);
+        b.next_observations.0.extend_from_slice(&state.observation());
+        b.next_masks.0.extend_from_slice(&pack_mask(&state.action_mask()).to_le_bytes());
+        b.terminated.0.push(u8::from(outcome.terminated));
+        b.truncated.0.push(u8::from(outcome.truncated));
+    }
+    encode(&Message::Transitions(b))
+}
+
+fn snapshot(version: u64) -> Vec<u8> {
+    let tensor = NamedTensor {
+        name: "all".into(),
+        shape: vec![DUELING_PARAMETERS as u32],
+        values: FloatBlock(vec![0.01; DUELING_PARAMETERS]),
+    };
+    encode(&Message::Weights(WeightSnapshot {
+        header: Header::new(RUN),
+        version,
+        matches: 0,
+        skill: 0.4,
+        epsilon: 1.0,
+        architecture: "dueling".into(),
+        tensors: vec![tensor],
+    }))
+}
+
+async fn session(listen: Option<&str>, connect: Option<&str>) -> zenoh::Session {
+    let args = ZenohArgs {
+        listen: listen.map(String::from).into_iter().collect(),
+        connect: connect.map(String::from).into_iter().collect(),
+        config: None,
+    };
+    open_session(&args).await.expect("a loopback session")
+}
+
+async fn ingest() {
+    let endpoint = free_endpoint();
+    let receiver = session(Some(&endpoint), None).await;
+    let sender = session(None, Some(&endpoint)).await;
+    let keys = Keys::new(RUN).unwrap();
+    let subscriber = receiver.declare_subscriber(keys.all_transitions()).await.unwrap();
+    let key = keys.transitions("bench").unwrap();
+    let payload = batch();
+    tokio::time::sleep(Duration::from_millis(500)).await; // let the subscription propagate
+    let consumer =
+        tokio::spawn(async move {
+            let mut transitions = 0usize;
+            let mut started = None;
+            while transitions < BATCH * BATCHES {
+                let sample =
+                    match tokio::time::timeout(Duration::from_secs(10), subscriber.recv_async())
+                        .await
+                    {
+                        Ok(Ok(sample)) => sample,
+                        _ => break,
+                    };
+                started.get_or_insert_with(Instant::now);
+                if let Ok(Message::Transitions(b)) = receive(&sample.payload().to_bytes(), RUN) {
+                    transitions += b.len();
+                }
+            }
+            (transitions, started.map_or(0.0, |s| s.elapsed().as_secs_f64()))
+        });
+    for _ in 0..BATCHES {
+        sender
+            .put(&key, payload.clone())
+            .congestion_control(CongestionControl::Block)
+            .await
+            .unwrap();
+    }
+    let (transitions, seconds) = consumer.await.unwrap();
+    println!(
+        "ingest: {transitions} of {} transitions in {seconds:.2} s: {:.2} M transitions/s decoded and validated ({} bytes per batch of {BATCH})",
+        BATCH * BATCHES,
+        transitions as f64 / seconds / 1e6,
+        payload.len()
+    );
+}
+
+async fn weight_latency() {
+    let endpoint = free_endpoint();
+    let publisher = session(Some(&endpoint), None).await;
+    let keys = Keys::new(RUN).unwrap();
+    let (arrivals, mut delays) = tokio::sync::mpsc::unbounded_channel::<(u64, Instant)>();
+    let mut sessions = Vec::new();
+    for _ in 0..SUBSCRIBERS {
+        let subscriber_session = session(None, Some(&endpoint)).await;
+        let subscriber = subscriber_session.declare_subscriber(keys.weights()).await.unwrap();
+        let arrivals = arrivals.clone();
+        tokio::spawn(async move {
+            while let Ok(sample) = subscriber.recv_async().await {
+                if let Ok(Message::Weights(w)) = receive(&sample.payload().to_bytes(), RUN) {
+                    let _ = arrivals.send((w.version, Instant::now()));
+                }
+            }
+        });
+        sessions.push(subscriber_session);
+    }
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let mut sent = Vec::with_capacity(SNAPSHOTS);
+    let mut samples = Vec::with_capacity(SNAPSHOTS * SUBSCRIBERS);
+    for version in 0..SNAPSHOTS as u64 {
+        let payload = snapshot(version);
+        sent.push(Instant::now());
+        publisher.put(keys.weights(), payload).await.unwrap();
+        // One snapshot in flight at a time, as a learner publishing every K updates would.
+        let deadline = Instant::now() + Duration::from_secs(2);
+        let mut arrived = 0;
+        while arrived < SUBSCRIBERS {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match tokio::time::timeout(left, delays.recv()).await {
+                Ok(Some((v, at))) if v == version => {
+                    samples.push(at.duration_since(sent[v as usize]).as_secs_f64() * 1e6);
+                    arrived += 1;
+                }
+                Ok(Some(_)) => {}
+                _ => break,
+            }
+        }
+    }
+    samples.sort_by(f64::total_cmp);
+    let quantile = |q: f64| samples[((samples.len() as f64 - 1.0) * q) as usize];
+    println!(
+        "weights to {SUBSCRIBERS} subscribers ({} kB each): {} of {} arrivals, median {:.0} us, p99 {:.0} us",
+        snapshot(0).len() / 1000,
+        samples.len(),
+        SNAPSHOTS * SUBSCRIBERS,
+        quantile(0.5),
+        quantile(0.99)
+    );
+}
+
+#[tokio::main(flavor = "multi_thread", worker_threads = 2)]
+async fn main() {
+    ingest().await;
+    weight_latency().await;
+}
