@@ -9,7 +9,7 @@
 use std::net::TcpListener;
 use std::time::{Duration, Instant};
 use tennis_protocol::*;
-use tennis_sim::{Match, MatchConfig, Policy, RandomPolicy, OBSERVATION_SIZE};
+use tennis_sim::{Action, Match, MatchConfig};
 use zenoh::qos::CongestionControl;
 
 const RUN: &str = "bench";
@@ -24,38 +24,24 @@ fn free_endpoint() -> String {
     format!("tcp/127.0.0.1:{port}")
 }
 
+/// One encoded batch: the first serve of `BATCH` different matches.
 fn batch() -> Vec<u8> {
-    let mut state = Match::new(MatchConfig::training(0.5), 1).unwrap();
-    let mut policy = RandomPolicy::new(1);
-    let mut b = TransitionBatch {
-        header: Header::new(RUN),
-        actor_id: "bench".into(),
-        sequence: 0,
-        policy_version: 0,
-        observations: FloatBlock(Vec::with_capacity(BATCH * OBSERVATION_SIZE)),
-        actions: ByteBlock::default(),
-        rewards: FloatBlock::default(),
-        next_observations: FloatBlock::default(),
-        next_masks: ByteBlock::default(),
-        terminated: ByteBlock::default(),
-        truncated: ByteBlock::default(),
-    };
-    for _ in 0..BATCH {
-        if state.is_over() {
-            state = Match::new(MatchConfig::training(0.5), 2).unwrap();
-        }
+    let mut batch = TransitionBatch::new(RUN, "bench", 0, 0, BATCH);
+    for seed in 0..BATCH as u64 {
+        let mut state = Match::new(MatchConfig::training(0.5), seed).unwrap();
         let observation = state.observation();
-        let action = policy.select_action(&state);
-        let outcome = state.step(action).unwrap();
-        b.observations.0.extend_from_slice(&observation);
-        b.actions.0.push(action.id() as u8);
-        b.rewards.0.push(outcome.reward as f32);
-        b.next_observations.0.extend_from_slice(&state.observation());
-        b.next_masks.0.extend_from_slice(&pack_mask(&state.action_mask()).to_le_bytes());
-        b.terminated.0.push(u8::from(outcome.terminated));
-        b.truncated.0.push(u8::from(outcome.truncated));
+        let outcome = state.step(Action::ServeFlatWide).unwrap();
+        let reward = outcome.reward as f32;
+        batch.push(
+            &observation,
+            Action::ServeFlatWide,
+            reward,
+            &state.observation(),
+            &state.action_mask(),
+            &outcome,
+        );
     }
-    encode(&Message::Transitions(b))
+    encode(&Message::Transitions(batch))
 }
 
 fn snapshot(version: u64) -> Vec<u8> {

@@ -5,7 +5,7 @@
 use crate::blocks::{ByteBlock, FloatBlock};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use tennis_sim::{MatchStats, ACTION_COUNT};
+use tennis_sim::{Action, MatchStats, Observation, StepOutcome, ACTION_COUNT, OBSERVATION_SIZE};
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
 pub const PROTOCOL_VERSION: u16 = 1;
@@ -57,6 +57,48 @@ pub fn unpack_mask(bits: u16) -> [bool; ACTION_COUNT] {
 }
 
 impl TransitionBatch {
+    /// An empty batch with room for `capacity` transitions.
+    pub fn new(
+        run_id: &str,
+        actor_id: &str,
+        sequence: u64,
+        policy_version: u64,
+        capacity: usize,
+    ) -> TransitionBatch {
+        TransitionBatch {
+            header: Header::new(run_id),
+            actor_id: actor_id.to_string(),
+            sequence,
+            policy_version,
+            observations: FloatBlock(Vec::with_capacity(capacity * OBSERVATION_SIZE)),
+            actions: ByteBlock(Vec::with_capacity(capacity)),
+            rewards: FloatBlock(Vec::with_capacity(capacity)),
+            next_observations: FloatBlock(Vec::with_capacity(capacity * OBSERVATION_SIZE)),
+            next_masks: ByteBlock(Vec::with_capacity(2 * capacity)),
+            terminated: ByteBlock(Vec::with_capacity(capacity)),
+            truncated: ByteBlock(Vec::with_capacity(capacity)),
+        }
+    }
+
+    /// Appends one transition.
+    pub fn push(
+        &mut self,
+        observation: &Observation,
+        action: Action,
+        reward: f32,
+        next_observation: &Observation,
+        next_mask: &[bool; ACTION_COUNT],
+        outcome: &StepOutcome,
+    ) {
+        self.observations.0.extend_from_slice(observation);
+        self.actions.0.push(action.id() as u8);
+        self.rewards.0.push(reward);
+        self.next_observations.0.extend_from_slice(next_observation);
+        self.next_masks.0.extend_from_slice(&pack_mask(next_mask).to_le_bytes());
+        self.terminated.0.push(u8::from(outcome.terminated));
+        self.truncated.0.push(u8::from(outcome.truncated));
+    }
+
     pub fn len(&self) -> usize {
         self.actions.0.len()
     }

@@ -11,19 +11,7 @@ const RUN: &str = "test-run";
 fn real_batch(steps: usize, seed: u64) -> TransitionBatch {
     let mut state = Match::new(MatchConfig::training(0.5), seed).unwrap();
     let mut policy = RandomPolicy::new(seed);
-    let mut batch = TransitionBatch {
-        header: Header::new(RUN),
-        actor_id: "actor-0".into(),
-        sequence: seed,
-        policy_version: 3,
-        observations: FloatBlock::default(),
-        actions: ByteBlock::default(),
-        rewards: FloatBlock::default(),
-        next_observations: FloatBlock::default(),
-        next_masks: ByteBlock::default(),
-        terminated: ByteBlock::default(),
-        truncated: ByteBlock::default(),
-    };
+    let mut batch = TransitionBatch::new(RUN, "actor-0", seed, 3, steps);
     for step in 0..steps {
         if state.is_over() {
             // As an actor does: the next match starts.
@@ -32,13 +20,14 @@ fn real_batch(steps: usize, seed: u64) -> TransitionBatch {
         let observation = state.observation();
         let action = policy.select_action(&state);
         let outcome = state.step(action).unwrap();
-        batch.observations.0.extend_from_slice(&observation);
-        batch.actions.0.push(action.id() as u8);
-        batch.rewards.0.push(outcome.reward as f32);
-        batch.next_observations.0.extend_from_slice(&state.observation());
-        batch.next_masks.0.extend_from_slice(&pack_mask(&state.action_mask()).to_le_bytes());
-        batch.terminated.0.push(u8::from(outcome.terminated));
-        batch.truncated.0.push(u8::from(outcome.truncated));
+        batch.push(
+            &observation,
+            action,
+            outcome.reward as f32,
+            &state.observation(),
+            &state.action_mask(),
+            &outcome,
+        );
     }
     batch
 }
