@@ -154,12 +154,21 @@ pub fn load_state(
     Ok(tensors.into_iter().collect())
 }
 
+/// The checkpoint directory named by `path`: the directory itself, or the one holding the file.
+pub fn checkpoint_directory(path: &Path) -> &Path {
+    if path.is_dir() {
+        path
+    } else {
+        path.parent().unwrap_or(Path::new("."))
+    }
+}
+
 /// A greedy-evaluation network from a checkpoint directory or its `online.safetensors`.
 pub fn load_online_network(path: &Path) -> Result<QNetwork, CheckpointError> {
     if !path.exists() {
         return Err(invalid(path, "does not exist"));
     }
-    let directory = if path.is_dir() { path } else { path.parent().unwrap_or(Path::new(".")) };
+    let directory = checkpoint_directory(path);
     let sidecar: Sidecar<serde_json::Value> = read_sidecar(directory)?;
     let mut network = QNetwork::zeros(sidecar.architecture, tch::Device::Cpu);
     load_network(&directory.join(ONLINE_FILE), &mut network)?;

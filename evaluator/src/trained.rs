@@ -3,7 +3,7 @@
 use crate::sweep::{sweep_policy, MatchPlayer, SkillResult, SweepConfig};
 use std::path::Path;
 use tch::Device;
-use tennis_dqn::checkpoint::load_online_network;
+use tennis_dqn::checkpoint::{checkpoint_directory, load_online_network};
 use tennis_dqn::{play_greedy_lockstep, Architecture, QNetwork};
 use tennis_sim::Match;
 
@@ -30,8 +30,7 @@ impl TrainedPolicy {
     /// checkpoint format makes.
     pub fn load(path: &Path) -> anyhow::Result<TrainedPolicy> {
         let network = load_online_network(path)?;
-        let directory = if path.is_dir() { path } else { path.parent().unwrap_or(Path::new(".")) };
-        let name = format!("dqn:{}", directory.display());
+        let name = format!("dqn:{}", checkpoint_directory(path).display());
         Ok(TrainedPolicy {
             name,
             architecture: network.architecture(),
