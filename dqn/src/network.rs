@@ -309,6 +309,44 @@ impl QNetwork {
         tch::no_grad(|| self.parameters.copy_(&source));
         Ok(())
     }
+
+    /// Loads parameters given by PyTorch name and shape, in any order (as a weight snapshot
+    /// carries them). Every parameter of the layout must appear exactly once with its shape.
+    pub fn load_named<'a>(
+        &mut self,
+        named: impl IntoIterator<Item = (&'a str, Vec<i64>, &'a [f32])>,
+    ) -> Result<(), String> {
+        let mut given: std::collections::HashMap<&str, (Vec<i64>, &[f32])> =
+            std::collections::HashMap::new();
+        for (name, shape, values) in named {
+            if given.insert(name, (shape, values)).is_some() {
+                return Err(format!("parameter {name} given twice"));
+            }
+        }
+        if given.len() != self.layout.len() {
+            return Err(format!(
+                "{} parameters given, {:?} has {}",
+                given.len(),
+                self.architecture,
+                self.layout.len()
+            ));
+        }
+        let mut flat = Vec::with_capacity(self.architecture.parameter_count() as usize);
+        for slot in &self.layout {
+            let (shape, values) =
+                given.get(slot.name).ok_or_else(|| format!("parameter {} missing", slot.name))?;
+            if *shape != slot.shape || values.len() as i64 != slot.numel() {
+                return Err(format!(
+                    "parameter {} has shape {shape:?} and {} values, expected {:?}",
+                    slot.name,
+                    values.len(),
+                    slot.shape
+                ));
+            }
+            flat.extend_from_slice(values);
+        }
+        self.load_flat(&flat)
+    }
 }
 
 /// Treats subnormal floats as zero on the calling thread, as `torch.set_flush_denormal(True)`
@@ -484,5 +522,27 @@ mod tests {
         let mut poisoned = net.to_flat_vec();
         poisoned[17] = f32::NAN;
         assert!(other.load_flat(&poisoned).is_err());
+    }
+
+    #[test]
+    fn named_parameters_load_in_any_order_and_are_checked() {
+        let net = network(Architecture::Dueling);
+        let host: Vec<(&str, Vec<i64>, Vec<f32>)> = net
+            .named_parameters()
+            .into_iter()
+            .map(|(name, view)| (name, view.size(), host_floats(&view)))
+            .rev()
+            .collect();
+        let named = || host.iter().map(|(n, s, v)| (*n, s.clone(), v.as_slice()));
+        let mut other = QNetwork::zeros(Architecture::Dueling, Device::Cpu);
+        other.load_named(named()).unwrap();
+        assert_eq!(other.to_flat_vec(), net.to_flat_vec());
+        assert!(other.load_named(named().skip(1)).unwrap_err().contains("parameters given"));
+        let wrong_shape = named().map(|(n, s, v)| (n, s.into_iter().rev().collect(), v));
+        assert!(other.load_named(wrong_shape).unwrap_err().contains("shape"));
+        let twice = named().map(|(_, s, v)| ("fc1.bias", s, v));
+        assert!(other.load_named(twice).unwrap_err().contains("twice"));
+        let mut plain = QNetwork::zeros(Architecture::Plain, Device::Cpu);
+        assert!(plain.load_named(named()).is_err());
     }
 }

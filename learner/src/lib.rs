@@ -2,6 +2,7 @@
 //! and checkpoints, and the paper's training loop (`local` mode, one process).
 
 pub mod config;
+pub mod learning;
 pub mod local;
 pub mod replay;
 pub mod run_files;
@@ -9,7 +10,8 @@ pub mod schedule;
 pub mod tensorboard;
 
 pub use config::TrainConfig;
-pub use local::{train, LocalTrainer, Progress};
+pub use learning::{Learner, Progress};
+pub use local::{train, LocalTrainer};
 pub use replay::{ReplayBuffer, Transition};
 pub use run_files::{MatchRecord, RunFiles};
 pub use schedule::{Curriculum, EpsilonSchedule};

@@ -54,8 +54,9 @@ fn snapshot(version: u64) -> Vec<u8> {
         header: Header::new(RUN),
         version,
         matches: 0,
-        skill: 0.4,
+        match_config: MatchConfig::training(0.4),
         epsilon: 1.0,
+        training_over: false,
         architecture: "dueling".into(),
         tensors: vec![tensor],
     }))

@@ -5,7 +5,9 @@
 use crate::blocks::{ByteBlock, FloatBlock};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use tennis_sim::{Action, MatchStats, Observation, StepOutcome, ACTION_COUNT, OBSERVATION_SIZE};
+use tennis_sim::{
+    Action, MatchConfig, MatchStats, Observation, StepOutcome, ACTION_COUNT, OBSERVATION_SIZE,
+};
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
 pub const PROTOCOL_VERSION: u16 = 1;
@@ -141,9 +143,12 @@ pub struct WeightSnapshot {
     pub version: u64,
     /// Matches finished by all actors so far.
     pub matches: u64,
-    /// The curriculum's skill and epsilon for the next matches.
-    pub skill: f64,
+    /// The matches actors are to start next: the curriculum's skill and the run's rules.
+    pub match_config: MatchConfig,
+    /// The exploration rate actors are to act with now.
     pub epsilon: f64,
+    /// Set on the learner's last snapshot: training is over and actors may stop.
+    pub training_over: bool,
     /// The network's architecture, as the checkpoint sidecar names it.
     pub architecture: String,
     pub tensors: Vec<NamedTensor>,

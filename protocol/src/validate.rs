@@ -134,7 +134,7 @@ pub fn validate_transitions(batch: &TransitionBatch) -> Result<(), Rejection> {
 }
 
 pub fn validate_weights(snapshot: &WeightSnapshot) -> Result<(), Rejection> {
-    unit_interval(snapshot.skill, "skill")?;
+    snapshot.match_config.validate().map_err(|e| malformed(format!("match configuration: {e}")))?;
     unit_interval(snapshot.epsilon, "epsilon")?;
     let mut names = std::collections::HashSet::new();
     for tensor in &snapshot.tensors {

@@ -37,8 +37,9 @@ fn snapshot() -> WeightSnapshot {
         header: Header::new(RUN),
         version: 1200,
         matches: 40,
-        skill: 0.44,
+        match_config: MatchConfig::training(0.44),
         epsilon: 0.9,
+        training_over: false,
         architecture: "dueling".into(),
         tensors: vec![
             NamedTensor {
@@ -198,7 +199,7 @@ fn bad_snapshots_are_rejected() {
     twice.tensors[1].values = FloatBlock(vec![0.0; 6]);
     assert_eq!(rejected(&Message::Weights(twice)).reason(), "malformed");
     let mut skill = snapshot();
-    skill.skill = 1.5;
+    skill.match_config.skill = 1.5;
     assert_eq!(rejected(&Message::Weights(skill)).reason(), "malformed");
 }
 
