@@ -7,6 +7,6 @@ pub mod network;
 pub mod select;
 pub mod update;
 
-pub use network::{Architecture, QNetwork};
+pub use network::{host_floats, Architecture, QNetwork};
 pub use select::{epsilon_greedy_batch, greedy_action, play_greedy_lockstep, ActionMask};
 pub use update::{Algorithm, Batch, HostBatch, NextActions, Trainer, UpdateConfig, UpdateStats};

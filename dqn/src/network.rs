@@ -44,6 +44,18 @@ impl ParameterSlot {
 }
 
 impl Architecture {
+    /// The name a checkpoint sidecar or a weight snapshot gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Architecture::Dueling => "dueling",
+            Architecture::Plain => "plain",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Architecture> {
+        [Architecture::Dueling, Architecture::Plain].into_iter().find(|a| a.name() == name)
+    }
+
     /// The parameters in flat-buffer order. The dueling streams' first layers sit side by side
     /// (weights, then biases) so both run as one 128 -> 128 layer.
     pub fn layout(self) -> Vec<ParameterSlot> {

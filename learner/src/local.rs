@@ -42,6 +42,10 @@ impl LocalTrainer {
         Ok(LocalTrainer { learner: Learner::resume(run_id, config, directory)? })
     }
 
+    pub fn from_learner(learner: Learner) -> LocalTrainer {
+        LocalTrainer { learner }
+    }
+
     pub fn matches(&self) -> u64 {
         self.learner.matches()
     }

@@ -1,10 +1,15 @@
-//! The `tennis-learner` binary: argument parsing around the library.
+//! The `tennis-learner` binary: argument parsing around the library. `local` runs the paper's loop
+//! in one process; `run` serves actors over Zenoh.
 
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::time::Duration;
 use tennis_dqn::{Algorithm, NextActions, UpdateConfig};
-use tennis_learner::{train, Curriculum, LocalTrainer, RunFiles, TrainConfig};
+use tennis_learner::{
+    train, Curriculum, Learner, LearnerService, LocalTrainer, RunFiles, ServiceOptions, TrainConfig,
+};
+use tennis_protocol::{open_session_blocking, Keys, Shutdown, ZenohArgs};
 use tennis_sim::RewardMode;
 
 #[derive(Parser)]
@@ -17,11 +22,14 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// The paper's loop in one process.
-    Local(LocalArgs),
+    Local(TrainArgs),
+    /// The learner service: actors feed it over Zenoh; it publishes weights.
+    Run(RunArgs),
 }
 
+/// What both modes share: the run and its training configuration.
 #[derive(clap::Args)]
-struct LocalArgs {
+struct TrainArgs {
     /// Run directory name under --runs-dir (default: derived from the settings and seed).
     #[arg(long)]
     run_id: Option<String>,
@@ -40,8 +48,9 @@ struct LocalArgs {
     /// paper, five-phase or fixed:<skill>.
     #[arg(long, default_value = "paper")]
     curriculum: Curriculum,
-    /// Gradient steps per environment step.
-    #[arg(long, default_value_t = 1.0)]
+    /// Gradient steps per transition (the paper: one). In `run` mode 0 lets actors and learner
+    /// run free.
+    #[arg(long, visible_alias = "updates-per-transition", default_value_t = 1.0)]
     replay_ratio: f64,
     /// Take the next-state maximum over all ten actions (the paper's code) instead of the valid ones.
     #[arg(long)]
@@ -64,57 +73,118 @@ struct LocalArgs {
     log_json: bool,
 }
 
-fn main() -> anyhow::Result<()> {
-    let cli = Cli::parse();
-    let Command::Local(args) = cli.command;
-    let logs = tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::stderr().is_terminal());
-    if args.log_json {
-        logs.json().init();
-    } else {
-        logs.init();
-    }
-    let config = TrainConfig {
-        seed: args.seed,
-        matches: args.matches,
-        max_steps: args.max_steps,
-        curriculum: args.curriculum.clone(),
-        replay_ratio: args.replay_ratio,
-        update: UpdateConfig {
-            algorithm: args.algo,
-            next_actions: if args.argmax_all_actions {
-                NextActions::All
-            } else {
-                NextActions::Valid
+#[derive(clap::Args)]
+struct RunArgs {
+    #[command(flatten)]
+    train: TrainArgs,
+    #[command(flatten)]
+    zenoh: ZenohArgs,
+    /// A weight snapshot every this many updates (and whenever the schedule moves).
+    #[arg(long, default_value_t = 100)]
+    publish_every: u64,
+    /// Gradient steps the learner may owe before actors are paused.
+    #[arg(long, default_value_t = 2000.0)]
+    tolerance: f64,
+    /// Seconds between status lines.
+    #[arg(long, default_value_t = 5.0)]
+    status_every: f64,
+}
+
+impl TrainArgs {
+    fn config(&self) -> TrainConfig {
+        TrainConfig {
+            seed: self.seed,
+            matches: self.matches,
+            max_steps: self.max_steps,
+            curriculum: self.curriculum.clone(),
+            replay_ratio: self.replay_ratio,
+            update: UpdateConfig {
+                algorithm: self.algo,
+                next_actions: if self.argmax_all_actions {
+                    NextActions::All
+                } else {
+                    NextActions::Valid
+                },
+                ..UpdateConfig::default()
             },
-            ..UpdateConfig::default()
-        },
-        reward_mode: args.reward,
-        fatigue: !args.no_fatigue,
-        checkpoint_every: args.checkpoint_every,
-        threads: args.threads,
-        ..TrainConfig::default()
-    };
-    let run_id = args.run_id.unwrap_or_else(|| {
-        format!("local-{}-{}-seed{}", args.algo.name(), args.curriculum, args.seed)
-            .replace(':', "_")
-    });
-    let directory = args.runs_dir.join(&run_id);
-    let (mut local, mut files) = if args.resume {
-        let checkpoint = RunFiles::latest_checkpoint(&directory).ok_or_else(|| {
-            anyhow::anyhow!("--resume: no checkpoint under {}", directory.display())
-        })?;
-        let local = LocalTrainer::resume(&run_id, config.clone(), &checkpoint)?;
-        tracing::info!(checkpoint = %checkpoint.display(), matches = local.matches(), "resuming");
-        let files = RunFiles::open(&directory, &config, Some(local.matches()))?;
-        (local, files)
-    } else {
-        let files = RunFiles::open(&directory, &config, None)?;
-        (LocalTrainer::new(&run_id, config.clone())?, files)
-    };
-    tracing::info!(run = %run_id, config = %serde_json::to_string(&config)?, "configuration");
+            reward_mode: self.reward,
+            fatigue: !self.no_fatigue,
+            checkpoint_every: self.checkpoint_every,
+            threads: self.threads,
+            ..TrainConfig::default()
+        }
+    }
+
+    fn run_id(&self, mode: &str) -> String {
+        self.run_id.clone().unwrap_or_else(|| {
+            format!("{mode}-{}-{}-seed{}", self.algo.name(), self.curriculum, self.seed)
+                .replace(':', "_")
+        })
+    }
+
+    fn init_logs(&self) {
+        let logs = tracing_subscriber::fmt()
+            .with_writer(std::io::stderr)
+            .with_ansi(std::io::stderr().is_terminal());
+        if self.log_json {
+            logs.json().init();
+        } else {
+            logs.init();
+        }
+    }
+
+    /// A new learner, or the one its latest checkpoint holds, with the run's files.
+    fn open(&self, run_id: &str) -> anyhow::Result<(Learner, RunFiles)> {
+        let config = self.config();
+        let directory = self.runs_dir.join(run_id);
+        let opened = if self.resume {
+            let checkpoint = RunFiles::latest_checkpoint(&directory).ok_or_else(|| {
+                anyhow::anyhow!("--resume: no checkpoint under {}", directory.display())
+            })?;
+            let learner = Learner::resume(run_id, config.clone(), &checkpoint)?;
+            tracing::info!(checkpoint = %checkpoint.display(), matches = learner.matches(), "resuming");
+            let files = RunFiles::open(&directory, &config, Some(learner.matches()))?;
+            (learner, files)
+        } else {
+            let files = RunFiles::open(&directory, &config, None)?;
+            (Learner::new(run_id, config.clone())?, files)
+        };
+        tracing::info!(run = %run_id, config = %serde_json::to_string(&config)?, "configuration");
+        Ok(opened)
+    }
+}
+
+fn main() -> anyhow::Result<()> {
+    match Cli::parse().command {
+        Command::Local(args) => local(args),
+        Command::Run(args) => run(args),
+    }
+}
+
+fn local(args: TrainArgs) -> anyhow::Result<()> {
+    args.init_logs();
+    let run_id = args.run_id("local");
+    let (learner, mut files) = args.open(&run_id)?;
+    let mut local = LocalTrainer::from_learner(learner);
     train(&mut local, &mut files)?;
     println!("run directory: {}", files.directory().display());
+    Ok(())
+}
+
+fn run(args: RunArgs) -> anyhow::Result<()> {
+    args.train.init_logs();
+    let shutdown = Shutdown::on_signals()?;
+    let run_id = args.train.run_id("distributed");
+    Keys::new(&run_id)?;
+    let (learner, files) = args.train.open(&run_id)?;
+    let directory = files.directory().to_path_buf();
+    let session = open_session_blocking(&args.zenoh)?;
+    let options = ServiceOptions {
+        publish_every_updates: args.publish_every.max(1),
+        tolerance_updates: args.tolerance.max(1.0),
+        status_every: Duration::from_secs_f64(args.status_every.max(0.1)),
+    };
+    LearnerService::new(&session, &run_id, learner, files, options)?.serve(&shutdown)?;
+    println!("run directory: {}", directory.display());
     Ok(())
 }

@@ -1,18 +1,23 @@
 //! tennis-protocol: every message the actors, the learner and the evaluator exchange, encoded as
 //! MessagePack with float arrays as compact byte blocks; validation of everything received; the
 //! key expressions, namespaced by run; and the Zenoh session every process opens from the same
-//! options. Nothing here depends on tch.
+//! options, and the shutdown signal they all obey. Nothing here depends on tch.
 
 pub mod blocks;
 pub mod codec;
 pub mod keys;
 pub mod messages;
 pub mod session;
+pub mod shutdown;
 pub mod validate;
 
 pub use blocks::{ByteBlock, FloatBlock};
 pub use codec::{decode, encode, DecodeError};
 pub use keys::{valid_id, InvalidId, Keys};
 pub use messages::*;
-pub use session::{open_session, zenoh_config, SessionError, ZenohArgs};
+pub use session::{
+    open_session, open_session_blocking, transport_error, zenoh_config, SessionError,
+    TransportError, ZenohArgs,
+};
+pub use shutdown::Shutdown;
 pub use validate::{receive, validate, Rejection};

@@ -24,6 +24,19 @@ pub struct ZenohArgs {
 #[error("zenoh configuration: {0}")]
 pub struct SessionError(String);
 
+/// A Zenoh operation that failed, with what was being done.
+#[derive(Debug, Error)]
+#[error("{what}: {message}")]
+pub struct TransportError {
+    what: &'static str,
+    message: String,
+}
+
+/// For `map_err`: names the failed operation.
+pub fn transport_error(what: &'static str) -> impl Fn(zenoh::Error) -> TransportError {
+    move |e| TransportError { what, message: e.to_string() }
+}
+
 fn endpoints_json(endpoints: &[String]) -> String {
     let quoted: Vec<String> = endpoints.iter().map(|e| format!("{e:?}")).collect();
     format!("[{}]", quoted.join(","))
@@ -58,8 +71,18 @@ pub fn zenoh_config(args: &ZenohArgs) -> Result<zenoh::Config, SessionError> {
     Ok(config)
 }
 
+fn opening(e: zenoh::Error) -> SessionError {
+    SessionError(format!("opening the session: {e}"))
+}
+
 /// Opens a session from the common options.
 pub async fn open_session(args: &ZenohArgs) -> Result<zenoh::Session, SessionError> {
-    let config = zenoh_config(args)?;
-    zenoh::open(config).await.map_err(|e| SessionError(format!("opening the session: {e}")))
+    zenoh::open(zenoh_config(args)?).await.map_err(opening)
+}
+
+/// Opens a session from the common options, blocking the calling thread (the processes' main
+/// loops are synchronous; Zenoh runs its own runtime).
+pub fn open_session_blocking(args: &ZenohArgs) -> Result<zenoh::Session, SessionError> {
+    use zenoh::Wait;
+    zenoh::open(zenoh_config(args)?).wait().map_err(opening)
 }

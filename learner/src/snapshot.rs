@@ -1,0 +1,66 @@
+//! Weight snapshots: the learner's online network and schedule position as a protocol message,
+//! and the network rebuilt from one on the actor's or the evaluator's side.
+
+use crate::learning::Learner;
+use tch::Device;
+use tennis_dqn::{host_floats, Architecture, QNetwork};
+use tennis_protocol::{FloatBlock, Header, NamedTensor, WeightSnapshot};
+
+/// The learner's current weights, every tensor by its PyTorch name with its shape.
+pub fn weight_snapshot(learner: &Learner, run_id: &str, training_over: bool) -> WeightSnapshot {
+    let online = learner.trainer().online();
+    let tensors = online
+        .named_parameters()
+        .into_iter()
+        .map(|(name, view)| NamedTensor {
+            name: name.to_string(),
+            shape: view.size().iter().map(|&d| d as u32).collect(),
+            values: FloatBlock(host_floats(&view)),
+        })
+        .collect();
+    WeightSnapshot {
+        header: Header::new(run_id),
+        version: learner.updates(),
+        matches: learner.matches(),
+        match_config: learner.config().match_config(learner.skill()),
+        epsilon: learner.epsilon(),
+        training_over,
+        architecture: online.architecture().name().to_string(),
+        tensors,
+    }
+}
+
+/// The network a (validated) snapshot carries.
+pub fn network_from_snapshot(snapshot: &WeightSnapshot) -> Result<QNetwork, String> {
+    let architecture = Architecture::from_name(&snapshot.architecture)
+        .ok_or_else(|| format!("unknown architecture {:?}", snapshot.architecture))?;
+    let mut network = QNetwork::zeros(architecture, Device::Cpu);
+    network.load_named(snapshot.tensors.iter().map(|t| {
+        (t.name.as_str(), t.shape.iter().map(|&d| i64::from(d)).collect(), t.values.0.as_slice())
+    }))?;
+    Ok(network)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::TrainConfig;
+    use tennis_protocol::{decode, encode, validate, Message};
+
+    #[test]
+    fn a_snapshot_carries_the_network_and_the_schedule_across_the_wire() {
+        let learner = Learner::new("run", TrainConfig::default()).unwrap();
+        let snapshot = weight_snapshot(&learner, "run", false);
+        assert_eq!(snapshot.tensors.len(), 12);
+        assert_eq!(snapshot.match_config.skill, 0.40);
+        assert_eq!(snapshot.epsilon, 1.0);
+        let bytes = encode(&Message::Weights(snapshot));
+        let Ok(Message::Weights(received)) = decode(&bytes) else { panic!("a snapshot") };
+        validate(&Message::Weights(received.clone()), "run").unwrap();
+        let network = network_from_snapshot(&received).unwrap();
+        assert_eq!(network.to_flat_vec(), learner.trainer().online().to_flat_vec());
+        let mut unknown = received;
+        unknown.architecture = "lstm".into();
+        assert!(network_from_snapshot(&unknown).is_err());
+    }
+}
