@@ -1,0 +1,78 @@
+//! The `tennis-actor` binary: argument parsing around the library.
+
+use clap::Parser;
+use std::io::IsTerminal;
+use std::time::Duration;
+use tennis_actor::{ActorOptions, ActorService};
+use tennis_protocol::{open_session_blocking, Shutdown, ZenohArgs};
+use tennis_sim::derive_seed;
+
+#[derive(Parser)]
+#[command(name = "tennis-actor", about = "Play matches for a tennis-rl learner over Zenoh")]
+struct Cli {
+    /// The run to join (the learner's --run-id).
+    #[arg(long)]
+    run_id: String,
+    /// This actor's name, unique within the run (default: actor-<pid>).
+    #[arg(long)]
+    actor_id: Option<String>,
+    /// Mixed with the actor id, so actors with the same seed play different matches.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Matches played side by side, one batched forward pass per step.
+    #[arg(long, default_value_t = 16)]
+    lockstep: usize,
+    /// Transitions per published batch.
+    #[arg(long, default_value_t = 256)]
+    batch: usize,
+    /// A batch is published at the latest this many milliseconds after it was started.
+    #[arg(long, default_value_t = 100)]
+    flush_ms: u64,
+    /// Play at this opponent skill instead of the learner's curriculum.
+    #[arg(long)]
+    skill: Option<f64>,
+    /// Seconds between status lines.
+    #[arg(long, default_value_t = 10.0)]
+    status_every: f64,
+    /// libtorch threads.
+    #[arg(long, default_value_t = 1)]
+    threads: i32,
+    #[command(flatten)]
+    zenoh: ZenohArgs,
+    /// Log as JSON lines.
+    #[arg(long)]
+    log_json: bool,
+}
+
+/// FNV-1a, to fold the actor id into its seed.
+fn id_hash(id: &str) -> u64 {
+    id.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x1000_0000_01b3))
+}
+
+fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    let logs = tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal());
+    if cli.log_json {
+        logs.json().init();
+    } else {
+        logs.init();
+    }
+    let shutdown = Shutdown::on_signals()?;
+    tch::set_num_threads(cli.threads);
+    let actor_id = cli.actor_id.unwrap_or_else(|| format!("actor-{}", std::process::id()));
+    let options = ActorOptions {
+        run_id: cli.run_id,
+        seed: derive_seed(&[cli.seed, id_hash(&actor_id)]),
+        actor_id,
+        lockstep: cli.lockstep,
+        batch_transitions: cli.batch.max(1),
+        flush_every: Duration::from_millis(cli.flush_ms),
+        fixed_skill: cli.skill,
+        status_every: Duration::from_secs_f64(cli.status_every.max(0.1)),
+    };
+    let session = open_session_blocking(&cli.zenoh)?;
+    ActorService::new(&session, options)?.serve(&shutdown)?;
+    Ok(())
+}

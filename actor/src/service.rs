@@ -1,0 +1,348 @@
+//! The actor process over Zenoh: asks for the newest weights when it starts (so a late joiner
+//! never waits for the next publication), then plays in lockstep, applying each new snapshot
+//! between steps; publishes transition batches (by size or by time, whichever comes first, and at
+//! the end of each match so that no summary overtakes its transitions) and match summaries with
+//! blocking congestion control, and its status now and then. A flow signal
+//! from the learner pauses it; the pause is a lease that lapses if the learner goes quiet, so an
+//! actor whose learner went away keeps playing on its last weights and feeds the learner again
+//! when it returns. It stops on the learner's last snapshot or on a shutdown request.
+
+use crate::lockstep::{FinishedMatch, Lockstep, PolicyState};
+use std::time::{Duration, Instant};
+use tennis_learner::network_from_snapshot;
+use tennis_protocol::{
+    encode, receive, transport_error, ActorStatus, Header, Keys, MatchSummary, Message, Rejection,
+    Shutdown, TransitionBatch, WeightSnapshot,
+};
+use zenoh::handlers::RingChannel;
+use zenoh::qos::CongestionControl;
+use zenoh::{Session, Wait};
+
+/// A pause lapses this long after the last flow signal that asked for it.
+const PAUSE_LEASE: Duration = Duration::from_secs(2);
+/// How often a paused actor looks at its subscriptions again.
+const PAUSED_POLL: Duration = Duration::from_millis(2);
+/// How long one query for the weights waits for an answer.
+const QUERY_TIMEOUT: Duration = Duration::from_millis(500);
+
+#[derive(Clone, Debug)]
+pub struct ActorOptions {
+    pub run_id: String,
+    pub actor_id: String,
+    pub seed: u64,
+    /// Matches played side by side.
+    pub lockstep: usize,
+    /// A batch is published once it holds this many transitions...
+    pub batch_transitions: usize,
+    /// ...or once it is this old.
+    pub flush_every: Duration,
+    /// Play at this skill instead of the curriculum's.
+    pub fixed_skill: Option<f64>,
+    pub status_every: Duration,
+}
+
+/// What an actor did, when it stops.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ActorReport {
+    pub matches: u64,
+    pub steps: u64,
+    pub batches: u64,
+    pub snapshots_applied: u64,
+    pub training_over: bool,
+}
+
+struct Publishers<'a> {
+    transitions: zenoh::pubsub::Publisher<'a>,
+    summaries: zenoh::pubsub::Publisher<'a>,
+    status: zenoh::pubsub::Publisher<'a>,
+}
+
+pub struct ActorService<'a> {
+    session: &'a Session,
+    keys: Keys,
+    options: ActorOptions,
+    batch: TransitionBatch,
+    batch_started: Instant,
+    sequence: u64,
+    summary_sequence: u64,
+    matches: u64,
+    snapshots_applied: u64,
+    started: Instant,
+}
+
+impl<'a> ActorService<'a> {
+    pub fn new(session: &'a Session, options: ActorOptions) -> anyhow::Result<ActorService<'a>> {
+        let keys = Keys::new(&options.run_id)?;
+        keys.transitions(&options.actor_id)?;
+        if let Some(skill) = options.fixed_skill {
+            anyhow::ensure!((0.0..=1.0).contains(&skill), "--skill {skill} is outside [0, 1]");
+        }
+        let batch = TransitionBatch::new(
+            &options.run_id,
+            &options.actor_id,
+            0,
+            0,
+            options.batch_transitions,
+        );
+        Ok(ActorService {
+            session,
+            keys,
+            batch,
+            batch_started: Instant::now(),
+            sequence: 0,
+            summary_sequence: 0,
+            matches: 0,
+            snapshots_applied: 0,
+            started: Instant::now(),
+            options,
+        })
+    }
+
+    /// A snapshot as the actor plays it: the network, and the skill unless it is fixed.
+    fn policy(&self, snapshot: &WeightSnapshot) -> anyhow::Result<PolicyState> {
+        let network = network_from_snapshot(snapshot).map_err(anyhow::Error::msg)?;
+        let mut match_config = snapshot.match_config;
+        if let Some(skill) = self.options.fixed_skill {
+            match_config.skill = skill;
+        }
+        Ok(PolicyState {
+            network,
+            version: snapshot.version,
+            match_config,
+            epsilon: snapshot.epsilon,
+        })
+    }
+
+    fn weights(&self, bytes: &[u8]) -> Option<WeightSnapshot> {
+        match receive(bytes, &self.options.run_id) {
+            Ok(Message::Weights(snapshot)) => Some(snapshot),
+            Ok(_) => None,
+            Err(rejection) => {
+                log_rejection(&rejection);
+                None
+            }
+        }
+    }
+
+    /// Asks for the newest weights until the learner answers (or a shutdown is requested).
+    fn first_snapshot(&self, shutdown: &Shutdown) -> anyhow::Result<Option<WeightSnapshot>> {
+        let mut waiting_since = Instant::now();
+        while !shutdown.requested() {
+            let replies = self
+                .session
+                .get(self.keys.weights())
+                .timeout(QUERY_TIMEOUT)
+                .wait()
+                .map_err(transport_error("querying the weights"))?;
+            while let Ok(reply) = replies.recv() {
+                if let Some(snapshot) =
+                    reply.result().ok().and_then(|s| self.weights(&s.payload().to_bytes()))
+                {
+                    return Ok(Some(snapshot));
+                }
+            }
+            if waiting_since.elapsed() >= Duration::from_secs(5) {
+                tracing::info!(key = %self.keys.weights(), "waiting for the learner's weights");
+                waiting_since = Instant::now();
+            }
+            std::thread::sleep(QUERY_TIMEOUT);
+        }
+        Ok(None)
+    }
+
+    fn publish_batch(
+        &mut self,
+        publishers: &Publishers,
+        policy_version: u64,
+    ) -> anyhow::Result<()> {
+        if !self.batch.is_empty() {
+            let next = TransitionBatch::new(
+                &self.options.run_id,
+                &self.options.actor_id,
+                self.sequence + 1,
+                policy_version,
+                self.options.batch_transitions,
+            );
+            let batch = std::mem::replace(&mut self.batch, next);
+            publishers
+                .transitions
+                .put(encode(&Message::Transitions(batch)))
+                .wait()
+                .map_err(transport_error("publishing transitions"))?;
+            self.sequence += 1;
+        }
+        self.batch.policy_version = policy_version;
+        self.batch_started = Instant::now();
+        Ok(())
+    }
+
+    fn publish_summary(
+        &mut self,
+        publishers: &Publishers,
+        done: FinishedMatch,
+    ) -> anyhow::Result<()> {
+        let summary = MatchSummary {
+            header: Header::new(&self.options.run_id),
+            actor_id: self.options.actor_id.clone(),
+            sequence: self.summary_sequence,
+            policy_version: done.policy_version,
+            skill: done.skill,
+            epsilon: done.epsilon,
+            stats: done.stats,
+        };
+        self.summary_sequence += 1;
+        self.matches += 1;
+        publishers
+            .summaries
+            .put(encode(&Message::Summary(summary)))
+            .wait()
+            .map_err(transport_error("publishing a match summary"))?;
+        Ok(())
+    }
+
+    fn publish_status(
+        &self,
+        publishers: &Publishers,
+        lockstep: &Lockstep,
+        paused: bool,
+    ) -> anyhow::Result<()> {
+        let steps_per_second = lockstep.steps() as f64 / self.started.elapsed().as_secs_f64();
+        let status = ActorStatus {
+            header: Header::new(&self.options.run_id),
+            actor_id: self.options.actor_id.clone(),
+            matches: self.matches,
+            steps: lockstep.steps(),
+            steps_per_second,
+            policy_version: lockstep.policy_version(),
+            paused,
+        };
+        tracing::info!(
+            actor = %self.options.actor_id,
+            matches = self.matches,
+            steps = lockstep.steps(),
+            steps_per_second = format!("{steps_per_second:.0}"),
+            policy_version = lockstep.policy_version(),
+            paused,
+            "status"
+        );
+        publishers
+            .status
+            .put(encode(&Message::ActorStatus(status)))
+            .wait()
+            .map_err(transport_error("publishing the status"))?;
+        Ok(())
+    }
+
+    /// Plays until the learner's last snapshot arrives or a shutdown is requested.
+    pub fn serve(mut self, shutdown: &Shutdown) -> anyhow::Result<ActorReport> {
+        let keys = &self.keys;
+        let blocking = |key: String| {
+            self.session
+                .declare_publisher(key)
+                .congestion_control(CongestionControl::Block)
+                .wait()
+                .map_err(transport_error("declaring a publisher"))
+        };
+        let publishers = Publishers {
+            transitions: blocking(keys.transitions(&self.options.actor_id)?)?,
+            summaries: blocking(keys.summaries(&self.options.actor_id)?)?,
+            status: self
+                .session
+                .declare_publisher(keys.actor_status(&self.options.actor_id)?)
+                .wait()
+                .map_err(transport_error("declaring a publisher"))?,
+        };
+        let latest = || {
+            self.session
+                .declare_subscriber(keys.weights())
+                .with(RingChannel::new(1))
+                .wait()
+                .map_err(transport_error("subscribing"))
+        };
+        let weights = latest()?;
+        let flow = self
+            .session
+            .declare_subscriber(keys.flow())
+            .with(RingChannel::new(1))
+            .wait()
+            .map_err(transport_error("subscribing to the flow signal"))?;
+        let Some(snapshot) = self.first_snapshot(shutdown)? else {
+            return Ok(self.report(0, false));
+        };
+        tracing::info!(
+            actor = %self.options.actor_id,
+            version = snapshot.version,
+            matches = snapshot.matches,
+            seconds = self.started.elapsed().as_secs_f64(),
+            "first weights"
+        );
+        let mut training_over = snapshot.training_over;
+        let mut lockstep =
+            Lockstep::new(self.policy(&snapshot)?, self.options.lockstep, self.options.seed)?;
+        self.snapshots_applied = 1;
+        self.batch.policy_version = snapshot.version;
+        let mut finished = Vec::new();
+        let mut paused_at: Option<Instant> = None;
+        let mut last_status = Instant::now();
+        while !training_over && !shutdown.requested() {
+            if let Ok(Some(sample)) = weights.try_recv() {
+                // Always the newest: a learner resumed from a checkpoint counts from there.
+                if let Some(snapshot) = self.weights(&sample.payload().to_bytes()) {
+                    training_over = snapshot.training_over;
+                    lockstep.apply(self.policy(&snapshot)?);
+                    self.snapshots_applied += 1;
+                }
+            }
+            if let Ok(Some(sample)) = flow.try_recv() {
+                match receive(&sample.payload().to_bytes(), &self.options.run_id) {
+                    Ok(Message::Flow(signal)) => {
+                        paused_at = signal.paused.then(Instant::now);
+                    }
+                    Ok(_) => {}
+                    Err(rejection) => log_rejection(&rejection),
+                }
+            }
+            let paused = paused_at.is_some_and(|at| at.elapsed() < PAUSE_LEASE);
+            if last_status.elapsed() >= self.options.status_every {
+                self.publish_status(&publishers, &lockstep, paused)?;
+                last_status = Instant::now();
+            }
+            if paused {
+                if !self.batch.is_empty() {
+                    self.publish_batch(&publishers, lockstep.policy_version())?;
+                }
+                std::thread::sleep(PAUSED_POLL);
+                continue;
+            }
+            lockstep.step(&mut self.batch, &mut finished)?;
+            if self.batch.len() >= self.options.batch_transitions
+                || self.batch_started.elapsed() >= self.options.flush_every
+                || !finished.is_empty()
+            {
+                self.publish_batch(&publishers, lockstep.policy_version())?;
+            }
+            for done in finished.drain(..) {
+                self.publish_summary(&publishers, done)?;
+            }
+        }
+        self.publish_batch(&publishers, lockstep.policy_version())?;
+        self.publish_status(&publishers, &lockstep, false)?;
+        let report = self.report(lockstep.steps(), training_over);
+        tracing::info!(actor = %self.options.actor_id, ?report, "actor stopped");
+        Ok(report)
+    }
+
+    fn report(&self, steps: u64, training_over: bool) -> ActorReport {
+        ActorReport {
+            matches: self.matches,
+            steps,
+            batches: self.sequence,
+            snapshots_applied: self.snapshots_applied,
+            training_over,
+        }
+    }
+}
+
+fn log_rejection(rejection: &Rejection) {
+    tracing::warn!(reason = rejection.reason(), "ignored a message: {rejection}");
+}
