@@ -1,10 +1,9 @@
 //! The `tennis-actor` binary: argument parsing around the library.
 
 use clap::Parser;
-use std::io::IsTerminal;
 use std::time::Duration;
 use tennis_actor::{ActorOptions, ActorService};
-use tennis_protocol::{open_session_blocking, Shutdown, ZenohArgs};
+use tennis_protocol::{init_logs, open_session_blocking, Shutdown, ZenohArgs};
 use tennis_sim::derive_seed;
 
 #[derive(Parser)]
@@ -51,14 +50,7 @@ fn id_hash(id: &str) -> u64 {
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
-    let logs = tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::stderr().is_terminal());
-    if cli.log_json {
-        logs.json().init();
-    } else {
-        logs.init();
-    }
+    init_logs(cli.log_json);
     let shutdown = Shutdown::on_signals()?;
     tch::set_num_threads(cli.threads);
     let actor_id = cli.actor_id.unwrap_or_else(|| format!("actor-{}", std::process::id()));

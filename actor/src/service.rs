@@ -2,24 +2,29 @@
 //! never waits for the next publication), then plays in lockstep, applying each new snapshot
 //! between steps; publishes transition batches (by size or by time, whichever comes first, and at
 //! the end of each match so that no summary overtakes its transitions) and match summaries with
-//! blocking congestion control, and its status now and then. A flow signal
-//! from the learner pauses it; the pause is a lease that lapses if the learner goes quiet, so an
-//! actor whose learner went away keeps playing on its last weights and feeds the learner again
-//! when it returns. It stops on the learner's last snapshot or on a shutdown request.
+//! blocking congestion control, and its status now and then. The learner's flow signal holds it
+//! back while the rate limiter pauses actors or while too many of its batches are not yet taken
+//! in (until the first signal arrives, a window of four batches). A hold is a lease that lapses
+//! if the learner goes quiet, so an actor whose learner went away keeps playing on its last
+//! weights and feeds the learner again when it returns. It stops on the learner's last snapshot
+//! or on a shutdown request.
 
 use crate::lockstep::{FinishedMatch, Lockstep, PolicyState};
 use std::time::{Duration, Instant};
 use tennis_learner::network_from_snapshot;
 use tennis_protocol::{
-    encode, receive, transport_error, ActorStatus, Header, Keys, MatchSummary, Message, Rejection,
-    Shutdown, TransitionBatch, WeightSnapshot,
+    encode, receive, transport_error, ActorStatus, FlowControl, Header, Keys, MatchSummary,
+    Message, Rejection, Shutdown, TransitionBatch, WeightSnapshot,
 };
 use zenoh::handlers::RingChannel;
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
 
-/// A pause lapses this long after the last flow signal that asked for it.
-const PAUSE_LEASE: Duration = Duration::from_secs(2);
+/// A flow signal holds an actor back for this long at most: if the learner goes quiet, the actor
+/// plays on.
+const FLOW_LEASE: Duration = Duration::from_secs(2);
+/// Batches an actor publishes before the learner's first flow signal.
+const FIRST_WINDOW_BATCHES: u64 = 4;
 /// How often a paused actor looks at its subscriptions again.
 const PAUSED_POLL: Duration = Duration::from_millis(2);
 /// How long one query for the weights waits for an answer.
@@ -282,7 +287,15 @@ impl<'a> ActorService<'a> {
         self.snapshots_applied = 1;
         self.batch.policy_version = snapshot.version;
         let mut finished = Vec::new();
-        let mut paused_at: Option<Instant> = None;
+        let mut flow_signal = Some((
+            FlowControl {
+                header: Header::new(&self.options.run_id),
+                paused: false,
+                received: Default::default(),
+                window_batches: FIRST_WINDOW_BATCHES,
+            },
+            Instant::now(),
+        ));
         let mut last_status = Instant::now();
         while !training_over && !shutdown.requested() {
             if let Ok(Some(sample)) = weights.try_recv() {
@@ -295,22 +308,19 @@ impl<'a> ActorService<'a> {
             }
             if let Ok(Some(sample)) = flow.try_recv() {
                 match receive(&sample.payload().to_bytes(), &self.options.run_id) {
-                    Ok(Message::Flow(signal)) => {
-                        paused_at = signal.paused.then(Instant::now);
-                    }
+                    Ok(Message::Flow(signal)) => flow_signal = Some((signal, Instant::now())),
                     Ok(_) => {}
                     Err(rejection) => log_rejection(&rejection),
                 }
             }
-            let paused = paused_at.is_some_and(|at| at.elapsed() < PAUSE_LEASE);
+            let paused = flow_signal.as_ref().is_some_and(|(signal, at)| {
+                at.elapsed() < FLOW_LEASE && signal.holds(&self.options.actor_id, self.sequence)
+            });
             if last_status.elapsed() >= self.options.status_every {
                 self.publish_status(&publishers, &lockstep, paused)?;
                 last_status = Instant::now();
             }
             if paused {
-                if !self.batch.is_empty() {
-                    self.publish_batch(&publishers, lockstep.policy_version())?;
-                }
                 std::thread::sleep(PAUSED_POLL);
                 continue;
             }

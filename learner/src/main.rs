@@ -2,14 +2,13 @@
 //! in one process; `run` serves actors over Zenoh.
 
 use clap::{Parser, Subcommand};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Duration;
 use tennis_dqn::{Algorithm, NextActions, UpdateConfig};
 use tennis_learner::{
     train, Curriculum, Learner, LearnerService, LocalTrainer, RunFiles, ServiceOptions, TrainConfig,
 };
-use tennis_protocol::{open_session_blocking, Keys, Shutdown, ZenohArgs};
+use tennis_protocol::{init_logs, open_session_blocking, Keys, Shutdown, ZenohArgs};
 use tennis_sim::RewardMode;
 
 #[derive(Parser)]
@@ -83,8 +82,11 @@ struct RunArgs {
     #[arg(long, default_value_t = 100)]
     publish_every: u64,
     /// Gradient steps the learner may owe before actors are paused.
-    #[arg(long, default_value_t = 2000.0)]
+    #[arg(long, default_value_t = 1000.0)]
     tolerance: f64,
+    /// Transition batches an actor may publish beyond the last one the learner has taken in.
+    #[arg(long, default_value_t = 4)]
+    window: u64,
     /// Seconds between status lines.
     #[arg(long, default_value_t = 5.0)]
     status_every: f64,
@@ -122,17 +124,6 @@ impl TrainArgs {
         })
     }
 
-    fn init_logs(&self) {
-        let logs = tracing_subscriber::fmt()
-            .with_writer(std::io::stderr)
-            .with_ansi(std::io::stderr().is_terminal());
-        if self.log_json {
-            logs.json().init();
-        } else {
-            logs.init();
-        }
-    }
-
     /// A new learner, or the one its latest checkpoint holds, with the run's files.
     fn open(&self, run_id: &str) -> anyhow::Result<(Learner, RunFiles)> {
         let config = self.config();
@@ -162,7 +153,7 @@ fn main() -> anyhow::Result<()> {
 }
 
 fn local(args: TrainArgs) -> anyhow::Result<()> {
-    args.init_logs();
+    init_logs(args.log_json);
     let run_id = args.run_id("local");
     let (learner, mut files) = args.open(&run_id)?;
     let mut local = LocalTrainer::from_learner(learner);
@@ -172,7 +163,7 @@ fn local(args: TrainArgs) -> anyhow::Result<()> {
 }
 
 fn run(args: RunArgs) -> anyhow::Result<()> {
-    args.train.init_logs();
+    init_logs(args.train.log_json);
     let shutdown = Shutdown::on_signals()?;
     let run_id = args.train.run_id("distributed");
     Keys::new(&run_id)?;
@@ -182,6 +173,7 @@ fn run(args: RunArgs) -> anyhow::Result<()> {
     let options = ServiceOptions {
         publish_every_updates: args.publish_every.max(1),
         tolerance_updates: args.tolerance.max(1.0),
+        window_batches: args.window.max(1),
         status_every: Duration::from_secs_f64(args.status_every.max(0.1)),
     };
     LearnerService::new(&session, &run_id, learner, files, options)?.serve(&shutdown)?;

@@ -14,7 +14,7 @@ use crate::snapshot::weight_snapshot;
 use anyhow::Context;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tennis_protocol::{
@@ -28,8 +28,10 @@ use zenoh::{Session, Wait};
 
 /// The sampling stream of a service run, derived from the run seed and the matches already done.
 const SERVICE_SAMPLING_STREAM: u64 = 5;
-/// Transition batches taken from the queue before the learner trains again.
-const BATCHES_PER_ROUND: usize = 16;
+/// Transition batches taken from the queue before the learner trains again. Ingesting is cheap
+/// (millions of transitions a second), and the rate limiter can only hold back what it has seen,
+/// so the queue is drained almost whole each round.
+const BATCHES_PER_ROUND: usize = 1024;
 /// Gradient steps taken before the queue is looked at again.
 const UPDATES_PER_ROUND: usize = 4;
 /// How long an idle learner waits for data before looking at everything else again.
@@ -37,6 +39,8 @@ const IDLE_WAIT: Duration = Duration::from_millis(5);
 /// The flow signal is repeated this often, so a lost one is soon corrected; actors hold a pause
 /// only for a few of these (see the actor's lease).
 pub const FLOW_HEARTBEAT: Duration = Duration::from_millis(500);
+/// News of batches taken in goes out at most this often.
+const FLOW_NEWS: Duration = Duration::from_millis(5);
 /// How long the final weights stay queryable before the session closes.
 const FINAL_LINGER: Duration = Duration::from_secs(1);
 
@@ -47,6 +51,8 @@ pub struct ServiceOptions {
     pub publish_every_updates: u64,
     /// Gradient steps owed beyond which actors are paused.
     pub tolerance_updates: f64,
+    /// Batches an actor may publish beyond the last one the learner has taken in.
+    pub window_batches: u64,
     pub status_every: Duration,
 }
 
@@ -54,7 +60,8 @@ impl Default for ServiceOptions {
     fn default() -> ServiceOptions {
         ServiceOptions {
             publish_every_updates: 100,
-            tolerance_updates: 2000.0,
+            tolerance_updates: 1000.0,
+            window_batches: 4,
             status_every: Duration::from_secs(5),
         }
     }
@@ -75,8 +82,10 @@ pub struct ServiceReport {
 #[derive(Default)]
 struct Counters {
     transitions_received: u64,
-    /// Per actor: the last batch sequence number seen.
-    last_sequence: HashMap<String, u64>,
+    /// Per actor: the last batch sequence number taken in.
+    last_sequence: BTreeMap<String, u64>,
+    /// New batches since the last flow signal.
+    news: bool,
     batches_missing: u64,
     rejected: BTreeMap<String, u64>,
 }
@@ -93,6 +102,7 @@ impl Counters {
 
     /// Records an actor's batch sequence; a restarted actor starts again from zero.
     fn sequence(&mut self, actor_id: &str, sequence: u64) {
+        self.news = true;
         if let Some(last) = self.last_sequence.insert(actor_id.to_string(), sequence) {
             if sequence > last + 1 {
                 self.batches_missing += sequence - last - 1;
@@ -201,8 +211,14 @@ impl<'a> LearnerService<'a> {
         }
     }
 
-    fn publish_flow(&self) -> anyhow::Result<()> {
-        let flow = FlowControl { header: Header::new(&self.run_id), paused: self.limiter.paused() };
+    fn publish_flow(&mut self) -> anyhow::Result<()> {
+        let flow = FlowControl {
+            header: Header::new(&self.run_id),
+            paused: self.limiter.paused(),
+            received: self.counters.last_sequence.clone(),
+            window_batches: self.options.window_batches,
+        };
+        self.counters.news = false;
         self.session
             .put(self.keys.flow(), encode(&Message::Flow(flow)))
             .congestion_control(CongestionControl::Block)
@@ -391,21 +407,22 @@ impl<'a> LearnerService<'a> {
         let mut last_status = Instant::now();
         let mut last_flow = Instant::now();
         while self.learner.matches() < self.total_matches() && !shutdown.requested() {
-            while let Ok(Some(sample)) = summaries.try_recv() {
-                self.take_summary(&sample)?;
-            }
+            // Transitions first, so a match's summary is not counted before its transitions.
             for _ in 0..BATCHES_PER_ROUND {
                 match transitions.try_recv() {
                     Ok(Some(sample)) => self.take_transitions(&sample),
                     _ => break,
                 }
             }
-            if !self.free_running() {
-                let changed = self.limiter.observe(self.learner.update_credit());
-                if changed || last_flow.elapsed() >= FLOW_HEARTBEAT {
-                    self.publish_flow()?;
-                    last_flow = Instant::now();
-                }
+            while let Ok(Some(sample)) = summaries.try_recv() {
+                self.take_summary(&sample)?;
+            }
+            let changed =
+                !self.free_running() && self.limiter.observe(self.learner.update_credit());
+            let since = last_flow.elapsed();
+            if changed || (self.counters.news && since >= FLOW_NEWS) || since >= FLOW_HEARTBEAT {
+                self.publish_flow()?;
+                last_flow = Instant::now();
             }
             let trained = self.train_round();
             if self.weights_due() {
@@ -422,6 +439,13 @@ impl<'a> LearnerService<'a> {
             }
         }
         let finished = self.learner.matches() >= self.total_matches();
+        // The last transitions' gradient steps, as the paper's loop takes them before it ends.
+        while finished && !shutdown.requested() && self.learner.owes_update() {
+            self.train_round();
+        }
+        for subscriber in [transitions, summaries] {
+            subscriber.undeclare().wait().map_err(transport_error("undeclaring"))?;
+        }
         self.checkpoint().context("final checkpoint")?;
         self.publish_weights(true)?;
         self.report_status(&mut window)?;

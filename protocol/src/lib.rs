@@ -7,17 +7,17 @@ pub mod blocks;
 pub mod codec;
 pub mod keys;
 pub mod messages;
+pub mod process;
 pub mod session;
-pub mod shutdown;
 pub mod validate;
 
 pub use blocks::{ByteBlock, FloatBlock};
 pub use codec::{decode, encode, DecodeError};
 pub use keys::{valid_id, InvalidId, Keys};
 pub use messages::*;
+pub use process::{init_logs, Shutdown};
 pub use session::{
     open_session, open_session_blocking, transport_error, zenoh_config, SessionError,
     TransportError, ZenohArgs,
 };
-pub use shutdown::Shutdown;
 pub use validate::{receive, validate, Rejection};

@@ -154,11 +154,26 @@ pub struct WeightSnapshot {
     pub tensors: Vec<NamedTensor>,
 }
 
-/// Sent by the learner when actors must pause or may resume publishing transitions.
+/// The learner's flow signal, sent on every change and as a heartbeat. An actor publishes while
+/// it is not paused and fewer than `window_batches` of its batches are beyond the last one the
+/// learner has taken in, so no actor runs far ahead of the rate limiter.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FlowControl {
     pub header: Header,
+    /// The rate limiter asks every actor to stop until it is lifted.
     pub paused: bool,
+    /// Per actor id: the sequence number of the last transition batch the learner has taken in.
+    pub received: BTreeMap<String, u64>,
+    /// Batches an actor may have published beyond the last one taken in.
+    pub window_batches: u64,
+}
+
+impl FlowControl {
+    /// Whether `actor_id`, about to publish batch `next_sequence`, must wait.
+    pub fn holds(&self, actor_id: &str, next_sequence: u64) -> bool {
+        let taken = self.received.get(actor_id).map_or(0, |&last| last + 1);
+        self.paused || next_sequence.saturating_sub(taken) >= self.window_batches
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -158,7 +158,7 @@ fn validate_body(message: &Message) -> Result<(), Rejection> {
             unit_interval(summary.epsilon, "epsilon")?;
             finite64(&[summary.stats.episode_return], "episode return")
         }
-        Message::Flow(_) => Ok(()),
+        Message::Flow(flow) => flow.received.keys().try_for_each(|actor| id(actor, "actor id")),
         Message::ActorStatus(status) => {
             id(&status.actor_id, "actor id")?;
             finite64(&[status.steps_per_second], "actor status")

@@ -45,7 +45,12 @@ async fn a_message_crosses_two_sessions_on_loopback() {
         open_session(&ZenohArgs { connect: vec![endpoint], ..ZenohArgs::default() }).await.unwrap();
     let keys = Keys::new("session-test").unwrap();
     let subscriber = listener.declare_subscriber(keys.flow()).await.unwrap();
-    let message = Message::Flow(FlowControl { header: Header::new("session-test"), paused: true });
+    let message = Message::Flow(FlowControl {
+        header: Header::new("session-test"),
+        paused: true,
+        received: Default::default(),
+        window_batches: 4,
+    });
     let bytes = encode(&message);
     // Publish until the subscription has propagated (it is asynchronous), at most five seconds.
     let received = tokio::time::timeout(Duration::from_secs(5), async {

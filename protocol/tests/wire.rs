@@ -71,7 +71,12 @@ fn every_kind() -> Vec<Message> {
             stats: state.into_stats(),
         }),
         Message::Weights(snapshot()),
-        Message::Flow(FlowControl { header: Header::new(RUN), paused: true }),
+        Message::Flow(FlowControl {
+            header: Header::new(RUN),
+            paused: true,
+            received: [("actor-0".to_string(), 41)].into(),
+            window_batches: 4,
+        }),
         Message::ActorStatus(ActorStatus {
             header: Header::new(RUN),
             actor_id: "actor-0".into(),
@@ -228,4 +233,24 @@ proptest! {
         let message = Message::Transitions(real_batch(steps, seed));
         prop_assert_eq!(receive(&encode(&message), RUN).unwrap(), message);
     }
+}
+
+#[test]
+fn flow_control_holds_an_actor_beyond_its_window_or_when_paused() {
+    let flow = FlowControl {
+        header: Header::new(RUN),
+        paused: false,
+        received: [("a".to_string(), 9)].into(),
+        window_batches: 4,
+    };
+    // Batches 0..=9 of actor a were taken in: it may publish 10, 11, 12 and 13.
+    assert!(!flow.holds("a", 10));
+    assert!(!flow.holds("a", 13));
+    assert!(flow.holds("a", 14));
+    // An actor the learner has not heard from yet may publish its first four.
+    assert!(!flow.holds("b", 3));
+    assert!(flow.holds("b", 4));
+    // A restarted actor counts from zero again and is not held by its old numbers.
+    assert!(!flow.holds("a", 0));
+    assert!(FlowControl { paused: true, ..flow }.holds("a", 10));
 }

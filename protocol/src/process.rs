@@ -1,10 +1,30 @@
-//! The shutdown request every process obeys: Ctrl-C (SIGINT) or SIGTERM sets a flag that the
-//! process's main loop checks between steps, so it can finish its work (a final checkpoint, a
-//! last batch, a report) and exit 0. A second signal exits at once.
+//! What every process shares besides its Zenoh session: its logs (human-readable or JSON lines,
+//! `RUST_LOG` to filter) and the shutdown request it obeys: Ctrl-C (SIGINT) or SIGTERM sets a flag
+//! that the process's main loop checks between steps, so it can finish its work (a final
+//! checkpoint, a last batch, a report) and exit 0. A second signal exits at once.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use tokio::signal::unix::{signal, SignalKind};
+
+/// Zenoh's own information lines are many; its warnings and errors still show.
+const DEFAULT_LOG_FILTER: &str = "info,zenoh=warn";
+
+/// Logs to standard error, as JSON lines if asked.
+pub fn init_logs(json: bool) {
+    use std::io::IsTerminal;
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_LOG_FILTER));
+    let logs = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal());
+    if json {
+        logs.json().init();
+    } else {
+        logs.init();
+    }
+}
 
 /// Exit status after a second signal: 128 + SIGINT, as shells report an interrupted process.
 const FORCED_EXIT: i32 = 130;
