@@ -2,12 +2,15 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use std::io::{IsTerminal, Write};
+use std::io::Write;
 use std::path::PathBuf;
+use std::time::Duration;
 use tennis_evaluator::figure::{read_training_log, training_curve_svg};
 use tennis_evaluator::report::{action_usage_table, exact_table, outcome_table};
 use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
+use tennis_evaluator::watch::{WatchOptions, Watcher};
+use tennis_protocol::{init_logs, open_session_blocking, Shutdown, ZenohArgs};
 use tennis_sim::{BestOf, RewardMode};
 
 #[derive(Parser)]
@@ -23,7 +26,45 @@ enum Command {
     Sweep(SweepArgs),
     /// Draw a run's training curve (train.jsonl) as an SVG figure.
     Curve(CurveArgs),
+    /// Follow a distributed run's weight snapshots over Zenoh and sweep them as they come.
+    Watch(WatchArgs),
 }
+
+#[derive(clap::Args)]
+struct WatchArgs {
+    /// The run to follow (the learner's --run-id).
+    #[arg(long)]
+    run_id: String,
+    /// Logs and the report go to <runs-dir>/<run-id>/.
+    #[arg(long, default_value = "runs")]
+    runs_dir: PathBuf,
+    /// Opponent skills, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS)]
+    skills: Vec<f64>,
+    /// Matches per skill and snapshot.
+    #[arg(long, default_value_t = 200)]
+    matches: u64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Sweep once the newest snapshot is this many updates past the last one swept...
+    #[arg(long, default_value_t = 50_000)]
+    every_updates: u64,
+    /// ...or this many seconds after the last sweep, if a newer snapshot has arrived.
+    #[arg(long, default_value_t = 120.0)]
+    every_seconds: f64,
+    /// Worker threads for the sweeps.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    #[command(flatten)]
+    zenoh: ZenohArgs,
+    /// Log as JSON lines.
+    #[arg(long)]
+    log_json: bool,
+}
+
+/// The skills a watched run is swept at: the curriculum's last phase and beyond, where policies
+/// differ.
+const WATCH_SKILLS: [f64; 4] = [0.50, 0.70, 0.90, 1.00];
 
 #[derive(clap::Args)]
 struct CurveArgs {
@@ -80,14 +121,32 @@ fn parse_best_of(s: &str) -> Result<BestOf, String> {
 }
 
 fn main() -> anyhow::Result<()> {
-    tracing_subscriber::fmt()
-        .with_writer(std::io::stderr)
-        .with_ansi(std::io::stderr().is_terminal())
-        .init();
-    match Cli::parse().command {
+    let command = Cli::parse().command;
+    init_logs(matches!(&command, Command::Watch(args) if args.log_json));
+    match command {
         Command::Sweep(args) => sweep(args),
         Command::Curve(args) => curve(args),
+        Command::Watch(args) => watch(args),
     }
+}
+
+fn watch(args: WatchArgs) -> anyhow::Result<()> {
+    let shutdown = Shutdown::on_signals()?;
+    rayon::ThreadPoolBuilder::new().num_threads(args.threads.max(1)).build_global()?;
+    let options = WatchOptions {
+        directory: args.runs_dir.join(&args.run_id),
+        run_id: args.run_id,
+        skills: args.skills,
+        matches: args.matches,
+        seed: args.seed,
+        every_updates: args.every_updates,
+        every: Duration::from_secs_f64(args.every_seconds),
+    };
+    let session = open_session_blocking(&args.zenoh)?;
+    if let Some(report) = Watcher::new(&session, options)?.watch(&shutdown)? {
+        println!("{}", report.display());
+    }
+    Ok(())
 }
 
 fn curve(args: CurveArgs) -> anyhow::Result<()> {

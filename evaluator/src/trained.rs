@@ -31,16 +31,21 @@ impl TrainedPolicy {
     pub fn load(path: &Path) -> anyhow::Result<TrainedPolicy> {
         let network = load_online_network(path)?;
         let name = format!("dqn:{}", checkpoint_directory(path).display());
-        Ok(TrainedPolicy {
-            name,
+        Ok(TrainedPolicy::from_network(&name, &network))
+    }
+
+    /// A network received some other way (a weight snapshot).
+    pub fn from_network(name: &str, network: &QNetwork) -> TrainedPolicy {
+        TrainedPolicy {
+            name: name.to_string(),
             architecture: network.architecture(),
             weights: network.to_flat_vec(),
-        })
+        }
     }
 
     fn player(&self) -> Lockstep {
         let network = QNetwork::from_flat(self.architecture, &self.weights, Device::Cpu)
-            .expect("weights checked when the checkpoint was loaded");
+            .expect("weights checked when they were loaded");
         Lockstep(network)
     }
 
