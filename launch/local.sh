@@ -1,39 +1,99 @@
 #!/usr/bin/env bash
-# The main job on one machine. Today it builds everything and runs the baseline study: the random
-# policy and the exact win-maximising oracle over the paper's skill sweep and beyond, with fatigue
-# on (the paper's model) and off (the exactly solvable model), into runs/<run-id>/.
+# The main job: the paper's training as the distributed system, on this machine. Bootstraps
+# libtorch, builds in release, then starts the learner (listening on 127.0.0.1), the evaluator and
+# the actors (connecting to it), runs the paper's 1500-match curriculum, and stops every process
+# it started when training ends or on Ctrl-C. Everything runs on two cores.
 #
-#   launch/local.sh [--matches N] [--run-id ID] [--quick]
+#   launch/local.sh [--actors N] [--matches N] [--run-id ID] [--resume] [--port P] [--quick]
+#
+# --quick: 60 matches and small sweeps, a few minutes. Results: runs/<run-id>/ (eval-report.md,
+# eval.jsonl, train.jsonl, TensorBoard files, checkpoints, and each process's log under logs/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-matches=20000
-run_id="baselines-$(date -u +%Y%m%dT%H%M%SZ)"
+actors=2
+matches=1500
+run_id=""
+resume=""
+port=7447
+eval_matches=200
+every_updates=50000
 while [ $# -gt 0 ]; do
   case "$1" in
+    --actors) actors="$2"; shift 2 ;;
     --matches) matches="$2"; shift 2 ;;
     --run-id) run_id="$2"; shift 2 ;;
-    --quick) matches=200; shift ;;
-    -h|--help) sed -n '2,7p' "$0"; exit 0 ;;
+    --resume) resume="--resume"; shift ;;
+    --port) port="$2"; shift 2 ;;
+    --quick) matches=60; eval_matches=50; every_updates=10000; shift ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
+[ -n "$run_id" ] || run_id="distributed-$(date -u +%Y%m%dT%H%M%SZ)"
+if [ -n "$resume" ] && [ ! -d "runs/$run_id" ]; then
+  echo "--resume needs the --run-id of an existing run under runs/" >&2
+  exit 2
+fi
 
 source launch/env.sh
-cargo build --release --workspace
+cargo build --release --workspace --bins
+
 run_dir="runs/$run_id"
-mkdir -p "$run_dir"
-evaluator=target/release/tennis-evaluator
-report="$run_dir/baselines.md"
-: > "$report"
-for fatigue in on off; do
-  flag=""; [ "$fatigue" = off ] && flag="--no-fatigue"
-  for policy in random oracle; do
-    echo "== $policy, fatigue $fatigue, $matches matches per skill" | tee -a "$report"
-    # Two worker threads: this machine's two cores.
-    "$evaluator" sweep --policy "$policy" --matches "$matches" --threads 2 $flag \
-      --json "$run_dir/baselines.jsonl" | tee -a "$report"
-  done
+logs="$run_dir/logs"
+mkdir -p "$logs"
+endpoint="tcp/127.0.0.1:$port"
+bin=target/release
+# Bound every process to two cores where the machine has more.
+cores=()
+if command -v taskset > /dev/null && [ "$(nproc)" -gt 2 ]; then cores=(taskset -c 0,1); fi
+
+pids=()
+stop_all() {
+  for pid in "${pids[@]}"; do kill -TERM "$pid" 2> /dev/null || true; done
+  for pid in "${pids[@]}"; do wait "$pid" 2> /dev/null || true; done
+  pids=()
+}
+trap stop_all EXIT
+trap 'echo "interrupted: stopping every process"; exit 130' INT TERM
+
+started=$(date +%s)
+"${cores[@]}" "$bin/tennis-learner" run --run-id "$run_id" --matches "$matches" --listen "$endpoint" \
+  $resume 2> "$logs/learner.log" &
+learner=$!
+pids+=("$learner")
+"${cores[@]}" "$bin/tennis-evaluator" watch --run-id "$run_id" --connect "$endpoint" \
+  --matches "$eval_matches" --every-updates "$every_updates" 2> "$logs/evaluator.log" &
+evaluator=$!
+pids+=("$evaluator")
+actor_pids=()
+for i in $(seq 1 "$actors"); do
+  "${cores[@]}" "$bin/tennis-actor" --run-id "$run_id" --actor-id "actor-$i" --seed "$i" \
+    --connect "$endpoint" 2> "$logs/actor-$i.log" &
+  actor_pids+=("$!")
+  pids+=("$!")
 done
+echo "run $run_id: learner $learner, evaluator $evaluator, actors ${actor_pids[*]} on $endpoint"
+echo "follow: tail -f $logs/learner.log"
+
+status=0
+wait "$learner" || status=$?
+trained=$(date +%s)
+if [ "$status" -ne 0 ]; then
+  echo "the learner failed (exit $status): see $logs/learner.log" >&2
+  exit "$status"
+fi
+# Actors and the evaluator stop by themselves on the learner's last snapshot; the evaluator
+# first sweeps it and writes the report.
+for pid in "${actor_pids[@]}" "$evaluator"; do wait "$pid" || status=$?; done
+pids=()
+finished=$(date +%s)
+
 echo
-echo "results: $report (tables) and $run_dir/baselines.jsonl (one JSON line per policy and skill)"
+echo "training: $((trained - started)) s; with the final evaluation: $((finished - started)) s"
+grep -h "learner stopped" "$logs/learner.log" | tail -1 | sed 's/.*INFO //'
+grep -h "actor stopped" "$logs"/actor-*.log | sed 's/.*INFO //'
+echo
+echo "results in $run_dir/: eval-report.md (tables beside the baselines), eval.jsonl, train.jsonl,"
+echo "tensorboard/ and eval-tensorboard/ (tensorboard --logdir $run_dir), checkpoints/, logs/"
+exit "$status"

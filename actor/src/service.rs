@@ -54,6 +54,7 @@ pub struct ActorReport {
     pub batches: u64,
     pub snapshots_applied: u64,
     pub training_over: bool,
+    pub steps_per_second: f64,
 }
 
 struct Publishers<'a> {
@@ -349,6 +350,7 @@ impl<'a> ActorService<'a> {
             batches: self.sequence,
             snapshots_applied: self.snapshots_applied,
             training_over,
+            steps_per_second: steps as f64 / self.started.elapsed().as_secs_f64(),
         }
     }
 }

@@ -76,6 +76,7 @@ pub struct ServiceReport {
     pub rejected: BTreeMap<String, u64>,
     pub finished: bool,
     pub seconds: f64,
+    pub updates_per_second: f64,
 }
 
 /// What was received, for the status line and its message.
@@ -399,6 +400,7 @@ impl<'a> LearnerService<'a> {
             updates_per_transition = self.learner.config().replay_ratio,
             "serving"
         );
+        let window_start_updates = self.learner.updates();
         let mut window = StatusWindow {
             since: Instant::now(),
             transitions: self.counters.transitions_received,
@@ -451,13 +453,16 @@ impl<'a> LearnerService<'a> {
         self.report_status(&mut window)?;
         // Late queries for the final weights are still answered for a moment.
         std::thread::sleep(FINAL_LINGER);
+        let seconds = self.started.elapsed().as_secs_f64();
+        let updates_this_session = self.learner.updates() - window_start_updates;
         let report = ServiceReport {
             matches: self.learner.matches(),
             updates: self.learner.updates(),
+            updates_per_second: updates_this_session as f64 / seconds,
             transitions_received: self.counters.transitions_received,
             rejected: self.counters.rejected.clone(),
             finished,
-            seconds: self.started.elapsed().as_secs_f64(),
+            seconds,
         };
         tracing::info!(
             matches = report.matches,
@@ -467,6 +472,7 @@ impl<'a> LearnerService<'a> {
                 report.updates as f64 / self.learner.global_steps().max(1) as f64,
             finished,
             seconds = report.seconds,
+            updates_per_second = report.updates_per_second,
             "learner stopped"
         );
         Ok(report)
