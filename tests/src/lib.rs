@@ -1,0 +1,197 @@
+//! The end-to-end harness: starts the real binaries (built by `cargo build --release --bins`,
+//! which `launch/test.sh` runs first) on 127.0.0.1, each with its log in a scratch directory;
+//! stops them by pid; waits on conditions with deadlines, so every test ends by itself; and an
+//! observer session that reads what the processes publish.
+
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+use tennis_protocol::{
+    encode, open_session_blocking, receive, Keys, LearnerStatus, Message, ZenohArgs,
+};
+use zenoh::handlers::RingChannel;
+use zenoh::Wait;
+
+/// How long any one wait in a test may take before the test fails.
+pub const DEADLINE: Duration = Duration::from_secs(120);
+
+/// A binary of this workspace, next to the test executable's `deps/` directory.
+pub fn binary(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().expect("the test executable's path");
+    let path = exe.parent().and_then(Path::parent).expect("target/<profile>/deps").join(name);
+    assert!(
+        path.exists(),
+        "{} is missing: build the binaries first (`cargo build --release --bins`, as launch/test.sh does)",
+        path.display()
+    );
+    path
+}
+
+/// A loopback endpoint on a port that was free a moment ago.
+pub fn free_endpoint() -> String {
+    let port = TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    format!("tcp/127.0.0.1:{port}")
+}
+
+/// A scratch directory for one test's runs and logs.
+pub fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tennis-e2e-{test}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A process this test started; stopped by its pid when dropped.
+pub struct Process {
+    pub name: String,
+    child: Child,
+    log: PathBuf,
+    status: Option<ExitStatus>,
+}
+
+impl Process {
+    /// Starts `binary args...`, with stdout and stderr into `<dir>/<name>.log`.
+    pub fn start(dir: &Path, name: &str, binary_name: &str, args: &[&str]) -> Process {
+        Process::start_with(dir, name, Command::new(binary(binary_name)).args(args))
+    }
+
+    /// Starts a prepared command (for one run through a wrapper such as `ip netns exec`).
+    pub fn start_with(dir: &Path, name: &str, command: &mut Command) -> Process {
+        let log = dir.join(format!("{name}.log"));
+        let file = std::fs::File::create(&log).unwrap();
+        let child = command
+            .env("RUST_LOG", "info,zenoh=warn")
+            .stdout(file.try_clone().unwrap())
+            .stderr(file)
+            .stdin(Stdio::null())
+            .spawn()
+            .unwrap_or_else(|e| panic!("starting {name}: {e}"));
+        Process { name: name.to_string(), child, log, status: None }
+    }
+
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    pub fn log(&self) -> String {
+        std::fs::read_to_string(&self.log).unwrap_or_default()
+    }
+
+    /// Waits until the log holds `needle`.
+    pub fn wait_for_log(&self, needle: &str) -> String {
+        wait_until(&format!("{} to log {needle:?}", self.name), || {
+            let log = self.log();
+            log.contains(needle).then_some(log)
+        })
+    }
+
+    /// Sends SIGTERM (a shutdown request) to this process by its pid.
+    pub fn terminate(&self) {
+        let sent = Command::new("kill").arg("-TERM").arg(self.pid().to_string()).status();
+        assert!(sent.is_ok_and(|s| s.success()), "kill -TERM {}", self.pid());
+    }
+
+    /// SIGKILL: the process dies without any chance to finish.
+    pub fn kill(&mut self) {
+        let _ = self.child.kill();
+        self.status = self.child.wait().ok();
+    }
+
+    /// Waits for the process to exit; fails the test past the deadline.
+    pub fn wait(&mut self) -> ExitStatus {
+        if let Some(status) = self.status {
+            return status;
+        }
+        let name = self.name.clone();
+        let status =
+            wait_until(&format!("{name} to exit"), || self.child.try_wait().ok().flatten());
+        self.status = Some(status);
+        status
+    }
+
+    /// Waits for a clean exit, showing the log if it was not.
+    pub fn wait_success(&mut self) {
+        let status = self.wait();
+        assert!(status.success(), "{} exited with {status}:\n{}", self.name, self.log());
+    }
+}
+
+impl Drop for Process {
+    fn drop(&mut self) {
+        if self.status.is_none() && self.child.try_wait().ok().flatten().is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+/// Polls `condition` every 20 ms until it yields a value; panics at the deadline.
+pub fn wait_until<T>(what: &str, mut condition: impl FnMut() -> Option<T>) -> T {
+    let started = Instant::now();
+    loop {
+        if let Some(value) = condition() {
+            return value;
+        }
+        assert!(started.elapsed() < DEADLINE, "timed out after {DEADLINE:?} waiting for {what}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The lines of a JSON-lines file (empty if it does not exist yet).
+pub fn lines(path: &Path) -> Vec<String> {
+    std::fs::read_to_string(path)
+        .map(|text| text.lines().map(String::from).collect())
+        .unwrap_or_default()
+}
+
+/// A session of the test's own, connected to the learner: it reads the learner's status and
+/// publishes whatever a test wants to throw at it.
+pub struct Observer {
+    session: zenoh::Session,
+    keys: Keys,
+    run_id: String,
+    status: zenoh::pubsub::Subscriber<zenoh::handlers::RingChannelHandler<zenoh::sample::Sample>>,
+}
+
+impl Observer {
+    pub fn connect(endpoint: &str, run_id: &str) -> Observer {
+        let args = ZenohArgs { connect: vec![endpoint.to_string()], ..ZenohArgs::default() };
+        let session = open_session_blocking(&args).expect("an observer session");
+        let keys = Keys::new(run_id).unwrap();
+        let status = session
+            .declare_subscriber(keys.learner_status())
+            .with(RingChannel::new(1))
+            .wait()
+            .unwrap();
+        Observer { session, keys, run_id: run_id.to_string(), status }
+    }
+
+    pub fn keys(&self) -> &Keys {
+        &self.keys
+    }
+
+    /// Waits for a learner status that satisfies `condition`.
+    pub fn learner_status(&self, condition: impl Fn(&LearnerStatus) -> bool) -> LearnerStatus {
+        wait_until("a learner status", || {
+            let sample = self.status.try_recv().ok().flatten()?;
+            match receive(&sample.payload().to_bytes(), &self.run_id) {
+                Ok(Message::LearnerStatus(status)) if condition(&status) => Some(status),
+                _ => None,
+            }
+        })
+    }
+
+    /// Publishes raw bytes on a key, blocking under congestion like an actor.
+    pub fn put_bytes(&self, key: &str, bytes: Vec<u8>) {
+        self.session
+            .put(key, bytes)
+            .congestion_control(zenoh::qos::CongestionControl::Block)
+            .wait()
+            .unwrap();
+    }
+
+    pub fn put(&self, key: &str, message: &Message) {
+        self.put_bytes(key, encode(message));
+    }
+}

@@ -1,0 +1,336 @@
+//! The distributed system end to end: real learner, actor and evaluator processes with real Zenoh
+//! sessions on 127.0.0.1 (one test also across a veth pair into a network namespace), on small
+//! budgets (short matches, few of them). Every wait has a deadline and every process is stopped
+//! by its pid, so each test ends by itself.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use tennis_e2e::*;
+use tennis_protocol::{Header, Message, TransitionBatch};
+use tennis_sim::{Action, Match, MatchConfig};
+
+/// Short matches keep the tests quick: each is truncated after this many agent shots.
+const MAX_STEPS: &str = "120";
+
+struct Run {
+    dir: PathBuf,
+    run_id: String,
+    endpoint: String,
+}
+
+impl Run {
+    fn new(test: &str) -> Run {
+        Run { dir: scratch(test), run_id: format!("e2e-{test}"), endpoint: free_endpoint() }
+    }
+
+    fn run_dir(&self) -> PathBuf {
+        self.dir.join("runs").join(&self.run_id)
+    }
+
+    fn learner_args(&self, matches: u64, extra: &[&str]) -> Vec<String> {
+        let mut args: Vec<String> = [
+            "run",
+            "--run-id",
+            &self.run_id,
+            "--runs-dir",
+            self.dir.join("runs").to_str().unwrap(),
+            "--listen",
+            &self.endpoint,
+            "--matches",
+            &matches.to_string(),
+            "--max-steps",
+            MAX_STEPS,
+            "--status-every",
+            "0.5",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        args.extend(extra.iter().map(|s| s.to_string()));
+        args
+    }
+
+    fn learner(&self, name: &str, matches: u64, extra: &[&str]) -> Process {
+        let args = self.learner_args(matches, extra);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        Process::start(&self.dir, name, "tennis-learner", &args)
+    }
+
+    fn actor_args(&self, id: &str, endpoint: &str) -> Vec<String> {
+        let args = ["--run-id", &self.run_id, "--actor-id", id, "--connect", endpoint];
+        let mut args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        args.extend(["--lockstep", "4", "--status-every", "1"].iter().map(|s| s.to_string()));
+        args
+    }
+
+    fn actor(&self, log_name: &str, id: &str) -> Process {
+        let args = self.actor_args(id, &self.endpoint);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        Process::start(&self.dir, log_name, "tennis-actor", &args)
+    }
+
+    fn train_log(&self) -> Vec<String> {
+        lines(&self.run_dir().join("train.jsonl"))
+    }
+}
+
+/// The value of `name=` (or `name: `) in a log line.
+fn field(log: &str, name: &str) -> Option<f64> {
+    [format!("{name}="), format!("{name}: ")].iter().find_map(|key| {
+        let start = log.rfind(key.as_str())? + key.len();
+        let value: String = log[start..]
+            .chars()
+            .skip_while(|c| *c == '"')
+            .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == 'e' || *c == '-')
+            .collect();
+        value.parse().ok()
+    })
+}
+
+fn match_indices(train_log: &[String]) -> Vec<u64> {
+    train_log
+        .iter()
+        .map(|line| field(&line.replace(':', "="), "\"match\"").expect("a match index") as u64)
+        .collect()
+}
+
+#[test]
+fn weights_flow_to_two_actors_and_the_evaluator_and_the_rate_limiter_holds() {
+    let run = Run::new("flow");
+    let mut learner = run.learner("learner", 16, &[]);
+    let mut evaluator = Process::start(
+        &run.dir,
+        "evaluator",
+        "tennis-evaluator",
+        &[
+            "watch",
+            "--run-id",
+            &run.run_id,
+            "--runs-dir",
+            run.dir.join("runs").to_str().unwrap(),
+            "--connect",
+            &run.endpoint,
+            "--skills",
+            "0.5",
+            "--matches",
+            "8",
+            "--every-updates",
+            "500",
+        ],
+    );
+    let observer = Observer::connect(&run.endpoint, &run.run_id);
+    let mut actors = [run.actor("actor-1", "a1"), run.actor("actor-2", "a2")];
+    let status = observer.learner_status(|s| s.actors_seen == 2);
+    assert!(status.rejected.is_empty(), "{:?}", status.rejected);
+    learner.wait_success();
+    for actor in &mut actors {
+        actor.wait_success();
+        let log = actor.log();
+        assert!(log.contains("training_over: true"), "{} did not see the end:\n{log}", actor.name);
+        let applied = field(&log, "snapshots_applied").unwrap();
+        assert!(applied > 1.0, "{} applied {applied} snapshots", actor.name);
+        assert!(field(&log, "batches").unwrap() > 0.0);
+    }
+    assert_eq!(match_indices(&run.train_log()), (0..16).collect::<Vec<_>>());
+    // One gradient step per transition received once the buffer holds a batch (128), as in the
+    // paper's loop: the learner pays what it owes before it stops.
+    let log = learner.log();
+    let (updates, transitions) = (field(&log, "updates").unwrap(), field(&log, "transitions"));
+    assert_eq!(Some(updates + 127.0), transitions, "updates and transitions");
+    evaluator.wait_success();
+    let evaluations = lines(&run.run_dir().join("eval.jsonl"));
+    assert!(evaluations.len() >= 2, "{} sweeps", evaluations.len());
+    assert!(evaluations.last().unwrap().contains("\"training_over\":true"));
+    let report = std::fs::read_to_string(run.run_dir().join("eval-report.md")).unwrap();
+    for row in ["| random | 0.50 |", "| oracle | 0.50 |", "(the final weights)"] {
+        assert!(report.contains(row), "the report lacks {row:?}:\n{report}");
+    }
+    let events = std::fs::read_dir(run.run_dir().join("eval-tensorboard")).unwrap().count();
+    assert_eq!(events, 1);
+}
+
+#[test]
+fn a_late_actor_gets_the_weights_by_query_without_waiting_for_a_publication() {
+    let run = Run::new("late");
+    // No snapshot is published after the first one: a late actor can only get weights by asking.
+    let mut learner = run.learner("learner", 1000, &["--publish-every", "1000000000"]);
+    learner.wait_for_log("serving");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let mut actor = run.actor("actor", "late");
+    let log = actor.wait_for_log("first weights");
+    let seconds = field(&log, "seconds").unwrap();
+    println!("the late actor had its weights {seconds:.3} s after it started");
+    assert_eq!(field(&log, "version"), Some(0.0));
+    // Both stop cleanly on SIGTERM; the learner leaves a final checkpoint.
+    actor.terminate();
+    actor.wait_success();
+    learner.terminate();
+    learner.wait_success();
+    let checkpoint = latest_checkpoint(&run.run_dir().join("checkpoints"));
+    assert!(checkpoint.join("checkpoint.json").exists(), "{}", checkpoint.display());
+}
+
+#[test]
+fn an_actor_killed_and_restarted_mid_run_rejoins() {
+    let run = Run::new("restart");
+    let mut learner = run.learner("learner", 24, &[]);
+    let observer = Observer::connect(&run.endpoint, &run.run_id);
+    let mut steady = run.actor("actor-steady", "steady");
+    let mut first = run.actor("actor-first-life", "phoenix");
+    observer.learner_status(|s| s.actors_seen == 2 && s.transitions_received > 400);
+    first.kill();
+    let mut second = run.actor("actor-second-life", "phoenix");
+    learner.wait_success();
+    steady.wait_success();
+    second.wait_success();
+    let log = second.log();
+    assert!(log.contains("training_over: true"), "{log}");
+    assert!(field(&log, "batches").unwrap() > 0.0, "the restarted actor published nothing");
+    assert_eq!(run.train_log().len(), 24);
+}
+
+#[test]
+fn the_learner_resumed_from_its_checkpoint_continues_and_actors_reconnect() {
+    let run = Run::new("resume");
+    let extra = ["--checkpoint-every", "5"];
+    let mut learner = run.learner("learner-first", 20, &extra);
+    let mut actor = run.actor("actor", "a1");
+    let checkpoints = run.run_dir().join("checkpoints");
+    wait_until("the first checkpoint", || checkpoints.join("match-00005").exists().then_some(()));
+    learner.terminate();
+    learner.wait_success();
+    let stopped_at = run.train_log().len() as u64;
+    assert!(stopped_at >= 5);
+    let last = latest_checkpoint(&checkpoints);
+    assert!(last.ends_with(format!("match-{stopped_at:05}")), "{}", last.display());
+    let resumed_args = [&extra[..], &["--resume"]].concat();
+    let mut resumed = run.learner("learner-resumed", 20, &resumed_args);
+    resumed.wait_success();
+    assert!(resumed.log().contains("resuming"));
+    actor.wait_success();
+    assert!(actor.log().contains("training_over: true"));
+    assert_eq!(match_indices(&run.train_log()), (0..20).collect::<Vec<_>>());
+}
+
+fn latest_checkpoint(checkpoints: &Path) -> PathBuf {
+    std::fs::read_dir(checkpoints).unwrap().map(|e| e.unwrap().path()).max().unwrap()
+}
+
+/// A real batch of `n` first serves.
+fn batch(run_id: &str, n: u64) -> TransitionBatch {
+    let mut batch = TransitionBatch::new(run_id, "intruder", 0, 0, n as usize);
+    for seed in 0..n {
+        let mut state = Match::new(MatchConfig::training(0.5), seed).unwrap();
+        let observation = state.observation();
+        let outcome = state.step(Action::ServeFlatWide).unwrap();
+        let reward = outcome.reward as f32;
+        let next = state.observation();
+        batch.push(
+            &observation,
+            Action::ServeFlatWide,
+            reward,
+            &next,
+            &state.action_mask(),
+            &outcome,
+        );
+    }
+    batch
+}
+
+#[test]
+fn foreign_corrupt_and_non_finite_messages_are_rejected_and_counted_while_training_goes_on() {
+    let run = Run::new("reject");
+    let mut learner = run.learner("learner", 12, &[]);
+    learner.wait_for_log("serving");
+    let observer = Observer::connect(&run.endpoint, &run.run_id);
+    observer.learner_status(|_| true);
+    let key = observer.keys().transitions("intruder").unwrap();
+    let mut foreign = batch(&run.run_id, 8);
+    foreign.header = Header::new("another-run");
+    let mut poisoned = batch(&run.run_id, 8);
+    poisoned.rewards.0[3] = f32::NAN;
+    let status = wait_until("every rejection counted", || {
+        observer.put_bytes(&key, b"\x93\xc1 not a message".to_vec());
+        observer.put(&key, &Message::Transitions(foreign.clone()));
+        observer.put(&key, &Message::Transitions(poisoned.clone()));
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let status = observer.learner_status(|_| true);
+        let counted = ["undecodable", "foreign_run", "non_finite"]
+            .iter()
+            .all(|reason| status.rejected.get(*reason).is_some_and(|&n| n >= 1));
+        counted.then_some(status)
+    });
+    println!("rejected: {:?}", status.rejected);
+    let mut actor = run.actor("actor", "a1");
+    learner.wait_success();
+    actor.wait_success();
+    assert_eq!(run.train_log().len(), 12, "training went on");
+    assert!(learner.log().contains("rejected a message"));
+}
+
+/// Runs `ip` with arguments; true when it succeeded.
+fn ip(args: &[&str]) -> bool {
+    Command::new("ip").args(args).status().is_ok_and(|s| s.success())
+}
+
+/// A network namespace joined to this one by a veth pair; removed when dropped.
+struct Namespace {
+    name: String,
+    host_link: String,
+}
+
+impl Namespace {
+    const HOST_ADDRESS: &'static str = "10.213.0.1";
+
+    fn create() -> Option<Namespace> {
+        let root = Command::new("id").arg("-u").output().ok()?;
+        if String::from_utf8_lossy(&root.stdout).trim() != "0" {
+            return None;
+        }
+        let id = std::process::id() % 100_000;
+        let ns = Namespace { name: format!("tennis-e2e-{id}"), host_link: format!("te{id}h") };
+        let peer = format!("te{id}n");
+        let steps: [&[&str]; 8] = [
+            &["netns", "add", &ns.name],
+            &["link", "add", &ns.host_link, "type", "veth", "peer", "name", &peer],
+            &["link", "set", &peer, "netns", &ns.name],
+            &["addr", "add", &format!("{}/30", Namespace::HOST_ADDRESS), "dev", &ns.host_link],
+            &["link", "set", &ns.host_link, "up"],
+            &["-n", &ns.name, "addr", "add", "10.213.0.2/30", "dev", &peer],
+            &["-n", &ns.name, "link", "set", &peer, "up"],
+            &["-n", &ns.name, "link", "set", "lo", "up"],
+        ];
+        steps.iter().all(|args| ip(args)).then_some(ns)
+    }
+}
+
+impl Drop for Namespace {
+    fn drop(&mut self) {
+        ip(&["link", "del", &self.host_link]);
+        ip(&["netns", "del", &self.name]);
+    }
+}
+
+#[test]
+fn an_actor_in_another_network_namespace_feeds_the_learner_across_a_veth_pair() {
+    let Some(namespace) = Namespace::create() else {
+        println!("skipped: creating a network namespace and a veth pair needs root (and `ip`)");
+        return;
+    };
+    let mut run = Run::new("netns");
+    let port = run.endpoint.rsplit(':').next().unwrap().to_string();
+    run.endpoint = format!("tcp/{}:{port}", Namespace::HOST_ADDRESS);
+    let mut learner = run.learner("learner", 8, &[]);
+    learner.wait_for_log("serving");
+    let args = run.actor_args("remote", &run.endpoint);
+    let actor_binary = binary("tennis-actor");
+    let mut actor = Process::start_with(
+        &run.dir,
+        "actor-in-namespace",
+        Command::new("ip").args(["netns", "exec", &namespace.name]).arg(&actor_binary).args(&args),
+    );
+    learner.wait_success();
+    actor.wait_success();
+    assert!(actor.log().contains("training_over: true"), "{}", actor.log());
+    assert_eq!(run.train_log().len(), 8);
+}
