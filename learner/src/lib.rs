@@ -20,5 +20,5 @@ pub use rate_limiter::RateLimiter;
 pub use replay::{ReplayBuffer, Transition};
 pub use run_files::{MatchRecord, RunFiles};
 pub use schedule::{Curriculum, EpsilonSchedule};
-pub use service::{LearnerService, ServiceOptions, ServiceReport};
+pub use service::{batch_transitions, LearnerService, ServiceOptions, ServiceReport};
 pub use snapshot::{network_from_snapshot, weight_snapshot};

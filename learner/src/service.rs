@@ -112,7 +112,8 @@ impl Counters {
     }
 }
 
-fn transitions(batch: &TransitionBatch) -> impl Iterator<Item = Transition> + '_ {
+/// A (validated) batch's transitions as the replay buffer stores them.
+pub fn batch_transitions(batch: &TransitionBatch) -> impl Iterator<Item = Transition> + '_ {
     (0..batch.len()).map(move |i| {
         let rows = i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE;
         Transition {
@@ -234,7 +235,7 @@ impl<'a> LearnerService<'a> {
             Ok(Message::Transitions(batch)) => {
                 self.counters.sequence(&batch.actor_id, batch.sequence);
                 self.counters.transitions_received += batch.len() as u64;
-                for transition in transitions(&batch) {
+                for transition in batch_transitions(&batch) {
                     self.learner.insert(&transition);
                 }
             }
@@ -444,6 +445,11 @@ impl<'a> LearnerService<'a> {
         // The last transitions' gradient steps, as the paper's loop takes them before it ends.
         while finished && !shutdown.requested() && self.learner.owes_update() {
             self.train_round();
+            // Actors stay held meanwhile: a lapsed hold would let them play on for nothing.
+            if last_flow.elapsed() >= FLOW_HEARTBEAT {
+                self.publish_flow()?;
+                last_flow = Instant::now();
+            }
         }
         for subscriber in [transitions, summaries] {
             subscriber.undeclare().wait().map_err(transport_error("undeclaring"))?;

@@ -73,3 +73,17 @@ async fn a_message_crosses_two_sessions_on_loopback() {
     connector.close().await.unwrap();
     listener.close().await.unwrap();
 }
+
+#[test]
+fn the_example_configurations_parse_and_keep_multicast_off() {
+    let directory = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch/zenoh");
+    let mut seen = 0;
+    for entry in std::fs::read_dir(&directory).unwrap() {
+        let path = entry.unwrap().path();
+        let args = ZenohArgs { config: Some(path.clone()), ..ZenohArgs::default() };
+        let config = zenoh_config(&args).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(config.get_json("scouting/multicast/enabled").unwrap().trim(), "false");
+        seen += 1;
+    }
+    assert_eq!(seen, 5, "five example configurations");
+}

@@ -1,0 +1,81 @@
+//! The learner's ingest rate with training off (run with `cargo bench -p tennis-learner --bench
+//! ingest`): one actor-side session publishes batches of 256 transitions with blocking congestion
+//! control to a learner-side session on 127.0.0.1, which receives, decodes, validates and inserts
+//! every transition into the replay buffer, the path `tennis-learner run` takes. Stops by itself.
+
+use std::net::TcpListener;
+use std::time::{Duration, Instant};
+use tennis_learner::{batch_transitions, Learner, TrainConfig};
+use tennis_protocol::*;
+use tennis_sim::{Action, Match, MatchConfig};
+use zenoh::qos::CongestionControl;
+use zenoh::Wait;
+
+const RUN: &str = "ingest-bench";
+const BATCH: usize = 256;
+const BATCHES: usize = 8000;
+
+fn session(listen: Option<&str>, connect: Option<&str>) -> zenoh::Session {
+    let args = ZenohArgs {
+        listen: listen.map(String::from).into_iter().collect(),
+        connect: connect.map(String::from).into_iter().collect(),
+        config: None,
+    };
+    open_session_blocking(&args).expect("a loopback session")
+}
+
+/// One encoded batch: the first serve of `BATCH` different matches.
+fn batch() -> Vec<u8> {
+    let mut batch = TransitionBatch::new(RUN, "bench", 0, 0, BATCH);
+    for seed in 0..BATCH as u64 {
+        let mut state = Match::new(MatchConfig::training(0.5), seed).unwrap();
+        let observation = state.observation();
+        let outcome = state.step(Action::ServeFlatWide).unwrap();
+        let next = state.observation();
+        let reward = outcome.reward as f32;
+        batch.push(&observation, Action::ServeFlatWide, reward, &next, &state.action_mask(), &outcome);
+    }
+    encode(&Message::Transitions(batch))
+}
+
+fn main() {
+    let port = TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let receiver = session(Some(&endpoint), None);
+    let sender = session(None, Some(&endpoint));
+    let keys = Keys::new(RUN).unwrap();
+    let subscriber = receiver.declare_subscriber(keys.all_transitions()).wait().unwrap();
+    let mut learner = Learner::new(RUN, TrainConfig::default()).unwrap();
+    let payload = batch();
+    std::thread::sleep(Duration::from_millis(500)); // let the subscription propagate
+    let key = keys.transitions("bench").unwrap();
+    let publisher = std::thread::spawn(move || {
+        for _ in 0..BATCHES {
+            sender
+                .put(&key, payload.clone())
+                .congestion_control(CongestionControl::Block)
+                .wait()
+                .unwrap();
+        }
+        sender
+    });
+    let mut started = None;
+    let mut inserted = 0usize;
+    while inserted < BATCH * BATCHES {
+        let Ok(Some(sample)) = subscriber.recv_timeout(Duration::from_secs(10)) else { break };
+        started.get_or_insert_with(Instant::now);
+        if let Ok(Message::Transitions(batch)) = receive(&sample.payload().to_bytes(), RUN) {
+            for transition in batch_transitions(&batch) {
+                learner.insert(&transition);
+                inserted += 1;
+            }
+        }
+    }
+    let seconds = started.map_or(0.0, |s| s.elapsed().as_secs_f64());
+    let _ = publisher.join();
+    println!(
+        "learner ingest, training off: {inserted} of {} transitions in {seconds:.2} s: {:.2} M transitions/s received, decoded, validated and inserted into the replay buffer",
+        BATCH * BATCHES,
+        inserted as f64 / seconds / 1e6
+    );
+}
