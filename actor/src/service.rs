@@ -11,7 +11,7 @@
 
 use crate::lockstep::{FinishedMatch, Lockstep, PolicyState};
 use std::time::{Duration, Instant};
-use tennis_learner::network_from_snapshot;
+use tennis_learner::{network_from_snapshot, WeightClient};
 use tennis_protocol::{
     encode, receive, transport_error, ActorStatus, FlowControl, Header, Keys, MatchSummary,
     Message, Rejection, Shutdown, TransitionBatch, WeightSnapshot,
@@ -27,8 +27,10 @@ const FLOW_LEASE: Duration = Duration::from_secs(2);
 const FIRST_WINDOW_BATCHES: u64 = 4;
 /// How often a paused actor looks at its subscriptions again.
 const PAUSED_POLL: Duration = Duration::from_millis(2);
-/// How long one query for the weights waits for an answer.
-const QUERY_TIMEOUT: Duration = Duration::from_millis(500);
+/// A query nobody answered is asked again after this long.
+const QUERY_AGAIN: Duration = Duration::from_millis(200);
+/// A waiting actor says so this often.
+const WAITING_NOTICE: Duration = Duration::from_secs(5);
 
 #[derive(Clone, Debug)]
 pub struct ActorOptions {
@@ -119,39 +121,22 @@ impl<'a> ActorService<'a> {
         })
     }
 
-    fn weights(&self, bytes: &[u8]) -> Option<WeightSnapshot> {
-        match receive(bytes, &self.options.run_id) {
-            Ok(Message::Weights(snapshot)) => Some(snapshot),
-            Ok(_) => None,
-            Err(rejection) => {
-                log_rejection(&rejection);
-                None
-            }
-        }
-    }
-
     /// Asks for the newest weights until the learner answers (or a shutdown is requested).
-    fn first_snapshot(&self, shutdown: &Shutdown) -> anyhow::Result<Option<WeightSnapshot>> {
+    fn first_snapshot(
+        &self,
+        weights: &WeightClient,
+        shutdown: &Shutdown,
+    ) -> anyhow::Result<Option<WeightSnapshot>> {
         let mut waiting_since = Instant::now();
         while !shutdown.requested() {
-            let replies = self
-                .session
-                .get(self.keys.weights())
-                .timeout(QUERY_TIMEOUT)
-                .wait()
-                .map_err(transport_error("querying the weights"))?;
-            while let Ok(reply) = replies.recv() {
-                if let Some(snapshot) =
-                    reply.result().ok().and_then(|s| self.weights(&s.payload().to_bytes()))
-                {
-                    return Ok(Some(snapshot));
-                }
+            if let Some(snapshot) = weights.query()? {
+                return Ok(Some(snapshot));
             }
-            if waiting_since.elapsed() >= Duration::from_secs(5) {
+            if waiting_since.elapsed() >= WAITING_NOTICE {
                 tracing::info!(key = %self.keys.weights(), "waiting for the learner's weights");
                 waiting_since = Instant::now();
             }
-            std::thread::sleep(QUERY_TIMEOUT);
+            std::thread::sleep(QUERY_AGAIN);
         }
         Ok(None)
     }
@@ -258,21 +243,14 @@ impl<'a> ActorService<'a> {
                 .wait()
                 .map_err(transport_error("declaring a publisher"))?,
         };
-        let latest = || {
-            self.session
-                .declare_subscriber(keys.weights())
-                .with(RingChannel::new(1))
-                .wait()
-                .map_err(transport_error("subscribing"))
-        };
-        let weights = latest()?;
+        let weights = WeightClient::new(self.session, &self.options.run_id)?;
         let flow = self
             .session
             .declare_subscriber(keys.flow())
             .with(RingChannel::new(1))
             .wait()
             .map_err(transport_error("subscribing to the flow signal"))?;
-        let Some(snapshot) = self.first_snapshot(shutdown)? else {
+        let Some(snapshot) = self.first_snapshot(&weights, shutdown)? else {
             return Ok(self.report(0, false));
         };
         tracing::info!(
@@ -299,13 +277,11 @@ impl<'a> ActorService<'a> {
         ));
         let mut last_status = Instant::now();
         while !training_over && !shutdown.requested() {
-            if let Ok(Some(sample)) = weights.try_recv() {
-                // Always the newest: a learner resumed from a checkpoint counts from there.
-                if let Some(snapshot) = self.weights(&sample.payload().to_bytes()) {
-                    training_over = snapshot.training_over;
-                    lockstep.apply(self.policy(&snapshot)?);
-                    self.snapshots_applied += 1;
-                }
+            // Always the newest: a learner resumed from a checkpoint counts from there.
+            if let Some(snapshot) = weights.try_newest() {
+                training_over = snapshot.training_over;
+                lockstep.apply(self.policy(&snapshot)?);
+                self.snapshots_applied += 1;
             }
             if let Ok(Some(sample)) = flow.try_recv() {
                 match receive(&sample.payload().to_bytes(), &self.options.run_id) {

@@ -15,15 +15,12 @@ use std::fs::{File, OpenOptions};
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use tennis_learner::network_from_snapshot;
 use tennis_learner::tensorboard::EventWriter;
-use tennis_protocol::{receive, transport_error, Keys, Message, Shutdown, WeightSnapshot};
+use tennis_learner::{network_from_snapshot, WeightClient};
+use tennis_protocol::{Shutdown, WeightSnapshot};
 use tennis_sim::Phase;
-use zenoh::handlers::RingChannel;
-use zenoh::{Session, Wait};
+use zenoh::Session;
 
-/// How long one query for the weights waits for an answer.
-const QUERY_TIMEOUT: Duration = Duration::from_millis(500);
 /// An idle evaluator asks for the newest weights this often (in case a publication was missed).
 const QUERY_EVERY: Duration = Duration::from_secs(5);
 const IDLE_POLL: Duration = Duration::from_millis(50);
@@ -61,7 +58,6 @@ struct Sweep {
 
 pub struct Watcher<'a> {
     session: &'a Session,
-    keys: Keys,
     options: WatchOptions,
     log: File,
     events: EventWriter,
@@ -90,7 +86,6 @@ impl<'a> Watcher<'a> {
             EventWriter::create(&options.directory.join("eval-tensorboard"), "tennis-evaluator")?;
         Ok(Watcher {
             session,
-            keys: Keys::new(&options.run_id)?,
             options,
             log,
             events,
@@ -98,37 +93,6 @@ impl<'a> Watcher<'a> {
             last_snapshot: None,
             started: Instant::now(),
         })
-    }
-
-    fn snapshot(&self, bytes: &[u8]) -> Option<WeightSnapshot> {
-        match receive(bytes, &self.options.run_id) {
-            Ok(Message::Weights(snapshot)) => Some(snapshot),
-            Ok(_) => None,
-            Err(rejection) => {
-                tracing::warn!(reason = rejection.reason(), "ignored a message: {rejection}");
-                None
-            }
-        }
-    }
-
-    fn query(&self) -> anyhow::Result<Option<WeightSnapshot>> {
-        let replies = self
-            .session
-            .get(self.keys.weights())
-            .timeout(QUERY_TIMEOUT)
-            .wait()
-            .map_err(transport_error("querying the weights"))?;
-        let mut newest: Option<WeightSnapshot> = None;
-        while let Ok(reply) = replies.recv() {
-            if let Some(snapshot) =
-                reply.result().ok().and_then(|s| self.snapshot(&s.payload().to_bytes()))
-            {
-                if newest.as_ref().is_none_or(|n| snapshot.version >= n.version) {
-                    newest = Some(snapshot);
-                }
-            }
-        }
-        Ok(newest)
     }
 
     fn sweep_config(&self, snapshot: &WeightSnapshot) -> SweepConfig {
@@ -260,21 +224,14 @@ impl<'a> Watcher<'a> {
     /// Sweeps snapshots until the learner's last one has been swept or a shutdown is requested;
     /// then writes the report. Returns its path (none if no snapshot ever arrived).
     pub fn watch(mut self, shutdown: &Shutdown) -> anyhow::Result<Option<PathBuf>> {
-        let subscriber = self
-            .session
-            .declare_subscriber(self.keys.weights())
-            .with(RingChannel::new(1))
-            .wait()
-            .map_err(transport_error("subscribing to the weights"))?;
+        let weights = WeightClient::new(self.session, &self.options.run_id)?;
         let mut last_sweep = Instant::now();
         let mut last_query: Option<Instant> = None;
         let mut newest: Option<WeightSnapshot> = None;
         loop {
-            if let Ok(Some(sample)) = subscriber.try_recv() {
-                newest = self.snapshot(&sample.payload().to_bytes()).or(newest);
-            }
+            newest = weights.try_newest().or(newest);
             if newest.is_none() && last_query.is_none_or(|at| at.elapsed() >= QUERY_EVERY) {
-                newest = self.query()?;
+                newest = weights.query()?;
                 last_query = Some(Instant::now());
             }
             let swept = self.history.last().map(|s| s.version);

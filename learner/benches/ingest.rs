@@ -7,7 +7,6 @@ use std::net::TcpListener;
 use std::time::{Duration, Instant};
 use tennis_learner::{batch_transitions, Learner, TrainConfig};
 use tennis_protocol::*;
-use tennis_sim::{Action, Match, MatchConfig};
 use zenoh::qos::CongestionControl;
 use zenoh::Wait;
 
@@ -15,38 +14,15 @@ const RUN: &str = "ingest-bench";
 const BATCH: usize = 256;
 const BATCHES: usize = 8000;
 
-fn session(listen: Option<&str>, connect: Option<&str>) -> zenoh::Session {
-    let args = ZenohArgs {
-        listen: listen.map(String::from).into_iter().collect(),
-        connect: connect.map(String::from).into_iter().collect(),
-        config: None,
-    };
-    open_session_blocking(&args).expect("a loopback session")
-}
-
-/// One encoded batch: the first serve of `BATCH` different matches.
-fn batch() -> Vec<u8> {
-    let mut batch = TransitionBatch::new(RUN, "bench", 0, 0, BATCH);
-    for seed in 0..BATCH as u64 {
-        let mut state = Match::new(MatchConfig::training(0.5), seed).unwrap();
-        let observation = state.observation();
-        let outcome = state.step(Action::ServeFlatWide).unwrap();
-        let next = state.observation();
-        let reward = outcome.reward as f32;
-        batch.push(&observation, Action::ServeFlatWide, reward, &next, &state.action_mask(), &outcome);
-    }
-    encode(&Message::Transitions(batch))
-}
-
 fn main() {
     let port = TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
     let endpoint = format!("tcp/127.0.0.1:{port}");
-    let receiver = session(Some(&endpoint), None);
-    let sender = session(None, Some(&endpoint));
+    let receiver = open_session_blocking(&ZenohArgs::listening(&endpoint)).unwrap();
+    let sender = open_session_blocking(&ZenohArgs::connecting(&endpoint)).unwrap();
     let keys = Keys::new(RUN).unwrap();
     let subscriber = receiver.declare_subscriber(keys.all_transitions()).wait().unwrap();
     let mut learner = Learner::new(RUN, TrainConfig::default()).unwrap();
-    let payload = batch();
+    let payload = encode(&Message::Transitions(TransitionBatch::first_serves(RUN, "bench", BATCH)));
     std::thread::sleep(Duration::from_millis(500)); // let the subscription propagate
     let key = keys.transitions("bench").unwrap();
     let publisher = std::thread::spawn(move || {

@@ -9,7 +9,7 @@
 use std::net::TcpListener;
 use std::time::{Duration, Instant};
 use tennis_protocol::*;
-use tennis_sim::{Action, Match, MatchConfig};
+use tennis_sim::MatchConfig;
 use zenoh::qos::CongestionControl;
 
 const RUN: &str = "bench";
@@ -22,26 +22,6 @@ const DUELING_PARAMETERS: usize = 36_171;
 fn free_endpoint() -> String {
     let port = TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
     format!("tcp/127.0.0.1:{port}")
-}
-
-/// One encoded batch: the first serve of `BATCH` different matches.
-fn batch() -> Vec<u8> {
-    let mut batch = TransitionBatch::new(RUN, "bench", 0, 0, BATCH);
-    for seed in 0..BATCH as u64 {
-        let mut state = Match::new(MatchConfig::training(0.5), seed).unwrap();
-        let observation = state.observation();
-        let outcome = state.step(Action::ServeFlatWide).unwrap();
-        let reward = outcome.reward as f32;
-        batch.push(
-            &observation,
-            Action::ServeFlatWide,
-            reward,
-            &state.observation(),
-            &state.action_mask(),
-            &outcome,
-        );
-    }
-    encode(&Message::Transitions(batch))
 }
 
 fn snapshot(version: u64) -> Vec<u8> {
@@ -62,23 +42,14 @@ fn snapshot(version: u64) -> Vec<u8> {
     }))
 }
 
-async fn session(listen: Option<&str>, connect: Option<&str>) -> zenoh::Session {
-    let args = ZenohArgs {
-        listen: listen.map(String::from).into_iter().collect(),
-        connect: connect.map(String::from).into_iter().collect(),
-        config: None,
-    };
-    open_session(&args).await.expect("a loopback session")
-}
-
 async fn ingest() {
     let endpoint = free_endpoint();
-    let receiver = session(Some(&endpoint), None).await;
-    let sender = session(None, Some(&endpoint)).await;
+    let receiver = open_session(&ZenohArgs::listening(&endpoint)).await.unwrap();
+    let sender = open_session(&ZenohArgs::connecting(&endpoint)).await.unwrap();
     let keys = Keys::new(RUN).unwrap();
     let subscriber = receiver.declare_subscriber(keys.all_transitions()).await.unwrap();
     let key = keys.transitions("bench").unwrap();
-    let payload = batch();
+    let payload = encode(&Message::Transitions(TransitionBatch::first_serves(RUN, "bench", BATCH)));
     tokio::time::sleep(Duration::from_millis(500)).await; // let the subscription propagate
     let consumer =
         tokio::spawn(async move {
@@ -117,12 +88,12 @@ async fn ingest() {
 
 async fn weight_latency() {
     let endpoint = free_endpoint();
-    let publisher = session(Some(&endpoint), None).await;
+    let publisher = open_session(&ZenohArgs::listening(&endpoint)).await.unwrap();
     let keys = Keys::new(RUN).unwrap();
     let (arrivals, mut delays) = tokio::sync::mpsc::unbounded_channel::<(u64, Instant)>();
     let mut sessions = Vec::new();
     for _ in 0..SUBSCRIBERS {
-        let subscriber_session = session(None, Some(&endpoint)).await;
+        let subscriber_session = open_session(&ZenohArgs::connecting(&endpoint)).await.unwrap();
         let subscriber = subscriber_session.declare_subscriber(keys.weights()).await.unwrap();
         let arrivals = arrivals.clone();
         tokio::spawn(async move {

@@ -6,7 +6,8 @@ use crate::blocks::{ByteBlock, FloatBlock};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use tennis_sim::{
-    Action, MatchConfig, MatchStats, Observation, StepOutcome, ACTION_COUNT, OBSERVATION_SIZE,
+    Action, Match, MatchConfig, MatchStats, Observation, StepOutcome, ACTION_COUNT,
+    OBSERVATION_SIZE,
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
@@ -99,6 +100,28 @@ impl TransitionBatch {
         self.next_masks.0.extend_from_slice(&pack_mask(next_mask).to_le_bytes());
         self.terminated.0.push(u8::from(outcome.terminated));
         self.truncated.0.push(u8::from(outcome.truncated));
+    }
+
+    /// A real batch for tests and benchmarks: the first serve of `n` matches (seeds 0 to n - 1)
+    /// at skill 0.50, each served flat and wide.
+    pub fn first_serves(run_id: &str, actor_id: &str, n: usize) -> TransitionBatch {
+        let mut batch = TransitionBatch::new(run_id, actor_id, 0, 0, n);
+        for seed in 0..n as u64 {
+            let mut state = Match::new(MatchConfig::training(0.5), seed).expect("a valid skill");
+            let observation = state.observation();
+            let outcome = state.step(Action::ServeFlatWide).expect("a serve is valid");
+            let reward = outcome.reward as f32;
+            let next = state.observation();
+            batch.push(
+                &observation,
+                Action::ServeFlatWide,
+                reward,
+                &next,
+                &state.action_mask(),
+                &outcome,
+            );
+        }
+        batch
     }
 
     pub fn len(&self) -> usize {

@@ -20,6 +20,18 @@ pub struct ZenohArgs {
     pub config: Option<PathBuf>,
 }
 
+impl ZenohArgs {
+    /// Listening on one endpoint, connecting nowhere.
+    pub fn listening(endpoint: &str) -> ZenohArgs {
+        ZenohArgs { listen: vec![endpoint.to_string()], ..ZenohArgs::default() }
+    }
+
+    /// Connecting to one endpoint, listening nowhere.
+    pub fn connecting(endpoint: &str) -> ZenohArgs {
+        ZenohArgs { connect: vec![endpoint.to_string()], ..ZenohArgs::default() }
+    }
+}
+
 #[derive(Debug, Error)]
 #[error("zenoh configuration: {0}")]
 pub struct SessionError(String);

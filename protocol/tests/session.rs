@@ -37,12 +37,8 @@ fn multicast_scouting_is_always_off_and_nothing_listens_unasked() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_message_crosses_two_sessions_on_loopback() {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-    let listener =
-        open_session(&ZenohArgs { listen: vec![endpoint.clone()], ..ZenohArgs::default() })
-            .await
-            .unwrap();
-    let connector =
-        open_session(&ZenohArgs { connect: vec![endpoint], ..ZenohArgs::default() }).await.unwrap();
+    let listener = open_session(&ZenohArgs::listening(&endpoint)).await.unwrap();
+    let connector = open_session(&ZenohArgs::connecting(&endpoint)).await.unwrap();
     let keys = Keys::new("session-test").unwrap();
     let subscriber = listener.declare_subscriber(keys.flow()).await.unwrap();
     let message = Message::Flow(FlowControl {

@@ -156,8 +156,8 @@ pub struct Observer {
 
 impl Observer {
     pub fn connect(endpoint: &str, run_id: &str) -> Observer {
-        let args = ZenohArgs { connect: vec![endpoint.to_string()], ..ZenohArgs::default() };
-        let session = open_session_blocking(&args).expect("an observer session");
+        let session =
+            open_session_blocking(&ZenohArgs::connecting(endpoint)).expect("an observer session");
         let keys = Keys::new(run_id).unwrap();
         let status = session
             .declare_subscriber(keys.learner_status())

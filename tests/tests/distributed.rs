@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use tennis_e2e::*;
 use tennis_protocol::{Header, Message, TransitionBatch};
-use tennis_sim::{Action, Match, MatchConfig};
 
 /// Short matches keep the tests quick: each is truncated after this many agent shots.
 const MAX_STEPS: &str = "120";
@@ -216,27 +215,6 @@ fn latest_checkpoint(checkpoints: &Path) -> PathBuf {
     std::fs::read_dir(checkpoints).unwrap().map(|e| e.unwrap().path()).max().unwrap()
 }
 
-/// A real batch of `n` first serves.
-fn batch(run_id: &str, n: u64) -> TransitionBatch {
-    let mut batch = TransitionBatch::new(run_id, "intruder", 0, 0, n as usize);
-    for seed in 0..n {
-        let mut state = Match::new(MatchConfig::training(0.5), seed).unwrap();
-        let observation = state.observation();
-        let outcome = state.step(Action::ServeFlatWide).unwrap();
-        let reward = outcome.reward as f32;
-        let next = state.observation();
-        batch.push(
-            &observation,
-            Action::ServeFlatWide,
-            reward,
-            &next,
-            &state.action_mask(),
-            &outcome,
-        );
-    }
-    batch
-}
-
 #[test]
 fn foreign_corrupt_and_non_finite_messages_are_rejected_and_counted_while_training_goes_on() {
     let run = Run::new("reject");
@@ -245,9 +223,9 @@ fn foreign_corrupt_and_non_finite_messages_are_rejected_and_counted_while_traini
     let observer = Observer::connect(&run.endpoint, &run.run_id);
     observer.learner_status(|_| true);
     let key = observer.keys().transitions("intruder").unwrap();
-    let mut foreign = batch(&run.run_id, 8);
+    let mut foreign = TransitionBatch::first_serves(&run.run_id, "intruder", 8);
     foreign.header = Header::new("another-run");
-    let mut poisoned = batch(&run.run_id, 8);
+    let mut poisoned = TransitionBatch::first_serves(&run.run_id, "intruder", 8);
     poisoned.rewards.0[3] = f32::NAN;
     let status = wait_until("every rejection counted", || {
         observer.put_bytes(&key, b"\x93\xc1 not a message".to_vec());
