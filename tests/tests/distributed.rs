@@ -155,10 +155,15 @@ fn a_late_actor_gets_the_weights_by_query_without_waiting_for_a_publication() {
     let mut learner = run.learner("learner", 1000, &["--publish-every", "1000000000"]);
     learner.wait_for_log("serving");
     std::thread::sleep(std::time::Duration::from_millis(1500));
+    let launched = std::time::Instant::now();
     let mut actor = run.actor("actor", "late");
     let log = actor.wait_for_log("first weights");
     let seconds = field(&log, "seconds").unwrap();
-    println!("the late actor had its weights {seconds:.3} s after it started");
+    println!(
+        "the late actor had its weights {seconds:.3} s after its session opened, {:.3} s after \
+         it was launched (its log polled every 20 ms)",
+        launched.elapsed().as_secs_f64()
+    );
     assert_eq!(field(&log, "version"), Some(0.0));
     // Both stop cleanly on SIGTERM; the learner leaves a final checkpoint.
     actor.terminate();
