@@ -1,8 +1,11 @@
 //! tennis-actor: plays matches for the learner. `lockstep` is the acting itself (V matches side
-//! by side, one batched forward pass per step); `service` joins it to the learner over Zenoh.
+//! by side, one batched forward pass per step), which `local` training runs in process too;
+//! `weights` takes the learner's snapshots; `service` joins them to the learner over Zenoh.
 
 pub mod lockstep;
 pub mod service;
+pub mod weights;
 
-pub use lockstep::{FinishedMatch, Lockstep, PolicyState};
+pub use lockstep::{FinishedMatch, Lockstep, PlaySchedule};
 pub use service::{ActorOptions, ActorReport, ActorService};
+pub use weights::{network_from_snapshot, WeightClient};

@@ -1,29 +1,33 @@
-//! The actor's only job, as in Acme: select actions, observe, take new weights. `Lockstep` runs V
-//! matches side by side with one batched epsilon-greedy forward pass per step, appends every
-//! transition to the batch being filled, and replaces each finished match with a new one at the
-//! skill of the newest snapshot.
+//! The actor's only job, as in Acme: select actions, observe, take new orders. `Lockstep` runs V
+//! matches side by side with one batched epsilon-greedy forward pass per step through the network
+//! it is given, appends every transition to the batch being filled, and starts a new match in a
+//! finished one's place at the next step, at the skill of the newest schedule. Match `i` of an
+//! actor has its own streams, derived from (seed, i), for the match and for exploration, so play
+//! does not depend on V, and a run that starts again at match `i` plays as it would have.
 
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use tennis_dqn::{epsilon_greedy_batch, ActionMask, QNetwork};
+use tennis_dqn::{epsilon_greedy_rows, ActionMask, QNetwork};
 use tennis_protocol::TransitionBatch;
 use tennis_sim::{derive_seed, Match, MatchConfig, MatchStats, Observation, OBSERVATION_SIZE};
 
 const MATCH_STREAM: u64 = 1;
 const EXPLORATION_STREAM: u64 = 2;
 
-/// What the actor plays with: the network of one snapshot and the schedule it came with.
-pub struct PolicyState {
-    pub network: QNetwork,
+/// What to play next: the matches to start (the curriculum's skill and the run's rules), the
+/// exploration rate, and the version of the weights it came with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaySchedule {
     pub version: u64,
-    /// The matches to start next (the curriculum's skill and the run's rules).
     pub match_config: MatchConfig,
     pub epsilon: f64,
 }
 
-/// A finished match, with the skill and the policy version it was started with.
+/// A finished match, with the skill, epsilon and weights version it ended with.
 #[derive(Clone, Debug)]
 pub struct FinishedMatch {
+    /// Counting this actor's matches from its first.
+    pub index: u64,
     pub stats: MatchStats,
     pub skill: f64,
     pub epsilon: f64,
@@ -31,83 +35,103 @@ pub struct FinishedMatch {
 }
 
 struct Slot {
+    index: u64,
     state: Match,
     observation: Observation,
 }
 
 pub struct Lockstep {
-    policy: PolicyState,
+    schedule: PlaySchedule,
     seed: u64,
-    slots: Vec<Slot>,
-    explore: Xoshiro256PlusPlus,
-    matches_started: u64,
+    slots: Vec<Option<Slot>>,
+    /// Each slot's exploration stream (its match's).
+    explore: Vec<Xoshiro256PlusPlus>,
+    next_match: u64,
     steps: u64,
     observations: Vec<f32>,
     masks: Vec<ActionMask>,
 }
 
 impl Lockstep {
-    /// `matches` side by side; match `i` of the actor is seeded from (seed, i).
-    pub fn new(policy: PolicyState, matches: usize, seed: u64) -> anyhow::Result<Lockstep> {
+    /// `matches` side by side, the first of them match number `first_match`.
+    pub fn new(
+        schedule: PlaySchedule,
+        matches: usize,
+        seed: u64,
+        first_match: u64,
+    ) -> anyhow::Result<Lockstep> {
         anyhow::ensure!(matches > 0, "an actor plays at least one match at a time");
-        let mut lockstep = Lockstep {
-            policy,
+        schedule.match_config.validate()?;
+        Ok(Lockstep {
+            schedule,
             seed,
-            slots: Vec::with_capacity(matches),
-            explore: Xoshiro256PlusPlus::seed_from_u64(derive_seed(&[seed, EXPLORATION_STREAM])),
-            matches_started: 0,
+            slots: (0..matches).map(|_| None).collect(),
+            explore: (0..matches).map(|_| Xoshiro256PlusPlus::seed_from_u64(0)).collect(),
+            next_match: first_match,
             steps: 0,
             observations: Vec::with_capacity(matches * OBSERVATION_SIZE),
             masks: Vec::with_capacity(matches),
-        };
-        for _ in 0..matches {
-            let slot = lockstep.new_slot()?;
-            lockstep.slots.push(slot);
-        }
-        Ok(lockstep)
+        })
     }
 
-    fn new_slot(&mut self) -> anyhow::Result<Slot> {
-        let seed = derive_seed(&[self.seed, MATCH_STREAM, self.matches_started]);
-        self.matches_started += 1;
-        let state = Match::new(self.policy.match_config, seed)?;
-        Ok(Slot { observation: state.observation(), state })
-    }
-
-    /// Takes a new snapshot's network and schedule; matches already going keep their skill.
-    pub fn apply(&mut self, policy: PolicyState) {
-        self.policy = policy;
+    /// Takes a new schedule: matches already going keep their skill; epsilon applies at once.
+    pub fn apply(&mut self, schedule: PlaySchedule) {
+        self.schedule = schedule;
     }
 
     pub fn policy_version(&self) -> u64 {
-        self.policy.version
+        self.schedule.version
     }
 
     pub fn steps(&self) -> u64 {
         self.steps
     }
 
-    /// One step of every match: transitions go into `batch`, finished matches into `finished`.
+    fn start_matches(&mut self) -> anyhow::Result<()> {
+        for (slot, explore) in self.slots.iter_mut().zip(&mut self.explore) {
+            if slot.is_none() {
+                let index = self.next_match;
+                self.next_match += 1;
+                let state = Match::new(
+                    self.schedule.match_config,
+                    derive_seed(&[self.seed, MATCH_STREAM, index]),
+                )?;
+                *explore = Xoshiro256PlusPlus::seed_from_u64(derive_seed(&[
+                    self.seed,
+                    EXPLORATION_STREAM,
+                    index,
+                ]));
+                *slot = Some(Slot { index, observation: state.observation(), state });
+            }
+        }
+        Ok(())
+    }
+
+    /// One step of every match, choosing with `network`: transitions go into `batch`, finished
+    /// matches into `finished`.
     pub fn step(
         &mut self,
+        network: &QNetwork,
         batch: &mut TransitionBatch,
         finished: &mut Vec<FinishedMatch>,
     ) -> anyhow::Result<()> {
+        self.start_matches()?;
         self.observations.clear();
         self.masks.clear();
-        for slot in &self.slots {
+        for slot in self.slots.iter().flatten() {
             self.observations.extend_from_slice(&slot.observation);
             self.masks.push(slot.state.action_mask());
         }
-        let actions = epsilon_greedy_batch(
-            &self.policy.network,
+        let epsilon = self.schedule.epsilon;
+        let actions = epsilon_greedy_rows(
+            network,
             &self.observations,
             &self.masks,
-            self.policy.epsilon,
+            epsilon,
             &mut self.explore,
         );
-        for (i, action) in actions.into_iter().enumerate() {
-            let slot = &mut self.slots[i];
+        for (place, action) in self.slots.iter_mut().zip(actions) {
+            let slot = place.as_mut().expect("every slot holds a match");
             let outcome = slot.state.step(action)?;
             let next_observation = slot.state.observation();
             let next_mask = slot.state.action_mask();
@@ -116,13 +140,13 @@ impl Lockstep {
             slot.observation = next_observation;
             self.steps += 1;
             if slot.state.is_over() {
-                let replacement = self.new_slot()?;
-                let done = std::mem::replace(&mut self.slots[i], replacement);
+                let done = place.take().expect("a match");
                 finished.push(FinishedMatch {
+                    index: done.index,
                     skill: done.state.config().skill,
                     stats: done.state.into_stats(),
-                    epsilon: self.policy.epsilon,
-                    policy_version: self.policy.version,
+                    epsilon,
+                    policy_version: self.schedule.version,
                 });
             }
         }
@@ -137,22 +161,22 @@ mod tests {
     use tennis_dqn::Architecture;
     use tennis_protocol::{validate, Message};
 
-    fn policy(skill: f64, epsilon: f64) -> PolicyState {
-        PolicyState {
-            network: QNetwork::new(Architecture::Dueling, 7, Device::Cpu),
-            version: 3,
-            match_config: MatchConfig::training(skill),
-            epsilon,
-        }
+    fn schedule(skill: f64, epsilon: f64) -> PlaySchedule {
+        PlaySchedule { version: 3, match_config: MatchConfig::training(skill), epsilon }
+    }
+
+    fn network() -> QNetwork {
+        QNetwork::new(Architecture::Dueling, 7, Device::Cpu)
     }
 
     #[test]
     fn lockstep_play_yields_valid_transitions_and_whole_matches() {
-        let mut actor = Lockstep::new(policy(0.5, 0.3), 4, 11).unwrap();
+        let network = network();
+        let mut actor = Lockstep::new(schedule(0.5, 0.3), 4, 11, 0).unwrap();
         let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
         let mut finished = Vec::new();
         while finished.len() < 6 {
-            actor.step(&mut batch, &mut finished).unwrap();
+            actor.step(&network, &mut batch, &mut finished).unwrap();
         }
         assert_eq!(batch.len() as u64, actor.steps());
         assert_eq!(actor.steps() % 4, 0, "every match steps together");
@@ -165,25 +189,48 @@ mod tests {
         }
     }
 
+    /// Every match's (index, steps, return) over a run of `lockstep` side by side.
+    fn play(lockstep: usize, first_match: u64, matches: usize) -> Vec<(u64, u32, u64)> {
+        let network = network();
+        let mut actor = Lockstep::new(schedule(0.4, 0.5), lockstep, 5, first_match).unwrap();
+        let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
+        let mut finished = Vec::new();
+        while finished.len() < matches {
+            actor.step(&network, &mut batch, &mut finished).unwrap();
+        }
+        let mut played: Vec<_> = finished
+            .iter()
+            .map(|m| (m.index, m.stats.steps, m.stats.episode_return.to_bits()))
+            .collect();
+        played.sort();
+        played
+    }
+
     #[test]
-    fn new_matches_take_the_new_snapshot_skill_and_play_is_seeded() {
-        let run = |seed| {
-            let mut actor = Lockstep::new(policy(0.4, 1.0), 2, seed).unwrap();
-            let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
-            let mut finished = Vec::new();
-            while finished.is_empty() {
-                actor.step(&mut batch, &mut finished).unwrap();
-            }
-            actor.apply(policy(0.9, 1.0));
-            while finished.len() < 4 {
-                actor.step(&mut batch, &mut finished).unwrap();
-            }
-            (batch, finished)
-        };
-        let (batch, finished) = run(5);
+    fn a_match_plays_the_same_whatever_runs_beside_it_and_wherever_a_run_starts() {
+        let alone = play(1, 0, 6);
+        assert_eq!(alone.iter().map(|m| m.0).collect::<Vec<_>>(), (0..6).collect::<Vec<_>>());
+        let beside = play(3, 0, 8);
+        for m in &alone[..3] {
+            assert!(beside.contains(m), "match {} played differently beside others", m.0);
+        }
+        assert_eq!(play(1, 3, 3), alone[3..6].to_vec(), "a run that starts at match 3");
+    }
+
+    #[test]
+    fn new_matches_take_the_newest_schedule() {
+        let network = network();
+        let mut actor = Lockstep::new(schedule(0.4, 1.0), 2, 5, 0).unwrap();
+        let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
+        let mut finished = Vec::new();
+        while finished.is_empty() {
+            actor.step(&network, &mut batch, &mut finished).unwrap();
+        }
+        actor.apply(schedule(0.9, 1.0));
+        while finished.len() < 4 {
+            actor.step(&network, &mut batch, &mut finished).unwrap();
+        }
         assert_eq!(finished[0].skill, 0.4);
-        assert_eq!(finished.last().unwrap().skill, 0.9, "a match started after the snapshot");
-        assert_eq!(run(5).0, batch, "same seed, same play");
-        assert_ne!(run(6).0, batch);
+        assert_eq!(finished.last().unwrap().skill, 0.9, "a match started after the schedule");
     }
 }

@@ -9,9 +9,10 @@
 //! weights and feeds the learner again when it returns. It stops on the learner's last snapshot
 //! or on a shutdown request.
 
-use crate::lockstep::{FinishedMatch, Lockstep, PolicyState};
+use crate::lockstep::{FinishedMatch, Lockstep, PlaySchedule};
+use crate::weights::{network_from_snapshot, WeightClient};
 use std::time::{Duration, Instant};
-use tennis_learner::{network_from_snapshot, WeightClient};
+use tennis_dqn::QNetwork;
 use tennis_protocol::{
     encode, receive, transport_error, ActorStatus, FlowControl, Header, Keys, MatchSummary,
     Message, Rejection, Shutdown, TransitionBatch, WeightSnapshot,
@@ -106,19 +107,17 @@ impl<'a> ActorService<'a> {
         })
     }
 
-    /// A snapshot as the actor plays it: the network, and the skill unless it is fixed.
-    fn policy(&self, snapshot: &WeightSnapshot) -> anyhow::Result<PolicyState> {
+    /// A snapshot as the actor plays it: the network, and the schedule (with the skill unless it
+    /// is fixed).
+    fn take(&self, snapshot: &WeightSnapshot) -> anyhow::Result<(QNetwork, PlaySchedule)> {
         let network = network_from_snapshot(snapshot).map_err(anyhow::Error::msg)?;
         let mut match_config = snapshot.match_config;
         if let Some(skill) = self.options.fixed_skill {
             match_config.skill = skill;
         }
-        Ok(PolicyState {
-            network,
-            version: snapshot.version,
-            match_config,
-            epsilon: snapshot.epsilon,
-        })
+        let schedule =
+            PlaySchedule { version: snapshot.version, match_config, epsilon: snapshot.epsilon };
+        Ok((network, schedule))
     }
 
     /// Asks for the newest weights until the learner answers (or a shutdown is requested).
@@ -261,8 +260,8 @@ impl<'a> ActorService<'a> {
             "first weights"
         );
         let mut training_over = snapshot.training_over;
-        let mut lockstep =
-            Lockstep::new(self.policy(&snapshot)?, self.options.lockstep, self.options.seed)?;
+        let (mut network, schedule) = self.take(&snapshot)?;
+        let mut lockstep = Lockstep::new(schedule, self.options.lockstep, self.options.seed, 0)?;
         self.snapshots_applied = 1;
         self.batch.policy_version = snapshot.version;
         let mut finished = Vec::new();
@@ -280,7 +279,9 @@ impl<'a> ActorService<'a> {
             // Always the newest: a learner resumed from a checkpoint counts from there.
             if let Some(snapshot) = weights.try_newest() {
                 training_over = snapshot.training_over;
-                lockstep.apply(self.policy(&snapshot)?);
+                let schedule;
+                (network, schedule) = self.take(&snapshot)?;
+                lockstep.apply(schedule);
                 self.snapshots_applied += 1;
             }
             if let Ok(Some(sample)) = flow.try_recv() {
@@ -301,7 +302,7 @@ impl<'a> ActorService<'a> {
                 std::thread::sleep(PAUSED_POLL);
                 continue;
             }
-            lockstep.step(&mut self.batch, &mut finished)?;
+            lockstep.step(&network, &mut self.batch, &mut finished)?;
             if self.batch.len() >= self.options.batch_transitions
                 || self.batch_started.elapsed() >= self.options.flush_every
                 || !finished.is_empty()

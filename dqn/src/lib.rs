@@ -8,5 +8,5 @@ pub mod select;
 pub mod update;
 
 pub use network::{host_floats, Architecture, QNetwork};
-pub use select::{epsilon_greedy_batch, greedy_action, play_greedy_lockstep, ActionMask};
+pub use select::{epsilon_greedy_rows, greedy_action, play_greedy_lockstep, ActionMask};
 pub use update::{Algorithm, Batch, HostBatch, NextActions, Trainer, UpdateConfig, UpdateStats};

@@ -27,22 +27,26 @@ pub fn random_action(mask: &ActionMask, rng: &mut impl Rng) -> Action {
     Action::from_id(id.expect("pick < valid")).expect("ten action ids")
 }
 
-/// Epsilon-greedy actions for a batch of observations (rows of 18 floats) and their masks. Each
-/// row draws its exploration coin first; the network runs only if some row exploits.
-pub fn epsilon_greedy_batch(
+/// Epsilon-greedy actions for a batch of observations (rows of 18 floats) and their masks, each
+/// row with its own generator: it draws its exploration coin, and a random valid action if it
+/// explores. The network runs once for the batch, and only if some row exploits.
+pub fn epsilon_greedy_rows<R: Rng>(
     network: &QNetwork,
     observations: &[f32],
     masks: &[ActionMask],
     epsilon: f64,
-    rng: &mut impl Rng,
+    rngs: &mut [R],
 ) -> Vec<Action> {
-    let explore: Vec<bool> = masks.iter().map(|_| rng.random::<f64>() < epsilon).collect();
+    assert!(rngs.len() >= masks.len(), "a generator per row");
+    let explore: Vec<bool> =
+        rngs.iter_mut().take(masks.len()).map(|rng| rng.random::<f64>() < epsilon).collect();
     let q = if explore.iter().all(|&e| e) { Vec::new() } else { network.q_values(observations) };
     masks
         .iter()
         .zip(explore)
+        .zip(rngs)
         .enumerate()
-        .map(|(row, (mask, explore))| {
+        .map(|(row, ((mask, explore), rng))| {
             if explore {
                 random_action(mask, rng)
             } else {
@@ -131,16 +135,16 @@ mod tests {
     #[test]
     fn epsilon_zero_is_greedy_and_epsilon_one_is_random() {
         let net = QNetwork::new(Architecture::Dueling, 1, tch::Device::Cpu);
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        let mut rngs: Vec<_> = (0..64).map(Xoshiro256PlusPlus::seed_from_u64).collect();
         let observations: Vec<f32> = (0..64 * 18).map(|i| ((i * 7) % 11) as f32 / 3.0).collect();
         let masks: Vec<ActionMask> = (0..64).map(|i| Phase::ALL[i % 3].mask()).collect();
         let q = net.q_values(&observations);
-        let greedy = epsilon_greedy_batch(&net, &observations, &masks, 0.0, &mut rng);
+        let greedy = epsilon_greedy_rows(&net, &observations, &masks, 0.0, &mut rngs);
         for (row, action) in greedy.iter().enumerate() {
             assert_eq!(*action, greedy_action(&q[row * 10..row * 10 + 10], &masks[row]));
         }
         // With epsilon 1 every action is valid for its row and the choices vary.
-        let random = epsilon_greedy_batch(&net, &observations, &masks, 1.0, &mut rng);
+        let random = epsilon_greedy_rows(&net, &observations, &masks, 1.0, &mut rngs);
         assert!(random.iter().zip(&masks).all(|(a, m)| m[a.id()]));
         assert_ne!(random, greedy);
     }

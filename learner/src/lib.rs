@@ -21,4 +21,4 @@ pub use replay::{ReplayBuffer, Transition};
 pub use run_files::{MatchRecord, RunFiles};
 pub use schedule::{Curriculum, EpsilonSchedule};
 pub use service::{batch_transitions, LearnerService, ServiceOptions, ServiceReport};
-pub use snapshot::{network_from_snapshot, weight_snapshot, WeightClient};
+pub use snapshot::weight_snapshot;

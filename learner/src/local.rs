@@ -3,34 +3,48 @@
 //! one gradient step per environment step (the replay ratio) once the buffer holds a batch; then
 //! decay epsilon, sync the target every few matches, log, and checkpoint.
 //!
-//! Every random stream is seeded from (run seed, match index), and a checkpoint holds networks,
-//! optimiser and replay buffer, so a resumed run continues exactly as the uninterrupted one.
+//! It runs the same actor (`tennis_actor::Lockstep`, one match at a time) and the same learner
+//! (`Learner`) as the distributed system, joined in memory instead of over Zenoh. Every random
+//! stream is seeded from (run seed, match index), and a checkpoint holds networks, optimiser and
+//! replay buffer, so a resumed run continues exactly as the uninterrupted one.
 
 use crate::config::TrainConfig;
 use crate::learning::Learner;
-use crate::replay::Transition;
 use crate::run_files::{MatchRecord, RunFiles};
+use crate::service::batch_transitions;
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::path::Path;
 use std::time::Instant;
-use tennis_dqn::epsilon_greedy_batch;
-use tennis_sim::{derive_seed, Match};
+use tennis_actor::{Lockstep, PlaySchedule};
+use tennis_protocol::TransitionBatch;
+use tennis_sim::derive_seed;
 
-/// Streams derived from the run seed.
-const MATCH_STREAM: u64 = 1;
-const EXPLORATION_STREAM: u64 = 2;
+/// The learner's sampling stream, derived from the run seed and the match index.
 const SAMPLING_STREAM: u64 = 3;
+const ACTOR_ID: &str = "local";
 
-/// The learner and the one actor of the paper's loop, joined directly.
+/// The learner and one actor playing one match at a time, joined in memory: every step's
+/// transition goes into a batch the learner takes in at once.
 pub struct LocalTrainer {
     learner: Learner,
+    actor: Lockstep,
+    batch: TransitionBatch,
+}
+
+/// What the actor is to play next, from the learner's schedules.
+fn schedule(learner: &Learner) -> PlaySchedule {
+    PlaySchedule {
+        version: learner.updates(),
+        match_config: learner.config().match_config(learner.skill()),
+        epsilon: learner.epsilon(),
+    }
 }
 
 impl LocalTrainer {
     pub fn new(run_id: &str, config: TrainConfig) -> anyhow::Result<LocalTrainer> {
-        Ok(LocalTrainer { learner: Learner::new(run_id, config)? })
+        LocalTrainer::from_learner(Learner::new(run_id, config)?)
     }
 
     /// Restores a run from a checkpoint directory (see `Learner::resume`).
@@ -39,11 +53,15 @@ impl LocalTrainer {
         config: TrainConfig,
         directory: &Path,
     ) -> anyhow::Result<LocalTrainer> {
-        Ok(LocalTrainer { learner: Learner::resume(run_id, config, directory)? })
+        LocalTrainer::from_learner(Learner::resume(run_id, config, directory)?)
     }
 
-    pub fn from_learner(learner: Learner) -> LocalTrainer {
-        LocalTrainer { learner }
+    /// The actor starts at the learner's next match, so a resumed run plays on as it would have.
+    pub fn from_learner(learner: Learner) -> anyhow::Result<LocalTrainer> {
+        let seed = learner.config().seed;
+        let actor = Lockstep::new(schedule(&learner), 1, seed, learner.matches())?;
+        let batch = TransitionBatch::new("local", ACTOR_ID, 0, 0, 1);
+        Ok(LocalTrainer { learner, actor, batch })
     }
 
     pub fn matches(&self) -> u64 {
@@ -54,56 +72,43 @@ impl LocalTrainer {
         &self.learner
     }
 
-    /// Plays and learns from one match.
+    /// Plays and learns from one match: after every step, the transition goes into the replay
+    /// buffer and the gradient steps it owes are taken.
     pub fn play_match(&mut self) -> anyhow::Result<MatchRecord> {
         let started = Instant::now();
         let learner = &mut self.learner;
         let index = learner.matches();
-        let seed = learner.config().seed;
-        let skill = learner.skill();
-        let epsilon = learner.epsilon();
-        let mut state = Match::new(
-            learner.config().match_config(skill),
-            derive_seed(&[seed, MATCH_STREAM, index]),
-        )?;
-        let mut explore =
-            Xoshiro256PlusPlus::seed_from_u64(derive_seed(&[seed, EXPLORATION_STREAM, index]));
-        let mut sampling =
-            Xoshiro256PlusPlus::seed_from_u64(derive_seed(&[seed, SAMPLING_STREAM, index]));
+        let mut sampling = Xoshiro256PlusPlus::seed_from_u64(derive_seed(&[
+            learner.config().seed,
+            SAMPLING_STREAM,
+            index,
+        ]));
+        self.actor.apply(schedule(learner));
         let (mut loss_sum, mut losses) = (0.0, 0u64);
-        let mut observation = state.observation();
-        while !state.is_over() {
-            let mask = state.action_mask();
-            let online = learner.trainer().online();
-            let action =
-                epsilon_greedy_batch(online, &observation, &[mask], epsilon, &mut explore)[0];
-            let outcome = state.step(action)?;
-            let next_observation = state.observation();
-            learner.insert(&Transition {
-                observation,
-                action: action.id() as u8,
-                reward: outcome.reward as f32,
-                next_observation,
-                next_mask: state.action_mask(),
-                terminated: outcome.terminated,
-            });
-            observation = next_observation;
-            while learner.owes_update() {
-                loss_sum += learner.update(&mut sampling);
-                losses += 1;
+        let mut finished = Vec::with_capacity(1);
+        while finished.is_empty() {
+            self.batch.clear();
+            self.actor.step(learner.trainer().online(), &mut self.batch, &mut finished)?;
+            for transition in batch_transitions(&self.batch) {
+                learner.insert(&transition);
+                while learner.owes_update() {
+                    loss_sum += learner.update(&mut sampling);
+                    losses += 1;
+                }
             }
         }
-        let stats = state.into_stats();
+        let done = finished.pop().expect("a finished match");
+        let stats = done.stats;
         learner.finish_match(stats.agent_won());
         let seconds = started.elapsed().as_secs_f64();
         Ok(MatchRecord {
             r#match: index,
-            skill,
+            skill: done.skill,
             episode_return: stats.episode_return,
             steps: stats.steps,
             won: stats.agent_won(),
             truncated: stats.truncated,
-            epsilon,
+            epsilon: done.epsilon,
             mean_loss: (losses > 0).then(|| loss_sum / losses as f64),
             updates: learner.updates(),
             global_steps: learner.global_steps(),

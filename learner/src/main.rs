@@ -156,7 +156,7 @@ fn local(args: TrainArgs) -> anyhow::Result<()> {
     init_logs(args.log_json);
     let run_id = args.run_id("local");
     let (learner, mut files) = args.open(&run_id)?;
-    let mut local = LocalTrainer::from_learner(learner);
+    let mut local = LocalTrainer::from_learner(learner)?;
     train(&mut local, &mut files)?;
     println!("run directory: {}", files.directory().display());
     Ok(())

@@ -124,6 +124,18 @@ impl TransitionBatch {
         batch
     }
 
+    /// Empties the batch, keeping its allocations (an in-process actor reuses one).
+    pub fn clear(&mut self) {
+        for block in [&mut self.observations, &mut self.rewards, &mut self.next_observations] {
+            block.0.clear();
+        }
+        for block in
+            [&mut self.actions, &mut self.next_masks, &mut self.terminated, &mut self.truncated]
+        {
+            block.0.clear();
+        }
+    }
+
     pub fn len(&self) -> usize {
         self.actions.0.len()
     }
