@@ -55,6 +55,16 @@ impl Run {
         Process::start(&self.dir, name, "tennis-learner", &args)
     }
 
+    /// A serving learner and an observer known to be connected to it (it has had a status), so
+    /// a short run cannot end before the observer hears from it.
+    fn observed_learner(&self, matches: u64) -> (Process, Observer) {
+        let learner = self.learner("learner", matches, &[]);
+        learner.wait_for_log("serving");
+        let observer = Observer::connect(&self.endpoint, &self.run_id);
+        observer.learner_status(|_| true);
+        (learner, observer)
+    }
+
     fn actor_args(&self, id: &str, endpoint: &str) -> Vec<String> {
         let args = ["--run-id", &self.run_id, "--actor-id", id, "--connect", endpoint];
         let mut args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
@@ -96,7 +106,7 @@ fn match_indices(train_log: &[String]) -> Vec<u64> {
 #[test]
 fn weights_flow_to_two_actors_and_the_evaluator_and_the_rate_limiter_holds() {
     let run = Run::new("flow");
-    let mut learner = run.learner("learner", 16, &[]);
+    let (mut learner, observer) = run.observed_learner(16);
     let mut evaluator = Process::start(
         &run.dir,
         "evaluator",
@@ -117,7 +127,6 @@ fn weights_flow_to_two_actors_and_the_evaluator_and_the_rate_limiter_holds() {
             "500",
         ],
     );
-    let observer = Observer::connect(&run.endpoint, &run.run_id);
     let mut actors = [run.actor("actor-1", "a1"), run.actor("actor-2", "a2")];
     let status = observer.learner_status(|s| s.actors_seen == 2);
     assert!(status.rejected.is_empty(), "{:?}", status.rejected);
@@ -177,8 +186,7 @@ fn a_late_actor_gets_the_weights_by_query_without_waiting_for_a_publication() {
 #[test]
 fn an_actor_killed_and_restarted_mid_run_rejoins() {
     let run = Run::new("restart");
-    let mut learner = run.learner("learner", 24, &[]);
-    let observer = Observer::connect(&run.endpoint, &run.run_id);
+    let (mut learner, observer) = run.observed_learner(24);
     let mut steady = run.actor("actor-steady", "steady");
     let mut first = run.actor("actor-first-life", "phoenix");
     observer.learner_status(|s| s.actors_seen == 2 && s.transitions_received > 400);
@@ -223,10 +231,7 @@ fn latest_checkpoint(checkpoints: &Path) -> PathBuf {
 #[test]
 fn foreign_corrupt_and_non_finite_messages_are_rejected_and_counted_while_training_goes_on() {
     let run = Run::new("reject");
-    let mut learner = run.learner("learner", 12, &[]);
-    learner.wait_for_log("serving");
-    let observer = Observer::connect(&run.endpoint, &run.run_id);
-    observer.learner_status(|_| true);
+    let (mut learner, observer) = run.observed_learner(12);
     let key = observer.keys().transitions("intruder").unwrap();
     let mut foreign = TransitionBatch::first_serves(&run.run_id, "intruder", 8);
     foreign.header = Header::new("another-run");
