@@ -186,19 +186,22 @@ fn a_late_actor_gets_the_weights_by_query_without_waiting_for_a_publication() {
 #[test]
 fn an_actor_killed_and_restarted_mid_run_rejoins() {
     let run = Run::new("restart");
-    let (mut learner, observer) = run.observed_learner(24);
+    let (mut learner, observer) = run.observed_learner(60);
     let mut steady = run.actor("actor-steady", "steady");
     let mut first = run.actor("actor-first-life", "phoenix");
     observer.learner_status(|s| s.actors_seen == 2 && s.transitions_received > 400);
     first.kill();
     let mut second = run.actor("actor-second-life", "phoenix");
-    learner.wait_success();
+    second.wait_for_log("first weights");
+    // From here on only the restarted actor can finish the run.
+    steady.terminate();
     steady.wait_success();
+    learner.wait_success();
     second.wait_success();
     let log = second.log();
     assert!(log.contains("training_over: true"), "{log}");
     assert!(field(&log, "batches").unwrap() > 0.0, "the restarted actor published nothing");
-    assert_eq!(run.train_log().len(), 24);
+    assert_eq!(run.train_log().len(), 60);
 }
 
 #[test]
