@@ -68,10 +68,6 @@ impl LocalTrainer {
         self.learner.matches()
     }
 
-    pub fn learner(&self) -> &Learner {
-        &self.learner
-    }
-
     /// Plays and learns from one match: after every step, the transition goes into the replay
     /// buffer and the gradient steps it owes are taken.
     pub fn play_match(&mut self) -> anyhow::Result<MatchRecord> {

@@ -63,8 +63,8 @@ impl Shutdown {
         Ok(shutdown)
     }
 
-    /// Asks the process to stop (what a signal does; tests and in-process callers use it too).
-    pub fn request(&self) {
+    /// Asks the process to stop (what a signal does).
+    fn request(&self) {
         self.0.store(true, Ordering::SeqCst);
     }
 
