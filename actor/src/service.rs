@@ -265,7 +265,7 @@ impl<'a> ActorService<'a> {
         self.snapshots_applied = 1;
         self.batch.policy_version = snapshot.version;
         let mut finished = Vec::new();
-        let mut flow_signal = Some((
+        let mut flow_signal = (
             FlowControl {
                 header: Header::new(&self.options.run_id),
                 paused: false,
@@ -273,7 +273,7 @@ impl<'a> ActorService<'a> {
                 window_batches: FIRST_WINDOW_BATCHES,
             },
             Instant::now(),
-        ));
+        );
         let mut last_status = Instant::now();
         while !training_over && !shutdown.requested() {
             // Always the newest: a learner resumed from a checkpoint counts from there.
@@ -286,14 +286,14 @@ impl<'a> ActorService<'a> {
             }
             if let Ok(Some(sample)) = flow.try_recv() {
                 match receive(&sample.payload().to_bytes(), &self.options.run_id) {
-                    Ok(Message::Flow(signal)) => flow_signal = Some((signal, Instant::now())),
+                    Ok(Message::Flow(signal)) => flow_signal = (signal, Instant::now()),
                     Ok(_) => {}
                     Err(rejection) => log_rejection(&rejection),
                 }
             }
-            let paused = flow_signal.as_ref().is_some_and(|(signal, at)| {
-                at.elapsed() < FLOW_LEASE && signal.holds(&self.options.actor_id, self.sequence)
-            });
+            let (signal, received_at) = &flow_signal;
+            let paused = received_at.elapsed() < FLOW_LEASE
+                && signal.holds(&self.options.actor_id, self.sequence);
             if last_status.elapsed() >= self.options.status_every {
                 self.publish_status(&publishers, &lockstep, paused)?;
                 last_status = Instant::now();

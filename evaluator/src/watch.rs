@@ -234,20 +234,18 @@ impl<'a> Watcher<'a> {
                 newest = weights.query()?;
                 last_query = Some(Instant::now());
             }
-            let swept = self.history.last().map(|s| s.version);
-            if let Some(snapshot) = newest.take() {
-                if shutdown.requested() || self.due(&snapshot, last_sweep) {
-                    if swept != Some(snapshot.version) {
-                        self.evaluate(&snapshot)?;
-                    }
-                    last_sweep = Instant::now();
-                    let over = snapshot.training_over;
-                    self.last_snapshot = Some(snapshot);
-                    if over {
-                        break;
-                    }
-                } else {
-                    newest = Some(snapshot);
+            let ready =
+                newest.as_ref().is_some_and(|s| shutdown.requested() || self.due(s, last_sweep));
+            if ready {
+                let snapshot = newest.take().expect("a ready snapshot");
+                if self.history.last().map(|s| s.version) != Some(snapshot.version) {
+                    self.evaluate(&snapshot)?;
+                }
+                last_sweep = Instant::now();
+                let over = snapshot.training_over;
+                self.last_snapshot = Some(snapshot);
+                if over {
+                    break;
                 }
             }
             if shutdown.requested() {
