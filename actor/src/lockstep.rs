@@ -9,10 +9,7 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use tennis_dqn::{epsilon_greedy_rows, ActionMask, QNetwork};
 use tennis_protocol::TransitionBatch;
-use tennis_sim::{derive_seed, Match, MatchConfig, MatchStats, Observation, OBSERVATION_SIZE};
-
-const MATCH_STREAM: u64 = 1;
-const EXPLORATION_STREAM: u64 = 2;
+use tennis_sim::{Match, MatchConfig, MatchStats, Observation, Stream, OBSERVATION_SIZE};
 
 /// What to play next: the matches to start (the curriculum's skill and the run's rules), the
 /// exploration rate, and the version of the weights it came with.
@@ -94,13 +91,11 @@ impl Lockstep {
                 self.next_match += 1;
                 let state = Match::new(
                     self.schedule.match_config,
-                    derive_seed(&[self.seed, MATCH_STREAM, index]),
+                    Stream::Match.seed(self.seed, &[index]),
                 )?;
-                *explore = Xoshiro256PlusPlus::seed_from_u64(derive_seed(&[
-                    self.seed,
-                    EXPLORATION_STREAM,
-                    index,
-                ]));
+                *explore = Xoshiro256PlusPlus::seed_from_u64(
+                    Stream::Exploration.seed(self.seed, &[index]),
+                );
                 *slot = Some(Slot { index, observation: state.observation(), state });
             }
         }

@@ -2,7 +2,7 @@
 //! never waits for the next publication), then plays in lockstep, applying each new snapshot
 //! between steps; publishes transition batches (by size or by time, whichever comes first, and at
 //! the end of each match so that no summary overtakes its transitions) and match summaries with
-//! blocking congestion control, and its status now and then. The learner's flow signal holds it
+//! blocking congestion control, and logs its status now and then. The learner's flow signal holds it
 //! back while the rate limiter pauses actors or while too many of its batches are not yet taken
 //! in (until the first signal arrives, a window of four batches). A hold is a lease that lapses
 //! if the learner goes quiet, so an actor whose learner went away keeps playing on its last
@@ -14,18 +14,13 @@ use crate::weights::{network_from_snapshot, WeightClient};
 use std::time::{Duration, Instant};
 use tennis_dqn::QNetwork;
 use tennis_protocol::{
-    encode, receive, transport_error, ActorStatus, FlowControl, Header, Keys, MatchSummary,
-    Message, Rejection, Shutdown, TransitionBatch, WeightSnapshot,
+    encode, receive, transport_error, FlowControl, Header, Keys, MatchSummary, Message, Rejection,
+    Shutdown, TransitionBatch, WeightSnapshot, DEFAULT_WINDOW_BATCHES, FLOW_LEASE,
 };
 use zenoh::handlers::RingChannel;
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
 
-/// A flow signal holds an actor back for this long at most: if the learner goes quiet, the actor
-/// plays on.
-const FLOW_LEASE: Duration = Duration::from_secs(2);
-/// Batches an actor publishes before the learner's first flow signal.
-const FIRST_WINDOW_BATCHES: u64 = 4;
 /// How often a paused actor looks at its subscriptions again.
 const PAUSED_POLL: Duration = Duration::from_millis(2);
 /// A query nobody answered is asked again after this long.
@@ -63,7 +58,6 @@ pub struct ActorReport {
 struct Publishers<'a> {
     transitions: zenoh::pubsub::Publisher<'a>,
     summaries: zenoh::pubsub::Publisher<'a>,
-    status: zenoh::pubsub::Publisher<'a>,
 }
 
 pub struct ActorService<'a> {
@@ -190,22 +184,9 @@ impl<'a> ActorService<'a> {
         Ok(())
     }
 
-    fn publish_status(
-        &self,
-        publishers: &Publishers,
-        lockstep: &Lockstep,
-        paused: bool,
-    ) -> anyhow::Result<()> {
+    /// The actor's status line in its log.
+    fn log_status(&self, lockstep: &Lockstep, paused: bool) {
         let steps_per_second = lockstep.steps() as f64 / self.started.elapsed().as_secs_f64();
-        let status = ActorStatus {
-            header: Header::new(&self.options.run_id),
-            actor_id: self.options.actor_id.clone(),
-            matches: self.matches,
-            steps: lockstep.steps(),
-            steps_per_second,
-            policy_version: lockstep.policy_version(),
-            paused,
-        };
         tracing::info!(
             actor = %self.options.actor_id,
             matches = self.matches,
@@ -215,12 +196,6 @@ impl<'a> ActorService<'a> {
             paused,
             "status"
         );
-        publishers
-            .status
-            .put(encode(&Message::ActorStatus(status)))
-            .wait()
-            .map_err(transport_error("publishing the status"))?;
-        Ok(())
     }
 
     /// Plays until the learner's last snapshot arrives or a shutdown is requested.
@@ -236,11 +211,6 @@ impl<'a> ActorService<'a> {
         let publishers = Publishers {
             transitions: blocking(keys.transitions(&self.options.actor_id)?)?,
             summaries: blocking(keys.summaries(&self.options.actor_id)?)?,
-            status: self
-                .session
-                .declare_publisher(keys.actor_status(&self.options.actor_id)?)
-                .wait()
-                .map_err(transport_error("declaring a publisher"))?,
         };
         let weights = WeightClient::new(self.session, &self.options.run_id)?;
         let flow = self
@@ -270,7 +240,7 @@ impl<'a> ActorService<'a> {
                 header: Header::new(&self.options.run_id),
                 paused: false,
                 received: Default::default(),
-                window_batches: FIRST_WINDOW_BATCHES,
+                window_batches: DEFAULT_WINDOW_BATCHES,
             },
             Instant::now(),
         );
@@ -295,7 +265,7 @@ impl<'a> ActorService<'a> {
             let paused = received_at.elapsed() < FLOW_LEASE
                 && signal.holds(&self.options.actor_id, self.sequence);
             if last_status.elapsed() >= self.options.status_every {
-                self.publish_status(&publishers, &lockstep, paused)?;
+                self.log_status(&lockstep, paused);
                 last_status = Instant::now();
             }
             if paused {
@@ -314,7 +284,7 @@ impl<'a> ActorService<'a> {
             }
         }
         self.publish_batch(&publishers, lockstep.policy_version())?;
-        self.publish_status(&publishers, &lockstep, false)?;
+        self.log_status(&lockstep, false);
         let report = self.report(lockstep.steps(), training_over);
         tracing::info!(actor = %self.options.actor_id, ?report, "actor stopped");
         Ok(report)

@@ -7,7 +7,7 @@ use crate::network::{Architecture, QNetwork};
 use crate::select::ActionMask;
 use serde::{Deserialize, Serialize};
 use tch::{Device, Kind, Reduction, Tensor};
-use tennis_sim::{ACTION_COUNT, OBSERVATION_SIZE};
+use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SIZE};
 
 /// The algorithms of the paper's ablations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -76,6 +76,31 @@ pub struct UpdateConfig {
     /// Smooth-L1 threshold (PyTorch's default 1.0).
     pub huber_beta: f64,
     pub next_actions: NextActions,
+    /// Advantage learning (Bellemare et al. 2016): the target loses
+    /// `alpha * (max_b Q'(s, b) - Q'(s, a))`, by the target network, which widens the gap between
+    /// the best action and the others by 1 / (1 - alpha) without changing which is best. 0: off.
+    pub advantage_learning: f64,
+}
+
+impl UpdateConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return Err(format!("gamma {} must lie in [0, 1]", self.gamma));
+        }
+        if !(0.0..1.0).contains(&self.advantage_learning) {
+            return Err(format!(
+                "advantage learning {} must lie in [0, 1)",
+                self.advantage_learning
+            ));
+        }
+        if !(self.adam.learning_rate > 0.0 && self.adam.learning_rate.is_finite()) {
+            return Err(format!("learning rate {} must be positive", self.adam.learning_rate));
+        }
+        if self.advantage_learning > 0.0 && !self.algorithm.uses_target_network() {
+            return Err("advantage learning needs a target network".into());
+        }
+        Ok(())
+    }
 }
 
 impl Default for UpdateConfig {
@@ -87,6 +112,7 @@ impl Default for UpdateConfig {
             max_grad_norm: 1.0,
             huber_beta: 1.0,
             next_actions: NextActions::Valid,
+            advantage_learning: 0.0,
         }
     }
 }
@@ -197,6 +223,8 @@ pub struct Trainer {
     optimizer: Adam,
     /// d(loss)/d(online parameters), flat, reused by every update.
     gradient: Tensor,
+    /// Row `a`: the valid-action mask of the phase that action `a` belongs to.
+    phase_masks: Tensor,
 }
 
 impl Trainer {
@@ -211,7 +239,12 @@ impl Trainer {
         });
         let optimizer = Adam::new(config.adam, online.parameters());
         let gradient = online.parameters().zeros_like();
-        Trainer { config, online, target, optimizer, gradient }
+        let masks: Vec<bool> =
+            Action::ALL.iter().flat_map(|action| action.phase().mask()).collect();
+        let phase_masks = Tensor::from_slice(&masks)
+            .view([ACTION_COUNT as i64, ACTION_COUNT as i64])
+            .to_device(device);
+        Trainer { config, online, target, optimizer, gradient, phase_masks }
     }
 
     pub fn config(&self) -> &UpdateConfig {
@@ -247,6 +280,26 @@ impl Trainer {
         }
     }
 
+    /// The soft target update (Polyak averaging): target += tau (online - target).
+    pub fn soft_update_target(&mut self, tau: f64) {
+        if let Some(target) = &mut self.target {
+            tch::no_grad(|| {
+                let _ = target.parameters().shallow_clone().lerp_(self.online.parameters(), tau);
+            });
+        }
+    }
+
+    /// The advantage-learning term of each row: `alpha * (max_b Q'(s, b) - Q'(s, a))` over the
+    /// valid actions of the row's state (the phase of the action taken), by the target network.
+    fn action_gap_penalty(&self, batch: &Batch, alpha: f64) -> Tensor {
+        let target = self.target.as_ref().expect("validated: advantage learning has a target");
+        let q = target.forward(&batch.observations);
+        let masks = self.phase_masks.index_select(0, &batch.actions);
+        let best = q.masked_fill(&masks.logical_not(), f64::NEG_INFINITY).amax(1, false);
+        let taken = q.gather(1, &batch.actions.unsqueeze(1), false).squeeze_dim(1);
+        (best - taken) * alpha
+    }
+
     fn masked(&self, q: Tensor, masks: &Tensor) -> Tensor {
         match self.config.next_actions {
             NextActions::Valid => q.masked_fill(&masks.logical_not(), f64::NEG_INFINITY),
@@ -280,7 +333,11 @@ impl Trainer {
     pub fn update(&mut self, batch: &Batch) -> UpdateStats {
         tch::no_grad(|| {
             let bootstrap = self.next_values(batch) * (1.0 - &batch.terminated) * self.config.gamma;
-            let targets = &batch.rewards + bootstrap;
+            let mut targets = &batch.rewards + bootstrap;
+            let alpha = self.config.advantage_learning;
+            if alpha > 0.0 {
+                targets = targets - self.action_gap_penalty(batch, alpha);
+            }
             let saved = self.online.forward_saving(&batch.observations);
             let actions = batch.actions.unsqueeze(1);
             let predicted = saved.q_values.gather(1, &actions, false).squeeze_dim(1);

@@ -2,7 +2,6 @@
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
 use tennis_evaluator::figure::{read_training_log, training_curve_svg};
@@ -11,6 +10,7 @@ use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig, DEFAULT_SKI
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
 use tennis_protocol::{init_logs, open_session_blocking, Shutdown, ZenohArgs};
+use tennis_runlog::JsonLines;
 use tennis_sim::{BestOf, RewardMode};
 
 #[derive(Parser)]
@@ -203,13 +203,9 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         exact_table(&results)
     );
     if let Some(path) = args.json {
-        let mut file = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&path)
-            .with_context(|| format!("opening {}", path.display()))?;
+        let mut file = JsonLines::append(&path)?;
         for result in &results {
-            writeln!(file, "{}", serde_json::to_string(result)?)?;
+            file.write(result)?;
         }
         tracing::info!(path = %path.display(), lines = results.len(), "wrote JSON lines");
     }

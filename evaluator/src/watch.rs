@@ -11,13 +11,11 @@ use crate::trained::TrainedPolicy;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
-use std::fs::{File, OpenOptions};
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use tennis_actor::{network_from_snapshot, WeightClient};
-use tennis_learner::tensorboard::EventWriter;
 use tennis_protocol::{Shutdown, WeightSnapshot};
+use tennis_runlog::{EventWriter, JsonLines};
 use tennis_sim::Phase;
 use zenoh::Session;
 
@@ -59,7 +57,7 @@ struct Sweep {
 pub struct Watcher<'a> {
     session: &'a Session,
     options: WatchOptions,
-    log: File,
+    log: JsonLines,
     events: EventWriter,
     history: Vec<Sweep>,
     last_snapshot: Option<WeightSnapshot>,
@@ -76,12 +74,7 @@ impl<'a> Watcher<'a> {
         anyhow::ensure!(!options.skills.is_empty(), "no skills to sweep");
         std::fs::create_dir_all(&options.directory)
             .with_context(|| format!("creating {}", options.directory.display()))?;
-        let log_path = options.directory.join("eval.jsonl");
-        let log = OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&log_path)
-            .with_context(|| format!("opening {}", log_path.display()))?;
+        let log = JsonLines::append(&options.directory.join("eval.jsonl"))?;
         let events =
             EventWriter::create(&options.directory.join("eval-tensorboard"), "tennis-evaluator")?;
         Ok(Watcher {
@@ -129,10 +122,8 @@ impl<'a> Watcher<'a> {
                 wall_seconds,
                 result: result.clone(),
             };
-            serde_json::to_writer(&mut self.log, &record)?;
-            self.log.write_all(b"\n")?;
+            self.log.write(&record)?;
         }
-        self.log.flush()?;
         self.write_scalars(snapshot.version as i64, &results)?;
         tracing::info!(
             version = snapshot.version,

@@ -5,7 +5,7 @@
 
 use std::net::TcpListener;
 use std::time::{Duration, Instant};
-use tennis_learner::{batch_transitions, Learner, TrainConfig};
+use tennis_learner::{Learner, TrainConfig};
 use tennis_protocol::*;
 use zenoh::qos::CongestionControl;
 use zenoh::Wait;
@@ -21,7 +21,9 @@ fn main() {
     let sender = open_session_blocking(&ZenohArgs::connecting(&endpoint)).unwrap();
     let keys = Keys::new(RUN).unwrap();
     let subscriber = receiver.declare_subscriber(keys.all_transitions()).wait().unwrap();
-    let mut learner = Learner::new(RUN, TrainConfig::default()).unwrap();
+    let directory = std::env::temp_dir().join(format!("tennis-ingest-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&directory);
+    let mut learner = Learner::create(&directory, RUN, TrainConfig::default(), 100).unwrap();
     let payload = encode(&Message::Transitions(TransitionBatch::first_serves(RUN, "bench", BATCH)));
     std::thread::sleep(Duration::from_millis(500)); // let the subscription propagate
     let key = keys.transitions("bench").unwrap();
@@ -41,10 +43,8 @@ fn main() {
         let Ok(Some(sample)) = subscriber.recv_timeout(Duration::from_secs(10)) else { break };
         started.get_or_insert_with(Instant::now);
         if let Ok(Message::Transitions(batch)) = receive(&sample.payload().to_bytes(), RUN) {
-            for transition in batch_transitions(&batch) {
-                learner.insert(&transition);
-                inserted += 1;
-            }
+            learner.insert(&batch);
+            inserted += batch.len();
         }
     }
     let seconds = started.map_or(0.0, |s| s.elapsed().as_secs_f64());
@@ -54,4 +54,5 @@ fn main() {
         BATCH * BATCHES,
         inserted as f64 / seconds / 1e6
     );
+    std::fs::remove_dir_all(&directory).unwrap();
 }

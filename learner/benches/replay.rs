@@ -5,27 +5,21 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::time::Instant;
 use tennis_dqn::HostBatch;
-use tennis_learner::{ReplayBuffer, Transition};
-use tennis_sim::Phase;
+use tennis_learner::{Horizon, ReplayBuffer};
+use tennis_protocol::TransitionBatch;
 
 fn main() {
     let mut buffer = ReplayBuffer::new(20_000);
-    for k in 0..20_000u32 {
-        buffer.push(&Transition {
-            observation: [k as f32; 18],
-            action: (k % 10) as u8,
-            reward: 0.05,
-            next_observation: [k as f32; 18],
-            next_mask: Phase::Rally.mask(),
-            terminated: false,
-        });
+    let batch = TransitionBatch::first_serves("bench", "bench", 20_000);
+    for i in 0..batch.len() {
+        buffer.push(&batch, i);
     }
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
     let mut batch = HostBatch::with_capacity(128);
     let rounds = 20_000;
     let started = Instant::now();
     for _ in 0..rounds {
-        buffer.sample_into(128, &mut rng, &mut batch);
+        buffer.sample_into(128, Horizon::Match, &mut rng, &mut batch);
     }
     let sample = started.elapsed().as_secs_f64() * 1e6 / rounds as f64;
     let started = Instant::now();

@@ -1,9 +1,51 @@
-//! Every hyperparameter of a training run in one struct, each defaulting to the paper's value.
+//! Every setting that changes what a training run learns, in one struct, and the named presets
+//! that fill it: `paper` (the paper's values, the default) and `strategy` (the recipe that learns
+//! the optimum's strategy). Each field has its own command-line flag; the defaults live here only.
 
+use crate::replay::Horizon;
 use crate::schedule::{Curriculum, EpsilonSchedule};
 use serde::{Deserialize, Serialize};
 use tennis_dqn::UpdateConfig;
+use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, MatchConfig, RewardMode};
+
+/// How the target network follows the online one.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetSync {
+    /// A hard copy every this many finished matches (the paper: 5).
+    EveryMatches(u64),
+    /// After every gradient step, target += tau (online - target) (Polyak averaging).
+    Polyak(f64),
+}
+
+impl std::str::FromStr for TargetSync {
+    type Err = String;
+    fn from_str(s: &str) -> Result<TargetSync, String> {
+        let bad = || format!("unknown target sync {s:?} (matches:<n> or polyak:<tau>)");
+        let (kind, value) = s.split_once(':').ok_or_else(bad)?;
+        match kind {
+            "matches" => match value.parse::<u64>() {
+                Ok(n) if n > 0 => Ok(TargetSync::EveryMatches(n)),
+                _ => Err(format!("target sync every {value:?} matches: a whole number >= 1")),
+            },
+            "polyak" => match value.parse::<f64>() {
+                Ok(tau) if tau > 0.0 && tau <= 1.0 => Ok(TargetSync::Polyak(tau)),
+                _ => Err(format!("Polyak tau {value:?} must be in (0, 1]")),
+            },
+            _ => Err(bad()),
+        }
+    }
+}
+
+impl std::fmt::Display for TargetSync {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TargetSync::EveryMatches(n) => write!(f, "matches:{n}"),
+            TargetSync::Polyak(tau) => write!(f, "polyak:{tau}"),
+        }
+    }
+}
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainConfig {
@@ -18,40 +60,69 @@ pub struct TrainConfig {
     pub batch_size: usize,
     /// Training starts once the buffer holds this many transitions.
     pub learning_starts: usize,
-    /// Gradient steps per environment step (the paper: one).
-    pub replay_ratio: f64,
-    /// The target network is a hard copy of the online one every this many matches.
-    pub target_sync_matches: u64,
+    /// Gradient steps owed per transition taken in (the paper: one). The learner pays what it
+    /// owes; in `run` mode, 0 lets actors and learner run free.
+    pub updates_per_transition: f64,
+    pub target_sync: TargetSync,
     pub update: UpdateConfig,
     pub reward_mode: RewardMode,
+    /// Where bootstrapping stops: the end of the match, or the end of every point.
+    pub horizon: Horizon,
     pub best_of: BestOf,
     pub fatigue: bool,
-    /// A checkpoint every this many matches (and at the end).
-    pub checkpoint_every: u64,
-    /// libtorch threads.
-    pub threads: i32,
+}
+
+/// The named starting points of a configuration; flags then change single fields.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// The paper's settings (the reproduction).
+    Paper,
+    /// The recipe that learns the optimum's strategy (`docs/results/strategy.md`).
+    Strategy,
+}
+
+impl Preset {
+    pub fn config(self) -> TrainConfig {
+        let paper = TrainConfig {
+            seed: 0,
+            matches: 1500,
+            max_steps: TRAINING_MAX_STEPS,
+            curriculum: Curriculum::Paper,
+            epsilon: EpsilonSchedule { start: 1.0, decay: 0.9975, floor: 0.01 },
+            replay_capacity: 20_000,
+            batch_size: 128,
+            learning_starts: 128,
+            updates_per_transition: 1.0,
+            target_sync: TargetSync::EveryMatches(5),
+            update: UpdateConfig::default(),
+            reward_mode: RewardMode::Paper,
+            horizon: Horizon::Match,
+            best_of: BestOf::Three,
+            fatigue: true,
+        };
+        match self {
+            Preset::Paper => paper,
+            Preset::Strategy => TrainConfig {
+                matches: 2000,
+                curriculum: Curriculum::Fixed(0.9),
+                epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5 },
+                replay_capacity: 500_000,
+                batch_size: 512,
+                learning_starts: 10_000,
+                updates_per_transition: 0.125,
+                target_sync: TargetSync::Polyak(0.005),
+                update: UpdateConfig { gamma: 1.0, advantage_learning: 0.9, ..paper.update },
+                reward_mode: RewardMode::Points,
+                horizon: Horizon::Point,
+                ..paper
+            },
+        }
+    }
 }
 
 impl Default for TrainConfig {
     fn default() -> TrainConfig {
-        TrainConfig {
-            seed: 0,
-            matches: 1500,
-            max_steps: 750,
-            curriculum: Curriculum::Paper,
-            epsilon: EpsilonSchedule::default(),
-            replay_capacity: 20_000,
-            batch_size: 128,
-            learning_starts: 128,
-            replay_ratio: 1.0,
-            target_sync_matches: 5,
-            update: UpdateConfig::default(),
-            reward_mode: RewardMode::Paper,
-            best_of: BestOf::Three,
-            fatigue: true,
-            checkpoint_every: 100,
-            threads: 1,
-        }
+        Preset::Paper.config()
     }
 }
 
@@ -67,21 +138,53 @@ impl TrainConfig {
     }
 
     pub fn validate(&self) -> Result<(), String> {
+        if self.matches == 0 {
+            return Err("a run trains at least one match".into());
+        }
         if self.batch_size == 0 || self.replay_capacity < self.batch_size {
             return Err("the replay buffer must hold at least one batch".into());
         }
-        if self.learning_starts < self.batch_size {
-            return Err("learning_starts must be at least one batch".into());
+        if self.learning_starts < self.batch_size || self.learning_starts > self.replay_capacity {
+            return Err(
+                "learning_starts must be between one batch and the buffer's capacity".into()
+            );
         }
-        if !(self.replay_ratio >= 0.0 && self.replay_ratio.is_finite()) {
+        if !(self.updates_per_transition >= 0.0 && self.updates_per_transition.is_finite()) {
             return Err(format!(
-                "replay ratio {} must be finite and non-negative",
-                self.replay_ratio
+                "updates per transition {} must be finite and non-negative",
+                self.updates_per_transition
             ));
         }
-        if self.target_sync_matches == 0 || self.checkpoint_every == 0 {
-            return Err("target sync and checkpoint intervals must be at least one match".into());
+        let e = &self.epsilon;
+        if ![e.start, e.decay, e.floor].iter().all(|v| (0.0..=1.0).contains(v)) {
+            return Err("epsilon start, decay and floor must lie in [0, 1]".into());
         }
+        self.update.validate()?;
         self.match_config(self.curriculum.skill(0)).validate().map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_are_valid_and_the_paper_is_the_default() {
+        for preset in [Preset::Paper, Preset::Strategy] {
+            preset.config().validate().unwrap();
+        }
+        assert_eq!(TrainConfig::default(), Preset::Paper.config());
+        assert_eq!(TrainConfig::default().target_sync, TargetSync::EveryMatches(5));
+    }
+
+    #[test]
+    fn target_sync_parses_and_refuses() {
+        assert_eq!("matches:5".parse::<TargetSync>(), Ok(TargetSync::EveryMatches(5)));
+        assert_eq!("polyak:0.01".parse::<TargetSync>(), Ok(TargetSync::Polyak(0.01)));
+        for bad in ["matches:0", "polyak:0", "polyak:2", "hard", "matches:x"] {
+            assert!(bad.parse::<TargetSync>().is_err(), "{bad}");
+        }
+        let sync = TargetSync::Polyak(0.005);
+        assert_eq!(sync.to_string().parse::<TargetSync>(), Ok(sync));
     }
 }

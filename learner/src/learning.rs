@@ -1,22 +1,24 @@
 //! The learner's state, shared by both modes (`local` and `run`): the online and target networks
-//! and their optimiser, the replay buffer, the credit of gradient steps owed under the replay
-//! ratio, and the global match count that drives the curriculum, epsilon and target schedules;
-//! with the checkpoint that saves and restores all of it.
+//! and their optimiser, the replay buffer, the gradient steps owed per transition taken in, the
+//! global match count that drives the curriculum, epsilon and target schedules, and the run's
+//! files. It is the one place where a finished match becomes its log line, its TensorBoard
+//! scalars and, when due, a checkpoint that saves and restores all of the above.
 
-use crate::config::TrainConfig;
-use crate::replay::{ReplayBuffer, Transition};
+use crate::config::{TargetSync, TrainConfig};
+use crate::replay::ReplayBuffer;
+use crate::run_files::{MatchRecord, RunFiles};
 use anyhow::Context;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 use tch::{Device, Tensor};
 use tennis_dqn::checkpoint::{self, CheckpointContents};
 use tennis_dqn::{HostBatch, Trainer};
-use tennis_sim::derive_seed;
+use tennis_protocol::TransitionBatch;
+use tennis_sim::{MatchStats, Stream};
 
-/// The network's stream, derived from the run seed.
-const NETWORK_STREAM: u64 = 4;
 const WIN_RATE_WINDOW: usize = 100;
 
 /// What a checkpoint records besides tensors.
@@ -28,8 +30,8 @@ pub struct Progress {
     pub updates: u64,
     /// Transitions inserted into the replay buffer.
     pub global_steps: u64,
-    /// Fractional gradient steps owed under the replay ratio.
-    pub update_credit: f64,
+    /// Gradient steps owed (fractional).
+    pub updates_owed: f64,
     pub epsilon: f64,
     pub curriculum_phase: usize,
     pub skill: f64,
@@ -37,45 +39,155 @@ pub struct Progress {
     pub wall_seconds: f64,
 }
 
+/// How a match that an actor finished is reported to the learner.
+#[derive(Clone, Copy, Debug)]
+pub struct MatchEnd<'a> {
+    pub skill: f64,
+    pub epsilon: f64,
+    pub stats: &'a MatchStats,
+}
+
 pub struct Learner {
     run_id: String,
     config: TrainConfig,
+    files: RunFiles,
+    /// A checkpoint every this many matches (and at the end).
+    checkpoint_every: u64,
     trainer: Trainer,
     replay: ReplayBuffer,
     batch: HostBatch,
     matches: u64,
     global_steps: u64,
-    update_credit: f64,
+    updates_owed: f64,
     recent_wins: VecDeque<bool>,
+    /// TD loss summed over the updates since the last finished match, and their number.
+    loss_since_match: (f64, u64),
+    /// The (matches, updates) of the last checkpoint saved or resumed from.
+    last_checkpoint: Option<(u64, u64)>,
     wall_seconds_before: f64,
+    session_started: Instant,
+    steps_at_session_start: u64,
 }
 
 impl Learner {
-    pub fn new(run_id: &str, config: TrainConfig) -> anyhow::Result<Learner> {
+    fn fresh(
+        run_id: &str,
+        config: TrainConfig,
+        files: RunFiles,
+        checkpoint_every: u64,
+    ) -> anyhow::Result<Learner> {
         config.validate().map_err(anyhow::Error::msg)?;
-        tch::set_num_threads(config.threads);
-        let network_seed = derive_seed(&[config.seed, NETWORK_STREAM]);
+        anyhow::ensure!(checkpoint_every > 0, "checkpoint interval must be at least one match");
+        let network_seed = Stream::Network.seed(config.seed, &[]);
         Ok(Learner {
             run_id: run_id.to_string(),
             trainer: Trainer::new(config.update, network_seed, Device::Cpu),
             replay: ReplayBuffer::new(config.replay_capacity),
             batch: HostBatch::with_capacity(config.batch_size),
             config,
+            files,
+            checkpoint_every,
             matches: 0,
             global_steps: 0,
-            update_credit: 0.0,
+            updates_owed: 0.0,
             recent_wins: VecDeque::with_capacity(WIN_RATE_WINDOW),
+            loss_since_match: (0.0, 0),
+            last_checkpoint: None,
             wall_seconds_before: 0.0,
+            session_started: Instant::now(),
+            steps_at_session_start: 0,
         })
+    }
+
+    /// A new run in `directory` (which must not hold one yet).
+    pub fn create(
+        directory: &Path,
+        run_id: &str,
+        config: TrainConfig,
+        checkpoint_every: u64,
+    ) -> anyhow::Result<Learner> {
+        config.validate().map_err(anyhow::Error::msg)?;
+        let files = RunFiles::create(directory, &config)?;
+        Learner::fresh(run_id, config, files, checkpoint_every)
+    }
+
+    /// Continues the run in `directory` from its latest checkpoint; the configuration must equal
+    /// the saved one, except for the number of matches, which may grow.
+    pub fn resume(
+        directory: &Path,
+        run_id: &str,
+        config: TrainConfig,
+        checkpoint_every: u64,
+    ) -> anyhow::Result<Learner> {
+        let checkpoint = RunFiles::latest_checkpoint(directory).ok_or_else(|| {
+            anyhow::anyhow!("--resume: no checkpoint under {}", directory.display())
+        })?;
+        let sidecar: checkpoint::Sidecar<Progress> = checkpoint::read_sidecar(&checkpoint)?;
+        let progress = sidecar.record;
+        let saved = TrainConfig { matches: config.matches, ..progress.config.clone() };
+        if saved != config {
+            anyhow::bail!(
+                "checkpoint {} was made with another configuration:\n saved: {}\n given: {}",
+                checkpoint.display(),
+                serde_json::to_string(&progress.config)?,
+                serde_json::to_string(&config)?
+            );
+        }
+        config.validate().map_err(anyhow::Error::msg)?;
+        let files = RunFiles::reopen(directory, progress.matches)?;
+        let mut learner = Learner::fresh(run_id, config, files, checkpoint_every)?;
+        if sidecar.architecture != learner.trainer.online().architecture() {
+            anyhow::bail!(
+                "checkpoint {} holds a {:?} network",
+                checkpoint.display(),
+                sidecar.architecture
+            );
+        }
+        let state = checkpoint::load_state(&checkpoint)?;
+        let tensor =
+            |name: &str| state.get(name).with_context(|| format!("checkpoint lacks {name}"));
+        let (online, target, optimizer) = learner.trainer.parts_mut();
+        checkpoint::load_network(&checkpoint.join(checkpoint::ONLINE_FILE), online)?;
+        if let Some(target) = target {
+            checkpoint::load_network(&checkpoint.join(checkpoint::TARGET_FILE), target)?;
+        }
+        let steps = tensor("adam.steps")?.int64_value(&[0]) as u64;
+        optimizer.restore(tensor("adam.first_moment")?, tensor("adam.second_moment")?, steps);
+        learner
+            .replay
+            .restore(&state)
+            .map_err(|e| anyhow::anyhow!("checkpoint replay buffer: {e}"))?;
+        learner.matches = progress.matches;
+        learner.global_steps = progress.global_steps;
+        learner.steps_at_session_start = progress.global_steps;
+        learner.updates_owed = progress.updates_owed;
+        learner.recent_wins = progress.recent_wins.into_iter().collect();
+        learner.wall_seconds_before = progress.wall_seconds;
+        learner.last_checkpoint = Some((progress.matches, progress.updates));
+        tracing::info!(checkpoint = %checkpoint.display(), matches = learner.matches, "resuming");
+        Ok(learner)
+    }
+
+    pub fn run_id(&self) -> &str {
+        &self.run_id
     }
 
     pub fn config(&self) -> &TrainConfig {
         &self.config
     }
 
+    pub fn directory(&self) -> &Path {
+        self.files.directory()
+    }
+
     /// Matches finished so far (by every actor).
     pub fn matches(&self) -> u64 {
         self.matches
+    }
+
+    /// The run has all its matches.
+    pub fn training_over(&self) -> bool {
+        self.matches >= self.config.matches
     }
 
     pub fn global_steps(&self) -> u64 {
@@ -94,14 +206,14 @@ impl Learner {
         &self.replay
     }
 
-    /// Gradient steps owed under the replay ratio.
-    pub fn update_credit(&self) -> f64 {
-        self.update_credit
+    /// Gradient steps owed under `updates_per_transition`.
+    pub fn updates_owed(&self) -> f64 {
+        self.updates_owed
     }
 
-    /// Wall-clock seconds of training before the checkpoint this run resumed from.
-    pub fn wall_seconds_before(&self) -> f64 {
-        self.wall_seconds_before
+    /// Wall-clock seconds of training, counting the sessions before a resume.
+    pub fn wall_seconds(&self) -> f64 {
+        self.wall_seconds_before + self.session_started.elapsed().as_secs_f64()
     }
 
     /// The opponent skill of the next match to start.
@@ -120,13 +232,15 @@ impl Learner {
             / self.recent_wins.len().max(1) as f64
     }
 
-    /// Stores one transition; once the buffer holds `learning_starts`, each one owes
-    /// `replay_ratio` gradient steps.
-    pub fn insert(&mut self, transition: &Transition) {
-        self.replay.push(transition);
-        self.global_steps += 1;
-        if self.can_update() {
-            self.update_credit += self.config.replay_ratio;
+    /// Stores a (validated) batch's transitions; once the buffer holds `learning_starts`, each
+    /// one owes `updates_per_transition` gradient steps.
+    pub fn insert(&mut self, batch: &TransitionBatch) {
+        for i in 0..batch.len() {
+            self.replay.push(batch, i);
+            self.global_steps += 1;
+            if self.can_update() {
+                self.updates_owed += self.config.updates_per_transition;
+            }
         }
     }
 
@@ -137,31 +251,90 @@ impl Learner {
 
     /// At least one whole gradient step is owed.
     pub fn owes_update(&self) -> bool {
-        self.update_credit >= 1.0
+        self.updates_owed >= 1.0
     }
 
-    /// One gradient step on a uniform sample of the buffer, paying one step of credit (if any is
-    /// owed); returns the TD loss.
+    /// One gradient step on a uniform sample of the buffer, paying one owed step (if any);
+    /// returns the TD loss.
     pub fn update(&mut self, sampling: &mut impl Rng) -> f64 {
-        self.update_credit = (self.update_credit - 1.0).max(0.0);
-        self.replay.sample_into(self.config.batch_size, sampling, &mut self.batch);
-        self.trainer.update(&self.batch.to_tensors(Device::Cpu)).loss
+        self.updates_owed = (self.updates_owed - 1.0).max(0.0);
+        let horizon = self.config.horizon;
+        self.replay.sample_into(self.config.batch_size, horizon, sampling, &mut self.batch);
+        let loss = self.trainer.update(&self.batch.to_tensors(Device::Cpu)).loss;
+        if let TargetSync::Polyak(tau) = self.config.target_sync {
+            self.trainer.soft_update_target(tau);
+        }
+        self.loss_since_match.0 += loss;
+        self.loss_since_match.1 += 1;
+        loss
     }
 
-    /// Counts a finished match: the schedules advance, and the target network is synced every
-    /// `target_sync_matches` matches.
-    pub fn finish_match(&mut self, won: bool) {
+    /// Counts a finished match: the schedules advance, the target network is synced when due,
+    /// its line goes into `train.jsonl` and TensorBoard, and a checkpoint is saved every
+    /// `checkpoint_every` matches.
+    pub fn finish_match(&mut self, end: MatchEnd) -> anyhow::Result<MatchRecord> {
+        let index = self.matches;
+        let won = end.stats.agent_won();
         self.matches += 1;
-        if self.matches.is_multiple_of(self.config.target_sync_matches) {
-            self.trainer.sync_target();
+        if let TargetSync::EveryMatches(every) = self.config.target_sync {
+            if self.matches.is_multiple_of(every) {
+                self.trainer.sync_target();
+            }
         }
         if self.recent_wins.len() == WIN_RATE_WINDOW {
             self.recent_wins.pop_front();
         }
         self.recent_wins.push_back(won);
+        let (loss_sum, losses) = std::mem::take(&mut self.loss_since_match);
+        let session_seconds = self.session_started.elapsed().as_secs_f64().max(1e-9);
+        let record = MatchRecord {
+            r#match: index,
+            skill: end.skill,
+            episode_return: end.stats.episode_return,
+            steps: end.stats.steps,
+            won,
+            truncated: end.stats.truncated,
+            epsilon: end.epsilon,
+            mean_loss: (losses > 0).then(|| loss_sum / losses as f64),
+            updates: self.updates(),
+            global_steps: self.global_steps,
+            win_rate_100: self.win_rate(),
+            steps_per_second: (self.global_steps - self.steps_at_session_start) as f64
+                / session_seconds,
+            wall_seconds: self.wall_seconds(),
+        };
+        self.files.record_match(&record)?;
+        if self.matches.is_multiple_of(self.checkpoint_every) {
+            self.checkpoint()?;
+        }
+        Ok(record)
     }
 
-    fn progress(&self, wall_seconds: f64) -> Progress {
+    /// Saves a checkpoint of the current state, unless the last one holds it already.
+    pub fn final_checkpoint(&mut self) -> anyhow::Result<()> {
+        if self.last_checkpoint != Some((self.matches, self.updates())) {
+            self.checkpoint()?;
+        }
+        Ok(())
+    }
+
+    fn checkpoint(&mut self) -> anyhow::Result<PathBuf> {
+        let directory = self.files.checkpoint_directory(self.matches);
+        self.save_checkpoint(&directory)?;
+        self.last_checkpoint = Some((self.matches, self.updates()));
+        tracing::info!(
+            matches = self.matches,
+            updates = self.updates(),
+            win_rate_100 = self.win_rate(),
+            epsilon = self.epsilon(),
+            skill = self.skill(),
+            directory = %directory.display(),
+            "checkpoint"
+        );
+        Ok(directory)
+    }
+
+    fn progress(&self) -> Progress {
         let (phase, skill) = self.config.curriculum.phase(self.matches);
         Progress {
             run_id: self.run_id.clone(),
@@ -169,17 +342,17 @@ impl Learner {
             matches: self.matches,
             updates: self.trainer.updates(),
             global_steps: self.global_steps,
-            update_credit: self.update_credit,
+            updates_owed: self.updates_owed,
             epsilon: self.epsilon(),
             curriculum_phase: phase,
             skill,
             recent_wins: self.recent_wins.iter().copied().collect(),
-            wall_seconds,
+            wall_seconds: self.wall_seconds(),
         }
     }
 
     /// Saves networks, optimiser, replay buffer and progress into a checkpoint directory.
-    pub fn save_checkpoint(&self, directory: &Path, wall_seconds: f64) -> anyhow::Result<()> {
+    fn save_checkpoint(&self, directory: &Path) -> anyhow::Result<()> {
         let (first, second, steps) = self.trainer.optimizer().state();
         let mut state = vec![
             ("adam.first_moment".to_string(), first.shallow_clone()),
@@ -187,7 +360,7 @@ impl Learner {
             ("adam.steps".to_string(), Tensor::from_slice(&[steps as i64])),
         ];
         state.extend(self.replay.to_tensors());
-        let progress = self.progress(wall_seconds);
+        let progress = self.progress();
         let contents = CheckpointContents {
             online: self.trainer.online(),
             target: self.trainer.target(),
@@ -196,49 +369,5 @@ impl Learner {
         };
         checkpoint::save(directory, &contents)?;
         Ok(())
-    }
-
-    /// Restores a run from a checkpoint directory; its configuration must equal `config` except
-    /// for the number of matches, which may grow.
-    pub fn resume(run_id: &str, config: TrainConfig, directory: &Path) -> anyhow::Result<Learner> {
-        let sidecar: checkpoint::Sidecar<Progress> = checkpoint::read_sidecar(directory)?;
-        let progress = sidecar.record;
-        let saved = TrainConfig { matches: config.matches, ..progress.config.clone() };
-        if saved != config {
-            anyhow::bail!(
-                "checkpoint {} was made with another configuration:\n saved: {}\n given: {}",
-                directory.display(),
-                serde_json::to_string(&progress.config)?,
-                serde_json::to_string(&config)?
-            );
-        }
-        let mut learner = Learner::new(run_id, config)?;
-        if sidecar.architecture != learner.trainer.online().architecture() {
-            anyhow::bail!(
-                "checkpoint {} holds a {:?} network",
-                directory.display(),
-                sidecar.architecture
-            );
-        }
-        let state = checkpoint::load_state(directory)?;
-        let tensor =
-            |name: &str| state.get(name).with_context(|| format!("checkpoint lacks {name}"));
-        let (online, target, optimizer) = learner.trainer.parts_mut();
-        checkpoint::load_network(&directory.join(checkpoint::ONLINE_FILE), online)?;
-        if let Some(target) = target {
-            checkpoint::load_network(&directory.join(checkpoint::TARGET_FILE), target)?;
-        }
-        let steps = tensor("adam.steps")?.int64_value(&[0]) as u64;
-        optimizer.restore(tensor("adam.first_moment")?, tensor("adam.second_moment")?, steps);
-        learner
-            .replay
-            .restore(&state)
-            .map_err(|e| anyhow::anyhow!("checkpoint replay buffer: {e}"))?;
-        learner.matches = progress.matches;
-        learner.global_steps = progress.global_steps;
-        learner.update_credit = progress.update_credit;
-        learner.recent_wins = progress.recent_wins.into_iter().collect();
-        learner.wall_seconds_before = progress.wall_seconds;
-        Ok(learner)
     }
 }

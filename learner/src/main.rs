@@ -4,15 +4,21 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::time::Duration;
-use tennis_dqn::{Algorithm, NextActions, UpdateConfig};
+use tennis_dqn::{Algorithm, NextActions};
 use tennis_learner::{
-    train, Curriculum, Learner, LearnerService, LocalTrainer, RunFiles, ServiceOptions, TrainConfig,
+    Curriculum, Horizon, Learner, LearnerService, LocalRun, Preset, ServiceOptions, TargetSync,
+    TrainConfig,
 };
-use tennis_protocol::{init_logs, open_session_blocking, Keys, Shutdown, ZenohArgs};
+use tennis_protocol::{
+    init_logs, open_session_blocking, Keys, Shutdown, ZenohArgs, DEFAULT_WINDOW_BATCHES,
+};
 use tennis_sim::RewardMode;
 
 #[derive(Parser)]
-#[command(name = "tennis-learner", about = "Train the paper's Dueling Double DQN")]
+#[command(
+    name = "tennis-learner",
+    about = "Train the Dueling Double DQN: the paper's settings or the strategy recipe"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -20,56 +26,91 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// The paper's loop in one process.
+    /// The training loop in one process.
     Local(TrainArgs),
     /// The learner service: actors feed it over Zenoh; it publishes weights.
     Run(RunArgs),
 }
 
-/// What both modes share: the run and its training configuration.
+/// What both modes share: the run, its run-time knobs and its training configuration, a preset
+/// with any of its fields changed by a flag (the defaults are the preset's).
 #[derive(clap::Args)]
 struct TrainArgs {
-    /// Run directory name under --runs-dir (default: derived from the settings and seed).
+    /// Run directory name under --runs-dir (default: derived from the preset and seed).
     #[arg(long)]
     run_id: Option<String>,
     #[arg(long, default_value = "runs")]
     runs_dir: PathBuf,
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    #[arg(long, default_value_t = 1500)]
-    matches: u64,
+    /// Continue the run from its latest checkpoint.
+    #[arg(long)]
+    resume: bool,
+    /// A checkpoint every this many matches (and at the end).
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    checkpoint_every: u64,
+    /// libtorch threads.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(i32).range(1..=256))]
+    threads: i32,
+    /// Log as JSON lines.
+    #[arg(long)]
+    log_json: bool,
+    /// The configuration to start from: the paper's, or the recipe that learns the strategy.
+    #[arg(long, value_enum, default_value = "paper")]
+    preset: Preset,
+    #[arg(long)]
+    seed: Option<u64>,
+    #[arg(long)]
+    matches: Option<u64>,
     /// Agent shots after which a training match is truncated.
-    #[arg(long, default_value_t = 750)]
-    max_steps: u32,
+    #[arg(long)]
+    max_steps: Option<u32>,
     /// dueling-double (the paper), double, dueling or dqn.
-    #[arg(long, default_value = "dueling-double")]
-    algo: Algorithm,
+    #[arg(long)]
+    algo: Option<Algorithm>,
     /// paper, five-phase or fixed:<skill>.
-    #[arg(long, default_value = "paper")]
-    curriculum: Curriculum,
-    /// Gradient steps per transition (the paper: one). In `run` mode 0 lets actors and learner
-    /// run free.
-    #[arg(long, visible_alias = "updates-per-transition", default_value_t = 1.0)]
-    replay_ratio: f64,
+    #[arg(long)]
+    curriculum: Option<Curriculum>,
+    /// Gradient steps owed per transition taken in (the paper: one). In `run` mode 0 lets actors
+    /// and learner run free.
+    #[arg(long)]
+    updates_per_transition: Option<f64>,
     /// Take the next-state maximum over all ten actions (the paper's code) instead of the valid ones.
     #[arg(long)]
     argmax_all_actions: bool,
     /// Reward mode: paper, points or match.
-    #[arg(long, default_value = "paper")]
-    reward: RewardMode,
+    #[arg(long)]
+    reward: Option<RewardMode>,
+    /// Where bootstrapping stops: match (the paper) or point (every point its own episode).
+    #[arg(long, value_enum)]
+    horizon: Option<Horizon>,
+    /// Discount factor.
+    #[arg(long)]
+    gamma: Option<f64>,
+    /// Advantage-learning coefficient in [0, 1) (0: off).
+    #[arg(long)]
+    advantage_learning: Option<f64>,
+    /// Adam's learning rate.
+    #[arg(long)]
+    lr: Option<f64>,
+    #[arg(long)]
+    batch_size: Option<usize>,
+    #[arg(long)]
+    replay_capacity: Option<usize>,
+    /// Transitions in the buffer before training starts.
+    #[arg(long)]
+    learning_starts: Option<usize>,
+    /// Target network: matches:<n> (a hard copy every n matches) or polyak:<tau> (every update).
+    #[arg(long)]
+    target_sync: Option<TargetSync>,
+    /// Exploration rate of the first match.
+    #[arg(long)]
+    epsilon_start: Option<f64>,
+    /// Factor on epsilon after every match.
+    #[arg(long)]
+    epsilon_decay: Option<f64>,
+    #[arg(long)]
+    epsilon_floor: Option<f64>,
     #[arg(long)]
     no_fatigue: bool,
-    #[arg(long, default_value_t = 100)]
-    checkpoint_every: u64,
-    /// libtorch threads.
-    #[arg(long, default_value_t = 1)]
-    threads: i32,
-    /// Continue the run from its latest checkpoint.
-    #[arg(long)]
-    resume: bool,
-    /// Log as JSON lines.
-    #[arg(long)]
-    log_json: bool,
 }
 
 #[derive(clap::Args)]
@@ -79,69 +120,104 @@ struct RunArgs {
     #[command(flatten)]
     zenoh: ZenohArgs,
     /// A weight snapshot every this many updates (and whenever the schedule moves).
-    #[arg(long, default_value_t = 100)]
+    #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
     publish_every: u64,
-    /// Gradient steps the learner may owe before actors are paused.
-    #[arg(long, default_value_t = 1000.0)]
+    /// Gradient steps the learner may owe before actors are paused (at least 1).
+    #[arg(long, default_value_t = 1000.0, value_parser = at_least_one)]
     tolerance: f64,
     /// Transition batches an actor may publish beyond the last one the learner has taken in.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = DEFAULT_WINDOW_BATCHES, value_parser = clap::value_parser!(u64).range(1..))]
     window: u64,
-    /// Seconds between status lines.
-    #[arg(long, default_value_t = 5.0)]
+    /// Seconds between status lines (at least 0.1).
+    #[arg(long, default_value_t = 5.0, value_parser = status_interval)]
     status_every: f64,
 }
 
+fn at_least_one(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v >= 1.0 && v.is_finite() => Ok(v),
+        _ => Err(format!("{text:?} is not a number >= 1")),
+    }
+}
+
+fn status_interval(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if (0.1..=3600.0).contains(&v) => Ok(v),
+        _ => Err(format!("{text:?} is not a number of seconds in [0.1, 3600]")),
+    }
+}
+
 impl TrainArgs {
+    /// The preset with every flag given applied to it.
     fn config(&self) -> TrainConfig {
-        TrainConfig {
-            seed: self.seed,
-            matches: self.matches,
-            max_steps: self.max_steps,
-            curriculum: self.curriculum.clone(),
-            replay_ratio: self.replay_ratio,
-            update: UpdateConfig {
-                algorithm: self.algo,
-                next_actions: if self.argmax_all_actions {
-                    NextActions::All
-                } else {
-                    NextActions::Valid
-                },
-                ..UpdateConfig::default()
-            },
-            reward_mode: self.reward,
-            fatigue: !self.no_fatigue,
-            checkpoint_every: self.checkpoint_every,
-            threads: self.threads,
-            ..TrainConfig::default()
+        let mut c = self.preset.config();
+        fn set<T: Clone>(field: &mut T, flag: &Option<T>) {
+            if let Some(value) = flag {
+                *field = value.clone();
+            }
         }
+        set(&mut c.seed, &self.seed);
+        set(&mut c.matches, &self.matches);
+        set(&mut c.max_steps, &self.max_steps);
+        set(&mut c.update.algorithm, &self.algo);
+        set(&mut c.curriculum, &self.curriculum);
+        set(&mut c.updates_per_transition, &self.updates_per_transition);
+        set(&mut c.reward_mode, &self.reward);
+        set(&mut c.horizon, &self.horizon);
+        set(&mut c.update.gamma, &self.gamma);
+        set(&mut c.update.advantage_learning, &self.advantage_learning);
+        set(&mut c.update.adam.learning_rate, &self.lr);
+        set(&mut c.batch_size, &self.batch_size);
+        set(&mut c.replay_capacity, &self.replay_capacity);
+        set(&mut c.learning_starts, &self.learning_starts);
+        set(&mut c.target_sync, &self.target_sync);
+        set(&mut c.epsilon.start, &self.epsilon_start);
+        set(&mut c.epsilon.decay, &self.epsilon_decay);
+        set(&mut c.epsilon.floor, &self.epsilon_floor);
+        if self.argmax_all_actions {
+            c.update.next_actions = NextActions::All;
+        }
+        if self.no_fatigue {
+            c.fatigue = false;
+        }
+        c
     }
 
-    fn run_id(&self, mode: &str) -> String {
+    fn run_id(&self, mode: &str, config: &TrainConfig) -> String {
         self.run_id.clone().unwrap_or_else(|| {
-            format!("{mode}-{}-{}-seed{}", self.algo.name(), self.curriculum, self.seed)
-                .replace(':', "_")
+            let preset = format!("{:?}", self.preset).to_lowercase();
+            format!(
+                "{mode}-{preset}-{}-{}-seed{}",
+                config.update.algorithm.name(),
+                config.curriculum,
+                config.seed
+            )
+            .replace(':', "_")
         })
     }
 
-    /// A new learner, or the one its latest checkpoint holds, with the run's files.
-    fn open(&self, run_id: &str) -> anyhow::Result<(Learner, RunFiles)> {
+    /// A new learner, or the one its latest checkpoint holds, with the run's files; a bad setting
+    /// is refused before anything is written.
+    fn open(&self, mode: &str) -> anyhow::Result<Learner> {
         let config = self.config();
-        let directory = self.runs_dir.join(run_id);
-        let opened = if self.resume {
-            let checkpoint = RunFiles::latest_checkpoint(&directory).ok_or_else(|| {
-                anyhow::anyhow!("--resume: no checkpoint under {}", directory.display())
-            })?;
-            let learner = Learner::resume(run_id, config.clone(), &checkpoint)?;
-            tracing::info!(checkpoint = %checkpoint.display(), matches = learner.matches(), "resuming");
-            let files = RunFiles::open(&directory, &config, Some(learner.matches()))?;
-            (learner, files)
+        if let Err(problem) = config.validate() {
+            eprintln!("error: {problem}");
+            std::process::exit(2);
+        }
+        let run_id = self.run_id(mode, &config);
+        if let Err(problem) = Keys::new(&run_id) {
+            eprintln!("error: --run-id {run_id:?}: {problem}");
+            std::process::exit(2);
+        }
+        tch::set_num_threads(self.threads);
+        let directory = self.runs_dir.join(&run_id);
+        let learner = if self.resume {
+            Learner::resume(&directory, &run_id, config.clone(), self.checkpoint_every)?
         } else {
-            let files = RunFiles::open(&directory, &config, None)?;
-            (Learner::new(run_id, config.clone())?, files)
+            Learner::create(&directory, &run_id, config.clone(), self.checkpoint_every)?
         };
         tracing::info!(run = %run_id, config = %serde_json::to_string(&config)?, "configuration");
-        Ok(opened)
+        Ok(learner)
     }
 }
 
@@ -154,29 +230,25 @@ fn main() -> anyhow::Result<()> {
 
 fn local(args: TrainArgs) -> anyhow::Result<()> {
     init_logs(args.log_json);
-    let run_id = args.run_id("local");
-    let (learner, mut files) = args.open(&run_id)?;
-    let mut local = LocalTrainer::from_learner(learner)?;
-    train(&mut local, &mut files)?;
-    println!("run directory: {}", files.directory().display());
+    let mut local = LocalRun::new(args.open("local")?)?;
+    local.train()?;
+    println!("run directory: {}", local.learner().directory().display());
     Ok(())
 }
 
 fn run(args: RunArgs) -> anyhow::Result<()> {
     init_logs(args.train.log_json);
     let shutdown = Shutdown::on_signals()?;
-    let run_id = args.train.run_id("distributed");
-    Keys::new(&run_id)?;
-    let (learner, files) = args.train.open(&run_id)?;
-    let directory = files.directory().to_path_buf();
+    let learner = args.train.open("distributed")?;
+    let directory = learner.directory().to_path_buf();
     let session = open_session_blocking(&args.zenoh)?;
     let options = ServiceOptions {
-        publish_every_updates: args.publish_every.max(1),
-        tolerance_updates: args.tolerance.max(1.0),
-        window_batches: args.window.max(1),
-        status_every: Duration::from_secs_f64(args.status_every.max(0.1)),
+        publish_every_updates: args.publish_every,
+        tolerance_updates: args.tolerance,
+        window_batches: args.window,
+        status_every: Duration::from_secs_f64(args.status_every),
     };
-    LearnerService::new(&session, &run_id, learner, files, options)?.serve(&shutdown)?;
+    LearnerService::new(&session, learner, options)?.serve(&shutdown)?;
     println!("run directory: {}", directory.display());
     Ok(())
 }

@@ -1,21 +1,23 @@
-//! The replay buffer: a ring of transitions in contiguous arrays, sampled uniformly into a reused
-//! batch without per-sample allocation.
+//! The replay buffer: a ring of transitions held as the wire's columns (`TransitionBatch`), taken in
+//! a batch at a time, sampled uniformly into a reused host batch without per-sample allocation,
+//! and saved into checkpoints as the same columns, oldest first.
 
 use rand::Rng;
-use tch::Tensor;
-use tennis_dqn::{ActionMask, HostBatch};
-use tennis_sim::{Observation, ACTION_COUNT, OBSERVATION_SIZE};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use tch::{Kind, Tensor};
+use tennis_dqn::HostBatch;
+use tennis_protocol::TransitionBatch;
+use tennis_sim::{ACTION_COUNT, OBSERVATION_SIZE};
 
-/// One transition as the actor saw it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Transition {
-    pub observation: Observation,
-    pub action: u8,
-    pub reward: f32,
-    pub next_observation: Observation,
-    pub next_mask: ActionMask,
-    /// The match ended by the rules (a truncated match is not terminal: it is bootstrapped).
-    pub terminated: bool,
+/// Which transitions end the return that the target bootstraps from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Horizon {
+    /// The match: only its end by the rules stops bootstrapping (the paper).
+    Match,
+    /// The point: every point's end does, so each point is its own episode.
+    Point,
 }
 
 #[derive(Debug)]
@@ -29,6 +31,11 @@ pub struct ReplayBuffer {
     next_observations: Vec<f32>,
     next_masks: Vec<bool>,
     terminated: Vec<bool>,
+    point_over: Vec<bool>,
+}
+
+fn rows<T>(column: &[T], width: usize, i: usize) -> &[T] {
+    &column[i * width..(i + 1) * width]
 }
 
 impl ReplayBuffer {
@@ -44,6 +51,7 @@ impl ReplayBuffer {
             next_observations: vec![0.0; capacity * OBSERVATION_SIZE],
             next_masks: vec![false; capacity * ACTION_COUNT],
             terminated: vec![false; capacity],
+            point_over: vec![false; capacity],
         }
     }
 
@@ -59,133 +67,138 @@ impl ReplayBuffer {
         self.capacity
     }
 
-    /// Inserts a transition, overwriting the oldest once full.
-    pub fn push(&mut self, t: &Transition) {
-        let i = self.next;
-        self.observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE]
-            .copy_from_slice(&t.observation);
-        self.next_observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE]
-            .copy_from_slice(&t.next_observation);
-        self.next_masks[i * ACTION_COUNT..(i + 1) * ACTION_COUNT].copy_from_slice(&t.next_mask);
-        self.actions[i] = t.action;
-        self.rewards[i] = t.reward;
-        self.terminated[i] = t.terminated;
+    /// Inserts row `i` of a (validated) batch, overwriting the oldest transition once full.
+    pub fn push(&mut self, batch: &TransitionBatch, i: usize) {
+        let at = self.next;
+        let (obs, act) = (OBSERVATION_SIZE, ACTION_COUNT);
+        self.observations[at * obs..(at + 1) * obs].copy_from_slice(rows(
+            &batch.observations.0,
+            obs,
+            i,
+        ));
+        self.next_observations[at * obs..(at + 1) * obs].copy_from_slice(rows(
+            &batch.next_observations.0,
+            obs,
+            i,
+        ));
+        self.next_masks[at * act..(at + 1) * act].copy_from_slice(&batch.next_mask(i));
+        self.actions[at] = batch.actions.0[i];
+        self.rewards[at] = batch.rewards.0[i];
+        self.terminated[at] = batch.terminated.0[i] == 1;
+        self.point_over[at] = batch.point_over.0[i] == 1;
         self.next = (self.next + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
     }
 
-    fn row(&self, i: usize) -> Transition {
-        let mut observation = [0.0; OBSERVATION_SIZE];
-        observation
-            .copy_from_slice(&self.observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE]);
-        let mut next_observation = [0.0; OBSERVATION_SIZE];
-        next_observation.copy_from_slice(
-            &self.next_observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE],
-        );
-        let mut next_mask = [false; ACTION_COUNT];
-        next_mask.copy_from_slice(&self.next_masks[i * ACTION_COUNT..(i + 1) * ACTION_COUNT]);
-        Transition {
-            observation,
-            action: self.actions[i],
-            reward: self.rewards[i],
-            next_observation,
-            next_mask,
-            terminated: self.terminated[i],
+    /// Fills `batch` with `count` transitions drawn uniformly with replacement; a transition is
+    /// done (not bootstrapped) when it ends the `horizon`.
+    pub fn sample_into(
+        &self,
+        count: usize,
+        horizon: Horizon,
+        rng: &mut impl Rng,
+        batch: &mut HostBatch,
+    ) {
+        assert!(self.len > 0, "sampling an empty replay buffer");
+        batch.clear();
+        for _ in 0..count {
+            let i = rng.random_range(0..self.len);
+            let done = self.terminated[i] || (horizon == Horizon::Point && self.point_over[i]);
+            batch.push(
+                rows(&self.observations, OBSERVATION_SIZE, i),
+                usize::from(self.actions[i]),
+                self.rewards[i],
+                rows(&self.next_observations, OBSERVATION_SIZE, i),
+                rows(&self.next_masks, ACTION_COUNT, i).try_into().expect("ten flags"),
+                done,
+            );
         }
     }
 
-    /// Fills `batch` with `rows` transitions drawn uniformly with replacement.
-    pub fn sample_into(&self, rows: usize, rng: &mut impl Rng, batch: &mut HostBatch) {
-        assert!(self.len > 0, "sampling an empty replay buffer");
-        batch.clear();
-        for _ in 0..rows {
-            let i = rng.random_range(0..self.len);
-            batch.push(
-                &self.observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE],
-                usize::from(self.actions[i]),
-                self.rewards[i],
-                &self.next_observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE],
-                self.next_masks[i * ACTION_COUNT..(i + 1) * ACTION_COUNT]
-                    .try_into()
-                    .expect("ten flags"),
-                self.terminated[i],
-            );
-        }
+    /// Slot indices, oldest first.
+    fn age_order(&self) -> impl Iterator<Item = usize> + '_ {
+        let start = if self.len < self.capacity { 0 } else { self.next };
+        (0..self.len).map(move |k| (start + k) % self.capacity)
     }
 
     /// The contents, oldest first, as named tensors (for checkpoints).
     pub fn to_tensors(&self) -> Vec<(String, Tensor)> {
-        let mut ordered = HostBatch::with_capacity(self.len);
-        let start = if self.len < self.capacity { 0 } else { self.next };
-        for k in 0..self.len {
-            let t = self.row((start + k) % self.capacity);
-            ordered.push(
-                &t.observation,
-                usize::from(t.action),
-                t.reward,
-                &t.next_observation,
-                &t.next_mask,
-                t.terminated,
-            );
-        }
-        let batch = ordered.to_tensors(tch::Device::Cpu);
+        let order: Vec<usize> = self.age_order().collect();
+        let n = self.len as i64;
+        let gather_rows = |column: &[f32]| -> Tensor {
+            let values: Vec<f32> = order
+                .iter()
+                .flat_map(|&i| rows(column, OBSERVATION_SIZE, i).iter().copied())
+                .collect();
+            Tensor::from_slice(&values).view([n, OBSERVATION_SIZE as i64])
+        };
+        let flags = |column: &[bool]| -> Tensor {
+            Tensor::from_slice(&order.iter().map(|&i| u8::from(column[i])).collect::<Vec<_>>())
+        };
+        let masks: Vec<u8> = order
+            .iter()
+            .flat_map(|&i| rows(&self.next_masks, ACTION_COUNT, i).iter().map(|&m| u8::from(m)))
+            .collect();
+        let actions: Vec<i64> = order.iter().map(|&i| i64::from(self.actions[i])).collect();
+        let rewards: Vec<f32> = order.iter().map(|&i| self.rewards[i]).collect();
         vec![
-            ("replay.observations".into(), batch.observations),
-            ("replay.actions".into(), batch.actions),
-            ("replay.rewards".into(), batch.rewards),
-            ("replay.next_observations".into(), batch.next_observations),
-            ("replay.next_masks".into(), batch.next_masks.to_kind(tch::Kind::Uint8)),
-            ("replay.terminated".into(), batch.terminated),
+            ("replay.observations".into(), gather_rows(&self.observations)),
+            ("replay.actions".into(), Tensor::from_slice(&actions)),
+            ("replay.rewards".into(), Tensor::from_slice(&rewards)),
+            ("replay.next_observations".into(), gather_rows(&self.next_observations)),
+            ("replay.next_masks".into(), Tensor::from_slice(&masks).view([n, ACTION_COUNT as i64])),
+            ("replay.terminated".into(), flags(&self.terminated)),
+            ("replay.point_over".into(), flags(&self.point_over)),
         ]
     }
 
     /// Refills the buffer from `to_tensors` output.
-    pub fn restore(
-        &mut self,
-        tensors: &std::collections::HashMap<String, Tensor>,
-    ) -> Result<(), String> {
+    pub fn restore(&mut self, tensors: &HashMap<String, Tensor>) -> Result<(), String> {
         let get = |name: &str| tensors.get(name).ok_or_else(|| format!("missing {name}"));
         let floats = |name: &str| -> Result<Vec<f32>, String> {
             Vec::<f32>::try_from(get(name)?.flatten(0, -1)).map_err(|e| format!("{name}: {e}"))
         };
+        let bytes = |name: &str| -> Result<Vec<u8>, String> {
+            Vec::<u8>::try_from(get(name)?.flatten(0, -1).to_kind(Kind::Uint8))
+                .map_err(|e| format!("{name}: {e}"))
+        };
         let observations = floats("replay.observations")?;
         let next_observations = floats("replay.next_observations")?;
         let rewards = floats("replay.rewards")?;
-        let terminated = floats("replay.terminated")?;
+        let terminated = bytes("replay.terminated")?;
+        let point_over = bytes("replay.point_over")?;
+        let masks = bytes("replay.next_masks")?;
         let actions = Vec::<i64>::try_from(get("replay.actions")?).map_err(|e| e.to_string())?;
-        let masks = Vec::<u8>::try_from(get("replay.next_masks")?.flatten(0, -1))
-            .map_err(|e| e.to_string())?;
-        let rows = actions.len();
-        if observations.len() != rows * OBSERVATION_SIZE
-            || next_observations.len() != rows * OBSERVATION_SIZE
-            || masks.len() != rows * ACTION_COUNT
-            || rewards.len() != rows
-            || terminated.len() != rows
+        let n = actions.len();
+        if observations.len() != n * OBSERVATION_SIZE
+            || next_observations.len() != n * OBSERVATION_SIZE
+            || masks.len() != n * ACTION_COUNT
+            || rewards.len() != n
+            || terminated.len() != n
+            || point_over.len() != n
         {
             return Err("replay tensors disagree in length".into());
         }
-        *self = ReplayBuffer::new(self.capacity);
-        for k in rows.saturating_sub(self.capacity)..rows {
-            let mut t = Transition {
-                observation: [0.0; OBSERVATION_SIZE],
-                action: u8::try_from(actions[k]).map_err(|_| "action out of range")?,
-                reward: rewards[k],
-                next_observation: [0.0; OBSERVATION_SIZE],
-                next_mask: [false; ACTION_COUNT],
-                terminated: terminated[k] != 0.0,
-            };
-            t.observation
-                .copy_from_slice(&observations[k * OBSERVATION_SIZE..(k + 1) * OBSERVATION_SIZE]);
-            t.next_observation.copy_from_slice(
-                &next_observations[k * OBSERVATION_SIZE..(k + 1) * OBSERVATION_SIZE],
-            );
-            for (flag, &m) in
-                t.next_mask.iter_mut().zip(&masks[k * ACTION_COUNT..(k + 1) * ACTION_COUNT])
-            {
-                *flag = m != 0;
-            }
-            self.push(&t);
+        if actions.iter().any(|&a| !(0..ACTION_COUNT as i64).contains(&a)) {
+            return Err("replay action out of range".into());
         }
+        let kept = n.min(self.capacity);
+        let skip = n - kept;
+        *self = ReplayBuffer::new(self.capacity);
+        let (obs, act) = (OBSERVATION_SIZE, ACTION_COUNT);
+        self.observations[..kept * obs].copy_from_slice(&observations[skip * obs..]);
+        self.next_observations[..kept * obs].copy_from_slice(&next_observations[skip * obs..]);
+        for (slot, &m) in self.next_masks.iter_mut().zip(&masks[skip * act..]) {
+            *slot = m != 0;
+        }
+        for k in 0..kept {
+            self.actions[k] = actions[skip + k] as u8;
+            self.rewards[k] = rewards[skip + k];
+            self.terminated[k] = terminated[skip + k] != 0;
+            self.point_over[k] = point_over[skip + k] != 0;
+        }
+        self.len = kept;
+        self.next = kept % self.capacity;
         Ok(())
     }
 }
@@ -195,51 +208,76 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;
-    use tennis_sim::Phase;
+    use tennis_sim::{Action, Phase, Player, StepOutcome};
 
-    fn transition(k: u32) -> Transition {
-        Transition {
-            observation: [k as f32; OBSERVATION_SIZE],
-            action: (k % 10) as u8,
-            reward: k as f32 * 0.5,
-            next_observation: [k as f32 + 0.25; OBSERVATION_SIZE],
-            next_mask: Phase::ALL[k as usize % 3].mask(),
-            terminated: k.is_multiple_of(7),
+    /// A batch whose transition `k` is recognisable by its values.
+    fn batch(ks: std::ops::Range<u32>) -> TransitionBatch {
+        let mut batch = TransitionBatch::new("run", "a", 0, 0, ks.len());
+        for k in ks {
+            let outcome = StepOutcome {
+                reward: 0.0,
+                point_winner: k.is_multiple_of(3).then_some(Player::Agent),
+                terminated: k.is_multiple_of(7),
+                truncated: false,
+            };
+            batch.push(
+                &[k as f32; OBSERVATION_SIZE],
+                Action::ALL[k as usize % ACTION_COUNT],
+                k as f32 * 0.5,
+                &[k as f32 + 0.25; OBSERVATION_SIZE],
+                &Phase::ALL[k as usize % 3].mask(),
+                &outcome,
+            );
         }
+        batch
+    }
+
+    fn fill(buffer: &mut ReplayBuffer, ks: std::ops::Range<u32>) {
+        let batch = batch(ks);
+        for i in 0..batch.len() {
+            buffer.push(&batch, i);
+        }
+    }
+
+    /// The first observation value of every slot, in age order.
+    fn held(buffer: &ReplayBuffer) -> Vec<f32> {
+        buffer.age_order().map(|i| buffer.observations[i * OBSERVATION_SIZE]).collect()
     }
 
     #[test]
     fn ring_overwrites_the_oldest() {
         let mut buffer = ReplayBuffer::new(5);
-        for k in 0..8 {
-            buffer.push(&transition(k));
-        }
+        fill(&mut buffer, 0..8);
         assert_eq!(buffer.len(), 5);
-        let held: Vec<f32> = (0..5).map(|i| buffer.row(i).observation[0]).collect();
-        assert_eq!(held, vec![5.0, 6.0, 7.0, 3.0, 4.0]);
+        assert_eq!(buffer.observations[0], 5.0, "slot 0 was overwritten by transition 5");
+        assert_eq!(held(&buffer), vec![3.0, 4.0, 5.0, 6.0, 7.0]);
     }
 
     #[test]
     fn samples_are_whole_transitions_and_uniform() {
         let mut buffer = ReplayBuffer::new(100);
-        for k in 0..50 {
-            buffer.push(&transition(k));
-        }
+        fill(&mut buffer, 0..50);
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
-        let mut batch = HostBatch::with_capacity(128);
+        let mut host = HostBatch::with_capacity(128);
         let mut counts = [0u32; 50];
-        for _ in 0..200 {
-            buffer.sample_into(128, &mut rng, &mut batch);
-            assert_eq!(batch.len(), 128);
-            for row in 0..128 {
-                let k = batch.observations[row * OBSERVATION_SIZE] as u32;
-                let expected = transition(k);
-                assert_eq!(batch.actions[row], i64::from(expected.action));
-                assert_eq!(batch.rewards[row], expected.reward);
-                assert_eq!(batch.next_observations[row * OBSERVATION_SIZE], k as f32 + 0.25);
-                assert_eq!(&batch.next_masks[row * 10..row * 10 + 10], &expected.next_mask);
-                assert_eq!(batch.terminated[row] == 1.0, expected.terminated);
-                counts[k as usize] += 1;
+        for horizon in [Horizon::Match, Horizon::Point] {
+            for _ in 0..100 {
+                buffer.sample_into(128, horizon, &mut rng, &mut host);
+                assert_eq!(host.len(), 128);
+                for row in 0..128 {
+                    let k = host.observations[row * OBSERVATION_SIZE] as u32;
+                    assert_eq!(host.actions[row], i64::from(k) % 10);
+                    assert_eq!(host.rewards[row], k as f32 * 0.5);
+                    assert_eq!(host.next_observations[row * OBSERVATION_SIZE], k as f32 + 0.25);
+                    assert_eq!(
+                        &host.next_masks[row * 10..row * 10 + 10],
+                        &Phase::ALL[k as usize % 3].mask()
+                    );
+                    let done =
+                        k.is_multiple_of(7) || (horizon == Horizon::Point && k.is_multiple_of(3));
+                    assert_eq!(host.terminated[row] == 1.0, done, "transition {k}, {horizon:?}");
+                    counts[k as usize] += 1;
+                }
             }
         }
         // 25,600 draws over 50 slots: 512 expected each, standard error about 22.4.
@@ -251,18 +289,22 @@ mod tests {
     #[test]
     fn tensors_round_trip_in_age_order() {
         let mut buffer = ReplayBuffer::new(6);
-        for k in 0..9 {
-            buffer.push(&transition(k));
-        }
-        let tensors: std::collections::HashMap<String, Tensor> =
-            buffer.to_tensors().into_iter().collect();
+        fill(&mut buffer, 0..9);
+        let tensors: HashMap<String, Tensor> = buffer.to_tensors().into_iter().collect();
         let mut restored = ReplayBuffer::new(6);
         restored.restore(&tensors).unwrap();
         assert_eq!(restored.len(), 6);
-        for i in 0..6 {
-            assert_eq!(restored.row(i), transition(3 + i as u32));
+        assert_eq!(held(&restored), held(&buffer));
+        for (a, b) in restored.age_order().zip(buffer.age_order()) {
+            assert_eq!(restored.actions[a], buffer.actions[b]);
+            assert_eq!(restored.point_over[a], buffer.point_over[b]);
+            assert_eq!(restored.terminated[a], buffer.terminated[b]);
         }
-        restored.push(&transition(100));
-        assert_eq!(restored.row(0), transition(100), "the oldest goes first");
+        fill(&mut restored, 100..101);
+        assert_eq!(held(&restored)[5], 100.0, "the newest goes last");
+        assert_eq!(held(&restored)[0], 4.0, "the oldest went first");
+        let mut smaller = ReplayBuffer::new(4);
+        smaller.restore(&tensors).unwrap();
+        assert_eq!(held(&smaller), vec![5.0, 6.0, 7.0, 8.0], "a smaller buffer keeps the newest");
     }
 }

@@ -2,12 +2,12 @@
 //! match), TensorBoard event files under `tensorboard/`, and checkpoints under `checkpoints/`.
 
 use crate::config::TrainConfig;
-use crate::tensorboard::EventWriter;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
-use std::fs::{File, OpenOptions};
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::fs::File;
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
+use tennis_runlog::{EventWriter, JsonLines};
 
 /// One line of `train.jsonl`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -32,7 +32,7 @@ pub struct MatchRecord {
 
 pub struct RunFiles {
     directory: PathBuf,
-    train_log: BufWriter<File>,
+    train_log: JsonLines,
     events: EventWriter,
 }
 
@@ -40,44 +40,42 @@ const CHECKPOINTS: &str = "checkpoints";
 const TRAIN_LOG: &str = "train.jsonl";
 
 impl RunFiles {
-    /// Opens a run directory. A new run must not exist yet; a resumed one keeps the first
-    /// `matches_done` lines of its training log and drops any later ones (played after the
-    /// checkpoint it resumes from).
-    pub fn open(
-        directory: &Path,
-        config: &TrainConfig,
-        matches_done: Option<u64>,
-    ) -> anyhow::Result<RunFiles> {
+    /// A new run's directory, which must not hold a run yet; writes `config.json`.
+    pub fn create(directory: &Path, config: &TrainConfig) -> anyhow::Result<RunFiles> {
         let log_path = directory.join(TRAIN_LOG);
-        match matches_done {
-            None => {
-                if log_path.exists() {
-                    anyhow::bail!(
-                        "{} already holds a run: choose another --run-id or pass --resume",
-                        directory.display()
-                    );
-                }
-                std::fs::create_dir_all(directory)
-                    .with_context(|| format!("creating {}", directory.display()))?;
-                std::fs::write(directory.join("config.json"), serde_json::to_vec_pretty(config)?)?;
-            }
-            Some(done) => {
-                let kept: Vec<String> = match File::open(&log_path) {
-                    Ok(file) => BufReader::new(file)
-                        .lines()
-                        .take(done as usize)
-                        .collect::<Result<_, _>>()?,
-                    Err(_) => Vec::new(),
-                };
-                let mut text = kept.join("\n");
-                if !text.is_empty() {
-                    text.push('\n');
-                }
-                std::fs::write(&log_path, text)?;
-            }
+        if log_path.exists() {
+            anyhow::bail!(
+                "{} already holds a run: choose another --run-id or pass --resume",
+                directory.display()
+            );
         }
-        let train_log =
-            BufWriter::new(OpenOptions::new().create(true).append(true).open(&log_path)?);
+        std::fs::create_dir_all(directory)
+            .with_context(|| format!("creating {}", directory.display()))?;
+        std::fs::write(directory.join("config.json"), serde_json::to_vec_pretty(config)?)?;
+        RunFiles::open(directory)
+    }
+
+    /// A resumed run's directory: its training log keeps its first `matches_done` lines and
+    /// drops any later ones (played after the checkpoint it resumes from).
+    pub fn reopen(directory: &Path, matches_done: u64) -> anyhow::Result<RunFiles> {
+        let log_path = directory.join(TRAIN_LOG);
+        let kept: Vec<String> = match File::open(&log_path) {
+            Ok(file) => BufReader::new(file)
+                .lines()
+                .take(matches_done as usize)
+                .collect::<Result<_, _>>()?,
+            Err(_) => Vec::new(),
+        };
+        let mut text = kept.join("\n");
+        if !text.is_empty() {
+            text.push('\n');
+        }
+        std::fs::write(&log_path, text)?;
+        RunFiles::open(directory)
+    }
+
+    fn open(directory: &Path) -> anyhow::Result<RunFiles> {
+        let train_log = JsonLines::append(&directory.join(TRAIN_LOG))?;
         let events = EventWriter::create(&directory.join("tensorboard"), "tennis-learner")?;
         Ok(RunFiles { directory: directory.to_path_buf(), train_log, events })
     }
@@ -101,9 +99,7 @@ impl RunFiles {
     }
 
     pub fn record_match(&mut self, record: &MatchRecord) -> anyhow::Result<()> {
-        serde_json::to_writer(&mut self.train_log, record)?;
-        self.train_log.write_all(b"\n")?;
-        self.train_log.flush()?;
+        self.train_log.write(record)?;
         let step = record.global_steps as i64;
         let events = &mut self.events;
         events.scalar("charts/episodic_return", step, record.episode_return)?;

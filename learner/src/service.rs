@@ -6,10 +6,8 @@
 //! the global match count, logs each match and checkpoints as `local` mode does, and reports its
 //! status every few seconds. On a shutdown request it saves a final checkpoint and final weights.
 
-use crate::learning::Learner;
+use crate::learning::{Learner, MatchEnd};
 use crate::rate_limiter::RateLimiter;
-use crate::replay::Transition;
-use crate::run_files::{MatchRecord, RunFiles};
 use crate::snapshot::weight_snapshot;
 use anyhow::Context;
 use rand::SeedableRng;
@@ -18,16 +16,14 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tennis_protocol::{
-    encode, receive, transport_error, FlowControl, Header, Keys, LearnerStatus, MatchSummary,
-    Message, Shutdown, TransitionBatch,
+    encode, receive, transport_error, FlowControl, Header, Keys, LearnerStatus, Message, Shutdown,
+    FLOW_HEARTBEAT,
 };
-use tennis_sim::{derive_seed, OBSERVATION_SIZE};
+use tennis_sim::Stream;
 use zenoh::bytes::ZBytes;
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
 
-/// The sampling stream of a service run, derived from the run seed and the matches already done.
-const SERVICE_SAMPLING_STREAM: u64 = 5;
 /// Transition batches taken from the queue before the learner trains again. Ingesting is cheap
 /// (millions of transitions a second), and the rate limiter can only hold back what it has seen,
 /// so the queue is drained almost whole each round.
@@ -36,9 +32,6 @@ const BATCHES_PER_ROUND: usize = 1024;
 const UPDATES_PER_ROUND: usize = 4;
 /// How long an idle learner waits for data before looking at everything else again.
 const IDLE_WAIT: Duration = Duration::from_millis(5);
-/// The flow signal is repeated this often, so a lost one is soon corrected; actors hold a pause
-/// only for a few of these (see the actor's lease).
-pub const FLOW_HEARTBEAT: Duration = Duration::from_millis(500);
 /// News of batches taken in goes out at most this often.
 const FLOW_NEWS: Duration = Duration::from_millis(5);
 /// How long the final weights stay queryable before the session closes.
@@ -54,17 +47,6 @@ pub struct ServiceOptions {
     /// Batches an actor may publish beyond the last one the learner has taken in.
     pub window_batches: u64,
     pub status_every: Duration,
-}
-
-impl Default for ServiceOptions {
-    fn default() -> ServiceOptions {
-        ServiceOptions {
-            publish_every_updates: 100,
-            tolerance_updates: 1000.0,
-            window_batches: 4,
-            status_every: Duration::from_secs(5),
-        }
-    }
 }
 
 /// How a service run ended.
@@ -112,27 +94,11 @@ impl Counters {
     }
 }
 
-/// A (validated) batch's transitions as the replay buffer stores them.
-pub fn batch_transitions(batch: &TransitionBatch) -> impl Iterator<Item = Transition> + '_ {
-    (0..batch.len()).map(move |i| {
-        let rows = i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE;
-        Transition {
-            observation: batch.observations.0[rows.clone()].try_into().expect("validated"),
-            action: batch.actions.0[i],
-            reward: batch.rewards.0[i],
-            next_observation: batch.next_observations.0[rows].try_into().expect("validated"),
-            next_mask: batch.next_mask(i),
-            terminated: batch.terminated.0[i] == 1,
-        }
-    })
-}
-
 pub struct LearnerService<'a> {
     session: &'a Session,
     keys: Keys,
     run_id: String,
     learner: Learner,
-    files: RunFiles,
     options: ServiceOptions,
     sampling: Xoshiro256PlusPlus,
     limiter: RateLimiter,
@@ -140,56 +106,42 @@ pub struct LearnerService<'a> {
     /// The newest encoded snapshot, answered to queries.
     latest_snapshot: Arc<Mutex<ZBytes>>,
     published: Option<(u64, u64)>,
-    loss_since_match: (f64, u64),
     started: Instant,
 }
 
 impl<'a> LearnerService<'a> {
     pub fn new(
         session: &'a Session,
-        run_id: &str,
         learner: Learner,
-        files: RunFiles,
         options: ServiceOptions,
     ) -> anyhow::Result<LearnerService<'a>> {
         let seed = learner.config().seed;
-        let sampling = Xoshiro256PlusPlus::seed_from_u64(derive_seed(&[
-            seed,
-            SERVICE_SAMPLING_STREAM,
-            learner.matches(),
-        ]));
+        let sampling = Xoshiro256PlusPlus::seed_from_u64(
+            Stream::ServiceSampling.seed(seed, &[learner.matches()]),
+        );
+        let run_id = learner.run_id().to_string();
         Ok(LearnerService {
             session,
-            keys: Keys::new(run_id)?,
-            run_id: run_id.to_string(),
+            keys: Keys::new(&run_id)?,
+            run_id,
             learner,
-            files,
             limiter: RateLimiter::new(options.tolerance_updates),
             options,
             sampling,
             counters: Counters::default(),
             latest_snapshot: Arc::new(Mutex::new(ZBytes::new())),
             published: None,
-            loss_since_match: (0.0, 0),
             started: Instant::now(),
         })
     }
 
     fn free_running(&self) -> bool {
-        self.learner.config().replay_ratio == 0.0
-    }
-
-    fn total_matches(&self) -> u64 {
-        self.learner.config().matches
-    }
-
-    fn wall_seconds(&self) -> f64 {
-        self.learner.wall_seconds_before() + self.started.elapsed().as_secs_f64()
+        self.learner.config().updates_per_transition == 0.0
     }
 
     /// Publishes the current weights; "latest wins", so only the last one must not drop.
     fn publish_weights(&mut self, last: bool) -> anyhow::Result<()> {
-        let training_over = last && self.learner.matches() >= self.total_matches();
+        let training_over = last && self.learner.training_over();
         let snapshot = weight_snapshot(&self.learner, &self.run_id, training_over);
         let bytes = ZBytes::from(encode(&Message::Weights(snapshot)));
         *self.latest_snapshot.lock().expect("snapshot lock") = bytes.clone();
@@ -235,9 +187,7 @@ impl<'a> LearnerService<'a> {
             Ok(Message::Transitions(batch)) => {
                 self.counters.sequence(&batch.actor_id, batch.sequence);
                 self.counters.transitions_received += batch.len() as u64;
-                for transition in batch_transitions(&batch) {
-                    self.learner.insert(&transition);
-                }
+                self.learner.insert(&batch);
             }
             Ok(other) => self.counters.reject("unexpected_kind", &format!("{other:?}"), key),
             Err(rejection) => self.counters.reject(rejection.reason(), &rejection, key),
@@ -257,51 +207,11 @@ impl<'a> LearnerService<'a> {
                 return Ok(());
             }
         };
-        if self.learner.matches() >= self.total_matches() {
-            return Ok(());
+        if !self.learner.training_over() {
+            let end =
+                MatchEnd { skill: summary.skill, epsilon: summary.epsilon, stats: &summary.stats };
+            self.learner.finish_match(end)?;
         }
-        self.finish_match(&summary)
-    }
-
-    fn finish_match(&mut self, summary: &MatchSummary) -> anyhow::Result<()> {
-        let index = self.learner.matches();
-        let stats = &summary.stats;
-        self.learner.finish_match(stats.agent_won());
-        let (loss_sum, losses) = std::mem::take(&mut self.loss_since_match);
-        let seconds = self.started.elapsed().as_secs_f64();
-        let record = MatchRecord {
-            r#match: index,
-            skill: summary.skill,
-            episode_return: stats.episode_return,
-            steps: stats.steps,
-            won: stats.agent_won(),
-            truncated: stats.truncated,
-            epsilon: summary.epsilon,
-            mean_loss: (losses > 0).then(|| loss_sum / losses as f64),
-            updates: self.learner.updates(),
-            global_steps: self.learner.global_steps(),
-            win_rate_100: self.learner.win_rate(),
-            steps_per_second: self.counters.transitions_received as f64 / seconds.max(1e-9),
-            wall_seconds: self.wall_seconds(),
-        };
-        self.files.record_match(&record)?;
-        let matches = self.learner.matches();
-        if matches.is_multiple_of(self.learner.config().checkpoint_every) {
-            self.checkpoint()?;
-        }
-        Ok(())
-    }
-
-    fn checkpoint(&self) -> anyhow::Result<()> {
-        let directory = self.files.checkpoint_directory(self.learner.matches());
-        self.learner.save_checkpoint(&directory, self.wall_seconds())?;
-        tracing::info!(
-            matches = self.learner.matches(),
-            updates = self.learner.updates(),
-            win_rate_100 = self.learner.win_rate(),
-            directory = %directory.display(),
-            "checkpoint"
-        );
         Ok(())
     }
 
@@ -316,9 +226,7 @@ impl<'a> LearnerService<'a> {
             if !allowed {
                 break;
             }
-            let loss = self.learner.update(&mut self.sampling);
-            self.loss_since_match.0 += loss;
-            self.loss_since_match.1 += 1;
+            self.learner.update(&mut self.sampling);
             trained = true;
         }
         trained
@@ -350,7 +258,7 @@ impl<'a> LearnerService<'a> {
             updates_per_second = format!("{:.0}", status.updates_per_second),
             buffer = format!("{}/{}", status.buffer_len, self.learner.replay().capacity()),
             actors_seen = status.actors_seen,
-            credit_owed = format!("{:.0}", self.learner.update_credit()),
+            updates_owed = format!("{:.0}", self.learner.updates_owed()),
             paused = self.limiter.paused(),
             batches_missing = self.counters.batches_missing,
             rejected = ?status.rejected,
@@ -365,22 +273,10 @@ impl<'a> LearnerService<'a> {
         Ok(())
     }
 
-    /// Serves until the run has its matches or a shutdown is requested; then saves the final
-    /// checkpoint and publishes the final weights.
-    pub fn serve(mut self, shutdown: &Shutdown) -> anyhow::Result<ServiceReport> {
-        let transitions = self
-            .session
-            .declare_subscriber(self.keys.all_transitions())
-            .wait()
-            .map_err(transport_error("subscribing to transitions"))?;
-        let summaries = self
-            .session
-            .declare_subscriber(self.keys.all_summaries())
-            .wait()
-            .map_err(transport_error("subscribing to summaries"))?;
+    /// Answers weight queries with the newest snapshot, from a callback of the session's.
+    fn declare_weights_queryable(&self) -> anyhow::Result<zenoh::query::Queryable<()>> {
         let latest = self.latest_snapshot.clone();
-        let _queryable = self
-            .session
+        self.session
             .declare_queryable(self.keys.weights())
             .callback(move |query| {
                 let bytes = latest.lock().expect("snapshot lock").clone();
@@ -392,79 +288,119 @@ impl<'a> LearnerService<'a> {
                 }
             })
             .wait()
-            .map_err(transport_error("declaring the weights queryable"))?;
+            .map_err(transport_error("declaring the weights queryable"))
+            .map_err(anyhow::Error::from)
+    }
+
+    /// Takes in what has arrived: transitions first, so that a match's summary is never counted
+    /// before its transitions.
+    fn ingest(&mut self, inbox: &Inbox) -> anyhow::Result<()> {
+        for _ in 0..BATCHES_PER_ROUND {
+            match inbox.transitions.try_recv() {
+                Ok(Some(sample)) => self.take_transitions(&sample),
+                _ => break,
+            }
+        }
+        while let Ok(Some(sample)) = inbox.summaries.try_recv() {
+            self.take_summary(&sample)?;
+        }
+        Ok(())
+    }
+
+    /// The flow signal: on a change of the rate limiter's pause, on news of batches taken in
+    /// (at most every `FLOW_NEWS`), and as a heartbeat.
+    fn pace(&mut self, clock: &mut Clock) -> anyhow::Result<()> {
+        let changed = !self.free_running() && self.limiter.observe(self.learner.updates_owed());
+        let since = clock.last_flow.elapsed();
+        if changed || (self.counters.news && since >= FLOW_NEWS) || since >= FLOW_HEARTBEAT {
+            self.publish_flow()?;
+            clock.last_flow = Instant::now();
+        }
+        Ok(())
+    }
+
+    /// One round of the service loop: ingest, pace, train, publish, report.
+    fn round(&mut self, inbox: &Inbox, clock: &mut Clock) -> anyhow::Result<()> {
+        self.ingest(inbox)?;
+        self.pace(clock)?;
+        let trained = self.train_round();
+        if self.weights_due() {
+            self.publish_weights(false)?;
+        }
+        if !trained {
+            if let Ok(Some(sample)) = inbox.transitions.recv_timeout(IDLE_WAIT) {
+                self.take_transitions(&sample);
+            }
+        }
+        if clock.last_status.elapsed() >= self.options.status_every {
+            self.report_status(&mut clock.window)?;
+            clock.last_status = Instant::now();
+        }
+        Ok(())
+    }
+
+    /// The last transitions' gradient steps, as the paper's loop takes them before it ends; the
+    /// actors stay held meanwhile (a lapsed hold would let them play on for nothing).
+    fn pay_what_is_owed(&mut self, shutdown: &Shutdown, clock: &mut Clock) -> anyhow::Result<()> {
+        while !shutdown.requested() && self.learner.owes_update() {
+            self.train_round();
+            if clock.last_flow.elapsed() >= FLOW_HEARTBEAT {
+                self.publish_flow()?;
+                clock.last_flow = Instant::now();
+            }
+        }
+        Ok(())
+    }
+
+    /// Serves until the run has its matches or a shutdown is requested; then saves the final
+    /// checkpoint and publishes the final weights.
+    pub fn serve(mut self, shutdown: &Shutdown) -> anyhow::Result<ServiceReport> {
+        let subscribe = |key: String, what: &'static str| {
+            self.session.declare_subscriber(key).wait().map_err(transport_error(what))
+        };
+        let inbox = Inbox {
+            transitions: subscribe(self.keys.all_transitions(), "subscribing to transitions")?,
+            summaries: subscribe(self.keys.all_summaries(), "subscribing to summaries")?,
+        };
+        let _queryable = self.declare_weights_queryable()?;
         self.publish_weights(false)?;
         tracing::info!(
             run = %self.run_id,
             matches = self.learner.matches(),
-            total = self.total_matches(),
-            updates_per_transition = self.learner.config().replay_ratio,
+            total = self.learner.config().matches,
+            updates_per_transition = self.learner.config().updates_per_transition,
             "serving"
         );
-        let window_start_updates = self.learner.updates();
-        let mut window = StatusWindow {
-            since: Instant::now(),
-            transitions: self.counters.transitions_received,
-            updates: self.learner.updates(),
+        let updates_at_start = self.learner.updates();
+        let mut clock = Clock {
+            last_flow: Instant::now(),
+            last_status: Instant::now(),
+            window: StatusWindow {
+                since: Instant::now(),
+                transitions: self.counters.transitions_received,
+                updates: updates_at_start,
+            },
         };
-        let mut last_status = Instant::now();
-        let mut last_flow = Instant::now();
-        while self.learner.matches() < self.total_matches() && !shutdown.requested() {
-            // Transitions first, so a match's summary is not counted before its transitions.
-            for _ in 0..BATCHES_PER_ROUND {
-                match transitions.try_recv() {
-                    Ok(Some(sample)) => self.take_transitions(&sample),
-                    _ => break,
-                }
-            }
-            while let Ok(Some(sample)) = summaries.try_recv() {
-                self.take_summary(&sample)?;
-            }
-            let changed =
-                !self.free_running() && self.limiter.observe(self.learner.update_credit());
-            let since = last_flow.elapsed();
-            if changed || (self.counters.news && since >= FLOW_NEWS) || since >= FLOW_HEARTBEAT {
-                self.publish_flow()?;
-                last_flow = Instant::now();
-            }
-            let trained = self.train_round();
-            if self.weights_due() {
-                self.publish_weights(false)?;
-            }
-            if !trained {
-                if let Ok(Some(sample)) = transitions.recv_timeout(IDLE_WAIT) {
-                    self.take_transitions(&sample);
-                }
-            }
-            if last_status.elapsed() >= self.options.status_every {
-                self.report_status(&mut window)?;
-                last_status = Instant::now();
-            }
+        while !self.learner.training_over() && !shutdown.requested() {
+            self.round(&inbox, &mut clock)?;
         }
-        let finished = self.learner.matches() >= self.total_matches();
-        // The last transitions' gradient steps, as the paper's loop takes them before it ends.
-        while finished && !shutdown.requested() && self.learner.owes_update() {
-            self.train_round();
-            // Actors stay held meanwhile: a lapsed hold would let them play on for nothing.
-            if last_flow.elapsed() >= FLOW_HEARTBEAT {
-                self.publish_flow()?;
-                last_flow = Instant::now();
-            }
+        let finished = self.learner.training_over();
+        if finished {
+            self.pay_what_is_owed(shutdown, &mut clock)?;
         }
-        for subscriber in [transitions, summaries] {
+        for subscriber in [inbox.transitions, inbox.summaries] {
             subscriber.undeclare().wait().map_err(transport_error("undeclaring"))?;
         }
-        self.checkpoint().context("final checkpoint")?;
+        self.learner.final_checkpoint().context("final checkpoint")?;
         self.publish_weights(true)?;
-        self.report_status(&mut window)?;
+        self.report_status(&mut clock.window)?;
         // Late queries for the final weights are still answered for a moment.
         std::thread::sleep(FINAL_LINGER);
         let seconds = self.started.elapsed().as_secs_f64();
-        let updates_this_session = self.learner.updates() - window_start_updates;
         let report = ServiceReport {
             matches: self.learner.matches(),
             updates: self.learner.updates(),
-            updates_per_second: updates_this_session as f64 / seconds,
+            updates_per_second: (self.learner.updates() - updates_at_start) as f64 / seconds,
             transitions_received: self.counters.transitions_received,
             rejected: self.counters.rejected.clone(),
             finished,
@@ -483,6 +419,21 @@ impl<'a> LearnerService<'a> {
         );
         Ok(report)
     }
+}
+
+/// The subscriptions the service reads.
+struct Inbox {
+    transitions:
+        zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    summaries:
+        zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+}
+
+/// When the service last signalled and reported.
+struct Clock {
+    last_flow: Instant,
+    last_status: Instant,
+    window: StatusWindow,
 }
 
 struct StatusWindow {

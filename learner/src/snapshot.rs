@@ -38,7 +38,10 @@ mod tests {
 
     #[test]
     fn a_snapshot_carries_the_network_and_the_schedule_across_the_wire() {
-        let learner = Learner::new("run", TrainConfig::default()).unwrap();
+        let directory =
+            std::env::temp_dir().join(format!("tennis-snapshot-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&directory);
+        let learner = Learner::create(&directory, "run", TrainConfig::default(), 100).unwrap();
         let snapshot = weight_snapshot(&learner, "run", false);
         assert_eq!(snapshot.tensors.len(), 12);
         assert_eq!(snapshot.match_config.skill, 0.40);
@@ -51,5 +54,6 @@ mod tests {
         let mut unknown = received;
         unknown.architecture = "lstm".into();
         assert!(network_from_snapshot(&unknown).is_err());
+        std::fs::remove_dir_all(&directory).unwrap();
     }
 }

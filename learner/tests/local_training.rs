@@ -2,7 +2,9 @@
 //! checkpoint as if never interrupted, and refusing a checkpoint made with other settings.
 
 use std::path::{Path, PathBuf};
-use tennis_learner::{train, Curriculum, LocalTrainer, MatchRecord, RunFiles, TrainConfig};
+use tennis_learner::{Curriculum, Learner, LocalRun, MatchRecord, RunFiles, TrainConfig};
+
+const CHECKPOINT_EVERY: u64 = 3;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("tennis-learner-{name}-{}", std::process::id()));
@@ -14,16 +16,14 @@ fn small(matches: u64) -> TrainConfig {
     TrainConfig {
         matches,
         max_steps: 60,
-        checkpoint_every: 3,
         curriculum: Curriculum::FivePhase,
         ..TrainConfig::default()
     }
 }
 
 fn run(directory: &Path, config: TrainConfig) -> Vec<MatchRecord> {
-    let mut files = RunFiles::open(directory, &config, None).unwrap();
-    let mut local = LocalTrainer::new("test", config).unwrap();
-    train(&mut local, &mut files).unwrap();
+    let learner = Learner::create(directory, "test", config, CHECKPOINT_EVERY).unwrap();
+    LocalRun::new(learner).unwrap().train().unwrap();
     read_log(directory)
 }
 
@@ -65,10 +65,9 @@ fn a_resumed_run_continues_exactly() {
     let checkpoint = split.join("checkpoints").join("match-00003");
     std::fs::remove_dir_all(split.join("checkpoints").join("match-00004")).unwrap();
     assert_eq!(RunFiles::latest_checkpoint(&split), Some(checkpoint.clone()));
-    let mut local = LocalTrainer::resume("test", small(9), &checkpoint).unwrap();
-    assert_eq!(local.matches(), 3);
-    let mut files = RunFiles::open(&split, &small(9), Some(local.matches())).unwrap();
-    train(&mut local, &mut files).unwrap();
+    let learner = Learner::resume(&split, "test", small(9), CHECKPOINT_EVERY).unwrap();
+    assert_eq!(learner.matches(), 3);
+    LocalRun::new(learner).unwrap().train().unwrap();
     let resumed = read_log(&split);
     assert_eq!(resumed.len(), 9, "the log keeps matches 0-2 and continues from 3");
     let strip = |log: Vec<MatchRecord>| log.into_iter().map(deterministic).collect::<Vec<_>>();
@@ -81,11 +80,13 @@ fn a_checkpoint_from_other_settings_is_refused() {
     let root = scratch("mismatch");
     run(&root, small(3));
     let checkpoint = RunFiles::latest_checkpoint(&root).unwrap();
-    let other = TrainConfig { replay_ratio: 0.5, ..small(6) };
-    let message = LocalTrainer::resume("test", other, &checkpoint).err().unwrap().to_string();
+    assert!(checkpoint.ends_with("match-00003"));
+    let other = TrainConfig { updates_per_transition: 0.5, ..small(6) };
+    let message =
+        Learner::resume(&root, "test", other, CHECKPOINT_EVERY).err().unwrap().to_string();
     assert!(message.contains("another configuration"), "{message}");
     assert!(
-        RunFiles::open(&root, &small(3), None).is_err(),
+        Learner::create(&root, "test", small(3), CHECKPOINT_EVERY).is_err(),
         "a new run never overwrites an old one"
     );
     std::fs::remove_dir_all(&root).unwrap();

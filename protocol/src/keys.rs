@@ -48,14 +48,6 @@ impl Keys {
         format!("{}/summaries/*", self.prefix)
     }
 
-    pub fn actor_status(&self, actor_id: &str) -> Result<String, InvalidId> {
-        self.actor_key("status/actors", actor_id)
-    }
-
-    pub fn all_actor_status(&self) -> String {
-        format!("{}/status/actors/*", self.prefix)
-    }
-
     pub fn learner_status(&self) -> String {
         format!("{}/status/learner", self.prefix)
     }
@@ -80,7 +72,6 @@ mod tests {
         assert_eq!(keys.transitions("actor-1").unwrap(), "tennis/paper-seed0/transitions/actor-1");
         assert_eq!(keys.all_transitions(), "tennis/paper-seed0/transitions/*");
         assert_eq!(keys.summaries("a").unwrap(), "tennis/paper-seed0/summaries/a");
-        assert_eq!(keys.actor_status("a").unwrap(), "tennis/paper-seed0/status/actors/a");
         assert_eq!(keys.weights(), "tennis/paper-seed0/weights");
         assert_eq!(keys.flow(), "tennis/paper-seed0/flow");
         assert_eq!(keys.learner_status(), "tennis/paper-seed0/status/learner");

@@ -5,13 +5,14 @@
 use crate::blocks::{ByteBlock, FloatBlock};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use std::time::Duration;
 use tennis_sim::{
     Action, Match, MatchConfig, MatchStats, Observation, StepOutcome, ACTION_COUNT,
     OBSERVATION_SIZE,
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 1;
+pub const PROTOCOL_VERSION: u16 = 2;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -48,6 +49,8 @@ pub struct TransitionBatch {
     pub terminated: ByteBlock,
     /// `n` flags (0 or 1): the match hit its step limit (bootstrapped, not terminal).
     pub truncated: ByteBlock,
+    /// `n` flags (0 or 1): the shot ended a point.
+    pub point_over: ByteBlock,
 }
 
 /// Packs a valid-action mask into 16 bits.
@@ -80,6 +83,7 @@ impl TransitionBatch {
             next_masks: ByteBlock(Vec::with_capacity(2 * capacity)),
             terminated: ByteBlock(Vec::with_capacity(capacity)),
             truncated: ByteBlock(Vec::with_capacity(capacity)),
+            point_over: ByteBlock(Vec::with_capacity(capacity)),
         }
     }
 
@@ -100,10 +104,12 @@ impl TransitionBatch {
         self.next_masks.0.extend_from_slice(&pack_mask(next_mask).to_le_bytes());
         self.terminated.0.push(u8::from(outcome.terminated));
         self.truncated.0.push(u8::from(outcome.truncated));
+        self.point_over.0.push(u8::from(outcome.point_winner.is_some()));
     }
 
-    /// A real batch for tests and benchmarks: the first serve of `n` matches (seeds 0 to n - 1)
-    /// at skill 0.50, each served flat and wide.
+    /// A real batch for tests and benchmarks (feature `fixtures`): the first serve of `n` matches
+    /// (seeds 0 to n - 1) at skill 0.50, each served flat and wide.
+    #[cfg(feature = "fixtures")]
     pub fn first_serves(run_id: &str, actor_id: &str, n: usize) -> TransitionBatch {
         let mut batch = TransitionBatch::new(run_id, actor_id, 0, 0, n);
         for seed in 0..n as u64 {
@@ -129,9 +135,13 @@ impl TransitionBatch {
         for block in [&mut self.observations, &mut self.rewards, &mut self.next_observations] {
             block.0.clear();
         }
-        for block in
-            [&mut self.actions, &mut self.next_masks, &mut self.terminated, &mut self.truncated]
-        {
+        for block in [
+            &mut self.actions,
+            &mut self.next_masks,
+            &mut self.terminated,
+            &mut self.truncated,
+            &mut self.point_over,
+        ] {
             block.0.clear();
         }
     }
@@ -189,6 +199,15 @@ pub struct WeightSnapshot {
     pub tensors: Vec<NamedTensor>,
 }
 
+/// The learner repeats its flow signal this often, so a lost one is soon corrected.
+pub const FLOW_HEARTBEAT: Duration = Duration::from_millis(500);
+/// A flow signal holds an actor back for this long at most (a few heartbeats): if the learner
+/// goes quiet, the actor plays on.
+pub const FLOW_LEASE: Duration = Duration::from_secs(2);
+/// Batches an actor may publish beyond the last one taken in: the learner's default, and what an
+/// actor assumes before the first signal arrives.
+pub const DEFAULT_WINDOW_BATCHES: u64 = 4;
+
 /// The learner's flow signal, sent on every change and as a heartbeat. An actor publishes while
 /// it is not paused and fewer than `window_batches` of its batches are beyond the last one the
 /// learner has taken in, so no actor runs far ahead of the rate limiter.
@@ -212,17 +231,6 @@ impl FlowControl {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ActorStatus {
-    pub header: Header,
-    pub actor_id: String,
-    pub matches: u64,
-    pub steps: u64,
-    pub steps_per_second: f64,
-    pub policy_version: u64,
-    pub paused: bool,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LearnerStatus {
     pub header: Header,
     pub updates: u64,
@@ -242,7 +250,6 @@ pub enum Message {
     Summary(MatchSummary),
     Weights(WeightSnapshot),
     Flow(FlowControl),
-    ActorStatus(ActorStatus),
     LearnerStatus(LearnerStatus),
 }
 
@@ -253,7 +260,6 @@ impl Message {
             Message::Summary(m) => &m.header,
             Message::Weights(m) => &m.header,
             Message::Flow(m) => &m.header,
-            Message::ActorStatus(m) => &m.header,
             Message::LearnerStatus(m) => &m.header,
         }
     }

@@ -95,14 +95,19 @@ pub fn validate_transitions(batch: &TransitionBatch) -> Result<(), Rejection> {
     length(batch.next_masks.0.len(), 2 * n, "next masks (bytes)")?;
     length(batch.terminated.0.len(), n, "terminated")?;
     length(batch.truncated.0.len(), n, "truncated")?;
+    length(batch.point_over.0.len(), n, "point over")?;
     finite(&batch.observations.0, "observations")?;
     finite(&batch.next_observations.0, "next observations")?;
     finite(&batch.rewards.0, "rewards")?;
     flags(&batch.terminated, "terminated")?;
     flags(&batch.truncated, "truncated")?;
+    flags(&batch.point_over, "point over")?;
     for row in 0..n {
         if batch.terminated.0[row] == 1 && batch.truncated.0[row] == 1 {
             return Err(malformed(format!("transition {row} is both terminal and truncated")));
+        }
+        if batch.terminated.0[row] == 1 && batch.point_over.0[row] == 0 {
+            return Err(malformed(format!("transition {row} ends the match but not its point")));
         }
         let bits =
             u16::from_le_bytes([batch.next_masks.0[2 * row], batch.next_masks.0[2 * row + 1]]);
@@ -159,10 +164,6 @@ fn validate_body(message: &Message) -> Result<(), Rejection> {
             finite64(&[summary.stats.episode_return], "episode return")
         }
         Message::Flow(flow) => flow.received.keys().try_for_each(|actor| id(actor, "actor id")),
-        Message::ActorStatus(status) => {
-            id(&status.actor_id, "actor id")?;
-            finite64(&[status.steps_per_second], "actor status")
-        }
         Message::LearnerStatus(status) => {
             finite64(&[status.transitions_per_second, status.updates_per_second], "learner status")
         }

@@ -77,15 +77,6 @@ fn every_kind() -> Vec<Message> {
             received: [("actor-0".to_string(), 41)].into(),
             window_batches: 4,
         }),
-        Message::ActorStatus(ActorStatus {
-            header: Header::new(RUN),
-            actor_id: "actor-0".into(),
-            matches: 3,
-            steps: 1500,
-            steps_per_second: 900.0,
-            policy_version: 3,
-            paused: false,
-        }),
         Message::LearnerStatus(LearnerStatus {
             header: Header::new(RUN),
             updates: 10,
@@ -110,7 +101,7 @@ fn every_message_round_trips_and_validates() {
 #[test]
 fn float_arrays_travel_as_byte_blocks() {
     let batch = real_batch(256, 2);
-    let payload = 256 * (2 * OBSERVATION_SIZE * 4 + 4 + 1 + 2 + 1 + 1);
+    let payload = 256 * (2 * OBSERVATION_SIZE * 4 + 4 + 1 + 2 + 1 + 1 + 1);
     let encoded = encode(&Message::Transitions(batch.clone())).len();
     // Element by element, MessagePack spends 5 bytes per f32: 25% over the payload.
     assert!(encoded < payload + 300, "{encoded} bytes for a {payload}-byte payload");
@@ -177,6 +168,20 @@ fn bad_transitions_are_rejected_with_their_reason() {
                 b.truncated.0[3] = 1;
             }),
         ),
+        (
+            "malformed",
+            Box::new(|b| {
+                b.terminated.0[3] = 1;
+                b.point_over.0[3] = 0;
+            }),
+        ),
+        ("malformed", Box::new(|b| b.point_over.0[1] = 3)),
+        (
+            "malformed",
+            Box::new(|b| {
+                b.point_over.0.pop();
+            }),
+        ),
         ("malformed", Box::new(|b| b.actor_id = "a/b".into())),
         ("action", Box::new(|b| b.actions.0[2] = 10)),
         // The first transition is a serve: a rally shot is invalid in its phase.
@@ -217,7 +222,7 @@ proptest! {
     }
 
     #[test]
-    fn corrupted_messages_never_panic(kind in 0usize..6, flips in proptest::collection::vec((any::<usize>(), any::<u8>()), 1..8), cut in any::<usize>()) {
+    fn corrupted_messages_never_panic(kind in 0usize..5, flips in proptest::collection::vec((any::<usize>(), any::<u8>()), 1..8), cut in any::<usize>()) {
         let mut bytes = encode(&every_kind()[kind]);
         for (at, value) in flips {
             let at = at % bytes.len();

@@ -1,4 +1,4 @@
-//! tennis-sim: the paper's tennis match simulator (`shared/SIMULATOR.md`), its baseline policies
+//! tennis-sim: the tennis match simulator (its rules: `docs/simulator.md`), its baseline policies
 //! (uniformly random and the exact win-maximising oracle) and per-match statistics.
 //!
 //! A match is an episode: `Match::new(config, seed)`, then `Match::step(action)` once per agent
@@ -22,7 +22,7 @@ pub use oracle::{
 pub use policy::{play_out, Policy, RandomPolicy};
 pub use reward::{step_reward, RewardMode, ShotResult};
 pub use score::{BestOf, Player, Score};
-pub use seed::derive_seed;
+pub use seed::{derive_seed, Stream};
 pub use shot::{shot_odds, ShotContext, ShotOdds};
 pub use stats::{MatchStats, PointSplit, PointTally};
 pub use tennis_match::{

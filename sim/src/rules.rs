@@ -1,4 +1,4 @@
-//! Every number of the match model (`shared/SIMULATOR.md`), each named once.
+//! Every number of the match model (explained in `docs/simulator.md`), each named once.
 
 use crate::action::{Action, ACTION_COUNT};
 

@@ -11,3 +11,30 @@ pub fn derive_seed(parts: &[u64]) -> u64 {
     }
     z
 }
+
+/// The random streams of a training run, each derived from (run seed, stream id, ...): the ids
+/// are fixed, since changing one changes every run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u64)]
+pub enum Stream {
+    /// A match's own generator (the shot draws), by (seed, stream, match index).
+    Match = 1,
+    /// A match's exploration coin and random actions, by (seed, stream, match index).
+    Exploration = 2,
+    /// The replay sampling of a `local` run, by (seed, stream, match index).
+    LocalSampling = 3,
+    /// The network's initial weights, by (seed, stream).
+    Network = 4,
+    /// The replay sampling of a service run, by (seed, stream, matches done when it started).
+    ServiceSampling = 5,
+}
+
+impl Stream {
+    /// The seed of this stream under `seed`, further keyed by `index`.
+    pub fn seed(self, seed: u64, index: &[u64]) -> u64 {
+        let mut parts = Vec::with_capacity(2 + index.len());
+        parts.extend([seed, self as u64]);
+        parts.extend_from_slice(index);
+        derive_seed(&parts)
+    }
+}
