@@ -8,12 +8,15 @@
 //!   128 -> 64 -> ReLU -> 1 and an advantage stream 128 -> 64 -> ReLU -> 10, combined as
 //!   Q = V + (A - mean over the 10 actions of A).
 //! - `Architecture::Plain`, for the ablations: 18 -> 128 -> ReLU -> 128 -> ReLU -> 10.
+//! - `Architecture::ScaledDueling`: the dueling network on observations scaled feature by feature
+//!   to about [0, 1] (`tennis_sim::OBSERVATION_SCALE`), so that no raw count (games, rally
+//!   length) moves the first layer more than a flag does. Same parameters, same names.
 
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use tch::{Device, Kind, Tensor};
-use tennis_sim::{ACTION_COUNT, OBSERVATION_SIZE};
+use tennis_sim::{ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE};
 
 pub const HIDDEN_UNITS: i64 = 128;
 pub const STREAM_UNITS: i64 = 64;
@@ -25,6 +28,7 @@ const ACTIONS: i64 = ACTION_COUNT as i64;
 pub enum Architecture {
     Dueling,
     Plain,
+    ScaledDueling,
 }
 
 /// One named parameter: where it sits in the flat buffer.
@@ -49,18 +53,26 @@ impl Architecture {
         match self {
             Architecture::Dueling => "dueling",
             Architecture::Plain => "plain",
+            Architecture::ScaledDueling => "scaled_dueling",
         }
     }
 
     pub fn from_name(name: &str) -> Option<Architecture> {
-        [Architecture::Dueling, Architecture::Plain].into_iter().find(|a| a.name() == name)
+        [Architecture::Dueling, Architecture::Plain, Architecture::ScaledDueling]
+            .into_iter()
+            .find(|a| a.name() == name)
+    }
+
+    /// The network has the two dueling streams.
+    pub fn is_dueling(self) -> bool {
+        self != Architecture::Plain
     }
 
     /// The parameters in flat-buffer order. The dueling streams' first layers sit side by side
     /// (weights, then biases) so both run as one 128 -> 128 layer.
     pub fn layout(self) -> Vec<ParameterSlot> {
         let layers: &[(&'static str, &[i64], i64)] = match self {
-            Architecture::Dueling => &[
+            Architecture::Dueling | Architecture::ScaledDueling => &[
                 ("fc1.weight", &[HIDDEN_UNITS, OBSERVATIONS], OBSERVATIONS),
                 ("fc1.bias", &[HIDDEN_UNITS], OBSERVATIONS),
                 ("fc2.weight", &[HIDDEN_UNITS, HIDDEN_UNITS], HIDDEN_UNITS),
@@ -204,11 +216,18 @@ impl QNetwork {
     pub fn forward_saving(&self, observations: &Tensor) -> Activations {
         flush_denormals_on_this_thread();
         let p = self.views();
+        let observations = match self.architecture {
+            Architecture::ScaledDueling => {
+                let scale = Tensor::from_slice(&OBSERVATION_SCALE).to_device(observations.device());
+                observations * scale
+            }
+            Architecture::Dueling | Architecture::Plain => observations.shallow_clone(),
+        };
         let hidden1 = observations.linear(&p[0], Some(&p[1])).relu();
         let hidden2 = hidden1.linear(&p[2], Some(&p[3])).relu();
         let (q_values, streams) = match self.architecture {
             Architecture::Plain => (hidden2.linear(&p[4], Some(&p[5])), None),
-            Architecture::Dueling => {
+            Architecture::Dueling | Architecture::ScaledDueling => {
                 // value_fc and adv_fc run as one 128 -> 128 layer: their weights, and their
                 // biases, are adjacent in the buffer.
                 let streams =
@@ -220,13 +239,7 @@ impl QNetwork {
                 (centred + value, Some(streams))
             }
         };
-        Activations {
-            observations: observations.shallow_clone(),
-            hidden1,
-            hidden2,
-            streams,
-            q_values,
-        }
+        Activations { observations, hidden1, hidden2, streams, q_values }
     }
 
     /// The two dueling streams' first layers as one `[128, 128]` weight and `[128]` bias.
@@ -259,7 +272,7 @@ impl QNetwork {
                 linear(q_gradient, &saved.hidden2, &g[4], &g[5]);
                 q_gradient.mm(&p[4])
             }
-            (Architecture::Dueling, Some(streams)) => {
+            (Architecture::Dueling | Architecture::ScaledDueling, Some(streams)) => {
                 // Q = V + A - mean(A): dV = sum over actions of dQ, dA = dQ - mean(dQ).
                 let value_gradient = q_gradient.sum_dim_intlist(1, true, Kind::Float);
                 let advantage_gradient = q_gradient - q_gradient.mean_dim(1, true, Kind::Float);
@@ -397,10 +410,14 @@ pub(crate) mod reference {
             .map(|(t, slot)| t.view(slot.shape.as_slice()))
             .collect();
         let dense = |x: &Tensor, w: &Tensor, b: &Tensor| x.matmul(&w.tr()) + b;
-        let h = dense(&dense(x, &p[0], &p[1]).relu(), &p[2], &p[3]).relu();
+        let x = match net.architecture() {
+            Architecture::ScaledDueling => x * Tensor::from_slice(&OBSERVATION_SCALE),
+            Architecture::Dueling | Architecture::Plain => x.shallow_clone(),
+        };
+        let h = dense(&dense(&x, &p[0], &p[1]).relu(), &p[2], &p[3]).relu();
         match net.architecture() {
             Architecture::Plain => dense(&h, &p[4], &p[5]),
-            Architecture::Dueling => {
+            Architecture::Dueling | Architecture::ScaledDueling => {
                 let value = dense(&dense(&h, &p[4], &p[6]).relu(), &p[8], &p[9]);
                 let advantage = dense(&dense(&h, &p[5], &p[7]).relu(), &p[10], &p[11]);
                 &value + &advantage - advantage.mean_dim(1, true, Kind::Float)
@@ -469,7 +486,9 @@ mod tests {
 
     #[test]
     fn forward_and_hand_written_backward_match_autograd() {
-        for architecture in [Architecture::Dueling, Architecture::Plain] {
+        for architecture in
+            [Architecture::Dueling, Architecture::Plain, Architecture::ScaledDueling]
+        {
             let net = network(architecture);
             let x = Tensor::randn([64, OBSERVATIONS], (Kind::Float, Device::Cpu)) * 3.0;
             let parameters = net.parameters().detach().copy().set_requires_grad(true);

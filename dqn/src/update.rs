@@ -80,10 +80,23 @@ pub struct UpdateConfig {
     /// `alpha * (max_b Q'(s, b) - Q'(s, a))`, by the target network, which widens the gap between
     /// the best action and the others by 1 / (1 - alpha) without changing which is best. 0: off.
     pub advantage_learning: f64,
+    /// Observations scaled to about [0, 1] at the network's input (`Architecture::ScaledDueling`).
+    pub scaled_inputs: bool,
 }
 
 impl UpdateConfig {
+    /// The network the algorithm trains.
+    pub fn architecture(&self) -> Architecture {
+        match (self.algorithm.architecture(), self.scaled_inputs) {
+            (Architecture::Dueling, true) => Architecture::ScaledDueling,
+            (architecture, _) => architecture,
+        }
+    }
+
     pub fn validate(&self) -> Result<(), String> {
+        if self.scaled_inputs && !self.algorithm.architecture().is_dueling() {
+            return Err("scaled inputs are a variant of the dueling network".into());
+        }
         if !(0.0..=1.0).contains(&self.gamma) {
             return Err(format!("gamma {} must lie in [0, 1]", self.gamma));
         }
@@ -113,6 +126,7 @@ impl Default for UpdateConfig {
             huber_beta: 1.0,
             next_actions: NextActions::Valid,
             advantage_learning: 0.0,
+            scaled_inputs: false,
         }
     }
 }
@@ -231,9 +245,9 @@ impl Trainer {
     /// Fresh networks initialised from `seed`; the target network starts as a copy of the online
     /// one.
     pub fn new(config: UpdateConfig, seed: u64, device: Device) -> Trainer {
-        let online = QNetwork::new(config.algorithm.architecture(), seed, device);
+        let online = QNetwork::new(config.architecture(), seed, device);
         let target = config.algorithm.uses_target_network().then(|| {
-            let mut target = QNetwork::zeros(config.algorithm.architecture(), device);
+            let mut target = QNetwork::zeros(config.architecture(), device);
             target.copy_from(&online);
             target
         });

@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::time::Duration;
 use tennis_evaluator::figure::{read_training_log, training_curve_svg};
-use tennis_evaluator::report::{action_usage_table, exact_table, outcome_table};
+use tennis_evaluator::report::{action_usage_table, exact_table, outcome_table, regret_table};
 use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
@@ -198,6 +198,11 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     );
     println!("{}", outcome_table(&results));
     println!("Action usage within each phase (%):\n\n{}", action_usage_table(&results));
+    println!(
+        "Exact regret per decision against the optimum (fatigue-free action values; pp) and \
+         agreement with its actions (%):\n\n{}",
+        regret_table(&results)
+    );
     println!(
         "Simulated against exact (the exact values are for the fatigue-free model; %):\n\n{}",
         exact_table(&results)

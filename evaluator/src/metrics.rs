@@ -1,9 +1,13 @@
 //! Aggregated match statistics for one skill and the figures the paper reports from them, with
-//! 95% Wilson intervals for rates.
+//! 95% Wilson intervals for rates; and the exact regret of the decisions played, by kind of
+//! decision, against the optimum's fatigue-free action values.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use tennis_sim::{Action, MatchStats, Phase, PointSplit, PointTally, ACTION_COUNT};
+use tennis_sim::{
+    Action, DecisionKind, DecisionTally, Match, MatchStats, Phase, PointModel, PointSplit,
+    PointTally, ACTION_COUNT,
+};
 
 /// The 97.5% quantile of the standard normal distribution.
 const Z_95: f64 = 1.959_963_984_540_054;
@@ -40,10 +44,60 @@ pub struct Aggregate {
     pub service_games: PointTally,
     pub return_games: PointTally,
     action_counts: [u64; ACTION_COUNT],
+    decisions: DecisionTally,
+}
+
+/// How a policy's decisions of one kind compare with the optimum's.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DecisionRegret {
+    pub decisions: u64,
+    /// Mean point-win probability given up per decision against the optimum's best action
+    /// (fatigue-free action values at the decision's pressure, rally length and position).
+    pub regret: f64,
+    /// Share of decisions that took the optimum's action.
+    pub agreement: f64,
+}
+
+/// The exact regret by kind of decision (`serve`, `return`, `rally_baseline`, `rally_net`) and
+/// over all of them (`all`).
+pub fn decision_regret(
+    decisions: &DecisionTally,
+    model: &PointModel,
+) -> BTreeMap<String, DecisionRegret> {
+    let mut sums: BTreeMap<&'static str, (u64, f64, u64)> = BTreeMap::new();
+    for (state, action, count) in decisions.iter() {
+        let phase = action.phase();
+        let best = model.best_action(phase, state.pressure, state.rally_length, state.agent_at_net);
+        let regret = model.regret(state, action);
+        for key in [DecisionKind::of(phase, state.agent_at_net).name(), "all"] {
+            let entry = sums.entry(key).or_default();
+            entry.0 += count;
+            entry.1 += regret * count as f64;
+            entry.2 += if action == best { count } else { 0 };
+        }
+    }
+    sums.into_iter()
+        .map(|(key, (n, regret, agreed))| {
+            let n_f = n.max(1) as f64;
+            (
+                key.to_string(),
+                DecisionRegret {
+                    decisions: n,
+                    regret: regret / n_f,
+                    agreement: agreed as f64 / n_f,
+                },
+            )
+        })
+        .collect()
 }
 
 impl Aggregate {
-    /// The aggregate of one match.
+    /// The aggregate of one finished match.
+    pub fn of_match(state: &Match) -> Aggregate {
+        Aggregate { decisions: state.decisions().clone(), ..Aggregate::of(state.stats()) }
+    }
+
+    /// The aggregate of one match's statistics (no decisions).
     pub fn of(stats: &MatchStats) -> Aggregate {
         let r = stats.episode_return;
         Aggregate {
@@ -60,6 +114,7 @@ impl Aggregate {
             service_games: stats.service_games,
             return_games: stats.return_games,
             action_counts: stats.action_counts,
+            decisions: DecisionTally::default(),
         }
     }
 
@@ -85,10 +140,12 @@ impl Aggregate {
         for (total, count) in self.action_counts.iter_mut().zip(other.action_counts) {
             *total += count;
         }
+        self.decisions.add(&other.decisions);
         self
     }
 
-    pub fn summary(&self) -> Summary {
+    /// The summary, with the decisions priced by `model` (the optimum at the skill played).
+    pub fn summary(&self, model: &PointModel) -> Summary {
         let n = self.matches as f64;
         let mean = self.return_sum / n;
         let variance = (self.return_square_sum - n * mean * mean) / (n - 1.0).max(1.0);
@@ -123,6 +180,7 @@ impl Aggregate {
                 .map(|a| (a.name().to_string(), self.action_counts[a.id()]))
                 .collect(),
             truncated: self.truncated,
+            regret: decision_regret(&self.decisions, model),
         }
     }
 }
@@ -151,6 +209,8 @@ pub struct Summary {
     pub action_counts: BTreeMap<String, u64>,
     /// Matches that hit the step limit.
     pub truncated: u64,
+    /// The exact regret and the agreement with the optimum, by kind of decision and overall.
+    pub regret: BTreeMap<String, DecisionRegret>,
 }
 
 #[cfg(test)]
@@ -192,9 +252,10 @@ mod tests {
         let all = Aggregate::of(&a).merge(Aggregate::of(&b)).merge(Aggregate::of(&c));
         let first = Aggregate::default().merge(Aggregate::of(&a));
         let second = Aggregate::of(&b).merge(Aggregate::of(&c).merge(Aggregate::default()));
-        let summary = all.summary();
+        let model = PointModel::solve(0.5, tennis_sim::PointObjective::WinMaximising);
+        let summary = all.summary(&model);
         // Debug formatting compares the NaN rates of these point-less matches as equal.
-        let merged = first.merge(second).summary();
+        let merged = first.merge(second).summary(&model);
         assert_eq!(
             format!("{summary:?}"),
             format!("{merged:?}"),

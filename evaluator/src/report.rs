@@ -3,7 +3,7 @@
 
 use crate::sweep::SkillResult;
 use std::fmt::Write;
-use tennis_sim::{Phase, PointTally};
+use tennis_sim::{DecisionKind, Phase, PointTally};
 
 fn percent(x: f64) -> String {
     format!("{:.1}", 100.0 * x)
@@ -99,6 +99,31 @@ pub fn exact_table(results: &[SkillResult]) -> String {
             versus(&s.return_points.normal, exact.points.ret[0]),
             versus(&s.return_points.pressure, exact.points.ret[1]),
         );
+    }
+    out
+}
+
+/// The exact regret (point-win probability given up per decision against the optimum's best
+/// action, in percentage points) and the agreement with the optimum's action (%), by kind of
+/// decision.
+pub fn regret_table(results: &[SkillResult]) -> String {
+    let kinds = DecisionKind::ALL.map(DecisionKind::name);
+    let mut out = String::from("| policy | skill |");
+    for kind in kinds.iter().chain(&["all"]) {
+        let _ = write!(out, " {kind}: regret pp / agree % |");
+    }
+    out.push_str("\n|---|---|---|---|---|---|---|\n");
+    for r in results {
+        let _ = write!(out, "| {} | {:.2} |", r.policy, r.skill);
+        for kind in kinds.iter().chain(&["all"]) {
+            match r.summary.regret.get(*kind) {
+                Some(d) => {
+                    let _ = write!(out, " {:.3} / {} |", 100.0 * d.regret, percent(d.agreement));
+                }
+                None => out.push_str(" – |"),
+            }
+        }
+        out.push('\n');
     }
     out
 }

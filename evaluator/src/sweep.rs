@@ -127,7 +127,7 @@ pub fn evaluate_skill<M: MatchPlayer>(
             progress.inc(matches.len() as u64);
             Ok(matches
                 .iter()
-                .fold(Aggregate::default(), |total, m| total.merge(Aggregate::of(m.stats()))))
+                .fold(Aggregate::default(), |total, m| total.merge(Aggregate::of_match(m))))
         })
         .try_reduce(Aggregate::default, |a, b| Ok(a.merge(b)))?;
     Ok(aggregate)
@@ -163,7 +163,7 @@ pub fn sweep_policy<M: MatchPlayer>(
             policy: name.to_string(),
             skill,
             config: *config,
-            summary: aggregate.summary(),
+            summary: aggregate.summary(&PointModel::solve(skill, PointObjective::WinMaximising)),
             exact: exact(skill),
         });
     }

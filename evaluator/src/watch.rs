@@ -5,7 +5,7 @@
 //! per sweep, and at the end `eval-report.md`: the last snapshot's tables beside the random
 //! baseline and the exact optimum, and the history of win rates by skill.
 
-use crate::report::{action_usage_table, exact_table, outcome_table};
+use crate::report::{action_usage_table, exact_table, outcome_table, regret_table};
 use crate::sweep::{sweep_baseline, Baseline, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use tennis_actor::{network_from_snapshot, WeightClient};
 use tennis_protocol::{Shutdown, WeightSnapshot};
 use tennis_runlog::{EventWriter, JsonLines};
-use tennis_sim::Phase;
+use tennis_sim::{DecisionKind, Phase};
 use zenoh::Session;
 
 /// An idle evaluator asks for the newest weights this often (in case a publication was missed).
@@ -154,6 +154,16 @@ impl<'a> Watcher<'a> {
             step,
             mean(results.iter().map(|r| r.summary.return_win)),
         )?;
+        for kind in DecisionKind::ALL.map(DecisionKind::name).iter().chain(&["all"]) {
+            let of_kind = || results.iter().filter_map(|r| r.summary.regret.get(*kind));
+            events.scalar(
+                &format!("eval/regret/{kind}"),
+                step,
+                mean(of_kind().map(|d| d.regret)),
+            )?;
+            let agreement = mean(of_kind().map(|d| d.agreement));
+            events.scalar(&format!("eval/agreement/{kind}"), step, agreement)?;
+        }
         for phase in Phase::ALL {
             for action in phase.actions() {
                 let share = mean(
@@ -182,6 +192,7 @@ impl<'a> Watcher<'a> {
             "# Evaluation of run `{}`\n\nSnapshot after {} updates and {} training matches{}; \
              {} matches per skill, greedy, seed {}, fatigue {}.\n\n## Outcomes, beside the baselines\n\n{}\n\
              ## Action usage within each phase (%)\n\n{}\n\
+             ## Exact regret per decision (pp of point-win probability) and agreement with the optimum (%)\n\n{}\n\
              ## Simulated against exact (the exact values are for the fatigue-free model; %)\n\n{}\n\
              ## Win rate (%) by snapshot\n\n",
             self.options.run_id,
@@ -193,6 +204,7 @@ impl<'a> Watcher<'a> {
             if config.fatigue { "on" } else { "off" },
             outcome_table(&rows),
             action_usage_table(&rows),
+            regret_table(&rows),
             exact_table(&rows),
         );
         let _ = write!(text, "| updates | matches |");

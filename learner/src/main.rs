@@ -109,6 +109,9 @@ struct TrainArgs {
     epsilon_decay: Option<f64>,
     #[arg(long)]
     epsilon_floor: Option<f64>,
+    /// Scale observations to about [0, 1] at the network's input: true or false.
+    #[arg(long)]
+    scaled_inputs: Option<bool>,
     #[arg(long)]
     no_fatigue: bool,
 }
@@ -167,6 +170,7 @@ impl TrainArgs {
         set(&mut c.update.gamma, &self.gamma);
         set(&mut c.update.advantage_learning, &self.advantage_learning);
         set(&mut c.update.adam.learning_rate, &self.lr);
+        set(&mut c.update.scaled_inputs, &self.scaled_inputs);
         set(&mut c.batch_size, &self.batch_size);
         set(&mut c.replay_capacity, &self.replay_capacity);
         set(&mut c.learning_starts, &self.learning_starts);

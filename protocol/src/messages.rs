@@ -7,8 +7,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Duration;
 use tennis_sim::{
-    Action, Match, MatchConfig, MatchStats, Observation, StepOutcome, ACTION_COUNT,
-    OBSERVATION_SIZE,
+    Action, MatchConfig, MatchStats, Observation, StepOutcome, ACTION_COUNT, OBSERVATION_SIZE,
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
@@ -111,6 +110,7 @@ impl TransitionBatch {
     /// (seeds 0 to n - 1) at skill 0.50, each served flat and wide.
     #[cfg(feature = "fixtures")]
     pub fn first_serves(run_id: &str, actor_id: &str, n: usize) -> TransitionBatch {
+        use tennis_sim::Match;
         let mut batch = TransitionBatch::new(run_id, actor_id, 0, 0, n);
         for seed in 0..n as u64 {
             let mut state = Match::new(MatchConfig::training(0.5), seed).expect("a valid skill");

@@ -5,6 +5,7 @@
 //! shot until `Match::is_over()`. Nothing here depends on tch, zenoh or tokio.
 
 pub mod action;
+pub mod decisions;
 pub mod oracle;
 pub mod policy;
 pub mod reward;
@@ -16,6 +17,7 @@ pub mod stats;
 pub mod tennis_match;
 
 pub use action::{Action, Phase, ACTION_COUNT, PHASE_COUNT};
+pub use decisions::{DecisionKind, DecisionState, DecisionTally};
 pub use oracle::{
     OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
 };
@@ -27,5 +29,5 @@ pub use shot::{shot_odds, ShotContext, ShotOdds};
 pub use stats::{MatchStats, PointSplit, PointTally};
 pub use tennis_match::{
     BallDepth, ConfigError, Match, MatchConfig, Observation, Position, StepError, StepOutcome,
-    OBSERVATION_SIZE,
+    OBSERVATION_SCALE, OBSERVATION_SIZE,
 };

@@ -6,15 +6,15 @@
 //! match only through the point's outcome, point-by-point maximisation maximises the match win.
 
 use crate::action::{Action, Phase};
+use crate::decisions::{self, DecisionState};
 use crate::policy::Policy;
-use crate::rules::{PRESSURE_POINTS, SET_GAMES, TIEBREAK_POINTS, VERY_LONG_RALLY, WIN_MARGIN};
+use crate::rules::{PRESSURE_POINTS, SET_GAMES, TIEBREAK_POINTS, WIN_MARGIN};
 use crate::score::BestOf;
 use crate::shot::{shot_odds, ShotContext};
 use crate::tennis_match::{Match, Position};
 use serde::{Deserialize, Serialize};
 
-/// Rally lengths 1..=15 have their own odds; from 16 on the odds no longer change.
-const STATIONARY_RALLY: usize = VERY_LONG_RALLY as usize + 1;
+const STATIONARY_RALLY: usize = decisions::STATIONARY_RALLY as usize;
 const RALLY_STATES: usize = STATIONARY_RALLY + 1;
 
 /// How the point's dynamic programme combines the valid actions of a state.
@@ -111,11 +111,6 @@ impl PointModel {
 
     fn solve_pressure(&mut self, pressure: bool) {
         let p = usize::from(pressure);
-        let at_net_after = |action: Action, at_net: bool| match action {
-            Action::ApproachNet => true,
-            Action::DefensiveLob => false,
-            _ => at_net,
-        };
         // The stationary tail (rally length 16 and beyond) by value iteration; it contracts since
         // every shot ends the point with probability at least 0.11.
         let mut tail = [0.0f64; 2];
@@ -155,6 +150,43 @@ impl PointModel {
         self.skill
     }
 
+    /// The value of a decision state in `phase`: the probability of winning the point from it
+    /// (under the model's objective).
+    pub fn state_value(&self, phase: Phase, state: DecisionState) -> f64 {
+        let p = usize::from(state.pressure);
+        match phase {
+            Phase::Serve => self.serve[p].value,
+            Phase::Return => self.ret[p].value,
+            Phase::Rally => {
+                let r = usize::from(state.rally_length).min(STATIONARY_RALLY);
+                self.rally[p][r][usize::from(state.agent_at_net)].value
+            }
+        }
+    }
+
+    /// The probability of winning the point from `state` by playing `action` now and following
+    /// the model's policy afterwards.
+    pub fn action_value(&self, state: DecisionState, action: Action) -> f64 {
+        let p = usize::from(state.pressure);
+        let r = usize::from(state.rally_length).min(STATIONARY_RALLY);
+        let continuation = match action.phase() {
+            Phase::Serve | Phase::Return => self.rally[p][1][0].value,
+            Phase::Rally => {
+                let next = (r + 1).min(STATIONARY_RALLY);
+                self.rally[p][next][usize::from(at_net_after(action, state.agent_at_net))].value
+            }
+        };
+        let context = self.context(state.pressure, r, state.agent_at_net);
+        let odds = shot_odds(action, &context);
+        odds.win + odds.carry_on() * continuation
+    }
+
+    /// The point-win probability `action` gives up in `state` against the best action (the
+    /// exact regret of the decision, for the win-maximising model).
+    pub fn regret(&self, state: DecisionState, action: Action) -> f64 {
+        (self.state_value(action.phase(), state) - self.action_value(state, action)).max(0.0)
+    }
+
     pub fn point_win_probabilities(&self) -> PointWinProbabilities {
         PointWinProbabilities {
             serve: [self.serve[0].value, self.serve[1].value],
@@ -179,6 +211,15 @@ impl PointModel {
                 self.rally[p][r][usize::from(agent_at_net)].action
             }
         }
+    }
+}
+
+/// Where the agent stands after a shot that keeps the rally going.
+fn at_net_after(action: Action, at_net: bool) -> bool {
+    match action {
+        Action::ApproachNet => true,
+        Action::DefensiveLob => false,
+        _ => at_net,
     }
 }
 

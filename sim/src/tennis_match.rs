@@ -2,6 +2,7 @@
 //! `Match::step`, which plays one agent shot with the match's own seeded generator.
 
 use crate::action::{Action, Phase, ACTION_COUNT};
+use crate::decisions::{DecisionState, DecisionTally};
 use crate::reward::{step_reward, RewardMode, ShotResult};
 use crate::rules::*;
 use crate::score::{BestOf, Player, PointEffect, Score};
@@ -14,6 +15,29 @@ use thiserror::Error;
 
 pub const OBSERVATION_SIZE: usize = 18;
 pub type Observation = [f32; OBSERVATION_SIZE];
+
+/// Per feature, a factor that brings the observation to about [0, 1]: points / 4, games / 6,
+/// sets / 2, flags and fatigues as they are, rally length / 8, positions and depth / 2.
+pub const OBSERVATION_SCALE: Observation = [
+    0.25,
+    0.25,
+    1.0 / 6.0,
+    1.0 / 6.0,
+    0.5,
+    0.5,
+    1.0,
+    1.0,
+    1.0,
+    1.0,
+    1.0,
+    1.0,
+    1.0,
+    1.0,
+    0.125,
+    0.5,
+    0.5,
+    0.5,
+];
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MatchConfig {
@@ -119,6 +143,7 @@ pub struct Match {
     opponent_fatigue: f64,
     rng: Xoshiro256PlusPlus,
     stats: MatchStats,
+    decisions: DecisionTally,
 }
 
 impl Match {
@@ -136,6 +161,7 @@ impl Match {
             opponent_fatigue: 0.0,
             rng: Xoshiro256PlusPlus::seed_from_u64(seed),
             stats: MatchStats::default(),
+            decisions: DecisionTally::default(),
         })
     }
 
@@ -153,6 +179,20 @@ impl Match {
 
     pub fn into_stats(self) -> MatchStats {
         self.stats
+    }
+
+    /// Every decision so far, by the state the point model sees and the action taken.
+    pub fn decisions(&self) -> &DecisionTally {
+        &self.decisions
+    }
+
+    /// The state of the next decision as the fatigue-free point model sees it.
+    pub fn decision_state(&self) -> DecisionState {
+        DecisionState::new(
+            self.is_pressure_point(),
+            self.rally_length,
+            self.agent_position == Position::Net,
+        )
     }
 
     pub fn rally_length(&self) -> u16 {
@@ -265,6 +305,8 @@ impl Match {
         };
         let mut terminated = false;
         self.stats.record_action(action);
+        let decision = self.decision_state();
+        self.decisions.record(decision, action);
         match point_winner {
             Some(winner) => {
                 let won = winner == Player::Agent;
