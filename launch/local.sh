@@ -1,18 +1,22 @@
 #!/usr/bin/env bash
-# The main job: the paper's training as the distributed system, on this machine. Bootstraps
-# libtorch, builds in release, then starts the learner (listening on 127.0.0.1), the evaluator and
-# the actors (connecting to it), runs the paper's 1500-match curriculum, and stops every process
-# it started when training ends or on Ctrl-C. Everything runs on two cores.
+# The main job: a training run as the distributed system, on this machine. Bootstraps libtorch,
+# builds in release, then starts the learner (listening on 127.0.0.1), the evaluator and the
+# actors (connecting to it), trains the preset (the paper's 1500-match curriculum by default, or
+# the strategy recipe), and stops every process it started when training ends or on Ctrl-C.
+# Everything runs on two cores.
 #
-#   launch/local.sh [--actors N] [--matches N] [--run-id ID] [--resume] [--port P] [--quick]
+#   launch/local.sh [--preset paper|strategy] [--seed S] [--actors N] [--matches N] [--run-id ID]
+#                   [--resume] [--port P] [--quick]
 #
-# --quick: 60 matches and small sweeps, a few minutes. Results: runs/<run-id>/ (eval-report.md,
+# --quick: 60 matches and small sweeps, about half a minute. Results: runs/<run-id>/ (eval-report.md,
 # eval.jsonl, train.jsonl, TensorBoard files, checkpoints, and each process's log under logs/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 actors=2
-matches=1500
+matches=()
+preset=paper
+seed=0
 run_id=""
 resume=""
 port=7447
@@ -21,16 +25,18 @@ every_updates=50000
 while [ $# -gt 0 ]; do
   case "$1" in
     --actors) actors="$2"; shift 2 ;;
-    --matches) matches="$2"; shift 2 ;;
+    --matches) matches=(--matches "$2"); shift 2 ;;
+    --preset) preset="$2"; shift 2 ;;
+    --seed) seed="$2"; shift 2 ;;
     --run-id) run_id="$2"; shift 2 ;;
     --resume) resume="--resume"; shift ;;
     --port) port="$2"; shift 2 ;;
-    --quick) matches=60; eval_matches=50; every_updates=10000; shift ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    --quick) matches=(--matches 60); eval_matches=50; every_updates=10000; shift ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
-[ -n "$run_id" ] || run_id="distributed-$(date -u +%Y%m%dT%H%M%SZ)"
+[ -n "$run_id" ] || run_id="distributed-$preset-seed$seed-$(date -u +%Y%m%dT%H%M%SZ)"
 if [ -n "$resume" ] && [ ! -d "runs/$run_id" ]; then
   echo "--resume needs the --run-id of an existing run under runs/" >&2
   exit 2
@@ -58,8 +64,8 @@ trap stop_all EXIT
 trap 'echo "interrupted: stopping every process"; exit 130' INT TERM
 
 started=$(date +%s)
-"${cores[@]}" "$bin/tennis-learner" run --run-id "$run_id" --matches "$matches" --listen "$endpoint" \
-  $resume 2> "$logs/learner.log" &
+"${cores[@]}" "$bin/tennis-learner" run --run-id "$run_id" --preset "$preset" --seed "$seed" \
+  "${matches[@]}" --listen "$endpoint" $resume 2> "$logs/learner.log" &
 learner=$!
 pids+=("$learner")
 "${cores[@]}" "$bin/tennis-evaluator" watch --run-id "$run_id" --connect "$endpoint" \
@@ -68,7 +74,7 @@ evaluator=$!
 pids+=("$evaluator")
 actor_pids=()
 for i in $(seq 1 "$actors"); do
-  "${cores[@]}" "$bin/tennis-actor" --run-id "$run_id" --actor-id "actor-$i" --seed "$i" \
+  "${cores[@]}" "$bin/tennis-actor" --run-id "$run_id" --actor-id "actor-$i" --seed "$((seed * 1000 + i))" \
     --connect "$endpoint" 2> "$logs/actor-$i.log" &
   actor_pids+=("$!")
   pids+=("$!")

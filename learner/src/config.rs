@@ -15,6 +15,8 @@ use tennis_sim::{BestOf, MatchConfig, RewardMode};
 pub enum TargetSync {
     /// A hard copy every this many finished matches (the paper: 5).
     EveryMatches(u64),
+    /// A hard copy every this many gradient steps.
+    EveryUpdates(u64),
     /// After every gradient step, target += tau (online - target) (Polyak averaging).
     Polyak(f64),
 }
@@ -22,12 +24,17 @@ pub enum TargetSync {
 impl std::str::FromStr for TargetSync {
     type Err = String;
     fn from_str(s: &str) -> Result<TargetSync, String> {
-        let bad = || format!("unknown target sync {s:?} (matches:<n> or polyak:<tau>)");
+        let bad =
+            || format!("unknown target sync {s:?} (matches:<n>, updates:<n> or polyak:<tau>)");
         let (kind, value) = s.split_once(':').ok_or_else(bad)?;
         match kind {
             "matches" => match value.parse::<u64>() {
                 Ok(n) if n > 0 => Ok(TargetSync::EveryMatches(n)),
                 _ => Err(format!("target sync every {value:?} matches: a whole number >= 1")),
+            },
+            "updates" => match value.parse::<u64>() {
+                Ok(n) if n > 0 => Ok(TargetSync::EveryUpdates(n)),
+                _ => Err(format!("target sync every {value:?} updates: a whole number >= 1")),
             },
             "polyak" => match value.parse::<f64>() {
                 Ok(tau) if tau > 0.0 && tau <= 1.0 => Ok(TargetSync::Polyak(tau)),
@@ -42,6 +49,7 @@ impl std::fmt::Display for TargetSync {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             TargetSync::EveryMatches(n) => write!(f, "matches:{n}"),
+            TargetSync::EveryUpdates(n) => write!(f, "updates:{n}"),
             TargetSync::Polyak(tau) => write!(f, "polyak:{tau}"),
         }
     }
@@ -181,7 +189,8 @@ mod tests {
     fn target_sync_parses_and_refuses() {
         assert_eq!("matches:5".parse::<TargetSync>(), Ok(TargetSync::EveryMatches(5)));
         assert_eq!("polyak:0.01".parse::<TargetSync>(), Ok(TargetSync::Polyak(0.01)));
-        for bad in ["matches:0", "polyak:0", "polyak:2", "hard", "matches:x"] {
+        assert_eq!("updates:2000".parse::<TargetSync>(), Ok(TargetSync::EveryUpdates(2000)));
+        for bad in ["matches:0", "updates:0", "polyak:0", "polyak:2", "hard", "matches:x"] {
             assert!(bad.parse::<TargetSync>().is_err(), "{bad}");
         }
         let sync = TargetSync::Polyak(0.005);

@@ -261,8 +261,12 @@ impl Learner {
         let horizon = self.config.horizon;
         self.replay.sample_into(self.config.batch_size, horizon, sampling, &mut self.batch);
         let loss = self.trainer.update(&self.batch.to_tensors(Device::Cpu)).loss;
-        if let TargetSync::Polyak(tau) = self.config.target_sync {
-            self.trainer.soft_update_target(tau);
+        match self.config.target_sync {
+            TargetSync::Polyak(tau) => self.trainer.soft_update_target(tau),
+            TargetSync::EveryUpdates(every) if self.updates().is_multiple_of(every) => {
+                self.trainer.sync_target()
+            }
+            _ => {}
         }
         self.loss_since_match.0 += loss;
         self.loss_since_match.1 += 1;

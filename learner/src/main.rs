@@ -98,7 +98,8 @@ struct TrainArgs {
     /// Transitions in the buffer before training starts.
     #[arg(long)]
     learning_starts: Option<usize>,
-    /// Target network: matches:<n> (a hard copy every n matches) or polyak:<tau> (every update).
+    /// Target network: matches:<n> or updates:<n> (a hard copy every n matches or gradient
+    /// steps), or polyak:<tau> (a soft update after every step).
     #[arg(long)]
     target_sync: Option<TargetSync>,
     /// Exploration rate of the first match.
