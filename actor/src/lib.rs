@@ -6,6 +6,6 @@ pub mod lockstep;
 pub mod service;
 pub mod weights;
 
-pub use lockstep::{FinishedMatch, Lockstep, PlaySchedule};
+pub use lockstep::{FinishedMatch, Lockstep, PlaySchedule, MAX_LOCKSTEP};
 pub use service::{ActorOptions, ActorReport, ActorService};
 pub use weights::{network_from_snapshot, WeightClient};

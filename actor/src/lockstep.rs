@@ -11,6 +11,9 @@ use tennis_dqn::{epsilon_greedy_rows, ActionMask, QNetwork};
 use tennis_protocol::TransitionBatch;
 use tennis_sim::{Match, MatchConfig, MatchStats, Observation, Stream, OBSERVATION_SIZE};
 
+/// The most matches an actor plays side by side (each is one stream of its transitions).
+pub const MAX_LOCKSTEP: usize = 256;
+
 /// What to play next: the matches to start (the curriculum's skill and the run's rules), the
 /// exploration rate, and the version of the weights it came with.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,7 +60,10 @@ impl Lockstep {
         seed: u64,
         first_match: u64,
     ) -> anyhow::Result<Lockstep> {
-        anyhow::ensure!(matches > 0, "an actor plays at least one match at a time");
+        anyhow::ensure!(
+            (1..=MAX_LOCKSTEP).contains(&matches),
+            "an actor plays 1 to {MAX_LOCKSTEP} matches at a time, not {matches}"
+        );
         schedule.match_config.validate()?;
         Ok(Lockstep {
             schedule,
@@ -125,13 +131,22 @@ impl Lockstep {
             epsilon,
             &mut self.explore,
         );
-        for (place, action) in self.slots.iter_mut().zip(actions) {
+        for (stream, (place, action)) in self.slots.iter_mut().zip(actions).enumerate() {
             let slot = place.as_mut().expect("every slot holds a match");
             let outcome = slot.state.step(action)?;
             let next_observation = slot.state.observation();
             let next_mask = slot.state.action_mask();
             let reward = outcome.reward as f32;
-            batch.push(&slot.observation, action, reward, &next_observation, &next_mask, &outcome);
+            let stream = u8::try_from(stream).expect("at most MAX_LOCKSTEP matches");
+            batch.push(
+                stream,
+                &slot.observation,
+                action,
+                reward,
+                &next_observation,
+                &next_mask,
+                &outcome,
+            );
             slot.observation = next_observation;
             self.steps += 1;
             if slot.state.is_over() {

@@ -18,9 +18,9 @@ struct Cli {
     /// Mixed with the actor id, so actors with the same seed play different matches.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Matches played side by side, one batched forward pass per step.
-    #[arg(long, default_value_t = 16)]
-    lockstep: usize,
+    /// Matches played side by side, one batched forward pass per step (1 to 256).
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u16).range(1..=256))]
+    lockstep: u16,
     /// Transitions per published batch.
     #[arg(long, default_value_t = 256)]
     batch: usize,
@@ -58,7 +58,7 @@ fn main() -> anyhow::Result<()> {
         run_id: cli.run_id,
         seed: derive_seed(&[cli.seed, id_hash(&actor_id)]),
         actor_id,
-        lockstep: cli.lockstep,
+        lockstep: usize::from(cli.lockstep),
         batch_transitions: cli.batch.max(1),
         flush_every: Duration::from_millis(cli.flush_ms),
         fixed_skill: cli.skill,

@@ -24,7 +24,7 @@ fn random_batch(seed: usize) -> HostBatch {
             value(row) - 1.0,
             &next,
             &Phase::ALL[(row + 1) % 3].mask(),
-            row % 50 == 0,
+            if row % 50 == 0 { 0.0 } else { 0.99 },
         );
     }
     batch

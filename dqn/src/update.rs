@@ -70,6 +70,8 @@ pub enum NextActions {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct UpdateConfig {
     pub algorithm: Algorithm,
+    /// The discount: a k-step transition's next value counts gamma^k (the replay buffer gives
+    /// each transition its factor).
     pub gamma: f64,
     pub adam: AdamConfig,
     pub max_grad_norm: f64,
@@ -138,8 +140,9 @@ pub struct Batch {
     pub rewards: Tensor,
     pub next_observations: Tensor,
     pub next_masks: Tensor,
-    /// 1 where the transition ended the match by the rules, else 0 (truncation is not terminal).
-    pub terminated: Tensor,
+    /// The factor on the next state's value in the target: gamma^k for a k-step transition, 0
+    /// where the transition ends its episode (truncation does not: it is bootstrapped).
+    pub discounts: Tensor,
 }
 
 /// A batch as host arrays, rows in order (what the replay buffer fills without allocating).
@@ -150,7 +153,7 @@ pub struct HostBatch {
     pub rewards: Vec<f32>,
     pub next_observations: Vec<f32>,
     pub next_masks: Vec<bool>,
-    pub terminated: Vec<f32>,
+    pub discounts: Vec<f32>,
 }
 
 impl HostBatch {
@@ -161,7 +164,7 @@ impl HostBatch {
             rewards: Vec::with_capacity(rows),
             next_observations: Vec::with_capacity(rows * OBSERVATION_SIZE),
             next_masks: Vec::with_capacity(rows * ACTION_COUNT),
-            terminated: Vec::with_capacity(rows),
+            discounts: Vec::with_capacity(rows),
         }
     }
 
@@ -171,7 +174,7 @@ impl HostBatch {
         self.rewards.clear();
         self.next_observations.clear();
         self.next_masks.clear();
-        self.terminated.clear();
+        self.discounts.clear();
     }
 
     pub fn len(&self) -> usize {
@@ -189,14 +192,14 @@ impl HostBatch {
         reward: f32,
         next_observation: &[f32],
         next_mask: &ActionMask,
-        terminated: bool,
+        discount: f32,
     ) {
         self.observations.extend_from_slice(observation);
         self.actions.push(action as i64);
         self.rewards.push(reward);
         self.next_observations.extend_from_slice(next_observation);
         self.next_masks.extend_from_slice(next_mask);
-        self.terminated.push(if terminated { 1.0 } else { 0.0 });
+        self.discounts.push(discount);
     }
 
     pub fn to_tensors(&self, device: Device) -> Batch {
@@ -216,7 +219,7 @@ impl HostBatch {
                 .view([rows, ACTION_COUNT as i64])
                 .to_kind(Kind::Bool)
                 .to_device(device),
-            terminated: Tensor::from_slice(&self.terminated).to_device(device),
+            discounts: Tensor::from_slice(&self.discounts).to_device(device),
         }
     }
 }
@@ -346,7 +349,7 @@ impl Trainer {
     /// its gradient by the network's own backward pass, clip, Adam.
     pub fn update(&mut self, batch: &Batch) -> UpdateStats {
         tch::no_grad(|| {
-            let bootstrap = self.next_values(batch) * (1.0 - &batch.terminated) * self.config.gamma;
+            let bootstrap = self.next_values(batch) * &batch.discounts;
             let mut targets = &batch.rewards + bootstrap;
             let alpha = self.config.advantage_learning;
             if alpha > 0.0 {
@@ -392,7 +395,7 @@ mod tests {
                 (row % 5) as f32 - 1.5,
                 &next,
                 &Phase::ALL[(row + 1) % 3].mask(),
-                row % 9 == 0,
+                if row % 9 == 0 { 0.0 } else { 0.99 },
             );
         }
         host
@@ -400,10 +403,8 @@ mod tests {
 
     /// The same update written with autograd and libtorch's optimiser pieces, for comparison.
     fn reference_update(trainer: &Trainer, batch: &Batch) -> (f64, Tensor) {
-        let targets = tch::no_grad(|| {
-            &batch.rewards
-                + trainer.next_values(batch) * (1.0 - &batch.terminated) * trainer.config.gamma
-        });
+        let targets =
+            tch::no_grad(|| &batch.rewards + trainer.next_values(batch) * &batch.discounts);
         let parameters = trainer.online.parameters().detach().copy().set_requires_grad(true);
         let q = reference_forward(&trainer.online, &parameters, &batch.observations);
         let predicted = q.gather(1, &batch.actions.unsqueeze(1), false).squeeze_dim(1);
@@ -445,15 +446,35 @@ mod tests {
     }
 
     #[test]
-    fn terminal_transitions_are_not_bootstrapped_but_truncated_ones_are() {
-        let trainer = Trainer::new(UpdateConfig::default(), 5, Device::Cpu);
-        let mut host = batch(2);
-        host.terminated = vec![1.0, 0.0];
+    fn the_target_discounts_the_next_value_by_the_transitions_own_factor() {
+        let mut trainer = Trainer::new(UpdateConfig::default(), 5, Device::Cpu);
+        let mut host = batch(3);
+        host.discounts = vec![0.0, 0.99, 0.5];
         let tensors = host.to_tensors(Device::Cpu);
-        let bootstrap: Tensor =
-            tch::no_grad(|| trainer.next_values(&tensors) * (1.0 - &tensors.terminated));
-        assert_eq!(bootstrap.double_value(&[0]), 0.0);
-        assert_ne!(bootstrap.double_value(&[1]), 0.0);
+        let next = tch::no_grad(|| trainer.next_values(&tensors));
+        let (reference_loss, _) = reference_update(&trainer, &tensors);
+        let targets: Vec<f64> = (0..3)
+            .map(|i| {
+                f64::from(host.rewards[i])
+                    + next.double_value(&[i as i64]) * f64::from(host.discounts[i])
+            })
+            .collect();
+        assert_eq!(targets[0], f64::from(host.rewards[0]), "a done transition is not bootstrapped");
+        assert!(next.double_value(&[1]) != 0.0 && next.double_value(&[2]) != 0.0);
+        let q = tch::no_grad(|| trainer.online.forward(&tensors.observations));
+        let loss: f64 = (0..3)
+            .map(|i| {
+                let d = (q.double_value(&[i as i64, host.actions[i]]) - targets[i]).abs();
+                if d < 1.0 {
+                    0.5 * d * d
+                } else {
+                    d - 0.5
+                }
+            })
+            .sum::<f64>()
+            / 3.0;
+        assert!((reference_loss - loss).abs() < 1e-5, "{reference_loss} vs {loss}");
+        assert!((trainer.update(&tensors).loss - loss).abs() < 1e-5);
     }
 
     #[test]

@@ -9,7 +9,7 @@ use tennis_learner::{Horizon, ReplayBuffer};
 use tennis_protocol::TransitionBatch;
 
 fn main() {
-    let mut buffer = ReplayBuffer::new(20_000);
+    let mut buffer = ReplayBuffer::new(20_000, Horizon::Match, 0.99);
     let batch = TransitionBatch::first_serves("bench", "bench", 20_000);
     for i in 0..batch.len() {
         buffer.push(&batch, i);
@@ -19,7 +19,7 @@ fn main() {
     let rounds = 20_000;
     let started = Instant::now();
     for _ in 0..rounds {
-        buffer.sample_into(128, Horizon::Match, &mut rng, &mut batch);
+        buffer.sample_into(128, &mut rng, &mut batch);
     }
     let sample = started.elapsed().as_secs_f64() * 1e6 / rounds as f64;
     let started = Instant::now();

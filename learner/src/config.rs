@@ -76,6 +76,8 @@ pub struct TrainConfig {
     pub reward_mode: RewardMode,
     /// Where bootstrapping stops: the end of the match, or the end of every point.
     pub horizon: Horizon,
+    /// Shots per transition (n-step returns, cut at the horizon; the paper: 1).
+    pub n_step: usize,
     pub best_of: BestOf,
     pub fatigue: bool,
 }
@@ -105,6 +107,7 @@ impl Preset {
             update: UpdateConfig::default(),
             reward_mode: RewardMode::Paper,
             horizon: Horizon::Match,
+            n_step: 1,
             best_of: BestOf::Three,
             fatigue: true,
         };
@@ -146,6 +149,9 @@ impl TrainConfig {
     }
 
     pub fn validate(&self) -> Result<(), String> {
+        if !(1..=255).contains(&self.n_step) {
+            return Err(format!("n-step returns of {} shots: 1 to 255", self.n_step));
+        }
         if self.matches == 0 {
             return Err("a run trains at least one match".into());
         }

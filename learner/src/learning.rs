@@ -5,6 +5,7 @@
 //! scalars and, when due, a checkpoint that saves and restores all of the above.
 
 use crate::config::{TargetSync, TrainConfig};
+use crate::n_step::NStep;
 use crate::replay::ReplayBuffer;
 use crate::run_files::{MatchRecord, RunFiles};
 use anyhow::Context;
@@ -55,6 +56,7 @@ pub struct Learner {
     checkpoint_every: u64,
     trainer: Trainer,
     replay: ReplayBuffer,
+    n_step: NStep,
     batch: HostBatch,
     matches: u64,
     global_steps: u64,
@@ -82,7 +84,8 @@ impl Learner {
         Ok(Learner {
             run_id: run_id.to_string(),
             trainer: Trainer::new(config.update, network_seed, Device::Cpu),
-            replay: ReplayBuffer::new(config.replay_capacity),
+            replay: ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma),
+            n_step: NStep::new(config.n_step, config.update.gamma, config.horizon),
             batch: HostBatch::with_capacity(config.batch_size),
             config,
             files,
@@ -232,13 +235,15 @@ impl Learner {
             / self.recent_wins.len().max(1) as f64
     }
 
-    /// Stores a (validated) batch's transitions; once the buffer holds `learning_starts`, each
-    /// one owes `updates_per_transition` gradient steps.
+    /// Takes in a (validated) batch (its transitions reach the buffer as n-step transitions);
+    /// once the buffer holds `learning_starts`, each transition in it owes
+    /// `updates_per_transition` gradient steps.
     pub fn insert(&mut self, batch: &TransitionBatch) {
-        for i in 0..batch.len() {
-            self.replay.push(batch, i);
-            self.global_steps += 1;
-            if self.can_update() {
+        self.global_steps += batch.len() as u64;
+        let before = self.replay.len();
+        let inserted = self.n_step.take(batch, &mut self.replay);
+        for k in 1..=inserted {
+            if (before + k).min(self.replay.capacity()) >= self.config.learning_starts {
                 self.updates_owed += self.config.updates_per_transition;
             }
         }
@@ -258,8 +263,7 @@ impl Learner {
     /// returns the TD loss.
     pub fn update(&mut self, sampling: &mut impl Rng) -> f64 {
         self.updates_owed = (self.updates_owed - 1.0).max(0.0);
-        let horizon = self.config.horizon;
-        self.replay.sample_into(self.config.batch_size, horizon, sampling, &mut self.batch);
+        self.replay.sample_into(self.config.batch_size, sampling, &mut self.batch);
         let loss = self.trainer.update(&self.batch.to_tensors(Device::Cpu)).loss;
         match self.config.target_sync {
             TargetSync::Polyak(tau) => self.trainer.soft_update_target(tau),

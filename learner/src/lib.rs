@@ -5,6 +5,7 @@
 pub mod config;
 pub mod learning;
 pub mod local;
+pub mod n_step;
 pub mod rate_limiter;
 pub mod replay;
 pub mod run_files;

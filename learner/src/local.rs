@@ -62,6 +62,7 @@ impl LocalRun {
         let mut finished = Vec::with_capacity(1);
         while finished.is_empty() {
             self.batch.clear();
+            self.batch.sequence += 1;
             self.actor.step(learner.trainer().online(), &mut self.batch, &mut finished)?;
             learner.insert(&self.batch);
             while learner.owes_update() {

@@ -85,6 +85,9 @@ struct TrainArgs {
     /// Discount factor.
     #[arg(long)]
     gamma: Option<f64>,
+    /// Shots per transition: n-step returns, cut at the horizon (1 to 255).
+    #[arg(long)]
+    n_step: Option<usize>,
     /// Advantage-learning coefficient in [0, 1) (0: off).
     #[arg(long)]
     advantage_learning: Option<f64>,
@@ -169,6 +172,7 @@ impl TrainArgs {
         set(&mut c.reward_mode, &self.reward);
         set(&mut c.horizon, &self.horizon);
         set(&mut c.update.gamma, &self.gamma);
+        set(&mut c.n_step, &self.n_step);
         set(&mut c.update.advantage_learning, &self.advantage_learning);
         set(&mut c.update.adam.learning_rate, &self.lr);
         set(&mut c.update.scaled_inputs, &self.scaled_inputs);

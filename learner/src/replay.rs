@@ -1,6 +1,8 @@
-//! The replay buffer: a ring of transitions held as the wire's columns (`TransitionBatch`), taken in
-//! a batch at a time, sampled uniformly into a reused host batch without per-sample allocation,
-//! and saved into checkpoints as the same columns, oldest first.
+//! The replay buffer: a ring of transitions held as the wire's columns (`TransitionBatch`), plus
+//! how many shots each spans (a k-step transition's reward is the discounted sum of k rewards);
+//! sampled uniformly into a reused host batch without per-sample allocation, each row with its
+//! discount (gamma^k, or 0 where it ends the horizon); saved into checkpoints as the same columns,
+//! oldest first.
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -23,6 +25,9 @@ pub enum Horizon {
 #[derive(Debug)]
 pub struct ReplayBuffer {
     capacity: usize,
+    horizon: Horizon,
+    /// gamma^k for k = 0..=255.
+    discount_by_steps: Vec<f32>,
     len: usize,
     next: usize,
     observations: Vec<f32>,
@@ -32,6 +37,7 @@ pub struct ReplayBuffer {
     next_masks: Vec<bool>,
     terminated: Vec<bool>,
     point_over: Vec<bool>,
+    steps: Vec<u8>,
 }
 
 fn rows<T>(column: &[T], width: usize, i: usize) -> &[T] {
@@ -39,10 +45,12 @@ fn rows<T>(column: &[T], width: usize, i: usize) -> &[T] {
 }
 
 impl ReplayBuffer {
-    pub fn new(capacity: usize) -> ReplayBuffer {
+    pub fn new(capacity: usize, horizon: Horizon, gamma: f64) -> ReplayBuffer {
         assert!(capacity > 0, "a replay buffer holds at least one transition");
         ReplayBuffer {
             capacity,
+            horizon,
+            discount_by_steps: (0..=u8::MAX).map(|k| gamma.powi(i32::from(k)) as f32).collect(),
             len: 0,
             next: 0,
             observations: vec![0.0; capacity * OBSERVATION_SIZE],
@@ -52,6 +60,7 @@ impl ReplayBuffer {
             next_masks: vec![false; capacity * ACTION_COUNT],
             terminated: vec![false; capacity],
             point_over: vec![false; capacity],
+            steps: vec![1; capacity],
         }
     }
 
@@ -69,48 +78,58 @@ impl ReplayBuffer {
 
     /// Inserts row `i` of a (validated) batch, overwriting the oldest transition once full.
     pub fn push(&mut self, batch: &TransitionBatch, i: usize) {
+        self.push_span(batch, i, i, batch.rewards.0[i], 1);
+    }
+
+    /// Inserts the transition from rows `first` to `last` of one stream of `batch`: the first's
+    /// state and action, `reward` for the shots between, the last's next state and flags.
+    pub fn push_span(
+        &mut self,
+        batch: &TransitionBatch,
+        first: usize,
+        last: usize,
+        reward: f32,
+        steps: u8,
+    ) {
         let at = self.next;
         let (obs, act) = (OBSERVATION_SIZE, ACTION_COUNT);
         self.observations[at * obs..(at + 1) * obs].copy_from_slice(rows(
             &batch.observations.0,
             obs,
-            i,
+            first,
         ));
         self.next_observations[at * obs..(at + 1) * obs].copy_from_slice(rows(
             &batch.next_observations.0,
             obs,
-            i,
+            last,
         ));
-        self.next_masks[at * act..(at + 1) * act].copy_from_slice(&batch.next_mask(i));
-        self.actions[at] = batch.actions.0[i];
-        self.rewards[at] = batch.rewards.0[i];
-        self.terminated[at] = batch.terminated.0[i] == 1;
-        self.point_over[at] = batch.point_over.0[i] == 1;
+        self.next_masks[at * act..(at + 1) * act].copy_from_slice(&batch.next_mask(last));
+        self.actions[at] = batch.actions.0[first];
+        self.rewards[at] = reward;
+        self.terminated[at] = batch.terminated.0[last] == 1;
+        self.point_over[at] = batch.point_over.0[last] == 1;
+        self.steps[at] = steps;
         self.next = (self.next + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
     }
 
     /// Fills `batch` with `count` transitions drawn uniformly with replacement; a transition is
-    /// done (not bootstrapped) when it ends the `horizon`.
-    pub fn sample_into(
-        &self,
-        count: usize,
-        horizon: Horizon,
-        rng: &mut impl Rng,
-        batch: &mut HostBatch,
-    ) {
+    /// done (not bootstrapped) when it ends the buffer's horizon.
+    pub fn sample_into(&self, count: usize, rng: &mut impl Rng, batch: &mut HostBatch) {
         assert!(self.len > 0, "sampling an empty replay buffer");
         batch.clear();
         for _ in 0..count {
             let i = rng.random_range(0..self.len);
-            let done = self.terminated[i] || (horizon == Horizon::Point && self.point_over[i]);
+            let done = self.terminated[i] || (self.horizon == Horizon::Point && self.point_over[i]);
+            let discount =
+                if done { 0.0 } else { self.discount_by_steps[usize::from(self.steps[i])] };
             batch.push(
                 rows(&self.observations, OBSERVATION_SIZE, i),
                 usize::from(self.actions[i]),
                 self.rewards[i],
                 rows(&self.next_observations, OBSERVATION_SIZE, i),
                 rows(&self.next_masks, ACTION_COUNT, i).try_into().expect("ten flags"),
-                done,
+                discount,
             );
         }
     }
@@ -149,6 +168,10 @@ impl ReplayBuffer {
             ("replay.next_masks".into(), Tensor::from_slice(&masks).view([n, ACTION_COUNT as i64])),
             ("replay.terminated".into(), flags(&self.terminated)),
             ("replay.point_over".into(), flags(&self.point_over)),
+            (
+                "replay.steps".into(),
+                Tensor::from_slice(&order.iter().map(|&i| self.steps[i]).collect::<Vec<_>>()),
+            ),
         ]
     }
 
@@ -167,6 +190,7 @@ impl ReplayBuffer {
         let rewards = floats("replay.rewards")?;
         let terminated = bytes("replay.terminated")?;
         let point_over = bytes("replay.point_over")?;
+        let steps = bytes("replay.steps")?;
         let masks = bytes("replay.next_masks")?;
         let actions = Vec::<i64>::try_from(get("replay.actions")?).map_err(|e| e.to_string())?;
         let n = actions.len();
@@ -176,15 +200,20 @@ impl ReplayBuffer {
             || rewards.len() != n
             || terminated.len() != n
             || point_over.len() != n
+            || steps.len() != n
         {
             return Err("replay tensors disagree in length".into());
         }
         if actions.iter().any(|&a| !(0..ACTION_COUNT as i64).contains(&a)) {
             return Err("replay action out of range".into());
         }
+        if steps.contains(&0) {
+            return Err("a replay transition spans no shot".into());
+        }
         let kept = n.min(self.capacity);
         let skip = n - kept;
-        *self = ReplayBuffer::new(self.capacity);
+        self.len = 0;
+        self.next = 0;
         let (obs, act) = (OBSERVATION_SIZE, ACTION_COUNT);
         self.observations[..kept * obs].copy_from_slice(&observations[skip * obs..]);
         self.next_observations[..kept * obs].copy_from_slice(&next_observations[skip * obs..]);
@@ -196,6 +225,7 @@ impl ReplayBuffer {
             self.rewards[k] = rewards[skip + k];
             self.terminated[k] = terminated[skip + k] != 0;
             self.point_over[k] = point_over[skip + k] != 0;
+            self.steps[k] = steps[skip + k];
         }
         self.len = kept;
         self.next = kept % self.capacity;
@@ -221,6 +251,7 @@ mod tests {
                 truncated: false,
             };
             batch.push(
+                0,
                 &[k as f32; OBSERVATION_SIZE],
                 Action::ALL[k as usize % ACTION_COUNT],
                 k as f32 * 0.5,
@@ -246,7 +277,7 @@ mod tests {
 
     #[test]
     fn ring_overwrites_the_oldest() {
-        let mut buffer = ReplayBuffer::new(5);
+        let mut buffer = ReplayBuffer::new(5, Horizon::Match, 0.99);
         fill(&mut buffer, 0..8);
         assert_eq!(buffer.len(), 5);
         assert_eq!(buffer.observations[0], 5.0, "slot 0 was overwritten by transition 5");
@@ -255,14 +286,14 @@ mod tests {
 
     #[test]
     fn samples_are_whole_transitions_and_uniform() {
-        let mut buffer = ReplayBuffer::new(100);
-        fill(&mut buffer, 0..50);
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
         let mut host = HostBatch::with_capacity(128);
         let mut counts = [0u32; 50];
         for horizon in [Horizon::Match, Horizon::Point] {
+            let mut buffer = ReplayBuffer::new(100, horizon, 0.5);
+            fill(&mut buffer, 0..50);
             for _ in 0..100 {
-                buffer.sample_into(128, horizon, &mut rng, &mut host);
+                buffer.sample_into(128, &mut rng, &mut host);
                 assert_eq!(host.len(), 128);
                 for row in 0..128 {
                     let k = host.observations[row * OBSERVATION_SIZE] as u32;
@@ -275,7 +306,8 @@ mod tests {
                     );
                     let done =
                         k.is_multiple_of(7) || (horizon == Horizon::Point && k.is_multiple_of(3));
-                    assert_eq!(host.terminated[row] == 1.0, done, "transition {k}, {horizon:?}");
+                    let discount = if done { 0.0 } else { 0.5 };
+                    assert_eq!(host.discounts[row], discount, "transition {k}, {horizon:?}");
                     counts[k as usize] += 1;
                 }
             }
@@ -288,10 +320,10 @@ mod tests {
 
     #[test]
     fn tensors_round_trip_in_age_order() {
-        let mut buffer = ReplayBuffer::new(6);
+        let mut buffer = ReplayBuffer::new(6, Horizon::Match, 0.99);
         fill(&mut buffer, 0..9);
         let tensors: HashMap<String, Tensor> = buffer.to_tensors().into_iter().collect();
-        let mut restored = ReplayBuffer::new(6);
+        let mut restored = ReplayBuffer::new(6, Horizon::Match, 0.99);
         restored.restore(&tensors).unwrap();
         assert_eq!(restored.len(), 6);
         assert_eq!(held(&restored), held(&buffer));
@@ -303,7 +335,7 @@ mod tests {
         fill(&mut restored, 100..101);
         assert_eq!(held(&restored)[5], 100.0, "the newest goes last");
         assert_eq!(held(&restored)[0], 4.0, "the oldest went first");
-        let mut smaller = ReplayBuffer::new(4);
+        let mut smaller = ReplayBuffer::new(4, Horizon::Match, 0.99);
         smaller.restore(&tensors).unwrap();
         assert_eq!(held(&smaller), vec![5.0, 6.0, 7.0, 8.0], "a smaller buffer keeps the newest");
     }

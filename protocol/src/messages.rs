@@ -50,6 +50,9 @@ pub struct TransitionBatch {
     pub truncated: ByteBlock,
     /// `n` flags (0 or 1): the shot ended a point.
     pub point_over: ByteBlock,
+    /// `n` stream ids: which of the actor's matches played side by side the transition belongs
+    /// to (consecutive transitions of one stream are consecutive shots, until a match ends).
+    pub streams: ByteBlock,
 }
 
 /// Packs a valid-action mask into 16 bits.
@@ -83,12 +86,15 @@ impl TransitionBatch {
             terminated: ByteBlock(Vec::with_capacity(capacity)),
             truncated: ByteBlock(Vec::with_capacity(capacity)),
             point_over: ByteBlock(Vec::with_capacity(capacity)),
+            streams: ByteBlock(Vec::with_capacity(capacity)),
         }
     }
 
-    /// Appends one transition.
+    /// Appends one transition of stream `stream`.
+    #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
+        stream: u8,
         observation: &Observation,
         action: Action,
         reward: f32,
@@ -104,6 +110,7 @@ impl TransitionBatch {
         self.terminated.0.push(u8::from(outcome.terminated));
         self.truncated.0.push(u8::from(outcome.truncated));
         self.point_over.0.push(u8::from(outcome.point_winner.is_some()));
+        self.streams.0.push(stream);
     }
 
     /// A real batch for tests and benchmarks (feature `fixtures`): the first serve of `n` matches
@@ -119,6 +126,7 @@ impl TransitionBatch {
             let reward = outcome.reward as f32;
             let next = state.observation();
             batch.push(
+                (seed % 256) as u8,
                 &observation,
                 Action::ServeFlatWide,
                 reward,
@@ -141,8 +149,45 @@ impl TransitionBatch {
             &mut self.terminated,
             &mut self.truncated,
             &mut self.point_over,
+            &mut self.streams,
         ] {
             block.0.clear();
+        }
+    }
+
+    /// Appends a copy of transition `i` of `other`.
+    pub fn push_row_of(&mut self, other: &TransitionBatch, i: usize) {
+        let rows = i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE;
+        self.observations.0.extend_from_slice(&other.observations.0[rows.clone()]);
+        self.next_observations.0.extend_from_slice(&other.next_observations.0[rows]);
+        self.rewards.0.push(other.rewards.0[i]);
+        self.next_masks.0.extend_from_slice(&other.next_masks.0[2 * i..2 * i + 2]);
+        for (mine, theirs) in [
+            (&mut self.actions, &other.actions),
+            (&mut self.terminated, &other.terminated),
+            (&mut self.truncated, &other.truncated),
+            (&mut self.point_over, &other.point_over),
+            (&mut self.streams, &other.streams),
+        ] {
+            mine.0.push(theirs.0[i]);
+        }
+    }
+
+    /// Drops the first `count` transitions.
+    pub fn drop_front(&mut self, count: usize) {
+        let count = count.min(self.len());
+        self.observations.0.drain(..count * OBSERVATION_SIZE);
+        self.next_observations.0.drain(..count * OBSERVATION_SIZE);
+        self.rewards.0.drain(..count);
+        self.next_masks.0.drain(..2 * count);
+        for block in [
+            &mut self.actions,
+            &mut self.terminated,
+            &mut self.truncated,
+            &mut self.point_over,
+            &mut self.streams,
+        ] {
+            block.0.drain(..count);
         }
     }
 

@@ -21,6 +21,7 @@ fn real_batch(steps: usize, seed: u64) -> TransitionBatch {
         let action = policy.select_action(&state);
         let outcome = state.step(action).unwrap();
         batch.push(
+            0,
             &observation,
             action,
             outcome.reward as f32,
