@@ -5,6 +5,7 @@
 use crate::replay::Horizon;
 use crate::schedule::{Curriculum, EpsilonSchedule};
 use serde::{Deserialize, Serialize};
+use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::UpdateConfig;
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, MatchConfig, RewardMode};
@@ -122,7 +123,12 @@ impl Preset {
                 learning_starts: 10_000,
                 updates_per_transition: 0.125,
                 target_sync: TargetSync::Polyak(0.005),
-                update: UpdateConfig { gamma: 1.0, advantage_learning: 0.9, ..paper.update },
+                update: UpdateConfig {
+                    gamma: 1.0,
+                    advantage_learning: 0.9,
+                    adam: AdamConfig { learning_rate: 2e-5, ..paper.update.adam },
+                    ..paper.update
+                },
                 reward_mode: RewardMode::Points,
                 horizon: Horizon::Point,
                 ..paper
