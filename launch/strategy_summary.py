@@ -51,13 +51,13 @@ def main():
     print("|---|---|---|---|---|---|---|")
     for key in order:
         rs = rows[key]
-        s = [r["summary"] for r in rs]
+        s = [r for r in rs]
         print(f"| {key[0]} | {key[1]:.2f} | {len(rs)} | {s[0]['matches']} | {fmt([x['win_rate'] for x in s])} "
               f"| {fmt([x['serve_win'] for x in s])} | {fmt([x['return_win'] for x in s])} |")
     print("\n| policy | skill | " + " | ".join(f"{k}: regret pp / agree %" for k in KINDS) + " |")
     print("|---|---|" + "---|" * len(KINDS))
     for key in order:
-        s = [r["summary"] for r in rows[key]]
+        s = [r for r in rows[key]]
         cells = []
         for k in KINDS:
             reg = [x["regret"][k]["regret"] for x in s if k in x["regret"]]
@@ -70,7 +70,7 @@ def main():
         for (n, skill), rs in rows.items():
             if n == name:
                 for r in rs:
-                    per_seed[group(r["policy"])[1]][skill] = 100 * r["summary"]["win_rate"]
+                    per_seed[group(r["policy"])[1]][skill] = 100 * r["win_rate"]
         for seed, by_skill in sorted(per_seed.items()):
             values = " / ".join(f"{by_skill.get(s, float('nan')):.1f}" for s in (0.9, 1.0, 0.7))
             print(f"- {name}, seed {seed}: {values}")

@@ -10,9 +10,10 @@ use tennis_sim::Match;
 /// Matches played together, one forward pass per step for all of them.
 const LOCKSTEP_MATCHES: u64 = 64;
 
-struct Lockstep(QNetwork);
+/// A network playing greedily, many matches in lockstep.
+struct GreedyPlayer(QNetwork);
 
-impl MatchPlayer for Lockstep {
+impl MatchPlayer for GreedyPlayer {
     fn play(&mut self, matches: &mut [Match]) -> anyhow::Result<()> {
         Ok(play_greedy_lockstep(&self.0, matches)?)
     }
@@ -43,10 +44,10 @@ impl TrainedPolicy {
         }
     }
 
-    fn player(&self) -> Lockstep {
+    fn player(&self) -> GreedyPlayer {
         let network = QNetwork::from_flat(self.architecture, &self.weights, Device::Cpu)
             .expect("weights checked when they were loaded");
-        Lockstep(network)
+        GreedyPlayer(network)
     }
 
     /// Plays the sweep greedily, 64 matches in lockstep per worker. libtorch runs one thread per
