@@ -38,7 +38,6 @@ variants=(
   "lr5e-5-n8-eps0.2|--lr 5e-5 --n-step 8 --epsilon-start 0.2 --epsilon-floor 0.2"
   "lr2e-5|--lr 2e-5"
   "lr2e-5-paper-reward|--lr 2e-5 --reward paper"
-  "lr2e-5-match-horizon|--lr 2e-5 --horizon match --gamma 0.99"
 )
 
 train() {
