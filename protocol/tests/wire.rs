@@ -102,7 +102,7 @@ fn every_message_round_trips_and_validates() {
 #[test]
 fn float_arrays_travel_as_byte_blocks() {
     let batch = real_batch(256, 2);
-    let payload = 256 * (2 * OBSERVATION_SIZE * 4 + 4 + 1 + 2 + 1 + 1 + 1);
+    let payload = 256 * (2 * OBSERVATION_SIZE * 4 + 4 + 1 + 2 + 1 + 1 + 1 + 1);
     let encoded = encode(&Message::Transitions(batch.clone())).len();
     // Element by element, MessagePack spends 5 bytes per f32: 25% over the payload.
     assert!(encoded < payload + 300, "{encoded} bytes for a {payload}-byte payload");
