@@ -353,7 +353,7 @@ impl Trainer {
             let mut targets = &batch.rewards + bootstrap;
             let alpha = self.config.advantage_learning;
             if alpha > 0.0 {
-                targets = targets - self.action_gap_penalty(batch, alpha);
+                targets -= self.action_gap_penalty(batch, alpha);
             }
             let saved = self.online.forward_saving(&batch.observations);
             let actions = batch.actions.unsqueeze(1);

@@ -139,7 +139,7 @@ mod tests {
                 seen.push(row);
             }
         }
-        seen.sort_by(|a, b| a.0.cmp(&b.0));
+        seen.sort_by_key(|row| row.0);
         seen
     }
 
