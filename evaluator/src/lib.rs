@@ -3,8 +3,11 @@
 //! opponent skills, with the random baseline and the exact optimum beside every result; and
 //! follows a distributed run's weight snapshots (`watch`), writing its dashboard logs.
 
+pub mod advisor;
+pub mod demo;
 pub mod figure;
 pub mod metrics;
+pub mod predict;
 pub mod report;
 pub mod sweep;
 pub mod trained;

@@ -4,14 +4,17 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::time::Duration;
+use tennis_evaluator::advisor::{Advisor, AdvisorArgs};
+use tennis_evaluator::demo::{demo_text, play_demo};
 use tennis_evaluator::figure::{read_training_log, training_curve_svg};
+use tennis_evaluator::predict::{predict as predict_situation, prediction_text, SituationSpec};
 use tennis_evaluator::report::{action_usage_table, exact_table, outcome_table, regret_table};
 use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
 use tennis_protocol::{init_logs, open_session_blocking, Shutdown, ZenohArgs};
 use tennis_runlog::JsonLines;
-use tennis_sim::{BestOf, RewardMode};
+use tennis_sim::{BestOf, RewardMode, Stream};
 
 #[derive(Parser)]
 #[command(name = "tennis-evaluator", about = "Evaluate tennis policies over opponent skills")]
@@ -28,6 +31,41 @@ enum Command {
     Curve(CurveArgs),
     /// Follow a distributed run's weight snapshots over Zenoh and sweep them as they come.
     Watch(WatchArgs),
+    /// Ask a policy what to play in a situation: values, confidence, regret, reasons.
+    Predict(PredictArgs),
+    /// Play one match and print it shot by shot.
+    Demo(DemoArgs),
+}
+
+#[derive(clap::Args)]
+struct PredictArgs {
+    #[command(flatten)]
+    advisor: AdvisorArgs,
+    #[command(flatten)]
+    situation: SituationSpec,
+    /// Read situations as JSON lines from stdin (the flags' names as keys) instead of the flags.
+    #[arg(long)]
+    stdin: bool,
+    /// Print one JSON line per situation.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
+struct DemoArgs {
+    #[command(flatten)]
+    advisor: AdvisorArgs,
+    /// Opponent skill in [0, 1].
+    #[arg(long, default_value_t = 0.5)]
+    skill: f64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Stop after this many points.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    points: Option<u32>,
+    /// Print the transcript as one JSON document.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(clap::Args)]
@@ -127,7 +165,73 @@ fn main() -> anyhow::Result<()> {
         Command::Sweep(args) => sweep(args),
         Command::Curve(args) => curve(args),
         Command::Watch(args) => watch(args),
+        Command::Predict(args) => predict(args),
+        Command::Demo(args) => demo(args),
     }
+}
+
+/// A bad situation or policy is the user's error: one line, exit 2.
+fn usage_error(error: anyhow::Error) -> ! {
+    eprintln!("error: {error:#}");
+    std::process::exit(2)
+}
+
+fn predict(args: PredictArgs) -> anyhow::Result<()> {
+    let mut advisor = Advisor::from_args(&args.advisor, 0).unwrap_or_else(|e| usage_error(e));
+    let specs: Vec<SituationSpec> = if args.stdin {
+        std::io::stdin()
+            .lines()
+            .enumerate()
+            .filter(|(_, line)| line.as_ref().map_or(true, |l| !l.trim().is_empty()))
+            .map(|(i, line)| {
+                serde_json::from_str(&line?).with_context(|| format!("situation on line {}", i + 1))
+            })
+            .collect::<anyhow::Result<_>>()
+            .unwrap_or_else(|e| usage_error(e))
+    } else {
+        vec![args.situation]
+    };
+    // Every situation is checked before any answer is printed.
+    let situations: Vec<_> = specs
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| {
+            spec.situation().with_context(|| {
+                if args.stdin {
+                    format!("situation {}", i + 1)
+                } else {
+                    "situation".to_string()
+                }
+            })
+        })
+        .collect::<anyhow::Result<_>>()
+        .unwrap_or_else(|e| usage_error(e));
+    for (i, (situation, skill)) in situations.iter().enumerate() {
+        let prediction = predict_situation(&mut advisor, situation, *skill)
+            .with_context(|| format!("situation {}", i + 1))
+            .unwrap_or_else(|e| usage_error(e));
+        if args.json {
+            println!("{}", serde_json::to_string(&prediction)?);
+        } else {
+            println!("{}", prediction_text(&prediction));
+        }
+    }
+    Ok(())
+}
+
+fn demo(args: DemoArgs) -> anyhow::Result<()> {
+    if !(0.0..=1.0).contains(&args.skill) {
+        usage_error(anyhow::anyhow!("opponent skill {} is outside [0, 1]", args.skill));
+    }
+    let mut advisor = Advisor::from_args(&args.advisor, Stream::Exploration.seed(args.seed, &[]))
+        .unwrap_or_else(|e| usage_error(e));
+    let demo = play_demo(&mut advisor, args.skill, args.seed, args.points)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&demo)?);
+    } else {
+        print!("{}", demo_text(&demo));
+    }
+    Ok(())
 }
 
 fn watch(args: WatchArgs) -> anyhow::Result<()> {

@@ -13,6 +13,7 @@ pub mod rules;
 pub mod score;
 pub mod seed;
 pub mod shot;
+pub mod situation;
 pub mod stats;
 pub mod tennis_match;
 
@@ -26,6 +27,7 @@ pub use reward::{step_reward, RewardMode, ShotResult};
 pub use score::{BestOf, Player, Score};
 pub use seed::{derive_seed, Stream};
 pub use shot::{shot_odds, ShotContext, ShotOdds};
+pub use situation::{game_points, Situation, SituationError};
 pub use stats::{MatchStats, PointSplit, PointTally};
 pub use tennis_match::{
     BallDepth, ConfigError, Match, MatchConfig, Observation, Position, StepError, StepOutcome,

@@ -91,6 +91,26 @@ impl Score {
         }
     }
 
+    /// A score in the middle of a match: `points`, `games` and `sets` agent first (6-6 games is a
+    /// tiebreak), `game_server` serving the current game or the tiebreak's first point. The games
+    /// of sets already finished are not known and are not recorded.
+    pub fn at(
+        best_of: BestOf,
+        points: [u16; 2],
+        games: [u8; 2],
+        sets: [u8; 2],
+        game_server: Player,
+    ) -> Score {
+        Score {
+            points,
+            games,
+            sets,
+            tiebreak: games == [SET_GAMES; 2],
+            game_server,
+            ..Score::new(best_of)
+        }
+    }
+
     pub fn best_of(&self) -> BestOf {
         self.best_of
     }

@@ -7,6 +7,7 @@ use crate::reward::{step_reward, RewardMode, ShotResult};
 use crate::rules::*;
 use crate::score::{BestOf, Player, PointEffect, Score};
 use crate::shot::{opponent_factors, shot_odds_with_opponent, ShotContext, ShotOdds};
+use crate::situation::{Situation, SituationError};
 use crate::stats::MatchStats;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -96,6 +97,7 @@ pub enum StepError {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[repr(u8)]
 pub enum Position {
     Baseline = 0,
@@ -104,6 +106,7 @@ pub enum Position {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[repr(u8)]
 pub enum BallDepth {
     Short = 0,
@@ -163,6 +166,30 @@ impl Match {
             stats: MatchStats::default(),
             decisions: DecisionTally::default(),
         })
+    }
+
+    /// A match placed in `situation` (checked to be reachable), played on from there with its
+    /// own seeded generator; its statistics count from this point.
+    pub fn at(
+        config: MatchConfig,
+        situation: &Situation,
+        seed: u64,
+    ) -> Result<Match, SituationError> {
+        situation.validate(config.best_of, config.fatigue)?;
+        let mut state = Match::new(config, seed).map_err(SituationError::Config)?;
+        state.score = Score::at(
+            config.best_of,
+            situation.points,
+            situation.games,
+            situation.sets,
+            situation.game_server(),
+        );
+        state.rally_length = situation.rally_length;
+        state.agent_position =
+            if situation.agent_at_net { Position::Net } else { Position::Baseline };
+        state.ball_depth = situation.ball_depth;
+        [state.agent_fatigue, state.opponent_fatigue] = situation.fatigue;
+        Ok(state)
     }
 
     pub fn config(&self) -> &MatchConfig {

@@ -1,0 +1,351 @@
+//! `tennis-evaluator predict`: the paper's strategy predictor. For a situation (flags, or JSON
+//! lines with the same names), the valid actions with the advisor's values, the paper's
+//! confidence (a softmax of the values at temperature 2), the recommended action, the optimum's
+//! action, each action's exact regret and the shot odds behind the recommendation.
+
+use crate::advisor::Advisor;
+use serde::{Deserialize, Serialize};
+use tennis_sim::rules::{LONG_RALLY, VERY_LONG_RALLY};
+use tennis_sim::{
+    game_points, shot_odds, Action, BallDepth, Match, MatchConfig, Phase, PointModel,
+    PointObjective, Situation,
+};
+
+/// The paper's temperature for turning Q-values into a confidence per action.
+pub const CONFIDENCE_TEMPERATURE: f64 = 2.0;
+
+/// A situation as a person writes it: the same names as flags (`--score 40-30`) and as JSON keys
+/// (`{"score": "40-30"}`).
+#[derive(clap::Args, Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SituationSpec {
+    /// The agent serves this point (the default).
+    #[arg(long, conflicts_with = "returning")]
+    #[serde(default)]
+    pub serving: bool,
+    /// The opponent serves this point.
+    #[arg(long)]
+    #[serde(default)]
+    pub returning: bool,
+    /// The game score as shown, agent first: 0, 15, 30, 40 or AD (such as 40-30).
+    #[arg(long, conflicts_with = "points")]
+    pub score: Option<String>,
+    /// Points of the game or tiebreak as counted, agent first (such as 5-4; for tiebreaks).
+    #[arg(long)]
+    pub points: Option<String>,
+    /// Games of the current set, agent first (6-6 is a tiebreak).
+    #[arg(long)]
+    pub games: Option<String>,
+    /// Sets, agent first.
+    #[arg(long)]
+    pub sets: Option<String>,
+    /// Agent shots of this point that kept the rally going (0: the serve or the return).
+    #[arg(long, default_value_t = 0)]
+    #[serde(default)]
+    pub rally: u16,
+    /// The agent stands at the net.
+    #[arg(long)]
+    #[serde(default)]
+    pub at_net: bool,
+    /// The depth of the ball: neutral or deep.
+    #[arg(long, value_parser = parse_depth)]
+    #[serde(default, deserialize_with = "depth_from_name")]
+    pub depth: Option<BallDepth>,
+    /// Agent fatigue in [0, 1].
+    #[arg(long, default_value_t = 0.0)]
+    #[serde(default)]
+    pub fatigue: f64,
+    /// Opponent fatigue in [0, 1].
+    #[arg(long, default_value_t = 0.0)]
+    #[serde(default)]
+    pub opponent_fatigue: f64,
+    /// Opponent skill in [0, 1].
+    #[arg(long, default_value_t = DEFAULT_SKILL)]
+    #[serde(default = "default_skill")]
+    pub skill: f64,
+}
+
+const DEFAULT_SKILL: f64 = 0.5;
+
+fn default_skill() -> f64 {
+    DEFAULT_SKILL
+}
+
+fn parse_depth(name: &str) -> Result<BallDepth, String> {
+    match name {
+        "neutral" => Ok(BallDepth::Neutral),
+        "deep" => Ok(BallDepth::Deep),
+        "short" => Ok(BallDepth::Short),
+        other => Err(format!("ball depth {other:?}: use neutral or deep")),
+    }
+}
+
+fn depth_from_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<BallDepth>, D::Error> {
+    let name = String::deserialize(d)?;
+    parse_depth(&name).map(Some).map_err(serde::de::Error::custom)
+}
+
+/// "3-2" as two counts, agent first.
+fn pair<T: std::str::FromStr>(what: &str, text: &str) -> anyhow::Result<[T; 2]> {
+    let parse = |s: &str| s.trim().parse::<T>().ok();
+    match text.split_once('-').map(|(a, b)| (parse(a), parse(b))) {
+        Some((Some(a), Some(b))) => Ok([a, b]),
+        _ => anyhow::bail!("{what} {text:?}: give two counts joined by '-' (such as 3-2)"),
+    }
+}
+
+impl SituationSpec {
+    /// The situation and the opponent skill, checked.
+    pub fn situation(&self) -> anyhow::Result<(Situation, f64)> {
+        anyhow::ensure!(
+            (0.0..=1.0).contains(&self.skill),
+            "opponent skill {} is outside [0, 1]",
+            self.skill
+        );
+        anyhow::ensure!(!(self.serving && self.returning), "serving and returning at once");
+        anyhow::ensure!(
+            self.score.is_none() || self.points.is_none(),
+            "give the score or the points, not both"
+        );
+        let games = self.games.as_deref().map(|g| pair("games", g)).transpose()?.unwrap_or([0; 2]);
+        let points = match (&self.score, &self.points) {
+            (Some(score), _) => {
+                anyhow::ensure!(
+                    games != [6, 6],
+                    "a tiebreak is counted in points: give --points instead of --score"
+                );
+                game_points(score)?
+            }
+            (None, Some(points)) => pair("points", points)?,
+            (None, None) => [0; 2],
+        };
+        let situation = Situation {
+            agent_serving: !self.returning,
+            points,
+            games,
+            sets: self.sets.as_deref().map(|s| pair("sets", s)).transpose()?.unwrap_or([0; 2]),
+            rally_length: self.rally,
+            agent_at_net: self.at_net,
+            ball_depth: self.depth.unwrap_or(if self.at_net && self.rally == 2 {
+                BallDepth::Deep
+            } else {
+                BallDepth::Neutral
+            }),
+            fatigue: [self.fatigue, self.opponent_fatigue],
+        };
+        Ok((situation, self.skill))
+    }
+}
+
+/// One valid action as the predictor reports it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ActionAdvice {
+    pub action: Action,
+    /// The advisor's value: the network's Q-value or the optimum's point-win probability.
+    pub value: Option<f64>,
+    /// The paper's confidence: softmax of the values at temperature 2 (uniform without values).
+    pub confidence: f64,
+    /// The exact point-win probability of playing this action now and the optimum afterwards
+    /// (fatigue-free point model).
+    pub point_win: f64,
+    /// The point-win probability given up against the optimum's action.
+    pub regret: f64,
+    /// This shot's own odds in this situation (fatigue included): point won now, lost now.
+    pub wins_now: f64,
+    pub loses_now: f64,
+}
+
+/// The predictor's answer for one situation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Prediction {
+    pub policy: String,
+    pub situation: Situation,
+    pub skill: f64,
+    pub phase: Phase,
+    pub actions: Vec<ActionAdvice>,
+    pub recommended: Action,
+    pub optimum: Action,
+    pub reasons: Vec<String>,
+}
+
+/// Softmax of `values / temperature`.
+pub fn softmax(values: &[f64], temperature: f64) -> Vec<f64> {
+    let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let weights: Vec<f64> = values.iter().map(|v| ((v - top) / temperature).exp()).collect();
+    let total: f64 = weights.iter().sum();
+    weights.iter().map(|w| w / total).collect()
+}
+
+/// Asks `advisor` about one situation.
+pub fn predict(
+    advisor: &mut Advisor,
+    situation: &Situation,
+    skill: f64,
+) -> anyhow::Result<Prediction> {
+    let state = Match::at(MatchConfig::evaluation(skill), situation, 0)?;
+    let model = PointModel::solve(skill, PointObjective::WinMaximising);
+    let decision = state.decision_state();
+    let phase = state.phase();
+    let valid = state.valid_actions();
+    let values = advisor.values(&state, &model);
+    let valued: Option<Vec<f64>> =
+        values.map(|v| valid.iter().map(|a| f64::from(v[a.id()])).collect());
+    let confidence = match &valued {
+        Some(v) => softmax(v, CONFIDENCE_TEMPERATURE),
+        None => vec![1.0 / valid.len() as f64; valid.len()],
+    };
+    let context = state.shot_context();
+    let actions: Vec<ActionAdvice> = valid
+        .iter()
+        .enumerate()
+        .map(|(i, &action)| {
+            let odds = shot_odds(action, &context);
+            ActionAdvice {
+                action,
+                value: valued.as_ref().map(|v| v[i]),
+                confidence: confidence[i],
+                point_win: model.action_value(decision, action),
+                regret: model.regret(decision, action),
+                wins_now: odds.win,
+                loses_now: odds.lose,
+            }
+        })
+        .collect();
+    let recommended = advisor.choose(&state, &model);
+    let optimum =
+        model.best_action(phase, decision.pressure, decision.rally_length, decision.agent_at_net);
+    let reasons = reasons(&actions, recommended, optimum, situation, &context, valued.is_some());
+    Ok(Prediction {
+        policy: advisor.name().to_string(),
+        situation: situation.clone(),
+        skill,
+        phase,
+        actions,
+        recommended,
+        optimum,
+        reasons,
+    })
+}
+
+fn pp(x: f64) -> String {
+    format!("{:.1}%", 100.0 * x)
+}
+
+/// Why the recommendation: its odds, the modifiers in force, how it compares with the optimum.
+fn reasons(
+    actions: &[ActionAdvice],
+    recommended: Action,
+    optimum: Action,
+    situation: &Situation,
+    context: &tennis_sim::ShotContext,
+    has_values: bool,
+) -> Vec<String> {
+    let of = |action: Action| actions.iter().find(|a| a.action == action).expect("a valid action");
+    let chosen = of(recommended);
+    let mut reasons = Vec::new();
+    if has_values {
+        let runner_up = actions
+            .iter()
+            .filter(|a| a.action != recommended)
+            .max_by(|a, b| a.value.partial_cmp(&b.value).expect("finite values"));
+        if let (Some(second), Some(value)) = (runner_up, chosen.value) {
+            reasons.push(format!(
+                "highest value among the valid actions: {value:.4}, {:.4} above {}",
+                value - second.value.unwrap_or(value),
+                second.action
+            ));
+        }
+    } else {
+        reasons.push("the random policy draws uniformly among the valid actions".to_string());
+    }
+    reasons.push(format!(
+        "{recommended} wins the point now {}, loses it now {}, keeps the rally going {}",
+        pp(chosen.wins_now),
+        pp(chosen.loses_now),
+        pp(1.0 - chosen.wins_now - chosen.loses_now)
+    ));
+    if context.pressure {
+        reasons.push(
+            "pressure point (both players on 40 or more): win odds x0.95, loss odds x1.05".into(),
+        );
+    }
+    if context.rally_length > VERY_LONG_RALLY {
+        reasons.push(format!(
+            "very long rally (over {VERY_LONG_RALLY} shots): win odds lower, loss odds higher"
+        ));
+    } else if context.rally_length > LONG_RALLY {
+        reasons
+            .push(format!("long rally (over {LONG_RALLY} shots): win odds x0.98, loss odds x1.02"));
+    }
+    if situation.agent_at_net {
+        reasons.push("at the net: an approach wins x1.15, a rally shot x1.1".into());
+    }
+    if context.fatigue_difference != 0.0 {
+        let who = if context.fatigue_difference > 0.0 { "the agent" } else { "the opponent" };
+        reasons.push(format!(
+            "{who} is the more tired by {:.2}: it lowers that player's win odds and raises its loss odds",
+            context.fatigue_difference.abs()
+        ));
+    }
+    if recommended == optimum {
+        reasons.push(format!(
+            "the optimum plays the same: point-win probability {} (fatigue-free point model)",
+            pp(chosen.point_win)
+        ));
+    } else {
+        let best = of(optimum);
+        reasons.push(format!(
+            "the optimum plays {optimum} (point-win {}); {recommended} gives up {:.2} points of point-win probability ({})",
+            pp(best.point_win),
+            100.0 * chosen.regret,
+            pp(chosen.point_win)
+        ));
+    }
+    reasons
+}
+
+/// The prediction as a table and its reasons.
+pub fn prediction_text(p: &Prediction) -> String {
+    use std::fmt::Write;
+    let s = &p.situation;
+    let mut out = format!(
+        "{} | agent {} | points {}-{} games {}-{} sets {}-{} | rally {}{} | ball {:?} | fatigue {:.2} / {:.2} | opponent skill {:.2} | {} phase\n\n",
+        p.policy,
+        if s.agent_serving { "serving" } else { "returning" },
+        s.points[0], s.points[1], s.games[0], s.games[1], s.sets[0], s.sets[1],
+        s.rally_length,
+        if s.agent_at_net { " at the net" } else { " at the baseline" },
+        s.ball_depth,
+        s.fatigue[0], s.fatigue[1],
+        p.skill,
+        p.phase,
+    );
+    out.push_str(
+        "| action | value | confidence (softmax, T = 2) | point-win % (exact) | regret pp | wins now % | loses now % |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for a in &p.actions {
+        let mark = match (a.action == p.recommended, a.action == p.optimum) {
+            (true, true) => " (recommended, optimum)",
+            (true, false) => " (recommended)",
+            (false, true) => " (optimum)",
+            (false, false) => "",
+        };
+        let _ = writeln!(
+            out,
+            "| {}{mark} | {} | {:.3} | {:.2} | {:.3} | {:.1} | {:.1} |",
+            a.action,
+            a.value.map_or_else(|| "–".to_string(), |v| format!("{v:.4}")),
+            a.confidence,
+            100.0 * a.point_win,
+            100.0 * a.regret,
+            100.0 * a.wins_now,
+            100.0 * a.loses_now
+        );
+    }
+    let _ = writeln!(out, "\nrecommended: {}; optimum: {}", p.recommended, p.optimum);
+    for reason in &p.reasons {
+        let _ = writeln!(out, "- {reason}");
+    }
+    out
+}

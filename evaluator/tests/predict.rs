@@ -1,0 +1,149 @@
+//! The predictor and the demo: the oracle recommends its own action at zero regret everywhere, the
+//! paper's confidence is a softmax at temperature 2, a demo is the same match for the same seed
+//! and plays as the sweep's oracle does, and bad situations are one-line errors with exit 2.
+
+use std::process::Command;
+use tennis_evaluator::advisor::{Advisor, AdvisorArgs};
+use tennis_evaluator::demo::play_demo;
+use tennis_evaluator::predict::{predict, softmax, SituationSpec};
+use tennis_evaluator::sweep::Baseline;
+use tennis_sim::{play_out, BallDepth, Match, MatchConfig, OraclePolicy, Phase, Situation, Stream};
+
+fn advisor(policy: Baseline) -> Advisor {
+    Advisor::from_args(&AdvisorArgs { policy: Some(policy), checkpoint: None }, 5).unwrap()
+}
+
+/// Situations of every phase, pressure or not, at the net or not, tired or not.
+fn situations() -> Vec<Situation> {
+    let mut all = Vec::new();
+    for (serving, games) in [(true, [0, 0]), (false, [1, 0])] {
+        for points in [[0, 0], [2, 1], [3, 3], [4, 3]] {
+            for (rally_length, agent_at_net, ball_depth) in [
+                (0, false, BallDepth::Neutral),
+                (1, false, BallDepth::Neutral),
+                (2, true, BallDepth::Deep),
+                (9, false, BallDepth::Deep),
+                (20, true, BallDepth::Neutral),
+            ] {
+                all.push(Situation {
+                    agent_serving: serving,
+                    points,
+                    games,
+                    rally_length,
+                    agent_at_net,
+                    ball_depth,
+                    fatigue: [0.3, 0.1],
+                    ..Situation::default()
+                });
+            }
+        }
+    }
+    all
+}
+
+#[test]
+fn the_oracle_recommends_its_own_action_at_zero_regret() {
+    let mut oracle = advisor(Baseline::Oracle);
+    for skill in [0.5, 0.9] {
+        for situation in situations() {
+            let p = predict(&mut oracle, &situation, skill).unwrap();
+            assert_eq!(p.recommended, p.optimum, "{situation:?}");
+            assert_eq!(p.phase, Phase::of(situation.rally_length, situation.agent_serving));
+            assert_eq!(p.actions.len(), p.phase.actions().len());
+            let best = p.actions.iter().find(|a| a.action == p.optimum).unwrap();
+            assert_eq!(best.regret, 0.0);
+            for a in &p.actions {
+                // The oracle's value is the exact point-win probability, its regret the gap.
+                assert!((a.value.unwrap() - a.point_win).abs() < 1e-6);
+                assert!((best.point_win - a.point_win - a.regret).abs() < 1e-12);
+            }
+            let total: f64 = p.actions.iter().map(|a| a.confidence).sum();
+            assert!((total - 1.0).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn confidence_is_the_softmax_at_temperature_two_and_uniform_for_random() {
+    let c = softmax(&[1.0, 3.0], 2.0);
+    let expected = 1.0 / (1.0 + 1f64.exp());
+    assert!((c[0] - expected).abs() < 1e-12 && (c[1] - (1.0 - expected)).abs() < 1e-12);
+    let mut random = advisor(Baseline::Random);
+    let p = predict(&mut random, &Situation::default(), 0.5).unwrap();
+    assert!(p
+        .actions
+        .iter()
+        .all(|a| a.value.is_none() && (a.confidence - 1.0 / 3.0).abs() < 1e-12));
+}
+
+#[test]
+fn situations_from_flags_and_json_agree_and_bad_ones_are_refused() {
+    let from_json: SituationSpec = serde_json::from_str(
+        r#"{"returning": true, "score": "AD-40", "games": "2-3", "sets": "1-0", "rally": 3,
+            "at_net": true, "depth": "deep", "fatigue": 0.2, "skill": 0.8}"#,
+    )
+    .unwrap();
+    let (situation, skill) = from_json.situation().unwrap();
+    assert_eq!(skill, 0.8);
+    assert_eq!(situation.points, [4, 3]);
+    assert_eq!((situation.games, situation.sets), ([2, 3], [1, 0]));
+    assert!(!situation.agent_serving && situation.agent_at_net);
+    assert_eq!(situation.ball_depth, BallDepth::Deep);
+    assert!(serde_json::from_str::<SituationSpec>(r#"{"scor": "40-30"}"#).is_err());
+    for bad in [
+        r#"{"score": "40-30", "points": "3-2"}"#,
+        r#"{"games": "6-6", "score": "40-30"}"#,
+        r#"{"sets": "x-1"}"#,
+        r#"{"skill": 1.5}"#,
+    ] {
+        let spec: SituationSpec = serde_json::from_str(bad).unwrap();
+        assert!(spec.situation().is_err(), "{bad} was accepted");
+    }
+}
+
+#[test]
+fn a_demo_is_the_same_match_for_a_seed_and_plays_as_the_oracle_policy() {
+    let first = play_demo(&mut advisor(Baseline::Oracle), 0.9, 4, None).unwrap();
+    let again = play_demo(&mut advisor(Baseline::Oracle), 0.9, 4, None).unwrap();
+    assert_eq!(serde_json::to_string(&first).unwrap(), serde_json::to_string(&again).unwrap());
+    assert!(first.finished && first.winner.is_some());
+    // The same match played by the sweep's oracle policy.
+    let mut state = Match::new(MatchConfig::evaluation(0.9), Stream::Match.seed(4, &[])).unwrap();
+    play_out(&mut state, &mut OraclePolicy::new(0.9)).unwrap();
+    assert_eq!(first.shots.len() as u32, state.stats().steps);
+    assert_eq!(first.summary.serve_win, state.stats().serve_points.total().rate());
+    let played: Vec<_> = first.shots.iter().filter_map(|s| s.score_after.clone()).collect();
+    assert_eq!(played.len() as u32, first.points_played);
+    let short = play_demo(&mut advisor(Baseline::Random), 0.5, 4, Some(12)).unwrap();
+    assert_eq!(short.points_played, 12);
+    assert!(!short.finished);
+}
+
+#[test]
+fn the_command_line_refuses_a_bad_situation_in_one_line_with_exit_2() {
+    let evaluator = env!("CARGO_BIN_EXE_tennis-evaluator");
+    for args in [
+        &["--score", "50-30"][..],
+        &["--returning"],
+        &["--rally", "1", "--at-net"],
+        &["--games", "6-3"],
+        &["--skill", "2"],
+    ] {
+        let output = Command::new(evaluator)
+            .args(["predict", "--policy", "oracle"])
+            .args(args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.trim().lines().count(), 1, "{args:?}: {stderr}");
+        assert!(output.stdout.is_empty());
+    }
+    let output = Command::new(evaluator)
+        .args(["predict", "--policy", "oracle", "--score", "30-30", "--skill", "0.9", "--json"])
+        .output()
+        .unwrap();
+    assert!(output.status.success());
+    let answer: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(answer["recommended"], answer["optimum"]);
+}
