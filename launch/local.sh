@@ -8,8 +8,9 @@
 #   launch/local.sh [--preset paper|strategy] [--seed S] [--actors N] [--matches N] [--run-id ID]
 #                   [--resume] [--port P] [--quick]
 #
-# --quick: 60 matches and small sweeps, about half a minute. Results: runs/<run-id>/ (eval-report.md,
-# eval.jsonl, train.jsonl, TensorBoard files, checkpoints, and each process's log under logs/).
+# --quick: 60 matches and small sweeps, about half a minute. Results: runs/<run-id>/ (report.html,
+# eval-report.md, eval.jsonl, train.jsonl, TensorBoard files, checkpoints, and each process's log
+# under logs/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -100,6 +101,7 @@ echo "training: $((trained - started)) s; with the final evaluation: $((finished
 grep -h "learner stopped" "$logs/learner.log" | tail -1 | sed 's/.*INFO //'
 grep -h "actor stopped" "$logs"/actor-*.log | sed 's/.*INFO //'
 echo
-echo "results in $run_dir/: eval-report.md (tables beside the baselines), eval.jsonl, train.jsonl,"
+echo "report: $run_dir/report.html (figures and tables beside the baselines; open it in a browser)"
+echo "results in $run_dir/: eval-report.md (the same tables), eval.jsonl, train.jsonl,"
 echo "tensorboard/ and eval-tensorboard/ (tensorboard --logdir $run_dir), checkpoints/, logs/"
 exit "$status"

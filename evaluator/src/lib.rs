@@ -5,10 +5,11 @@
 
 pub mod advisor;
 pub mod demo;
-pub mod figure;
+pub mod figures;
 pub mod metrics;
 pub mod predict;
 pub mod report;
+pub mod run_report;
 pub mod sweep;
 pub mod trained;
 pub mod watch;

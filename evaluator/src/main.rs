@@ -6,10 +6,11 @@ use std::path::PathBuf;
 use std::time::Duration;
 use tennis_evaluator::advisor::{Advisor, AdvisorArgs};
 use tennis_evaluator::demo::{demo_text, play_demo};
-use tennis_evaluator::figure::{read_training_log, training_curve_svg};
+use tennis_evaluator::figures::{sweep_figures, training_figure, write_figures, TrainingRun};
 use tennis_evaluator::predict::{predict as predict_situation, prediction_text, SituationSpec};
 use tennis_evaluator::report::{action_usage_table, exact_table, outcome_table, regret_table};
-use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
+use tennis_evaluator::run_report::RunEvaluation;
+use tennis_evaluator::sweep::{read_sweep, sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
 use tennis_protocol::{init_logs, open_session_blocking, Shutdown, ZenohArgs};
@@ -27,14 +28,34 @@ struct Cli {
 enum Command {
     /// Play matches to the end at each skill and report the paper's metrics.
     Sweep(SweepArgs),
-    /// Draw a run's training curve (train.jsonl) as an SVG figure.
-    Curve(CurveArgs),
+    /// Draw the paper's figures and the strategy map (SVG and PNG) from sweep JSON lines and
+    /// training logs.
+    Figures(FiguresArgs),
     /// Follow a distributed run's weight snapshots over Zenoh and sweep them as they come.
     Watch(WatchArgs),
     /// Ask a policy what to play in a situation: values, confidence, regret, reasons.
     Predict(PredictArgs),
     /// Play one match and print it shot by shot.
     Demo(DemoArgs),
+    /// Write a run's report page (report.html, figures inline) and eval-report.md.
+    Report(ReportArgs),
+}
+
+#[derive(clap::Args)]
+struct ReportArgs {
+    /// The run directory (runs/<run-id>), local or distributed.
+    run_dir: PathBuf,
+    /// For a run without eval.jsonl, its newest checkpoint is swept at these skills...
+    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS)]
+    skills: Vec<f64>,
+    /// ...with this many matches per skill.
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
+    matches: u64,
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The skill of the action distribution and the strategy map.
+    #[arg(long, default_value_t = 0.9)]
+    map_skill: f64,
 }
 
 #[derive(clap::Args)]
@@ -105,13 +126,19 @@ struct WatchArgs {
 const WATCH_SKILLS: [f64; 4] = [0.50, 0.70, 0.90, 1.00];
 
 #[derive(clap::Args)]
-struct CurveArgs {
-    /// A run's train.jsonl.
+struct FiguresArgs {
+    /// Sweep results as JSON lines (`sweep --json`): the agent, the random policy and the optimum.
+    #[arg(long, required_unless_present = "train")]
+    sweep: Option<PathBuf>,
+    /// Training logs (`train.jsonl`), drawn on one figure.
+    #[arg(long, num_args = 1..)]
+    train: Vec<PathBuf>,
+    /// The directory the figures are written to.
     #[arg(long)]
-    train: PathBuf,
-    /// The SVG to write (default: curve.svg beside train.jsonl).
-    #[arg(long)]
-    out: Option<PathBuf>,
+    out: PathBuf,
+    /// The skill of the action distribution and the strategy map (the sweep's nearest).
+    #[arg(long, default_value_t = 0.9)]
+    map_skill: f64,
 }
 
 #[derive(clap::Args)]
@@ -163,11 +190,25 @@ fn main() -> anyhow::Result<()> {
     init_logs(matches!(&command, Command::Watch(args) if args.log_json));
     match command {
         Command::Sweep(args) => sweep(args),
-        Command::Curve(args) => curve(args),
+        Command::Figures(args) => figures(args),
         Command::Watch(args) => watch(args),
         Command::Predict(args) => predict(args),
         Command::Demo(args) => demo(args),
+        Command::Report(args) => report(args),
     }
+}
+
+fn report(args: ReportArgs) -> anyhow::Result<()> {
+    if let Some(bad) =
+        args.skills.iter().chain([&args.map_skill]).find(|s| !(0.0..=1.0).contains(*s))
+    {
+        usage_error(anyhow::anyhow!("opponent skill {bad} is outside [0, 1]"));
+    }
+    let evaluation =
+        RunEvaluation::from_run_directory(&args.run_dir, &args.skills, args.matches, args.seed)
+            .unwrap_or_else(|e| usage_error(e));
+    println!("{}", evaluation.write(&args.run_dir, args.map_skill)?.display());
+    Ok(())
 }
 
 /// A bad situation or policy is the user's error: one line, exit 2.
@@ -253,15 +294,24 @@ fn watch(args: WatchArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn curve(args: CurveArgs) -> anyhow::Result<()> {
-    let text = std::fs::read_to_string(&args.train)
-        .with_context(|| format!("reading {}", args.train.display()))?;
-    let points = read_training_log(&text)?;
-    let out = args.out.unwrap_or_else(|| args.train.with_file_name("curve.svg"));
-    let title =
-        args.train.parent().map_or_else(|| "training".to_string(), |d| d.display().to_string());
-    std::fs::write(&out, training_curve_svg(&title, &points))?;
-    println!("{}", out.display());
+fn figures(args: FiguresArgs) -> anyhow::Result<()> {
+    let mut figures = Vec::new();
+    if let Some(path) = &args.sweep {
+        let results = read_sweep(path).unwrap_or_else(|e| usage_error(e));
+        figures.extend(sweep_figures(&results, args.map_skill)?);
+    }
+    if !args.train.is_empty() {
+        let runs: Vec<TrainingRun> = args
+            .train
+            .iter()
+            .map(|path| TrainingRun::read(path))
+            .collect::<anyhow::Result<_>>()
+            .unwrap_or_else(|e| usage_error(e));
+        figures.push(training_figure(&runs)?);
+    }
+    for path in write_figures(&figures, &args.out)? {
+        println!("{}", path.display());
+    }
     Ok(())
 }
 

@@ -5,8 +5,8 @@
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use tennis_sim::{
-    Action, DecisionKind, DecisionTally, Match, MatchStats, Phase, PointModel, PointSplit,
-    PointTally, ACTION_COUNT,
+    Action, DecisionKind, DecisionState, DecisionTally, Match, MatchStats, Phase, PointModel,
+    PointSplit, PointTally, ACTION_COUNT,
 };
 
 /// The 97.5% quantile of the standard normal distribution.
@@ -87,6 +87,62 @@ pub fn decision_regret(
                     agreement: agreed as f64 / n_f,
                 },
             )
+        })
+        .collect()
+}
+
+/// How a policy played in one decision state: its most frequent action beside the optimum's.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StrategyCell {
+    pub phase: Phase,
+    pub pressure: bool,
+    /// Capped at `STATIONARY_RALLY`.
+    pub rally_length: u16,
+    pub agent_at_net: bool,
+    pub decisions: u64,
+    /// The policy's most frequent action here and its share of the state's decisions.
+    pub action: Action,
+    pub share: f64,
+    pub optimum: Action,
+    /// Mean point-win probability given up per decision in this state.
+    pub regret: f64,
+}
+
+/// The policy's play state by state (the strategy map), from its decision counts.
+pub fn strategy_cells(decisions: &DecisionTally, model: &PointModel) -> Vec<StrategyCell> {
+    let mut cells: BTreeMap<(usize, DecisionState), ([u64; ACTION_COUNT], f64)> = BTreeMap::new();
+    for (state, action, count) in decisions.iter() {
+        let cell = cells.entry((action.phase().index(), state)).or_default();
+        cell.0[action.id()] += count;
+        cell.1 += model.regret(state, action) * count as f64;
+    }
+    cells
+        .into_iter()
+        .map(|((phase, state), (counts, regret))| {
+            let phase = Phase::ALL[phase];
+            let decisions: u64 = counts.iter().sum();
+            let modal = phase
+                .actions()
+                .iter()
+                .copied()
+                .max_by_key(|a| (counts[a.id()], std::cmp::Reverse(a.id())))
+                .expect("a phase has actions");
+            StrategyCell {
+                phase,
+                pressure: state.pressure,
+                rally_length: state.rally_length,
+                agent_at_net: state.agent_at_net,
+                decisions,
+                action: modal,
+                share: counts[modal.id()] as f64 / decisions as f64,
+                optimum: model.best_action(
+                    phase,
+                    state.pressure,
+                    state.rally_length,
+                    state.agent_at_net,
+                ),
+                regret: regret / decisions as f64,
+            }
         })
         .collect()
 }
@@ -181,6 +237,7 @@ impl Aggregate {
                 .collect(),
             truncated: self.truncated,
             regret: decision_regret(&self.decisions, model),
+            strategy: strategy_cells(&self.decisions, model),
         }
     }
 }
@@ -211,6 +268,9 @@ pub struct Summary {
     pub truncated: u64,
     /// The exact regret and the agreement with the optimum, by kind of decision and overall.
     pub regret: BTreeMap<String, DecisionRegret>,
+    /// The policy's play by decision state beside the optimum's (absent from older sweeps).
+    #[serde(default)]
+    pub strategy: Vec<StrategyCell>,
 }
 
 #[cfg(test)]

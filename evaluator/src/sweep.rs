@@ -82,6 +82,24 @@ pub struct SkillResult {
     pub exact: Option<Exact>,
 }
 
+/// Reads sweep results written as JSON lines (`sweep --json`, or `eval.jsonl`, whose lines carry
+/// a result and more).
+pub fn read_sweep(path: &std::path::Path) -> anyhow::Result<Vec<SkillResult>> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow::anyhow!("reading {}: {e}", path.display()))?;
+    let results: Vec<SkillResult> = text
+        .lines()
+        .enumerate()
+        .filter(|(_, line)| !line.trim().is_empty())
+        .map(|(i, line)| {
+            serde_json::from_str(line)
+                .map_err(|e| anyhow::anyhow!("{} line {}: {e}", path.display(), i + 1))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    anyhow::ensure!(!results.is_empty(), "{} holds no sweep results", path.display());
+    Ok(results)
+}
+
 /// Plays a group of matches to the end.
 pub trait MatchPlayer {
     fn play(&mut self, matches: &mut [Match]) -> anyhow::Result<()>;

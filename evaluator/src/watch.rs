@@ -2,15 +2,16 @@
 //! every N updates or T seconds, never falling behind (snapshots that arrive during a sweep are
 //! skipped for the newest). It writes the dashboard logs under `runs/<run-id>/`: `eval.jsonl` (one
 //! line per snapshot and skill), TensorBoard scalars under `eval-tensorboard/`, a table in its log
-//! per sweep, and at the end `eval-report.md`: the last snapshot's tables beside the random
-//! baseline and the exact optimum, and the history of win rates by skill.
+//! per sweep, and after every sweep `eval-report.md` and `report.html` (`run_report`): the newest
+//! snapshot beside the random baseline and the exact optimum, the figures, the history.
 
-use crate::report::{action_usage_table, exact_table, outcome_table, regret_table};
-use crate::sweep::{sweep_baseline, Baseline, SkillResult, SweepConfig};
+use crate::figures::TrainingRun;
+use crate::report::outcome_table;
+use crate::run_report::{baselines, RunEvaluation, Snapshot};
+use crate::sweep::{SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
-use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use tennis_actor::{network_from_snapshot, WeightClient};
@@ -22,6 +23,8 @@ use zenoh::Session;
 /// An idle evaluator asks for the newest weights this often (in case a publication was missed).
 const QUERY_EVERY: Duration = Duration::from_secs(5);
 const IDLE_POLL: Duration = Duration::from_millis(50);
+/// The skill of the report's action distribution and strategy map.
+const REPORT_MAP_SKILL: f64 = 0.9;
 
 #[derive(Clone, Debug)]
 pub struct WatchOptions {
@@ -48,19 +51,15 @@ pub struct EvalRecord {
     pub result: SkillResult,
 }
 
-struct Sweep {
-    version: u64,
-    matches_trained: u64,
-    results: Vec<SkillResult>,
-}
-
 pub struct Watcher<'a> {
     session: &'a Session,
     options: WatchOptions,
     log: JsonLines,
     events: EventWriter,
-    history: Vec<Sweep>,
-    last_snapshot: Option<WeightSnapshot>,
+    history: Vec<Snapshot>,
+    /// The baselines under the run's sweep, swept once with the first snapshot.
+    baselines: Option<Vec<SkillResult>>,
+    report: Option<PathBuf>,
     started: Instant,
 }
 
@@ -83,7 +82,8 @@ impl<'a> Watcher<'a> {
             log,
             events,
             history: Vec::new(),
-            last_snapshot: None,
+            baselines: None,
+            report: None,
             started: Instant::now(),
         })
     }
@@ -132,12 +132,34 @@ impl<'a> Watcher<'a> {
             "sweep\n{}",
             outcome_table(&results)
         );
-        self.history.push(Sweep {
+        self.history.push(Snapshot {
             version: snapshot.version,
             matches_trained: snapshot.matches,
+            training_over: snapshot.training_over,
             results,
         });
+        self.report = Some(self.write_reports(&config)?);
         Ok(())
+    }
+
+    /// Rewrites `eval-report.md` and `report.html` with every sweep so far.
+    fn write_reports(&mut self, config: &SweepConfig) -> anyhow::Result<PathBuf> {
+        if self.baselines.is_none() {
+            self.baselines = Some(baselines(&self.options.skills, config)?);
+        }
+        let directory = &self.options.directory;
+        let train_log = directory.join("train.jsonl");
+        // The learner may be writing its log on another machine, or not yet.
+        let training = TrainingRun::read(&train_log).ok();
+        let evaluation = RunEvaluation {
+            run_id: self.options.run_id.clone(),
+            config: *config,
+            history: self.history.clone(),
+            baselines: self.baselines.clone().unwrap_or_default(),
+            training_config: std::fs::read_to_string(directory.join("config.json")).ok(),
+            training,
+        };
+        evaluation.write(directory, REPORT_MAP_SKILL)
     }
 
     fn write_scalars(&mut self, step: i64, results: &[SkillResult]) -> anyhow::Result<()> {
@@ -177,55 +199,9 @@ impl<'a> Watcher<'a> {
         Ok(())
     }
 
-    /// The final report: the last sweep beside both baselines, and the history by skill.
-    fn report(&self) -> anyhow::Result<Option<PathBuf>> {
-        let (Some(last), Some(snapshot)) = (self.history.last(), &self.last_snapshot) else {
-            return Ok(None);
-        };
-        let config = self.sweep_config(snapshot);
-        let mut rows = last.results.clone();
-        for baseline in [Baseline::Random, Baseline::Oracle] {
-            rows.extend(sweep_baseline(baseline, &self.options.skills, &config)?);
-        }
-        rows.sort_by(|a, b| a.skill.total_cmp(&b.skill));
-        let mut text = format!(
-            "# Evaluation of run `{}`\n\nSnapshot after {} updates and {} training matches{}; \
-             {} matches per skill, greedy, seed {}, fatigue {}.\n\n## Outcomes, beside the baselines\n\n{}\n\
-             ## Action usage within each phase (%)\n\n{}\n\
-             ## Exact regret per decision (pp of point-win probability) and agreement with the optimum (%)\n\n{}\n\
-             ## Simulated against exact (the exact values are for the fatigue-free model; %)\n\n{}\n\
-             ## Win rate (%) by snapshot\n\n",
-            self.options.run_id,
-            last.version,
-            last.matches_trained,
-            if snapshot.training_over { " (the final weights)" } else { "" },
-            config.matches,
-            config.seed,
-            if config.fatigue { "on" } else { "off" },
-            outcome_table(&rows),
-            action_usage_table(&rows),
-            regret_table(&rows),
-            exact_table(&rows),
-        );
-        let _ = write!(text, "| updates | matches |");
-        for skill in &self.options.skills {
-            let _ = write!(text, " {skill:.2} |");
-        }
-        let _ = writeln!(text, "\n|---|---|{}", "---|".repeat(self.options.skills.len()));
-        for sweep in &self.history {
-            let _ = write!(text, "| {} | {} |", sweep.version, sweep.matches_trained);
-            for r in &sweep.results {
-                let _ = write!(text, " {:.1} |", 100.0 * r.summary.win_rate);
-            }
-            text.push('\n');
-        }
-        let path = self.options.directory.join("eval-report.md");
-        std::fs::write(&path, text)?;
-        Ok(Some(path))
-    }
-
     /// Sweeps snapshots until the learner's last one has been swept or a shutdown is requested;
-    /// then writes the report. Returns its path (none if no snapshot ever arrived).
+    /// the reports are rewritten after every sweep. Returns the page's path (none if no snapshot
+    /// ever arrived).
     pub fn watch(mut self, shutdown: &Shutdown) -> anyhow::Result<Option<PathBuf>> {
         let weights = WeightClient::new(self.session, &self.options.run_id)?;
         let mut last_sweep = Instant::now();
@@ -245,9 +221,7 @@ impl<'a> Watcher<'a> {
                     self.evaluate(&snapshot)?;
                 }
                 last_sweep = Instant::now();
-                let over = snapshot.training_over;
-                self.last_snapshot = Some(snapshot);
-                if over {
+                if snapshot.training_over {
                     break;
                 }
             }
@@ -256,10 +230,9 @@ impl<'a> Watcher<'a> {
             }
             std::thread::sleep(IDLE_POLL);
         }
-        let report = self.report()?;
-        if let Some(path) = &report {
+        if let Some(path) = &self.report {
             tracing::info!(path = %path.display(), "report written");
         }
-        Ok(report)
+        Ok(self.report)
     }
 }

@@ -1,0 +1,292 @@
+//! A run's reports: `eval-report.md` (the newest snapshot's tables beside the random policy and
+//! the optimum, and the history of snapshots) and `report.html`, the same page with every figure
+//! inline and the configuration, self-contained (no network). `watch` rewrites both after every
+//! sweep; `tennis-evaluator report RUN_DIR` makes them for any run, local or distributed.
+
+use crate::figures::{history_figure, sweep_figures, training_figure, Figure, TrainingRun};
+use crate::report::{action_usage_table, exact_table, outcome_table, regret_table};
+use crate::sweep::{sweep_baseline, Baseline, SkillResult, SweepConfig};
+use crate::trained::TrainedPolicy;
+use crate::watch::EvalRecord;
+use anyhow::Context;
+use serde::Deserialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use tennis_sim::{BestOf, RewardMode};
+
+/// One evaluated snapshot of the weights.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    pub version: u64,
+    pub matches_trained: u64,
+    pub training_over: bool,
+    pub results: Vec<SkillResult>,
+}
+
+/// Everything a run's reports show.
+#[derive(Clone, Debug)]
+pub struct RunEvaluation {
+    pub run_id: String,
+    pub config: SweepConfig,
+    /// Oldest first; the last is the one the tables show.
+    pub history: Vec<Snapshot>,
+    /// The random policy and the optimum under the same sweep.
+    pub baselines: Vec<SkillResult>,
+    /// The training configuration (`config.json`), if the run has one.
+    pub training_config: Option<String>,
+    pub training: Option<TrainingRun>,
+}
+
+/// The baselines for the sweep `config` at `skills`.
+pub fn baselines(skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<SkillResult>> {
+    let mut rows = sweep_baseline(Baseline::Random, skills, config)?;
+    rows.extend(sweep_baseline(Baseline::Oracle, skills, config)?);
+    Ok(rows)
+}
+
+/// The rules of a run's matches, from its `config.json`.
+#[derive(Deserialize)]
+struct RunRules {
+    best_of: BestOf,
+    reward_mode: RewardMode,
+    fatigue: bool,
+}
+
+impl RunEvaluation {
+    /// Reads a run directory. Its snapshots come from `eval.jsonl`; a run without one (a local
+    /// run) has its newest checkpoint swept now, `matches` per skill at `skills`.
+    pub fn from_run_directory(
+        directory: &Path,
+        skills: &[f64],
+        matches: u64,
+        seed: u64,
+    ) -> anyhow::Result<RunEvaluation> {
+        anyhow::ensure!(directory.is_dir(), "{} is not a run directory", directory.display());
+        let run_id = directory
+            .file_name()
+            .map_or_else(|| directory.display().to_string(), |n| n.to_string_lossy().into_owned());
+        let training_config = std::fs::read_to_string(directory.join("config.json")).ok();
+        let train_log = directory.join("train.jsonl");
+        let training = if train_log.exists() { Some(TrainingRun::read(&train_log)?) } else { None };
+        let eval_log = directory.join("eval.jsonl");
+        let (config, history) = if eval_log.exists() {
+            let history = read_eval_log(&eval_log)?;
+            let config = history[0].results[0].config;
+            (config, history)
+        } else {
+            let rules: RunRules = training_config
+                .as_deref()
+                .context("the run has neither eval.jsonl nor config.json")
+                .and_then(|text| Ok(serde_json::from_str(text)?))
+                .with_context(|| format!("reading {}/config.json", directory.display()))?;
+            let config = SweepConfig {
+                matches,
+                seed,
+                best_of: rules.best_of,
+                reward_mode: rules.reward_mode,
+                fatigue: rules.fatigue,
+            };
+            let checkpoint = newest_checkpoint(&directory.join("checkpoints"))?;
+            let trained = TrainedPolicy::load(&checkpoint)
+                .with_context(|| format!("loading {}", checkpoint.display()))?;
+            let sidecar: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(checkpoint.join("checkpoint.json")).unwrap_or_default(),
+            )
+            .unwrap_or_default();
+            let count = |key: &str| sidecar.pointer(key).and_then(serde_json::Value::as_u64);
+            let snapshot = Snapshot {
+                version: count("/updates").unwrap_or(0),
+                matches_trained: count("/matches").unwrap_or(0),
+                training_over: true,
+                results: trained.sweep(skills, &config)?,
+            };
+            (config, vec![snapshot])
+        };
+        let skills: Vec<f64> = history[0].results.iter().map(|r| r.skill).collect();
+        Ok(RunEvaluation {
+            baselines: baselines(&skills, &config)?,
+            run_id,
+            config,
+            history,
+            training_config,
+            training,
+        })
+    }
+
+    fn newest(&self) -> &Snapshot {
+        self.history.last().expect("a run evaluation has a snapshot")
+    }
+
+    /// The newest snapshot's results beside the baselines, policies side by side per skill.
+    pub fn final_rows(&self) -> Vec<SkillResult> {
+        let mut rows = self.newest().results.clone();
+        rows.extend(self.baselines.iter().cloned());
+        rows.sort_by(|a, b| a.skill.total_cmp(&b.skill));
+        rows
+    }
+
+    /// `eval-report.md`.
+    pub fn markdown(&self) -> String {
+        let newest = self.newest();
+        let rows = self.final_rows();
+        let config = &self.config;
+        let mut text = format!(
+            "# Evaluation of run `{}`\n\nSnapshot after {} updates and {} training matches{}; \
+             {} matches per skill, greedy, seed {}, fatigue {}.\n\n## Outcomes, beside the baselines\n\n{}\n\
+             ## Action usage within each phase (%)\n\n{}\n\
+             ## Exact regret per decision (pp of point-win probability) and agreement with the optimum (%)\n\n{}\n\
+             ## Simulated against exact (the exact values are for the fatigue-free model; %)\n\n{}\n\
+             ## Win rate (%) by snapshot\n\n",
+            self.run_id,
+            newest.version,
+            newest.matches_trained,
+            if newest.training_over { " (the final weights)" } else { "" },
+            config.matches,
+            config.seed,
+            if config.fatigue { "on" } else { "off" },
+            outcome_table(&rows),
+            action_usage_table(&rows),
+            regret_table(&rows),
+            exact_table(&rows),
+        );
+        let _ = write!(text, "| updates | matches |");
+        for r in &newest.results {
+            let _ = write!(text, " {:.2} |", r.skill);
+        }
+        let _ = writeln!(text, "\n|---|---|{}", "---|".repeat(newest.results.len()));
+        for snapshot in &self.history {
+            let _ = write!(text, "| {} | {} |", snapshot.version, snapshot.matches_trained);
+            for r in &snapshot.results {
+                let _ = write!(text, " {:.1} |", 100.0 * r.summary.win_rate);
+            }
+            text.push('\n');
+        }
+        text
+    }
+
+    /// Every figure of the page: the sweep's, the history of snapshots, the training curve.
+    pub fn figures(&self, map_skill: f64) -> anyhow::Result<Vec<Figure>> {
+        let mut figures = sweep_figures(&self.final_rows(), map_skill)?;
+        if self.history.len() > 1 {
+            let history: Vec<(u64, &[SkillResult])> =
+                self.history.iter().map(|s| (s.matches_trained, s.results.as_slice())).collect();
+            figures.push(history_figure(&history, &self.baselines)?);
+        }
+        if let Some(training) = &self.training {
+            figures.push(training_figure(std::slice::from_ref(training))?);
+        }
+        Ok(figures)
+    }
+
+    /// `report.html`: the figures inline, then the tables, then the configuration.
+    pub fn html(&self, figures: &[Figure]) -> String {
+        let mut body = String::new();
+        let newest = self.newest();
+        let _ = write!(
+            body,
+            "<h1>Run <code>{}</code></h1>\n<p class=\"lead\">Snapshot after {} updates and {} training matches{}; {} matches per skill, greedy, evaluation seed {}. The random policy and the exact optimum are swept the same way beside it.</p>\n<nav>",
+            escape(&self.run_id),
+            newest.version,
+            newest.matches_trained,
+            if newest.training_over { " (the final weights)" } else { " (training goes on)" },
+            self.config.matches,
+            self.config.seed,
+        );
+        for figure in figures {
+            let _ = write!(body, "<a href=\"#{}\">{}</a> ", figure.name, escape(&figure.title));
+        }
+        body.push_str(
+            "<a href=\"#tables\">tables</a> <a href=\"#configuration\">configuration</a></nav>\n",
+        );
+        for figure in figures {
+            let _ = write!(
+                body,
+                "<figure class=\"plot\" id=\"{}\">\n{}\n<figcaption>{}</figcaption>\n</figure>\n",
+                figure.name,
+                strip_xml_declaration(&figure.svg),
+                escape(&figure.title)
+            );
+        }
+        body.push_str("<section id=\"tables\">\n");
+        let markdown = self.markdown();
+        let parser =
+            pulldown_cmark::Parser::new_ext(&markdown, pulldown_cmark::Options::ENABLE_TABLES);
+        pulldown_cmark::html::push_html(&mut body, parser);
+        body.push_str("</section>\n<section id=\"configuration\">\n<h2>Configuration</h2>\n");
+        match &self.training_config {
+            Some(config) => {
+                let _ = write!(body, "<pre>{}</pre>\n", escape(config));
+            }
+            None => body.push_str("<p>The run directory has no config.json.</p>\n"),
+        }
+        let _ = write!(
+            body,
+            "<p>Evaluation: {}</p>\n</section>\n",
+            escape(&serde_json::to_string(&self.config).unwrap_or_default())
+        );
+        format!(
+            "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>tennis-rl: {}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n{body}</body>\n</html>\n",
+            escape(&self.run_id)
+        )
+    }
+
+    /// Writes `eval-report.md` and `report.html` into `directory`; returns the page's path.
+    pub fn write(&self, directory: &Path, map_skill: f64) -> anyhow::Result<PathBuf> {
+        std::fs::write(directory.join("eval-report.md"), self.markdown())?;
+        let page = directory.join("report.html");
+        std::fs::write(&page, self.html(&self.figures(map_skill)?))
+            .with_context(|| format!("writing {}", page.display()))?;
+        Ok(page)
+    }
+}
+
+const STYLE: &str = "body{font-family:sans-serif;max-width:1500px;margin:1.5em auto;padding:0 1em;color:#222}\
+h1{font-size:1.6em}nav a{margin-right:.8em;font-size:.9em}figure.plot{margin:1.5em 0;overflow-x:auto}\
+figure.plot svg{display:block;max-width:100%;height:auto}figcaption{font-size:.9em;color:#555}\
+table{border-collapse:collapse;font-size:.8em;margin:1em 0;display:block;overflow-x:auto}\
+th,td{border:1px solid #ccc;padding:2px 6px;text-align:right}pre{background:#f6f6f6;padding:1em;overflow-x:auto}";
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+fn strip_xml_declaration(svg: &str) -> &str {
+    match svg.strip_prefix("<?xml") {
+        Some(rest) => rest.find("?>").map_or(svg, |end| rest[end + 2..].trim_start()),
+        None => svg,
+    }
+}
+
+/// The watcher's log as snapshots, in the order they were swept.
+pub fn read_eval_log(path: &Path) -> anyhow::Result<Vec<Snapshot>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut history: Vec<Snapshot> = Vec::new();
+    for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let record: EvalRecord = serde_json::from_str(line)
+            .with_context(|| format!("{} line {}", path.display(), i + 1))?;
+        match history.last_mut() {
+            Some(last) if last.version == record.version => last.results.push(record.result),
+            _ => history.push(Snapshot {
+                version: record.version,
+                matches_trained: record.matches_trained,
+                training_over: record.training_over,
+                results: vec![record.result],
+            }),
+        }
+    }
+    anyhow::ensure!(!history.is_empty(), "{} holds no evaluations", path.display());
+    Ok(history)
+}
+
+/// The checkpoint directory with the most matches under `checkpoints`.
+pub fn newest_checkpoint(checkpoints: &Path) -> anyhow::Result<PathBuf> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(checkpoints)
+        .with_context(|| format!("reading {}", checkpoints.display()))?
+        .filter_map(Result::ok)
+        .map(|entry| entry.path())
+        .filter(|path| path.is_dir())
+        .collect();
+    found.sort();
+    found.pop().with_context(|| format!("no checkpoint in {}", checkpoints.display()))
+}
