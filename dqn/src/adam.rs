@@ -1,6 +1,7 @@
 //! Adam (PyTorch's algorithm, no weight decay) and the global gradient-norm clip, each a few
 //! operations on the network's one flat parameter buffer.
 
+use crate::host_update::host_slice;
 use tch::Tensor;
 
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -72,6 +73,40 @@ impl Adam {
             let _ = parameters.g_sub_(&step);
         });
     }
+}
+
+impl Adam {
+    /// `step` on host buffers: the same arithmetic, one pass over the parameters, no temporaries.
+    /// The moments are this optimiser's own tensors, which must be on the CPU.
+    pub(crate) fn step_host(&mut self, parameters: &mut [f32], gradient: &[f32]) {
+        let c = self.config;
+        self.steps += 1;
+        let t = self.steps as i32;
+        let bias_correction1 = 1.0 - c.beta1.powi(t);
+        let bias_correction2 = 1.0 - c.beta2.powi(t);
+        // SAFETY: the moments are this optimiser's own buffers, touched by nothing else here.
+        let (m, v) = unsafe { (host_slice(&self.first_moment), host_slice(&self.second_moment)) };
+        let (w1, w2) = ((1.0 - c.beta1) as f32, (1.0 - c.beta2) as f32);
+        let root2 = bias_correction2.sqrt() as f32;
+        let (epsilon, rate) = (c.epsilon as f32, (c.learning_rate / bias_correction1) as f32);
+        for (((p, &g), m), v) in parameters.iter_mut().zip(gradient).zip(m).zip(v) {
+            *m += w1 * (g - *m);
+            *v += w2 * (g * g - *v);
+            *p -= rate * (*m / (v.sqrt() / root2 + epsilon));
+        }
+    }
+}
+
+/// `clip_grad_norm` on a host buffer; returns the norm before clipping.
+pub(crate) fn clip_grad_norm_host(gradient: &mut [f32], max_norm: f64) -> f64 {
+    let norm = gradient.iter().map(|&g| f64::from(g) * f64::from(g)).sum::<f64>().sqrt();
+    let factor = (max_norm / (norm + 1e-6)).min(1.0) as f32;
+    if factor < 1.0 {
+        for g in gradient.iter_mut() {
+            *g *= factor;
+        }
+    }
+    norm
 }
 
 /// Scales `gradient` in place so its 2-norm is at most `max_norm` (PyTorch's `clip_grad_norm_`:

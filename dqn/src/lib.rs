@@ -3,6 +3,7 @@
 
 pub mod adam;
 pub mod checkpoint;
+mod host_update;
 pub mod network;
 pub mod select;
 pub mod update;

@@ -2,7 +2,8 @@
 //! the next action, the target network values it), Huber loss, Adam, gradient-norm clip. Truncated
 //! transitions are bootstrapped; only terminal ones are not.
 
-use crate::adam::{clip_grad_norm, Adam, AdamConfig};
+use crate::adam::{clip_grad_norm, clip_grad_norm_host, Adam, AdamConfig};
+use crate::host_update::{host_slice, HostUpdate};
 use crate::network::{Architecture, QNetwork};
 use crate::select::ActionMask;
 use serde::{Deserialize, Serialize};
@@ -242,6 +243,8 @@ pub struct Trainer {
     gradient: Tensor,
     /// Row `a`: the valid-action mask of the phase that action `a` belongs to.
     phase_masks: Tensor,
+    /// The hand-written update's buffers, for networks on the CPU.
+    host: Option<HostUpdate>,
 }
 
 impl Trainer {
@@ -261,7 +264,9 @@ impl Trainer {
         let phase_masks = Tensor::from_slice(&masks)
             .view([ACTION_COUNT as i64, ACTION_COUNT as i64])
             .to_device(device);
-        Trainer { config, online, target, optimizer, gradient, phase_masks }
+        let host = (device == Device::Cpu)
+            .then(|| HostUpdate::new(config.architecture(), online.layout()));
+        Trainer { config, online, target, optimizer, gradient, phase_masks, host }
     }
 
     pub fn config(&self) -> &UpdateConfig {
@@ -343,6 +348,28 @@ impl Trainer {
                 unreachable!("{algorithm:?} with target network: {}", target.is_some())
             }
         }
+    }
+
+    /// One gradient step on a host batch: on the CPU by the hand-written update (`host_update`),
+    /// elsewhere by `update` on the batch's tensors. The two agree within float rounding.
+    pub fn update_host(&mut self, batch: &HostBatch) -> UpdateStats {
+        let Some(host) = &mut self.host else {
+            let tensors = batch.to_tensors(self.online.device());
+            return self.update(&tensors);
+        };
+        // SAFETY: the online and target parameters and the gradient are three distinct buffers
+        // this trainer owns; nothing else reads or writes them during the step.
+        let (online, target, gradient) = unsafe {
+            (
+                host_slice(self.online.parameters()),
+                self.target.as_ref().map(|t| &*host_slice(t.parameters())),
+                host_slice(&self.gradient),
+            )
+        };
+        let loss = host.loss_and_gradient(&self.config, online, target, batch, gradient);
+        let grad_norm = clip_grad_norm_host(gradient, self.config.max_grad_norm);
+        self.optimizer.step_host(online, gradient);
+        UpdateStats { loss, grad_norm }
     }
 
     /// One gradient step on a batch: Huber loss between Q(s, a) and the bootstrapped targets,
@@ -500,6 +527,76 @@ mod tests {
             if algorithm != Algorithm::DuelingDouble {
                 assert_eq!(values_all.ge_tensor(&values_valid).all().int64_value(&[]), 1);
             }
+        }
+    }
+
+    /// The largest absolute difference between two float tensors.
+    fn max_difference(a: &Tensor, b: &Tensor) -> f64 {
+        (a - b).abs().max().double_value(&[])
+    }
+
+    #[test]
+    fn the_host_update_follows_the_tensor_update() {
+        let cases = [
+            (Algorithm::DuelingDouble, 0.0, false, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.9, false, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.9, true, NextActions::Valid),
+            (Algorithm::Double, 0.0, false, NextActions::All),
+            (Algorithm::Dueling, 0.5, false, NextActions::Valid),
+            (Algorithm::Dqn, 0.0, false, NextActions::Valid),
+        ];
+        for (algorithm, advantage_learning, scaled_inputs, next_actions) in cases {
+            let config = UpdateConfig {
+                algorithm,
+                advantage_learning,
+                scaled_inputs,
+                next_actions,
+                ..UpdateConfig::default()
+            };
+            let case = format!("{config:?}");
+            let mut host = Trainer::new(config, 4, Device::Cpu);
+            let mut tensors = Trainer::new(config, 4, Device::Cpu);
+            for step in 0..30 {
+                let mut batch = batch(96);
+                // Rewards change with the step so that the targets move.
+                for r in &mut batch.rewards {
+                    *r += (step % 7) as f32 * 0.3;
+                }
+                let a = host.update_host(&batch);
+                let b = tensors.update(&batch.to_tensors(Device::Cpu));
+                assert!(
+                    (a.loss - b.loss).abs() < 1e-5 * b.loss.max(1.0),
+                    "{case} step {step}: loss {} vs {}",
+                    a.loss,
+                    b.loss
+                );
+                assert!(
+                    (a.grad_norm - b.grad_norm).abs() < 1e-4 * b.grad_norm.max(1e-3),
+                    "{case} step {step}: gradient norm {} vs {}",
+                    a.grad_norm,
+                    b.grad_norm
+                );
+                if step == 0 {
+                    // The same clipped gradient, element by element.
+                    let scale = tensors.gradient.abs().max().double_value(&[]);
+                    let gap = max_difference(&host.gradient, &tensors.gradient);
+                    assert!(
+                        gap < 1e-5 * scale,
+                        "{case}: gradients differ by {gap} (scale {scale})"
+                    );
+                }
+                if step % 10 == 9 {
+                    host.sync_target();
+                    tensors.sync_target();
+                }
+            }
+            // 30 Adam steps of at most 5e-4 each: the parameters agree far inside one step.
+            let gap = max_difference(host.online.parameters(), tensors.online.parameters());
+            assert!(gap < 5e-5, "{case}: parameters differ by {gap} after 30 steps");
+            assert_eq!(host.updates(), 30);
+            let (m, v, _) = host.optimizer.state();
+            let (m_ref, v_ref, _) = tensors.optimizer.state();
+            assert!(max_difference(m, m_ref) < 1e-6 && max_difference(v, v_ref) < 1e-7, "{case}");
         }
     }
 }

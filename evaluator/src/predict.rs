@@ -309,13 +309,17 @@ pub fn prediction_text(p: &Prediction) -> String {
     use std::fmt::Write;
     let s = &p.situation;
     let mut out = format!(
-        "{} | agent {} | points {}-{} games {}-{} sets {}-{} | rally {}{} | ball {:?} | fatigue {:.2} / {:.2} | opponent skill {:.2} | {} phase\n\n",
+        "{} | agent {} | points {}-{} games {}-{} sets {}-{} | rally {}{} | ball {} | fatigue {:.2} / {:.2} | opponent skill {:.2} | {} phase\n\n",
         p.policy,
         if s.agent_serving { "serving" } else { "returning" },
         s.points[0], s.points[1], s.games[0], s.games[1], s.sets[0], s.sets[1],
         s.rally_length,
         if s.agent_at_net { " at the net" } else { " at the baseline" },
-        s.ball_depth,
+        match s.ball_depth {
+            BallDepth::Short => "short",
+            BallDepth::Neutral => "neutral",
+            BallDepth::Deep => "deep",
+        },
         s.fatigue[0], s.fatigue[1],
         p.skill,
         p.phase,

@@ -264,7 +264,7 @@ impl Learner {
     pub fn update(&mut self, sampling: &mut impl Rng) -> f64 {
         self.updates_owed = (self.updates_owed - 1.0).max(0.0);
         self.replay.sample_into(self.config.batch_size, sampling, &mut self.batch);
-        let loss = self.trainer.update(&self.batch.to_tensors(Device::Cpu)).loss;
+        let loss = self.trainer.update_host(&self.batch).loss;
         match self.config.target_sync {
             TargetSync::Polyak(tau) => self.trainer.soft_update_target(tau),
             TargetSync::EveryUpdates(every) if self.updates().is_multiple_of(every) => {

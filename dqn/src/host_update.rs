@@ -1,0 +1,499 @@
+//! The update on the CPU with no libtorch operation on its hot path: the same arithmetic as
+//! `Trainer::update` (Double-DQN targets, advantage learning, Huber loss, the hand-written
+//! backward pass, gradient-norm clip, Adam), on the networks' own flat buffers in place, with every
+//! temporary preallocated and reused. The online network's forward pass runs once over the states
+//! and the next states together; the target network's once over the next states (and the states,
+//! for advantage learning). Matrix products are `matrixmultiply`'s SIMD kernels. The tch path
+//! stays for GPUs; the two are tested against each other (`update.rs`).
+
+use crate::network::{Architecture, ParameterSlot, HIDDEN_UNITS, STREAM_UNITS};
+use crate::update::{Algorithm, HostBatch, NextActions, UpdateConfig};
+use tch::{Device, Kind, Tensor};
+use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE};
+
+/// A CPU float tensor's storage as a mutable slice.
+///
+/// # Safety
+/// No other slice or tensor operation may touch the tensor's storage while the slice lives.
+pub(crate) unsafe fn host_slice<'a>(tensor: &'a Tensor) -> &'a mut [f32] {
+    assert!(
+        tensor.device() == Device::Cpu && tensor.kind() == Kind::Float && tensor.is_contiguous(),
+        "a contiguous float tensor on the CPU"
+    );
+    let len = tensor.numel();
+    // SAFETY: the storage holds `len` contiguous floats; exclusivity is the caller's promise.
+    unsafe { std::slice::from_raw_parts_mut(tensor.data_ptr() as *mut f32, len) }
+}
+
+const HIDDEN: usize = HIDDEN_UNITS as usize;
+const STREAM: usize = STREAM_UNITS as usize;
+
+/// A dense layer's place in the flat buffer.
+#[derive(Clone, Copy, Debug)]
+struct Dense {
+    weight: usize,
+    bias: usize,
+    inputs: usize,
+    outputs: usize,
+}
+
+/// The layers of an architecture.
+#[derive(Clone, Copy, Debug)]
+enum Head {
+    Plain(Dense),
+    /// Both streams' first layers as one 128 -> 128 layer (value rows first), then the value
+    /// (64 -> 1) and the advantage (64 -> 10) outputs.
+    Dueling {
+        streams: Dense,
+        value: Dense,
+        advantage: Dense,
+    },
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Layers {
+    first: Dense,
+    second: Dense,
+    head: Head,
+    scaled: bool,
+}
+
+impl Layers {
+    fn of(architecture: Architecture, layout: &[ParameterSlot]) -> Layers {
+        let dense = |w: usize, b: usize, inputs: usize, outputs: usize| Dense {
+            weight: layout[w].offset as usize,
+            bias: layout[b].offset as usize,
+            inputs,
+            outputs,
+        };
+        let head = match architecture {
+            Architecture::Plain => Head::Plain(dense(4, 5, HIDDEN, ACTION_COUNT)),
+            Architecture::Dueling | Architecture::ScaledDueling => Head::Dueling {
+                streams: dense(4, 6, HIDDEN, 2 * STREAM),
+                value: dense(8, 9, STREAM, 1),
+                advantage: dense(10, 11, STREAM, ACTION_COUNT),
+            },
+        };
+        Layers {
+            first: dense(0, 1, OBSERVATION_SIZE, HIDDEN),
+            second: dense(2, 3, HIDDEN, HIDDEN),
+            head,
+            scaled: architecture == Architecture::ScaledDueling,
+        }
+    }
+}
+
+/// One forward pass's activations over `rows` rows, kept for the backward pass.
+#[derive(Debug, Default)]
+struct Pass {
+    rows: usize,
+    input: Vec<f32>,
+    hidden1: Vec<f32>,
+    hidden2: Vec<f32>,
+    streams: Vec<f32>,
+    value: Vec<f32>,
+    advantage: Vec<f32>,
+    q: Vec<f32>,
+}
+
+/// `out = x W^T + b` over `rows` rows (`x` with row stride `x_stride`), then ReLU if asked.
+fn dense_forward(
+    p: &[f32],
+    layer: Dense,
+    x: &[f32],
+    x_stride: usize,
+    rows: usize,
+    out: &mut [f32],
+    relu: bool,
+) {
+    let (n, k) = (layer.outputs, layer.inputs);
+    let bias = &p[layer.bias..layer.bias + n];
+    for row in out[..rows * n].chunks_exact_mut(n) {
+        row.copy_from_slice(bias);
+    }
+    // SAFETY: every pointer covers its matrix under the strides given: x is rows x k with row
+    // stride x_stride, W is n x k row-major (read transposed), out is rows x n row-major.
+    unsafe {
+        matrixmultiply::sgemm(
+            rows,
+            k,
+            n,
+            1.0,
+            x.as_ptr(),
+            x_stride as isize,
+            1,
+            p[layer.weight..layer.weight + n * k].as_ptr(),
+            1,
+            k as isize,
+            1.0,
+            out.as_mut_ptr(),
+            n as isize,
+            1,
+        );
+    }
+    if relu {
+        for v in &mut out[..rows * n] {
+            *v = v.max(0.0);
+        }
+    }
+}
+
+/// Adds d(loss)/dW = dy^T x and d(loss)/db = column sums of dy into `g`; writes dx = dy W into
+/// `dx` (row stride `dx_stride`) if given.
+#[allow(clippy::too_many_arguments)]
+fn dense_backward(
+    p: &[f32],
+    g: &mut [f32],
+    layer: Dense,
+    x: &[f32],
+    x_stride: usize,
+    rows: usize,
+    dy: &[f32],
+    dx: Option<(&mut [f32], usize)>,
+) {
+    let (n, k) = (layer.outputs, layer.inputs);
+    // SAFETY: dy is rows x n row-major (read transposed), x rows x k with row stride x_stride,
+    // the weight gradient n x k row-major.
+    unsafe {
+        matrixmultiply::sgemm(
+            n,
+            rows,
+            k,
+            1.0,
+            dy.as_ptr(),
+            1,
+            n as isize,
+            x.as_ptr(),
+            x_stride as isize,
+            1,
+            0.0,
+            g[layer.weight..layer.weight + n * k].as_mut_ptr(),
+            k as isize,
+            1,
+        );
+    }
+    let bias = &mut g[layer.bias..layer.bias + n];
+    bias.fill(0.0);
+    for row in dy[..rows * n].chunks_exact(n) {
+        for (b, d) in bias.iter_mut().zip(row) {
+            *b += d;
+        }
+    }
+    if let Some((dx, dx_stride)) = dx {
+        // SAFETY: dy rows x n, W n x k row-major, dx rows x k with row stride dx_stride.
+        unsafe {
+            matrixmultiply::sgemm(
+                rows,
+                n,
+                k,
+                1.0,
+                dy.as_ptr(),
+                n as isize,
+                1,
+                p[layer.weight..].as_ptr(),
+                k as isize,
+                1,
+                0.0,
+                dx.as_mut_ptr(),
+                dx_stride as isize,
+                1,
+            );
+        }
+    }
+}
+
+/// Zeroes the gradient where the ReLU's output was 0.
+fn relu_backward(activation: &[f32], gradient: &mut [f32]) {
+    for (g, &a) in gradient.iter_mut().zip(activation) {
+        if a <= 0.0 {
+            *g = 0.0;
+        }
+    }
+}
+
+fn resize(buffer: &mut Vec<f32>, len: usize) {
+    buffer.resize(len, 0.0);
+}
+
+impl Pass {
+    /// The forward pass of the network `p` over `observations` (rows of 18), keeping every
+    /// activation.
+    fn forward(&mut self, layers: &Layers, p: &[f32], observations: &[&[f32]]) {
+        let rows: usize = observations.iter().map(|o| o.len() / OBSERVATION_SIZE).sum();
+        self.rows = rows;
+        self.input.clear();
+        for part in observations {
+            self.input.extend_from_slice(part);
+        }
+        if layers.scaled {
+            for row in self.input.chunks_exact_mut(OBSERVATION_SIZE) {
+                for (v, s) in row.iter_mut().zip(OBSERVATION_SCALE) {
+                    *v *= s;
+                }
+            }
+        }
+        resize(&mut self.hidden1, rows * HIDDEN);
+        resize(&mut self.hidden2, rows * HIDDEN);
+        resize(&mut self.q, rows * ACTION_COUNT);
+        dense_forward(
+            p,
+            layers.first,
+            &self.input,
+            OBSERVATION_SIZE,
+            rows,
+            &mut self.hidden1,
+            true,
+        );
+        dense_forward(p, layers.second, &self.hidden1, HIDDEN, rows, &mut self.hidden2, true);
+        match layers.head {
+            Head::Plain(out) => {
+                dense_forward(p, out, &self.hidden2, HIDDEN, rows, &mut self.q, false)
+            }
+            Head::Dueling { streams, value, advantage } => {
+                resize(&mut self.streams, rows * 2 * STREAM);
+                resize(&mut self.value, rows);
+                resize(&mut self.advantage, rows * ACTION_COUNT);
+                dense_forward(p, streams, &self.hidden2, HIDDEN, rows, &mut self.streams, true);
+                dense_forward(p, value, &self.streams, 2 * STREAM, rows, &mut self.value, false);
+                dense_forward(
+                    p,
+                    advantage,
+                    &self.streams[STREAM..],
+                    2 * STREAM,
+                    rows,
+                    &mut self.advantage,
+                    false,
+                );
+                for ((q, a), &v) in self
+                    .q
+                    .chunks_exact_mut(ACTION_COUNT)
+                    .zip(self.advantage.chunks_exact(ACTION_COUNT))
+                    .zip(&self.value)
+                {
+                    let mean = a.iter().sum::<f32>() / ACTION_COUNT as f32;
+                    for (q, a) in q.iter_mut().zip(a) {
+                        *q = a - mean + v;
+                    }
+                }
+            }
+        }
+    }
+
+    fn q_row(&self, row: usize) -> &[f32] {
+        &self.q[row * ACTION_COUNT..(row + 1) * ACTION_COUNT]
+    }
+}
+
+/// The best valid action of a row of Q-values and its value (ties to the lowest id, as argmax).
+fn best(q: &[f32], mask: Option<&[bool]>) -> (usize, f32) {
+    let mut best = (0, f32::NEG_INFINITY);
+    for (a, &v) in q.iter().enumerate() {
+        if mask.is_none_or(|m| m[a]) && v > best.1 {
+            best = (a, v);
+        }
+    }
+    best
+}
+
+/// The preallocated state of the host update.
+#[derive(Debug)]
+pub(crate) struct HostUpdate {
+    layers: Layers,
+    online: Pass,
+    target: Pass,
+    targets: Vec<f32>,
+    q_gradient: Vec<f32>,
+    value_gradient: Vec<f32>,
+    advantage_gradient: Vec<f32>,
+    streams_gradient: Vec<f32>,
+    hidden2_gradient: Vec<f32>,
+    hidden1_gradient: Vec<f32>,
+    /// Row `a`: the valid actions of the phase that action `a` belongs to.
+    phase_masks: [[bool; ACTION_COUNT]; ACTION_COUNT],
+}
+
+impl HostUpdate {
+    pub fn new(architecture: Architecture, layout: &[ParameterSlot]) -> HostUpdate {
+        HostUpdate {
+            layers: Layers::of(architecture, layout),
+            online: Pass::default(),
+            target: Pass::default(),
+            targets: Vec::new(),
+            q_gradient: Vec::new(),
+            value_gradient: Vec::new(),
+            advantage_gradient: Vec::new(),
+            streams_gradient: Vec::new(),
+            hidden2_gradient: Vec::new(),
+            hidden1_gradient: Vec::new(),
+            phase_masks: std::array::from_fn(|a| Action::ALL[a].phase().mask()),
+        }
+    }
+
+    /// The TD targets of the batch, into `self.targets`; runs the forward passes (the online
+    /// network's over the states and the next states, kept for the backward pass).
+    fn compute_targets(
+        &mut self,
+        config: &UpdateConfig,
+        online: &[f32],
+        target: Option<&[f32]>,
+        batch: &HostBatch,
+    ) {
+        let rows = batch.len();
+        let layers = self.layers;
+        self.online.forward(&layers, online, &[&batch.observations, &batch.next_observations]);
+        let alpha = config.advantage_learning as f32;
+        if let Some(target) = target {
+            let inputs: &[&[f32]] = if alpha > 0.0 {
+                &[&batch.next_observations, &batch.observations]
+            } else {
+                &[&batch.next_observations]
+            };
+            self.target.forward(&layers, target, inputs);
+        }
+        let valid = config.next_actions == NextActions::Valid;
+        self.targets.clear();
+        for row in 0..rows {
+            let mask =
+                valid.then(|| &batch.next_masks[row * ACTION_COUNT..(row + 1) * ACTION_COUNT]);
+            let next = match config.algorithm {
+                Algorithm::DuelingDouble | Algorithm::Double => {
+                    let (chosen, _) = best(self.online.q_row(rows + row), mask);
+                    self.target.q_row(row)[chosen]
+                }
+                Algorithm::Dueling => best(self.target.q_row(row), mask).1,
+                Algorithm::Dqn => best(self.online.q_row(rows + row), mask).1,
+            };
+            let mut value = batch.rewards[row] + next * batch.discounts[row];
+            if alpha > 0.0 {
+                let action = batch.actions[row] as usize;
+                let q = self.target.q_row(rows + row);
+                let (_, top) = best(q, Some(&self.phase_masks[action]));
+                value -= (top - q[action]) * alpha;
+            }
+            self.targets.push(value);
+        }
+    }
+
+    /// One update: `online` and `gradient` are the online network's parameters and gradient
+    /// buffer; returns the loss and the gradient norm before clipping (clipping and the optimiser
+    /// step are the caller's).
+    pub fn loss_and_gradient(
+        &mut self,
+        config: &UpdateConfig,
+        online: &[f32],
+        target: Option<&[f32]>,
+        batch: &HostBatch,
+        gradient: &mut [f32],
+    ) -> f64 {
+        crate::network::flush_denormals_on_this_thread();
+        let rows = batch.len();
+        self.compute_targets(config, online, target, batch);
+        let beta = config.huber_beta as f32;
+        resize(&mut self.q_gradient, rows * ACTION_COUNT);
+        self.q_gradient.fill(0.0);
+        let mut loss = 0.0f64;
+        for row in 0..rows {
+            let action = batch.actions[row] as usize;
+            let difference = self.online.q_row(row)[action] - self.targets[row];
+            let size = difference.abs();
+            loss +=
+                f64::from(if size < beta { 0.5 * size * size / beta } else { size - 0.5 * beta });
+            self.q_gradient[row * ACTION_COUNT + action] =
+                (difference / beta).clamp(-1.0, 1.0) / rows as f32;
+        }
+        self.backward(online, rows, gradient);
+        loss / rows as f64
+    }
+
+    /// The backward pass over the first `rows` rows of the online pass.
+    fn backward(&mut self, p: &[f32], rows: usize, g: &mut [f32]) {
+        let layers = self.layers;
+        let pass = &self.online;
+        resize(&mut self.hidden2_gradient, rows * HIDDEN);
+        resize(&mut self.hidden1_gradient, rows * HIDDEN);
+        match layers.head {
+            Head::Plain(out) => dense_backward(
+                p,
+                g,
+                out,
+                &pass.hidden2,
+                HIDDEN,
+                rows,
+                &self.q_gradient,
+                Some((&mut self.hidden2_gradient, HIDDEN)),
+            ),
+            Head::Dueling { streams, value, advantage } => {
+                resize(&mut self.value_gradient, rows);
+                resize(&mut self.advantage_gradient, rows * ACTION_COUNT);
+                resize(&mut self.streams_gradient, rows * 2 * STREAM);
+                // Q = V + A - mean(A): dV = sum over actions of dQ, dA = dQ - mean(dQ).
+                for ((dq, dv), da) in self
+                    .q_gradient
+                    .chunks_exact(ACTION_COUNT)
+                    .zip(&mut self.value_gradient)
+                    .zip(self.advantage_gradient.chunks_exact_mut(ACTION_COUNT))
+                {
+                    let sum: f32 = dq.iter().sum();
+                    *dv = sum;
+                    let mean = sum / ACTION_COUNT as f32;
+                    for (da, dq) in da.iter_mut().zip(dq) {
+                        *da = dq - mean;
+                    }
+                }
+                dense_backward(
+                    p,
+                    g,
+                    value,
+                    &pass.streams,
+                    2 * STREAM,
+                    rows,
+                    &self.value_gradient,
+                    Some((&mut self.streams_gradient, 2 * STREAM)),
+                );
+                dense_backward(
+                    p,
+                    g,
+                    advantage,
+                    &pass.streams[STREAM..],
+                    2 * STREAM,
+                    rows,
+                    &self.advantage_gradient,
+                    Some((&mut self.streams_gradient[STREAM..], 2 * STREAM)),
+                );
+                relu_backward(&pass.streams[..rows * 2 * STREAM], &mut self.streams_gradient);
+                dense_backward(
+                    p,
+                    g,
+                    streams,
+                    &pass.hidden2,
+                    HIDDEN,
+                    rows,
+                    &self.streams_gradient,
+                    Some((&mut self.hidden2_gradient, HIDDEN)),
+                );
+            }
+        }
+        relu_backward(&pass.hidden2[..rows * HIDDEN], &mut self.hidden2_gradient);
+        dense_backward(
+            p,
+            g,
+            layers.second,
+            &pass.hidden1,
+            HIDDEN,
+            rows,
+            &self.hidden2_gradient,
+            Some((&mut self.hidden1_gradient, HIDDEN)),
+        );
+        relu_backward(&pass.hidden1[..rows * HIDDEN], &mut self.hidden1_gradient);
+        dense_backward(
+            p,
+            g,
+            layers.first,
+            &pass.input,
+            OBSERVATION_SIZE,
+            rows,
+            &self.hidden1_gradient,
+            None,
+        );
+    }
+}
