@@ -86,20 +86,46 @@ impl Adam {
         let bias_correction2 = 1.0 - c.beta2.powi(t);
         // SAFETY: the moments are this optimiser's own buffers, touched by nothing else here.
         let (m, v) = unsafe { (host_slice(&self.first_moment), host_slice(&self.second_moment)) };
-        let (w1, w2) = ((1.0 - c.beta1) as f32, (1.0 - c.beta2) as f32);
+        let weights = ((1.0 - c.beta1) as f32, (1.0 - c.beta2) as f32);
         let root2 = bias_correction2.sqrt() as f32;
         let (epsilon, rate) = (c.epsilon as f32, (c.learning_rate / bias_correction1) as f32);
-        for (((p, &g), m), v) in parameters.iter_mut().zip(gradient).zip(m).zip(v) {
-            *m += w1 * (g - *m);
-            *v += w2 * (g * g - *v);
-            *p -= rate * (*m / (v.sqrt() / root2 + epsilon));
-        }
+        adam_host(parameters, gradient, m, v, weights, root2, epsilon, rate);
+    }
+}
+
+/// Adam's element-wise step, compiled for the widest vector unit the CPU has.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma"))]
+#[allow(clippy::too_many_arguments)]
+fn adam_host(
+    parameters: &mut [f32],
+    gradient: &[f32],
+    m: &mut [f32],
+    v: &mut [f32],
+    (w1, w2): (f32, f32),
+    root2: f32,
+    epsilon: f32,
+    rate: f32,
+) {
+    for (((p, &g), m), v) in parameters.iter_mut().zip(gradient).zip(m).zip(v) {
+        *m += w1 * (g - *m);
+        *v += w2 * (g * g - *v);
+        *p -= rate * (*m / (v.sqrt() / root2 + epsilon));
     }
 }
 
 /// `clip_grad_norm` on a host buffer; returns the norm before clipping.
 pub(crate) fn clip_grad_norm_host(gradient: &mut [f32], max_norm: f64) -> f64 {
-    let norm = gradient.iter().map(|&g| f64::from(g) * f64::from(g)).sum::<f64>().sqrt();
+    // Sixteen partial sums, as a vector unit keeps them (and closer to libtorch's blocked sum
+    // than one running total).
+    let mut lanes = [0.0f32; 16];
+    let chunks = gradient.chunks_exact(16);
+    let tail: f32 = chunks.remainder().iter().map(|g| g * g).sum();
+    for chunk in chunks {
+        for (lane, g) in lanes.iter_mut().zip(chunk) {
+            *lane += g * g;
+        }
+    }
+    let norm = f64::from(lanes.iter().sum::<f32>() + tail).sqrt();
     let factor = (max_norm / (norm + 1e-6)).min(1.0) as f32;
     if factor < 1.0 {
         for g in gradient.iter_mut() {

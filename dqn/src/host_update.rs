@@ -3,7 +3,7 @@
 //! backward pass, gradient-norm clip, Adam), on the networks' own flat buffers in place, with every
 //! temporary preallocated and reused. The online network's forward pass runs once over the states
 //! and the next states together; the target network's once over the next states (and the states,
-//! for advantage learning). Matrix products are `matrixmultiply`'s SIMD kernels. The tch path
+//! for advantage learning). Matrix products are the `gemm` crate's kernels (AVX-512 where the CPU has it), and the element-wise loops are compiled for the widest vector unit (`multiversion`). The tch path
 //! stays for GPUs; the two are tested against each other (`update.rs`).
 
 use crate::network::{Architecture, ParameterSlot, HIDDEN_UNITS, STREAM_UNITS};
@@ -96,6 +96,45 @@ struct Pass {
     q: Vec<f32>,
 }
 
+/// `c = a b` (or `c += a b` when `accumulate`), a: m x k, b: k x n, c: m x n, each with its own
+/// row and column strides: the one place the kernel is chosen.
+///
+/// # Safety
+/// Each pointer must cover its matrix under its strides, and `c` must not overlap `a` or `b`.
+#[allow(clippy::too_many_arguments)]
+unsafe fn product(
+    (m, k, n): (usize, usize, usize),
+    a: (*const f32, isize, isize),
+    b: (*const f32, isize, isize),
+    accumulate: bool,
+    c: (*mut f32, isize, isize),
+) {
+    // SAFETY: the caller's promise.
+    unsafe {
+        gemm::gemm(
+            m,
+            n,
+            k,
+            c.0,
+            c.2,
+            c.1,
+            accumulate,
+            a.0,
+            a.2,
+            a.1,
+            b.0,
+            b.2,
+            b.1,
+            1.0,
+            1.0,
+            false,
+            false,
+            false,
+            gemm::Parallelism::None,
+        );
+    }
+}
+
 /// `out = x W^T + b` over `rows` rows (`x` with row stride `x_stride`), then ReLU if asked.
 fn dense_forward(
     p: &[f32],
@@ -107,33 +146,27 @@ fn dense_forward(
     relu: bool,
 ) {
     let (n, k) = (layer.outputs, layer.inputs);
-    let bias = &p[layer.bias..layer.bias + n];
-    for row in out[..rows * n].chunks_exact_mut(n) {
-        row.copy_from_slice(bias);
-    }
     // SAFETY: every pointer covers its matrix under the strides given: x is rows x k with row
     // stride x_stride, W is n x k row-major (read transposed), out is rows x n row-major.
     unsafe {
-        matrixmultiply::sgemm(
-            rows,
-            k,
-            n,
-            1.0,
-            x.as_ptr(),
-            x_stride as isize,
-            1,
-            p[layer.weight..layer.weight + n * k].as_ptr(),
-            1,
-            k as isize,
-            1.0,
-            out.as_mut_ptr(),
-            n as isize,
-            1,
+        product(
+            (rows, k, n),
+            (x.as_ptr(), x_stride as isize, 1),
+            (p[layer.weight..layer.weight + n * k].as_ptr(), 1, k as isize),
+            false,
+            (out.as_mut_ptr(), n as isize, 1),
         );
     }
-    if relu {
-        for v in &mut out[..rows * n] {
-            *v = v.max(0.0);
+    add_bias(&mut out[..rows * n], &p[layer.bias..layer.bias + n], relu);
+}
+
+/// Adds the bias to every row, then the ReLU if asked, in one pass.
+#[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma"))]
+fn add_bias(out: &mut [f32], bias: &[f32], relu: bool) {
+    for row in out.chunks_exact_mut(bias.len()) {
+        for (v, b) in row.iter_mut().zip(bias) {
+            let sum = *v + b;
+            *v = if relu { sum.max(0.0) } else { sum };
         }
     }
 }
@@ -155,21 +188,12 @@ fn dense_backward(
     // SAFETY: dy is rows x n row-major (read transposed), x rows x k with row stride x_stride,
     // the weight gradient n x k row-major.
     unsafe {
-        matrixmultiply::sgemm(
-            n,
-            rows,
-            k,
-            1.0,
-            dy.as_ptr(),
-            1,
-            n as isize,
-            x.as_ptr(),
-            x_stride as isize,
-            1,
-            0.0,
-            g[layer.weight..layer.weight + n * k].as_mut_ptr(),
-            k as isize,
-            1,
+        product(
+            (n, rows, k),
+            (dy.as_ptr(), 1, n as isize),
+            (x.as_ptr(), x_stride as isize, 1),
+            false,
+            (g[layer.weight..layer.weight + n * k].as_mut_ptr(), k as isize, 1),
         );
     }
     let bias = &mut g[layer.bias..layer.bias + n];
@@ -182,21 +206,12 @@ fn dense_backward(
     if let Some((dx, dx_stride)) = dx {
         // SAFETY: dy rows x n, W n x k row-major, dx rows x k with row stride dx_stride.
         unsafe {
-            matrixmultiply::sgemm(
-                rows,
-                n,
-                k,
-                1.0,
-                dy.as_ptr(),
-                n as isize,
-                1,
-                p[layer.weight..].as_ptr(),
-                k as isize,
-                1,
-                0.0,
-                dx.as_mut_ptr(),
-                dx_stride as isize,
-                1,
+            product(
+                (rows, n, k),
+                (dy.as_ptr(), n as isize, 1),
+                (p[layer.weight..].as_ptr(), k as isize, 1),
+                false,
+                (dx.as_mut_ptr(), dx_stride as isize, 1),
             );
         }
     }
@@ -205,9 +220,7 @@ fn dense_backward(
 /// Zeroes the gradient where the ReLU's output was 0.
 fn relu_backward(activation: &[f32], gradient: &mut [f32]) {
     for (g, &a) in gradient.iter_mut().zip(activation) {
-        if a <= 0.0 {
-            *g = 0.0;
-        }
+        *g = if a > 0.0 { *g } else { 0.0 };
     }
 }
 
