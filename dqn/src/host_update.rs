@@ -3,8 +3,9 @@
 //! backward pass, gradient-norm clip, Adam), on the networks' own flat buffers in place, with every
 //! temporary preallocated and reused. The online network's forward pass runs once over the states
 //! and the next states together; the target network's once over the next states (and the states,
-//! for advantage learning). Matrix products are the `gemm` crate's kernels (AVX-512 where the CPU has it), and the element-wise loops are compiled for the widest vector unit (`multiversion`). The tch path
-//! stays for GPUs; the two are tested against each other (`update.rs`).
+//! for advantage learning). Matrix products are the `gemm` crate's kernels (AVX-512 where the CPU
+//! has it); the element-wise loops are compiled for the widest vector unit (`multiversion`). The
+//! tch path stays for GPUs; the two are tested against each other (`update.rs`).
 
 use crate::network::{Architecture, ParameterSlot, HIDDEN_UNITS, STREAM_UNITS};
 use crate::update::{Algorithm, HostBatch, NextActions, UpdateConfig};
