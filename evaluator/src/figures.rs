@@ -324,13 +324,16 @@ fn win_rate_figure(results: &[SkillResult], policies: &[PolicyRows<'_>]) -> anyh
         "",
     );
     svg_figure("win_rate", "Match win rate against opponent skill".into(), SIZE, |root| {
-        let axes = Axes::skills(
-            "Match win rate (%, 95% Wilson band) against opponent skill",
-            "match win %",
-            skill_range(results),
-            0.0..1.02,
-            true,
-        );
+        let axes = Axes {
+            legend: SeriesLabelPosition::LowerLeft,
+            ..Axes::skills(
+                "Match win rate (%, 95% Wilson band) against opponent skill",
+                "match win %",
+                skill_range(results),
+                0.0..1.02,
+                true,
+            )
+        };
         draw_curves(root, &axes, &curves)
     })
 }

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The Python package's tests: builds the wheel with maturin and installs it into a fresh
+# virtualenv (packages from PyPI only), then runs its tests (Gymnasium's check_env, the trajectory
+# against Rust, the random policy's rates against the Rust sweep, the exact tools, bad input) and a
+# short CleanRL-style DQN run on it. `--bench` runs python/bench.py instead of the tests.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+venv=$(mktemp -d "${TMPDIR:-/tmp}/tennis-rl-python.XXXXXX")
+trap 'rm -rf "$venv"' EXIT
+python3 -m venv "$venv"
+"$venv/bin/pip" install --quiet "maturin>=1.9,<2" "gymnasium>=1.0" "numpy>=1.24" "pytest>=7"
+"$venv/bin/maturin" build --quiet --release --manifest-path python/Cargo.toml --out "$venv/dist" \
+  --interpreter "$venv/bin/python"
+"$venv/bin/pip" install --quiet "$venv"/dist/*.whl
+if [ "${1:-}" = "--bench" ]; then
+  "$venv/bin/python" python/bench.py
+  exit 0
+fi
+# From the repository root, so the tests import the installed package, not the source folder.
+"$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests
+"$venv/bin/python" python/examples/dqn_numpy.py --steps 3000

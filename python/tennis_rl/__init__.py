@@ -1,0 +1,141 @@
+"""tennis_rl: the tennis-rl match simulator as a Gymnasium environment.
+
+`TennisEnv` is one match as an episode (the paper's environment: full scoring, ten tactical
+actions in three phases, fatigue, opponent skill), `TennisVecEnv` steps many matches in Rust per
+call with NumPy arrays in and out, and the exact tools give the optimum's action, every action's
+exact regret and the exact point and match win probabilities. Registered as ``TennisRL-v0``.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import _core
+from ._core import action_regrets, exact_match_win, exact_point_win, oracle_action
+
+__all__ = [
+    "ACTION_NAMES",
+    "TennisEnv",
+    "TennisVecEnv",
+    "action_regrets",
+    "exact_match_win",
+    "exact_point_win",
+    "oracle_action",
+]
+
+ACTION_NAMES: list[str] = list(_core.ACTION_NAMES)
+_OBSERVATION_HIGH = np.array(
+    # points, points, games, games, sets, sets, flags (5), fatigues (2), ad court, rally length,
+    # positions (2), ball depth
+    [np.inf, np.inf, 7, 7, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, np.inf, 2, 2, 2],
+    dtype=np.float32,
+)
+
+
+def _observation_space() -> spaces.Box:
+    return spaces.Box(low=0.0, high=_OBSERVATION_HIGH, shape=(18,), dtype=np.float32)
+
+
+class TennisEnv(gym.Env):
+    """One match against an opponent of ``skill``; each step is one agent shot.
+
+    ``info["action_mask"]`` (int8, 10) marks the actions valid in the current phase (serve,
+    return or rally), as maskable algorithms expect; an invalid action raises ``ValueError``.
+    ``reward`` is ``"paper"`` (the paper's shaped reward), ``"points"`` (+1/-1 per point) or
+    ``"match"`` (+1/-1 at the end). ``max_steps=None`` plays every match to its end.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        skill: float = 0.5,
+        reward: str = "paper",
+        fatigue: bool = True,
+        best_of: int = 3,
+        max_steps: int | None = None,
+    ):
+        super().__init__()
+        self._core = _core.Core(skill, reward, fatigue, best_of, max_steps)
+        self.skill = skill
+        self.observation_space = _observation_space()
+        self.action_space = spaces.Discrete(10)
+        self._over = True
+
+    def _info(self, point_winner: int = 0) -> dict:
+        sets, games, winner = self._core.score()
+        return {
+            "action_mask": np.array(self._core.action_mask(), dtype=np.int8),
+            "phase": self._core.phase(),
+            "point_winner": point_winner,
+            "sets": sets,
+            "games": games,
+            "winner": winner,
+        }
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None and seed < 0:
+            raise ValueError(f"seed {seed} must be non-negative")
+        observation = np.array(self._core.reset(seed), dtype=np.float32)
+        self._over = False
+        return observation, self._info()
+
+    def step(self, action):
+        if self._over:
+            raise RuntimeError("the match is over (or was never started): call reset() first")
+        observation, reward, terminated, truncated, point_winner = self._core.step(int(action))
+        self._over = terminated or truncated
+        return (
+            np.array(observation, dtype=np.float32),
+            float(reward),
+            bool(terminated),
+            bool(truncated),
+            self._info(point_winner),
+        )
+
+    def action_masks(self) -> np.ndarray:
+        """The valid actions now (the name sb3-contrib's maskable algorithms look for)."""
+        return np.array(self._core.action_mask(), dtype=bool)
+
+
+class TennisVecEnv:
+    """``n`` matches stepped together in Rust: ``step(actions)`` takes an int array of ``n``
+    actions and returns arrays (observations ``[n, 18]``, rewards, terminated, truncated, infos).
+
+    A match that ends is replaced at once by the next match of the sequence (same-step autoreset):
+    the returned observation is the new match's, and ``infos["final_observation"]`` holds the
+    finished one's last observation (``infos["done_winner"]``: 1 the agent won, -1 lost).
+    ``infos["action_mask"]`` is ``[n, 10]``.
+    """
+
+    def __init__(
+        self,
+        n: int,
+        skill: float = 0.5,
+        reward: str = "paper",
+        fatigue: bool = True,
+        best_of: int = 3,
+        max_steps: int | None = None,
+    ):
+        self._core = _core.VecCore(n, skill, reward, fatigue, best_of, max_steps)
+        self.num_envs = n
+        self.single_observation_space = _observation_space()
+        self.single_action_space = spaces.Discrete(10)
+
+    def reset(self, seed: int = 0):
+        if seed < 0:
+            raise ValueError(f"seed {seed} must be non-negative")
+        observations, masks = self._core.reset(seed)
+        return observations, {"action_mask": masks}
+
+    def step(self, actions):
+        actions = np.ascontiguousarray(actions, dtype=np.int64)
+        observations, rewards, terminated, truncated, final, winners, masks = self._core.step(actions)
+        infos = {"action_mask": masks, "final_observation": final, "done_winner": winners}
+        return observations, rewards, terminated, truncated, infos
+
+
+gym.register(id="TennisRL-v0", entry_point="tennis_rl:TennisEnv")

@@ -1,0 +1,152 @@
+"""The Python package against the Rust simulator: Gymnasium's own checker, the same trajectory
+as Rust for a seed, the vectorised form against the single one, the random policy's rates against
+the Rust sweep's (statistically), the exact tools, and clear errors."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import tennis_rl
+from tennis_rl import _core
+
+
+def random_valid(mask, rng):
+    return int(rng.choice(np.flatnonzero(mask)))
+
+
+def test_gymnasium_check_env_passes():
+    check_env(tennis_rl.TennisEnv(skill=0.9), skip_render_check=True)
+    check_env(gym.make("TennisRL-v0", skill=0.7, reward="points").unwrap(), skip_render_check=True)
+
+
+def test_spaces_and_mask():
+    env = tennis_rl.TennisEnv()
+    assert env.observation_space.shape == (18,) and env.observation_space.dtype == np.float32
+    assert env.action_space.n == 10
+    observation, info = env.reset(seed=3)
+    assert observation.dtype == np.float32 and observation.shape == (18,)
+    assert env.observation_space.contains(observation)
+    assert info["action_mask"].dtype == np.int8
+    assert info["action_mask"].tolist() == [1, 1, 1, 0, 0, 0, 0, 0, 0, 0]  # the agent serves first
+    assert info["phase"] == "serve"
+
+
+def test_a_python_rollout_is_the_rust_trajectory():
+    rng = np.random.default_rng(11)
+    for seed, skill, reward in [(7, 0.9, "paper"), (8, 0.5, "points"), (9, 1.0, "match")]:
+        env = tennis_rl.TennisEnv(skill=skill, reward=reward)
+        observation, info = env.reset(seed=seed)
+        observations, rewards, actions = [observation], [], []
+        done = False
+        while not done:
+            action = random_valid(info["action_mask"], rng)
+            observation, reward, terminated, truncated, info = env.step(action)
+            observations.append(observation)
+            rewards.append(reward)
+            actions.append(action)
+            done = terminated or truncated
+        rust_observations, rust_rewards = _core.rust_rollout(seed, actions, skill=skill, reward=reward)
+        assert np.array_equal(np.array(observations), np.array(rust_observations, dtype=np.float32))
+        assert rewards == rust_rewards
+        assert info["winner"] in (1, -1)
+
+
+def test_the_same_seed_is_the_same_match():
+    def play(seed):
+        env = tennis_rl.TennisEnv(skill=0.9)
+        observation, info = env.reset(seed=seed)
+        trace = [observation]
+        for _ in range(300):
+            action = tennis_rl.oracle_action(observation.tolist(), 0.9)
+            observation, _, terminated, truncated, info = env.step(action)
+            trace.append(observation)
+            if terminated or truncated:
+                break
+        return np.array(trace)
+
+    assert np.array_equal(play(5), play(5))
+    assert not np.array_equal(play(5), play(6))
+
+
+def test_the_vector_env_plays_the_single_envs_matches():
+    n, seed = 4, 21
+    vec = tennis_rl.TennisVecEnv(n, skill=0.8)
+    observations, infos = vec.reset(seed=seed)
+    singles = []
+    for i in range(n):
+        env = tennis_rl.TennisEnv(skill=0.8)
+        env.reset(seed=seed)
+        for _ in range(i):  # slot i plays match i of the sequence
+            env.reset()
+        singles.append(env)
+    rng = np.random.default_rng(2)
+    alive = [True] * n
+    for _ in range(400):
+        actions = np.array([random_valid(m, rng) for m in infos["action_mask"]])
+        observations, rewards, terminated, truncated, infos = vec.step(actions)
+        for i, env in enumerate(singles):
+            if not alive[i]:
+                continue
+            single = env.step(int(actions[i]))
+            assert rewards[i] == single[1]
+            if terminated[i] or truncated[i]:
+                assert np.array_equal(infos["final_observation"][i], single[0])
+                alive[i] = False
+            else:
+                assert np.array_equal(observations[i], single[0])
+
+
+def test_the_random_policys_rates_agree_with_the_rust_sweep():
+    skill, matches = 0.9, 3000
+    vec = tennis_rl.TennisVecEnv(250, skill=skill)
+    _, infos = vec.reset(seed=101)
+    rng = np.random.default_rng(3)
+    wins, finished = 0, 0
+    while finished < matches:
+        noise = rng.random(infos["action_mask"].shape) * infos["action_mask"]
+        _, _, terminated, truncated, infos = vec.step(noise.argmax(axis=1))
+        done = terminated | truncated
+        wins += int((infos["done_winner"][done] == 1).sum())
+        finished += int(done.sum())
+    python_rate = wins / finished
+    rust_rate, _, _ = _core.rust_random_rates(skill, matches, seed=202)
+    standard_error = np.sqrt(python_rate * (1 - python_rate) / finished + rust_rate * (1 - rust_rate) / matches)
+    assert abs(python_rate - rust_rate) < 4.5 * standard_error, (python_rate, rust_rate)
+    # Both near the random policy's exact fatigue-free value (fatigue costs it about a point).
+    exact = tennis_rl.exact_match_win(skill, policy="random")
+    assert abs(python_rate - exact) < 0.01 + 4.5 * np.sqrt(exact * (1 - exact) / finished)
+
+
+def test_the_exact_tools():
+    env = tennis_rl.TennisEnv(skill=0.9)
+    observation, _ = env.reset(seed=1)
+    assert tennis_rl.ACTION_NAMES[tennis_rl.oracle_action(observation.tolist(), 0.9)] == "serve_flat_wide"
+    regrets = np.array(tennis_rl.action_regrets(observation.tolist(), 0.9))
+    assert regrets[0] == 0.0 and np.all(regrets[1:3] > 0) and np.all(np.isnan(regrets[3:]))
+    assert tennis_rl.exact_match_win(0.9) == pytest.approx(0.6414, abs=5e-4)
+    assert tennis_rl.exact_match_win(0.9, policy="random") < tennis_rl.exact_match_win(0.9)
+    serve, ret = tennis_rl.exact_point_win(0.9)
+    assert serve[0] == pytest.approx(0.5715, abs=5e-4) and ret[0] == pytest.approx(0.4689, abs=5e-4)
+
+
+def test_bad_input_is_a_clear_error():
+    env = tennis_rl.TennisEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="not valid in the serve phase"):
+        env.step(5)
+    with pytest.raises(ValueError, match="not an action id"):
+        env.step(12)
+    for kwargs in [{"skill": 1.5}, {"reward": "score"}, {"best_of": 5}]:
+        with pytest.raises(ValueError):
+            tennis_rl.TennisEnv(**kwargs)
+    with pytest.raises(ValueError, match="skill"):
+        tennis_rl.oracle_action([0.0] * 18, 2.0)
+    with pytest.raises(ValueError, match="18 floats"):
+        tennis_rl.action_regrets([0.0] * 5, 0.5)
+    vec = tennis_rl.TennisVecEnv(2)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="2 matches"):
+        vec.step(np.array([0]))
+    with pytest.raises(ValueError, match="match 1"):
+        vec.step(np.array([0, 7]))
