@@ -2,7 +2,7 @@
 # The Python package's tests: builds the wheel with maturin and installs it into a fresh
 # virtualenv (packages from PyPI only), then runs its tests (Gymnasium's check_env, the trajectory
 # against Rust, the random policy's rates against the Rust sweep, the exact tools, bad input) and a
-# short CleanRL-style DQN run on it. `--bench` runs python/bench.py instead of the tests.
+# short CleanRL-style DQN run on it. `--bench` runs python/benches/steps.py instead of the tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,7 +14,7 @@ python3 -m venv "$venv"
   --interpreter "$venv/bin/python"
 "$venv/bin/pip" install --quiet "$venv"/dist/*.whl
 if [ "${1:-}" = "--bench" ]; then
-  "$venv/bin/python" python/bench.py
+  "$venv/bin/python" python/benches/steps.py
   exit 0
 fi
 # From the repository root, so the tests import the installed package, not the source folder.

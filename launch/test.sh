@@ -15,3 +15,5 @@ if ! command -v chromium >/dev/null && command -v apt-get >/dev/null && [ "$(id 
 fi
 cargo build --release --workspace --bins
 cargo test --release --workspace "$@"
+# The Python package (python/): built into a fresh virtualenv and tested there.
+launch/python_test.sh

@@ -4,7 +4,7 @@
 //! action and every action's exact regret for an observation, the exact point and match win
 //! probabilities. Seeds: match `k` after `reset(seed)` plays with `derive_seed([seed, k])`.
 
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use tennis_sim::rules::EVALUATION_SAFETY_CAP_STEPS;

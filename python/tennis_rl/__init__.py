@@ -26,10 +26,13 @@ __all__ = [
 ]
 
 ACTION_NAMES: list[str] = list(_core.ACTION_NAMES)
+# Tiebreak points and rally lengths are unbounded by the rules; no match plays more shots than
+# the safety cap on agent shots.
+_SHOT_CAP = 200_000
 _OBSERVATION_HIGH = np.array(
     # points, points, games, games, sets, sets, flags (5), fatigues (2), ad court, rally length,
     # positions (2), ball depth
-    [np.inf, np.inf, 7, 7, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, np.inf, 2, 2, 2],
+    [_SHOT_CAP, _SHOT_CAP, 7, 7, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, _SHOT_CAP, 2, 2, 2],
     dtype=np.float32,
 )
 
@@ -38,11 +41,40 @@ def _observation_space() -> spaces.Box:
     return spaces.Box(low=0.0, high=_OBSERVATION_HIGH, shape=(18,), dtype=np.float32)
 
 
+_SERVE_MASK = np.array([1, 1, 1, 0, 0, 0, 0, 0, 0, 0], dtype=np.int8)
+
+
+class PhaseActions(spaces.Discrete):
+    """``Discrete(10)`` whose ``sample()`` draws among the actions valid in the match's current
+    phase (an explicit ``mask`` or ``probability`` is used as given), so that generic code that
+    samples the action space plays legal shots.
+
+    One exception, for code that seeds the space at the start of an episode and samples before it
+    resets the environment (Gymnasium's ``check_env`` does): the first sample after ``seed()``
+    draws among the serve actions, the actions valid at the start of every match."""
+
+    def __init__(self, valid_now, seed=None):
+        super().__init__(10, seed=seed)
+        self._valid_now = valid_now
+        self._just_seeded = False
+
+    def seed(self, seed=None):
+        self._just_seeded = True
+        return super().seed(seed)
+
+    def sample(self, mask=None, probability=None):
+        if mask is None and probability is None:
+            mask = _SERVE_MASK if self._just_seeded else self._valid_now().astype(np.int8)
+        self._just_seeded = False
+        return super().sample(mask=mask, probability=probability)
+
+
 class TennisEnv(gym.Env):
     """One match against an opponent of ``skill``; each step is one agent shot.
 
     ``info["action_mask"]`` (int8, 10) marks the actions valid in the current phase (serve,
-    return or rally), as maskable algorithms expect; an invalid action raises ``ValueError``.
+    return or rally), as maskable algorithms expect (and ``action_masks()``); an invalid action
+    raises ``ValueError``; ``action_space.sample()`` draws a valid one.
     ``reward`` is ``"paper"`` (the paper's shaped reward), ``"points"`` (+1/-1 per point) or
     ``"match"`` (+1/-1 at the end). ``max_steps=None`` plays every match to its end.
     """
@@ -61,7 +93,7 @@ class TennisEnv(gym.Env):
         self._core = _core.Core(skill, reward, fatigue, best_of, max_steps)
         self.skill = skill
         self.observation_space = _observation_space()
-        self.action_space = spaces.Discrete(10)
+        self.action_space = PhaseActions(self.action_masks)
         self._over = True
 
     def _info(self, point_winner: int = 0) -> dict:

@@ -17,7 +17,7 @@ def random_valid(mask, rng):
 
 def test_gymnasium_check_env_passes():
     check_env(tennis_rl.TennisEnv(skill=0.9), skip_render_check=True)
-    check_env(gym.make("TennisRL-v0", skill=0.7, reward="points").unwrap(), skip_render_check=True)
+    check_env(gym.make("TennisRL-v0", skill=0.7, reward="points").unwrapped, skip_render_check=True)
 
 
 def test_spaces_and_mask():
@@ -34,8 +34,8 @@ def test_spaces_and_mask():
 
 def test_a_python_rollout_is_the_rust_trajectory():
     rng = np.random.default_rng(11)
-    for seed, skill, reward in [(7, 0.9, "paper"), (8, 0.5, "points"), (9, 1.0, "match")]:
-        env = tennis_rl.TennisEnv(skill=skill, reward=reward)
+    for seed, skill, mode in [(7, 0.9, "paper"), (8, 0.5, "points"), (9, 1.0, "match")]:
+        env = tennis_rl.TennisEnv(skill=skill, reward=mode)
         observation, info = env.reset(seed=seed)
         observations, rewards, actions = [observation], [], []
         done = False
@@ -46,7 +46,7 @@ def test_a_python_rollout_is_the_rust_trajectory():
             rewards.append(reward)
             actions.append(action)
             done = terminated or truncated
-        rust_observations, rust_rewards = _core.rust_rollout(seed, actions, skill=skill, reward=reward)
+        rust_observations, rust_rewards = _core.rust_rollout(seed, actions, skill=skill, reward=mode)
         assert np.array_equal(np.array(observations), np.array(rust_observations, dtype=np.float32))
         assert rewards == rust_rewards
         assert info["winner"] in (1, -1)

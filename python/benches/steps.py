@@ -1,7 +1,7 @@
 """Steps per second of the Python package, measured in one run on one core: `TennisEnv` driven by
 a Python loop (random valid actions), and `TennisVecEnv` stepping n matches per call (random valid
 actions drawn for all of them at once with NumPy). The paper's own Python environment runs at
-about 15 thousand steps per second. Usage: python bench.py [--seconds S]"""
+about 15 thousand steps per second. Usage: python steps.py [--seconds S]"""
 
 import argparse
 import time
