@@ -15,8 +15,11 @@ use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE};
 /// A CPU float tensor's storage as a mutable slice.
 ///
 /// # Safety
-/// No other slice or tensor operation may touch the tensor's storage while the slice lives.
-pub(crate) unsafe fn host_slice<'a>(tensor: &'a Tensor) -> &'a mut [f32] {
+/// No other slice or tensor operation may touch the tensor's storage while the slice lives. (A
+/// tensor is a handle to storage that libtorch itself mutates through shared handles, hence a
+/// mutable slice from a shared reference.)
+#[allow(clippy::mut_from_ref)]
+pub(crate) unsafe fn host_slice(tensor: &Tensor) -> &mut [f32] {
     assert!(
         tensor.device() == Device::Cpu && tensor.kind() == Kind::Float && tensor.is_contiguous(),
         "a contiguous float tensor on the CPU"

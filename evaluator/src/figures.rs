@@ -150,12 +150,15 @@ fn policies(results: &[SkillResult]) -> Vec<PolicyRows<'_>> {
         .collect()
 }
 
-/// A line with an optional band, as (x, y, band).
+/// A point of a line: x, y and the band (low, high) around y, if it has one.
+type BandedPoint = (f64, f64, Option<(f64, f64)>);
+
+/// A line with an optional band.
 struct Curve {
     name: String,
     colour: RGBColor,
     dashed: bool,
-    points: Vec<(f64, f64, Option<(f64, f64)>)>,
+    points: Vec<BandedPoint>,
 }
 
 struct Axes<'a> {

@@ -215,7 +215,7 @@ impl RunEvaluation {
         body.push_str("</section>\n<section id=\"configuration\">\n<h2>Configuration</h2>\n");
         match &self.training_config {
             Some(config) => {
-                let _ = write!(body, "<pre>{}</pre>\n", escape(config));
+                let _ = writeln!(body, "<pre>{}</pre>", escape(config));
             }
             None => body.push_str("<p>The run directory has no config.json.</p>\n"),
         }

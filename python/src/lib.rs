@@ -139,13 +139,12 @@ impl Core {
             Some(tennis_sim::Player::Opponent) => -1,
             None => 0,
         };
-        (
-            [score.sets(p), score.sets(p.other())],
-            [score.games(p), score.games(p.other())],
-            winner,
-        )
+        ([score.sets(p), score.sets(p.other())], [score.games(p), score.games(p.other())], winner)
     }
 }
+
+/// Observations `[n, 18]` and action masks `[n, 10]`.
+type ObservationsAndMasks<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<bool>>);
 
 /// `n` matches stepped together; a match that ends is replaced by the next of its sequence at
 /// once (its last observation is kept for the caller).
@@ -175,18 +174,15 @@ impl VecCore {
             return Err(value_error("a vector environment needs at least one match"));
         }
         let config = match_config(skill, reward, fatigue, best_of, max_steps)?;
-        let mut core = VecCore { config, seed: 0, started: 0, matches: Vec::new(), indices: Vec::new() };
+        let mut core =
+            VecCore { config, seed: 0, started: 0, matches: Vec::new(), indices: Vec::new() };
         core.start(0, n)?;
         Ok(core)
     }
 
     /// New matches from `seed`: match `i` is the sequence's match `i`, the next ones follow.
     /// Returns observations `[n, 18]` and action masks `[n, 10]`.
-    fn reset<'py>(
-        &mut self,
-        py: Python<'py>,
-        seed: u64,
-    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<bool>>)> {
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<ObservationsAndMasks<'py>> {
         let n = self.matches.len();
         self.start(seed, n)?;
         Ok((self.observations(py), self.masks(py)))
@@ -245,8 +241,8 @@ impl VecCore {
                 self.replace(i)?;
             }
         }
-        let final_observations = PyArray1::from_vec(py, final_observations)
-            .reshape([n, OBSERVATION_SIZE])?;
+        let final_observations =
+            PyArray1::from_vec(py, final_observations).reshape([n, OBSERVATION_SIZE])?;
         Ok((
             self.observations(py),
             PyArray1::from_vec(py, rewards),
@@ -401,10 +397,12 @@ fn rust_rollout(
 #[pyo3(signature = (skill, matches, seed=0))]
 fn rust_random_rates(skill: f64, matches: u64, seed: u64) -> PyResult<(f64, f64, f64)> {
     let config = match_config(skill, "paper", true, 3, None)?;
-    let (mut wins, mut serve, mut ret) = (0u64, tennis_sim::PointTally::default(), tennis_sim::PointTally::default());
+    let (mut wins, mut serve, mut ret) =
+        (0u64, tennis_sim::PointTally::default(), tennis_sim::PointTally::default());
     for k in 0..matches {
         let mut state = Match::new(config, derive_seed(&[seed, k])).map_err(value_error)?;
-        play_out(&mut state, &mut RandomPolicy::new(derive_seed(&[seed, k, 1]))).map_err(value_error)?;
+        play_out(&mut state, &mut RandomPolicy::new(derive_seed(&[seed, k, 1])))
+            .map_err(value_error)?;
         let stats = state.stats();
         wins += u64::from(stats.agent_won());
         serve.add(&stats.serve_points.total());
