@@ -10,10 +10,10 @@ use tennis_sim::derive_seed;
 #[command(name = "tennis-actor", about = "Play matches for a tennis-rl learner over Zenoh")]
 struct Cli {
     /// The run to join (the learner's --run-id).
-    #[arg(long)]
+    #[arg(long, value_parser = tennis_protocol::parse_id)]
     run_id: String,
     /// This actor's name, unique within the run (default: actor-<pid>).
-    #[arg(long)]
+    #[arg(long, value_parser = tennis_protocol::parse_id)]
     actor_id: Option<String>,
     /// Mixed with the actor id, so actors with the same seed play different matches.
     #[arg(long, default_value_t = 0)]

@@ -245,6 +245,7 @@ impl<'a> ActorService<'a> {
             Instant::now(),
         );
         let mut last_status = Instant::now();
+        let mut unheard_from: Option<u64> = None;
         while !training_over && !shutdown.requested() {
             // Always the newest: a learner resumed from a checkpoint counts from there.
             if let Some(snapshot) = weights.try_newest() {
@@ -256,14 +257,23 @@ impl<'a> ActorService<'a> {
             }
             if let Ok(Some(sample)) = flow.try_recv() {
                 match receive(&sample.payload().to_bytes(), &self.options.run_id) {
-                    Ok(Message::Flow(signal)) => flow_signal = (signal, Instant::now()),
+                    Ok(Message::Flow(signal)) => {
+                        // A learner that does not list this actor (a restarted one) counts its
+                        // window from here.
+                        if signal.received.contains_key(&self.options.actor_id) {
+                            unheard_from = None;
+                        } else {
+                            unheard_from.get_or_insert(self.sequence);
+                        }
+                        flow_signal = (signal, Instant::now());
+                    }
                     Ok(_) => {}
                     Err(rejection) => log_rejection(&rejection),
                 }
             }
             let (signal, received_at) = &flow_signal;
             let paused = received_at.elapsed() < FLOW_LEASE
-                && signal.holds(&self.options.actor_id, self.sequence);
+                && signal.holds(&self.options.actor_id, self.sequence, unheard_from.unwrap_or(0));
             if last_status.elapsed() >= self.options.status_every {
                 self.log_status(&lockstep, paused);
                 last_status = Instant::now();

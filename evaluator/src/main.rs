@@ -92,7 +92,7 @@ struct DemoArgs {
 #[derive(clap::Args)]
 struct WatchArgs {
     /// The run to follow (the learner's --run-id).
-    #[arg(long)]
+    #[arg(long, value_parser = tennis_protocol::parse_id)]
     run_id: String,
     /// Logs and the report go to <runs-dir>/<run-id>/.
     #[arg(long, default_value = "runs")]

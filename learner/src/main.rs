@@ -37,7 +37,7 @@ enum Command {
 #[derive(clap::Args)]
 struct TrainArgs {
     /// Run directory name under --runs-dir (default: derived from the preset and seed).
-    #[arg(long)]
+    #[arg(long, value_parser = tennis_protocol::parse_id)]
     run_id: Option<String>,
     #[arg(long, default_value = "runs")]
     runs_dir: PathBuf,

@@ -3,13 +3,28 @@
 use thiserror::Error;
 
 #[derive(Debug, Error, PartialEq, Eq)]
-#[error("{0:?} is not a valid id: use 1 to 64 of A-Z, a-z, 0-9, '_', '-', '.'")]
+#[error(
+    "{0:?} is not a valid id: use 1 to 64 of A-Z, a-z, 0-9, '_', '-', '.', not starting with '.'"
+)]
 pub struct InvalidId(pub String);
 
-/// Run and actor ids are single key chunks: no '/', no wildcards, nothing Zenoh treats specially.
+/// Run and actor ids are single key chunks and single directory names: no '/', no wildcards,
+/// nothing Zenoh treats specially, and no leading '.' (so never "." or "..", which would lead
+/// out of the runs directory).
 pub fn valid_id(id: &str) -> bool {
     (1..=64).contains(&id.len())
+        && !id.starts_with('.')
         && id.bytes().all(|b| b.is_ascii_alphanumeric() || b"_-.".contains(&b))
+}
+
+/// The command-line parser of every `--run-id` and `--actor-id`: a bad id is refused by the
+/// argument parser (one line, exit 2) before anything is opened or written.
+pub fn parse_id(id: &str) -> Result<String, InvalidId> {
+    if valid_id(id) {
+        Ok(id.to_string())
+    } else {
+        Err(InvalidId(id.to_string()))
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -82,6 +97,11 @@ mod tests {
         for bad in ["", "a/b", "*", "**", "a$b", "run?", "x".repeat(65).as_str(), "space here"] {
             assert!(Keys::new(bad).is_err(), "{bad:?}");
         }
+        // Nor anything that leads out of the runs directory or hides in it.
+        for bad in [".", "..", "../x", ".hidden"] {
+            assert!(parse_id(bad).is_err() && Keys::new(bad).is_err(), "{bad:?}");
+        }
+        assert_eq!(parse_id("seed.1"), Ok("seed.1".to_string()));
         let keys = Keys::new("run").unwrap();
         assert!(keys.transitions("actor/1").is_err());
         assert!(Keys::new("a.b_c-9").is_ok());

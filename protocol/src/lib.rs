@@ -13,7 +13,7 @@ pub mod validate;
 
 pub use blocks::{ByteBlock, FloatBlock};
 pub use codec::{decode, encode, DecodeError};
-pub use keys::{valid_id, InvalidId, Keys};
+pub use keys::{parse_id, valid_id, InvalidId, Keys};
 pub use messages::*;
 pub use process::{init_logs, Shutdown};
 pub use session::{

@@ -268,9 +268,12 @@ pub struct FlowControl {
 }
 
 impl FlowControl {
-    /// Whether `actor_id`, about to publish batch `next_sequence`, must wait.
-    pub fn holds(&self, actor_id: &str, next_sequence: u64) -> bool {
-        let taken = self.received.get(actor_id).map_or(0, |&last| last + 1);
+    /// Whether `actor_id`, about to publish batch `next_sequence`, must wait. An actor this
+    /// learner has not taken a batch from (a new actor, or any actor after the learner restarted)
+    /// counts its window from `unheard_from`, its first batch since the learner's signals stopped
+    /// listing it (0 for a new actor).
+    pub fn holds(&self, actor_id: &str, next_sequence: u64, unheard_from: u64) -> bool {
+        let taken = self.received.get(actor_id).map_or(unheard_from, |&last| last + 1);
         self.paused || next_sequence.saturating_sub(taken) >= self.window_batches
     }
 }

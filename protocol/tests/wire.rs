@@ -250,13 +250,17 @@ fn flow_control_holds_an_actor_beyond_its_window_or_when_paused() {
         window_batches: 4,
     };
     // Batches 0..=9 of actor a were taken in: it may publish 10, 11, 12 and 13.
-    assert!(!flow.holds("a", 10));
-    assert!(!flow.holds("a", 13));
-    assert!(flow.holds("a", 14));
+    assert!(!flow.holds("a", 10, 0));
+    assert!(!flow.holds("a", 13, 0));
+    assert!(flow.holds("a", 14, 0));
     // An actor the learner has not heard from yet may publish its first four.
-    assert!(!flow.holds("b", 3));
-    assert!(flow.holds("b", 4));
+    assert!(!flow.holds("b", 3, 0));
+    assert!(flow.holds("b", 4, 0));
+    // After the learner restarted, an actor it does not know yet may publish four beyond the
+    // batch it had reached when the learner's signals stopped listing it.
+    assert!(!flow.holds("b", 31, 28));
+    assert!(flow.holds("b", 32, 28));
     // A restarted actor counts from zero again and is not held by its old numbers.
-    assert!(!flow.holds("a", 0));
-    assert!(FlowControl { paused: true, ..flow }.holds("a", 10));
+    assert!(!flow.holds("a", 0, 0));
+    assert!(FlowControl { paused: true, ..flow }.holds("a", 10, 0));
 }
