@@ -3,7 +3,7 @@
 use clap::Parser;
 use std::time::Duration;
 use tennis_actor::{ActorOptions, ActorService};
-use tennis_protocol::{init_logs, open_session_blocking, Shutdown, ZenohArgs};
+use tennis_protocol::{exit_bad_input, init_logs, open_session_blocking, Shutdown, ZenohArgs};
 use tennis_sim::derive_seed;
 
 #[derive(Parser)]
@@ -22,19 +22,19 @@ struct Cli {
     #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u16).range(1..=256))]
     lockstep: u16,
     /// Transitions per published batch.
-    #[arg(long, default_value_t = 256)]
-    batch: usize,
+    #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..))]
+    batch: u32,
     /// A batch is published at the latest this many milliseconds after it was started.
     #[arg(long, default_value_t = 100)]
     flush_ms: u64,
     /// Play at this opponent skill instead of the learner's curriculum.
-    #[arg(long)]
+    #[arg(long, value_parser = tennis_protocol::parse_skill)]
     skill: Option<f64>,
     /// Seconds between status lines.
     #[arg(long, default_value_t = 10.0)]
     status_every: f64,
     /// libtorch threads.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(i32).range(1..))]
     threads: i32,
     #[command(flatten)]
     zenoh: ZenohArgs,
@@ -59,12 +59,12 @@ fn main() -> anyhow::Result<()> {
         seed: derive_seed(&[cli.seed, id_hash(&actor_id)]),
         actor_id,
         lockstep: usize::from(cli.lockstep),
-        batch_transitions: cli.batch.max(1),
+        batch_transitions: cli.batch as usize,
         flush_every: Duration::from_millis(cli.flush_ms),
         fixed_skill: cli.skill,
         status_every: Duration::from_secs_f64(cli.status_every.max(0.1)),
     };
-    let session = open_session_blocking(&cli.zenoh)?;
+    let session = open_session_blocking(&cli.zenoh).unwrap_or_else(|e| exit_bad_input(e));
     ActorService::new(&session, options)?.serve(&shutdown)?;
     Ok(())
 }

@@ -13,7 +13,9 @@ use tennis_evaluator::run_report::RunEvaluation;
 use tennis_evaluator::sweep::{read_sweep, sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
-use tennis_protocol::{init_logs, open_session_blocking, Shutdown, ZenohArgs};
+use tennis_protocol::{
+    exit_bad_input, init_logs, open_session_blocking, parse_skill, Shutdown, ZenohArgs,
+};
 use tennis_runlog::JsonLines;
 use tennis_sim::{BestOf, RewardMode, Stream};
 
@@ -46,7 +48,7 @@ struct ReportArgs {
     /// The run directory (runs/<run-id>), local or distributed.
     run_dir: PathBuf,
     /// For a run without eval.jsonl, its newest checkpoint is swept at these skills...
-    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS)]
+    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS, value_parser = parse_skill)]
     skills: Vec<f64>,
     /// ...with this many matches per skill.
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
@@ -54,7 +56,7 @@ struct ReportArgs {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// The skill of the action distribution and the strategy map.
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
     map_skill: f64,
 }
 
@@ -77,7 +79,7 @@ struct DemoArgs {
     #[command(flatten)]
     advisor: AdvisorArgs,
     /// Opponent skill in [0, 1].
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, value_parser = parse_skill)]
     skill: f64,
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -98,10 +100,10 @@ struct WatchArgs {
     #[arg(long, default_value = "runs")]
     runs_dir: PathBuf,
     /// Opponent skills, comma separated.
-    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS)]
+    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS, value_parser = parse_skill)]
     skills: Vec<f64>,
     /// Matches per skill and snapshot.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
     matches: u64,
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -137,7 +139,7 @@ struct FiguresArgs {
     #[arg(long)]
     out: PathBuf,
     /// The skill of the action distribution and the strategy map (the sweep's nearest).
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
     map_skill: f64,
 }
 
@@ -153,10 +155,10 @@ struct SweepArgs {
     #[arg(long)]
     baselines: bool,
     /// Opponent skills, comma separated.
-    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_SKILLS)]
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_SKILLS, value_parser = parse_skill)]
     skills: Vec<f64>,
     /// Matches per skill.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
     matches: u64,
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -199,11 +201,6 @@ fn main() -> anyhow::Result<()> {
 }
 
 fn report(args: ReportArgs) -> anyhow::Result<()> {
-    if let Some(bad) =
-        args.skills.iter().chain([&args.map_skill]).find(|s| !(0.0..=1.0).contains(*s))
-    {
-        usage_error(anyhow::anyhow!("opponent skill {bad} is outside [0, 1]"));
-    }
     let evaluation =
         RunEvaluation::from_run_directory(&args.run_dir, &args.skills, args.matches, args.seed)
             .unwrap_or_else(|e| usage_error(e));
@@ -211,10 +208,9 @@ fn report(args: ReportArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A bad situation or policy is the user's error: one line, exit 2.
+/// A bad situation, policy, file or run is the user's error: one line, exit 2.
 fn usage_error(error: anyhow::Error) -> ! {
-    eprintln!("error: {error:#}");
-    std::process::exit(2)
+    exit_bad_input(format!("{error:#}"))
 }
 
 fn predict(args: PredictArgs) -> anyhow::Result<()> {
@@ -261,9 +257,6 @@ fn predict(args: PredictArgs) -> anyhow::Result<()> {
 }
 
 fn demo(args: DemoArgs) -> anyhow::Result<()> {
-    if !(0.0..=1.0).contains(&args.skill) {
-        usage_error(anyhow::anyhow!("opponent skill {} is outside [0, 1]", args.skill));
-    }
     let mut advisor = Advisor::from_args(&args.advisor, Stream::Exploration.seed(args.seed, &[]))
         .unwrap_or_else(|e| usage_error(e));
     let demo = play_demo(&mut advisor, args.skill, args.seed, args.points)?;
@@ -329,8 +322,9 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     let mut results = Vec::new();
     if let Some(path) = &args.checkpoint {
-        let trained =
-            TrainedPolicy::load(path).with_context(|| format!("loading {}", path.display()))?;
+        let trained = TrainedPolicy::load(path)
+            .with_context(|| format!("loading {}", path.display()))
+            .unwrap_or_else(|e| usage_error(e));
         results.extend(trained.sweep(&args.skills, &config)?);
     }
     let mut baselines: Vec<Baseline> = args.policy.into_iter().collect();

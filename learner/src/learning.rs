@@ -130,7 +130,7 @@ impl Learner {
         let saved = TrainConfig { matches: config.matches, ..progress.config.clone() };
         if saved != config {
             anyhow::bail!(
-                "checkpoint {} was made with another configuration:\n saved: {}\n given: {}",
+                "checkpoint {} was made with another configuration; saved: {}; given: {}",
                 checkpoint.display(),
                 serde_json::to_string(&progress.config)?,
                 serde_json::to_string(&config)?

@@ -10,7 +10,8 @@ use tennis_learner::{
     TrainConfig,
 };
 use tennis_protocol::{
-    init_logs, open_session_blocking, Keys, Shutdown, ZenohArgs, DEFAULT_WINDOW_BATCHES,
+    exit_bad_input, init_logs, open_session_blocking, Keys, Shutdown, ZenohArgs,
+    DEFAULT_WINDOW_BATCHES,
 };
 use tennis_sim::RewardMode;
 
@@ -210,21 +211,22 @@ impl TrainArgs {
     fn open(&self, mode: &str) -> anyhow::Result<Learner> {
         let config = self.config();
         if let Err(problem) = config.validate() {
-            eprintln!("error: {problem}");
-            std::process::exit(2);
+            exit_bad_input(problem);
         }
         let run_id = self.run_id(mode, &config);
         if let Err(problem) = Keys::new(&run_id) {
-            eprintln!("error: --run-id {run_id:?}: {problem}");
-            std::process::exit(2);
+            exit_bad_input(format!("--run-id {run_id:?}: {problem}"));
         }
         tch::set_num_threads(self.threads);
         let directory = self.runs_dir.join(&run_id);
+        // A run that cannot be resumed or created (no checkpoint, another configuration, a runs
+        // directory that cannot be written) is the user's to fix.
         let learner = if self.resume {
-            Learner::resume(&directory, &run_id, config.clone(), self.checkpoint_every)?
+            Learner::resume(&directory, &run_id, config.clone(), self.checkpoint_every)
         } else {
-            Learner::create(&directory, &run_id, config.clone(), self.checkpoint_every)?
-        };
+            Learner::create(&directory, &run_id, config.clone(), self.checkpoint_every)
+        }
+        .unwrap_or_else(|e| exit_bad_input(format!("{e:#}")));
         tracing::info!(run = %run_id, config = %serde_json::to_string(&config)?, "configuration");
         Ok(learner)
     }
@@ -248,9 +250,10 @@ fn local(args: TrainArgs) -> anyhow::Result<()> {
 fn run(args: RunArgs) -> anyhow::Result<()> {
     init_logs(args.train.log_json);
     let shutdown = Shutdown::on_signals()?;
+    // The session first: a configuration Zenoh refuses leaves no run directory behind.
+    let session = open_session_blocking(&args.zenoh).unwrap_or_else(|e| exit_bad_input(e));
     let learner = args.train.open("distributed")?;
     let directory = learner.directory().to_path_buf();
-    let session = open_session_blocking(&args.zenoh)?;
     let options = ServiceOptions {
         publish_every_updates: args.publish_every,
         tolerance_updates: args.tolerance,

@@ -17,6 +17,14 @@ pub fn valid_id(id: &str) -> bool {
         && id.bytes().all(|b| b.is_ascii_alphanumeric() || b"_-.".contains(&b))
 }
 
+/// The command-line parser of every opponent skill: a number in [0, 1].
+pub fn parse_skill(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(skill) if (0.0..=1.0).contains(&skill) => Ok(skill),
+        _ => Err(format!("{text:?} is not an opponent skill: use a number in [0, 1]")),
+    }
+}
+
 /// The command-line parser of every `--run-id` and `--actor-id`: a bad id is refused by the
 /// argument parser (one line, exit 2) before anything is opened or written.
 pub fn parse_id(id: &str) -> Result<String, InvalidId> {

@@ -13,11 +13,11 @@ pub mod validate;
 
 pub use blocks::{ByteBlock, FloatBlock};
 pub use codec::{decode, encode, DecodeError};
-pub use keys::{parse_id, valid_id, InvalidId, Keys};
+pub use keys::{parse_id, parse_skill, valid_id, InvalidId, Keys};
 pub use messages::*;
 pub use process::{init_logs, Shutdown};
 pub use session::{
-    open_session, open_session_blocking, transport_error, zenoh_config, SessionError,
-    TransportError, ZenohArgs,
+    exit_bad_input, open_session, open_session_blocking, transport_error, zenoh_config,
+    SessionError, TransportError, ZenohArgs,
 };
 pub use validate::{receive, validate, Rejection};

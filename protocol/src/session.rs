@@ -9,15 +9,38 @@ use thiserror::Error;
 #[derive(clap::Args, Clone, Debug, Default, PartialEq, Eq)]
 pub struct ZenohArgs {
     /// An endpoint to connect to, such as tcp/127.0.0.1:7447 (repeatable).
-    #[arg(long = "connect", value_name = "ENDPOINT")]
+    #[arg(long = "connect", value_name = "ENDPOINT", value_parser = parse_endpoint)]
     pub connect: Vec<String>,
     /// An endpoint to listen on, such as tcp/127.0.0.1:7447 (repeatable).
-    #[arg(long = "listen", value_name = "ENDPOINT")]
+    #[arg(long = "listen", value_name = "ENDPOINT", value_parser = parse_endpoint)]
     pub listen: Vec<String>,
     /// A Zenoh JSON5 configuration file (TLS, authentication, access control); --connect and
     /// --listen are applied on top of it.
-    #[arg(long = "config", value_name = "FILE")]
+    #[arg(long = "config", value_name = "FILE", value_parser = parse_config_file)]
     pub config: Option<PathBuf>,
+}
+
+/// An endpoint as Zenoh reads it, checked when the command line is parsed.
+fn parse_endpoint(text: &str) -> Result<String, String> {
+    text.parse::<zenoh::config::EndPoint>().map(|_| text.to_string()).map_err(|_| {
+        format!("{text:?} is not an endpoint: use <protocol>/<address>, such as tcp/127.0.0.1:7447")
+    })
+}
+
+fn parse_config_file(text: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(text);
+    if path.is_file() {
+        Ok(path)
+    } else {
+        Err(format!("{text} is not a file"))
+    }
+}
+
+/// For a mistake of the user's (an argument, a file they named): prints `error: ...` on one line
+/// and exits with code 2, the convention of every binary here.
+pub fn exit_bad_input(error: impl std::fmt::Display) -> ! {
+    eprintln!("error: {error}");
+    std::process::exit(2)
 }
 
 impl ZenohArgs {
