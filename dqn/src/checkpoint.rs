@@ -66,6 +66,24 @@ pub fn save<T: Serialize>(
         std::fs::remove_dir_all(&staging).map_err(io(&staging))?;
     }
     std::fs::create_dir_all(&staging).map_err(io(&staging))?;
+    // A write that fails (a full disk) leaves no staging behind; the checkpoints already there
+    // are untouched.
+    if let Err(error) = write_staging(&staging, contents) {
+        let _ = std::fs::remove_dir_all(&staging);
+        return Err(error);
+    }
+    if directory.exists() {
+        std::fs::remove_dir_all(directory).map_err(io(directory))?;
+    }
+    std::fs::rename(&staging, directory).map_err(io(directory))?;
+    Ok(())
+}
+
+/// Writes every file of a checkpoint into `staging`.
+fn write_staging<T: Serialize>(
+    staging: &Path,
+    contents: &CheckpointContents<'_, T>,
+) -> Result<(), CheckpointError> {
     let write_network = |network: &QNetwork, file: &str| {
         let path = staging.join(file);
         Tensor::write_safetensors(&network.named_parameters(), &path)
@@ -89,10 +107,6 @@ pub fn save<T: Serialize>(
     let json =
         serde_json::to_vec_pretty(&sidecar).map_err(|e| invalid(&sidecar_path, e.to_string()))?;
     std::fs::write(&sidecar_path, json).map_err(io(&sidecar_path))?;
-    if directory.exists() {
-        std::fs::remove_dir_all(directory).map_err(io(directory))?;
-    }
-    std::fs::rename(&staging, directory).map_err(io(directory))?;
     Ok(())
 }
 
