@@ -98,6 +98,14 @@ impl Process {
         self.status = self.child.wait().ok();
     }
 
+    /// Whether the process has exited (its status is kept for `wait`).
+    pub fn exited(&mut self) -> bool {
+        if self.status.is_none() {
+            self.status = self.child.try_wait().ok().flatten();
+        }
+        self.status.is_some()
+    }
+
     /// Waits for the process to exit; fails the test past the deadline.
     pub fn wait(&mut self) -> ExitStatus {
         if let Some(status) = self.status {
