@@ -58,7 +58,8 @@ fn all_refused(binary_name: &str, invocations: &[&[&str]]) {
 
 #[test]
 fn bad_ids_are_refused_by_every_binary_before_anything_is_written() {
-    for id in ["../x", "..", ".", ".hidden", "a/b", "x*", ""] {
+    let too_long = "x".repeat(65);
+    for id in ["../x", "..", ".", ".hidden", "a/b", "x*", "", too_long.as_str()] {
         all_refused(
             "tennis-learner",
             &[
@@ -105,6 +106,8 @@ fn values_out_of_range_are_refused() {
             &["--run-id", "r", "--lockstep", "0", "--connect", "tcp/127.0.0.1:9"],
             &["--run-id", "r", "--skill", "1.5", "--connect", "tcp/127.0.0.1:9"],
             &["--run-id", "r", "--batch", "0", "--connect", "tcp/127.0.0.1:9"],
+            &["--run-id", "r", "--threads", "0", "--connect", "tcp/127.0.0.1:9"],
+            &["--run-id", "r", "--config", "no-such.json5"],
             &["--run-id", "r", "--connect", "not-an-endpoint"],
         ],
     );
