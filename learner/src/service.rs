@@ -36,6 +36,12 @@ const IDLE_WAIT: Duration = Duration::from_millis(5);
 const FLOW_NEWS: Duration = Duration::from_millis(5);
 /// How long the final weights stay queryable before the session closes.
 const FINAL_LINGER: Duration = Duration::from_secs(1);
+/// A learner that heard from no actor in its session (resumed when the run was already over, its
+/// actors still reconnecting) waits longer, so that they hear that training is over.
+const FINAL_LINGER_UNHEARD: Duration = Duration::from_secs(8);
+/// During the linger the final snapshot is published again this often, for actors that
+/// (re)connect in the meantime.
+const FINAL_REPEAT: Duration = Duration::from_millis(100);
 
 /// How the service runs, beyond the training configuration.
 #[derive(Clone, Debug)]
@@ -394,8 +400,18 @@ impl<'a> LearnerService<'a> {
         self.learner.final_checkpoint().context("final checkpoint")?;
         self.publish_weights(true)?;
         self.report_status(&mut clock.window)?;
-        // Late queries for the final weights are still answered for a moment.
-        std::thread::sleep(FINAL_LINGER);
+        // Late queries for the final weights are still answered for a moment, and actors that
+        // (re)connect meanwhile are told again that training is over.
+        let linger = if self.counters.last_sequence.is_empty() {
+            FINAL_LINGER_UNHEARD
+        } else {
+            FINAL_LINGER
+        };
+        let until = Instant::now() + linger;
+        while Instant::now() < until && !shutdown.requested() {
+            std::thread::sleep(FINAL_REPEAT);
+            self.publish_weights(true)?;
+        }
         let seconds = self.started.elapsed().as_secs_f64();
         let report = ServiceReport {
             matches: self.learner.matches(),

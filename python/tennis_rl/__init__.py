@@ -132,6 +132,15 @@ class TennisEnv(gym.Env):
         """The valid actions now (the name sb3-contrib's maskable algorithms look for)."""
         return np.array(self._core.action_mask(), dtype=bool)
 
+    def oracle_action(self, observation) -> int:
+        """The exact optimum's action for ``observation`` against this environment's opponent."""
+        return oracle_action(np.asarray(observation, dtype=np.float32).tolist(), self.skill)
+
+    def action_regrets(self, observation) -> np.ndarray:
+        """Each action's exact regret for ``observation`` against this environment's opponent
+        (point-win probability given up against the optimum's action; NaN where invalid)."""
+        return np.array(action_regrets(np.asarray(observation, dtype=np.float32).tolist(), self.skill))
+
 
 class TennisVecEnv:
     """``n`` matches stepped together in Rust: ``step(actions)`` takes an int array of ``n``

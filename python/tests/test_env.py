@@ -124,6 +124,8 @@ def test_the_exact_tools():
     assert tennis_rl.ACTION_NAMES[tennis_rl.oracle_action(observation.tolist(), 0.9)] == "serve_flat_wide"
     regrets = np.array(tennis_rl.action_regrets(observation.tolist(), 0.9))
     assert regrets[0] == 0.0 and np.all(regrets[1:3] > 0) and np.all(np.isnan(regrets[3:]))
+    assert env.oracle_action(observation) == 0
+    assert np.array_equal(env.action_regrets(observation), regrets, equal_nan=True)
     assert tennis_rl.exact_match_win(0.9) == pytest.approx(0.6414, abs=5e-4)
     assert tennis_rl.exact_match_win(0.9, policy="random") < tennis_rl.exact_match_win(0.9)
     serve, ret = tennis_rl.exact_point_win(0.9)

@@ -203,3 +203,99 @@ impl Observer {
         self.put_bytes(key, encode(message));
     }
 }
+
+/// Short matches keep the tests quick: each is truncated after this many agent shots.
+pub const MAX_STEPS: &str = "120";
+
+/// One test's run: its scratch directory, run id and the learner's endpoint.
+pub struct Run {
+    pub dir: PathBuf,
+    pub run_id: String,
+    pub endpoint: String,
+}
+
+impl Run {
+    pub fn new(test: &str) -> Run {
+        Run { dir: scratch(test), run_id: format!("e2e-{test}"), endpoint: free_endpoint() }
+    }
+
+    pub fn run_dir(&self) -> PathBuf {
+        self.dir.join("runs").join(&self.run_id)
+    }
+
+    pub fn learner_args(&self, matches: u64, extra: &[&str]) -> Vec<String> {
+        let mut args: Vec<String> = [
+            "run",
+            "--run-id",
+            &self.run_id,
+            "--runs-dir",
+            self.dir.join("runs").to_str().unwrap(),
+            "--listen",
+            &self.endpoint,
+            "--matches",
+            &matches.to_string(),
+            "--max-steps",
+            MAX_STEPS,
+            "--status-every",
+            "0.5",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        args.extend(extra.iter().map(|s| s.to_string()));
+        args
+    }
+
+    pub fn learner(&self, name: &str, matches: u64, extra: &[&str]) -> Process {
+        let args = self.learner_args(matches, extra);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        Process::start(&self.dir, name, "tennis-learner", &args)
+    }
+
+    /// A serving learner and an observer known to be connected to it (it has had a status), so
+    /// a short run cannot end before the observer hears from it.
+    pub fn observed_learner(&self, matches: u64) -> (Process, Observer) {
+        let learner = self.learner("learner", matches, &[]);
+        learner.wait_for_log("serving");
+        let observer = Observer::connect(&self.endpoint, &self.run_id);
+        observer.learner_status(|_| true);
+        (learner, observer)
+    }
+
+    pub fn actor_args(&self, id: &str, endpoint: &str) -> Vec<String> {
+        let args = ["--run-id", &self.run_id, "--actor-id", id, "--connect", endpoint];
+        let mut args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        args.extend(["--lockstep", "4", "--status-every", "1"].iter().map(|s| s.to_string()));
+        args
+    }
+
+    pub fn actor(&self, log_name: &str, id: &str) -> Process {
+        let args = self.actor_args(id, &self.endpoint);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        Process::start(&self.dir, log_name, "tennis-actor", &args)
+    }
+
+    pub fn train_log(&self) -> Vec<String> {
+        lines(&self.run_dir().join("train.jsonl"))
+    }
+}
+
+/// The value of `name=` (or `name: `) in a log line.
+pub fn field(log: &str, name: &str) -> Option<f64> {
+    [format!("{name}="), format!("{name}: ")].iter().find_map(|key| {
+        let start = log.rfind(key.as_str())? + key.len();
+        let value: String = log[start..]
+            .chars()
+            .skip_while(|c| *c == '"')
+            .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == 'e' || *c == '-')
+            .collect();
+        value.parse().ok()
+    })
+}
+
+pub fn match_indices(train_log: &[String]) -> Vec<u64> {
+    train_log
+        .iter()
+        .map(|line| field(&line.replace(':', "="), "\"match\"").expect("a match index") as u64)
+        .collect()
+}

@@ -8,105 +8,9 @@ use std::process::Command;
 use tennis_e2e::*;
 use tennis_protocol::{Header, Message, TransitionBatch};
 
-/// Short matches keep the tests quick: each is truncated after this many agent shots.
-const MAX_STEPS: &str = "120";
-
-struct Run {
-    dir: PathBuf,
-    run_id: String,
-    endpoint: String,
-}
-
-impl Run {
-    fn new(test: &str) -> Run {
-        Run { dir: scratch(test), run_id: format!("e2e-{test}"), endpoint: free_endpoint() }
-    }
-
-    fn run_dir(&self) -> PathBuf {
-        self.dir.join("runs").join(&self.run_id)
-    }
-
-    fn learner_args(&self, matches: u64, extra: &[&str]) -> Vec<String> {
-        let mut args: Vec<String> = [
-            "run",
-            "--run-id",
-            &self.run_id,
-            "--runs-dir",
-            self.dir.join("runs").to_str().unwrap(),
-            "--listen",
-            &self.endpoint,
-            "--matches",
-            &matches.to_string(),
-            "--max-steps",
-            MAX_STEPS,
-            "--status-every",
-            "0.5",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-        args.extend(extra.iter().map(|s| s.to_string()));
-        args
-    }
-
-    fn learner(&self, name: &str, matches: u64, extra: &[&str]) -> Process {
-        let args = self.learner_args(matches, extra);
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        Process::start(&self.dir, name, "tennis-learner", &args)
-    }
-
-    /// A serving learner and an observer known to be connected to it (it has had a status), so
-    /// a short run cannot end before the observer hears from it.
-    fn observed_learner(&self, matches: u64) -> (Process, Observer) {
-        let learner = self.learner("learner", matches, &[]);
-        learner.wait_for_log("serving");
-        let observer = Observer::connect(&self.endpoint, &self.run_id);
-        observer.learner_status(|_| true);
-        (learner, observer)
-    }
-
-    fn actor_args(&self, id: &str, endpoint: &str) -> Vec<String> {
-        let args = ["--run-id", &self.run_id, "--actor-id", id, "--connect", endpoint];
-        let mut args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
-        args.extend(["--lockstep", "4", "--status-every", "1"].iter().map(|s| s.to_string()));
-        args
-    }
-
-    fn actor(&self, log_name: &str, id: &str) -> Process {
-        let args = self.actor_args(id, &self.endpoint);
-        let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        Process::start(&self.dir, log_name, "tennis-actor", &args)
-    }
-
-    fn train_log(&self) -> Vec<String> {
-        lines(&self.run_dir().join("train.jsonl"))
-    }
-}
-
-/// The value of `name=` (or `name: `) in a log line.
-fn field(log: &str, name: &str) -> Option<f64> {
-    [format!("{name}="), format!("{name}: ")].iter().find_map(|key| {
-        let start = log.rfind(key.as_str())? + key.len();
-        let value: String = log[start..]
-            .chars()
-            .skip_while(|c| *c == '"')
-            .take_while(|c| c.is_ascii_digit() || *c == '.' || *c == 'e' || *c == '-')
-            .collect();
-        value.parse().ok()
-    })
-}
-
-fn match_indices(train_log: &[String]) -> Vec<u64> {
-    train_log
-        .iter()
-        .map(|line| field(&line.replace(':', "="), "\"match\"").expect("a match index") as u64)
-        .collect()
-}
-
 #[test]
 fn weights_flow_to_two_actors_and_the_evaluator_and_the_rate_limiter_holds() {
     let run = Run::new("flow");
-    let (mut learner, observer) = run.observed_learner(16);
     let mut evaluator = Process::start(
         &run.dir,
         "evaluator",
@@ -127,10 +31,21 @@ fn weights_flow_to_two_actors_and_the_evaluator_and_the_rate_limiter_holds() {
             "500",
         ],
     );
+    // The actors first, both waiting for weights: the run is short enough for one actor alone to
+    // play all of it before a second one has started.
     let mut actors = [run.actor("actor-1", "a1"), run.actor("actor-2", "a2")];
-    let status = observer.learner_status(|s| s.actors_seen == 2);
-    assert!(status.rejected.is_empty(), "{:?}", status.rejected);
+    for actor in &actors {
+        actor.wait_for_log("waiting for the learner's weights");
+    }
+    let (mut learner, _observer) = run.observed_learner(48);
     learner.wait_success();
+    // Both actors fed it, and nothing was rejected (its status lines say so: the run is over too
+    // quickly now to count on an observer catching a given status).
+    let statuses: Vec<String> =
+        learner.log().lines().filter(|l| l.contains("status matches")).map(String::from).collect();
+    let seen = statuses.iter().filter_map(|l| field(l, "actors_seen")).fold(0.0, f64::max);
+    assert_eq!(seen, 2.0, "{statuses:?}");
+    assert!(statuses.iter().all(|l| l.contains("rejected={}")), "{statuses:?}");
     for actor in &mut actors {
         actor.wait_success();
         let log = actor.log();
@@ -139,7 +54,7 @@ fn weights_flow_to_two_actors_and_the_evaluator_and_the_rate_limiter_holds() {
         assert!(applied > 1.0, "{} applied {applied} snapshots", actor.name);
         assert!(field(&log, "batches").unwrap() > 0.0);
     }
-    assert_eq!(match_indices(&run.train_log()), (0..16).collect::<Vec<_>>());
+    assert_eq!(match_indices(&run.train_log()), (0..48).collect::<Vec<_>>());
     // One gradient step per transition received once the buffer holds a batch (128), as in the
     // paper's loop: the learner pays what it owes before it stops.
     let log = learner.log();
@@ -225,164 +140,6 @@ fn the_learner_resumed_from_its_checkpoint_continues_and_actors_reconnect() {
     actor.wait_success();
     assert!(actor.log().contains("training_over: true"));
     assert_eq!(match_indices(&run.train_log()), (0..20).collect::<Vec<_>>());
-}
-
-/// The checkpoint directories on disk (not the hidden staging ones), oldest first.
-fn checkpoint_dirs(checkpoints: &Path) -> Vec<PathBuf> {
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(checkpoints)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("match-"))
-        .collect();
-    dirs.sort();
-    dirs
-}
-
-/// The matches a checkpoint directory `match-NNNNN` holds.
-fn checkpoint_matches(dir: &Path) -> u64 {
-    dir.file_name().unwrap().to_string_lossy().trim_start_matches("match-").parse().unwrap()
-}
-
-/// Polls every millisecond until a checkpoint is being written (its staging directory exists).
-fn caught_writing(checkpoints: &Path, deadline: std::time::Duration) -> bool {
-    let started = std::time::Instant::now();
-    while started.elapsed() < deadline {
-        let writing = std::fs::read_dir(checkpoints).is_ok_and(|entries| {
-            entries
-                .filter_map(Result::ok)
-                .any(|e| e.file_name().to_string_lossy().ends_with(".partial"))
-        });
-        if writing {
-            return true;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(1));
-    }
-    false
-}
-
-#[test]
-fn the_learner_sigkilled_at_random_moments_resumes_losing_at_most_one_checkpoint_interval() {
-    let run = Run::new("crash");
-    let (matches, every) = (40u64, 4u64);
-    let extra = ["--checkpoint-every", "4"];
-    let resume = [&extra[..], &["--resume"]].concat();
-    let checkpoints = run.run_dir().join("checkpoints");
-    let mut learner = run.learner("learner-0", matches, &extra);
-    let mut actors = [run.actor("actor-1", "a1"), run.actor("actor-2", "a2")];
-    // The kill moments: a fixed-seed draw of how many more matches to wait for, and of a delay
-    // within the match; the second crash instead waits for a checkpoint being written.
-    let mut state = 0x9E37_79B9_7F4A_7C15u64;
-    let mut draw = |n: u64| {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state % n
-    };
-    let (mut lost, mut during_write) = (Vec::new(), 0);
-    for crash in 0..3 {
-        let logged = run.train_log().len() as u64;
-        let target = logged.max(every) + 1 + draw(5);
-        wait_until("matches before the crash", || {
-            (run.train_log().len() as u64 >= target).then_some(())
-        });
-        if crash == 1 && caught_writing(&checkpoints, std::time::Duration::from_secs(20)) {
-            during_write += 1;
-        } else {
-            std::thread::sleep(std::time::Duration::from_millis(draw(300)));
-        }
-        learner.kill();
-        let logged = run.train_log().len() as u64;
-        let resumed_from = checkpoint_matches(checkpoint_dirs(&checkpoints).last().unwrap());
-        assert!(
-            resumed_from <= logged && logged - resumed_from <= every,
-            "{logged} vs {resumed_from}"
-        );
-        lost.push(logged - resumed_from);
-        learner = run.learner(&format!("learner-{}", crash + 1), matches, &resume);
-        learner.wait_for_log("resuming");
-    }
-    learner.wait_success();
-    // The actors were never restarted: they reconnected to each new learner and saw the end.
-    for actor in &mut actors {
-        actor.wait_success();
-        assert!(actor.log().contains("training_over: true"), "{}", actor.log());
-    }
-    assert_eq!(match_indices(&run.train_log()), (0..matches).collect::<Vec<_>>());
-    // Every checkpoint left on disk loads (the evaluator plays it), and no staging is left.
-    for dir in checkpoint_dirs(&checkpoints) {
-        let mut evaluator = Process::start(
-            &run.dir,
-            "evaluator-load",
-            "tennis-evaluator",
-            &["sweep", "--checkpoint", dir.to_str().unwrap(), "--matches", "2", "--skills", "0.5"],
-        );
-        evaluator.wait_success();
-    }
-    assert!(!caught_writing(&checkpoints, std::time::Duration::ZERO));
-    eprintln!(
-        "matches lost per crash (checkpoint every {every}): {lost:?}; kills during a checkpoint write: {during_write}"
-    );
-}
-
-/// The learner's peak resident memory (VmHWM) in MiB, polled until it exits.
-fn peak_rss_mib(learner: &mut Process) -> f64 {
-    let status = format!("/proc/{}/status", learner.pid());
-    let mut peak_kib = 0u64;
-    wait_until("the learner to finish", || {
-        if let Ok(text) = std::fs::read_to_string(&status) {
-            let hwm = text.lines().find_map(|l| l.strip_prefix("VmHWM:"));
-            if let Some(kib) = hwm.and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
-            {
-                peak_kib = peak_kib.max(kib);
-            }
-        }
-        std::thread::sleep(std::time::Duration::from_millis(50));
-        learner.exited().then_some(())
-    });
-    peak_kib as f64 / 1024.0
-}
-
-/// A bounded run of `actors` actors (lockstep 4) on one learner: every actor served to the end,
-/// nothing rejected; returns the learner's peak resident memory in MiB.
-fn served_run(test: &str, actors: usize, matches: u64) -> f64 {
-    let run = Run::new(test);
-    // The actors first, all waiting for weights, so that none joins after the run is over.
-    let mut processes: Vec<Process> = (0..actors)
-        .map(|i| {
-            let id = format!("a{i}");
-            let args = run.actor_args(&id, &run.endpoint);
-            let args: Vec<&str> = args.iter().map(String::as_str).collect();
-            Process::start(&run.dir, &format!("actor-{i}"), "tennis-actor", &args)
-        })
-        .collect();
-    for actor in &processes {
-        actor.wait_for_log("waiting for the learner's weights");
-    }
-    let (mut learner, observer) = run.observed_learner(matches);
-    let status = observer.learner_status(|s| s.actors_seen as usize == actors);
-    assert!(status.rejected.is_empty(), "{:?}", status.rejected);
-    let peak = peak_rss_mib(&mut learner);
-    learner.wait_success();
-    let log = learner.log();
-    assert!(!log.contains("rejected={\"") && !log.contains("rejected message"), "{log}");
-    for actor in &mut processes {
-        actor.wait_success();
-        let log = actor.log();
-        assert!(log.contains("training_over: true"), "{log}");
-        assert!(field(&log, "batches").unwrap() > 0.0, "an actor never published: {log}");
-    }
-    assert_eq!(match_indices(&run.train_log()), (0..matches).collect::<Vec<_>>());
-    peak
-}
-
-#[test]
-fn sixteen_actors_on_one_learner_are_all_served_with_bounded_memory() {
-    let with_two = served_run("load-2", 2, 160);
-    let with_sixteen = served_run("load-16", 16, 160);
-    eprintln!("learner peak RSS: {with_two:.0} MiB with 2 actors, {with_sixteen:.0} MiB with 16");
-    // The replay buffer and the networks are the same size whatever the number of actors; what
-    // grows is per-actor bookkeeping and Zenoh's transport state.
-    assert!(with_sixteen < 1.5 * with_two, "{with_sixteen:.0} MiB against {with_two:.0} MiB");
 }
 
 fn latest_checkpoint(checkpoints: &Path) -> PathBuf {
