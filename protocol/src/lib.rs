@@ -15,7 +15,7 @@ pub use blocks::{ByteBlock, FloatBlock};
 pub use codec::{decode, encode, DecodeError};
 pub use keys::{parse_id, parse_skill, valid_id, InvalidId, Keys};
 pub use messages::*;
-pub use process::{init_logs, Shutdown};
+pub use process::{init_logs, init_logs_filtered, Shutdown};
 pub use session::{
     exit_bad_input, open_session, open_session_blocking, transport_error, zenoh_config,
     SessionError, TransportError, ZenohArgs,

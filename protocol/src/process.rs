@@ -12,9 +12,14 @@ const DEFAULT_LOG_FILTER: &str = "info,zenoh=warn";
 
 /// Logs to standard error, as JSON lines if asked.
 pub fn init_logs(json: bool) {
+    init_logs_filtered(DEFAULT_LOG_FILTER, json);
+}
+
+/// Logs to standard error with a filter of the process's own where `RUST_LOG` is not set.
+pub fn init_logs_filtered(default_filter: &str, json: bool) {
     use std::io::IsTerminal;
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(DEFAULT_LOG_FILTER));
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default_filter));
     let logs = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)

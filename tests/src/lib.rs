@@ -60,8 +60,11 @@ impl Process {
     pub fn start_with(dir: &Path, name: &str, command: &mut Command) -> Process {
         let log = dir.join(format!("{name}.log"));
         let file = std::fs::File::create(&log).unwrap();
+        // A command that sets (or removes) RUST_LOG itself keeps its choice.
+        if !command.get_envs().any(|(key, _)| key == "RUST_LOG") {
+            command.env("RUST_LOG", "info,zenoh=warn");
+        }
         let child = command
-            .env("RUST_LOG", "info,zenoh=warn")
             .stdout(file.try_clone().unwrap())
             .stderr(file)
             .stdin(Stdio::null())
@@ -164,8 +167,13 @@ pub struct Observer {
 
 impl Observer {
     pub fn connect(endpoint: &str, run_id: &str) -> Observer {
-        let session =
-            open_session_blocking(&ZenohArgs::connecting(endpoint)).expect("an observer session");
+        Observer::open(&ZenohArgs::connecting(endpoint), run_id)
+    }
+
+    /// An observer whose session is built from these options (a configuration file with a
+    /// certificate, say).
+    pub fn open(zenoh: &ZenohArgs, run_id: &str) -> Observer {
+        let session = open_session_blocking(zenoh).expect("an observer session");
         let keys = Keys::new(run_id).unwrap();
         let status = session
             .declare_subscriber(keys.learner_status())
@@ -177,6 +185,10 @@ impl Observer {
 
     pub fn keys(&self) -> &Keys {
         &self.keys
+    }
+
+    pub fn session(&self) -> &zenoh::Session {
+        &self.session
     }
 
     /// Waits for a learner status that satisfies `condition`.

@@ -1,0 +1,155 @@
+#!/usr/bin/env bash
+# The secure topology's configurations: a private CA, one certificate per process (its common name
+# is its role, and an actor's is its actor id), and the Zenoh configurations of a router in the
+# middle with mutual TLS and access control, and of the learner, the evaluator and each actor as
+# its clients. Roles bound to certificates, enforced by the router:
+#   learner    puts weights, flow and its status; answers weight queries; receives transitions
+#              and summaries
+#   actor <id> puts only tennis/<run>/transitions/<id> and summaries/<id>; gets weights and flow
+#   evaluator  only subscribes and queries (weights, flow, the learner's status)
+# Anything else is denied (default deny), and a client without a certificate of this CA cannot
+# connect at all.
+#
+#   launch/zenoh/secure.sh DIR ROUTER_ENDPOINT ACTOR_ID...
+#   e.g. launch/zenoh/secure.sh certs tls/127.0.0.1:7448 actor-1 actor-2
+#
+# Writes into DIR: ca.pem (and ca-key.pem, keep it private), <name>.pem and <name>-key.pem for
+# router, learner, evaluator and every actor, and router.json5, learner.json5, evaluator.json5,
+# <actor-id>.json5. The router's certificate names the ROUTER_ENDPOINT's host (an IP address or a
+# DNS name). Start with: tennis-router --config DIR/router.json5, then every process with
+# --config DIR/<its name>.json5. Needs openssl.
+set -euo pipefail
+
+if [ $# -lt 3 ]; then
+  sed -n '2,20p' "$0" >&2
+  exit 2
+fi
+dir=$1
+endpoint=$2
+shift 2
+actors=("$@")
+host=${endpoint#tls/}
+host=${host%:*}
+host=${host#[}
+host=${host%]}
+[[ "$endpoint" == tls/*:* ]] || { echo "error: $endpoint is not a tls/<host>:<port> endpoint" >&2; exit 2; }
+for name in "${actors[@]}"; do
+  # The actor ids tennis_protocol::parse_id accepts, and not a role's name.
+  if ! [[ "$name" =~ ^[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}$ ]] || [[ "$name" =~ ^(router|learner|evaluator|ca)$ ]]; then
+    echo "error: $name is not an actor id (1 to 64 of A-Z a-z 0-9 _ - ., not starting with ., not a role)" >&2
+    exit 2
+  fi
+done
+command -v openssl > /dev/null || { echo "error: openssl is needed (apt-get install openssl)" >&2; exit 2; }
+
+mkdir -p "$dir"
+dir=$(cd "$dir" && pwd)
+umask 077
+if [[ "$host" =~ ^[0-9.]+$ || "$host" == *:* ]]; then san="IP:$host"; else san="DNS:$host"; fi
+
+openssl req -x509 -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -days 7 \
+  -subj "/CN=tennis-rl-ca-$(date -u +%Y%m%dT%H%M%SZ)-$$" \
+  -addext "basicConstraints=critical,CA:TRUE" -addext "keyUsage=critical,keyCertSign,cRLSign" \
+  -keyout "$dir/ca-key.pem" -out "$dir/ca.pem" 2> /dev/null
+certificate() { # name, subjectAltName
+  openssl req -newkey ec -pkeyopt ec_paramgen_curve:P-256 -nodes -subj "/CN=$1" \
+    -keyout "$dir/$1-key.pem" -out "$dir/$1.csr" 2> /dev/null
+  openssl x509 -req -in "$dir/$1.csr" -CA "$dir/ca.pem" -CAkey "$dir/ca-key.pem" -CAcreateserial \
+    -days 7 -out "$dir/$1.pem" -extfile <(printf '%s\n' \
+      "basicConstraints=critical,CA:FALSE" "keyUsage=critical,digitalSignature" \
+      "extendedKeyUsage=serverAuth,clientAuth" "subjectAltName=$2") 2> /dev/null
+  rm "$dir/$1.csr"
+}
+certificate router "$san"
+for name in learner evaluator "${actors[@]}"; do certificate "$name" "DNS:$name"; done
+rm -f "$dir/ca.srl"
+
+client() { # name: a client of the router, authenticated by its certificate
+  cat > "$dir/$1.json5" << EOF
+// $1: a client of the router at $endpoint, authenticated by its certificate (CN=$1).
+{
+  mode: "client",
+  // Waits up to a minute for the router, then gives up with an error.
+  connect: { endpoints: ["$endpoint"], timeout_ms: { client: 60000 } },
+  listen: { endpoints: [] },
+  scouting: { multicast: { enabled: false } },
+  transport: { link: { tls: {
+    root_ca_certificate: "$dir/ca.pem",
+    enable_mtls: true,
+    connect_private_key: "$dir/$1-key.pem",
+    connect_certificate: "$dir/$1.pem",
+  } } },
+}
+EOF
+}
+for name in learner evaluator "${actors[@]}"; do client "$name"; done
+
+quoted() { local out="" item; for item in "$@"; do out+="\"$item\", "; done; printf '%s' "${out%, }"; }
+actor_rules=""
+actor_subjects=""
+actor_policies=""
+for name in "${actors[@]}"; do
+  actor_rules+="
+      { id: \"$name puts its own\", permission: \"allow\", flows: [\"ingress\"], messages: [\"put\"],
+        key_exprs: [\"tennis/*/transitions/$name\", \"tennis/*/summaries/$name\"] },"
+  actor_subjects+="
+      { id: \"$name\", cert_common_names: [\"$name\"] },"
+  actor_policies+="
+      { rules: [\"$name puts its own\"], subjects: [\"$name\"] },"
+done
+
+cat > "$dir/router.json5" << EOF
+// The router every process connects to: mutual TLS (only certificates of this CA get in) and
+// access control by certificate common name (default deny). Made by launch/zenoh/secure.sh.
+{
+  mode: "router",
+  listen: { endpoints: ["$endpoint"] },
+  connect: { endpoints: [] },
+  scouting: { multicast: { enabled: false }, gossip: { enabled: false } },
+  transport: { link: { tls: {
+    root_ca_certificate: "$dir/ca.pem",
+    enable_mtls: true,
+    listen_private_key: "$dir/router-key.pem",
+    listen_certificate: "$dir/router.pem",
+  } } },
+  access_control: {
+    enabled: true,
+    default_permission: "deny",
+    rules: [
+      { id: "learner publishes", permission: "allow", flows: ["ingress"], messages: ["put"],
+        key_exprs: ["tennis/*/weights", "tennis/*/flow", "tennis/*/status/learner"] },
+      { id: "learner serves weights", permission: "allow", flows: ["ingress"],
+        messages: ["declare_queryable", "reply"], key_exprs: ["tennis/*/weights"] },
+      { id: "learner collects", permission: "allow", flows: ["ingress"],
+        messages: ["declare_subscriber"],
+        key_exprs: ["tennis/*/transitions/*", "tennis/*/summaries/*"] },
+      { id: "learner receives", permission: "allow", flows: ["egress"],
+        messages: ["put", "declare_subscriber"],
+        key_exprs: ["tennis/*/transitions/*", "tennis/*/summaries/*", "tennis/*/weights",
+                    "tennis/*/flow", "tennis/*/status/learner"] },
+      { id: "learner is asked", permission: "allow", flows: ["egress"], messages: ["query"],
+        key_exprs: ["tennis/*/weights"] },
+      { id: "followers follow", permission: "allow", flows: ["ingress"],
+        messages: ["declare_subscriber", "query"],
+        key_exprs: ["tennis/*/weights", "tennis/*/flow", "tennis/*/status/learner"] },
+      { id: "followers receive", permission: "allow", flows: ["egress"],
+        messages: ["put", "reply", "declare_queryable"],
+        key_exprs: ["tennis/*/weights", "tennis/*/flow", "tennis/*/status/learner"] },
+      { id: "actors see the learner subscribed", permission: "allow", flows: ["egress"],
+        messages: ["declare_subscriber"],
+        key_exprs: ["tennis/*/transitions/*", "tennis/*/summaries/*"] },$actor_rules
+    ],
+    subjects: [
+      { id: "learner", cert_common_names: ["learner"] },
+      { id: "evaluator", cert_common_names: ["evaluator"] },$actor_subjects
+    ],
+    policies: [
+      { rules: ["learner publishes", "learner serves weights", "learner collects",
+                "learner receives", "learner is asked"], subjects: ["learner"] },
+      { rules: ["followers follow", "followers receive"], subjects: ["evaluator", $(quoted "${actors[@]}")] },
+      { rules: ["actors see the learner subscribed"], subjects: [$(quoted "${actors[@]}")] },$actor_policies
+    ],
+  },
+}
+EOF
+echo "wrote a CA, certificates and configurations for router, learner, evaluator and ${#actors[@]} actor(s) into $dir"

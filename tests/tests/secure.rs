@@ -1,0 +1,211 @@
+//! Roles bound to certificates, with real processes: a `tennis-router` with mutual TLS and access
+//! control (the configuration `launch/zenoh/secure.sh` writes), a learner and an actor as its
+//! clients, and intruders: a client without a certificate, one with a certificate of another CA,
+//! an actor's certificate that publishes a weight snapshot and another actor's transitions, and
+//! the evaluator's certificate that puts transitions. None of them gets in or gets through; the
+//! learner's counters show nothing of theirs was added; the router logs each refusal.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+use tennis_e2e::*;
+use tennis_protocol::{receive, Message, TransitionBatch, ZenohArgs};
+use zenoh::Wait;
+
+/// A version no learner of this short run reaches: the forged snapshot's mark.
+const FORGED_VERSION: u64 = 1 << 40;
+
+/// Runs `launch/zenoh/secure.sh` for a fresh CA and the configurations of one run.
+fn secure_configs(dir: &Path, endpoint: &str, actors: &[&str]) -> PathBuf {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch/zenoh/secure.sh");
+    let made = Command::new("bash").arg(script).arg(dir).arg(endpoint).args(actors).output();
+    let made = made.expect("bash runs launch/zenoh/secure.sh");
+    assert!(made.status.success(), "secure.sh: {}", String::from_utf8_lossy(&made.stderr));
+    dir.to_path_buf()
+}
+
+/// A client configuration that trusts `ca` and presents `identity` (certificate and key), if any;
+/// it gives up connecting after 3 s.
+fn client_config(dir: &Path, name: &str, endpoint: &str, ca: &Path, identity: Option<(&Path, &Path)>) -> ZenohArgs {
+    let mtls = identity.map_or(String::new(), |(cert, key)| {
+        format!(
+            "enable_mtls: true, connect_certificate: {:?}, connect_private_key: {:?},",
+            cert.display().to_string(),
+            key.display().to_string()
+        )
+    });
+    let text = format!(
+        "{{ mode: \"client\", connect: {{ endpoints: [{endpoint:?}], timeout_ms: {{ client: 3000 }} }},
+           transport: {{ link: {{ tls: {{ root_ca_certificate: {:?}, {mtls} }} }} }} }}",
+        ca.display().to_string()
+    );
+    let path = dir.join(format!("{name}.json5"));
+    std::fs::write(&path, text).unwrap();
+    ZenohArgs { config: Some(path), ..ZenohArgs::default() }
+}
+
+fn with_config(path: PathBuf) -> ZenohArgs {
+    ZenohArgs { config: Some(path), ..ZenohArgs::default() }
+}
+
+/// The router's log lines that record a put of `session` on `key` denied, with the certificate
+/// it came with.
+fn denials(router: &Process, session: &zenoh::Session, common_name: &str, key: &str) -> usize {
+    let (from, subject) = (format!("{} on ", session.zid()), format!("CertCommonName({common_name})"));
+    let denied = format!("is unauthorized to Put (ingress) on {key}");
+    let log = router.log();
+    log.lines().filter(|l| l.contains(&from) && l.contains(&subject) && l.ends_with(&denied)).count()
+}
+
+/// The number after `name: ` in the last line holding it.
+fn reported(log: &str, name: &str) -> u64 {
+    let key = format!("{name}: ");
+    let start = log.rfind(&key).unwrap_or_else(|| panic!("no {key:?} in:\n{log}")) + key.len();
+    log[start..].chars().take_while(char::is_ascii_digit).collect::<String>().parse().unwrap()
+}
+
+#[test]
+fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
+    let run = Run::new("secure");
+    let endpoint = run.endpoint.replacen("tcp/", "tls/", 1);
+    let certs = secure_configs(&run.dir.join("certs"), &endpoint, &["actor-1", "actor-2"]);
+    let other_ca = secure_configs(&run.dir.join("other-ca"), &endpoint, &["actor-1"]);
+
+    let router = Process::start_with(
+        &run.dir,
+        "router",
+        Command::new(binary("tennis-router"))
+            .env_remove("RUST_LOG")
+            .arg("--config")
+            .arg(certs.join("router.json5")),
+    );
+    router.wait_for_log("routing");
+    let mut args = run.learner_args(48, &[]);
+    let listen = args.iter().position(|a| a == "--listen").unwrap();
+    args[listen] = "--config".into();
+    args[listen + 1] = certs.join("learner.json5").display().to_string();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let mut learner = Process::start(&run.dir, "learner", "tennis-learner", &args);
+    learner.wait_for_log("serving");
+
+    // The evaluator's certificate: it may follow the learner (status, weights, flow).
+    let evaluator = Observer::open(&with_config(certs.join("evaluator.json5")), &run.run_id);
+    evaluator.learner_status(|_| true);
+    let keys = evaluator.keys().clone();
+    let weights = evaluator.session().declare_subscriber(keys.weights()).wait().unwrap();
+    let flow = evaluator.session().declare_subscriber(keys.flow()).wait().unwrap();
+
+    // No certificate, and a certificate of another CA: the router refuses the handshake, so
+    // they cannot even open a session (nothing to get, nowhere to put).
+    let ca = certs.join("ca.pem");
+    let anonymous = client_config(&run.dir, "anonymous", &endpoint, &ca, None);
+    assert!(
+        tennis_protocol::open_session_blocking(&anonymous).is_err(),
+        "a client without a certificate opened a session through the router"
+    );
+    let foreign = client_config(
+        &run.dir,
+        "foreign",
+        &endpoint,
+        &ca,
+        Some((&other_ca.join("actor-1.pem"), &other_ca.join("actor-1-key.pem"))),
+    );
+    assert!(
+        tennis_protocol::open_session_blocking(&foreign).is_err(),
+        "a certificate of another CA opened a session through the router"
+    );
+    let trusting_other_ca = client_config(
+        &run.dir,
+        "trusting-other-ca",
+        &endpoint,
+        &other_ca.join("ca.pem"),
+        Some((&other_ca.join("actor-1.pem"), &other_ca.join("actor-1-key.pem"))),
+    );
+    assert!(
+        tennis_protocol::open_session_blocking(&trusting_other_ca).is_err(),
+        "a client trusting another CA accepted the router"
+    );
+    // Zenoh logs a failed handshake as a warning (with a hint about open files that does not
+    // apply here).
+    let log = router.log();
+    for refusal in [
+        "peer sent no certificates",
+        "invalid peer certificate: UnknownIssuer",
+        "received fatal alert: UnknownCA",
+    ] {
+        assert!(log.contains(refusal), "the router did not log {refusal:?}:\n{log}");
+    }
+
+    // The real actor trains; intruders with valid certificates act beside it.
+    let mut actor_args = run.actor_args("actor-1", &endpoint);
+    let connect = actor_args.iter().position(|a| a == "--connect").unwrap();
+    actor_args[connect] = "--config".into();
+    actor_args[connect + 1] = certs.join("actor-1.json5").display().to_string();
+    let actor_args: Vec<&str> = actor_args.iter().map(String::as_str).collect();
+    let mut actor = Process::start(&run.dir, "actor-1", "tennis-actor", &actor_args);
+    actor.wait_for_log("first weights");
+
+    let snapshot = wait_until("the learner's weights by query", || {
+        let replies = evaluator.session().get(keys.weights()).wait().ok()?;
+        let reply = replies.recv_timeout(Duration::from_secs(2)).ok().flatten()?;
+        match receive(&reply.result().ok()?.payload().to_bytes(), &run.run_id) {
+            Ok(Message::Weights(snapshot)) => Some(snapshot),
+            _ => None,
+        }
+    });
+    let mut forged = snapshot.clone();
+    forged.version = FORGED_VERSION;
+    forged.training_over = true;
+    // actor-1's certificate: a weight snapshot that would stop every actor, and batches under
+    // actor-2's id. The evaluator's certificate: batches of its own.
+    let actor_cert = Observer::open(&with_config(certs.join("actor-1.json5")), &run.run_id);
+    let batch = |id: &str| Message::Transitions(TransitionBatch::first_serves(&run.run_id, id, 8));
+    for _ in 0..20 {
+        actor_cert.put(&keys.weights(), &Message::Weights(forged.clone()));
+        actor_cert.put(&keys.transitions("actor-2").unwrap(), &batch("actor-2"));
+        evaluator.put(&keys.transitions("evaluator").unwrap(), &batch("evaluator"));
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    actor.wait_success();
+    learner.wait_success();
+
+    // Nothing forged reached the evaluator or the actor; real snapshots did.
+    let mut versions = Vec::new();
+    while let Ok(Some(sample)) = weights.try_recv() {
+        if let Ok(Message::Weights(snapshot)) = receive(&sample.payload().to_bytes(), &run.run_id) {
+            versions.push(snapshot.version);
+        }
+    }
+    assert!(!versions.is_empty(), "the evaluator got no snapshot at all");
+    assert!(!versions.contains(&FORGED_VERSION), "a forged snapshot reached the evaluator");
+    let actor_log = actor.log();
+    assert!(!actor_log.contains(&format!("policy_version={FORGED_VERSION}")), "{actor_log}");
+    // The learner took in batches of the real actor only (it counts the actors it took a batch
+    // from, and lists them in its flow signal), none beyond what that actor sent (its last
+    // batches may come after the run is over), and nothing was rejected or missing.
+    let learner_log = learner.log();
+    let sent = reported(&actor_log, "steps");
+    let received = field(&learner_log, "transitions").expect("the learner's transitions") as u64;
+    assert!(0 < received && received <= sent, "received {received} of actor-1's {sent}");
+    assert_eq!(field(&learner_log, "actors_seen"), Some(1.0), "{learner_log}");
+    assert_eq!(field(&learner_log, "batches_missing"), Some(0.0), "{learner_log}");
+    assert!(!learner_log.contains("rejected={\""), "the learner rejected something: {learner_log}");
+    let mut listed = std::collections::BTreeSet::new();
+    while let Ok(Some(sample)) = flow.try_recv() {
+        if let Ok(Message::Flow(signal)) = receive(&sample.payload().to_bytes(), &run.run_id) {
+            listed.extend(signal.received.into_keys());
+        }
+    }
+    assert_eq!(listed.into_iter().collect::<Vec<_>>(), ["actor-1"], "actors in the flow signal");
+
+    // Each denial is in the router's log, with the certificate it was made to.
+    let run_keys = format!("tennis/{}", run.run_id);
+    for (subject, session, key) in [
+        ("actor-1", actor_cert.session(), format!("{run_keys}/weights")),
+        ("actor-1", actor_cert.session(), format!("{run_keys}/transitions/actor-2")),
+        ("evaluator", evaluator.session(), format!("{run_keys}/transitions/evaluator")),
+    ] {
+        let count = denials(&router, session, subject, &key);
+        assert!(count >= 10, "{count} denials of {subject}'s 20 puts on {key} in the router's log");
+    }
+}
