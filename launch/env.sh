@@ -14,3 +14,15 @@ else
   export LD_LIBRARY_PATH="$LIBTORCH/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 fi
 unset _launch_dir _torch_venv _torch_lib
+
+# Installs Debian's PACKAGE once if COMMAND is missing, where this runs as root with apt:
+#   debian_package chromium chromium
+# Returns non-zero if the command is still missing.
+debian_package() {
+  if ! command -v "$2" > /dev/null && command -v apt-get > /dev/null && [ "$(id -u)" -eq 0 ]; then
+    echo "installing $1 (Debian's package)"
+    { apt-get install -y --no-install-recommends "$1" ||
+      { apt-get update && apt-get install -y --no-install-recommends "$1"; }; } > /dev/null 2>&1
+  fi
+  command -v "$2" > /dev/null
+}

@@ -6,11 +6,13 @@
 # Everything runs on two cores.
 #
 #   launch/local.sh [--preset paper|strategy] [--seed S] [--actors N] [--matches N] [--run-id ID]
-#                   [--resume] [--port P] [--quick]
+#                   [--resume] [--port P] [--quick] [--secure]
 #
-# --quick: 60 matches and small sweeps, about half a minute. Results: runs/<run-id>/ (report.html,
-# eval-report.md, eval.jsonl, train.jsonl, TensorBoard files, checkpoints, and each process's log
-# under logs/).
+# --quick: 60 matches and small sweeps, about half a minute. --secure: a throwaway CA and
+# certificates for the run (runs/<run-id>/secure/), a tennis-router in the middle with mutual TLS
+# and each role's access control (launch/zenoh/secure.sh), every process its client.
+# Results: runs/<run-id>/ (report.html, eval-report.md, eval.jsonl, train.jsonl, TensorBoard
+# files, checkpoints, and each process's log under logs/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,6 +23,7 @@ seed=0
 run_id=""
 resume=""
 port=7447
+secure=""
 eval_matches=200
 every_updates=50000
 while [ $# -gt 0 ]; do
@@ -33,7 +36,8 @@ while [ $# -gt 0 ]; do
     --resume) resume="--resume"; shift ;;
     --port) port="$2"; shift 2 ;;
     --quick) matches=(--matches 60); eval_matches=50; every_updates=10000; shift ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    --secure) secure=1; shift ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -49,8 +53,19 @@ cargo build --release --workspace --bins
 run_dir="runs/$run_id"
 logs="$run_dir/logs"
 mkdir -p "$logs"
-endpoint="tcp/127.0.0.1:$port"
 bin=target/release
+actor_ids=()
+for i in $(seq 1 "$actors"); do actor_ids+=("actor-$i"); done
+if [ -n "$secure" ]; then
+  debian_package openssl openssl || { echo "error: --secure needs openssl" >&2; exit 2; }
+  endpoint="tls/127.0.0.1:$port"
+  launch/zenoh/secure.sh "$run_dir/secure" "$endpoint" "${actor_ids[@]}"
+  # Each process a client of the router, with its certificate and nothing else.
+  zenoh_of() { echo "--config $run_dir/secure/$1.json5"; }
+else
+  endpoint="tcp/127.0.0.1:$port"
+  zenoh_of() { if [ "$1" = learner ]; then echo "--listen $endpoint"; else echo "--connect $endpoint"; fi; }
+fi
 # Bound every process to two cores where the machine has more.
 cores=()
 if command -v taskset > /dev/null && [ "$(nproc)" -gt 2 ]; then cores=(taskset -c 0,1); fi
@@ -65,18 +80,25 @@ trap stop_all EXIT
 trap 'echo "interrupted: stopping every process"; exit 130' INT TERM
 
 started=$(date +%s)
+if [ -n "$secure" ]; then
+  "${cores[@]}" "$bin/tennis-router" --config "$run_dir/secure/router.json5" 2> "$logs/router.log" &
+  router=$!
+  pids+=("$router")
+  for _ in $(seq 100); do grep -q routing "$logs/router.log" && break; sleep 0.1; done
+  grep -q routing "$logs/router.log" || { echo "the router did not start: see $logs/router.log" >&2; exit 1; }
+fi
 "${cores[@]}" "$bin/tennis-learner" run --run-id "$run_id" --preset "$preset" --seed "$seed" \
-  "${matches[@]}" --listen "$endpoint" $resume 2> "$logs/learner.log" &
+  "${matches[@]}" $(zenoh_of learner) $resume 2> "$logs/learner.log" &
 learner=$!
 pids+=("$learner")
-"${cores[@]}" "$bin/tennis-evaluator" watch --run-id "$run_id" --connect "$endpoint" \
+"${cores[@]}" "$bin/tennis-evaluator" watch --run-id "$run_id" $(zenoh_of evaluator) \
   --matches "$eval_matches" --every-updates "$every_updates" 2> "$logs/evaluator.log" &
 evaluator=$!
 pids+=("$evaluator")
 actor_pids=()
 for i in $(seq 1 "$actors"); do
   "${cores[@]}" "$bin/tennis-actor" --run-id "$run_id" --actor-id "actor-$i" --seed "$((seed * 1000 + i))" \
-    --connect "$endpoint" 2> "$logs/actor-$i.log" &
+    $(zenoh_of "actor-$i") 2> "$logs/actor-$i.log" &
   actor_pids+=("$!")
   pids+=("$!")
 done
@@ -94,12 +116,16 @@ fi
 # first sweeps it and writes the report.
 for pid in "${actor_pids[@]}" "$evaluator"; do wait "$pid" || status=$?; done
 pids=()
+if [ -n "$secure" ]; then kill -TERM "$router"; wait "$router" || true; fi
 finished=$(date +%s)
 
 echo
 echo "training: $((trained - started)) s; with the final evaluation: $((finished - started)) s"
 grep -h "learner stopped" "$logs/learner.log" | tail -1 | sed 's/.*INFO //'
 grep -h "actor stopped" "$logs"/actor-*.log | sed 's/.*INFO //'
+if [ -n "$secure" ]; then
+  echo "router: connections admitted by certificate: $(grep -o 'Common Name: [^.]*' "$logs/router.log" | cut -d' ' -f3 | sort | uniq -c | xargs)"
+fi
 echo
 echo "report: $run_dir/report.html (figures and tables beside the baselines; open it in a browser)"
 echo "results in $run_dir/: eval-report.md (the same tables), eval.jsonl, train.jsonl,"

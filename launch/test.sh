@@ -6,13 +6,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh
 # The report page test renders it in headless Chromium: Debian's package, installed once where
-# this runs as root with apt; elsewhere that test says it was skipped.
-if ! command -v chromium >/dev/null && command -v apt-get >/dev/null && [ "$(id -u)" -eq 0 ]; then
-  echo "installing chromium (Debian's package) for the report page test"
-  { apt-get install -y --no-install-recommends chromium ||
-    { apt-get update && apt-get install -y --no-install-recommends chromium; }; } >/dev/null 2>&1 ||
-    echo "chromium could not be installed: the report page test will be skipped"
-fi
+# this runs as root with apt; elsewhere that test says it was skipped. The security test makes its
+# certificates with openssl.
+debian_package chromium chromium || echo "no chromium: the report page test will be skipped"
+debian_package openssl openssl || { echo "error: the security test needs openssl" >&2; exit 1; }
 cargo build --release --workspace --bins
 cargo test --release --workspace "$@"
 # The Python package (python/): built into a fresh virtualenv and tested there.
