@@ -6,10 +6,13 @@
 //! back while the rate limiter pauses actors or while too many of its batches are not yet taken
 //! in (until the first signal arrives, a window of four batches). A hold is a lease that lapses
 //! if the learner goes quiet, so an actor whose learner went away keeps playing on its last
-//! weights and feeds the learner again when it returns. It stops on the learner's last snapshot
-//! or on a shutdown request.
+//! weights and feeds the learner again when it returns. What the flow signal has not
+//! acknowledged is kept and sent again (`Outbox`), so nothing published while the learner was
+//! out of reach is lost; an actor restarted under its id numbers on from what the learner took.
+//! It stops on the learner's last snapshot or on a shutdown request.
 
 use crate::lockstep::{FinishedMatch, Lockstep, PlaySchedule};
+use crate::outbox::Outbox;
 use crate::weights::{network_from_snapshot, WeightClient};
 use std::time::{Duration, Instant};
 use tennis_dqn::QNetwork;
@@ -27,6 +30,9 @@ const PAUSED_POLL: Duration = Duration::from_millis(2);
 const QUERY_AGAIN: Duration = Duration::from_millis(200);
 /// A waiting actor says so this often.
 const WAITING_NOTICE: Duration = Duration::from_secs(5);
+/// How long a starting actor listens for the flow signal, to number on from what the learner
+/// already took from an actor of its id (a few heartbeats).
+const NUMBERING_WAIT: Duration = Duration::from_millis(1500);
 
 #[derive(Clone, Debug)]
 pub struct ActorOptions {
@@ -50,6 +56,12 @@ pub struct ActorReport {
     pub matches: u64,
     pub steps: u64,
     pub batches: u64,
+    /// Transitions in batches the learner acknowledged, and in batches it had not when the
+    /// actor stopped (sent after the run was over, or lost with no time left to send again).
+    pub transitions_acknowledged: u64,
+    pub transitions_unacknowledged: u64,
+    /// Batches and summaries sent again because acknowledgements stalled.
+    pub resent: u64,
     pub snapshots_applied: u64,
     pub training_over: bool,
     pub steps_per_second: f64,
@@ -68,6 +80,10 @@ pub struct ActorService<'a> {
     batch_started: Instant,
     sequence: u64,
     summary_sequence: u64,
+    /// Batches published this session, and their numbering's start.
+    batches: u64,
+    transitions_out: Outbox,
+    summaries_out: Outbox,
     matches: u64,
     snapshots_applied: u64,
     started: Instant,
@@ -94,6 +110,9 @@ impl<'a> ActorService<'a> {
             batch_started: Instant::now(),
             sequence: 0,
             summary_sequence: 0,
+            batches: 0,
+            transitions_out: Outbox::default(),
+            summaries_out: Outbox::default(),
             matches: 0,
             snapshots_applied: 0,
             started: Instant::now(),
@@ -148,12 +167,16 @@ impl<'a> ActorService<'a> {
                 self.options.batch_transitions,
             );
             let batch = std::mem::replace(&mut self.batch, next);
+            let (sequence, count) = (batch.sequence, batch.len() as u64);
+            let bytes = encode(&Message::Transitions(batch));
             publishers
                 .transitions
-                .put(encode(&Message::Transitions(batch)))
+                .put(bytes.clone())
                 .wait()
                 .map_err(transport_error("publishing transitions"))?;
+            self.transitions_out.keep(sequence, count, bytes);
             self.sequence += 1;
+            self.batches += 1;
         }
         self.batch.policy_version = policy_version;
         self.batch_started = Instant::now();
@@ -176,12 +199,58 @@ impl<'a> ActorService<'a> {
         };
         self.summary_sequence += 1;
         self.matches += 1;
+        let (sequence, bytes) = (summary.sequence, encode(&Message::Summary(summary)));
         publishers
             .summaries
-            .put(encode(&Message::Summary(summary)))
+            .put(bytes.clone())
             .wait()
             .map_err(transport_error("publishing a match summary"))?;
+        self.summaries_out.keep(sequence, 1, bytes);
         Ok(())
+    }
+
+    /// What the learner's flow signal acknowledges of this actor's streams.
+    fn acknowledged(&mut self, signal: &FlowControl) {
+        let id = &self.options.actor_id;
+        if let Some(&last) = signal.received.get(id) {
+            self.transitions_out.acknowledge(last);
+        }
+        if let Some(&last) = signal.summaries_received.get(id) {
+            self.summaries_out.acknowledge(last);
+        }
+    }
+
+    /// Sends again, oldest first, what has waited too long for an acknowledgement.
+    fn resend_due(&mut self, publishers: &Publishers) -> anyhow::Result<()> {
+        for (outbox, publisher) in [
+            (&mut self.transitions_out, &publishers.transitions),
+            (&mut self.summaries_out, &publishers.summaries),
+        ] {
+            for bytes in outbox.due() {
+                publisher.put(bytes.to_vec()).wait().map_err(transport_error("sending again"))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Numbers on from the last batch and summary the learner took from an actor of this id (one
+    /// restarted), if its flow signal lists one; otherwise from zero.
+    fn number_on(&mut self, flow: &FlowSubscriber) {
+        let until = Instant::now() + NUMBERING_WAIT;
+        while Instant::now() < until {
+            if let Ok(Some(sample)) = flow.recv_timeout(PAUSED_POLL * 50) {
+                if let Ok(Message::Flow(signal)) =
+                    receive(&sample.payload().to_bytes(), &self.options.run_id)
+                {
+                    let id = &self.options.actor_id;
+                    self.sequence = signal.received.get(id).map_or(0, |last| last + 1);
+                    self.summary_sequence =
+                        signal.summaries_received.get(id).map_or(0, |last| last + 1);
+                    self.batch.sequence = self.sequence;
+                    return;
+                }
+            }
+        }
     }
 
     /// The actor's status line in its log.
@@ -222,6 +291,7 @@ impl<'a> ActorService<'a> {
         let Some(snapshot) = self.first_snapshot(&weights, shutdown)? else {
             return Ok(self.report(0, false));
         };
+        self.number_on(&flow);
         tracing::info!(
             actor = %self.options.actor_id,
             version = snapshot.version,
@@ -240,6 +310,7 @@ impl<'a> ActorService<'a> {
                 header: Header::new(&self.options.run_id),
                 paused: false,
                 received: Default::default(),
+                summaries_received: Default::default(),
                 window_batches: DEFAULT_WINDOW_BATCHES,
             },
             Instant::now(),
@@ -265,6 +336,7 @@ impl<'a> ActorService<'a> {
                         } else {
                             unheard_from.get_or_insert(self.sequence);
                         }
+                        self.acknowledged(&signal);
                         flow_signal = (signal, Instant::now());
                     }
                     Ok(_) => {}
@@ -272,8 +344,13 @@ impl<'a> ActorService<'a> {
                 }
             }
             let (signal, received_at) = &flow_signal;
-            let paused = received_at.elapsed() < FLOW_LEASE
+            // Only while the learner is heard from: before, nothing has a route to it.
+            if received_at.elapsed() < FLOW_LEASE {
+                self.resend_due(&publishers)?;
+            }
+            let held = received_at.elapsed() < FLOW_LEASE
                 && signal.holds(&self.options.actor_id, self.sequence, unheard_from.unwrap_or(0));
+            let paused = held || self.transitions_out.full() || self.summaries_out.full();
             if last_status.elapsed() >= self.options.status_every {
                 self.log_status(&lockstep, paused);
                 last_status = Instant::now();
@@ -294,6 +371,14 @@ impl<'a> ActorService<'a> {
             }
         }
         self.publish_batch(&publishers, lockstep.policy_version())?;
+        // The learner's last flow signal goes out before its last snapshot.
+        if let Ok(Some(sample)) = flow.try_recv() {
+            if let Ok(Message::Flow(signal)) =
+                receive(&sample.payload().to_bytes(), &self.options.run_id)
+            {
+                self.acknowledged(&signal);
+            }
+        }
         self.log_status(&lockstep, false);
         let report = self.report(lockstep.steps(), training_over);
         tracing::info!(actor = %self.options.actor_id, ?report, "actor stopped");
@@ -304,13 +389,19 @@ impl<'a> ActorService<'a> {
         ActorReport {
             matches: self.matches,
             steps,
-            batches: self.sequence,
+            batches: self.batches,
+            transitions_acknowledged: self.transitions_out.counts().0,
+            transitions_unacknowledged: self.transitions_out.counts().1,
+            resent: self.transitions_out.resent() + self.summaries_out.resent(),
             snapshots_applied: self.snapshots_applied,
             training_over,
             steps_per_second: steps as f64 / self.started.elapsed().as_secs_f64(),
         }
     }
 }
+
+type FlowSubscriber =
+    zenoh::pubsub::Subscriber<zenoh::handlers::RingChannelHandler<zenoh::sample::Sample>>;
 
 fn log_rejection(rejection: &Rejection) {
     tracing::warn!(reason = rejection.reason(), "ignored a message: {rejection}");

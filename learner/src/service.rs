@@ -1,6 +1,7 @@
 //! `tennis-learner run`: the learner as a service over Zenoh. It subscribes to every actor's
 //! transition batches and match summaries, validates them (what fails is counted by reason and
-//! never reaches the buffer), inserts transitions into the replay buffer and trains under the rate
+//! never reaches the buffer), takes each batch and summary once and in order (what an actor sent
+//! again is dropped; its flow signal acknowledges what was taken), inserts transitions into the replay buffer and trains under the rate
 //! limiter; it publishes weight snapshots every K updates (and whenever the schedule moves), keeps
 //! the newest one for late joiners' queries, runs the curriculum, epsilon and target schedules on
 //! the global match count, logs each match and checkpoints as `local` mode does, and reports its
@@ -16,8 +17,8 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tennis_protocol::{
-    encode, receive, transport_error, FlowControl, Header, Keys, LearnerStatus, Message, Shutdown,
-    FLOW_HEARTBEAT,
+    encode, receive, transport_error, Admission, FlowControl, Header, Keys, LearnerStatus, Message,
+    Shutdown, FLOW_HEARTBEAT,
 };
 use tennis_sim::Stream;
 use zenoh::bytes::ZBytes;
@@ -73,9 +74,14 @@ struct Counters {
     transitions_received: u64,
     /// Per actor: the last batch sequence number taken in.
     last_sequence: BTreeMap<String, u64>,
+    /// Per actor: the last match summary sequence number taken in.
+    last_summary: BTreeMap<String, u64>,
     /// New batches since the last flow signal.
     news: bool,
-    batches_missing: u64,
+    /// Batches and summaries dropped because they were taken already (sent again), and because
+    /// they overtook a lost one (to be sent again).
+    duplicates: u64,
+    early: u64,
     rejected: BTreeMap<String, u64>,
 }
 
@@ -89,12 +95,22 @@ impl Counters {
         }
     }
 
-    /// Records an actor's batch sequence; a restarted actor starts again from zero.
-    fn sequence(&mut self, actor_id: &str, sequence: u64) {
-        self.news = true;
-        if let Some(last) = self.last_sequence.insert(actor_id.to_string(), sequence) {
-            if sequence > last + 1 {
-                self.batches_missing += sequence - last - 1;
+    /// Whether to take message `sequence` of an actor's batches or summaries; records it if so.
+    fn admit(&mut self, summaries: bool, actor_id: &str, sequence: u64) -> bool {
+        let stream = if summaries { &mut self.last_summary } else { &mut self.last_sequence };
+        match Admission::of(stream.get(actor_id).copied(), sequence) {
+            Admission::Take => {
+                stream.insert(actor_id.to_string(), sequence);
+                self.news = true;
+                true
+            }
+            Admission::Duplicate => {
+                self.duplicates += 1;
+                false
+            }
+            Admission::Early => {
+                self.early += 1;
+                false
             }
         }
     }
@@ -171,17 +187,22 @@ impl<'a> LearnerService<'a> {
         }
     }
 
-    fn publish_flow(&mut self) -> anyhow::Result<()> {
+    /// The flow signal. It is repeated (news at most every `FLOW_NEWS`, a heartbeat every
+    /// `FLOW_HEARTBEAT`), so one dropped under congestion is soon corrected, and the learner is
+    /// never held up by a link that went dead; only the last one, the acknowledgement of the last
+    /// batches taken, waits for room.
+    fn publish_flow(&mut self, last: bool) -> anyhow::Result<()> {
         let flow = FlowControl {
             header: Header::new(&self.run_id),
             paused: self.limiter.paused(),
             received: self.counters.last_sequence.clone(),
+            summaries_received: self.counters.last_summary.clone(),
             window_batches: self.options.window_batches,
         };
         self.counters.news = false;
         self.session
             .put(self.keys.flow(), encode(&Message::Flow(flow)))
-            .congestion_control(CongestionControl::Block)
+            .congestion_control(if last { CongestionControl::Block } else { CongestionControl::Drop })
             .wait()
             .map_err(transport_error("publishing the flow signal"))?;
         Ok(())
@@ -191,9 +212,10 @@ impl<'a> LearnerService<'a> {
         let key = sample.key_expr().as_str();
         match receive(&sample.payload().to_bytes(), &self.run_id) {
             Ok(Message::Transitions(batch)) => {
-                self.counters.sequence(&batch.actor_id, batch.sequence);
-                self.counters.transitions_received += batch.len() as u64;
-                self.learner.insert(&batch);
+                if self.counters.admit(false, &batch.actor_id, batch.sequence) {
+                    self.counters.transitions_received += batch.len() as u64;
+                    self.learner.insert(&batch);
+                }
             }
             Ok(other) => self.counters.reject("unexpected_kind", &format!("{other:?}"), key),
             Err(rejection) => self.counters.reject(rejection.reason(), &rejection, key),
@@ -213,6 +235,9 @@ impl<'a> LearnerService<'a> {
                 return Ok(());
             }
         };
+        if !self.counters.admit(true, &summary.actor_id, summary.sequence) {
+            return Ok(());
+        }
         if !self.learner.training_over() {
             let end =
                 MatchEnd { skill: summary.skill, epsilon: summary.epsilon, stats: &summary.stats };
@@ -266,7 +291,8 @@ impl<'a> LearnerService<'a> {
             actors_seen = status.actors_seen,
             updates_owed = format!("{:.0}", self.learner.updates_owed()),
             paused = self.limiter.paused(),
-            batches_missing = self.counters.batches_missing,
+            duplicates = self.counters.duplicates,
+            early = self.counters.early,
             rejected = ?status.rejected,
             skill = self.learner.skill(),
             epsilon = format!("{:.3}", self.learner.epsilon()),
@@ -319,7 +345,7 @@ impl<'a> LearnerService<'a> {
         let changed = !self.free_running() && self.limiter.observe(self.learner.updates_owed());
         let since = clock.last_flow.elapsed();
         if changed || (self.counters.news && since >= FLOW_NEWS) || since >= FLOW_HEARTBEAT {
-            self.publish_flow()?;
+            self.publish_flow(false)?;
             clock.last_flow = Instant::now();
         }
         Ok(())
@@ -351,7 +377,7 @@ impl<'a> LearnerService<'a> {
         while !shutdown.requested() && self.learner.owes_update() {
             self.train_round();
             if clock.last_flow.elapsed() >= FLOW_HEARTBEAT {
-                self.publish_flow()?;
+                self.publish_flow(false)?;
                 clock.last_flow = Instant::now();
             }
         }
@@ -398,6 +424,8 @@ impl<'a> LearnerService<'a> {
             subscriber.undeclare().wait().map_err(transport_error("undeclaring"))?;
         }
         self.learner.final_checkpoint().context("final checkpoint")?;
+        // The acknowledgement of the last batches taken, before the snapshot that ends the run.
+        self.publish_flow(true)?;
         self.publish_weights(true)?;
         self.report_status(&mut clock.window)?;
         // Late queries for the final weights are still answered for a moment, and actors that

@@ -11,7 +11,7 @@ use tennis_sim::{
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 2;
+pub const PROTOCOL_VERSION: u16 = 3;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -261,8 +261,11 @@ pub struct FlowControl {
     pub header: Header,
     /// The rate limiter asks every actor to stop until it is lifted.
     pub paused: bool,
-    /// Per actor id: the sequence number of the last transition batch the learner has taken in.
+    /// Per actor id: the sequence number of the last transition batch the learner has taken in
+    /// (the acknowledgement of every batch up to it: an actor sends again what is not).
     pub received: BTreeMap<String, u64>,
+    /// Per actor id: the sequence number of the last match summary taken in.
+    pub summaries_received: BTreeMap<String, u64>,
     /// Batches an actor may have published beyond the last one taken in.
     pub window_batches: u64,
 }
@@ -289,6 +292,31 @@ pub struct LearnerStatus {
     pub updates_per_second: f64,
     /// Rejected messages by reason.
     pub rejected: BTreeMap<String, u64>,
+}
+
+/// What a receiver does with message `sequence` of one actor's stream (its transition batches, or
+/// its match summaries) when the last one it took is `last`: each message is taken once and in
+/// order, so a message sent again is dropped, and one that overtook a lost one waits to be sent
+/// again. The first message heard from an actor starts its stream (a restarted learner picks up
+/// wherever its actors are).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Admission {
+    Take,
+    /// Already taken: a message sent again.
+    Duplicate,
+    /// Beyond the next one expected: an earlier one was lost and will be sent again.
+    Early,
+}
+
+impl Admission {
+    pub fn of(last: Option<u64>, sequence: u64) -> Admission {
+        match last {
+            None => Admission::Take,
+            Some(last) if sequence == last + 1 => Admission::Take,
+            Some(last) if sequence <= last => Admission::Duplicate,
+            Some(_) => Admission::Early,
+        }
+    }
 }
 
 /// Everything that crosses the wire.

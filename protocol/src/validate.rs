@@ -164,7 +164,11 @@ fn validate_body(message: &Message) -> Result<(), Rejection> {
             unit_interval(summary.epsilon, "epsilon")?;
             finite64(&[summary.stats.episode_return], "episode return")
         }
-        Message::Flow(flow) => flow.received.keys().try_for_each(|actor| id(actor, "actor id")),
+        Message::Flow(flow) => flow
+            .received
+            .keys()
+            .chain(flow.summaries_received.keys())
+            .try_for_each(|actor| id(actor, "actor id")),
         Message::LearnerStatus(status) => {
             finite64(&[status.transitions_per_second, status.updates_per_second], "learner status")
         }

@@ -45,6 +45,7 @@ async fn a_message_crosses_two_sessions_on_loopback() {
         header: Header::new("session-test"),
         paused: true,
         received: Default::default(),
+        summaries_received: Default::default(),
         window_batches: 4,
     });
     let bytes = encode(&message);

@@ -76,6 +76,7 @@ fn every_kind() -> Vec<Message> {
             header: Header::new(RUN),
             paused: true,
             received: [("actor-0".to_string(), 41)].into(),
+            summaries_received: [("actor-0".to_string(), 3)].into(),
             window_batches: 4,
         }),
         Message::LearnerStatus(LearnerStatus {
@@ -247,6 +248,7 @@ fn flow_control_holds_an_actor_beyond_its_window_or_when_paused() {
         header: Header::new(RUN),
         paused: false,
         received: [("a".to_string(), 9)].into(),
+        summaries_received: Default::default(),
         window_batches: 4,
     };
     // Batches 0..=9 of actor a were taken in: it may publish 10, 11, 12 and 13.
@@ -260,7 +262,18 @@ fn flow_control_holds_an_actor_beyond_its_window_or_when_paused() {
     // batch it had reached when the learner's signals stopped listing it.
     assert!(!flow.holds("b", 31, 28));
     assert!(flow.holds("b", 32, 28));
-    // A restarted actor counts from zero again and is not held by its old numbers.
-    assert!(!flow.holds("a", 0, 0));
     assert!(FlowControl { paused: true, ..flow }.holds("a", 10, 0));
+}
+
+#[test]
+fn each_message_of_a_stream_is_taken_once_and_in_order() {
+    // The first message heard from an actor starts its stream, wherever it is.
+    assert_eq!(Admission::of(None, 0), Admission::Take);
+    assert_eq!(Admission::of(None, 57), Admission::Take);
+    assert_eq!(Admission::of(Some(9), 10), Admission::Take);
+    // Sent again after it was taken: dropped.
+    assert_eq!(Admission::of(Some(9), 9), Admission::Duplicate);
+    assert_eq!(Admission::of(Some(9), 0), Admission::Duplicate);
+    // Overtook a lost one: not taken until the lost one has been sent again.
+    assert_eq!(Admission::of(Some(9), 11), Admission::Early);
 }

@@ -311,3 +311,67 @@ pub fn match_indices(train_log: &[String]) -> Vec<u64> {
         .map(|line| field(&line.replace(':', "="), "\"match\"").expect("a match index") as u64)
         .collect()
 }
+
+/// Runs `ip` with arguments; true when it succeeded.
+pub fn ip(args: &[&str]) -> bool {
+    Command::new("ip").args(args).status().is_ok_and(|s| s.success())
+}
+
+/// A network namespace joined to this one by a veth pair; removed when dropped.
+pub struct Namespace {
+    pub name: String,
+    /// The host's end of the veth pair, and the namespace's.
+    pub host_link: String,
+    pub peer_link: String,
+}
+
+impl Namespace {
+    pub const HOST_ADDRESS: &'static str = "10.213.0.1";
+
+    /// None where this does not run as root (or has no `ip`).
+    pub fn create() -> Option<Namespace> {
+        let root = Command::new("id").arg("-u").output().ok()?;
+        if String::from_utf8_lossy(&root.stdout).trim() != "0" {
+            return None;
+        }
+        let id = std::process::id() % 100_000;
+        let peer = format!("te{id}n");
+        let ns = Namespace {
+            name: format!("tennis-e2e-{id}"),
+            host_link: format!("te{id}h"),
+            peer_link: peer.clone(),
+        };
+        let steps: [&[&str]; 8] = [
+            &["netns", "add", &ns.name],
+            &["link", "add", &ns.host_link, "type", "veth", "peer", "name", &peer],
+            &["link", "set", &peer, "netns", &ns.name],
+            &["addr", "add", &format!("{}/30", Namespace::HOST_ADDRESS), "dev", &ns.host_link],
+            &["link", "set", &ns.host_link, "up"],
+            &["-n", &ns.name, "addr", "add", "10.213.0.2/30", "dev", &peer],
+            &["-n", &ns.name, "link", "set", &peer, "up"],
+            &["-n", &ns.name, "link", "set", "lo", "up"],
+        ];
+        steps.iter().all(|args| ip(args)).then_some(ns)
+    }
+
+    /// A command that runs `program` inside the namespace.
+    pub fn exec(&self, program: &Path) -> Command {
+        let mut command = Command::new("ip");
+        command.args(["netns", "exec", &self.name]).arg(program);
+        command
+    }
+
+    /// Takes the host's end of the veth pair down or up again.
+    pub fn set_link(&self, up: bool) {
+        let state = if up { "up" } else { "down" };
+        assert!(ip(&["link", "set", &self.host_link, state]), "ip link set {state}");
+    }
+}
+
+impl Drop for Namespace {
+    fn drop(&mut self) {
+        ip(&["link", "del", &self.host_link]);
+        ip(&["netns", "del", &self.name]);
+    }
+}
+

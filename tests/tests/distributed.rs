@@ -4,7 +4,6 @@
 //! by its pid, so each test ends by itself.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use tennis_e2e::*;
 use tennis_protocol::{Header, Message, TransitionBatch};
 
@@ -174,49 +173,6 @@ fn foreign_corrupt_and_non_finite_messages_are_rejected_and_counted_while_traini
     assert!(learner.log().contains("rejected a message"));
 }
 
-/// Runs `ip` with arguments; true when it succeeded.
-fn ip(args: &[&str]) -> bool {
-    Command::new("ip").args(args).status().is_ok_and(|s| s.success())
-}
-
-/// A network namespace joined to this one by a veth pair; removed when dropped.
-struct Namespace {
-    name: String,
-    host_link: String,
-}
-
-impl Namespace {
-    const HOST_ADDRESS: &'static str = "10.213.0.1";
-
-    fn create() -> Option<Namespace> {
-        let root = Command::new("id").arg("-u").output().ok()?;
-        if String::from_utf8_lossy(&root.stdout).trim() != "0" {
-            return None;
-        }
-        let id = std::process::id() % 100_000;
-        let ns = Namespace { name: format!("tennis-e2e-{id}"), host_link: format!("te{id}h") };
-        let peer = format!("te{id}n");
-        let steps: [&[&str]; 8] = [
-            &["netns", "add", &ns.name],
-            &["link", "add", &ns.host_link, "type", "veth", "peer", "name", &peer],
-            &["link", "set", &peer, "netns", &ns.name],
-            &["addr", "add", &format!("{}/30", Namespace::HOST_ADDRESS), "dev", &ns.host_link],
-            &["link", "set", &ns.host_link, "up"],
-            &["-n", &ns.name, "addr", "add", "10.213.0.2/30", "dev", &peer],
-            &["-n", &ns.name, "link", "set", &peer, "up"],
-            &["-n", &ns.name, "link", "set", "lo", "up"],
-        ];
-        steps.iter().all(|args| ip(args)).then_some(ns)
-    }
-}
-
-impl Drop for Namespace {
-    fn drop(&mut self) {
-        ip(&["link", "del", &self.host_link]);
-        ip(&["netns", "del", &self.name]);
-    }
-}
-
 #[test]
 fn an_actor_in_another_network_namespace_feeds_the_learner_across_a_veth_pair() {
     let Some(namespace) = Namespace::create() else {
@@ -233,7 +189,7 @@ fn an_actor_in_another_network_namespace_feeds_the_learner_across_a_veth_pair() 
     let mut actor = Process::start_with(
         &run.dir,
         "actor-in-namespace",
-        Command::new("ip").args(["netns", "exec", &namespace.name]).arg(&actor_binary).args(&args),
+        namespace.exec(&actor_binary).args(&args),
     );
     learner.wait_success();
     actor.wait_success();

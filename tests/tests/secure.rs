@@ -180,15 +180,16 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     assert!(!versions.contains(&FORGED_VERSION), "a forged snapshot reached the evaluator");
     let actor_log = actor.log();
     assert!(!actor_log.contains(&format!("policy_version={FORGED_VERSION}")), "{actor_log}");
-    // The learner took in batches of the real actor only (it counts the actors it took a batch
-    // from, and lists them in its flow signal), none beyond what that actor sent (its last
-    // batches may come after the run is over), and nothing was rejected or missing.
+    // The learner took in exactly the batches it acknowledged to the real actor (all it sent but
+    // its last ones, sent once the run was over), from no one else (it counts the actors it took
+    // a batch from, and lists them in its flow signal), and rejected nothing.
     let learner_log = learner.log();
-    let sent = reported(&actor_log, "steps");
     let received = field(&learner_log, "transitions").expect("the learner's transitions") as u64;
-    assert!(0 < received && received <= sent, "received {received} of actor-1's {sent}");
+    let acknowledged = reported(&actor_log, "transitions_acknowledged");
+    let waiting = reported(&actor_log, "transitions_unacknowledged");
+    assert_eq!(acknowledged + waiting, reported(&actor_log, "steps"), "{actor_log}");
+    assert_eq!(received, acknowledged, "transitions the learner took vs acknowledged to actor-1");
     assert_eq!(field(&learner_log, "actors_seen"), Some(1.0), "{learner_log}");
-    assert_eq!(field(&learner_log, "batches_missing"), Some(0.0), "{learner_log}");
     assert!(!learner_log.contains("rejected={\""), "the learner rejected something: {learner_log}");
     let mut listed = std::collections::BTreeSet::new();
     while let Ok(Some(sample)) = flow.try_recv() {
