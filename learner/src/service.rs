@@ -202,7 +202,11 @@ impl<'a> LearnerService<'a> {
         self.counters.news = false;
         self.session
             .put(self.keys.flow(), encode(&Message::Flow(flow)))
-            .congestion_control(if last { CongestionControl::Block } else { CongestionControl::Drop })
+            .congestion_control(if last {
+                CongestionControl::Block
+            } else {
+                CongestionControl::Drop
+            })
             .wait()
             .map_err(transport_error("publishing the flow signal"))?;
         Ok(())

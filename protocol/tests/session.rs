@@ -77,10 +77,13 @@ fn the_example_configurations_parse_and_keep_multicast_off() {
     let mut seen = 0;
     for entry in std::fs::read_dir(&directory).unwrap() {
         let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "json5") {
+            continue; // secure.sh writes the secure topology's (tests/tests/secure.rs uses them)
+        }
         let args = ZenohArgs { config: Some(path.clone()), ..ZenohArgs::default() };
         let config = zenoh_config(&args).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(config.get_json("scouting/multicast/enabled").unwrap().trim(), "false");
         seen += 1;
     }
-    assert_eq!(seen, 5, "five example configurations");
+    assert_eq!(seen, 3, "three example configurations");
 }

@@ -14,7 +14,10 @@ const ROUTER_LOG_FILTER: &str =
     "info,zenoh=warn,zenoh_link_tls=debug,zenoh::net::routing::interceptor::access_control=trace";
 
 #[derive(Parser)]
-#[command(name = "tennis-router", about = "Route tennis-rl's messages between machines, with TLS and access control")]
+#[command(
+    name = "tennis-router",
+    about = "Route tennis-rl's messages between machines, with TLS and access control"
+)]
 struct Cli {
     #[command(flatten)]
     zenoh: ZenohArgs,

@@ -374,4 +374,3 @@ impl Drop for Namespace {
         ip(&["netns", "del", &self.name]);
     }
 }
-

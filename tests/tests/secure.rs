@@ -26,7 +26,13 @@ fn secure_configs(dir: &Path, endpoint: &str, actors: &[&str]) -> PathBuf {
 
 /// A client configuration that trusts `ca` and presents `identity` (certificate and key), if any;
 /// it gives up connecting after 3 s.
-fn client_config(dir: &Path, name: &str, endpoint: &str, ca: &Path, identity: Option<(&Path, &Path)>) -> ZenohArgs {
+fn client_config(
+    dir: &Path,
+    name: &str,
+    endpoint: &str,
+    ca: &Path,
+    identity: Option<(&Path, &Path)>,
+) -> ZenohArgs {
     let mtls = identity.map_or(String::new(), |(cert, key)| {
         format!(
             "enable_mtls: true, connect_certificate: {:?}, connect_private_key: {:?},",
@@ -51,10 +57,13 @@ fn with_config(path: PathBuf) -> ZenohArgs {
 /// The router's log lines that record a put of `session` on `key` denied, with the certificate
 /// it came with.
 fn denials(router: &Process, session: &zenoh::Session, common_name: &str, key: &str) -> usize {
-    let (from, subject) = (format!("{} on ", session.zid()), format!("CertCommonName({common_name})"));
+    let (from, subject) =
+        (format!("{} on ", session.zid()), format!("CertCommonName({common_name})"));
     let denied = format!("is unauthorized to Put (ingress) on {key}");
     let log = router.log();
-    log.lines().filter(|l| l.contains(&from) && l.contains(&subject) && l.ends_with(&denied)).count()
+    log.lines()
+        .filter(|l| l.contains(&from) && l.contains(&subject) && l.ends_with(&denied))
+        .count()
 }
 
 /// The number after `name: ` in the last line holding it.
