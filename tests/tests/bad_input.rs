@@ -112,6 +112,14 @@ fn values_out_of_range_are_refused() {
         ],
     );
     all_refused(
+        "tennis-router",
+        &[
+            &["--config", "no-such.json5"],
+            &["--config", "/etc/hostname"],
+            &["--listen", "not-an-endpoint"],
+        ],
+    );
+    all_refused(
         "tennis-evaluator",
         &[
             &["sweep", "--policy", "oracle", "--skills", "1.5"],
