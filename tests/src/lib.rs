@@ -305,6 +305,14 @@ pub fn field(log: &str, name: &str) -> Option<f64> {
     })
 }
 
+/// A count in a `Debug`-printed report: the number after `name: ` in the last line holding it
+/// (an actor's `ActorReport`, say).
+pub fn reported(log: &str, name: &str) -> u64 {
+    let key = format!("{name}: ");
+    let start = log.rfind(&key).unwrap_or_else(|| panic!("no {key:?} in:\n{log}")) + key.len();
+    log[start..].chars().take_while(char::is_ascii_digit).collect::<String>().parse().unwrap()
+}
+
 pub fn match_indices(train_log: &[String]) -> Vec<u64> {
     train_log
         .iter()

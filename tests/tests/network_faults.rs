@@ -29,13 +29,6 @@ fn tc(namespace: Option<&str>, args: &[&str]) -> bool {
     command.args(args).output().is_ok_and(|out| out.status.success())
 }
 
-/// The number after `name: ` in the last line holding it.
-fn reported(log: &str, name: &str) -> u64 {
-    let key = format!("{name}: ");
-    let start = log.rfind(&key).unwrap_or_else(|| panic!("no {key:?} in:\n{log}")) + key.len();
-    log[start..].chars().take_while(char::is_ascii_digit).collect::<String>().parse().unwrap()
-}
-
 /// Seconds from now until the learner's transition count moves past `count`.
 fn time_to_recover(observer: &Observer, count: u64) -> f64 {
     let since = Instant::now();

@@ -66,13 +66,6 @@ fn denials(router: &Process, session: &zenoh::Session, common_name: &str, key: &
         .count()
 }
 
-/// The number after `name: ` in the last line holding it.
-fn reported(log: &str, name: &str) -> u64 {
-    let key = format!("{name}: ");
-    let start = log.rfind(&key).unwrap_or_else(|| panic!("no {key:?} in:\n{log}")) + key.len();
-    log[start..].chars().take_while(char::is_ascii_digit).collect::<String>().parse().unwrap()
-}
-
 #[test]
 fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     let run = Run::new("secure");
