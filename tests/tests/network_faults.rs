@@ -1,6 +1,7 @@
 //! Network faults across a veth pair into a network namespace (root only, skipped with a message
 //! elsewhere): the actor in the namespace feeds the learner through added delay and loss (`tc
-//! netem`, where the kernel has it), a link down for 1 s (within the sessions' lease, here 3 s:
+//! netem`, where the kernel has it), a slow link that drops what queues too long (`tc tbf`: a
+//! token bucket), a link down for 1 s (within the sessions' lease, here 3 s:
 //! the connection survives) and for 8 s (past it: the sessions close, and what the actor
 //! publishes meanwhile has no route and is dropped by Zenoh). Training goes on after each, every transition
 //! the actor sent is taken exactly once (it sends again what was not acknowledged; the learner
@@ -27,6 +28,25 @@ fn tc(namespace: Option<&str>, args: &[&str]) -> bool {
         None => Command::new("tc"),
     };
     command.args(args).output().is_ok_and(|out| out.status.success())
+}
+
+/// Both ends of the veth pair under the queueing discipline `qdisc` for 4 s: transitions must
+/// keep arriving. False if the kernel lacks it.
+fn impaired(namespace: &Namespace, observer: &Observer, qdisc: &[&str]) -> bool {
+    let host = [&["qdisc", "add", "dev", &namespace.host_link, "root"], qdisc].concat();
+    let peer = [&["qdisc", "add", "dev", &namespace.peer_link, "root"], qdisc].concat();
+    if !(tc(None, &host) && tc(Some(&namespace.name), &peer)) {
+        tc(None, &["qdisc", "del", "dev", &namespace.host_link, "root"]);
+        return false;
+    }
+    let before = observer.learner_status(|_| true).transitions_received;
+    std::thread::sleep(Duration::from_secs(4));
+    let during = observer.learner_status(|_| true).transitions_received;
+    println!("{}: {} transitions in 4 s", qdisc.join(" "), during - before);
+    assert!(during > before, "no transition arrived through {}", qdisc.join(" "));
+    tc(None, &["qdisc", "del", "dev", &namespace.host_link, "root"]);
+    tc(Some(&namespace.name), &["qdisc", "del", "dev", &namespace.peer_link, "root"]);
+    true
 }
 
 /// Seconds from now until the learner's transition count moves past `count`.
@@ -72,20 +92,13 @@ fn training_goes_on_through_delay_loss_and_a_link_down_with_every_transition_tak
     );
     let start = observer.learner_status(|status| status.transitions_received > 0);
 
-    let netem = ["delay", "40ms", "10ms", "loss", "3%"];
-    let host_qdisc = [&["qdisc", "add", "dev", &namespace.host_link, "root", "netem"], &netem[..]];
-    let peer_qdisc = [&["qdisc", "add", "dev", &namespace.peer_link, "root", "netem"], &netem[..]];
-    if tc(None, &host_qdisc.concat()) && tc(Some(&namespace.name), &peer_qdisc.concat()) {
-        let before = observer.learner_status(|_| true).transitions_received;
-        std::thread::sleep(Duration::from_secs(4));
-        let during = observer.learner_status(|_| true).transitions_received;
-        println!("netem {netem:?}: {} transitions in 4 s", during - before);
-        assert!(during > before, "no transition arrived through delay and loss");
-        tc(None, &["qdisc", "del", "dev", &namespace.host_link, "root"]);
-        tc(Some(&namespace.name), &["qdisc", "del", "dev", &namespace.peer_link, "root"]);
-    } else {
+    let netem: &[&str] = &["netem", "delay", "40ms", "10ms", "loss", "3%"];
+    if !impaired(&namespace, &observer, netem) {
         println!("skipped delay and loss: this kernel has no netem queueing discipline");
     }
+    // 4 Mbit/s, and a packet that would queue for more than 20 ms is dropped.
+    let tbf: &[&str] = &["tbf", "rate", "4mbit", "burst", "16kb", "latency", "20ms"];
+    assert!(impaired(&namespace, &observer, tbf), "tc tbf could not be set on the veth pair");
     let short = outage(&namespace, &observer, 1);
     let long = outage(&namespace, &observer, 8);
     learner.wait_success();
