@@ -12,22 +12,54 @@ const DEFAULT_LOG_FILTER: &str = "info,zenoh=warn";
 
 /// Logs to standard error, as JSON lines if asked.
 pub fn init_logs(json: bool) {
-    init_logs_filtered(DEFAULT_LOG_FILTER, json);
+    init_logs_filtered(DEFAULT_LOG_FILTER, json, |_, _| false);
 }
 
-/// Logs to standard error with a filter of the process's own where `RUST_LOG` is not set.
-pub fn init_logs_filtered(default_filter: &str, json: bool) {
+/// Logs to standard error with a filter of the process's own where `RUST_LOG` is not set, leaving
+/// out the events `unwanted(target, message)` picks (what a target's level alone cannot tell).
+pub fn init_logs_filtered(default_filter: &str, json: bool, unwanted: fn(&str, &str) -> bool) {
     use std::io::IsTerminal;
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+    use tracing_subscriber::layer::SubscriberExt;
+    use tracing_subscriber::util::SubscriberInitExt;
+    use tracing_subscriber::Layer;
+    let levels = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default_filter));
-    let logs = tracing_subscriber::fmt()
-        .with_env_filter(filter)
+    let lines = tracing_subscriber::fmt::layer()
         .with_writer(std::io::stderr)
         .with_ansi(std::io::stderr().is_terminal());
-    if json {
-        logs.json().init();
-    } else {
-        logs.init();
+    let lines = if json { lines.json().boxed() } else { lines.boxed() };
+    let layer = lines.with_filter(levels).with_filter(Unwanted(unwanted));
+    tracing_subscriber::registry().with(layer).init();
+}
+
+/// A per-layer filter on an event's target and message.
+struct Unwanted(fn(&str, &str) -> bool);
+
+impl<S> tracing_subscriber::layer::Filter<S> for Unwanted {
+    fn enabled(
+        &self,
+        _: &tracing::Metadata<'_>,
+        _: &tracing_subscriber::layer::Context<'_, S>,
+    ) -> bool {
+        true
+    }
+
+    fn event_enabled(
+        &self,
+        event: &tracing::Event<'_>,
+        _: &tracing_subscriber::layer::Context<'_, S>,
+    ) -> bool {
+        struct Message(String);
+        impl tracing::field::Visit for Message {
+            fn record_debug(&mut self, field: &tracing::field::Field, value: &dyn std::fmt::Debug) {
+                if field.name() == "message" {
+                    self.0 = format!("{value:?}");
+                }
+            }
+        }
+        let mut message = Message(String::new());
+        event.record(&mut message);
+        !(self.0)(event.metadata().target(), &message.0)
     }
 }
 

@@ -2,16 +2,23 @@
 //! configured like every process (`--listen`, `--config`; multicast scouting always off). With
 //! the configuration `launch/zenoh/secure.sh` writes, it admits only certificates of the run's CA
 //! and enforces each role's access control; every refused connection and denied message is
-//! logged (the default filter shows them; `RUST_LOG` replaces it).
+//! logged, and nothing that was allowed (the default filter; `RUST_LOG` replaces the levels).
 
 use clap::Parser;
 use tennis_protocol::{exit_bad_input, init_logs_filtered, zenoh_config, Shutdown, ZenohArgs};
 use zenoh::Wait;
 
 /// Zenoh's TLS listener logs a refused handshake at debug level, and its access control a denied
-/// message at trace level (allowed ones too).
+/// message at trace level.
 const ROUTER_LOG_FILTER: &str =
     "info,zenoh=warn,zenoh_link_tls=debug,zenoh::net::routing::interceptor::access_control=trace";
+
+/// At that level the access control also logs every message it allows (hundreds a second): only
+/// refusals are kept.
+fn allowed_message(target: &str, message: &str) -> bool {
+    target.starts_with("zenoh::net::routing::interceptor::access_control")
+        && (message.contains(" is authorized to ") || message.contains("caching permissions"))
+}
 
 #[derive(Parser)]
 #[command(
@@ -28,7 +35,7 @@ struct Cli {
 
 fn main() {
     let cli = Cli::parse();
-    init_logs_filtered(ROUTER_LOG_FILTER, cli.log_json);
+    init_logs_filtered(ROUTER_LOG_FILTER, cli.log_json, allowed_message);
     let mut config = zenoh_config(&cli.zenoh).unwrap_or_else(|e| exit_bad_input(e));
     config.insert_json5("mode", "\"router\"").unwrap_or_else(|e| exit_bad_input(e));
     let shutdown = Shutdown::on_signals().unwrap_or_else(|e| exit_bad_input(e));
