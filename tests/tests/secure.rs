@@ -1,9 +1,10 @@
 //! Roles bound to certificates, with real processes: a `tennis-router` with mutual TLS and access
 //! control (the configuration `launch/zenoh/secure.sh` writes), a learner and an actor as its
 //! clients, and intruders: a client without a certificate, one with a certificate of another CA,
-//! an actor's certificate that publishes a weight snapshot and another actor's transitions, and
-//! the evaluator's certificate that puts transitions. None of them gets in or gets through; the
-//! learner's counters show nothing of theirs was added; the router logs each refusal.
+//! an actor's certificate that publishes a weight snapshot, offers it to weight queries and puts
+//! another actor's transitions, and the evaluator's certificate that puts transitions. None of
+//! them gets in or gets through; the learner's counters show nothing of theirs was added; the
+//! router logs each refusal.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -54,16 +55,19 @@ fn with_config(path: PathBuf) -> ZenohArgs {
     ZenohArgs { config: Some(path), ..ZenohArgs::default() }
 }
 
-/// The router's log lines that record a put of `session` on `key` denied, with the certificate
-/// it came with.
+/// The router's log lines that record a put of `session` on `key` denied: the decision, which
+/// names the certificate, and a line for each later put the decision is applied to again (Zenoh
+/// caches it for a key the session has declared).
 fn denials(router: &Process, session: &zenoh::Session, common_name: &str, key: &str) -> usize {
-    let (from, subject) =
-        (format!("{} on ", session.zid()), format!("CertCommonName({common_name})"));
     let denied = format!("is unauthorized to Put (ingress) on {key}");
+    let decided = format!("{} on Interface(lo)+CertCommonName({common_name})+", session.zid());
+    let cached = format!("Using cached result: {} ", session.zid());
     let log = router.log();
-    log.lines()
-        .filter(|l| l.contains(&from) && l.contains(&subject) && l.ends_with(&denied))
-        .count()
+    let lines: Vec<&str> = log.lines().filter(|l| l.ends_with(&denied)).collect();
+    if !lines.iter().any(|l| l.contains(&decided)) {
+        return 0;
+    }
+    lines.iter().filter(|l| l.contains(&decided) || l.contains(&cached)).count()
 }
 
 #[test]
@@ -162,12 +166,35 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     // actor-2's id. The evaluator's certificate: batches of its own.
     let actor_cert = Observer::open(&with_config(certs.join("actor-1.json5")), &run.run_id);
     let batch = |id: &str| Message::Transitions(TransitionBatch::first_serves(&run.run_id, id, 8));
+    // actor-1's certificate also offers to answer weight queries with the forged snapshot.
+    let forged_bytes = tennis_protocol::encode(&Message::Weights(forged.clone()));
+    let _forged_answers = actor_cert
+        .session()
+        .declare_queryable(keys.weights())
+        .callback(move |query| {
+            let _ = query.reply(query.key_expr().clone(), forged_bytes.clone()).wait();
+        })
+        .wait()
+        .unwrap();
+    let mut answered = Vec::new();
     for _ in 0..20 {
         actor_cert.put(&keys.weights(), &Message::Weights(forged.clone()));
         actor_cert.put(&keys.transitions("actor-2").unwrap(), &batch("actor-2"));
         evaluator.put(&keys.transitions("evaluator").unwrap(), &batch("evaluator"));
+        // Every queryable asked, not only the best matching one.
+        let all = zenoh::query::QueryTarget::All;
+        let replies = evaluator.session().get(keys.weights()).target(all).wait().unwrap();
+        while let Ok(reply) = replies.recv() {
+            if let Ok(Message::Weights(snapshot)) =
+                receive(&reply.result().unwrap().payload().to_bytes(), &run.run_id)
+            {
+                answered.push(snapshot.version);
+            }
+        }
         std::thread::sleep(Duration::from_millis(50));
     }
+    assert!(!answered.is_empty(), "no weight query was answered");
+    assert!(!answered.contains(&FORGED_VERSION), "a forged answer reached the evaluator's query");
     actor.wait_success();
     learner.wait_success();
 
@@ -211,4 +238,10 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
         let count = denials(&router, session, subject, &key);
         assert!(count >= 10, "{count} denials of {subject}'s 20 puts on {key} in the router's log");
     }
+    let queryable = format!(
+        "{} on Interface(lo)+CertCommonName(actor-1)+Transport(Tls)+{} is unauthorized to Declare/Undeclare Queryable (ingress) on {run_keys}/weights",
+        actor_cert.session().zid(),
+        actor_cert.session().zid()
+    );
+    assert!(router.log().contains(&queryable), "no denial of actor-1's queryable in the log");
 }
