@@ -101,45 +101,25 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     let weights = evaluator.session().declare_subscriber(keys.weights()).wait().unwrap();
     let flow = evaluator.session().declare_subscriber(keys.flow()).wait().unwrap();
 
-    // No certificate, and a certificate of another CA: the router refuses the handshake, so
-    // they cannot even open a session (nothing to get, nowhere to put).
-    let ca = certs.join("ca.pem");
-    let anonymous = client_config(&run.dir, "anonymous", &endpoint, &ca, None);
-    assert!(
-        tennis_protocol::open_session_blocking(&anonymous).is_err(),
-        "a client without a certificate opened a session through the router"
-    );
-    let foreign = client_config(
-        &run.dir,
-        "foreign",
-        &endpoint,
-        &ca,
-        Some((&other_ca.join("actor-1.pem"), &other_ca.join("actor-1-key.pem"))),
-    );
-    assert!(
-        tennis_protocol::open_session_blocking(&foreign).is_err(),
-        "a certificate of another CA opened a session through the router"
-    );
-    let trusting_other_ca = client_config(
-        &run.dir,
-        "trusting-other-ca",
-        &endpoint,
-        &other_ca.join("ca.pem"),
-        Some((&other_ca.join("actor-1.pem"), &other_ca.join("actor-1-key.pem"))),
-    );
-    assert!(
-        tennis_protocol::open_session_blocking(&trusting_other_ca).is_err(),
-        "a client trusting another CA accepted the router"
-    );
-    // Zenoh logs a failed handshake as a warning (with a hint about open files that does not
-    // apply here).
-    let log = router.log();
-    for refusal in [
-        "peer sent no certificates",
-        "invalid peer certificate: UnknownIssuer",
-        "received fatal alert: UnknownCA",
+    // No certificate, a certificate of another CA, a client that trusts another CA: the TLS
+    // handshake fails, so they cannot even open a session (nothing to get, nowhere to put), and
+    // the router logs why (Zenoh writes it as a warning with a hint about open files that does
+    // not apply here).
+    let (ca, foreign_ca) = (certs.join("ca.pem"), other_ca.join("ca.pem"));
+    let foreign = (other_ca.join("actor-1.pem"), other_ca.join("actor-1-key.pem"));
+    let foreign = Some((foreign.0.as_path(), foreign.1.as_path()));
+    for (name, trusted, identity, logged) in [
+        ("no-certificate", &ca, None, "peer sent no certificates"),
+        ("another-ca", &ca, foreign, "invalid peer certificate: UnknownIssuer"),
+        ("trusting-another-ca", &foreign_ca, foreign, "received fatal alert: UnknownCA"),
     ] {
-        assert!(log.contains(refusal), "the router did not log {refusal:?}:\n{log}");
+        let intruder = client_config(&run.dir, name, &endpoint, trusted, identity);
+        assert!(
+            tennis_protocol::open_session_blocking(&intruder).is_err(),
+            "{name}: opened a session through the router"
+        );
+        let log = router.log();
+        assert!(log.contains(logged), "{name}: the router did not log {logged:?}:\n{log}");
     }
 
     // The real actor trains; intruders with valid certificates act beside it.
