@@ -51,6 +51,14 @@ fn client_config(
     ZenohArgs { config: Some(path), ..ZenohArgs::default() }
 }
 
+/// A process's arguments with `--config FILE` (a client of the router) in place of `flag ENDPOINT`.
+fn through_router(mut args: Vec<String>, flag: &str, config: &Path) -> Vec<String> {
+    let at = args.iter().position(|a| a == flag).unwrap_or_else(|| panic!("no {flag}"));
+    args[at] = "--config".into();
+    args[at + 1] = config.display().to_string();
+    args
+}
+
 fn with_config(path: PathBuf) -> ZenohArgs {
     ZenohArgs { config: Some(path), ..ZenohArgs::default() }
 }
@@ -86,10 +94,7 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
             .arg(certs.join("router.json5")),
     );
     router.wait_for_log("routing");
-    let mut args = run.learner_args(48, &[]);
-    let listen = args.iter().position(|a| a == "--listen").unwrap();
-    args[listen] = "--config".into();
-    args[listen + 1] = certs.join("learner.json5").display().to_string();
+    let args = through_router(run.learner_args(48, &[]), "--listen", &certs.join("learner.json5"));
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     let mut learner = Process::start(&run.dir, "learner", "tennis-learner", &args);
     learner.wait_for_log("serving");
@@ -123,10 +128,8 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     }
 
     // The real actor trains; intruders with valid certificates act beside it.
-    let mut actor_args = run.actor_args("actor-1", &endpoint);
-    let connect = actor_args.iter().position(|a| a == "--connect").unwrap();
-    actor_args[connect] = "--config".into();
-    actor_args[connect + 1] = certs.join("actor-1.json5").display().to_string();
+    let actor_args = run.actor_args("actor-1", &endpoint);
+    let actor_args = through_router(actor_args, "--connect", &certs.join("actor-1.json5"));
     let actor_args: Vec<&str> = actor_args.iter().map(String::as_str).collect();
     let mut actor = Process::start(&run.dir, "actor-1", "tennis-actor", &actor_args);
     actor.wait_for_log("first weights");
