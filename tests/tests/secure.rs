@@ -228,3 +228,40 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     );
     assert!(router.log().contains(&queryable), "no denial of actor-1's queryable in the log");
 }
+
+#[test]
+fn an_actor_in_another_network_namespace_trains_through_the_secure_router() {
+    let Some(namespace) = Namespace::create() else {
+        println!("skipped: creating a network namespace and a veth pair needs root (and `ip`)");
+        return;
+    };
+    let run = Run::new("secure-netns");
+    let port = run.endpoint.rsplit(':').next().unwrap().to_string();
+    // The router's certificate names the address the other host reaches it at.
+    let endpoint = format!("tls/{}:{port}", Namespace::HOST_ADDRESS);
+    let certs = secure_configs(&run.dir.join("certs"), &endpoint, &["remote"]);
+    let router = Process::start(
+        &run.dir,
+        "router",
+        "tennis-router",
+        &["--config", certs.join("router.json5").to_str().unwrap()],
+    );
+    router.wait_for_log("routing");
+    let args = through_router(run.learner_args(8, &[]), "--listen", &certs.join("learner.json5"));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let mut learner = Process::start(&run.dir, "learner", "tennis-learner", &args);
+    let args = through_router(
+        run.actor_args("remote", &endpoint),
+        "--connect",
+        &certs.join("remote.json5"),
+    );
+    let mut actor = Process::start_with(
+        &run.dir,
+        "actor-in-namespace",
+        namespace.exec(&binary("tennis-actor")).args(&args),
+    );
+    learner.wait_success();
+    actor.wait_success();
+    assert!(actor.log().contains("training_over: true"), "{}", actor.log());
+    assert_eq!(run.train_log().len(), 8);
+}
