@@ -12,42 +12,42 @@ const DEFAULT_LOG_FILTER: &str = "info,zenoh=warn";
 
 /// Logs to standard error, as JSON lines if asked.
 pub fn init_logs(json: bool) {
-    init_logs_filtered(DEFAULT_LOG_FILTER, json, |_, _| false);
+    init_logs_filtered(DEFAULT_LOG_FILTER, json, None);
 }
 
 /// Logs to standard error with a filter of the process's own where `RUST_LOG` is not set, leaving
-/// out the events `unwanted(target, message)` picks (what a target's level alone cannot tell).
-pub fn init_logs_filtered(default_filter: &str, json: bool, unwanted: fn(&str, &str) -> bool) {
+/// out the events `unwanted(target, message)` picks, if given (what a target's level alone cannot
+/// tell). The levels stay a global filter, so what they leave out costs nothing at its call site.
+pub fn init_logs_filtered(
+    default_filter: &str,
+    json: bool,
+    unwanted: Option<fn(&str, &str) -> bool>,
+) {
     use std::io::IsTerminal;
     use tracing_subscriber::layer::SubscriberExt;
     use tracing_subscriber::util::SubscriberInitExt;
-    use tracing_subscriber::Layer;
     let levels = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new(default_filter));
-    let lines = tracing_subscriber::fmt::layer()
+    let logs = tracing_subscriber::fmt()
+        .with_env_filter(levels)
         .with_writer(std::io::stderr)
         .with_ansi(std::io::stderr().is_terminal());
-    let lines = if json { lines.json().boxed() } else { lines.boxed() };
-    let layer = lines.with_filter(levels).with_filter(Unwanted(unwanted));
-    tracing_subscriber::registry().with(layer).init();
+    let leave_out = unwanted.map(Unwanted);
+    if json {
+        logs.json().finish().with(leave_out).init();
+    } else {
+        logs.finish().with(leave_out).init();
+    }
 }
 
-/// A per-layer filter on an event's target and message.
+/// A layer that leaves out events by their target and message.
 struct Unwanted(fn(&str, &str) -> bool);
 
-impl<S> tracing_subscriber::layer::Filter<S> for Unwanted {
-    fn enabled(
-        &self,
-        _: &tracing::Metadata<'_>,
-        _: &tracing_subscriber::layer::Context<'_, S>,
-    ) -> bool {
-        true
-    }
-
+impl<S: tracing::Subscriber> tracing_subscriber::Layer<S> for Unwanted {
     fn event_enabled(
         &self,
         event: &tracing::Event<'_>,
-        _: &tracing_subscriber::layer::Context<'_, S>,
+        _: tracing_subscriber::layer::Context<'_, S>,
     ) -> bool {
         struct Message(String);
         impl tracing::field::Visit for Message {

@@ -35,7 +35,7 @@ struct Cli {
 
 fn main() {
     let cli = Cli::parse();
-    init_logs_filtered(ROUTER_LOG_FILTER, cli.log_json, allowed_message);
+    init_logs_filtered(ROUTER_LOG_FILTER, cli.log_json, Some(allowed_message));
     let mut config = zenoh_config(&cli.zenoh).unwrap_or_else(|e| exit_bad_input(e));
     config.insert_json5("mode", "\"router\"").unwrap_or_else(|e| exit_bad_input(e));
     let shutdown = Shutdown::on_signals().unwrap_or_else(|e| exit_bad_input(e));
