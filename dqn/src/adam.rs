@@ -1,7 +1,7 @@
 //! Adam (PyTorch's algorithm, no weight decay) and the global gradient-norm clip, each a few
 //! operations on the network's one flat parameter buffer.
 
-use crate::host_update::host_slice;
+use crate::host::host_slice;
 use tch::Tensor;
 
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -86,15 +86,24 @@ fn write_staging<T: Serialize>(
 ) -> Result<(), CheckpointError> {
     let write_network = |network: &QNetwork, file: &str| {
         let path = staging.join(file);
-        Tensor::write_safetensors(&network.named_parameters(), &path)
-            .map_err(|e| invalid(&path, e.to_string()))
+        let on_host: Vec<(&str, Tensor)> = network
+            .named_parameters()
+            .into_iter()
+            .map(|(name, view)| (name, view.to_device(tch::Device::Cpu)))
+            .collect();
+        Tensor::write_safetensors(&on_host, &path).map_err(|e| invalid(&path, e.to_string()))
     };
     write_network(contents.online, ONLINE_FILE)?;
     if let Some(target) = contents.target {
         write_network(target, TARGET_FILE)?;
     }
     let state_path = staging.join(STATE_FILE);
-    Tensor::write_safetensors(&contents.state, &state_path)
+    let state: Vec<(&str, Tensor)> = contents
+        .state
+        .iter()
+        .map(|(name, tensor)| (name.as_str(), tensor.to_device(tch::Device::Cpu)))
+        .collect();
+    Tensor::write_safetensors(&state, &state_path)
         .map_err(|e| invalid(&state_path, e.to_string()))?;
     let sidecar = Sidecar {
         format: CHECKPOINT_FORMAT,
@@ -147,7 +156,7 @@ pub fn load_network(path: &Path, network: &mut QNetwork) -> Result<(), Checkpoin
                 format!("{} has shape {:?}, expected {:?}", slot.name, tensor.size(), slot.shape),
             ));
         }
-        flat.extend(crate::network::host_floats(&tensor.to_kind(tch::Kind::Float)));
+        flat.extend(crate::host::host_floats(&tensor.to_kind(tch::Kind::Float)));
     }
     if let Some(extra) = by_name.keys().next() {
         return Err(invalid(

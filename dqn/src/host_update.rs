@@ -1,33 +1,16 @@
 //! The update on the CPU with no libtorch operation on its hot path: the same arithmetic as
-//! `Trainer::update` (Double-DQN targets, advantage learning, Huber loss, the hand-written
+//! the autograd route (Double-DQN targets, advantage learning, Huber loss, the hand-written
 //! backward pass, gradient-norm clip, Adam), on the networks' own flat buffers in place, with every
 //! temporary preallocated and reused. The online network's forward pass runs once over the states
 //! and the next states together; the target network's once over the next states (and the states,
 //! for advantage learning). Matrix products are the `gemm` crate's kernels (AVX-512 where the CPU
-//! has it); the element-wise loops are compiled for the widest vector unit (`multiversion`). The
-//! tch path stays for GPUs; the two are tested against each other (`update.rs`).
+//! has it); the element-wise loops are compiled for the widest vector unit (`multiversion`). It is
+//! the one hand-written backward pass, tested against the autograd route (`update.rs`).
 
-use crate::network::{Architecture, ParameterSlot, HIDDEN_UNITS, STREAM_UNITS};
-use crate::update::{Algorithm, HostBatch, NextActions, UpdateConfig};
-use tch::{Device, Kind, Tensor};
+use crate::batch::HostBatch;
+use crate::config::{Algorithm, NextActions, UpdateConfig};
+use crate::network::{dense_names, slot, Architecture, ParameterSlot, HIDDEN_UNITS, STREAM_UNITS};
 use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE};
-
-/// A CPU float tensor's storage as a mutable slice.
-///
-/// # Safety
-/// No other slice or tensor operation may touch the tensor's storage while the slice lives. (A
-/// tensor is a handle to storage that libtorch itself mutates through shared handles, hence a
-/// mutable slice from a shared reference.)
-#[allow(clippy::mut_from_ref)]
-pub(crate) unsafe fn host_slice(tensor: &Tensor) -> &mut [f32] {
-    assert!(
-        tensor.device() == Device::Cpu && tensor.kind() == Kind::Float && tensor.is_contiguous(),
-        "a contiguous float tensor on the CPU"
-    );
-    let len = tensor.numel();
-    // SAFETY: the storage holds `len` contiguous floats; exclusivity is the caller's promise.
-    unsafe { std::slice::from_raw_parts_mut(tensor.data_ptr() as *mut f32, len) }
-}
 
 const HIDDEN: usize = HIDDEN_UNITS as usize;
 const STREAM: usize = STREAM_UNITS as usize;
@@ -63,24 +46,38 @@ struct Layers {
 }
 
 impl Layers {
+    /// The layers by name in `layout`. The dueling streams' first layers run as one: their
+    /// weights are adjacent in the buffer, and so are their biases.
     fn of(architecture: Architecture, layout: &[ParameterSlot]) -> Layers {
-        let dense = |w: usize, b: usize, inputs: usize, outputs: usize| Dense {
-            weight: layout[w].offset as usize,
-            bias: layout[b].offset as usize,
-            inputs,
-            outputs,
+        let dense = |layer: &str, inputs: usize, outputs: usize| {
+            let (weight, bias) = dense_names(layer);
+            Dense {
+                weight: slot(layout, &weight).offset as usize,
+                bias: slot(layout, &bias).offset as usize,
+                inputs,
+                outputs,
+            }
         };
         let head = match architecture {
-            Architecture::Plain => Head::Plain(dense(4, 5, HIDDEN, ACTION_COUNT)),
-            Architecture::Dueling | Architecture::ScaledDueling => Head::Dueling {
-                streams: dense(4, 6, HIDDEN, 2 * STREAM),
-                value: dense(8, 9, STREAM, 1),
-                advantage: dense(10, 11, STREAM, ACTION_COUNT),
-            },
+            Architecture::Plain => Head::Plain(dense("out", HIDDEN, ACTION_COUNT)),
+            Architecture::Dueling | Architecture::ScaledDueling => {
+                let (value, advantage) =
+                    (dense("value_fc", HIDDEN, STREAM), dense("adv_fc", HIDDEN, STREAM));
+                assert!(
+                    advantage.weight == value.weight + STREAM * HIDDEN
+                        && advantage.bias == value.bias + STREAM,
+                    "the dueling streams' first layers sit side by side"
+                );
+                Head::Dueling {
+                    streams: Dense { outputs: 2 * STREAM, ..value },
+                    value: dense("value_out", STREAM, 1),
+                    advantage: dense("adv_out", STREAM, ACTION_COUNT),
+                }
+            }
         };
         Layers {
-            first: dense(0, 1, OBSERVATION_SIZE, HIDDEN),
-            second: dense(2, 3, HIDDEN, HIDDEN),
+            first: dense("fc1", OBSERVATION_SIZE, HIDDEN),
+            second: dense("fc2", HIDDEN, HIDDEN),
             head,
             scaled: architecture == Architecture::ScaledDueling,
         }
@@ -100,7 +97,7 @@ struct Pass {
     q: Vec<f32>,
 }
 
-/// `c = a b` (or `c += a b` when `accumulate`), a: m x k, b: k x n, c: m x n, each with its own
+/// `c = a b`, a: m x k, b: k x n, c: m x n, each with its own
 /// row and column strides: the one place the kernel is chosen.
 ///
 /// # Safety
@@ -110,7 +107,6 @@ unsafe fn product(
     (m, k, n): (usize, usize, usize),
     a: (*const f32, isize, isize),
     b: (*const f32, isize, isize),
-    accumulate: bool,
     c: (*mut f32, isize, isize),
 ) {
     // SAFETY: the caller's promise.
@@ -122,7 +118,7 @@ unsafe fn product(
             c.0,
             c.2,
             c.1,
-            accumulate,
+            false,
             a.0,
             a.2,
             a.1,
@@ -157,7 +153,6 @@ fn dense_forward(
             (rows, k, n),
             (x.as_ptr(), x_stride as isize, 1),
             (p[layer.weight..layer.weight + n * k].as_ptr(), 1, k as isize),
-            false,
             (out.as_mut_ptr(), n as isize, 1),
         );
     }
@@ -196,7 +191,6 @@ fn dense_backward(
             (n, rows, k),
             (dy.as_ptr(), 1, n as isize),
             (x.as_ptr(), x_stride as isize, 1),
-            false,
             (g[layer.weight..layer.weight + n * k].as_mut_ptr(), k as isize, 1),
         );
     }
@@ -214,7 +208,6 @@ fn dense_backward(
                 (rows, n, k),
                 (dy.as_ptr(), n as isize, 1),
                 (p[layer.weight..].as_ptr(), k as isize, 1),
-                false,
                 (dx.as_mut_ptr(), dx_stride as isize, 1),
             );
         }
@@ -402,7 +395,7 @@ impl HostUpdate {
         batch: &HostBatch,
         gradient: &mut [f32],
     ) -> f64 {
-        crate::network::flush_denormals_on_this_thread();
+        crate::host::flush_denormals_on_this_thread();
         let rows = batch.len();
         self.compute_targets(config, online, target, batch);
         let beta = config.huber_beta as f32;

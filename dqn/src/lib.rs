@@ -1,13 +1,30 @@
 //! tennis-dqn: the paper's Q-networks on libtorch (tch), action selection over the phase's valid
-//! actions, the DDQN update and its ablations, and checkpoint files.
+//! actions, the DDQN update and its ablations, and checkpoint files. No Zenoh.
+//!
+//! A guided tour, leaves first:
+//! - `host`: the CPU's view of tensor buffers (slices, host floats, the subnormal flush);
+//! - `network`: `Architecture`, its named parameter layout and `QNetwork` (one flat buffer, a
+//!   forward pass on any device, under autograd too);
+//! - `select`: greedy and epsilon-greedy actions over the valid ones, batched;
+//! - `config` and `batch`: what an update is configured by and the batches it takes;
+//! - `adam`: Adam and the gradient-norm clip, on tensors and on host buffers;
+//! - `host_update`: the fast CPU route, the one hand-written backward pass;
+//! - `update`: `Trainer`, the update itself, by autograd (any device) or the host route;
+//! - `checkpoint`: checkpoint directories.
 
 pub mod adam;
+pub mod batch;
 pub mod checkpoint;
+pub mod config;
+mod host;
 mod host_update;
 pub mod network;
 pub mod select;
 pub mod update;
 
-pub use network::{host_floats, Architecture, QNetwork};
+pub use batch::{Batch, HostBatch};
+pub use config::{Algorithm, NextActions, UpdateConfig};
+pub use host::{flush_denormals_on_this_thread, host_floats};
+pub use network::{Architecture, QNetwork};
 pub use select::{epsilon_greedy_rows, greedy_action, play_greedy_lockstep, ActionMask};
-pub use update::{Algorithm, Batch, HostBatch, NextActions, Trainer, UpdateConfig, UpdateStats};
+pub use update::{Compute, Trainer, UpdateRoute, UpdateStats};

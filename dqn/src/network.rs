@@ -1,8 +1,9 @@
 //! The Q-networks, with all parameters in one flat buffer (so the optimiser and the gradient clip
 //! are a handful of operations on one tensor, not a dozen on twelve) and named as the equivalent
-//! PyTorch module would name them, so a checkpoint loads into PyTorch by name. The backward pass
-//! is written out by hand into a flat gradient buffer of the same layout: for a network this
-//! small, libtorch's autograd bookkeeping costs more than the arithmetic.
+//! PyTorch module would name them, so a checkpoint loads into PyTorch by name. Every layer is
+//! looked up by its name. The forward pass here is plain tensor operations, so it runs on any
+//! device and under autograd (the update's reference route); the CPU's fast route has its own
+//! kernels (`host_update`).
 //!
 //! - `Architecture::Dueling`, the paper's: 18 -> 128 -> ReLU -> 128 -> ReLU, then a value stream
 //!   128 -> 64 -> ReLU -> 1 and an advantage stream 128 -> 64 -> ReLU -> 10, combined as
@@ -12,6 +13,7 @@
 //!   to about [0, 1] (`tennis_sim::OBSERVATION_SCALE`), so that no raw count (games, rally
 //!   length) moves the first layer more than a flag does. Same parameters, same names.
 
+use crate::host::{flush_denormals_on_this_thread, host_floats};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -111,15 +113,17 @@ impl Architecture {
     }
 }
 
-/// What the forward pass keeps for the backward pass.
-#[derive(Debug)]
-pub struct Activations {
-    pub observations: Tensor,
-    pub hidden1: Tensor,
-    pub hidden2: Tensor,
-    /// Both dueling streams after their ReLU, value first (dueling only).
-    pub streams: Option<Tensor>,
-    pub q_values: Tensor,
+/// The slot of the parameter `name` in a layout.
+pub fn slot<'a>(layout: &'a [ParameterSlot], name: &str) -> &'a ParameterSlot {
+    layout
+        .iter()
+        .find(|slot| slot.name == name)
+        .unwrap_or_else(|| panic!("no parameter {name} in this layout"))
+}
+
+/// The names of a dense layer's weight and bias: `fc1` -> `fc1.weight`, `fc1.bias`.
+pub fn dense_names(layer: &str) -> (String, String) {
+    (format!("{layer}.weight"), format!("{layer}.bias"))
 }
 
 /// A Q-network: the architecture and its flat parameter buffer.
@@ -206,16 +210,25 @@ impl QNetwork {
         self.layout.iter().zip(self.views()).map(|(slot, view)| (slot.name, view)).collect()
     }
 
-    /// Q-values `[B, 10]` for observations `[B, 18]`.
-    pub fn forward(&self, observations: &Tensor) -> Tensor {
-        self.forward_saving(observations).q_values
+    /// A dense layer's weight and bias, by the layer's name (views into the buffer).
+    fn dense(&self, views: &[Tensor], layer: &str) -> (Tensor, Tensor) {
+        let (weight, bias) = dense_names(layer);
+        let index = |name: &str| {
+            self.layout.iter().position(|s| s.name == name).expect("a parameter of this layout")
+        };
+        (views[index(&weight)].shallow_clone(), views[index(&bias)].shallow_clone())
     }
 
-    /// The forward pass, keeping what the backward pass needs. Subnormal floats are flushed to
-    /// zero on the calling thread first (see `flush_denormals_on_this_thread`).
-    pub fn forward_saving(&self, observations: &Tensor) -> Activations {
+    /// Q-values `[B, 10]` for observations `[B, 18]`, on the network's device; differentiable
+    /// with respect to the parameter buffer when it requires a gradient. Subnormal floats are
+    /// flushed to zero on the calling thread first (see `flush_denormals_on_this_thread`).
+    pub fn forward(&self, observations: &Tensor) -> Tensor {
         flush_denormals_on_this_thread();
-        let p = self.views();
+        let views = self.views();
+        let layer = |x: &Tensor, name: &str| {
+            let (weight, bias) = self.dense(&views, name);
+            x.linear(&weight, Some(&bias))
+        };
         let observations = match self.architecture {
             Architecture::ScaledDueling => {
                 let scale = Tensor::from_slice(&OBSERVATION_SCALE).to_device(observations.device());
@@ -223,84 +236,33 @@ impl QNetwork {
             }
             Architecture::Dueling | Architecture::Plain => observations.shallow_clone(),
         };
-        let hidden1 = observations.linear(&p[0], Some(&p[1])).relu();
-        let hidden2 = hidden1.linear(&p[2], Some(&p[3])).relu();
-        let (q_values, streams) = match self.architecture {
-            Architecture::Plain => (hidden2.linear(&p[4], Some(&p[5])), None),
+        let hidden = layer(&layer(&observations, "fc1").relu(), "fc2").relu();
+        match self.architecture {
+            Architecture::Plain => layer(&hidden, "out"),
             Architecture::Dueling | Architecture::ScaledDueling => {
                 // value_fc and adv_fc run as one 128 -> 128 layer: their weights, and their
                 // biases, are adjacent in the buffer.
                 let streams =
-                    hidden2.linear(&self.stream_weight(), Some(&self.stream_bias())).relu();
-                let value = streams.narrow(1, 0, STREAM_UNITS).linear(&p[8], Some(&p[9]));
-                let advantage =
-                    streams.narrow(1, STREAM_UNITS, STREAM_UNITS).linear(&p[10], Some(&p[11]));
+                    hidden.linear(&self.stream_weight(), Some(&self.stream_bias())).relu();
+                let value = layer(&streams.narrow(1, 0, STREAM_UNITS), "value_out");
+                let advantage = layer(&streams.narrow(1, STREAM_UNITS, STREAM_UNITS), "adv_out");
                 let centred = &advantage - advantage.mean_dim(1, true, Kind::Float);
-                (centred + value, Some(streams))
+                centred + value
             }
-        };
-        Activations { observations, hidden1, hidden2, streams, q_values }
+        }
     }
 
     /// The two dueling streams' first layers as one `[128, 128]` weight and `[128]` bias.
     fn stream_weight(&self) -> Tensor {
+        let value = slot(&self.layout, "value_fc.weight");
+        debug_assert_eq!(slot(&self.layout, "adv_fc.weight").offset, value.offset + value.numel());
         self.parameters
-            .narrow(0, self.layout[4].offset, 2 * STREAM_UNITS * HIDDEN_UNITS)
+            .narrow(0, value.offset, 2 * STREAM_UNITS * HIDDEN_UNITS)
             .view([2 * STREAM_UNITS, HIDDEN_UNITS])
     }
 
     fn stream_bias(&self) -> Tensor {
-        self.parameters.narrow(0, self.layout[6].offset, 2 * STREAM_UNITS)
-    }
-
-    /// Writes d(loss)/d(parameters) into `gradient` (flat, this network's layout), given the
-    /// saved activations and d(loss)/d(Q-values).
-    pub fn backward(&self, saved: &Activations, q_gradient: &Tensor, gradient: &Tensor) {
-        let p = self.views();
-        let g: Vec<Tensor> = self
-            .layout
-            .iter()
-            .map(|slot| gradient.narrow(0, slot.offset, slot.numel()).view(slot.shape.as_slice()))
-            .collect();
-        // A linear layer y = x W^T + b: dW = dy^T x, db = sum over rows of dy, dx = dy W.
-        let linear = |dy: &Tensor, x: &Tensor, weight_grad: &Tensor, bias_grad: &Tensor| {
-            let _ = dy.tr().mm_out(weight_grad, x);
-            let _ = dy.sum_intlist_out(bias_grad, 0, false, Kind::Float);
-        };
-        let hidden2_gradient = match (self.architecture, &saved.streams) {
-            (Architecture::Plain, None) => {
-                linear(q_gradient, &saved.hidden2, &g[4], &g[5]);
-                q_gradient.mm(&p[4])
-            }
-            (Architecture::Dueling | Architecture::ScaledDueling, Some(streams)) => {
-                // Q = V + A - mean(A): dV = sum over actions of dQ, dA = dQ - mean(dQ).
-                let value_gradient = q_gradient.sum_dim_intlist(1, true, Kind::Float);
-                let advantage_gradient = q_gradient - q_gradient.mean_dim(1, true, Kind::Float);
-                linear(&value_gradient, &streams.narrow(1, 0, STREAM_UNITS), &g[8], &g[9]);
-                linear(
-                    &advantage_gradient,
-                    &streams.narrow(1, STREAM_UNITS, STREAM_UNITS),
-                    &g[10],
-                    &g[11],
-                );
-                let stream_gradient =
-                    Tensor::cat(&[value_gradient.mm(&p[8]), advantage_gradient.mm(&p[10])], 1);
-                let stream_gradient = streams.threshold_backward(&stream_gradient, 0.0);
-                let weight = gradient
-                    .narrow(0, self.layout[4].offset, 2 * STREAM_UNITS * HIDDEN_UNITS)
-                    .view([2 * STREAM_UNITS, HIDDEN_UNITS]);
-                let bias = gradient.narrow(0, self.layout[6].offset, 2 * STREAM_UNITS);
-                linear(&stream_gradient, &saved.hidden2, &weight, &bias);
-                stream_gradient.mm(&self.stream_weight())
-            }
-            (architecture, streams) => {
-                unreachable!("{architecture:?} saved streams: {}", streams.is_some())
-            }
-        };
-        let hidden2_gradient = saved.hidden2.threshold_backward(&hidden2_gradient, 0.0);
-        linear(&hidden2_gradient, &saved.hidden1, &g[2], &g[3]);
-        let hidden1_gradient = saved.hidden1.threshold_backward(&hidden2_gradient.mm(&p[2]), 0.0);
-        linear(&hidden1_gradient, &saved.observations, &g[0], &g[1]);
+        self.parameters.narrow(0, slot(&self.layout, "value_fc.bias").offset, 2 * STREAM_UNITS)
     }
 
     /// Q-values for a batch of observations given as rows of floats, copied out to the host.
@@ -374,58 +336,6 @@ impl QNetwork {
     }
 }
 
-/// Treats subnormal floats as zero on the calling thread, as `torch.set_flush_denormal(True)`
-/// does. As training converges, Adam's second moments and some gradients sink into the subnormal
-/// range, where x86 arithmetic is many times slower; the values flushed are below 1.2e-38. Every
-/// pass through a network sets it, so results never depend on which thread ran first.
-pub fn flush_denormals_on_this_thread() {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: setting the flush-to-zero (bit 15) and denormals-are-zero (bit 6) flags of MXCSR
-    // changes only how subnormal results and inputs are rounded.
-    #[allow(deprecated)]
-    unsafe {
-        use std::arch::x86_64::{_mm_getcsr, _mm_setcsr};
-        _mm_setcsr(_mm_getcsr() | 0x8040);
-    }
-}
-
-/// A float tensor's elements, flattened, on the host.
-pub fn host_floats(tensor: &Tensor) -> Vec<f32> {
-    Vec::<f32>::try_from(tensor.to_device(Device::Cpu).flatten(0, -1)).expect("a float tensor")
-}
-
-/// The networks written with plain tensor operations under autograd: the reference the
-/// hand-written passes are tested against.
-#[cfg(test)]
-pub(crate) mod reference {
-    use super::*;
-
-    /// The network written with plain tensor operations on its named parameters, under autograd.
-    pub(crate) fn reference_forward(net: &QNetwork, parameters: &Tensor, x: &Tensor) -> Tensor {
-        let sizes: Vec<i64> = net.layout().iter().map(ParameterSlot::numel).collect();
-        let p: Vec<Tensor> = parameters
-            .split_with_sizes(&sizes, 0)
-            .into_iter()
-            .zip(net.layout())
-            .map(|(t, slot)| t.view(slot.shape.as_slice()))
-            .collect();
-        let dense = |x: &Tensor, w: &Tensor, b: &Tensor| x.matmul(&w.tr()) + b;
-        let x = match net.architecture() {
-            Architecture::ScaledDueling => x * Tensor::from_slice(&OBSERVATION_SCALE),
-            Architecture::Dueling | Architecture::Plain => x.shallow_clone(),
-        };
-        let h = dense(&dense(&x, &p[0], &p[1]).relu(), &p[2], &p[3]).relu();
-        match net.architecture() {
-            Architecture::Plain => dense(&h, &p[4], &p[5]),
-            Architecture::Dueling | Architecture::ScaledDueling => {
-                let value = dense(&dense(&h, &p[4], &p[6]).relu(), &p[8], &p[9]);
-                let advantage = dense(&dense(&h, &p[5], &p[7]).relu(), &p[10], &p[11]);
-                &value + &advantage - advantage.mean_dim(1, true, Kind::Float)
-            }
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -482,34 +392,39 @@ mod tests {
         }
     }
 
-    use super::reference::reference_forward;
+    /// The network written out layer by layer from its named parameters, each dueling stream on
+    /// its own (the forward pass runs both as one layer).
+    fn layers_written_out(net: &QNetwork, x: &Tensor) -> Tensor {
+        let named: std::collections::HashMap<&str, Tensor> =
+            net.named_parameters().into_iter().collect();
+        let dense = |x: &Tensor, layer: &str| {
+            let (weight, bias) = dense_names(layer);
+            x.matmul(&named[weight.as_str()].tr()) + &named[bias.as_str()]
+        };
+        let x = match net.architecture() {
+            Architecture::ScaledDueling => x * Tensor::from_slice(&OBSERVATION_SCALE),
+            Architecture::Dueling | Architecture::Plain => x.shallow_clone(),
+        };
+        let h = dense(&dense(&x, "fc1").relu(), "fc2").relu();
+        match net.architecture() {
+            Architecture::Plain => dense(&h, "out"),
+            Architecture::Dueling | Architecture::ScaledDueling => {
+                let value = dense(&dense(&h, "value_fc").relu(), "value_out");
+                let advantage = dense(&dense(&h, "adv_fc").relu(), "adv_out");
+                &value + &advantage - advantage.mean_dim(1, true, Kind::Float)
+            }
+        }
+    }
 
     #[test]
-    fn forward_and_hand_written_backward_match_autograd() {
+    fn forward_follows_the_layers_written_out() {
         for architecture in
             [Architecture::Dueling, Architecture::Plain, Architecture::ScaledDueling]
         {
             let net = network(architecture);
             let x = Tensor::randn([64, OBSERVATIONS], (Kind::Float, Device::Cpu)) * 3.0;
-            let parameters = net.parameters().detach().copy().set_requires_grad(true);
-            let reference = reference_forward(&net, &parameters, &x);
-            let saved = net.forward_saving(&x);
-            assert!(
-                saved.q_values.allclose(&reference, 1e-5, 1e-5, false),
-                "{architecture:?} forward"
-            );
-            // An arbitrary upstream gradient, as a loss would give.
-            let upstream = Tensor::randn([64, ACTIONS], (Kind::Float, Device::Cpu));
-            (&reference * &upstream).sum(Kind::Float).backward();
-            let gradient = net.parameters().zeros_like();
-            net.backward(&saved, &upstream, &gradient);
-            let autograd = parameters.grad();
-            let error = (&gradient - &autograd).abs().max().double_value(&[]);
-            let scale = autograd.abs().max().double_value(&[]);
-            assert!(
-                error < 1e-4 * scale,
-                "{architecture:?}: gradient differs by {error} (scale {scale})"
-            );
+            let expected = layers_written_out(&net, &x);
+            assert!(net.forward(&x).allclose(&expected, 1e-5, 1e-5, false), "{architecture:?}");
         }
     }
 
@@ -517,25 +432,18 @@ mod tests {
     fn dueling_q_centres_the_advantages() {
         let net = network(Architecture::Dueling);
         let x = Tensor::randn([32, OBSERVATIONS], (Kind::Float, Device::Cpu));
-        let saved = net.forward_saving(&x);
-        let p: Vec<Tensor> = net.named_parameters().into_iter().map(|(_, t)| t).collect();
-        let streams = saved.streams.as_ref().unwrap();
-        let value = streams.narrow(1, 0, 64).matmul(&p[8].tr()) + &p[9];
+        let q = net.forward(&x);
+        let named: std::collections::HashMap<&str, Tensor> =
+            net.named_parameters().into_iter().collect();
+        let dense = |x: &Tensor, layer: &str| {
+            let (weight, bias) = dense_names(layer);
+            x.linear(&named[weight.as_str()], Some(&named[bias.as_str()]))
+        };
+        let hidden = dense(&dense(&x, "fc1").relu(), "fc2").relu();
+        let value = dense(&dense(&hidden, "value_fc").relu(), "value_out");
         // The mean over actions of Q is V.
-        assert!(saved.q_values.mean_dim(1, true, Kind::Float).allclose(&value, 1e-5, 1e-5, false));
-        assert_eq!(saved.q_values.size(), vec![32, ACTIONS]);
-    }
-
-    #[test]
-    fn plain_network_is_three_linear_layers() {
-        let net = network(Architecture::Plain);
-        let x = Tensor::randn([7, OBSERVATIONS], (Kind::Float, Device::Cpu));
-        let p: Vec<Tensor> = net.named_parameters().into_iter().map(|(_, t)| t).collect();
-        let expected =
-            x.matmul(&p[0].tr()).g_add(&p[1]).relu().matmul(&p[2].tr()).g_add(&p[3]).relu();
-        let expected = expected.matmul(&p[4].tr()).g_add(&p[5]);
-        assert!(net.forward(&x).allclose(&expected, 1e-5, 1e-6, false));
-        assert!(net.forward_saving(&x).streams.is_none());
+        assert!(q.mean_dim(1, true, Kind::Float).allclose(&value, 1e-5, 1e-5, false));
+        assert_eq!(q.size(), vec![32, ACTIONS]);
     }
 
     #[test]

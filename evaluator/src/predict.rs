@@ -5,7 +5,11 @@
 
 use crate::advisor::Advisor;
 use serde::{Deserialize, Serialize};
-use tennis_sim::rules::{LONG_RALLY, VERY_LONG_RALLY};
+use tennis_sim::rules::{
+    LONG_RALLY, LONG_RALLY_LOSE_FACTOR, LONG_RALLY_WIN_FACTOR, NET_APPROACH_WIN_FACTOR,
+    NET_RALLY_WIN_FACTOR, PRESSURE_LOSE_FACTOR, PRESSURE_WIN_FACTOR, VERY_LONG_RALLY,
+    VERY_LONG_RALLY_LOSE_FACTOR, VERY_LONG_RALLY_WIN_FACTOR,
+};
 use tennis_sim::{
     game_points, shot_odds, Action, BallDepth, Match, MatchConfig, Phase, PointModel,
     PointObjective, Situation,
@@ -265,20 +269,23 @@ fn reasons(
         pp(1.0 - chosen.wins_now - chosen.loses_now)
     ));
     if context.pressure {
-        reasons.push(
-            "pressure point (both players on 40 or more): win odds x0.95, loss odds x1.05".into(),
-        );
+        reasons.push(format!(
+            "pressure point (both players on 40 or more): win odds x{PRESSURE_WIN_FACTOR}, loss odds x{PRESSURE_LOSE_FACTOR}"
+        ));
     }
     if context.rally_length > VERY_LONG_RALLY {
         reasons.push(format!(
-            "very long rally (over {VERY_LONG_RALLY} shots): win odds lower, loss odds higher"
+            "very long rally (over {VERY_LONG_RALLY} shots): win odds x{LONG_RALLY_WIN_FACTOR} x{VERY_LONG_RALLY_WIN_FACTOR}, loss odds x{LONG_RALLY_LOSE_FACTOR} x{VERY_LONG_RALLY_LOSE_FACTOR}"
         ));
     } else if context.rally_length > LONG_RALLY {
-        reasons
-            .push(format!("long rally (over {LONG_RALLY} shots): win odds x0.98, loss odds x1.02"));
+        reasons.push(format!(
+            "long rally (over {LONG_RALLY} shots): win odds x{LONG_RALLY_WIN_FACTOR}, loss odds x{LONG_RALLY_LOSE_FACTOR}"
+        ));
     }
     if situation.agent_at_net {
-        reasons.push("at the net: an approach wins x1.15, a rally shot x1.1".into());
+        reasons.push(format!(
+            "at the net: an approach wins x{NET_APPROACH_WIN_FACTOR}, a rally shot x{NET_RALLY_WIN_FACTOR}"
+        ));
     }
     if context.fatigue_difference != 0.0 {
         let who = if context.fatigue_difference > 0.0 { "the agent" } else { "the opponent" };

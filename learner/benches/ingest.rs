@@ -23,7 +23,8 @@ fn main() {
     let subscriber = receiver.declare_subscriber(keys.all_transitions()).wait().unwrap();
     let directory = std::env::temp_dir().join(format!("tennis-ingest-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&directory);
-    let mut learner = Learner::create(&directory, RUN, TrainConfig::default(), 100).unwrap();
+    let mut learner =
+        Learner::create(&directory, RUN, TrainConfig::default(), 100, Default::default()).unwrap();
     let payload = encode(&Message::Transitions(TransitionBatch::first_serves(RUN, "bench", BATCH)));
     std::thread::sleep(Duration::from_millis(500)); // let the subscription propagate
     let key = keys.transitions("bench").unwrap();

@@ -14,9 +14,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use tch::{Device, Tensor};
+use tch::Tensor;
 use tennis_dqn::checkpoint::{self, CheckpointContents};
-use tennis_dqn::{HostBatch, Trainer};
+use tennis_dqn::{Compute, HostBatch, Trainer};
 use tennis_protocol::TransitionBatch;
 use tennis_sim::{MatchStats, Stream};
 
@@ -77,13 +77,14 @@ impl Learner {
         config: TrainConfig,
         files: RunFiles,
         checkpoint_every: u64,
+        compute: Compute,
     ) -> anyhow::Result<Learner> {
         config.validate().map_err(anyhow::Error::msg)?;
         anyhow::ensure!(checkpoint_every > 0, "checkpoint interval must be at least one match");
         let network_seed = Stream::Network.seed(config.seed, &[]);
         Ok(Learner {
             run_id: run_id.to_string(),
-            trainer: Trainer::new(config.update, network_seed, Device::Cpu),
+            trainer: Trainer::new(config.update, network_seed, compute),
             replay: ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma),
             n_step: NStep::new(config.n_step, config.update.gamma, config.horizon),
             batch: HostBatch::with_capacity(config.batch_size),
@@ -108,10 +109,11 @@ impl Learner {
         run_id: &str,
         config: TrainConfig,
         checkpoint_every: u64,
+        compute: Compute,
     ) -> anyhow::Result<Learner> {
         config.validate().map_err(anyhow::Error::msg)?;
         let files = RunFiles::create(directory, &config)?;
-        Learner::fresh(run_id, config, files, checkpoint_every)
+        Learner::fresh(run_id, config, files, checkpoint_every, compute)
     }
 
     /// Continues the run in `directory` from its latest checkpoint; the configuration must equal
@@ -121,6 +123,7 @@ impl Learner {
         run_id: &str,
         config: TrainConfig,
         checkpoint_every: u64,
+        compute: Compute,
     ) -> anyhow::Result<Learner> {
         let checkpoint = RunFiles::latest_checkpoint(directory).ok_or_else(|| {
             anyhow::anyhow!("--resume: no checkpoint under {}", directory.display())
@@ -138,7 +141,7 @@ impl Learner {
         }
         config.validate().map_err(anyhow::Error::msg)?;
         let files = RunFiles::reopen(directory, progress.matches)?;
-        let mut learner = Learner::fresh(run_id, config, files, checkpoint_every)?;
+        let mut learner = Learner::fresh(run_id, config, files, checkpoint_every, compute)?;
         if sidecar.architecture != learner.trainer.online().architecture() {
             anyhow::bail!(
                 "checkpoint {} holds a {:?} network",
@@ -264,7 +267,7 @@ impl Learner {
     pub fn update(&mut self, sampling: &mut impl Rng) -> f64 {
         self.updates_owed = (self.updates_owed - 1.0).max(0.0);
         self.replay.sample_into(self.config.batch_size, sampling, &mut self.batch);
-        let loss = self.trainer.update_host(&self.batch).loss;
+        let loss = self.trainer.update(&self.batch).loss;
         match self.config.target_sync {
             TargetSync::Polyak(tau) => self.trainer.soft_update_target(tau),
             TargetSync::EveryUpdates(every) if self.updates().is_multiple_of(every) => {

@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::time::Duration;
-use tennis_dqn::{Algorithm, NextActions};
+use tennis_dqn::{Algorithm, Compute, NextActions, UpdateRoute};
 use tennis_learner::{
     Curriculum, Horizon, Learner, LearnerService, LocalRun, Preset, ServiceOptions, TargetSync,
     TrainConfig,
@@ -51,6 +51,13 @@ struct TrainArgs {
     /// libtorch threads.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(i32).range(1..=256))]
     threads: i32,
+    /// Where the networks live and train: cpu, cuda or cuda:N.
+    #[arg(long, default_value = "cpu")]
+    device: String,
+    /// Which code takes the gradient step: host (the CPU's kernels, its default) or autograd
+    /// (libtorch's autograd, on any device; a GPU's default and only route).
+    #[arg(long)]
+    update: Option<UpdateRoute>,
     /// Log as JSON lines.
     #[arg(long)]
     log_json: bool,
@@ -217,17 +224,25 @@ impl TrainArgs {
         if let Err(problem) = Keys::new(&run_id) {
             exit_bad_input(format!("--run-id {run_id:?}: {problem}"));
         }
+        let compute = Compute::parse(&self.device, self.update)
+            .unwrap_or_else(|e| exit_bad_input(format!("--device {}: {e}", self.device)));
         tch::set_num_threads(self.threads);
         let directory = self.runs_dir.join(&run_id);
         // A run that cannot be resumed or created (no checkpoint, another configuration, a runs
         // directory that cannot be written) is the user's to fix.
         let learner = if self.resume {
-            Learner::resume(&directory, &run_id, config.clone(), self.checkpoint_every)
+            Learner::resume(&directory, &run_id, config.clone(), self.checkpoint_every, compute)
         } else {
-            Learner::create(&directory, &run_id, config.clone(), self.checkpoint_every)
+            Learner::create(&directory, &run_id, config.clone(), self.checkpoint_every, compute)
         }
         .unwrap_or_else(|e| exit_bad_input(format!("{e:#}")));
-        tracing::info!(run = %run_id, config = %serde_json::to_string(&config)?, "configuration");
+        tracing::info!(
+            run = %run_id,
+            device = self.device,
+            update = compute.route.name(),
+            config = %serde_json::to_string(&config)?,
+            "configuration"
+        );
         Ok(learner)
     }
 }

@@ -41,7 +41,9 @@ mod tests {
         let directory =
             std::env::temp_dir().join(format!("tennis-snapshot-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&directory);
-        let learner = Learner::create(&directory, "run", TrainConfig::default(), 100).unwrap();
+        let learner =
+            Learner::create(&directory, "run", TrainConfig::default(), 100, Default::default())
+                .unwrap();
         let snapshot = weight_snapshot(&learner, "run", false);
         assert_eq!(snapshot.tensors.len(), 12);
         assert_eq!(snapshot.match_config.skill, 0.40);

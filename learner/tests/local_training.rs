@@ -2,6 +2,7 @@
 //! checkpoint as if never interrupted, and refusing a checkpoint made with other settings.
 
 use std::path::{Path, PathBuf};
+use tennis_dqn::{Compute, UpdateRoute};
 use tennis_learner::{Curriculum, Learner, LocalRun, MatchRecord, RunFiles, TrainConfig};
 
 const CHECKPOINT_EVERY: u64 = 3;
@@ -22,7 +23,11 @@ fn small(matches: u64) -> TrainConfig {
 }
 
 fn run(directory: &Path, config: TrainConfig) -> Vec<MatchRecord> {
-    let learner = Learner::create(directory, "test", config, CHECKPOINT_EVERY).unwrap();
+    run_on(directory, config, Compute::default())
+}
+
+fn run_on(directory: &Path, config: TrainConfig, compute: Compute) -> Vec<MatchRecord> {
+    let learner = Learner::create(directory, "test", config, CHECKPOINT_EVERY, compute).unwrap();
     LocalRun::new(learner).unwrap().train().unwrap();
     read_log(directory)
 }
@@ -56,6 +61,47 @@ fn the_same_seed_gives_the_same_training_log() {
     std::fs::remove_dir_all(&root).unwrap();
 }
 
+/// The same run trained by the host route and by the autograd route (on the CPU): the two take
+/// the same steps within float rounding, so the matches played and the losses logged agree.
+#[test]
+fn the_autograd_route_trains_as_the_host_route_does() {
+    // One libtorch thread, as the learner runs by default: the autograd route's sums then come
+    // in one order.
+    tch::set_num_threads(1);
+    let root = scratch("routes");
+    let config = TrainConfig { max_steps: 200, ..small(24) };
+    let host = run_on(&root.join("host"), config.clone(), Compute::default());
+    let autograd = Compute { route: UpdateRoute::Autograd, ..Compute::default() };
+    let reference = run_on(&root.join("autograd"), config, autograd);
+    assert_eq!(host.len(), reference.len());
+    let same_play = host
+        .iter()
+        .zip(&reference)
+        .filter(|(a, b)| (a.steps, a.won, a.episode_return) == (b.steps, b.won, b.episode_return))
+        .count();
+    let losses: Vec<(f64, f64)> = host
+        .iter()
+        .zip(&reference)
+        .filter_map(|(a, b)| Some((a.mean_loss?, b.mean_loss?)))
+        .collect();
+    let relative = |(a, b): &(f64, f64)| (a - b).abs() / b.abs().max(1e-3);
+    let early = losses.iter().take(5).map(relative).fold(0.0, f64::max);
+    let worst = losses.iter().map(relative).fold(0.0, f64::max);
+    let total = |pick: fn(&(f64, f64)) -> f64| losses.iter().map(pick).sum::<f64>();
+    let overall = relative(&(total(|l| l.0), total(|l| l.1)));
+    eprintln!(
+        "routes: {same_play} of {} matches played alike; the losses of the first 5 matches \
+         within {early:.1e}, of every match within {worst:.1e}, of the run within {overall:.1e}",
+        host.len()
+    );
+    // Rounding differences grow as the two runs go on (this seed, measured: 3e-2 in the
+    // first 5 matches, 8e-2 at worst, 3e-2 over the run; 21 of 24 matches played alike).
+    assert!(losses.len() >= 20, "training happened in most matches");
+    assert!(4 * same_play >= 3 * host.len(), "{same_play} matches played alike");
+    assert!(early < 0.05 && worst < 0.2 && overall < 0.08);
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
 #[test]
 fn a_resumed_run_continues_exactly() {
     let root = scratch("resume");
@@ -65,7 +111,8 @@ fn a_resumed_run_continues_exactly() {
     let checkpoint = split.join("checkpoints").join("match-00003");
     std::fs::remove_dir_all(split.join("checkpoints").join("match-00004")).unwrap();
     assert_eq!(RunFiles::latest_checkpoint(&split), Some(checkpoint.clone()));
-    let learner = Learner::resume(&split, "test", small(9), CHECKPOINT_EVERY).unwrap();
+    let learner =
+        Learner::resume(&split, "test", small(9), CHECKPOINT_EVERY, Default::default()).unwrap();
     assert_eq!(learner.matches(), 3);
     LocalRun::new(learner).unwrap().train().unwrap();
     let resumed = read_log(&split);
@@ -82,11 +129,13 @@ fn a_checkpoint_from_other_settings_is_refused() {
     let checkpoint = RunFiles::latest_checkpoint(&root).unwrap();
     assert!(checkpoint.ends_with("match-00003"));
     let other = TrainConfig { updates_per_transition: 0.5, ..small(6) };
-    let message =
-        Learner::resume(&root, "test", other, CHECKPOINT_EVERY).err().unwrap().to_string();
+    let message = Learner::resume(&root, "test", other, CHECKPOINT_EVERY, Default::default())
+        .err()
+        .unwrap()
+        .to_string();
     assert!(message.contains("another configuration"), "{message}");
     assert!(
-        Learner::create(&root, "test", small(3), CHECKPOINT_EVERY).is_err(),
+        Learner::create(&root, "test", small(3), CHECKPOINT_EVERY, Default::default()).is_err(),
         "a new run never overwrites an old one"
     );
     std::fs::remove_dir_all(&root).unwrap();

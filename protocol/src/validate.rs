@@ -6,12 +6,8 @@ use crate::blocks::ByteBlock;
 use crate::codec::decode;
 use crate::keys::valid_id;
 use crate::messages::*;
-use tennis_sim::{Action, Phase, ACTION_COUNT, OBSERVATION_SIZE};
+use tennis_sim::{decision_of, Action, ACTION_COUNT, OBSERVATION_SIZE};
 use thiserror::Error;
-
-/// Observation features that decide the phase.
-const AGENT_SERVING: usize = 6;
-const RALLY_LENGTH: usize = 14;
 
 #[derive(Debug, Error, PartialEq)]
 pub enum Rejection {
@@ -123,11 +119,8 @@ pub fn validate_transitions(batch: &TransitionBatch) -> Result<(), Rejection> {
         })?;
         let observation =
             &batch.observations.0[row * OBSERVATION_SIZE..(row + 1) * OBSERVATION_SIZE];
-        let rally = observation[RALLY_LENGTH];
-        if rally < 0.0 || rally.fract() != 0.0 || rally > f32::from(u16::MAX) {
-            return Err(malformed(format!("transition {row} has rally length {rally}")));
-        }
-        let phase = Phase::of(rally as u16, observation[AGENT_SERVING] == 1.0);
+        let (phase, _) = decision_of(observation)
+            .map_err(|problem| malformed(format!("transition {row}: {problem}")))?;
         if action.phase() != phase {
             return Err(Rejection::Action {
                 row,

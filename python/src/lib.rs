@@ -9,8 +9,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use tennis_sim::rules::EVALUATION_SAFETY_CAP_STEPS;
 use tennis_sim::{
-    derive_seed, play_out, Action, BestOf, DecisionState, Match, MatchConfig, Phase, PointModel,
-    PointObjective, RandomPolicy, RewardMode, ScoringProbabilities, ACTION_COUNT, OBSERVATION_SIZE,
+    decision_of, derive_seed, play_out, Action, BestOf, DecisionState, Feature, Match,
+    MatchConfig, Phase, PointModel, PointObjective, RandomPolicy, RewardMode, ScoringProbabilities, ACTION_COUNT, OBSERVATION_SIZE,
 };
 
 fn value_error(message: impl std::fmt::Display) -> PyErr {
@@ -297,20 +297,7 @@ impl VecCore {
 
 /// The decision an observation poses to the point model: its phase and state.
 fn decision(observation: &[f32]) -> PyResult<(Phase, DecisionState)> {
-    if observation.len() != OBSERVATION_SIZE {
-        return Err(value_error(format!(
-            "an observation has {OBSERVATION_SIZE} floats, not {}",
-            observation.len()
-        )));
-    }
-    let rally = observation[14];
-    if !(rally >= 0.0 && rally.fract() == 0.0 && rally <= f32::from(u16::MAX)) {
-        return Err(value_error(format!("rally length {rally} is not a count")));
-    }
-    let rally = rally as u16;
-    let pressure = observation[0] >= 3.0 && observation[1] >= 3.0;
-    let at_net = observation[15] == 2.0;
-    Ok((Phase::of(rally, observation[6] == 1.0), DecisionState::new(pressure, rally, at_net)))
+    decision_of(observation).map_err(value_error)
 }
 
 fn model(skill: f64) -> PyResult<PointModel> {
@@ -422,6 +409,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rust_rollout, m)?)?;
     m.add_function(wrap_pyfunction!(rust_random_rates, m)?)?;
     m.add("OBSERVATION_SIZE", OBSERVATION_SIZE)?;
+    // The observation's features by name, in place order, and the largest value the rules give
+    // each (None: unbounded).
+    m.add("FEATURE_NAMES", Feature::ALL.map(Feature::name).to_vec())?;
+    m.add("FEATURE_BOUNDS", Feature::ALL.map(Feature::bound).to_vec())?;
     m.add("ACTION_COUNT", ACTION_COUNT)?;
     m.add("ACTION_NAMES", Action::ALL.map(Action::name).to_vec())?;
     Ok(())

@@ -17,6 +17,7 @@ from ._core import action_regrets, exact_match_win, exact_point_win, oracle_acti
 
 __all__ = [
     "ACTION_NAMES",
+    "FEATURES",
     "TennisEnv",
     "TennisVecEnv",
     "action_regrets",
@@ -29,11 +30,10 @@ ACTION_NAMES: list[str] = list(_core.ACTION_NAMES)
 # Tiebreak points and rally lengths are unbounded by the rules; no match plays more shots than
 # the safety cap on agent shots.
 _SHOT_CAP = 200_000
+# The observation's features by name, in place order (`FEATURES["rally_length"]` is its place).
+FEATURES: dict[str, int] = {name: place for place, name in enumerate(_core.FEATURE_NAMES)}
 _OBSERVATION_HIGH = np.array(
-    # points, points, games, games, sets, sets, flags (5), fatigues (2), ad court, rally length,
-    # positions (2), ball depth
-    [_SHOT_CAP, _SHOT_CAP, 7, 7, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, _SHOT_CAP, 2, 2, 2],
-    dtype=np.float32,
+    [_SHOT_CAP if bound is None else bound for bound in _core.FEATURE_BOUNDS], dtype=np.float32
 )
 
 

@@ -6,6 +6,7 @@
 
 pub mod action;
 pub mod decisions;
+pub mod observation;
 pub mod oracle;
 pub mod policy;
 pub mod reward;
@@ -19,6 +20,7 @@ pub mod tennis_match;
 
 pub use action::{Action, Phase, ACTION_COUNT, PHASE_COUNT};
 pub use decisions::{DecisionKind, DecisionState, DecisionTally};
+pub use observation::{decision_of, Feature, Observation, OBSERVATION_SCALE, OBSERVATION_SIZE};
 pub use oracle::{
     OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
 };
@@ -30,6 +32,5 @@ pub use shot::{shot_odds, ShotContext, ShotOdds};
 pub use situation::{game_points, Situation, SituationError};
 pub use stats::{MatchStats, PointSplit, PointTally};
 pub use tennis_match::{
-    BallDepth, ConfigError, Match, MatchConfig, Observation, Position, StepError, StepOutcome,
-    OBSERVATION_SCALE, OBSERVATION_SIZE,
+    BallDepth, ConfigError, Match, MatchConfig, Position, StepError, StepOutcome,
 };

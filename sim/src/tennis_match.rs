@@ -3,6 +3,7 @@
 
 use crate::action::{Action, Phase, ACTION_COUNT};
 use crate::decisions::{DecisionState, DecisionTally};
+use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
 use crate::reward::{step_reward, RewardMode, ShotResult};
 use crate::rules::*;
 use crate::score::{BestOf, Player, PointEffect, Score};
@@ -13,32 +14,6 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
-
-pub const OBSERVATION_SIZE: usize = 18;
-pub type Observation = [f32; OBSERVATION_SIZE];
-
-/// Per feature, a factor that brings the observation to about [0, 1]: points / 4, games / 6,
-/// sets / 2, flags and fatigues as they are, rally length / 8, positions and depth / 2.
-pub const OBSERVATION_SCALE: Observation = [
-    0.25,
-    0.25,
-    1.0 / 6.0,
-    1.0 / 6.0,
-    0.5,
-    0.5,
-    1.0,
-    1.0,
-    1.0,
-    1.0,
-    1.0,
-    1.0,
-    1.0,
-    1.0,
-    0.125,
-    0.5,
-    0.5,
-    0.5,
-];
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MatchConfig {
@@ -279,31 +254,36 @@ impl Match {
         }
     }
 
-    /// The 18-float observation, unscaled, in the contract's order.
+    /// The 18-float observation, unscaled, each feature in its place (`Feature`).
     pub fn observation(&self) -> Observation {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         let [agent_points, opponent_points] = self.score.display_points();
         let [deuce, agent_advantage, opponent_advantage] = self.score.deuce_flags();
-        [
-            f32::from(agent_points),
-            f32::from(opponent_points),
-            f32::from(self.score.games(Player::Agent)),
-            f32::from(self.score.games(Player::Opponent)),
-            f32::from(self.score.sets(Player::Agent)),
-            f32::from(self.score.sets(Player::Opponent)),
-            flag(self.agent_serving()),
-            flag(deuce),
-            flag(agent_advantage),
-            flag(opponent_advantage),
-            flag(self.score.in_tiebreak()),
-            self.agent_fatigue as f32,
-            self.opponent_fatigue as f32,
-            flag(self.score.is_ad_court()),
-            f32::from(self.rally_length),
-            f32::from(self.agent_position as u8),
-            f32::from(self.opponent_position as u8),
-            f32::from(self.ball_depth as u8),
-        ]
+        let value = |feature: Feature| match feature {
+            Feature::AgentPoints => f32::from(agent_points),
+            Feature::OpponentPoints => f32::from(opponent_points),
+            Feature::AgentGames => f32::from(self.score.games(Player::Agent)),
+            Feature::OpponentGames => f32::from(self.score.games(Player::Opponent)),
+            Feature::AgentSets => f32::from(self.score.sets(Player::Agent)),
+            Feature::OpponentSets => f32::from(self.score.sets(Player::Opponent)),
+            Feature::AgentServing => flag(self.agent_serving()),
+            Feature::Deuce => flag(deuce),
+            Feature::AgentAdvantage => flag(agent_advantage),
+            Feature::OpponentAdvantage => flag(opponent_advantage),
+            Feature::Tiebreak => flag(self.score.in_tiebreak()),
+            Feature::AgentFatigue => self.agent_fatigue as f32,
+            Feature::OpponentFatigue => self.opponent_fatigue as f32,
+            Feature::AdCourt => flag(self.score.is_ad_court()),
+            Feature::RallyLength => f32::from(self.rally_length),
+            Feature::AgentPosition => f32::from(self.agent_position as u8),
+            Feature::OpponentPosition => f32::from(self.opponent_position as u8),
+            Feature::BallDepth => f32::from(self.ball_depth as u8),
+        };
+        let mut observation = [0.0; OBSERVATION_SIZE];
+        for feature in Feature::ALL {
+            observation[feature.index()] = value(feature);
+        }
+        observation
     }
 
     /// Plays one agent shot.

@@ -1,0 +1,130 @@
+//! What an update is configured by: the algorithm of the paper's ablations, which actions the
+//! next-state maximisation runs over, the discount, Adam, clipping and advantage learning.
+
+use crate::adam::AdamConfig;
+use crate::network::Architecture;
+use serde::{Deserialize, Serialize};
+
+/// The algorithms of the paper's ablations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Dueling network, Double-DQN targets from a target network (the paper's method).
+    DuelingDouble,
+    /// Plain network, Double-DQN targets.
+    Double,
+    /// Dueling network, max over the target network's Q-values.
+    Dueling,
+    /// Plain network, no target network: max over the online network's own Q-values.
+    Dqn,
+}
+
+impl Algorithm {
+    pub fn architecture(self) -> Architecture {
+        match self {
+            Algorithm::DuelingDouble | Algorithm::Dueling => Architecture::Dueling,
+            Algorithm::Double | Algorithm::Dqn => Architecture::Plain,
+        }
+    }
+
+    pub fn uses_target_network(self) -> bool {
+        self != Algorithm::Dqn
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::DuelingDouble => "dueling-double",
+            Algorithm::Double => "double",
+            Algorithm::Dueling => "dueling",
+            Algorithm::Dqn => "dqn",
+        }
+    }
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Algorithm, String> {
+        [Algorithm::DuelingDouble, Algorithm::Double, Algorithm::Dueling, Algorithm::Dqn]
+            .into_iter()
+            .find(|a| a.name() == s)
+            .ok_or_else(|| {
+                format!("unknown algorithm {s:?} (dueling-double, double, dueling, dqn)")
+            })
+    }
+}
+
+/// Which actions the next-state maximisation runs over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NextActions {
+    /// The next state's valid actions (default).
+    Valid,
+    /// All ten actions, as the paper's code did.
+    All,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UpdateConfig {
+    pub algorithm: Algorithm,
+    /// The discount: a k-step transition's next value counts gamma^k (the replay buffer gives
+    /// each transition its factor).
+    pub gamma: f64,
+    pub adam: AdamConfig,
+    pub max_grad_norm: f64,
+    /// Smooth-L1 threshold (PyTorch's default 1.0).
+    pub huber_beta: f64,
+    pub next_actions: NextActions,
+    /// Advantage learning (Bellemare et al. 2016): the target loses
+    /// `alpha * (max_b Q'(s, b) - Q'(s, a))`, by the target network, which widens the gap between
+    /// the best action and the others by 1 / (1 - alpha) without changing which is best. 0: off.
+    pub advantage_learning: f64,
+    /// Observations scaled to about [0, 1] at the network's input (`Architecture::ScaledDueling`).
+    pub scaled_inputs: bool,
+}
+
+impl UpdateConfig {
+    /// The network the algorithm trains.
+    pub fn architecture(&self) -> Architecture {
+        match (self.algorithm.architecture(), self.scaled_inputs) {
+            (Architecture::Dueling, true) => Architecture::ScaledDueling,
+            (architecture, _) => architecture,
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        if self.scaled_inputs && !self.algorithm.architecture().is_dueling() {
+            return Err("scaled inputs are a variant of the dueling network".into());
+        }
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return Err(format!("gamma {} must lie in [0, 1]", self.gamma));
+        }
+        if !(0.0..1.0).contains(&self.advantage_learning) {
+            return Err(format!(
+                "advantage learning {} must lie in [0, 1)",
+                self.advantage_learning
+            ));
+        }
+        if !(self.adam.learning_rate > 0.0 && self.adam.learning_rate.is_finite()) {
+            return Err(format!("learning rate {} must be positive", self.adam.learning_rate));
+        }
+        if self.advantage_learning > 0.0 && !self.algorithm.uses_target_network() {
+            return Err("advantage learning needs a target network".into());
+        }
+        Ok(())
+    }
+}
+
+impl Default for UpdateConfig {
+    fn default() -> UpdateConfig {
+        UpdateConfig {
+            algorithm: Algorithm::DuelingDouble,
+            gamma: 0.99,
+            adam: AdamConfig::default(),
+            max_grad_norm: 1.0,
+            huber_beta: 1.0,
+            next_actions: NextActions::Valid,
+            advantage_learning: 0.0,
+            scaled_inputs: false,
+        }
+    }
+}

@@ -1,0 +1,191 @@
+//! The 18-float observation by name: each feature's place, its scale to about [0, 1] and the
+//! largest value the rules give it, and the decision an observation poses (its phase and the
+//! point model's state). Everything that reads an observation (validation, the Python package,
+//! scripts) takes the places from here.
+
+use crate::action::Phase;
+use crate::decisions::DecisionState;
+use crate::rules::{MAX_FATIGUE, PRESSURE_POINTS};
+
+pub const OBSERVATION_SIZE: usize = 18;
+pub type Observation = [f32; OBSERVATION_SIZE];
+
+/// The observation's features, in the contract's order (`Feature as usize` is the place).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Feature {
+    /// Displayed points: 0-3 for love to 40, 4 for advantage; tiebreak points as they are.
+    AgentPoints,
+    OpponentPoints,
+    AgentGames,
+    OpponentGames,
+    AgentSets,
+    OpponentSets,
+    /// 1 when the agent serves this point.
+    AgentServing,
+    Deuce,
+    AgentAdvantage,
+    OpponentAdvantage,
+    Tiebreak,
+    AgentFatigue,
+    OpponentFatigue,
+    /// 1 on the ad side of the court.
+    AdCourt,
+    /// Shots of the point so far: 0 at the serve or the return.
+    RallyLength,
+    /// 0 baseline, 1 midcourt, 2 net.
+    AgentPosition,
+    OpponentPosition,
+    /// 0 short, 1 neutral, 2 deep.
+    BallDepth,
+}
+
+impl Feature {
+    pub const ALL: [Feature; OBSERVATION_SIZE] = [
+        Feature::AgentPoints,
+        Feature::OpponentPoints,
+        Feature::AgentGames,
+        Feature::OpponentGames,
+        Feature::AgentSets,
+        Feature::OpponentSets,
+        Feature::AgentServing,
+        Feature::Deuce,
+        Feature::AgentAdvantage,
+        Feature::OpponentAdvantage,
+        Feature::Tiebreak,
+        Feature::AgentFatigue,
+        Feature::OpponentFatigue,
+        Feature::AdCourt,
+        Feature::RallyLength,
+        Feature::AgentPosition,
+        Feature::OpponentPosition,
+        Feature::BallDepth,
+    ];
+
+    /// Its place in the observation.
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Feature::AgentPoints => "agent_points",
+            Feature::OpponentPoints => "opponent_points",
+            Feature::AgentGames => "agent_games",
+            Feature::OpponentGames => "opponent_games",
+            Feature::AgentSets => "agent_sets",
+            Feature::OpponentSets => "opponent_sets",
+            Feature::AgentServing => "agent_serving",
+            Feature::Deuce => "deuce",
+            Feature::AgentAdvantage => "agent_advantage",
+            Feature::OpponentAdvantage => "opponent_advantage",
+            Feature::Tiebreak => "tiebreak",
+            Feature::AgentFatigue => "agent_fatigue",
+            Feature::OpponentFatigue => "opponent_fatigue",
+            Feature::AdCourt => "ad_court",
+            Feature::RallyLength => "rally_length",
+            Feature::AgentPosition => "agent_position",
+            Feature::OpponentPosition => "opponent_position",
+            Feature::BallDepth => "ball_depth",
+        }
+    }
+
+    /// The factor that brings it to about [0, 1]: points / 4, games / 6, sets / 2, flags and
+    /// fatigues as they are, rally length / 8, positions and depth / 2.
+    pub const fn scale(self) -> f32 {
+        match self {
+            Feature::AgentPoints | Feature::OpponentPoints => 0.25,
+            Feature::AgentGames | Feature::OpponentGames => 1.0 / 6.0,
+            Feature::RallyLength => 0.125,
+            Feature::AgentSets
+            | Feature::OpponentSets
+            | Feature::AgentPosition
+            | Feature::OpponentPosition
+            | Feature::BallDepth => 0.5,
+            _ => 1.0,
+        }
+    }
+
+    /// The largest value the rules give it; none for counts the rules leave unbounded (tiebreak
+    /// points, rally length).
+    pub fn bound(self) -> Option<f32> {
+        match self {
+            Feature::AgentPoints | Feature::OpponentPoints | Feature::RallyLength => None,
+            // A set ends at 7 games (7-5 or 7-6); a best-of-three match at 2 sets.
+            Feature::AgentGames | Feature::OpponentGames => Some(7.0),
+            Feature::AgentFatigue | Feature::OpponentFatigue => Some(MAX_FATIGUE as f32),
+            Feature::AgentSets
+            | Feature::OpponentSets
+            | Feature::AgentPosition
+            | Feature::OpponentPosition
+            | Feature::BallDepth => Some(2.0),
+            _ => Some(1.0),
+        }
+    }
+
+    /// This feature of an observation.
+    pub fn of(self, observation: &[f32]) -> f32 {
+        observation[self.index()]
+    }
+}
+
+/// Per feature, the factor that brings the observation to about [0, 1] (`Feature::scale`).
+pub const OBSERVATION_SCALE: Observation = {
+    let mut scale = [0.0; OBSERVATION_SIZE];
+    let mut i = 0;
+    while i < OBSERVATION_SIZE {
+        scale[i] = Feature::ALL[i].scale();
+        i += 1;
+    }
+    scale
+};
+
+/// The decision an observation poses: its phase (from the rally length and who serves) and the
+/// point model's state (pressure, rally length, the agent at the net). An observation whose size
+/// or rally length is not one the rules make is an error.
+pub fn decision_of(observation: &[f32]) -> Result<(Phase, DecisionState), String> {
+    if observation.len() != OBSERVATION_SIZE {
+        return Err(format!(
+            "an observation has {OBSERVATION_SIZE} floats, not {}",
+            observation.len()
+        ));
+    }
+    let rally = Feature::RallyLength.of(observation);
+    if !(rally >= 0.0 && rally.fract() == 0.0 && rally <= f32::from(u16::MAX)) {
+        return Err(format!("rally length {rally} is not a count"));
+    }
+    let rally = rally as u16;
+    let pressure = [Feature::AgentPoints, Feature::OpponentPoints]
+        .iter()
+        .all(|f| f.of(observation) >= f32::from(PRESSURE_POINTS));
+    let at_net = Feature::AgentPosition.of(observation) == 2.0;
+    let serving = Feature::AgentServing.of(observation) == 1.0;
+    Ok((Phase::of(rally, serving), DecisionState::new(pressure, rally, at_net)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn features_are_in_place_order_with_distinct_names() {
+        for (place, feature) in Feature::ALL.iter().enumerate() {
+            assert_eq!(feature.index(), place);
+        }
+        let mut names: Vec<&str> = Feature::ALL.iter().map(|f| f.name()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), OBSERVATION_SIZE);
+        assert_eq!(OBSERVATION_SCALE[Feature::RallyLength.index()], 0.125);
+    }
+
+    #[test]
+    fn a_bad_observation_poses_no_decision() {
+        assert!(decision_of(&[0.0; 17]).unwrap_err().contains("18 floats"));
+        let mut observation = [0.0; OBSERVATION_SIZE];
+        observation[Feature::RallyLength.index()] = 1.5;
+        assert!(decision_of(&observation).unwrap_err().contains("rally length"));
+        observation[Feature::RallyLength.index()] = 0.0;
+        observation[Feature::AgentServing.index()] = 1.0;
+        assert_eq!(decision_of(&observation).unwrap().0, Phase::Serve);
+    }
+}
