@@ -5,6 +5,7 @@
 
 pub mod advisor;
 pub mod demo;
+pub mod eval_log;
 pub mod figures;
 pub mod metrics;
 pub mod predict;

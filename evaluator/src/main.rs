@@ -16,7 +16,7 @@ use tennis_evaluator::watch::{WatchOptions, Watcher};
 use tennis_protocol::{
     exit_bad_input, init_logs, open_session_blocking, parse_skill, Shutdown, ZenohArgs,
 };
-use tennis_runlog::JsonLines;
+use tennis_runlog::{JsonLines, RunDirectory};
 use tennis_sim::{BestOf, RewardMode, Stream};
 
 #[derive(Parser)]
@@ -204,7 +204,8 @@ fn report(args: ReportArgs) -> anyhow::Result<()> {
     let evaluation =
         RunEvaluation::from_run_directory(&args.run_dir, &args.skills, args.matches, args.seed)
             .unwrap_or_else(|e| usage_error(e));
-    println!("{}", evaluation.write(&args.run_dir, args.map_skill)?.display());
+    let run = RunDirectory::new(&args.run_dir);
+    println!("{}", evaluation.write(&run, args.map_skill)?.display());
     Ok(())
 }
 
@@ -272,7 +273,7 @@ fn watch(args: WatchArgs) -> anyhow::Result<()> {
     let shutdown = Shutdown::on_signals()?;
     rayon::ThreadPoolBuilder::new().num_threads(args.threads.max(1)).build_global()?;
     let options = WatchOptions {
-        directory: args.runs_dir.join(&args.run_id),
+        directory: RunDirectory::of_run(&args.runs_dir, &args.run_id),
         run_id: args.run_id,
         skills: args.skills,
         matches: args.matches,

@@ -3,25 +3,16 @@
 //! inline and the configuration, self-contained (no network). `watch` rewrites both after every
 //! sweep; `tennis-evaluator report RUN_DIR` makes them for any run, local or distributed.
 
+use crate::eval_log::{read_eval_log, Snapshot};
 use crate::figures::{history_figure, sweep_figures, training_figure, Figure, TrainingRun};
 use crate::report::{action_usage_table, exact_table, outcome_table, regret_table};
-use crate::sweep::{sweep_baseline, Baseline, SkillResult, SweepConfig};
+use crate::sweep::{baselines, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
-use crate::watch::EvalRecord;
 use anyhow::Context;
-use serde::Deserialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use tennis_sim::{BestOf, RewardMode};
-
-/// One evaluated snapshot of the weights.
-#[derive(Clone, Debug)]
-pub struct Snapshot {
-    pub version: u64,
-    pub matches_trained: u64,
-    pub training_over: bool,
-    pub results: Vec<SkillResult>,
-}
+use tennis_dqn::checkpoint::{read_sidecar, Sidecar};
+use tennis_runlog::{CheckpointProgress, MatchRules, RunDirectory};
 
 /// Everything a run's reports show.
 #[derive(Clone, Debug)]
@@ -37,21 +28,6 @@ pub struct RunEvaluation {
     pub training: Option<TrainingRun>,
 }
 
-/// The baselines for the sweep `config` at `skills`.
-pub fn baselines(skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<SkillResult>> {
-    let mut rows = sweep_baseline(Baseline::Random, skills, config)?;
-    rows.extend(sweep_baseline(Baseline::Oracle, skills, config)?);
-    Ok(rows)
-}
-
-/// The rules of a run's matches, from its `config.json`.
-#[derive(Deserialize)]
-struct RunRules {
-    best_of: BestOf,
-    reward_mode: RewardMode,
-    fatigue: bool,
-}
-
 impl RunEvaluation {
     /// Reads a run directory. Its snapshots come from `eval.jsonl`; a run without one (a local
     /// run) has its newest checkpoint swept now, `matches` per skill at `skills`.
@@ -62,23 +38,20 @@ impl RunEvaluation {
         seed: u64,
     ) -> anyhow::Result<RunEvaluation> {
         anyhow::ensure!(directory.is_dir(), "{} is not a run directory", directory.display());
-        let run_id = directory
-            .file_name()
-            .map_or_else(|| directory.display().to_string(), |n| n.to_string_lossy().into_owned());
-        let training_config = std::fs::read_to_string(directory.join("config.json")).ok();
-        let train_log = directory.join("train.jsonl");
+        let run = RunDirectory::new(directory);
+        let training_config = std::fs::read_to_string(run.config()).ok();
+        let train_log = run.train_log();
         let training = if train_log.exists() { Some(TrainingRun::read(&train_log)?) } else { None };
-        let eval_log = directory.join("eval.jsonl");
-        let (config, history) = if eval_log.exists() {
-            let history = read_eval_log(&eval_log)?;
+        let (config, history) = if run.eval_log().exists() {
+            let history = read_eval_log(&run.eval_log())?;
             let config = history[0].results[0].config;
             (config, history)
         } else {
-            let rules: RunRules = training_config
+            let rules: MatchRules = training_config
                 .as_deref()
                 .context("the run has neither eval.jsonl nor config.json")
                 .and_then(|text| Ok(serde_json::from_str(text)?))
-                .with_context(|| format!("reading {}/config.json", directory.display()))?;
+                .with_context(|| format!("reading {}", run.config().display()))?;
             let config = SweepConfig {
                 matches,
                 seed,
@@ -86,17 +59,15 @@ impl RunEvaluation {
                 reward_mode: rules.reward_mode,
                 fatigue: rules.fatigue,
             };
-            let checkpoint = newest_checkpoint(&directory.join("checkpoints"))?;
+            let checkpoint = run
+                .latest_checkpoint()
+                .with_context(|| format!("no checkpoint in {}", run.checkpoints().display()))?;
             let trained = TrainedPolicy::load(&checkpoint)
                 .with_context(|| format!("loading {}", checkpoint.display()))?;
-            let sidecar: serde_json::Value = serde_json::from_str(
-                &std::fs::read_to_string(checkpoint.join("checkpoint.json")).unwrap_or_default(),
-            )
-            .unwrap_or_default();
-            let count = |key: &str| sidecar.pointer(key).and_then(serde_json::Value::as_u64);
+            let progress: Sidecar<CheckpointProgress> = read_sidecar(&checkpoint)?;
             let snapshot = Snapshot {
-                version: count("/updates").unwrap_or(0),
-                matches_trained: count("/matches").unwrap_or(0),
+                version: progress.record.updates,
+                matches_trained: progress.record.matches,
                 training_over: true,
                 results: trained.sweep(skills, &config)?,
             };
@@ -105,7 +76,7 @@ impl RunEvaluation {
         let skills: Vec<f64> = history[0].results.iter().map(|r| r.skill).collect();
         Ok(RunEvaluation {
             baselines: baselines(&skills, &config)?,
-            run_id,
+            run_id: run.name(),
             config,
             history,
             training_config,
@@ -230,10 +201,11 @@ impl RunEvaluation {
         )
     }
 
-    /// Writes `eval-report.md` and `report.html` into `directory`; returns the page's path.
-    pub fn write(&self, directory: &Path, map_skill: f64) -> anyhow::Result<PathBuf> {
-        std::fs::write(directory.join("eval-report.md"), self.markdown())?;
-        let page = directory.join("report.html");
+    /// Writes `eval-report.md` and `report.html` into the run's directory; returns the page's
+    /// path.
+    pub fn write(&self, run: &RunDirectory, map_skill: f64) -> anyhow::Result<PathBuf> {
+        std::fs::write(run.eval_report(), self.markdown())?;
+        let page = run.report_page();
         std::fs::write(&page, self.html(&self.figures(map_skill)?))
             .with_context(|| format!("writing {}", page.display()))?;
         Ok(page)
@@ -255,38 +227,4 @@ fn strip_xml_declaration(svg: &str) -> &str {
         Some(rest) => rest.find("?>").map_or(svg, |end| rest[end + 2..].trim_start()),
         None => svg,
     }
-}
-
-/// The watcher's log as snapshots, in the order they were swept.
-pub fn read_eval_log(path: &Path) -> anyhow::Result<Vec<Snapshot>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut history: Vec<Snapshot> = Vec::new();
-    for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
-        let record: EvalRecord = serde_json::from_str(line)
-            .with_context(|| format!("{} line {}", path.display(), i + 1))?;
-        match history.last_mut() {
-            Some(last) if last.version == record.version => last.results.push(record.result),
-            _ => history.push(Snapshot {
-                version: record.version,
-                matches_trained: record.matches_trained,
-                training_over: record.training_over,
-                results: vec![record.result],
-            }),
-        }
-    }
-    anyhow::ensure!(!history.is_empty(), "{} holds no evaluations", path.display());
-    Ok(history)
-}
-
-/// The checkpoint directory with the most matches under `checkpoints`.
-pub fn newest_checkpoint(checkpoints: &Path) -> anyhow::Result<PathBuf> {
-    let mut found: Vec<PathBuf> = std::fs::read_dir(checkpoints)
-        .with_context(|| format!("reading {}", checkpoints.display()))?
-        .filter_map(Result::ok)
-        .map(|entry| entry.path())
-        .filter(|path| path.is_dir())
-        .collect();
-    found.sort();
-    found.pop().with_context(|| format!("no checkpoint in {}", checkpoints.display()))
 }

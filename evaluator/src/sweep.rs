@@ -85,17 +85,7 @@ pub struct SkillResult {
 /// Reads sweep results written as JSON lines (`sweep --json`, or `eval.jsonl`, whose lines carry
 /// a result and more).
 pub fn read_sweep(path: &std::path::Path) -> anyhow::Result<Vec<SkillResult>> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| anyhow::anyhow!("reading {}: {e}", path.display()))?;
-    let results: Vec<SkillResult> = text
-        .lines()
-        .enumerate()
-        .filter(|(_, line)| !line.trim().is_empty())
-        .map(|(i, line)| {
-            serde_json::from_str(line)
-                .map_err(|e| anyhow::anyhow!("{} line {}: {e}", path.display(), i + 1))
-        })
-        .collect::<anyhow::Result<_>>()?;
+    let results: Vec<SkillResult> = tennis_runlog::read_json_lines(path)?;
     anyhow::ensure!(!results.is_empty(), "{} holds no sweep results", path.display());
     Ok(results)
 }
@@ -187,6 +177,14 @@ pub fn sweep_policy<M: MatchPlayer>(
     }
     progress.finish_and_clear();
     Ok(results)
+}
+
+/// The random policy and the optimum under the sweep `config` at `skills`: what every agent is
+/// shown beside.
+pub fn baselines(skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<SkillResult>> {
+    let mut rows = sweep_baseline(Baseline::Random, skills, config)?;
+    rows.extend(sweep_baseline(Baseline::Oracle, skills, config)?);
+    Ok(rows)
 }
 
 /// Runs a baseline over every skill, with its exact values beside.

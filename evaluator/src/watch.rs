@@ -5,18 +5,18 @@
 //! per sweep, and after every sweep `eval-report.md` and `report.html` (`run_report`): the newest
 //! snapshot beside the random baseline and the exact optimum, the figures, the history.
 
+use crate::eval_log::{EvalRecord, Snapshot};
 use crate::figures::TrainingRun;
 use crate::report::outcome_table;
-use crate::run_report::{baselines, RunEvaluation, Snapshot};
-use crate::sweep::{SkillResult, SweepConfig};
+use crate::run_report::RunEvaluation;
+use crate::sweep::{baselines, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
-use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use tennis_actor::{network_from_snapshot, WeightClient};
 use tennis_protocol::{Shutdown, WeightSnapshot};
-use tennis_runlog::{EventWriter, JsonLines};
+use tennis_runlog::{EventWriter, JsonLines, RunDirectory};
 use tennis_sim::{DecisionKind, Phase};
 use zenoh::Session;
 
@@ -30,7 +30,7 @@ const REPORT_MAP_SKILL: f64 = 0.9;
 pub struct WatchOptions {
     pub run_id: String,
     /// The run's directory, `runs/<run-id>`.
-    pub directory: PathBuf,
+    pub directory: RunDirectory,
     pub skills: Vec<f64>,
     pub matches: u64,
     pub seed: u64,
@@ -38,17 +38,6 @@ pub struct WatchOptions {
     pub every_updates: u64,
     /// ...or this long after the last sweep, if a newer snapshot has arrived.
     pub every: Duration,
-}
-
-/// One line of `eval.jsonl`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct EvalRecord {
-    pub version: u64,
-    pub matches_trained: u64,
-    pub training_over: bool,
-    pub wall_seconds: f64,
-    #[serde(flatten)]
-    pub result: SkillResult,
 }
 
 pub struct Watcher<'a> {
@@ -71,11 +60,11 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
 impl<'a> Watcher<'a> {
     pub fn new(session: &'a Session, options: WatchOptions) -> anyhow::Result<Watcher<'a>> {
         anyhow::ensure!(!options.skills.is_empty(), "no skills to sweep");
-        std::fs::create_dir_all(&options.directory)
-            .with_context(|| format!("creating {}", options.directory.display()))?;
-        let log = JsonLines::append(&options.directory.join("eval.jsonl"))?;
-        let events =
-            EventWriter::create(&options.directory.join("eval-tensorboard"), "tennis-evaluator")?;
+        let directory = &options.directory;
+        std::fs::create_dir_all(directory.root())
+            .with_context(|| format!("creating {}", directory.root().display()))?;
+        let log = JsonLines::append(&directory.eval_log())?;
+        let events = EventWriter::create(&directory.eval_tensorboard(), "tennis-evaluator")?;
         Ok(Watcher {
             session,
             options,
@@ -148,15 +137,14 @@ impl<'a> Watcher<'a> {
             self.baselines = Some(baselines(&self.options.skills, config)?);
         }
         let directory = &self.options.directory;
-        let train_log = directory.join("train.jsonl");
         // The learner may be writing its log on another machine, or not yet.
-        let training = TrainingRun::read(&train_log).ok();
+        let training = TrainingRun::read(&directory.train_log()).ok();
         let evaluation = RunEvaluation {
             run_id: self.options.run_id.clone(),
             config: *config,
             history: self.history.clone(),
             baselines: self.baselines.clone().unwrap_or_default(),
-            training_config: std::fs::read_to_string(directory.join("config.json")).ok(),
+            training_config: std::fs::read_to_string(directory.config()).ok(),
             training,
         };
         evaluation.write(directory, REPORT_MAP_SKILL)

@@ -7,7 +7,7 @@
 use crate::config::{TargetSync, TrainConfig};
 use crate::n_step::NStep;
 use crate::replay::ReplayBuffer;
-use crate::run_files::{MatchRecord, RunFiles};
+use crate::run_files::RunFiles;
 use anyhow::Context;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -18,6 +18,7 @@ use tch::Tensor;
 use tennis_dqn::checkpoint::{self, CheckpointContents};
 use tennis_dqn::{Compute, HostBatch, Trainer};
 use tennis_protocol::TransitionBatch;
+use tennis_runlog::{MatchRecord, RunDirectory};
 use tennis_sim::{MatchStats, Stream};
 
 const WIN_RATE_WINDOW: usize = 100;
@@ -125,7 +126,7 @@ impl Learner {
         checkpoint_every: u64,
         compute: Compute,
     ) -> anyhow::Result<Learner> {
-        let checkpoint = RunFiles::latest_checkpoint(directory).ok_or_else(|| {
+        let checkpoint = RunDirectory::new(directory).latest_checkpoint().ok_or_else(|| {
             anyhow::anyhow!("--resume: no checkpoint under {}", directory.display())
         })?;
         let sidecar: checkpoint::Sidecar<Progress> = checkpoint::read_sidecar(&checkpoint)?;

@@ -18,7 +18,7 @@ pub use learning::{Learner, MatchEnd, Progress};
 pub use local::LocalRun;
 pub use rate_limiter::RateLimiter;
 pub use replay::{Horizon, ReplayBuffer};
-pub use run_files::{MatchRecord, RunFiles};
+pub use run_files::RunFiles;
 pub use schedule::{Curriculum, EpsilonSchedule};
 pub use service::{LearnerService, ServiceOptions, ServiceReport};
 pub use snapshot::weight_snapshot;

@@ -10,12 +10,12 @@
 //! the uninterrupted one.
 
 use crate::learning::{Learner, MatchEnd};
-use crate::run_files::MatchRecord;
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use tennis_actor::{Lockstep, PlaySchedule};
 use tennis_protocol::TransitionBatch;
+use tennis_runlog::MatchRecord;
 use tennis_sim::Stream;
 
 const ACTOR_ID: &str = "local";

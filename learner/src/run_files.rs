@@ -1,49 +1,25 @@
-//! A training run's files under `runs/<run-id>/`: `config.json`, `train.jsonl` (one line per
-//! match), TensorBoard event files under `tensorboard/`, and checkpoints under `checkpoints/`.
+//! What the learner writes into its run directory (`tennis_runlog::RunDirectory` names every
+//! file): `config.json`, a `train.jsonl` line and TensorBoard scalars per match; checkpoints are
+//! the learner's own (`learning`).
 
 use crate::config::TrainConfig;
 use anyhow::Context;
-use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use tennis_runlog::{EventWriter, JsonLines};
-
-/// One line of `train.jsonl`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct MatchRecord {
-    pub r#match: u64,
-    pub skill: f64,
-    #[serde(rename = "return")]
-    pub episode_return: f64,
-    pub steps: u32,
-    pub won: bool,
-    pub truncated: bool,
-    pub epsilon: f64,
-    /// Mean TD loss over the match's updates (none before training starts).
-    pub mean_loss: Option<f64>,
-    pub updates: u64,
-    pub global_steps: u64,
-    pub win_rate_100: f64,
-    /// Wall-clock fields: they differ from run to run.
-    pub steps_per_second: f64,
-    pub wall_seconds: f64,
-}
+use tennis_runlog::{EventWriter, JsonLines, MatchRecord, RunDirectory};
 
 pub struct RunFiles {
-    directory: PathBuf,
+    directory: RunDirectory,
     train_log: JsonLines,
     events: EventWriter,
 }
 
-const CHECKPOINTS: &str = "checkpoints";
-const TRAIN_LOG: &str = "train.jsonl";
-
 impl RunFiles {
     /// A new run's directory, which must not hold a run yet; writes `config.json`.
     pub fn create(directory: &Path, config: &TrainConfig) -> anyhow::Result<RunFiles> {
-        let log_path = directory.join(TRAIN_LOG);
-        if log_path.exists() {
+        let run = RunDirectory::new(directory);
+        if run.train_log().exists() {
             anyhow::bail!(
                 "{} already holds a run: choose another --run-id or pass --resume",
                 directory.display()
@@ -51,14 +27,15 @@ impl RunFiles {
         }
         std::fs::create_dir_all(directory)
             .with_context(|| format!("creating {}", directory.display()))?;
-        std::fs::write(directory.join("config.json"), serde_json::to_vec_pretty(config)?)?;
-        RunFiles::open(directory)
+        std::fs::write(run.config(), serde_json::to_vec_pretty(config)?)?;
+        RunFiles::open(run)
     }
 
     /// A resumed run's directory: its training log keeps its first `matches_done` lines and
     /// drops any later ones (played after the checkpoint it resumes from).
     pub fn reopen(directory: &Path, matches_done: u64) -> anyhow::Result<RunFiles> {
-        let log_path = directory.join(TRAIN_LOG);
+        let run = RunDirectory::new(directory);
+        let log_path = run.train_log();
         let kept: Vec<String> = match File::open(&log_path) {
             Ok(file) => BufReader::new(file)
                 .lines()
@@ -71,31 +48,21 @@ impl RunFiles {
             text.push('\n');
         }
         std::fs::write(&log_path, text)?;
-        RunFiles::open(directory)
+        RunFiles::open(run)
     }
 
-    fn open(directory: &Path) -> anyhow::Result<RunFiles> {
-        let train_log = JsonLines::append(&directory.join(TRAIN_LOG))?;
-        let events = EventWriter::create(&directory.join("tensorboard"), "tennis-learner")?;
-        Ok(RunFiles { directory: directory.to_path_buf(), train_log, events })
+    fn open(directory: RunDirectory) -> anyhow::Result<RunFiles> {
+        let train_log = JsonLines::append(&directory.train_log())?;
+        let events = EventWriter::create(&directory.tensorboard(), "tennis-learner")?;
+        Ok(RunFiles { directory, train_log, events })
     }
 
     pub fn directory(&self) -> &Path {
-        &self.directory
+        self.directory.root()
     }
 
     pub fn checkpoint_directory(&self, matches: u64) -> PathBuf {
-        self.directory.join(CHECKPOINTS).join(format!("match-{matches:05}"))
-    }
-
-    /// The checkpoint with the most matches, if any.
-    pub fn latest_checkpoint(directory: &Path) -> Option<PathBuf> {
-        let entries = std::fs::read_dir(directory.join(CHECKPOINTS)).ok()?;
-        entries
-            .filter_map(Result::ok)
-            .filter(|e| e.file_name().to_string_lossy().starts_with("match-"))
-            .map(|e| e.path())
-            .max()
+        self.directory.checkpoint(matches)
     }
 
     pub fn record_match(&mut self, record: &MatchRecord) -> anyhow::Result<()> {

@@ -3,7 +3,8 @@
 
 use std::path::{Path, PathBuf};
 use tennis_dqn::{Compute, UpdateRoute};
-use tennis_learner::{Curriculum, Learner, LocalRun, MatchRecord, RunFiles, TrainConfig};
+use tennis_learner::{Curriculum, Learner, LocalRun, TrainConfig};
+use tennis_runlog::{read_json_lines, MatchRecord, RunDirectory};
 
 const CHECKPOINT_EVERY: u64 = 3;
 
@@ -33,11 +34,7 @@ fn run_on(directory: &Path, config: TrainConfig, compute: Compute) -> Vec<MatchR
 }
 
 fn read_log(directory: &Path) -> Vec<MatchRecord> {
-    std::fs::read_to_string(directory.join("train.jsonl"))
-        .unwrap()
-        .lines()
-        .map(|line| serde_json::from_str(line).unwrap())
-        .collect()
+    read_json_lines(&RunDirectory::new(directory).train_log()).unwrap()
 }
 
 /// The record without its wall-clock fields.
@@ -108,9 +105,10 @@ fn a_resumed_run_continues_exactly() {
     let whole = run(&root.join("whole"), small(9));
     let split = root.join("split");
     run(&split, small(4)); // checkpoints at 3 and 4; the 4th match will be replayed from match 3
-    let checkpoint = split.join("checkpoints").join("match-00003");
-    std::fs::remove_dir_all(split.join("checkpoints").join("match-00004")).unwrap();
-    assert_eq!(RunFiles::latest_checkpoint(&split), Some(checkpoint.clone()));
+    let run_directory = RunDirectory::new(&split);
+    let checkpoint = run_directory.checkpoint(3);
+    std::fs::remove_dir_all(run_directory.checkpoint(4)).unwrap();
+    assert_eq!(run_directory.latest_checkpoint(), Some(checkpoint.clone()));
     let learner =
         Learner::resume(&split, "test", small(9), CHECKPOINT_EVERY, Default::default()).unwrap();
     assert_eq!(learner.matches(), 3);
@@ -126,7 +124,7 @@ fn a_resumed_run_continues_exactly() {
 fn a_checkpoint_from_other_settings_is_refused() {
     let root = scratch("mismatch");
     run(&root, small(3));
-    let checkpoint = RunFiles::latest_checkpoint(&root).unwrap();
+    let checkpoint = RunDirectory::new(&root).latest_checkpoint().unwrap();
     assert!(checkpoint.ends_with("match-00003"));
     let other = TrainConfig { updates_per_transition: 0.5, ..small(6) };
     let message = Learner::resume(&root, "test", other, CHECKPOINT_EVERY, Default::default())

@@ -1,0 +1,45 @@
+//! `eval.jsonl`, the evaluator's log of a run: one `EvalRecord` per snapshot and skill, written by
+//! `watch` and read back as the history of snapshots by the reports.
+
+use crate::sweep::SkillResult;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use tennis_runlog::read_json_lines;
+
+/// One line of `eval.jsonl`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EvalRecord {
+    pub version: u64,
+    pub matches_trained: u64,
+    pub training_over: bool,
+    pub wall_seconds: f64,
+    #[serde(flatten)]
+    pub result: SkillResult,
+}
+
+/// One evaluated snapshot of the weights.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    pub version: u64,
+    pub matches_trained: u64,
+    pub training_over: bool,
+    pub results: Vec<SkillResult>,
+}
+
+/// The watcher's log as snapshots, in the order they were swept.
+pub fn read_eval_log(path: &Path) -> anyhow::Result<Vec<Snapshot>> {
+    let mut history: Vec<Snapshot> = Vec::new();
+    for record in read_json_lines::<EvalRecord>(path)? {
+        match history.last_mut() {
+            Some(last) if last.version == record.version => last.results.push(record.result),
+            _ => history.push(Snapshot {
+                version: record.version,
+                matches_trained: record.matches_trained,
+                training_over: record.training_over,
+                results: vec![record.result],
+            }),
+        }
+    }
+    anyhow::ensure!(!history.is_empty(), "{} holds no evaluations", path.display());
+    Ok(history)
+}
