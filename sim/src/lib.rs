@@ -5,6 +5,8 @@
 //! shot until `Match::is_over()`. Nothing here depends on tch, zenoh or tokio.
 
 pub mod action;
+pub mod config;
+pub mod court;
 pub mod decisions;
 pub mod observation;
 pub mod oracle;

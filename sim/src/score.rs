@@ -4,6 +4,13 @@
 use crate::rules::{GAME_POINTS, PRESSURE_POINTS, SET_GAMES, TIEBREAK_POINTS, WIN_MARGIN};
 use serde::{Deserialize, Serialize};
 
+/// Whether the point after `points_played` points of a game or tiebreak is served by the other
+/// player than the one who served its first point: in a tiebreak the serve passes after the first
+/// point and then every two; in a game never.
+pub(crate) fn serve_passed_on(tiebreak: bool, points_played: u16) -> bool {
+    tiebreak && points_played.div_ceil(2) % 2 == 1
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Player {
@@ -151,7 +158,7 @@ impl Score {
     /// The server of the next point. In a tiebreak the player due to serve serves point 1, then
     /// service alternates every two points.
     pub fn server(&self) -> Player {
-        if self.tiebreak && self.points_played().div_ceil(2) % 2 == 1 {
+        if serve_passed_on(self.tiebreak, self.points_played()) {
             self.game_server.other()
         } else {
             self.game_server

@@ -3,8 +3,9 @@
 //! before a `Match` is placed in it (`Match::at`).
 
 use crate::rules::{GAME_POINTS, MAX_FATIGUE, SET_GAMES, TIEBREAK_POINTS, WIN_MARGIN};
-use crate::score::{BestOf, Player};
-use crate::tennis_match::{BallDepth, ConfigError};
+use crate::score::{serve_passed_on, BestOf, Player};
+use crate::config::ConfigError;
+use crate::court::BallDepth;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -101,7 +102,7 @@ impl Situation {
     pub(crate) fn game_server(&self) -> Player {
         let point_server = if self.agent_serving { Player::Agent } else { Player::Opponent };
         let played = self.points[0] + self.points[1];
-        if self.in_tiebreak() && played.div_ceil(2) % 2 == 1 {
+        if serve_passed_on(self.in_tiebreak(), played) {
             point_server.other()
         } else {
             point_server

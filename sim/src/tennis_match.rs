@@ -4,64 +4,17 @@
 use crate::action::{Action, Phase, ACTION_COUNT};
 use crate::decisions::{DecisionState, DecisionTally};
 use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
-use crate::reward::{step_reward, RewardMode, ShotResult};
+use crate::reward::{step_reward, ShotResult};
 use crate::rules::*;
-use crate::score::{BestOf, Player, PointEffect, Score};
+use crate::score::{Player, PointEffect, Score};
 use crate::shot::{opponent_factors, shot_odds_with_opponent, ShotContext, ShotOdds};
 use crate::situation::{Situation, SituationError};
 use crate::stats::MatchStats;
+pub use crate::config::{ConfigError, MatchConfig};
+pub use crate::court::{BallDepth, Position};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use serde::{Deserialize, Serialize};
 use thiserror::Error;
-
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct MatchConfig {
-    /// Opponent skill in [0, 1].
-    pub skill: f64,
-    pub best_of: BestOf,
-    pub reward_mode: RewardMode,
-    /// Fatigue dynamics on (the paper's model) or off (both fatigues stay 0; exactly solvable).
-    pub fatigue: bool,
-    /// The match is truncated after this many agent shots.
-    pub max_steps: u32,
-}
-
-impl MatchConfig {
-    /// A training episode: truncated after 750 steps.
-    pub fn training(skill: f64) -> MatchConfig {
-        MatchConfig {
-            skill,
-            best_of: BestOf::Three,
-            reward_mode: RewardMode::Paper,
-            fatigue: true,
-            max_steps: TRAINING_MAX_STEPS,
-        }
-    }
-
-    /// An evaluation match: played to the end, with only a safety cap.
-    pub fn evaluation(skill: f64) -> MatchConfig {
-        MatchConfig { max_steps: EVALUATION_SAFETY_CAP_STEPS, ..MatchConfig::training(skill) }
-    }
-
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(0.0..=1.0).contains(&self.skill) {
-            return Err(ConfigError::SkillOutOfRange(self.skill));
-        }
-        if self.max_steps == 0 {
-            return Err(ConfigError::ZeroStepLimit);
-        }
-        Ok(())
-    }
-}
-
-#[derive(Debug, Error, PartialEq)]
-pub enum ConfigError {
-    #[error("opponent skill {0} is outside [0, 1]")]
-    SkillOutOfRange(f64),
-    #[error("the step limit must be at least 1")]
-    ZeroStepLimit,
-}
 
 #[derive(Debug, Error, PartialEq, Eq)]
 pub enum StepError {
@@ -69,24 +22,6 @@ pub enum StepError {
     InvalidAction { action: Action, phase: Phase, valid: &'static [Action] },
     #[error("the match is over")]
     MatchOver,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[repr(u8)]
-pub enum Position {
-    Baseline = 0,
-    Midcourt = 1,
-    Net = 2,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-#[repr(u8)]
-pub enum BallDepth {
-    Short = 0,
-    Neutral = 1,
-    Deep = 2,
 }
 
 /// What one step did.

@@ -1,0 +1,56 @@
+//! What a match is played under: the opponent's skill, the format, the reward, fatigue and the
+//! step limit.
+
+use crate::reward::RewardMode;
+use crate::rules::{EVALUATION_SAFETY_CAP_STEPS, TRAINING_MAX_STEPS};
+use crate::score::BestOf;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MatchConfig {
+    /// Opponent skill in [0, 1].
+    pub skill: f64,
+    pub best_of: BestOf,
+    pub reward_mode: RewardMode,
+    /// Fatigue dynamics on (the paper's model) or off (both fatigues stay 0; exactly solvable).
+    pub fatigue: bool,
+    /// The match is truncated after this many agent shots.
+    pub max_steps: u32,
+}
+
+impl MatchConfig {
+    /// A training episode: truncated after 750 steps.
+    pub fn training(skill: f64) -> MatchConfig {
+        MatchConfig {
+            skill,
+            best_of: BestOf::Three,
+            reward_mode: RewardMode::Paper,
+            fatigue: true,
+            max_steps: TRAINING_MAX_STEPS,
+        }
+    }
+
+    /// An evaluation match: played to the end, with only a safety cap.
+    pub fn evaluation(skill: f64) -> MatchConfig {
+        MatchConfig { max_steps: EVALUATION_SAFETY_CAP_STEPS, ..MatchConfig::training(skill) }
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(0.0..=1.0).contains(&self.skill) {
+            return Err(ConfigError::SkillOutOfRange(self.skill));
+        }
+        if self.max_steps == 0 {
+            return Err(ConfigError::ZeroStepLimit);
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Error, PartialEq)]
+pub enum ConfigError {
+    #[error("opponent skill {0} is outside [0, 1]")]
+    SkillOutOfRange(f64),
+    #[error("the step limit must be at least 1")]
+    ZeroStepLimit,
+}
