@@ -3,17 +3,18 @@
 use clap::Parser;
 use std::time::Duration;
 use tennis_actor::{ActorOptions, ActorService};
-use tennis_protocol::{exit_bad_input, init_logs, open_session_blocking, Shutdown, ZenohArgs};
+use tennis_process::{exit_bad_input, init_logs, Shutdown};
 use tennis_sim::derive_seed;
+use tennis_transport::{open_session_blocking, ZenohArgs};
 
 #[derive(Parser)]
 #[command(name = "tennis-actor", about = "Play matches for a tennis-rl learner over Zenoh")]
 struct Cli {
     /// The run to join (the learner's --run-id).
-    #[arg(long, value_parser = tennis_protocol::parse_id)]
+    #[arg(long, value_parser = tennis_process::parse_id)]
     run_id: String,
     /// This actor's name, unique within the run (default: actor-<pid>).
-    #[arg(long, value_parser = tennis_protocol::parse_id)]
+    #[arg(long, value_parser = tennis_process::parse_id)]
     actor_id: Option<String>,
     /// Mixed with the actor id, so actors with the same seed play different matches.
     #[arg(long, default_value_t = 0)]
@@ -28,7 +29,7 @@ struct Cli {
     #[arg(long, default_value_t = 100)]
     flush_ms: u64,
     /// Play at this opponent skill instead of the learner's curriculum.
-    #[arg(long, value_parser = tennis_protocol::parse_skill)]
+    #[arg(long, value_parser = tennis_process::parse_skill)]
     skill: Option<f64>,
     /// Seconds between status lines.
     #[arg(long, default_value_t = 10.0)]

@@ -13,13 +13,16 @@
 
 use crate::lockstep::{FinishedMatch, Lockstep, PlaySchedule};
 use crate::outbox::Outbox;
-use crate::weights::{network_from_snapshot, WeightClient};
 use std::time::{Duration, Instant};
+use tennis_dqn::network_from_snapshot;
 use tennis_dqn::QNetwork;
+use tennis_process::Shutdown;
 use tennis_protocol::{
-    encode, receive, transport_error, FlowControl, Header, Keys, MatchSummary, Message, Rejection,
-    Shutdown, TransitionBatch, WeightSnapshot, DEFAULT_WINDOW_BATCHES, FLOW_LEASE,
+    encode, receive, FlowControl, Header, Keys, MatchSummary, Message, Rejection, TransitionBatch,
+    WeightSnapshot, DEFAULT_WINDOW_BATCHES, FLOW_LEASE,
 };
+use tennis_transport::transport_error;
+use tennis_transport::WeightClient;
 use zenoh::handlers::RingChannel;
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};

@@ -1,5 +1,5 @@
 //! tennis-dqn: the paper's Q-networks on libtorch (tch), action selection over the phase's valid
-//! actions, the DDQN update and its ablations, and checkpoint files. No Zenoh.
+//! actions, the DDQN update and its ablations, weight snapshots and checkpoint files. No Zenoh.
 //!
 //! A guided tour, leaves first:
 //! - `host`: the CPU's view of tensor buffers (slices, host floats, the subnormal flush);
@@ -10,6 +10,7 @@
 //! - `adam`: Adam and the gradient-norm clip, on tensors and on host buffers;
 //! - `host_update`: the fast CPU route, the one hand-written backward pass;
 //! - `update`: `Trainer`, the update itself, by autograd (any device) or the host route;
+//! - `snapshot`: a network as a weight snapshot carries it, and back;
 //! - `checkpoint`: checkpoint directories.
 
 pub mod adam;
@@ -20,6 +21,7 @@ mod host;
 mod host_update;
 pub mod network;
 pub mod select;
+pub mod snapshot;
 pub mod update;
 
 pub use batch::{Batch, HostBatch};
@@ -27,4 +29,5 @@ pub use config::{Algorithm, NextActions, UpdateConfig};
 pub use host::{flush_denormals_on_this_thread, host_floats};
 pub use network::{Architecture, QNetwork};
 pub use select::{epsilon_greedy_rows, greedy_action, play_greedy_lockstep, ActionMask};
+pub use snapshot::{named_tensors, network_from_snapshot};
 pub use update::{Compute, Trainer, UpdateRoute, UpdateStats};

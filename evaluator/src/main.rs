@@ -13,11 +13,10 @@ use tennis_evaluator::run_report::RunEvaluation;
 use tennis_evaluator::sweep::{read_sweep, sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
-use tennis_protocol::{
-    exit_bad_input, init_logs, open_session_blocking, parse_skill, Shutdown, ZenohArgs,
-};
+use tennis_process::{exit_bad_input, init_logs, parse_skill, Shutdown};
 use tennis_runlog::{JsonLines, RunDirectory};
 use tennis_sim::{BestOf, RewardMode, Stream};
+use tennis_transport::{open_session_blocking, ZenohArgs};
 
 #[derive(Parser)]
 #[command(name = "tennis-evaluator", about = "Evaluate tennis policies over opponent skills")]
@@ -94,7 +93,7 @@ struct DemoArgs {
 #[derive(clap::Args)]
 struct WatchArgs {
     /// The run to follow (the learner's --run-id).
-    #[arg(long, value_parser = tennis_protocol::parse_id)]
+    #[arg(long, value_parser = tennis_process::parse_id)]
     run_id: String,
     /// Logs and the report go to <runs-dir>/<run-id>/.
     #[arg(long, default_value = "runs")]

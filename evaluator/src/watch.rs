@@ -14,10 +14,12 @@ use crate::trained::TrainedPolicy;
 use anyhow::Context;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use tennis_actor::{network_from_snapshot, WeightClient};
-use tennis_protocol::{Shutdown, WeightSnapshot};
+use tennis_dqn::network_from_snapshot;
+use tennis_process::Shutdown;
+use tennis_protocol::WeightSnapshot;
 use tennis_runlog::{EventWriter, JsonLines, RunDirectory};
 use tennis_sim::{DecisionKind, Phase};
+use tennis_transport::WeightClient;
 use zenoh::Session;
 
 /// An idle evaluator asks for the newest weights this often (in case a publication was missed).

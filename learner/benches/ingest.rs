@@ -7,6 +7,7 @@ use std::net::TcpListener;
 use std::time::{Duration, Instant};
 use tennis_learner::{Learner, TrainConfig};
 use tennis_protocol::*;
+use tennis_transport::{open_session_blocking, ZenohArgs};
 use zenoh::qos::CongestionControl;
 use zenoh::Wait;
 

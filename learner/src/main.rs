@@ -9,11 +9,10 @@ use tennis_learner::{
     Curriculum, Horizon, Learner, LearnerService, LocalRun, Preset, ServiceOptions, TargetSync,
     TrainConfig,
 };
-use tennis_protocol::{
-    exit_bad_input, init_logs, open_session_blocking, Keys, Shutdown, ZenohArgs,
-    DEFAULT_WINDOW_BATCHES,
-};
+use tennis_process::{exit_bad_input, init_logs, Shutdown};
+use tennis_protocol::{Keys, DEFAULT_WINDOW_BATCHES};
 use tennis_sim::RewardMode;
+use tennis_transport::{open_session_blocking, ZenohArgs};
 
 #[derive(Parser)]
 #[command(
@@ -38,7 +37,7 @@ enum Command {
 #[derive(clap::Args)]
 struct TrainArgs {
     /// Run directory name under --runs-dir (default: derived from the preset and seed).
-    #[arg(long, value_parser = tennis_protocol::parse_id)]
+    #[arg(long, value_parser = tennis_process::parse_id)]
     run_id: Option<String>,
     #[arg(long, default_value = "runs")]
     runs_dir: PathBuf,

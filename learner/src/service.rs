@@ -16,11 +16,12 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+use tennis_process::Shutdown;
 use tennis_protocol::{
-    encode, receive, transport_error, Admission, FlowControl, Header, Keys, LearnerStatus, Message,
-    Shutdown, FLOW_HEARTBEAT,
+    encode, receive, Admission, FlowControl, Header, Keys, LearnerStatus, Message, FLOW_HEARTBEAT,
 };
 use tennis_sim::Stream;
+use tennis_transport::transport_error;
 use zenoh::bytes::ZBytes;
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};

@@ -1,22 +1,13 @@
-//! Weight snapshots on the learner's side: its online network and schedule position as a
-//! protocol message (the actor's `weights` module reads them back).
+//! Weight snapshots on the learner's side: its online network (`tennis_dqn::snapshot`) and
+//! schedule position as a protocol message.
 
 use crate::learning::Learner;
-use tennis_dqn::host_floats;
-use tennis_protocol::{FloatBlock, Header, NamedTensor, WeightSnapshot};
+use tennis_dqn::named_tensors;
+use tennis_protocol::{Header, WeightSnapshot};
 
 /// The learner's current weights, every tensor by its PyTorch name with its shape.
 pub fn weight_snapshot(learner: &Learner, run_id: &str, training_over: bool) -> WeightSnapshot {
     let online = learner.trainer().online();
-    let tensors = online
-        .named_parameters()
-        .into_iter()
-        .map(|(name, view)| NamedTensor {
-            name: name.to_string(),
-            shape: view.size().iter().map(|&d| d as u32).collect(),
-            values: FloatBlock(host_floats(&view)),
-        })
-        .collect();
     WeightSnapshot {
         header: Header::new(run_id),
         version: learner.updates(),
@@ -25,7 +16,7 @@ pub fn weight_snapshot(learner: &Learner, run_id: &str, training_over: bool) -> 
         epsilon: learner.epsilon(),
         training_over,
         architecture: online.architecture().name().to_string(),
-        tensors,
+        tensors: named_tensors(online),
     }
 }
 
@@ -33,7 +24,7 @@ pub fn weight_snapshot(learner: &Learner, run_id: &str, training_over: bool) -> 
 mod tests {
     use super::*;
     use crate::TrainConfig;
-    use tennis_actor::network_from_snapshot;
+    use tennis_dqn::network_from_snapshot;
     use tennis_protocol::{decode, encode, validate, Message};
 
     #[test]

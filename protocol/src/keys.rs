@@ -17,24 +17,6 @@ pub fn valid_id(id: &str) -> bool {
         && id.bytes().all(|b| b.is_ascii_alphanumeric() || b"_-.".contains(&b))
 }
 
-/// The command-line parser of every opponent skill: a number in [0, 1].
-pub fn parse_skill(text: &str) -> Result<f64, String> {
-    match text.parse::<f64>() {
-        Ok(skill) if (0.0..=1.0).contains(&skill) => Ok(skill),
-        _ => Err(format!("{text:?} is not an opponent skill: use a number in [0, 1]")),
-    }
-}
-
-/// The command-line parser of every `--run-id` and `--actor-id`: a bad id is refused by the
-/// argument parser (one line, exit 2) before anything is opened or written.
-pub fn parse_id(id: &str) -> Result<String, InvalidId> {
-    if valid_id(id) {
-        Ok(id.to_string())
-    } else {
-        Err(InvalidId(id.to_string()))
-    }
-}
-
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Keys {
     prefix: String,
@@ -107,9 +89,9 @@ mod tests {
         }
         // Nor anything that leads out of the runs directory or hides in it.
         for bad in [".", "..", "../x", ".hidden"] {
-            assert!(parse_id(bad).is_err() && Keys::new(bad).is_err(), "{bad:?}");
+            assert!(!valid_id(bad) && Keys::new(bad).is_err(), "{bad:?}");
         }
-        assert_eq!(parse_id("seed.1"), Ok("seed.1".to_string()));
+        assert!(valid_id("seed.1"));
         let keys = Keys::new("run").unwrap();
         assert!(keys.transitions("actor/1").is_err());
         assert!(Keys::new("a.b_c-9").is_ok());

@@ -1,23 +1,22 @@
-//! tennis-protocol: every message the actors, the learner and the evaluator exchange, encoded as
-//! MessagePack with float arrays as compact byte blocks; validation of everything received; the
-//! key expressions, namespaced by run; and the Zenoh session every process opens from the same
-//! options, and the shutdown signal they all obey. Nothing here depends on tch.
+//! tennis-protocol: the wire format. Every message the actors, the learner and the evaluator
+//! exchange, encoded as MessagePack with float arrays as compact byte blocks; validation of
+//! everything received; the key expressions, namespaced by run. Nothing here depends on tch or
+//! Zenoh (the session is `tennis-transport`'s).
+//!
+//! - `blocks`: float and byte arrays as compact MessagePack binaries;
+//! - `messages`: every message, its header and the protocol version;
+//! - `codec`: encoding and decoding;
+//! - `keys`: run and actor ids and the key expressions built from them;
+//! - `validate`: what a receiver checks before anything reaches a buffer or a schedule.
 
 pub mod blocks;
 pub mod codec;
 pub mod keys;
 pub mod messages;
-pub mod process;
-pub mod session;
 pub mod validate;
 
 pub use blocks::{ByteBlock, FloatBlock};
 pub use codec::{decode, encode, DecodeError};
-pub use keys::{parse_id, parse_skill, valid_id, InvalidId, Keys};
+pub use keys::{valid_id, InvalidId, Keys};
 pub use messages::*;
-pub use process::{init_logs, init_logs_filtered, Shutdown};
-pub use session::{
-    exit_bad_input, open_session, open_session_blocking, transport_error, zenoh_config,
-    SessionError, TransportError, ZenohArgs,
-};
 pub use validate::{receive, validate, Rejection};

@@ -5,7 +5,8 @@
 //! logged, and nothing that was allowed (the default filter; `RUST_LOG` replaces the levels).
 
 use clap::Parser;
-use tennis_protocol::{exit_bad_input, init_logs_filtered, zenoh_config, Shutdown, ZenohArgs};
+use tennis_process::{exit_bad_input, init_logs_filtered, Shutdown};
+use tennis_transport::{zenoh_config, ZenohArgs};
 use zenoh::Wait;
 
 /// Zenoh's TLS listener logs a refused handshake at debug level, and its access control a denied

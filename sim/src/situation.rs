@@ -2,10 +2,10 @@
 //! score, who serves, the rally and the players' state; checked to be one the rules can reach
 //! before a `Match` is placed in it (`Match::at`).
 
-use crate::rules::{GAME_POINTS, MAX_FATIGUE, SET_GAMES, TIEBREAK_POINTS, WIN_MARGIN};
-use crate::score::{serve_passed_on, BestOf, Player};
 use crate::config::ConfigError;
 use crate::court::BallDepth;
+use crate::rules::{GAME_POINTS, MAX_FATIGUE, SET_GAMES, TIEBREAK_POINTS, WIN_MARGIN};
+use crate::score::{serve_passed_on, BestOf, Player};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 

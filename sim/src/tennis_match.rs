@@ -2,6 +2,8 @@
 //! `Match::step`, which plays one agent shot with the match's own seeded generator.
 
 use crate::action::{Action, Phase, ACTION_COUNT};
+pub use crate::config::{ConfigError, MatchConfig};
+pub use crate::court::{BallDepth, Position};
 use crate::decisions::{DecisionState, DecisionTally};
 use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
 use crate::reward::{step_reward, ShotResult};
@@ -10,8 +12,6 @@ use crate::score::{Player, PointEffect, Score};
 use crate::shot::{opponent_factors, shot_odds_with_opponent, ShotContext, ShotOdds};
 use crate::situation::{Situation, SituationError};
 use crate::stats::MatchStats;
-pub use crate::config::{ConfigError, MatchConfig};
-pub use crate::court::{BallDepth, Position};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use thiserror::Error;

@@ -7,9 +7,8 @@ use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
-use tennis_protocol::{
-    encode, open_session_blocking, receive, Keys, LearnerStatus, Message, ZenohArgs,
-};
+use tennis_protocol::{encode, receive, Keys, LearnerStatus, Message};
+use tennis_transport::{open_session_blocking, ZenohArgs};
 use zenoh::handlers::RingChannel;
 use zenoh::Wait;
 

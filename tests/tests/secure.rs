@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 use tennis_e2e::*;
-use tennis_protocol::{receive, Message, TransitionBatch, ZenohArgs};
+use tennis_protocol::{receive, Message, TransitionBatch};
+use tennis_transport::ZenohArgs;
 use zenoh::Wait;
 
 /// A version no learner of this short run reaches: the forged snapshot's mark.
@@ -120,7 +121,7 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     ] {
         let intruder = client_config(&run.dir, name, &endpoint, trusted, identity);
         assert!(
-            tennis_protocol::open_session_blocking(&intruder).is_err(),
+            tennis_transport::open_session_blocking(&intruder).is_err(),
             "{name}: opened a session through the router"
         );
         let log = router.log();

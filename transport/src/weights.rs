@@ -1,11 +1,9 @@
-//! The weights on the actor's side (Acme's variable client), shared with the evaluator: the
-//! network a snapshot carries, and the newest snapshot by query (for late joiners) and by
-//! subscription.
+//! The weights client of actors and evaluators (Acme's variable client): the newest snapshot by
+//! query (for late joiners) and by subscription.
 
+use crate::session::{transport_error, TransportError};
 use std::time::Duration;
-use tch::Device;
-use tennis_dqn::{Architecture, QNetwork};
-use tennis_protocol::{receive, transport_error, Keys, Message, TransportError, WeightSnapshot};
+use tennis_protocol::{receive, Keys, Message, WeightSnapshot};
 use zenoh::handlers::{RingChannel, RingChannelHandler};
 use zenoh::pubsub::Subscriber;
 use zenoh::sample::Sample;
@@ -13,17 +11,6 @@ use zenoh::{Session, Wait};
 
 /// How long one query for the weights waits for answers.
 const QUERY_TIMEOUT: Duration = Duration::from_millis(500);
-
-/// The network a (validated) snapshot carries.
-pub fn network_from_snapshot(snapshot: &WeightSnapshot) -> Result<QNetwork, String> {
-    let architecture = Architecture::from_name(&snapshot.architecture)
-        .ok_or_else(|| format!("unknown architecture {:?}", snapshot.architecture))?;
-    let mut network = QNetwork::zeros(architecture, Device::Cpu);
-    network.load_named(snapshot.tensors.iter().map(|t| {
-        (t.name.as_str(), t.shape.iter().map(|&d| i64::from(d)).collect(), t.values.0.as_slice())
-    }))?;
-    Ok(network)
-}
 
 /// Follows a run's weights: only the newest snapshot is kept; what fails validation is logged and
 /// skipped.
@@ -35,8 +22,9 @@ pub struct WeightClient {
 }
 
 impl WeightClient {
-    pub fn new(session: &Session, run_id: &str) -> anyhow::Result<WeightClient> {
-        let keys = Keys::new(run_id)?;
+    pub fn new(session: &Session, run_id: &str) -> Result<WeightClient, TransportError> {
+        let keys = Keys::new(run_id)
+            .map_err(|e| TransportError { what: "the run id", message: e.to_string() })?;
         let latest = session
             .declare_subscriber(keys.weights())
             .with(RingChannel::new(1))

@@ -5,6 +5,7 @@
 use std::net::TcpListener;
 use std::time::Duration;
 use tennis_protocol::*;
+use tennis_transport::{open_session, zenoh_config, ZenohArgs};
 use zenoh::qos::CongestionControl;
 
 fn free_port() -> u16 {

@@ -1,4 +1,4 @@
-//! Transport on loopback between real Zenoh sessions (run with `cargo bench -p tennis-protocol`):
+//! Transport on loopback between real Zenoh sessions (run with `cargo bench -p tennis-transport`):
 //! 1. transitions per second one subscriber receives, decodes and validates, from one publisher
 //!    sending batches of 256 with blocking congestion control;
 //! 2. the delay from publishing a dueling network's weight snapshot to its arrival at each of 4
@@ -10,6 +10,7 @@ use std::net::TcpListener;
 use std::time::{Duration, Instant};
 use tennis_protocol::*;
 use tennis_sim::MatchConfig;
+use tennis_transport::{open_session, ZenohArgs};
 use zenoh::qos::CongestionControl;
 
 const RUN: &str = "bench";

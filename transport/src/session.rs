@@ -36,13 +36,6 @@ fn parse_config_file(text: &str) -> Result<PathBuf, String> {
     }
 }
 
-/// For a mistake of the user's (an argument, a file they named): prints `error: ...` on one line
-/// and exits with code 2, the convention of every binary here.
-pub fn exit_bad_input(error: impl std::fmt::Display) -> ! {
-    eprintln!("error: {error}");
-    std::process::exit(2)
-}
-
 impl ZenohArgs {
     /// Listening on one endpoint, connecting nowhere.
     pub fn listening(endpoint: &str) -> ZenohArgs {
@@ -63,8 +56,8 @@ pub struct SessionError(String);
 #[derive(Debug, Error)]
 #[error("{what}: {message}")]
 pub struct TransportError {
-    what: &'static str,
-    message: String,
+    pub(crate) what: &'static str,
+    pub(crate) message: String,
 }
 
 /// For `map_err`: names the failed operation.

@@ -1,0 +1,32 @@
+//! A network as a weight snapshot carries it and back: every parameter by its PyTorch name with
+//! its shape. The one home of both conversions, shared by the learner (which publishes), the
+//! actors and the evaluator (which read).
+
+use crate::host::host_floats;
+use crate::network::{Architecture, QNetwork};
+use tch::Device;
+use tennis_protocol::{FloatBlock, NamedTensor, WeightSnapshot};
+
+/// The network's parameters as a snapshot's named tensors.
+pub fn named_tensors(network: &QNetwork) -> Vec<NamedTensor> {
+    network
+        .named_parameters()
+        .into_iter()
+        .map(|(name, view)| NamedTensor {
+            name: name.to_string(),
+            shape: view.size().iter().map(|&d| d as u32).collect(),
+            values: FloatBlock(host_floats(&view)),
+        })
+        .collect()
+}
+
+/// The network a (validated) snapshot carries, on the CPU.
+pub fn network_from_snapshot(snapshot: &WeightSnapshot) -> Result<QNetwork, String> {
+    let architecture = Architecture::from_name(&snapshot.architecture)
+        .ok_or_else(|| format!("unknown architecture {:?}", snapshot.architecture))?;
+    let mut network = QNetwork::zeros(architecture, Device::Cpu);
+    network.load_named(snapshot.tensors.iter().map(|t| {
+        (t.name.as_str(), t.shape.iter().map(|&d| i64::from(d)).collect(), t.values.0.as_slice())
+    }))?;
+    Ok(network)
+}
