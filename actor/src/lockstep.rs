@@ -2,7 +2,7 @@
 //! matches side by side with one batched epsilon-greedy forward pass per step through the network
 //! it is given, appends every transition to the batch being filled, and starts a new match in a
 //! finished one's place at the next step, at the skill of the newest schedule. Match `i` of an
-//! actor has its own streams, derived from (seed, i), for the match and for exploration, so play
+//! actor has its own random streams, derived from (seed, i), for the match and for exploration, so play
 //! does not depend on V, and a run that starts again at match `i` plays as it would have.
 
 use rand::SeedableRng;
@@ -11,7 +11,7 @@ use tennis_dqn::{epsilon_greedy_rows, ActionMask, QNetwork};
 use tennis_protocol::TransitionBatch;
 use tennis_sim::{Match, MatchConfig, MatchStats, Observation, Stream, OBSERVATION_SIZE};
 
-/// The most matches an actor plays side by side (each is one stream of its transitions).
+/// The most matches an actor plays side by side (each in a lockstep slot of its own).
 pub const MAX_LOCKSTEP: usize = 256;
 
 /// What to play next: the matches to start (the curriculum's skill and the run's rules), the
@@ -131,15 +131,15 @@ impl Lockstep {
             epsilon,
             &mut self.explore,
         );
-        for (stream, (place, action)) in self.slots.iter_mut().zip(actions).enumerate() {
+        for (index, (place, action)) in self.slots.iter_mut().zip(actions).enumerate() {
             let slot = place.as_mut().expect("every slot holds a match");
             let outcome = slot.state.step(action)?;
             let next_observation = slot.state.observation();
             let next_mask = slot.state.action_mask();
             let reward = outcome.reward as f32;
-            let stream = u8::try_from(stream).expect("at most MAX_LOCKSTEP matches");
+            let index = u8::try_from(index).expect("at most MAX_LOCKSTEP matches");
             batch.push(
-                stream,
+                index,
                 &slot.observation,
                 action,
                 reward,

@@ -1,4 +1,4 @@
-//! What an actor has sent and the learner has not yet acknowledged, per stream (transition
+//! What an actor has sent and the learner has not yet acknowledged, per kind of message (transition
 //! batches, match summaries): kept until the learner's flow signal says it was taken in, and sent
 //! again, oldest first, while acknowledgements stall. Zenoh drops what is published while no
 //! route to the learner exists (a link down past its lease, a learner restarting), so this is
@@ -11,11 +11,11 @@ use std::time::{Duration, Instant};
 /// Unacknowledged messages are sent again once no acknowledgement has come for this long (by an
 /// actor that hears from the learner).
 pub const RESEND_AFTER: Duration = Duration::from_secs(1);
-/// An actor holds (plays no further) while this many of its messages of one stream wait for an
+/// An actor holds (plays no further) while this many of its messages of one kind wait for an
 /// acknowledgement: the memory an outage can take is bounded.
 pub const OUTBOX_LIMIT: usize = 256;
 
-/// One stream's messages not yet acknowledged, with the transitions each holds.
+/// One kind's messages not yet acknowledged, with the transitions each holds.
 pub struct Outbox {
     unacked: VecDeque<Sent>,
     /// Transitions (or matches) in messages acknowledged so far.

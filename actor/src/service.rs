@@ -11,18 +11,17 @@
 //! out of reach is lost; an actor restarted under its id numbers on from what the learner took.
 //! It stops on the learner's last snapshot or on a shutdown request.
 
+use crate::flow_lease::FlowLease;
 use crate::lockstep::{FinishedMatch, Lockstep, PlaySchedule};
 use crate::outbox::Outbox;
 use std::time::{Duration, Instant};
-use tennis_dqn::network_from_snapshot;
-use tennis_dqn::QNetwork;
+use tennis_dqn::{network_from_snapshot, QNetwork};
 use tennis_process::Shutdown;
 use tennis_protocol::{
     encode, receive, FlowControl, Header, Keys, MatchSummary, Message, Rejection, TransitionBatch,
-    WeightSnapshot, DEFAULT_WINDOW_BATCHES, FLOW_LEASE,
+    WeightSnapshot,
 };
-use tennis_transport::transport_error;
-use tennis_transport::WeightClient;
+use tennis_transport::{transport_error, WeightClient};
 use zenoh::handlers::RingChannel;
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
@@ -212,7 +211,7 @@ impl<'a> ActorService<'a> {
         Ok(())
     }
 
-    /// What the learner's flow signal acknowledges of this actor's streams.
+    /// What the learner's flow signal acknowledges of this actor's messages.
     fn acknowledged(&mut self, signal: &FlowControl) {
         let id = &self.options.actor_id;
         if let Some(&last) = signal.received.get(id) {
@@ -308,18 +307,8 @@ impl<'a> ActorService<'a> {
         self.snapshots_applied = 1;
         self.batch.policy_version = snapshot.version;
         let mut finished = Vec::new();
-        let mut flow_signal = (
-            FlowControl {
-                header: Header::new(&self.options.run_id),
-                paused: false,
-                received: Default::default(),
-                summaries_received: Default::default(),
-                window_batches: DEFAULT_WINDOW_BATCHES,
-            },
-            Instant::now(),
-        );
+        let mut lease = FlowLease::new(&self.options.run_id, Instant::now());
         let mut last_status = Instant::now();
-        let mut unheard_from: Option<u64> = None;
         while !training_over && !shutdown.requested() {
             // Always the newest: a learner resumed from a checkpoint counts from there.
             if let Some(snapshot) = weights.try_newest() {
@@ -332,27 +321,24 @@ impl<'a> ActorService<'a> {
             if let Ok(Some(sample)) = flow.try_recv() {
                 match receive(&sample.payload().to_bytes(), &self.options.run_id) {
                     Ok(Message::Flow(signal)) => {
-                        // A learner that does not list this actor (a restarted one) counts its
-                        // window from here.
-                        if signal.received.contains_key(&self.options.actor_id) {
-                            unheard_from = None;
-                        } else {
-                            unheard_from.get_or_insert(self.sequence);
-                        }
                         self.acknowledged(&signal);
-                        flow_signal = (signal, Instant::now());
+                        lease.observe(
+                            signal,
+                            &self.options.actor_id,
+                            self.sequence,
+                            Instant::now(),
+                        );
                     }
                     Ok(_) => {}
                     Err(rejection) => log_rejection(&rejection),
                 }
             }
-            let (signal, received_at) = &flow_signal;
+            let now = Instant::now();
             // Only while the learner is heard from: before, nothing has a route to it.
-            if received_at.elapsed() < FLOW_LEASE {
+            if lease.is_live(now) {
                 self.resend_due(&publishers)?;
             }
-            let held = received_at.elapsed() < FLOW_LEASE
-                && signal.holds(&self.options.actor_id, self.sequence, unheard_from.unwrap_or(0));
+            let held = lease.holds(&self.options.actor_id, self.sequence, now);
             let paused = held || self.transitions_out.full() || self.summaries_out.full();
             if last_status.elapsed() >= self.options.status_every {
                 self.log_status(&lockstep, paused);

@@ -45,7 +45,7 @@ impl NStep {
             }
         }
         for i in 0..batch.len() {
-            let key = (actor.to_string(), batch.streams.0[i]);
+            let key = (actor.to_string(), batch.slots.0[i]);
             let shots = self
                 .pending
                 .entry(key)
@@ -148,7 +148,7 @@ mod tests {
         let mut replay = ReplayBuffer::new(64, Horizon::Point, 0.5);
         let mut composer = NStep::new(3, 0.5, Horizon::Point);
         let mut batch = TransitionBatch::new("r", "a", 0, 0, 16);
-        // Two interleaved streams: stream 1's shots must not mix with stream 0's.
+        // Two interleaved lockstep slots: slot 1's shots must not mix with slot 0's.
         shots(&mut batch, 0, 0..4, 5, 9);
         shots(&mut batch, 1, 100..103, 1000, 1000);
         let mut count = composer.take(&batch, &mut replay);

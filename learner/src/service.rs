@@ -86,6 +86,13 @@ struct Counters {
     rejected: BTreeMap<String, u64>,
 }
 
+/// The two kinds of message an actor numbers, each in its own sequence.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum MessageKind {
+    TransitionBatch,
+    MatchSummary,
+}
+
 impl Counters {
     fn reject(&mut self, reason: &str, detail: &dyn std::fmt::Display, key: &str) {
         let count = self.rejected.entry(reason.to_string()).or_default();
@@ -96,12 +103,15 @@ impl Counters {
         }
     }
 
-    /// Whether to take message `sequence` of an actor's batches or summaries; records it if so.
-    fn admit(&mut self, summaries: bool, actor_id: &str, sequence: u64) -> bool {
-        let stream = if summaries { &mut self.last_summary } else { &mut self.last_sequence };
-        match Admission::of(stream.get(actor_id).copied(), sequence) {
+    /// Whether to take message `sequence` of an actor's `kind`; records it if so.
+    fn admit(&mut self, kind: MessageKind, actor_id: &str, sequence: u64) -> bool {
+        let taken = match kind {
+            MessageKind::TransitionBatch => &mut self.last_sequence,
+            MessageKind::MatchSummary => &mut self.last_summary,
+        };
+        match Admission::of(taken.get(actor_id).copied(), sequence) {
             Admission::Take => {
-                stream.insert(actor_id.to_string(), sequence);
+                taken.insert(actor_id.to_string(), sequence);
                 self.news = true;
                 true
             }
@@ -217,7 +227,11 @@ impl<'a> LearnerService<'a> {
         let key = sample.key_expr().as_str();
         match receive(&sample.payload().to_bytes(), &self.run_id) {
             Ok(Message::Transitions(batch)) => {
-                if self.counters.admit(false, &batch.actor_id, batch.sequence) {
+                if self.counters.admit(
+                    MessageKind::TransitionBatch,
+                    &batch.actor_id,
+                    batch.sequence,
+                ) {
                     self.counters.transitions_received += batch.len() as u64;
                     self.learner.insert(&batch);
                 }
@@ -240,7 +254,7 @@ impl<'a> LearnerService<'a> {
                 return Ok(());
             }
         };
-        if !self.counters.admit(true, &summary.actor_id, summary.sequence) {
+        if !self.counters.admit(MessageKind::MatchSummary, &summary.actor_id, summary.sequence) {
             return Ok(());
         }
         if !self.learner.training_over() {

@@ -11,7 +11,7 @@ use tennis_sim::{
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 3;
+pub const PROTOCOL_VERSION: u16 = 4;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -50,9 +50,9 @@ pub struct TransitionBatch {
     pub truncated: ByteBlock,
     /// `n` flags (0 or 1): the shot ended a point.
     pub point_over: ByteBlock,
-    /// `n` stream ids: which of the actor's matches played side by side the transition belongs
-    /// to (consecutive transitions of one stream are consecutive shots, until a match ends).
-    pub streams: ByteBlock,
+    /// `n` lockstep slots: which of the actor's matches played side by side the transition
+    /// belongs to (consecutive transitions of one slot are consecutive shots, until a match ends).
+    pub slots: ByteBlock,
 }
 
 /// Packs a valid-action mask into 16 bits.
@@ -86,15 +86,15 @@ impl TransitionBatch {
             terminated: ByteBlock(Vec::with_capacity(capacity)),
             truncated: ByteBlock(Vec::with_capacity(capacity)),
             point_over: ByteBlock(Vec::with_capacity(capacity)),
-            streams: ByteBlock(Vec::with_capacity(capacity)),
+            slots: ByteBlock(Vec::with_capacity(capacity)),
         }
     }
 
-    /// Appends one transition of stream `stream`.
+    /// Appends one transition of lockstep slot `slot`.
     #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
-        stream: u8,
+        slot: u8,
         observation: &Observation,
         action: Action,
         reward: f32,
@@ -110,7 +110,7 @@ impl TransitionBatch {
         self.terminated.0.push(u8::from(outcome.terminated));
         self.truncated.0.push(u8::from(outcome.truncated));
         self.point_over.0.push(u8::from(outcome.point_winner.is_some()));
-        self.streams.0.push(stream);
+        self.slots.0.push(slot);
     }
 
     /// A real batch for tests and benchmarks (feature `fixtures`): the first serve of `n` matches
@@ -149,7 +149,7 @@ impl TransitionBatch {
             &mut self.terminated,
             &mut self.truncated,
             &mut self.point_over,
-            &mut self.streams,
+            &mut self.slots,
         ] {
             block.0.clear();
         }
@@ -167,7 +167,7 @@ impl TransitionBatch {
             (&mut self.terminated, &other.terminated),
             (&mut self.truncated, &other.truncated),
             (&mut self.point_over, &other.point_over),
-            (&mut self.streams, &other.streams),
+            (&mut self.slots, &other.slots),
         ] {
             mine.0.push(theirs.0[i]);
         }
@@ -185,7 +185,7 @@ impl TransitionBatch {
             &mut self.terminated,
             &mut self.truncated,
             &mut self.point_over,
-            &mut self.streams,
+            &mut self.slots,
         ] {
             block.0.drain(..count);
         }
@@ -294,8 +294,8 @@ pub struct LearnerStatus {
     pub rejected: BTreeMap<String, u64>,
 }
 
-/// What a receiver does with message `sequence` of one actor's stream (its transition batches, or
-/// its match summaries) when the last one it took is `last`: each message is taken once and in
+/// What a receiver does with message `sequence` of one actor's numbered messages (its transition
+/// batches, or its match summaries) when the last one it took is `last`: each message is taken once and in
 /// order, so a message sent again is dropped, and one that overtook a lost one waits to be sent
 /// again. The first message heard from an actor starts its stream (a restarted learner picks up
 /// wherever its actors are).

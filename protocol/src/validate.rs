@@ -92,7 +92,7 @@ pub fn validate_transitions(batch: &TransitionBatch) -> Result<(), Rejection> {
     length(batch.terminated.0.len(), n, "terminated")?;
     length(batch.truncated.0.len(), n, "truncated")?;
     length(batch.point_over.0.len(), n, "point over")?;
-    length(batch.streams.0.len(), n, "streams")?;
+    length(batch.slots.0.len(), n, "slots")?;
     finite(&batch.observations.0, "observations")?;
     finite(&batch.next_observations.0, "next observations")?;
     finite(&batch.rewards.0, "rewards")?;
