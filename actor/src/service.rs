@@ -125,7 +125,7 @@ impl<'a> ActorService<'a> {
     /// A snapshot as the actor plays it: the network, and the schedule (with the skill unless it
     /// is fixed).
     fn take(&self, snapshot: &WeightSnapshot) -> anyhow::Result<(QNetwork, PlaySchedule)> {
-        let network = network_from_snapshot(snapshot).map_err(anyhow::Error::msg)?;
+        let network = network_from_snapshot(snapshot)?;
         let mut match_config = snapshot.match_config;
         if let Some(skill) = self.options.fixed_skill {
             match_config.skill = skill;

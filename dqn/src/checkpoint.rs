@@ -164,7 +164,7 @@ pub fn load_network(path: &Path, network: &mut QNetwork) -> Result<(), Checkpoin
             format!("unexpected tensor {extra}: not a {:?} network", network.architecture()),
         ));
     }
-    network.load_flat(&flat).map_err(|message| invalid(path, message))
+    network.load_flat(&flat).map_err(|problem| invalid(path, problem.0))
 }
 
 /// Loads the further named tensors of a checkpoint.

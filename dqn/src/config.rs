@@ -4,6 +4,24 @@
 use crate::adam::AdamConfig;
 use crate::network::Architecture;
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// An update setting outside its range, or settings that do not go together.
+#[derive(Debug, Error, PartialEq, Eq)]
+#[error("{0}")]
+pub struct InvalidUpdateConfig(pub String);
+
+impl From<String> for InvalidUpdateConfig {
+    fn from(message: String) -> InvalidUpdateConfig {
+        InvalidUpdateConfig(message)
+    }
+}
+
+impl From<&str> for InvalidUpdateConfig {
+    fn from(message: &str) -> InvalidUpdateConfig {
+        InvalidUpdateConfig(message.to_string())
+    }
+}
 
 /// The algorithms of the paper's ablations.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -91,21 +109,24 @@ impl UpdateConfig {
         }
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), InvalidUpdateConfig> {
         if self.scaled_inputs && !self.algorithm.architecture().is_dueling() {
             return Err("scaled inputs are a variant of the dueling network".into());
         }
         if !(0.0..=1.0).contains(&self.gamma) {
-            return Err(format!("gamma {} must lie in [0, 1]", self.gamma));
+            return Err(format!("gamma {} must lie in [0, 1]", self.gamma).into());
         }
         if !(0.0..1.0).contains(&self.advantage_learning) {
             return Err(format!(
                 "advantage learning {} must lie in [0, 1)",
                 self.advantage_learning
-            ));
+            )
+            .into());
         }
         if !(self.adam.learning_rate > 0.0 && self.adam.learning_rate.is_finite()) {
-            return Err(format!("learning rate {} must be positive", self.adam.learning_rate));
+            return Err(
+                format!("learning rate {} must be positive", self.adam.learning_rate).into()
+            );
         }
         if self.advantage_learning > 0.0 && !self.algorithm.uses_target_network() {
             return Err("advantage learning needs a target network".into());

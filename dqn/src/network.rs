@@ -19,6 +19,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use tch::{Device, Kind, Tensor};
 use tennis_sim::{ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE};
+use thiserror::Error;
 
 pub const HIDDEN_UNITS: i64 = 128;
 pub const STREAM_UNITS: i64 = 64;
@@ -31,6 +32,23 @@ pub enum Architecture {
     Dueling,
     Plain,
     ScaledDueling,
+}
+
+/// Parameters that do not fit a network: a wrong count, name or shape, or a non-finite value.
+#[derive(Debug, Error, PartialEq, Eq)]
+#[error("{0}")]
+pub struct InvalidParameters(pub String);
+
+impl From<String> for InvalidParameters {
+    fn from(message: String) -> InvalidParameters {
+        InvalidParameters(message)
+    }
+}
+
+impl From<&str> for InvalidParameters {
+    fn from(message: &str) -> InvalidParameters {
+        InvalidParameters(message.to_string())
+    }
 }
 
 /// One named parameter: where it sits in the flat buffer.
@@ -163,7 +181,7 @@ impl QNetwork {
         architecture: Architecture,
         values: &[f32],
         device: Device,
-    ) -> Result<QNetwork, String> {
+    ) -> Result<QNetwork, InvalidParameters> {
         let mut network = QNetwork::zeros(architecture, device);
         network.load_flat(values)?;
         Ok(network)
@@ -280,17 +298,18 @@ impl QNetwork {
     }
 
     /// Loads parameters from host floats in layout order.
-    pub fn load_flat(&mut self, values: &[f32]) -> Result<(), String> {
+    pub fn load_flat(&mut self, values: &[f32]) -> Result<(), InvalidParameters> {
         let expected = self.architecture.parameter_count() as usize;
         if values.len() != expected {
             return Err(format!(
                 "{} parameters given, {:?} needs {expected}",
                 values.len(),
                 self.architecture
-            ));
+            )
+            .into());
         }
         if values.iter().any(|v| !v.is_finite()) {
-            return Err("parameters contain a non-finite value".to_string());
+            return Err("parameters contain a non-finite value".to_string().into());
         }
         let source = Tensor::from_slice(values).to_device(self.device());
         tch::no_grad(|| self.parameters.copy_(&source));
@@ -302,12 +321,12 @@ impl QNetwork {
     pub fn load_named<'a>(
         &mut self,
         named: impl IntoIterator<Item = (&'a str, Vec<i64>, &'a [f32])>,
-    ) -> Result<(), String> {
+    ) -> Result<(), InvalidParameters> {
         let mut given: std::collections::HashMap<&str, (Vec<i64>, &[f32])> =
             std::collections::HashMap::new();
         for (name, shape, values) in named {
             if given.insert(name, (shape, values)).is_some() {
-                return Err(format!("parameter {name} given twice"));
+                return Err(format!("parameter {name} given twice").into());
             }
         }
         if given.len() != self.layout.len() {
@@ -316,7 +335,8 @@ impl QNetwork {
                 given.len(),
                 self.architecture,
                 self.layout.len()
-            ));
+            )
+            .into());
         }
         let mut flat = Vec::with_capacity(self.architecture.parameter_count() as usize);
         for slot in &self.layout {
@@ -328,7 +348,8 @@ impl QNetwork {
                     slot.name,
                     values.len(),
                     slot.shape
-                ));
+                )
+                .into());
             }
             flat.extend_from_slice(values);
         }
@@ -476,11 +497,11 @@ mod tests {
         let mut other = QNetwork::zeros(Architecture::Dueling, Device::Cpu);
         other.load_named(named()).unwrap();
         assert_eq!(other.to_flat_vec(), net.to_flat_vec());
-        assert!(other.load_named(named().skip(1)).unwrap_err().contains("parameters given"));
+        assert!(other.load_named(named().skip(1)).unwrap_err().0.contains("parameters given"));
         let wrong_shape = named().map(|(n, s, v)| (n, s.into_iter().rev().collect(), v));
-        assert!(other.load_named(wrong_shape).unwrap_err().contains("shape"));
+        assert!(other.load_named(wrong_shape).unwrap_err().0.contains("shape"));
         let twice = named().map(|(_, s, v)| ("fc1.bias", s, v));
-        assert!(other.load_named(twice).unwrap_err().contains("twice"));
+        assert!(other.load_named(twice).unwrap_err().0.contains("twice"));
         let mut plain = QNetwork::zeros(Architecture::Plain, Device::Cpu);
         assert!(plain.load_named(named()).is_err());
     }

@@ -3,7 +3,7 @@
 //! actors and the evaluator (which read).
 
 use crate::host::host_floats;
-use crate::network::{Architecture, QNetwork};
+use crate::network::{Architecture, InvalidParameters, QNetwork};
 use tch::Device;
 use tennis_protocol::{FloatBlock, NamedTensor, WeightSnapshot};
 
@@ -21,9 +21,10 @@ pub fn named_tensors(network: &QNetwork) -> Vec<NamedTensor> {
 }
 
 /// The network a (validated) snapshot carries, on the CPU.
-pub fn network_from_snapshot(snapshot: &WeightSnapshot) -> Result<QNetwork, String> {
-    let architecture = Architecture::from_name(&snapshot.architecture)
-        .ok_or_else(|| format!("unknown architecture {:?}", snapshot.architecture))?;
+pub fn network_from_snapshot(snapshot: &WeightSnapshot) -> Result<QNetwork, InvalidParameters> {
+    let architecture = Architecture::from_name(&snapshot.architecture).ok_or_else(|| {
+        InvalidParameters(format!("unknown architecture {:?}", snapshot.architecture))
+    })?;
     let mut network = QNetwork::zeros(architecture, Device::Cpu);
     network.load_named(snapshot.tensors.iter().map(|t| {
         (t.name.as_str(), t.shape.iter().map(|&d| i64::from(d)).collect(), t.values.0.as_slice())

@@ -98,7 +98,7 @@ impl<'a> Watcher<'a> {
     }
 
     fn evaluate(&mut self, snapshot: &WeightSnapshot) -> anyhow::Result<()> {
-        let network = network_from_snapshot(snapshot).map_err(anyhow::Error::msg)?;
+        let network = network_from_snapshot(snapshot)?;
         let name = format!("dqn@{}", snapshot.version);
         let config = self.sweep_config(snapshot);
         let started = Instant::now();

@@ -6,9 +6,34 @@ use crate::replay::Horizon;
 use crate::schedule::{Curriculum, EpsilonSchedule};
 use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
+use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::UpdateConfig;
 use tennis_sim::rules::TRAINING_MAX_STEPS;
-use tennis_sim::{BestOf, MatchConfig, RewardMode};
+use tennis_sim::{BestOf, ConfigError, MatchConfig, RewardMode};
+use thiserror::Error;
+
+/// A training setting outside its range, or settings that do not go together.
+#[derive(Debug, Error, PartialEq)]
+pub enum InvalidTrainConfig {
+    #[error("{0}")]
+    Setting(String),
+    #[error(transparent)]
+    Update(#[from] InvalidUpdateConfig),
+    #[error(transparent)]
+    Match(#[from] ConfigError),
+}
+
+impl From<String> for InvalidTrainConfig {
+    fn from(message: String) -> InvalidTrainConfig {
+        InvalidTrainConfig::Setting(message)
+    }
+}
+
+impl From<&str> for InvalidTrainConfig {
+    fn from(message: &str) -> InvalidTrainConfig {
+        InvalidTrainConfig::Setting(message.to_string())
+    }
+}
 
 /// How the target network follows the online one.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -154,9 +179,9 @@ impl TrainConfig {
         }
     }
 
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), InvalidTrainConfig> {
         if !(1..=255).contains(&self.n_step) {
-            return Err(format!("n-step returns of {} shots: 1 to 255", self.n_step));
+            return Err(format!("n-step returns of {} shots: 1 to 255", self.n_step).into());
         }
         if self.matches == 0 {
             return Err("a run trains at least one match".into());
@@ -173,14 +198,15 @@ impl TrainConfig {
             return Err(format!(
                 "updates per transition {} must be finite and non-negative",
                 self.updates_per_transition
-            ));
+            )
+            .into());
         }
         let e = &self.epsilon;
         if ![e.start, e.decay, e.floor].iter().all(|v| (0.0..=1.0).contains(v)) {
             return Err("epsilon start, decay and floor must lie in [0, 1]".into());
         }
         self.update.validate()?;
-        self.match_config(self.curriculum.skill(0)).validate().map_err(|e| e.to_string())
+        Ok(self.match_config(self.curriculum.skill(0)).validate()?)
     }
 }
 

@@ -80,7 +80,7 @@ impl Learner {
         checkpoint_every: u64,
         compute: Compute,
     ) -> anyhow::Result<Learner> {
-        config.validate().map_err(anyhow::Error::msg)?;
+        config.validate()?;
         anyhow::ensure!(checkpoint_every > 0, "checkpoint interval must be at least one match");
         let network_seed = Stream::Network.seed(config.seed, &[]);
         Ok(Learner {
@@ -112,7 +112,7 @@ impl Learner {
         checkpoint_every: u64,
         compute: Compute,
     ) -> anyhow::Result<Learner> {
-        config.validate().map_err(anyhow::Error::msg)?;
+        config.validate()?;
         let files = RunFiles::create(directory, &config)?;
         Learner::fresh(run_id, config, files, checkpoint_every, compute)
     }
@@ -140,7 +140,7 @@ impl Learner {
                 serde_json::to_string(&config)?
             );
         }
-        config.validate().map_err(anyhow::Error::msg)?;
+        config.validate()?;
         let files = RunFiles::reopen(directory, progress.matches)?;
         let mut learner = Learner::fresh(run_id, config, files, checkpoint_every, compute)?;
         if sidecar.architecture != learner.trainer.online().architecture() {
@@ -160,10 +160,7 @@ impl Learner {
         }
         let steps = tensor("adam.steps")?.int64_value(&[0]) as u64;
         optimizer.restore(tensor("adam.first_moment")?, tensor("adam.second_moment")?, steps);
-        learner
-            .replay
-            .restore(&state)
-            .map_err(|e| anyhow::anyhow!("checkpoint replay buffer: {e}"))?;
+        learner.replay.restore(&state)?;
         learner.matches = progress.matches;
         learner.global_steps = progress.global_steps;
         learner.steps_at_session_start = progress.global_steps;

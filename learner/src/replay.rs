@@ -22,6 +22,23 @@ pub enum Horizon {
     Point,
 }
 
+/// A checkpoint's replay buffer that cannot be restored: a missing or malformed column.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+#[error("checkpoint replay buffer: {0}")]
+pub struct InvalidReplay(pub String);
+
+impl From<String> for InvalidReplay {
+    fn from(message: String) -> InvalidReplay {
+        InvalidReplay(message)
+    }
+}
+
+impl From<&str> for InvalidReplay {
+    fn from(message: &str) -> InvalidReplay {
+        InvalidReplay(message.to_string())
+    }
+}
+
 #[derive(Debug)]
 pub struct ReplayBuffer {
     capacity: usize,
@@ -176,7 +193,7 @@ impl ReplayBuffer {
     }
 
     /// Refills the buffer from `to_tensors` output.
-    pub fn restore(&mut self, tensors: &HashMap<String, Tensor>) -> Result<(), String> {
+    pub fn restore(&mut self, tensors: &HashMap<String, Tensor>) -> Result<(), InvalidReplay> {
         let get = |name: &str| tensors.get(name).ok_or_else(|| format!("missing {name}"));
         let floats = |name: &str| -> Result<Vec<f32>, String> {
             Vec::<f32>::try_from(get(name)?.flatten(0, -1)).map_err(|e| format!("{name}: {e}"))

@@ -6,6 +6,7 @@
 use crate::action::Phase;
 use crate::decisions::DecisionState;
 use crate::rules::{MAX_FATIGUE, PRESSURE_POINTS};
+use thiserror::Error;
 
 pub const OBSERVATION_SIZE: usize = 18;
 pub type Observation = [f32; OBSERVATION_SIZE];
@@ -139,19 +140,31 @@ pub const OBSERVATION_SCALE: Observation = {
     scale
 };
 
+/// An observation the rules cannot make: the wrong size, or a rally length that is not a count.
+#[derive(Debug, Error, PartialEq, Eq)]
+#[error("{0}")]
+pub struct InvalidObservation(pub String);
+
+impl From<String> for InvalidObservation {
+    fn from(message: String) -> InvalidObservation {
+        InvalidObservation(message)
+    }
+}
+
 /// The decision an observation poses: its phase (from the rally length and who serves) and the
 /// point model's state (pressure, rally length, the agent at the net). An observation whose size
 /// or rally length is not one the rules make is an error.
-pub fn decision_of(observation: &[f32]) -> Result<(Phase, DecisionState), String> {
+pub fn decision_of(observation: &[f32]) -> Result<(Phase, DecisionState), InvalidObservation> {
     if observation.len() != OBSERVATION_SIZE {
         return Err(format!(
             "an observation has {OBSERVATION_SIZE} floats, not {}",
             observation.len()
-        ));
+        )
+        .into());
     }
     let rally = Feature::RallyLength.of(observation);
     if !(rally >= 0.0 && rally.fract() == 0.0 && rally <= f32::from(u16::MAX)) {
-        return Err(format!("rally length {rally} is not a count"));
+        return Err(format!("rally length {rally} is not a count").into());
     }
     let rally = rally as u16;
     let pressure = [Feature::AgentPoints, Feature::OpponentPoints]
@@ -180,10 +193,10 @@ mod tests {
 
     #[test]
     fn a_bad_observation_poses_no_decision() {
-        assert!(decision_of(&[0.0; 17]).unwrap_err().contains("18 floats"));
+        assert!(decision_of(&[0.0; 17]).unwrap_err().0.contains("18 floats"));
         let mut observation = [0.0; OBSERVATION_SIZE];
         observation[Feature::RallyLength.index()] = 1.5;
-        assert!(decision_of(&observation).unwrap_err().contains("rally length"));
+        assert!(decision_of(&observation).unwrap_err().0.contains("rally length"));
         observation[Feature::RallyLength.index()] = 0.0;
         observation[Feature::AgentServing.index()] = 1.0;
         assert_eq!(decision_of(&observation).unwrap().0, Phase::Serve);
