@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # What Zenoh's TLS transport adds to a fresh build: clones this repository into a scratch
-# directory and builds tennis-protocol (Zenoh and everything below it) from nothing twice, with
+# directory and builds tennis-transport (Zenoh and everything below it) from nothing twice, with
 # the workspace's Zenoh features as they are (TCP and TLS) and with TLS taken out, one after the
 # other. Run it on an otherwise idle machine; it takes about 8 minutes on two cores.
 set -euo pipefail
@@ -14,7 +14,7 @@ cargo fetch -q
 build() { # target dir
   local start end
   start=$(date +%s.%N)
-  CARGO_TARGET_DIR="$scratch/$1" cargo build -q --release -p tennis-protocol
+  CARGO_TARGET_DIR="$scratch/$1" cargo build -q --release -p tennis-transport
   end=$(date +%s.%N)
   echo "$end - $start" | bc
 }
@@ -22,4 +22,4 @@ with_tls=$(build with-tls)
 sed -i 's/features = \["transport_tcp", "transport_tls"\]/features = ["transport_tcp"]/' Cargo.toml
 grep -q 'features = \["transport_tcp"\] }' Cargo.toml || { echo "error: could not take TLS out of Cargo.toml" >&2; exit 1; }
 without_tls=$(build without-tls)
-echo "fresh build of tennis-protocol: with TLS ${with_tls} s, without ${without_tls} s"
+echo "fresh build of tennis-transport: with TLS ${with_tls} s, without ${without_tls} s"

@@ -2,6 +2,12 @@
 //! intervals, returns, serve and return efficiency, action usage by phase) over a sweep of
 //! opponent skills, with the random baseline and the exact optimum beside every result; and
 //! follows a distributed run's weight snapshots (`watch`), writing its dashboard logs.
+//!
+//! A guided tour: `metrics` (rates with 95% intervals, regret and strategy cells); `sweep` (a
+//! policy over skills, the baselines beside it); `trained` (a checkpoint as a policy); `report`
+//! (tables); `figures` (the paper's figures and the strategy map); `eval_log` (`eval.jsonl`);
+//! `run_report` (a run's report page); `watch` (following a run over Zenoh, the only module that
+//! opens a session); `advisor`, `predict` and `demo` (asking a policy about situations).
 
 pub mod advisor;
 pub mod demo;

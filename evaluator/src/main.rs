@@ -52,6 +52,7 @@ struct ReportArgs {
     /// ...with this many matches per skill.
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
     matches: u64,
+    /// The evaluation seed (each match's own derives from it, the skill and the match's index).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// The skill of the action distribution and the strategy map.
@@ -80,6 +81,7 @@ struct DemoArgs {
     /// Opponent skill in [0, 1].
     #[arg(long, default_value_t = 0.5, value_parser = parse_skill)]
     skill: f64,
+    /// The match's seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Stop after this many points.
@@ -104,6 +106,7 @@ struct WatchArgs {
     /// Matches per skill and snapshot.
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
     matches: u64,
+    /// The evaluation seed (each match's own derives from it, the skill and the match's index).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Sweep once the newest snapshot is this many updates past the last one swept...
@@ -159,6 +162,7 @@ struct SweepArgs {
     /// Matches per skill.
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
     matches: u64,
+    /// The evaluation seed (each match's own derives from it, the skill and the match's index).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Turn fatigue off (the exactly solvable model).

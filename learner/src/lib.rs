@@ -1,6 +1,12 @@
 //! tennis-learner: the replay buffer, the schedules (curriculum, epsilon, target sync), the rate
 //! limiter, run files and checkpoints, and the training loop in both modes: `local` (the paper's
 //! loop in one process) and `run` (the service that actors feed over Zenoh).
+//!
+//! A guided tour: `config` (every setting and the presets) and `schedule` (curriculum, epsilon);
+//! `replay` (the buffer) and `n_step` (n-step returns); `run_files` (what the learner writes into
+//! its run directory); `learning` (`Learner`: networks, buffer, schedules, the bookkeeping of a
+//! finished match, checkpoints); `snapshot` (its weights as a message); `local` (the loop in one
+//! process); `rate_limiter` and `service` (the learner over Zenoh).
 
 pub mod config;
 pub mod learning;

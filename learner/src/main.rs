@@ -39,6 +39,7 @@ struct TrainArgs {
     /// Run directory name under --runs-dir (default: derived from the preset and seed).
     #[arg(long, value_parser = tennis_process::parse_id)]
     run_id: Option<String>,
+    /// The directory run directories are made in.
     #[arg(long, default_value = "runs")]
     runs_dir: PathBuf,
     /// Continue the run from its latest checkpoint.
@@ -63,8 +64,10 @@ struct TrainArgs {
     /// The configuration to start from: the paper's, or the recipe that learns the strategy.
     #[arg(long, value_enum, default_value = "paper")]
     preset: Preset,
+    /// The run's seed: networks, matches and exploration all derive from it.
     #[arg(long)]
     seed: Option<u64>,
+    /// Training matches (episodes).
     #[arg(long)]
     matches: Option<u64>,
     /// Agent shots after which a training match is truncated.
@@ -101,8 +104,10 @@ struct TrainArgs {
     /// Adam's learning rate.
     #[arg(long)]
     lr: Option<f64>,
+    /// Transitions per gradient step.
     #[arg(long)]
     batch_size: Option<usize>,
+    /// Transitions the replay buffer keeps (the newest).
     #[arg(long)]
     replay_capacity: Option<usize>,
     /// Transitions in the buffer before training starts.
@@ -118,11 +123,13 @@ struct TrainArgs {
     /// Factor on epsilon after every match.
     #[arg(long)]
     epsilon_decay: Option<f64>,
+    /// The lowest exploration rate the decay reaches.
     #[arg(long)]
     epsilon_floor: Option<f64>,
     /// Scale observations to about [0, 1] at the network's input: true or false.
     #[arg(long)]
     scaled_inputs: Option<bool>,
+    /// Play without fatigue (both fatigues stay 0: the exactly solvable model).
     #[arg(long)]
     no_fatigue: bool,
 }

@@ -3,6 +3,16 @@
 //!
 //! A match is an episode: `Match::new(config, seed)`, then `Match::step(action)` once per agent
 //! shot until `Match::is_over()`. Nothing here depends on tch, zenoh or tokio.
+//!
+//! A guided tour, leaves first:
+//! - `rules`: every number of the rules; `action`: the ten actions and three phases;
+//! - `score`: points, games, sets, tiebreaks, the service rotation; `court`: positions and depth;
+//! - `shot`: a shot's odds; `reward`: the paper's reward and the others; `config`: `MatchConfig`;
+//! - `observation`: the 18 features by name; `decisions`: the point model's states, counted;
+//! - `situation`: a situation given from outside, checked to be reachable;
+//! - `tennis_match`: `Match`, one episode; `stats`: per-match statistics; `seed`: random streams;
+//! - `policy`: policies and the random one; `oracle`: the exact optimum (point model, action
+//!   values, regret, the scoring chain).
 
 pub mod action;
 pub mod config;
