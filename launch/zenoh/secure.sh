@@ -34,7 +34,7 @@ host=${host#[}
 host=${host%]}
 [[ "$endpoint" == tls/*:* ]] || { echo "error: $endpoint is not a tls/<host>:<port> endpoint" >&2; exit 2; }
 for name in "${actors[@]}"; do
-  # The actor ids tennis_protocol::parse_id accepts, and not a role's name.
+  # The actor ids tennis_process::parse_id accepts, and not a role's name.
   if ! [[ "$name" =~ ^[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}$ ]] || [[ "$name" =~ ^(router|learner|evaluator|ca)$ ]]; then
     echo "error: $name is not an actor id (1 to 64 of A-Z a-z 0-9 _ - ., not starting with ., not a role)" >&2
     exit 2
