@@ -6,8 +6,10 @@
 # Everything runs on two cores.
 #
 #   launch/local.sh [--preset paper|strategy] [--seed S] [--actors N] [--matches N] [--run-id ID]
-#                   [--resume] [--port P] [--quick] [--secure]
+#                   [--resume] [--port P] [--quick] [--secure] [-- LEARNER FLAGS...]
 #
+# Everything after `--` goes to the learner as it is (`-- --lr 1e-5 --replay-capacity 5000000`:
+# any flag of `tennis-learner run`, docs/flags.md), so a setting can be tried in the main job.
 # --quick: 60 matches and small sweeps, about half a minute. --secure: a throwaway CA and
 # certificates for the run (runs/<run-id>/secure/), a tennis-router in the middle with mutual TLS
 # and each role's access control (launch/zenoh/secure.sh), every process its client.
@@ -26,6 +28,7 @@ port=7447
 secure=""
 eval_matches=200
 every_updates=50000
+learner_flags=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --actors) actors="$2"; shift 2 ;;
@@ -37,7 +40,8 @@ while [ $# -gt 0 ]; do
     --port) port="$2"; shift 2 ;;
     --quick) matches=(--matches 60); eval_matches=50; every_updates=10000; shift ;;
     --secure) secure=1; shift ;;
-    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    --) shift; learner_flags=("$@"); break ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -88,7 +92,7 @@ if [ -n "$secure" ]; then
   grep -q routing "$logs/router.log" || { echo "the router did not start: see $logs/router.log" >&2; exit 1; }
 fi
 "${cores[@]}" "$bin/tennis-learner" run --run-id "$run_id" --preset "$preset" --seed "$seed" \
-  "${matches[@]}" $(zenoh_of learner) $resume 2> "$logs/learner.log" &
+  "${matches[@]}" $(zenoh_of learner) $resume "${learner_flags[@]}" 2> "$logs/learner.log" &
 learner=$!
 pids+=("$learner")
 "${cores[@]}" "$bin/tennis-evaluator" watch --run-id "$run_id" $(zenoh_of evaluator) \

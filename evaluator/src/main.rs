@@ -8,7 +8,9 @@ use tennis_evaluator::advisor::{Advisor, AdvisorArgs};
 use tennis_evaluator::demo::{demo_text, play_demo};
 use tennis_evaluator::figures::{sweep_figures, training_figure, write_figures, TrainingRun};
 use tennis_evaluator::predict::{predict as predict_situation, prediction_text, SituationSpec};
-use tennis_evaluator::report::{action_usage_table, exact_table, outcome_table, regret_table};
+use tennis_evaluator::report::{
+    action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
+};
 use tennis_evaluator::run_report::RunEvaluation;
 use tennis_evaluator::sweep::{read_sweep, sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
@@ -354,6 +356,11 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         "Exact regret per decision against the optimum (fatigue-free action values; pp) and \
          agreement with its actions (%):\n\n{}",
         regret_table(&results)
+    );
+    println!(
+        "Exact match-win of each deterministic policy's choices over every state of the \
+         fatigue-free model (shown both fatigues at 1; %):\n\n{}",
+        policy_exact_table(&results)
     );
     println!(
         "Simulated against exact (the exact values are for the fatigue-free model; %):\n\n{}",

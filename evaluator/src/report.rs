@@ -1,7 +1,7 @@
 //! Markdown tables of sweep results, laid out like the paper's: outcomes, action usage by phase,
 //! and simulated rates beside the exact fatigue-free values.
 
-use crate::sweep::SkillResult;
+use crate::sweep::{PolicyExact, SkillResult};
 use std::fmt::Write;
 use tennis_sim::{DecisionKind, Phase, PointTally};
 
@@ -98,6 +98,37 @@ pub fn exact_table(results: &[SkillResult]) -> String {
             versus(&s.serve_points.pressure, exact.points.serve[1]),
             versus(&s.return_points.normal, exact.points.ret[0]),
             versus(&s.return_points.pressure, exact.points.ret[1]),
+        );
+    }
+    out
+}
+
+/// The exact match-win of each deterministic policy's choices over every state of the
+/// fatigue-free model, beside the optimum's, with the gap; and how much it moves with the
+/// fatigue the policy is shown (the headline shows both players at 1).
+pub fn policy_exact_table(results: &[SkillResult]) -> String {
+    let mut out = String::from(
+        "| policy | skill | exact match win % | the optimum's | gap pp | shown fatigue 0.9 / 0 |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    for r in results {
+        let Some(exact) = &r.policy_exact else { continue };
+        let others: Vec<String> = exact
+            .readings
+            .iter()
+            .filter(|v| v.fatigue != PolicyExact::READING)
+            .map(|v| format!("{:.2}", 100.0 * v.match_win))
+            .collect();
+        let _ = writeln!(
+            out,
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {} |",
+            r.policy,
+            r.skill,
+            100.0 * exact.headline().match_win,
+            100.0 * exact.optimum_match_win,
+            // A gap within float rounding of zero is the optimum's own.
+            if exact.gap().abs() < 1e-9 { 0.0 } else { 100.0 * exact.gap() },
+            if others.is_empty() { "–".to_string() } else { others.join(" / ") },
         );
     }
     out

@@ -5,7 +5,9 @@
 
 use crate::eval_log::{read_eval_log, Snapshot};
 use crate::figures::{history_figure, sweep_figures, training_figure, Figure, TrainingRun};
-use crate::report::{action_usage_table, exact_table, outcome_table, regret_table};
+use crate::report::{
+    action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
+};
 use crate::sweep::{baselines, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
@@ -106,6 +108,7 @@ impl RunEvaluation {
              {} matches per skill, greedy, seed {}, fatigue {}.\n\n## Outcomes, beside the baselines\n\n{}\n\
              ## Action usage within each phase (%)\n\n{}\n\
              ## Exact regret per decision (pp of point-win probability) and agreement with the optimum (%)\n\n{}\n\
+             ## Exact match-win of the policy's choices over every state of the fatigue-free model (shown both fatigues at 1; %)\n\n{}\n\
              ## Simulated against exact (the exact values are for the fatigue-free model; %)\n\n{}\n\
              ## Win rate (%) by snapshot\n\n",
             self.run_id,
@@ -118,6 +121,7 @@ impl RunEvaluation {
             outcome_table(&rows),
             action_usage_table(&rows),
             regret_table(&rows),
+            policy_exact_table(&rows),
             exact_table(&rows),
         );
         let _ = write!(text, "| updates | matches |");

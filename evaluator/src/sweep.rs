@@ -7,7 +7,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tennis_sim::{
     derive_seed, play_out, BestOf, Match, MatchConfig, OraclePolicy, PointModel, PointObjective,
-    PointWinProbabilities, Policy, RandomPolicy, RewardMode, ScoringProbabilities,
+    PointWinProbabilities, Policy, PolicyTable, PolicyValue, RandomPolicy, RewardMode,
+    ScoringProbabilities,
 };
 
 /// The paper's sweep (0.35 to 0.55) and beyond it, where policies actually differ.
@@ -49,6 +50,42 @@ pub struct Exact {
     pub scoring: ScoringProbabilities,
 }
 
+/// A deterministic policy's exact match-win in the fatigue-free model (`tennis_sim::PolicyTable`),
+/// beside the optimum's, for each fatigue the policy was shown (both players alike).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolicyExact {
+    /// Oldest reading first; the one at `PolicyExact::READING` is the headline.
+    pub readings: Vec<PolicyValue>,
+    pub optimum_match_win: f64,
+}
+
+impl PolicyExact {
+    /// The fatigue the headline value shows the policy: both players sit at the cap for most of a
+    /// match.
+    pub const READING: f32 = 1.0;
+    /// The readings taken: where the policy sits for most of a match, near it, and fresh.
+    pub const READINGS: [f32; 3] = [1.0, 0.9, 0.0];
+
+    /// The policy's values at `skill` from its tables (one per reading).
+    pub fn of(tables: &[PolicyTable], skill: f64) -> PolicyExact {
+        let points =
+            PointModel::solve(skill, PointObjective::WinMaximising).point_win_probabilities();
+        let optimum_match_win =
+            ScoringProbabilities::compute(&points, tables[0].best_of()).match_win;
+        PolicyExact { readings: tables.iter().map(|t| t.value(skill)).collect(), optimum_match_win }
+    }
+
+    /// The headline reading.
+    pub fn headline(&self) -> &PolicyValue {
+        self.readings.iter().find(|r| r.fatigue == Self::READING).unwrap_or(&self.readings[0])
+    }
+
+    /// What the policy gives up against the optimum (probability, not percent).
+    pub fn gap(&self) -> f64 {
+        self.optimum_match_win - self.headline().match_win
+    }
+}
+
 /// What every match of a sweep shares besides the skill.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SweepConfig {
@@ -80,6 +117,9 @@ pub struct SkillResult {
     pub summary: Summary,
     /// The policy's exact values in the fatigue-free model, where the policy has them.
     pub exact: Option<Exact>,
+    /// A deterministic policy's exact match-win over every score and rally state.
+    #[serde(default)]
+    pub policy_exact: Option<PolicyExact>,
 }
 
 /// Reads sweep results written as JSON lines (`sweep --json`, or `eval.jsonl`, whose lines carry
@@ -173,6 +213,7 @@ pub fn sweep_policy<M: MatchPlayer>(
             config: *config,
             summary: aggregate.summary(&PointModel::solve(skill, PointObjective::WinMaximising)),
             exact: exact(skill),
+            policy_exact: None,
         });
     }
     progress.finish_and_clear();
@@ -206,14 +247,21 @@ pub fn sweep_baseline(
                 let index = skills.iter().position(|&s| s == skill).expect("a skill of this sweep");
                 oracles[index].clone()
             };
-            sweep_policy(
+            let mut rows = sweep_policy(
                 baseline.name(),
                 skills,
                 config,
                 1,
                 |skill, _| OneAtATime(oracle_for(skill)),
                 exact,
-            )
+            )?;
+            // The optimum evaluated as any deterministic policy is: a zero gap.
+            for (row, oracle) in rows.iter_mut().zip(&oracles) {
+                let table =
+                    PolicyTable::build(&mut oracle.clone(), config.best_of, PolicyExact::READING)?;
+                row.policy_exact = Some(PolicyExact::of(&[table], row.skill));
+            }
+            Ok(rows)
         }
     }
 }

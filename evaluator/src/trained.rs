@@ -1,11 +1,15 @@
-//! Evaluating a trained network: its checkpoint's online weights played greedily (epsilon 0).
+//! Evaluating a trained network: its checkpoint's online weights played greedily (epsilon 0), and
+//! the same greedy choices valued exactly over every state of the fatigue-free model.
 
-use crate::sweep::{sweep_policy, MatchPlayer, SkillResult, SweepConfig};
+use crate::sweep::{sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepConfig};
 use std::path::Path;
 use tch::Device;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_online_network};
-use tennis_dqn::{play_greedy_lockstep, Architecture, QNetwork};
-use tennis_sim::Match;
+use tennis_dqn::{greedy_action, play_greedy_lockstep, Architecture, QNetwork};
+use tennis_sim::{
+    decision_of, Action, BestOf, Match, Observation, ObservationPolicy, PolicyTable, ACTION_COUNT,
+    OBSERVATION_SIZE,
+};
 
 /// Matches played together, one forward pass per step for all of them.
 const LOCKSTEP_MATCHES: u64 = 64;
@@ -16,6 +20,26 @@ struct GreedyPlayer(QNetwork);
 impl MatchPlayer for GreedyPlayer {
     fn play(&mut self, matches: &mut [Match]) -> anyhow::Result<()> {
         Ok(play_greedy_lockstep(&self.0, matches)?)
+    }
+}
+
+/// Observations the exact evaluation asks the network at once.
+const EXACT_BATCH: usize = 8192;
+
+impl ObservationPolicy for GreedyPlayer {
+    /// The valid action with the highest Q-value, as in play.
+    fn choose(&mut self, observations: &[Observation]) -> Vec<Action> {
+        let mut actions = Vec::with_capacity(observations.len());
+        for chunk in observations.chunks(EXACT_BATCH) {
+            let rows: Vec<f32> = chunk.iter().flatten().copied().collect();
+            debug_assert_eq!(rows.len(), chunk.len() * OBSERVATION_SIZE);
+            let q = self.0.q_values(&rows);
+            for (o, q) in chunk.iter().zip(q.chunks_exact(ACTION_COUNT)) {
+                let (phase, _) = decision_of(o).expect("observations the rules make");
+                actions.push(greedy_action(q, &phase.mask()));
+            }
+        }
+        actions
     }
 }
 
@@ -54,6 +78,27 @@ impl TrainedPolicy {
     /// worker (the sweep already uses every core).
     pub fn sweep(&self, skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<SkillResult>> {
         tch::set_num_threads(1);
-        sweep_policy(&self.name, skills, config, LOCKSTEP_MATCHES, |_, _| self.player(), |_| None)
+        let mut results = sweep_policy(
+            &self.name,
+            skills,
+            config,
+            LOCKSTEP_MATCHES,
+            |_, _| self.player(),
+            |_| None,
+        )?;
+        let tables = self.exact_tables(config.best_of)?;
+        for result in &mut results {
+            result.policy_exact = Some(PolicyExact::of(&tables, result.skill));
+        }
+        Ok(results)
+    }
+
+    /// The network's greedy choices in every state of a match, once per fatigue reading.
+    pub fn exact_tables(&self, best_of: BestOf) -> anyhow::Result<Vec<PolicyTable>> {
+        let mut player = self.player();
+        PolicyExact::READINGS
+            .iter()
+            .map(|&fatigue| Ok(PolicyTable::build(&mut player, best_of, fatigue)?))
+            .collect()
     }
 }

@@ -159,6 +159,11 @@ impl<'a> Watcher<'a> {
             events.scalar(&format!("eval/win_rate/{skill}"), step, r.summary.win_rate)?;
             events.scalar(&format!("eval/serve_win/{skill}"), step, r.summary.serve_win)?;
             events.scalar(&format!("eval/return_win/{skill}"), step, r.summary.return_win)?;
+            if let Some(exact) = &r.policy_exact {
+                let match_win = exact.headline().match_win;
+                events.scalar(&format!("eval/exact_match_win/{skill}"), step, match_win)?;
+                events.scalar(&format!("eval/exact_gap/{skill}"), step, exact.gap())?;
+            }
         }
         events.scalar("eval/serve_win", step, mean(results.iter().map(|r| r.summary.serve_win)))?;
         events.scalar(

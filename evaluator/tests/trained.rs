@@ -3,7 +3,7 @@
 use tch::Device;
 use tennis_dqn::checkpoint::{save, CheckpointContents, ONLINE_FILE};
 use tennis_dqn::{Architecture, QNetwork};
-use tennis_evaluator::sweep::SweepConfig;
+use tennis_evaluator::sweep::{sweep_baseline, Baseline, PolicyExact, SweepConfig};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_sim::{BestOf, RewardMode};
 
@@ -40,6 +40,20 @@ fn a_checkpoint_plays_greedily_and_reproducibly() {
     // A greedy policy plays one action per phase-state it sees; an untrained network still
     // never plays an invalid action (the sweep would have failed).
     assert_eq!(first[0].summary.matches, 20);
+    // Its exact match-win, by every fatigue reading, below the optimum's; the optimum's own gap
+    // is zero.
+    for result in &first {
+        let exact = result.policy_exact.as_ref().expect("a network has its exact value");
+        assert_eq!(exact.readings.len(), PolicyExact::READINGS.len());
+        assert!(exact.gap() > 0.0 && exact.headline().match_win > 0.0, "{exact:?}");
+        assert_eq!(exact.headline().fatigue, PolicyExact::READING);
+    }
+    for oracle in sweep_baseline(Baseline::Oracle, &[0.5, 0.9], &config).unwrap() {
+        let exact = oracle.policy_exact.expect("the optimum has its exact value");
+        assert!(exact.gap().abs() < 1e-10, "{exact:?}");
+        let chain = oracle.exact.unwrap().scoring.match_win;
+        assert!((exact.headline().match_win - chain).abs() < 1e-10);
+    }
 
     std::fs::write(dir.join("match-00001").join(ONLINE_FILE), b"not a tensor file").unwrap();
     let message = TrainedPolicy::load(&dir.join("match-00001")).err().unwrap().to_string();

@@ -1,5 +1,7 @@
-//! Where the players stand and how deep the ball lands: the two court facts a shot changes.
+//! Where the players stand and how deep the ball lands: the court facts a shot changes, and how
+//! it changes them.
 
+use crate::action::Action;
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -18,4 +20,36 @@ pub enum BallDepth {
     Short = 0,
     Neutral = 1,
     Deep = 2,
+}
+
+/// Both players' positions and the ball's depth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Court {
+    pub agent: Position,
+    pub opponent: Position,
+    pub depth: BallDepth,
+}
+
+impl Court {
+    /// Every point starts with both players at the baseline and a neutral ball.
+    pub const POINT_START: Court = Court {
+        agent: Position::Baseline,
+        opponent: Position::Baseline,
+        depth: BallDepth::Neutral,
+    };
+
+    /// The court after the agent's shot `action`, when the rally goes on.
+    pub fn after(self, action: Action) -> Court {
+        match action {
+            Action::ApproachNet => Court { agent: Position::Net, depth: BallDepth::Deep, ..self },
+            Action::DefensiveLob => Court {
+                agent: Position::Baseline,
+                opponent: Position::Baseline,
+                depth: BallDepth::Deep,
+            },
+            Action::RallyAggressive => Court { depth: BallDepth::Deep, ..self },
+            Action::RallyNeutral => Court { depth: BallDepth::Neutral, ..self },
+            _ => self,
+        }
+    }
 }

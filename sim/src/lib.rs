@@ -12,7 +12,8 @@
 //! - `situation`: a situation given from outside, checked to be reachable;
 //! - `tennis_match`: `Match`, one episode; `stats`: per-match statistics; `seed`: random streams;
 //! - `policy`: policies and the random one; `oracle`: the exact optimum (point model, action
-//!   values, regret, the scoring chain).
+//!   values, regret, the scoring chain); `policy_value`: the exact match-win of any
+//!   deterministic policy that reads observations.
 
 pub mod action;
 pub mod config;
@@ -21,6 +22,7 @@ pub mod decisions;
 pub mod observation;
 pub mod oracle;
 pub mod policy;
+pub mod policy_value;
 pub mod reward;
 pub mod rules;
 pub mod score;
@@ -37,6 +39,7 @@ pub use oracle::{
     OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
 };
 pub use policy::{play_out, Policy, RandomPolicy};
+pub use policy_value::{ObservationPolicy, PolicyTable, PolicyValue, PolicyValueError};
 pub use reward::{step_reward, RewardMode, ShotResult};
 pub use score::{BestOf, Player, Score};
 pub use seed::{derive_seed, Stream};
@@ -44,5 +47,5 @@ pub use shot::{shot_odds, ShotContext, ShotOdds};
 pub use situation::{game_points, Situation, SituationError};
 pub use stats::{MatchStats, PointSplit, PointTally};
 pub use tennis_match::{
-    BallDepth, ConfigError, Match, MatchConfig, Position, StepError, StepOutcome,
+    BallDepth, ConfigError, Court, Match, MatchConfig, Position, StepError, StepOutcome,
 };

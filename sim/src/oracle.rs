@@ -6,8 +6,11 @@
 //! match only through the point's outcome, point-by-point maximisation maximises the match win.
 
 use crate::action::{Action, Phase};
+use crate::court::Court;
 use crate::decisions::{self, DecisionState};
+use crate::observation::{decision_of, Observation};
 use crate::policy::Policy;
+use crate::policy_value::ObservationPolicy;
 use crate::rules::{PRESSURE_POINTS, SET_GAMES, TIEBREAK_POINTS, WIN_MARGIN};
 use crate::score::BestOf;
 use crate::shot::{shot_odds, ShotContext};
@@ -214,13 +217,10 @@ impl PointModel {
     }
 }
 
-/// Where the agent stands after a shot that keeps the rally going.
+/// Whether the agent is at the net after a shot that keeps the rally going.
 fn at_net_after(action: Action, at_net: bool) -> bool {
-    match action {
-        Action::ApproachNet => true,
-        Action::DefensiveLob => false,
-        _ => at_net,
-    }
+    let agent = if at_net { Position::Net } else { Position::Baseline };
+    Court { agent, ..Court::POINT_START }.after(action).agent == Position::Net
 }
 
 /// The win-maximising policy for a fixed opponent skill.
@@ -236,6 +236,18 @@ impl OraclePolicy {
 
     pub fn model(&self) -> &PointModel {
         &self.model
+    }
+}
+
+impl ObservationPolicy for OraclePolicy {
+    fn choose(&mut self, observations: &[Observation]) -> Vec<Action> {
+        observations
+            .iter()
+            .map(|o| {
+                let (phase, s) = decision_of(o).expect("observations the rules make");
+                self.model.best_action(phase, s.pressure, s.rally_length, s.agent_at_net)
+            })
+            .collect()
     }
 }
 

@@ -138,6 +138,11 @@ impl Score {
         &self.finished_sets
     }
 
+    /// Who serves this game, or in a tiebreak who served its first point.
+    pub fn game_server(&self) -> Player {
+        self.game_server
+    }
+
     pub fn in_tiebreak(&self) -> bool {
         self.tiebreak
     }

@@ -3,7 +3,7 @@
 
 use crate::action::{Action, Phase, ACTION_COUNT};
 pub use crate::config::{ConfigError, MatchConfig};
-pub use crate::court::{BallDepth, Position};
+pub use crate::court::{BallDepth, Court, Position};
 use crate::decisions::{DecisionState, DecisionTally};
 use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
 use crate::reward::{step_reward, ShotResult};
@@ -99,6 +99,24 @@ impl Match {
             if situation.agent_at_net { Position::Net } else { Position::Baseline };
         state.ball_depth = situation.ball_depth;
         [state.agent_fatigue, state.opponent_fatigue] = situation.fatigue;
+        Ok(state)
+    }
+
+    /// A match placed at `score`, `rally_length` shots into the point on `court`, both fatigues
+    /// as given (the exact evaluation of a policy asks it in every state this way).
+    pub(crate) fn placed(
+        config: MatchConfig,
+        score: Score,
+        rally_length: u16,
+        court: Court,
+        fatigue: [f64; 2],
+    ) -> Result<Match, ConfigError> {
+        let mut state = Match::new(config, 0)?;
+        state.score = score;
+        state.rally_length = rally_length;
+        (state.agent_position, state.opponent_position, state.ball_depth) =
+            (court.agent, court.opponent, court.depth);
+        [state.agent_fatigue, state.opponent_fatigue] = fatigue;
         Ok(state)
     }
 
@@ -321,20 +339,14 @@ impl Match {
 
     /// Where the players and the ball are after a shot that keeps the rally going.
     fn move_players(&mut self, action: Action) {
-        match action {
-            Action::ApproachNet => {
-                self.agent_position = Position::Net;
-                self.ball_depth = BallDepth::Deep;
-            }
-            Action::DefensiveLob => {
-                self.agent_position = Position::Baseline;
-                self.opponent_position = Position::Baseline;
-                self.ball_depth = BallDepth::Deep;
-            }
-            Action::RallyAggressive => self.ball_depth = BallDepth::Deep,
-            Action::RallyNeutral => self.ball_depth = BallDepth::Neutral,
-            _ => {}
+        let court = Court {
+            agent: self.agent_position,
+            opponent: self.opponent_position,
+            depth: self.ball_depth,
         }
+        .after(action);
+        (self.agent_position, self.opponent_position, self.ball_depth) =
+            (court.agent, court.opponent, court.depth);
     }
 
     /// Fatigue after the shot; `rally_length` is already the value after the shot.
