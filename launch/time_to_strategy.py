@@ -1,0 +1,50 @@
+#!/usr/bin/env python3
+"""Time to strategy: every checkpoint of each run given (its wall-clock seconds and matches from
+the sidecar) swept at skill 0.90 (400 matches, fatigue on, evaluation seed 9001) for its exact
+regret per decision and the exact match-win of its greedy choices (shown both fatigues at 1);
+prints one table per run and the minutes until the regret falls below 0.02 and 0.01 pp.
+
+    launch/time_to_strategy.py runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
+"""
+import json
+import pathlib
+import subprocess
+import sys
+import tempfile
+
+EVALUATOR = "target/release/tennis-evaluator"
+
+
+def sweep(checkpoint: pathlib.Path) -> dict:
+    with tempfile.NamedTemporaryFile(suffix=".jsonl") as out:
+        subprocess.run(
+            [EVALUATOR, "sweep", "--checkpoint", str(checkpoint), "--skills", "0.9",
+             "--matches", "400", "--seed", "9001", "--json", out.name],
+            check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return json.loads(pathlib.Path(out.name).read_text().splitlines()[0])
+
+
+def main(runs: list[str]) -> None:
+    for run in map(pathlib.Path, runs):
+        print(f"\n{run.name}\n\n| matches | minutes | regret pp (0.90) | exact match-win % | gap pp |")
+        print("|---|---|---|---|---|")
+        reached = {0.02: None, 0.01: None}
+        for checkpoint in sorted((run / "checkpoints").glob("match-*")):
+            sidecar = json.loads((checkpoint / "checkpoint.json").read_text())
+            result = sweep(checkpoint)
+            regret = 100 * result["regret"]["all"]["regret"]
+            exact = result["policy_exact"]
+            match_win = next(r["match_win"] for r in exact["readings"] if r["fatigue"] == 1.0)
+            minutes = sidecar["wall_seconds"] / 60
+            for threshold in reached:
+                if reached[threshold] is None and regret < threshold:
+                    reached[threshold] = minutes
+            print(f"| {sidecar['matches']} | {minutes:.2f} | {regret:.4f} | {100 * match_win:.2f} |"
+                  f" {100 * (exact['optimum_match_win'] - match_win):.2f} |", flush=True)
+        for threshold, minutes in reached.items():
+            when = "not reached" if minutes is None else f"{minutes:.2f} min"
+            print(f"\nregret below {threshold} pp: {when}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
