@@ -53,6 +53,17 @@ pub struct CheckpointContents<'a, T> {
     pub record: &'a T,
 }
 
+/// Removes a checkpoint's training state (`optimizer.safetensors`: Adam's moments and the replay
+/// buffer), keeping its networks and sidecar, which is all that evaluation reads. A checkpoint
+/// without it can be evaluated but not resumed from.
+pub fn drop_training_state(directory: &Path) -> Result<(), CheckpointError> {
+    let path = directory.join(STATE_FILE);
+    match std::fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io(&path)(e)),
+        _ => Ok(()),
+    }
+}
+
 /// Writes a checkpoint directory atomically (temporary directory, then rename).
 pub fn save<T: Serialize>(
     directory: &Path,

@@ -22,6 +22,8 @@ use tennis_runlog::{MatchRecord, RunDirectory};
 use tennis_sim::{MatchStats, Stream};
 
 const WIN_RATE_WINDOW: usize = 100;
+/// Checkpoints that keep the training state, the newest first.
+const RESUMABLE_CHECKPOINTS: usize = 2;
 
 /// What a checkpoint records besides tensors.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -331,6 +333,13 @@ impl Learner {
         let directory = self.files.checkpoint_directory(self.matches);
         self.save_checkpoint(&directory)?;
         self.last_checkpoint = Some((self.matches, self.updates()));
+        // Only the newest checkpoints keep the training state (a replay buffer of millions of
+        // transitions is most of a checkpoint): two, so that losing the newest still leaves one
+        // to resume from. The older ones keep their networks for evaluation.
+        let all = RunDirectory::new(self.files.directory()).all_checkpoints();
+        for older in all.iter().rev().skip(RESUMABLE_CHECKPOINTS) {
+            checkpoint::drop_training_state(older)?;
+        }
         tracing::info!(
             matches = self.matches,
             updates = self.updates(),

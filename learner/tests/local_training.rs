@@ -2,7 +2,7 @@
 //! checkpoint as if never interrupted, and refusing a checkpoint made with other settings.
 
 use std::path::{Path, PathBuf};
-use tennis_dqn::{Compute, UpdateRoute};
+use tennis_dqn::{checkpoint, Compute, UpdateRoute};
 use tennis_learner::{Curriculum, Learner, LocalRun, TrainConfig};
 use tennis_runlog::{read_json_lines, MatchRecord, RunDirectory};
 
@@ -48,6 +48,14 @@ fn deterministic(mut record: MatchRecord) -> MatchRecord {
 fn the_same_seed_gives_the_same_training_log() {
     let root = scratch("seed");
     let first = run(&root.join("a"), small(50));
+    // Only the newest two checkpoints keep the training state; every one keeps its networks.
+    let checkpoints = RunDirectory::new(root.join("a")).all_checkpoints();
+    assert!(checkpoints.len() > 10);
+    let resumable: Vec<bool> =
+        checkpoints.iter().map(|c| c.join(checkpoint::STATE_FILE).exists()).collect();
+    let expected: Vec<bool> = (0..checkpoints.len()).map(|i| i + 2 >= checkpoints.len()).collect();
+    assert_eq!(resumable, expected);
+    assert!(checkpoints.iter().all(|c| c.join(checkpoint::ONLINE_FILE).exists()));
     let second = run(&root.join("b"), small(50));
     assert_eq!(first.len(), 50);
     assert!(first.iter().any(|r| r.mean_loss.is_some()), "training happened");

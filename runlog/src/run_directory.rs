@@ -65,15 +65,22 @@ impl RunDirectory {
         self.checkpoints().join(format!("{CHECKPOINT_PREFIX}{matches:05}"))
     }
 
-    /// The checkpoint with the most matches, if any.
-    pub fn latest_checkpoint(&self) -> Option<PathBuf> {
-        let entries = std::fs::read_dir(self.checkpoints()).ok()?;
-        entries
+    /// Every checkpoint, the fewest matches first (none if there is no checkpoint directory).
+    pub fn all_checkpoints(&self) -> Vec<PathBuf> {
+        let Ok(entries) = std::fs::read_dir(self.checkpoints()) else { return Vec::new() };
+        let mut found: Vec<PathBuf> = entries
             .filter_map(Result::ok)
             .filter(|e| e.file_name().to_string_lossy().starts_with(CHECKPOINT_PREFIX))
             .filter(|e| e.path().is_dir())
             .map(|e| e.path())
-            .max()
+            .collect();
+        found.sort();
+        found
+    }
+
+    /// The checkpoint with the most matches, if any.
+    pub fn latest_checkpoint(&self) -> Option<PathBuf> {
+        self.all_checkpoints().pop()
     }
 
     pub fn eval_log(&self) -> PathBuf {
