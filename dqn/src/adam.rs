@@ -41,6 +41,11 @@ impl Adam {
         self.steps
     }
 
+    /// The learning rate of the steps from now on (a schedule's).
+    pub fn set_learning_rate(&mut self, rate: f64) {
+        self.config.learning_rate = rate;
+    }
+
     /// The moment buffers and step count, for checkpoints.
     pub fn state(&self) -> (&Tensor, &Tensor, u64) {
         (&self.first_moment, &self.second_moment, self.steps)

@@ -1,6 +1,7 @@
 //! Checkpoint files. A checkpoint is a directory: `online.safetensors` and `target.safetensors`
 //! (tensors named as PyTorch names them, so `load_state_dict` takes them as they are),
-//! `optimizer.safetensors` (Adam's moments and the replay buffer's contents), and
+//! `optimizer.safetensors` (the training state: Adam's moments and the replay buffer's contents,
+//! in the checkpoints that a run can resume from), and
 //! `checkpoint.json`, the sidecar with the architecture, the progress and whatever the trainer
 //! stores. The directory is written under a temporary name and renamed, so a reader never sees
 //! half of one.
@@ -48,9 +49,15 @@ pub struct Sidecar<T> {
 pub struct CheckpointContents<'a, T> {
     pub online: &'a QNetwork,
     pub target: Option<&'a QNetwork>,
-    /// Further named tensors (optimizer state, replay buffer).
-    pub state: Vec<(String, Tensor)>,
+    /// The training state's named tensors (optimizer state, replay buffer), if this checkpoint
+    /// holds it.
+    pub state: Option<Vec<(String, Tensor)>>,
     pub record: &'a T,
+}
+
+/// Whether a checkpoint holds the training state, which resuming needs.
+pub fn has_training_state(directory: &Path) -> bool {
+    directory.join(STATE_FILE).is_file()
 }
 
 /// Removes a checkpoint's training state (`optimizer.safetensors`: Adam's moments and the replay
@@ -108,14 +115,15 @@ fn write_staging<T: Serialize>(
     if let Some(target) = contents.target {
         write_network(target, TARGET_FILE)?;
     }
-    let state_path = staging.join(STATE_FILE);
-    let state: Vec<(&str, Tensor)> = contents
-        .state
-        .iter()
-        .map(|(name, tensor)| (name.as_str(), tensor.to_device(tch::Device::Cpu)))
-        .collect();
-    Tensor::write_safetensors(&state, &state_path)
-        .map_err(|e| invalid(&state_path, e.to_string()))?;
+    if let Some(state) = &contents.state {
+        let state_path = staging.join(STATE_FILE);
+        let state: Vec<(&str, Tensor)> = state
+            .iter()
+            .map(|(name, tensor)| (name.as_str(), tensor.to_device(tch::Device::Cpu)))
+            .collect();
+        Tensor::write_safetensors(&state, &state_path)
+            .map_err(|e| invalid(&state_path, e.to_string()))?;
+    }
     let sidecar = Sidecar {
         format: CHECKPOINT_FORMAT,
         architecture: contents.online.architecture(),
@@ -237,7 +245,7 @@ mod tests {
             &CheckpointContents {
                 online: &online,
                 target: Some(&target),
-                state,
+                state: Some(state),
                 record: &Progress { matches: 100 },
             },
         )
@@ -252,6 +260,15 @@ mod tests {
         assert_eq!(target_again.to_flat_vec(), target.to_flat_vec());
         assert_eq!(load_state(&directory).unwrap()["adam.steps"].int64_value(&[0]), 7);
         assert!(!root.join(".match-00100.partial").exists());
+        assert!(has_training_state(&directory));
+        // Networks only: evaluable, not resumable.
+        let networks_only = root.join("match-00200");
+        let record = Progress { matches: 200 };
+        let contents =
+            CheckpointContents { online: &online, target: None, state: None, record: &record };
+        save(&networks_only, &contents).unwrap();
+        assert!(!has_training_state(&networks_only));
+        assert!(load_online_network(&networks_only).is_ok());
 
         // A network file of another architecture is refused by name.
         let mut plain = QNetwork::zeros(Architecture::Plain, Device::Cpu);

@@ -294,6 +294,21 @@ impl Pass {
     }
 }
 
+/// Q-values of the network `parameters` (a flat buffer of `layout`) for `observations` (rows of
+/// 18), by the host kernels: the forward pass that acting and evaluation take on the CPU, with no
+/// libtorch operation on it.
+pub(crate) fn host_q_values(
+    architecture: Architecture,
+    layout: &[ParameterSlot],
+    parameters: &[f32],
+    observations: &[f32],
+) -> Vec<f32> {
+    crate::host::flush_denormals_on_this_thread();
+    let mut pass = Pass::default();
+    pass.forward(&Layers::of(architecture, layout), parameters, &[observations]);
+    pass.q
+}
+
 /// The best valid action of a row of Q-values and its value (ties to the lowest id, as argmax).
 fn best(q: &[f32], mask: Option<&[bool]>) -> (usize, f32) {
     let mut best = (0, f32::NEG_INFINITY);

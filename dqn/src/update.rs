@@ -171,6 +171,11 @@ impl Trainer {
         (&mut self.online, self.target.as_mut(), &mut self.optimizer)
     }
 
+    /// Adam's learning rate from the next step on (the configured one until then).
+    pub fn set_learning_rate(&mut self, rate: f64) {
+        self.optimizer.set_learning_rate(rate);
+    }
+
     /// Gradient steps taken.
     pub fn updates(&self) -> u64 {
         self.optimizer.steps()

@@ -3,7 +3,7 @@
 //! the optimum's strategy). Each field has its own command-line flag; the defaults live here only.
 
 use crate::replay::Horizon;
-use crate::schedule::{Curriculum, EpsilonSchedule};
+use crate::schedule::{Curriculum, EpsilonSchedule, LearningRateDecay};
 use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
@@ -106,6 +106,9 @@ pub struct TrainConfig {
     pub n_step: usize,
     pub best_of: BestOf,
     pub fatigue: bool,
+    /// Adam's rate falls from `update.adam`'s to this over the run (none: constant).
+    #[serde(default)]
+    pub lr_decay: Option<LearningRateDecay>,
 }
 
 /// The named starting points of a configuration; flags then change single fields.
@@ -136,21 +139,23 @@ impl Preset {
             n_step: 1,
             best_of: BestOf::Three,
             fatigue: true,
+            lr_decay: None,
         };
         match self {
             Preset::Paper => paper,
-            // A low replay ratio over a large buffer: each transition sampled about 10 times
-            // (0.02 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000:
+            // A low replay ratio over a large buffer: each transition sampled about 5 times
+            // (0.01 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000:
             // `--updates-per-transition 0.125 --replay-capacity 500000 --matches 2000`, the
-            // preset before), and more fresh matches in the same time.
+            // preset two versions back; `--updates-per-transition 0.02 --matches 6000` the one
+            // before), and more fresh matches in the same time (docs/results/strategy.md).
             Preset::Strategy => TrainConfig {
-                matches: 6000,
+                matches: 12_000,
                 curriculum: Curriculum::Fixed(0.9),
                 epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5 },
                 replay_capacity: 5_000_000,
                 batch_size: 512,
                 learning_starts: 10_000,
-                updates_per_transition: 0.02,
+                updates_per_transition: 0.01,
                 target_sync: TargetSync::Polyak(0.005),
                 update: UpdateConfig {
                     gamma: 1.0,
@@ -183,6 +188,12 @@ impl TrainConfig {
         }
     }
 
+    /// Adam's learning rate during match `match_index`.
+    pub fn learning_rate(&self, match_index: u64) -> f64 {
+        let start = self.update.adam.learning_rate;
+        self.lr_decay.map_or(start, |decay| decay.rate(start, match_index, self.matches))
+    }
+
     pub fn validate(&self) -> Result<(), InvalidTrainConfig> {
         if !(1..=255).contains(&self.n_step) {
             return Err(format!("n-step returns of {} shots: 1 to 255", self.n_step).into());
@@ -204,6 +215,13 @@ impl TrainConfig {
                 self.updates_per_transition
             )
             .into());
+        }
+        if let Some(decay) = self.lr_decay {
+            if !(decay.last > 0.0 && decay.last.is_finite()) {
+                return Err(
+                    format!("the last learning rate {} must be positive", decay.last).into()
+                );
+            }
         }
         let e = &self.epsilon;
         if ![e.start, e.decay, e.floor].iter().all(|v| (0.0..=1.0).contains(v)) {

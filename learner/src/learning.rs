@@ -24,6 +24,33 @@ use tennis_sim::{MatchStats, Stream};
 const WIN_RATE_WINDOW: usize = 100;
 /// Checkpoints that keep the training state, the newest first.
 const RESUMABLE_CHECKPOINTS: usize = 2;
+/// A checkpoint holds the training state (what resuming needs: Adam's moments and the replay
+/// buffer, seconds to write at millions of transitions) only where writing it costs at most this
+/// share of the time since the last one that did, or took under `QUICK_STATE_WRITE` seconds; the
+/// run's last checkpoint always holds it.
+const STATE_WRITE_SHARE: f64 = 0.1;
+const QUICK_STATE_WRITE: f64 = 0.05;
+
+/// When the training state is due again: the last write's end and length bound its share of time.
+#[derive(Clone, Copy, Debug, Default)]
+struct StatePacing {
+    /// When the last write ended, and how long it took (seconds).
+    last: Option<(Instant, f64)>,
+}
+
+impl StatePacing {
+    fn due(&self, now: Instant) -> bool {
+        self.last.is_none_or(|(ended, seconds)| {
+            seconds < QUICK_STATE_WRITE
+                || STATE_WRITE_SHARE * (now.duration_since(ended).as_secs_f64() + seconds)
+                    >= seconds
+        })
+    }
+
+    fn written(&mut self, started: Instant, ended: Instant) {
+        self.last = Some((ended, ended.duration_since(started).as_secs_f64()));
+    }
+}
 
 /// What a checkpoint records besides tensors.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -67,8 +94,10 @@ pub struct Learner {
     recent_wins: VecDeque<bool>,
     /// TD loss summed over the updates since the last finished match, and their number.
     loss_since_match: (f64, u64),
-    /// The (matches, updates) of the last checkpoint saved or resumed from.
-    last_checkpoint: Option<(u64, u64)>,
+    /// The (matches, updates) of the last checkpoint saved or resumed from, and whether it holds
+    /// the training state.
+    last_checkpoint: Option<(u64, u64, bool)>,
+    state_pacing: StatePacing,
     wall_seconds_before: f64,
     session_started: Instant,
     steps_at_session_start: u64,
@@ -100,6 +129,7 @@ impl Learner {
             recent_wins: VecDeque::with_capacity(WIN_RATE_WINDOW),
             loss_since_match: (0.0, 0),
             last_checkpoint: None,
+            state_pacing: StatePacing::default(),
             wall_seconds_before: 0.0,
             session_started: Instant::now(),
             steps_at_session_start: 0,
@@ -119,8 +149,9 @@ impl Learner {
         Learner::fresh(run_id, config, files, checkpoint_every, compute)
     }
 
-    /// Continues the run in `directory` from its latest checkpoint; the configuration must equal
-    /// the saved one, except for the number of matches, which may grow.
+    /// Continues the run in `directory` from its latest checkpoint that holds the training state
+    /// (newer ones, networks only, are dropped); the configuration must equal the saved one,
+    /// except for the number of matches, which may grow.
     pub fn resume(
         directory: &Path,
         run_id: &str,
@@ -128,9 +159,16 @@ impl Learner {
         checkpoint_every: u64,
         compute: Compute,
     ) -> anyhow::Result<Learner> {
-        let checkpoint = RunDirectory::new(directory).latest_checkpoint().ok_or_else(|| {
-            anyhow::anyhow!("--resume: no checkpoint under {}", directory.display())
-        })?;
+        let all = RunDirectory::new(directory).all_checkpoints();
+        let checkpoint =
+            all.iter().rev().find(|c| checkpoint::has_training_state(c)).cloned().ok_or_else(
+                || {
+                    anyhow::anyhow!(
+                        "--resume: no checkpoint with a training state under {}",
+                        directory.display()
+                    )
+                },
+            )?;
         let sidecar: checkpoint::Sidecar<Progress> = checkpoint::read_sidecar(&checkpoint)?;
         let progress = sidecar.record;
         let saved = TrainConfig { matches: config.matches, ..progress.config.clone() };
@@ -143,6 +181,12 @@ impl Learner {
             );
         }
         config.validate()?;
+        // The run goes back to that checkpoint: the newer ones (networks only) are remade.
+        for newer in all.iter().filter(|c| **c > checkpoint) {
+            tracing::warn!(checkpoint = %newer.display(), "dropped: newer than the training state");
+            std::fs::remove_dir_all(newer)
+                .with_context(|| format!("removing {}", newer.display()))?;
+        }
         let files = RunFiles::reopen(directory, progress.matches)?;
         let mut learner = Learner::fresh(run_id, config, files, checkpoint_every, compute)?;
         if sidecar.architecture != learner.trainer.online().architecture() {
@@ -169,7 +213,8 @@ impl Learner {
         learner.updates_owed = progress.updates_owed;
         learner.recent_wins = progress.recent_wins.into_iter().collect();
         learner.wall_seconds_before = progress.wall_seconds;
-        learner.last_checkpoint = Some((progress.matches, progress.updates));
+        learner.last_checkpoint = Some((progress.matches, progress.updates, true));
+        learner.trainer.set_learning_rate(learner.config.learning_rate(learner.matches));
         tracing::info!(checkpoint = %checkpoint.display(), matches = learner.matches, "resuming");
         Ok(learner)
     }
@@ -287,6 +332,7 @@ impl Learner {
         let index = self.matches;
         let won = end.stats.agent_won();
         self.matches += 1;
+        self.trainer.set_learning_rate(self.config.learning_rate(self.matches));
         if let TargetSync::EveryMatches(every) = self.config.target_sync {
             if self.matches.is_multiple_of(every) {
                 self.trainer.sync_target();
@@ -316,28 +362,36 @@ impl Learner {
         };
         self.files.record_match(&record)?;
         if self.matches.is_multiple_of(self.checkpoint_every) {
-            self.checkpoint()?;
+            self.checkpoint(false)?;
         }
         Ok(record)
     }
 
     /// Saves a checkpoint of the current state, unless the last one holds it already.
     pub fn final_checkpoint(&mut self) -> anyhow::Result<()> {
-        if self.last_checkpoint != Some((self.matches, self.updates())) {
-            self.checkpoint()?;
+        if self.last_checkpoint != Some((self.matches, self.updates(), true)) {
+            self.checkpoint(true)?;
         }
         Ok(())
     }
 
-    fn checkpoint(&mut self) -> anyhow::Result<PathBuf> {
+    /// Saves a checkpoint; with the training state where `last` or due.
+    fn checkpoint(&mut self, last: bool) -> anyhow::Result<PathBuf> {
         let directory = self.files.checkpoint_directory(self.matches);
-        self.save_checkpoint(&directory)?;
-        self.last_checkpoint = Some((self.matches, self.updates()));
+        let started = Instant::now();
+        let with_state = last || self.state_pacing.due(started);
+        self.save_checkpoint(&directory, with_state)?;
+        if with_state {
+            self.state_pacing.written(started, Instant::now());
+        }
+        self.last_checkpoint = Some((self.matches, self.updates(), with_state));
         // Only the newest checkpoints keep the training state (a replay buffer of millions of
         // transitions is most of a checkpoint): two, so that losing the newest still leaves one
         // to resume from. The older ones keep their networks for evaluation.
         let all = RunDirectory::new(self.files.directory()).all_checkpoints();
-        for older in all.iter().rev().skip(RESUMABLE_CHECKPOINTS) {
+        let resumable: Vec<&PathBuf> =
+            all.iter().filter(|c| checkpoint::has_training_state(c)).collect();
+        for older in resumable.iter().rev().skip(RESUMABLE_CHECKPOINTS) {
             checkpoint::drop_training_state(older)?;
         }
         tracing::info!(
@@ -347,6 +401,7 @@ impl Learner {
             epsilon = self.epsilon(),
             skill = self.skill(),
             directory = %directory.display(),
+            training_state = with_state,
             "checkpoint"
         );
         Ok(directory)
@@ -369,15 +424,19 @@ impl Learner {
         }
     }
 
-    /// Saves networks, optimiser, replay buffer and progress into a checkpoint directory.
-    fn save_checkpoint(&self, directory: &Path) -> anyhow::Result<()> {
-        let (first, second, steps) = self.trainer.optimizer().state();
-        let mut state = vec![
-            ("adam.first_moment".to_string(), first.shallow_clone()),
-            ("adam.second_moment".to_string(), second.shallow_clone()),
-            ("adam.steps".to_string(), Tensor::from_slice(&[steps as i64])),
-        ];
-        state.extend(self.replay.to_tensors());
+    /// Saves networks and progress into a checkpoint directory, with the training state
+    /// (optimiser and replay buffer) where `with_state`.
+    fn save_checkpoint(&self, directory: &Path, with_state: bool) -> anyhow::Result<()> {
+        let state = with_state.then(|| {
+            let (first, second, steps) = self.trainer.optimizer().state();
+            let mut state = vec![
+                ("adam.first_moment".to_string(), first.shallow_clone()),
+                ("adam.second_moment".to_string(), second.shallow_clone()),
+                ("adam.steps".to_string(), Tensor::from_slice(&[steps as i64])),
+            ];
+            state.extend(self.replay.to_tensors());
+            state
+        });
         let progress = self.progress();
         let contents = CheckpointContents {
             online: self.trainer.online(),
@@ -387,5 +446,25 @@ impl Learner {
         };
         checkpoint::save(directory, &contents)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    #[test]
+    fn the_training_state_takes_at_most_its_share_of_the_time() {
+        let mut pacing = StatePacing::default();
+        let start = Instant::now();
+        assert!(pacing.due(start), "the first checkpoint holds it");
+        let at = |seconds: f64| start + Duration::from_secs_f64(seconds);
+        pacing.written(start, at(2.0)); // a two-second write
+        assert!(!pacing.due(at(2.0)));
+        assert!(!pacing.due(at(19.9)), "2 s of the 19.9 s since it began is over a tenth");
+        assert!(pacing.due(at(20.0)), "2 s of 20 s is a tenth");
+        pacing.written(at(30.0), at(30.001)); // a small buffer: always due
+        assert!(pacing.due(at(30.001)));
     }
 }

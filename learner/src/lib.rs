@@ -25,6 +25,6 @@ pub use local::LocalRun;
 pub use rate_limiter::RateLimiter;
 pub use replay::{Horizon, ReplayBuffer};
 pub use run_files::RunFiles;
-pub use schedule::{Curriculum, EpsilonSchedule};
+pub use schedule::{Curriculum, EpsilonSchedule, LearningRateDecay};
 pub use service::{LearnerService, ServiceOptions, ServiceReport};
 pub use snapshot::weight_snapshot;

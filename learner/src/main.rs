@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::time::Duration;
 use tennis_dqn::{Algorithm, Compute, NextActions, UpdateRoute};
 use tennis_learner::{
-    Curriculum, Horizon, Learner, LearnerService, LocalRun, Preset, ServiceOptions, TargetSync,
-    TrainConfig,
+    Curriculum, Horizon, Learner, LearnerService, LearningRateDecay, LocalRun, Preset,
+    ServiceOptions, TargetSync, TrainConfig,
 };
 use tennis_process::{exit_bad_input, init_logs, Shutdown};
 use tennis_protocol::{Keys, DEFAULT_WINDOW_BATCHES};
@@ -101,9 +101,13 @@ struct TrainArgs {
     /// Advantage-learning coefficient in [0, 1) (0: off).
     #[arg(long)]
     advantage_learning: Option<f64>,
-    /// Adam's learning rate.
+    /// Adam's learning rate (at the first match, where it decays).
     #[arg(long)]
     lr: Option<f64>,
+    /// Adam's learning rate at the last match: it falls geometrically from --lr over the run
+    /// (`--lr-last none`: constant).
+    #[arg(long, value_parser = lr_last)]
+    lr_last: Option<LastRate>,
     /// Transitions per gradient step.
     #[arg(long)]
     batch_size: Option<usize>,
@@ -161,6 +165,22 @@ fn at_least_one(text: &str) -> Result<f64, String> {
     }
 }
 
+/// `--lr-last`: a decay to that rate, or none.
+#[derive(Clone, Copy)]
+struct LastRate(Option<LearningRateDecay>);
+
+fn lr_last(text: &str) -> Result<LastRate, String> {
+    match text {
+        "none" => Ok(LastRate(None)),
+        _ => match text.parse::<f64>() {
+            Ok(last) if last > 0.0 && last.is_finite() => {
+                Ok(LastRate(Some(LearningRateDecay { last })))
+            }
+            _ => Err(format!("{text:?} is neither a positive learning rate nor none")),
+        },
+    }
+}
+
 fn status_interval(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(v) if (0.1..=3600.0).contains(&v) => Ok(v),
@@ -189,6 +209,9 @@ impl TrainArgs {
         set(&mut c.n_step, &self.n_step);
         set(&mut c.update.advantage_learning, &self.advantage_learning);
         set(&mut c.update.adam.learning_rate, &self.lr);
+        if let Some(LastRate(decay)) = self.lr_last {
+            c.lr_decay = decay;
+        }
         set(&mut c.update.scaled_inputs, &self.scaled_inputs);
         set(&mut c.batch_size, &self.batch_size);
         set(&mut c.replay_capacity, &self.replay_capacity);

@@ -57,6 +57,9 @@ pub struct ReplayBuffer {
     steps: Vec<u8>,
 }
 
+/// How many rows ahead of the copy `sample_into` asks for a row's memory.
+const PREFETCH_ROWS: usize = 8;
+
 fn rows<T>(column: &[T], width: usize, i: usize) -> &[T] {
     &column[i * width..(i + 1) * width]
 }
@@ -79,6 +82,22 @@ impl ReplayBuffer {
             point_over: vec![false; capacity],
             steps: vec![1; capacity],
         }
+    }
+
+    /// The memory its columns hold (allocated whole, filled or not).
+    pub fn memory_bytes(&self) -> usize {
+        fn bytes<T>(column: &[T]) -> usize {
+            std::mem::size_of_val(column)
+        }
+        bytes(&self.observations)
+            + bytes(&self.next_observations)
+            + bytes(&self.next_masks)
+            + bytes(&self.actions)
+            + bytes(&self.rewards)
+            + bytes(&self.terminated)
+            + bytes(&self.point_over)
+            + bytes(&self.steps)
+            + bytes(&self.discount_by_steps)
     }
 
     pub fn len(&self) -> usize {
@@ -135,8 +154,14 @@ impl ReplayBuffer {
     pub fn sample_into(&self, count: usize, rng: &mut impl Rng, batch: &mut HostBatch) {
         assert!(self.len > 0, "sampling an empty replay buffer");
         batch.clear();
-        for _ in 0..count {
-            let i = rng.random_range(0..self.len);
+        // The slots are drawn first, in the order they are copied, so that each row's memory can
+        // be asked for a few rows before it is read: at millions of transitions nearly every row
+        // is a cache miss, and these overlap.
+        let slots: Vec<usize> = (0..count).map(|_| rng.random_range(0..self.len)).collect();
+        for (k, &i) in slots.iter().enumerate() {
+            if let Some(&ahead) = slots.get(k + PREFETCH_ROWS) {
+                self.prefetch(ahead);
+            }
             let done = self.terminated[i] || (self.horizon == Horizon::Point && self.point_over[i]);
             let discount =
                 if done { 0.0 } else { self.discount_by_steps[usize::from(self.steps[i])] };
@@ -149,6 +174,34 @@ impl ReplayBuffer {
                 discount,
             );
         }
+    }
+
+    /// Asks the CPU to bring slot `i`'s rows into its cache (a hint; nothing on other CPUs).
+    fn prefetch(&self, i: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let (obs, act) = (OBSERVATION_SIZE, ACTION_COUNT);
+            let lines = [
+                self.observations[i * obs..].as_ptr().cast::<i8>(),
+                self.observations[i * obs + obs - 1..].as_ptr().cast::<i8>(),
+                self.next_observations[i * obs..].as_ptr().cast::<i8>(),
+                self.next_observations[i * obs + obs - 1..].as_ptr().cast::<i8>(),
+                self.next_masks[i * act..].as_ptr().cast::<i8>(),
+                self.next_masks[i * act + act - 1..].as_ptr().cast::<i8>(),
+                self.actions[i..].as_ptr().cast::<i8>(),
+                self.rewards[i..].as_ptr().cast::<i8>(),
+                self.terminated[i..].as_ptr().cast::<i8>(),
+                self.point_over[i..].as_ptr().cast::<i8>(),
+                self.steps[i..].as_ptr().cast::<i8>(),
+            ];
+            for line in lines {
+                // SAFETY: a prefetch reads nothing and cannot fault; the address is in bounds.
+                unsafe { _mm_prefetch(line, _MM_HINT_T0) };
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = i;
     }
 
     /// Slot indices, oldest first.

@@ -1,5 +1,5 @@
 //! Schedules that advance with the number of finished matches: the opponent-skill curriculum,
-//! epsilon's decay and the hard target-network sync.
+//! epsilon's decay and the learning rate's.
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -96,6 +96,21 @@ impl EpsilonSchedule {
     }
 }
 
+/// Adam's learning rate falling geometrically over a run, from the configured rate at its first
+/// match to `last` at its last (the paper keeps it constant).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LearningRateDecay {
+    pub last: f64,
+}
+
+impl LearningRateDecay {
+    /// The rate during match `match_index` of a run of `matches` that starts at `start`.
+    pub fn rate(&self, start: f64, match_index: u64, matches: u64) -> f64 {
+        let progress = (match_index as f64 / (matches.max(2) - 1) as f64).min(1.0);
+        start * (self.last / start).powf(progress)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -151,5 +166,15 @@ mod tests {
         // After 1500 matches: 0.9975^1500 = 0.0234 (the paper's final epsilon, 0.023).
         assert!((e.epsilon(1500) - 0.0234).abs() < 1e-4);
         assert_eq!(e.epsilon(5000), 0.01);
+    }
+
+    #[test]
+    fn the_learning_rate_falls_geometrically_to_its_last_value() {
+        let decay = LearningRateDecay { last: 1e-6 };
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9 * b;
+        assert!(close(decay.rate(1e-4, 0, 101), 1e-4));
+        assert!(close(decay.rate(1e-4, 50, 101), 1e-5), "the midpoint is the geometric mean");
+        assert!(close(decay.rate(1e-4, 100, 101), 1e-6));
+        assert!(close(decay.rate(1e-4, 500, 101), 1e-6), "past the end it stays at the last");
     }
 }

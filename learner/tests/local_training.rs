@@ -48,13 +48,14 @@ fn deterministic(mut record: MatchRecord) -> MatchRecord {
 fn the_same_seed_gives_the_same_training_log() {
     let root = scratch("seed");
     let first = run(&root.join("a"), small(50));
-    // Only the newest two checkpoints keep the training state; every one keeps its networks.
+    // At most the newest two checkpoints that took the training state keep it, the last always
+    // (which others took it depends on time: see the learner's pacing); every one keeps its
+    // networks.
     let checkpoints = RunDirectory::new(root.join("a")).all_checkpoints();
     assert!(checkpoints.len() > 10);
-    let resumable: Vec<bool> =
-        checkpoints.iter().map(|c| c.join(checkpoint::STATE_FILE).exists()).collect();
-    let expected: Vec<bool> = (0..checkpoints.len()).map(|i| i + 2 >= checkpoints.len()).collect();
-    assert_eq!(resumable, expected);
+    let resumable = checkpoints.iter().filter(|c| checkpoint::has_training_state(c)).count();
+    assert!((1..=2).contains(&resumable), "{resumable} resumable checkpoints");
+    assert!(checkpoint::has_training_state(checkpoints.last().unwrap()));
     assert!(checkpoints.iter().all(|c| c.join(checkpoint::ONLINE_FILE).exists()));
     let second = run(&root.join("b"), small(50));
     assert_eq!(first.len(), 50);
@@ -114,12 +115,13 @@ fn a_resumed_run_continues_exactly() {
     let split = root.join("split");
     run(&split, small(4)); // checkpoints at 3 and 4; the 4th match will be replayed from match 3
     let run_directory = RunDirectory::new(&split);
-    let checkpoint = run_directory.checkpoint(3);
-    std::fs::remove_dir_all(run_directory.checkpoint(4)).unwrap();
-    assert_eq!(run_directory.latest_checkpoint(), Some(checkpoint.clone()));
+    // The newest checkpoint holds its networks only (as when the state was not due): the run
+    // goes back to the one before, and the newer one is remade.
+    checkpoint::drop_training_state(&run_directory.checkpoint(4)).unwrap();
     let learner =
         Learner::resume(&split, "test", small(9), CHECKPOINT_EVERY, Default::default()).unwrap();
     assert_eq!(learner.matches(), 3);
+    assert_eq!(run_directory.latest_checkpoint(), Some(run_directory.checkpoint(3)));
     LocalRun::new(learner).unwrap().train().unwrap();
     let resumed = read_log(&split);
     assert_eq!(resumed.len(), 9, "the log keeps matches 0-2 and continues from 3");

@@ -72,7 +72,13 @@ fn the_learner_sigkilled_at_random_moments_resumes_losing_at_most_one_checkpoint
         }
         learner.kill();
         let logged = run.train_log().len() as u64;
-        let resumed_from = checkpoint_matches(checkpoint_dirs(&checkpoints).last().unwrap());
+        // The run resumes from the newest checkpoint with the training state (with buffers this
+        // small, every checkpoint takes it).
+        let resumable = checkpoint_dirs(&checkpoints)
+            .into_iter()
+            .rev()
+            .find(|c| c.join("optimizer.safetensors").is_file());
+        let resumed_from = checkpoint_matches(&resumable.unwrap());
         assert!(
             resumed_from <= logged && logged - resumed_from <= every,
             "{logged} vs {resumed_from}"

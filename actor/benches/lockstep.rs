@@ -1,0 +1,74 @@
+//! Actor throughput on one core: steps per second of the lockstep (V matches side by side, one
+//! batched forward pass per step, transitions appended to a batch) at several widths V, at the
+//! strategy preset's epsilon (0.5) and greedy (0), beside the same loop with every action random
+//! (no forward pass: the simulator's own rate); then the forward pass alone at each width, by the
+//! host kernels (`QNetwork::q_values` on the CPU) against libtorch (`QNetwork::forward`), as a
+//! ratio measured in the same run. Run with `cargo bench -p tennis-actor` (`-- <seconds>` per
+//! measurement, default 2).
+
+use std::time::{Duration, Instant};
+use tch::{Device, Tensor};
+use tennis_actor::{Lockstep, PlaySchedule};
+use tennis_dqn::{Architecture, QNetwork};
+use tennis_protocol::TransitionBatch;
+use tennis_sim::{MatchConfig, OBSERVATION_SIZE};
+
+const WIDTHS: [usize; 4] = [1, 16, 64, 256];
+
+/// Steps per second of a lockstep of `width` at `epsilon` for about `budget`.
+fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duration) -> f64 {
+    let schedule = PlaySchedule { version: 0, match_config: MatchConfig::training(0.9), epsilon };
+    let mut lockstep = Lockstep::new(schedule, width, 1, 0).expect("a valid width");
+    let mut batch = TransitionBatch::new("bench", "bench", 0, 0, 8192);
+    let mut finished = Vec::new();
+    let started = Instant::now();
+    while started.elapsed() < budget {
+        for _ in 0..64 {
+            lockstep.step(network, &mut batch, &mut finished).expect("valid play");
+        }
+        batch.clear();
+        finished.clear();
+    }
+    lockstep.steps() as f64 / started.elapsed().as_secs_f64()
+}
+
+/// Microseconds per forward pass over `width` rows: (host kernels, libtorch).
+fn forward_micros(network: &QNetwork, width: usize, budget: Duration) -> (f64, f64) {
+    let rows: Vec<f32> = (0..width * OBSERVATION_SIZE).map(|i| (i % 7) as f32 * 0.3).collect();
+    let input = Tensor::from_slice(&rows).view([width as i64, OBSERVATION_SIZE as i64]);
+    let time = |pass: &mut dyn FnMut()| {
+        let (started, mut calls) = (Instant::now(), 0u64);
+        while started.elapsed() < budget {
+            pass();
+            calls += 1;
+        }
+        started.elapsed().as_secs_f64() * 1e6 / calls as f64
+    };
+    let host = time(&mut || {
+        std::hint::black_box(network.q_values(&rows));
+    });
+    let libtorch = time(&mut || {
+        let q = tch::no_grad(|| network.forward(&input));
+        std::hint::black_box(Vec::<f32>::try_from(q.flatten(0, -1)).expect("floats"));
+    });
+    (host, libtorch)
+}
+
+fn main() {
+    let seconds = std::env::args().skip(1).find_map(|a| a.parse::<f64>().ok()).unwrap_or(2.0);
+    let budget = Duration::from_secs_f64(seconds);
+    tch::set_num_threads(1);
+    let network = QNetwork::new(Architecture::Dueling, 7, Device::Cpu);
+    println!("| lockstep width | random actions (no network) | epsilon 0.5 | greedy |");
+    println!("|---|---|---|---|");
+    for width in WIDTHS {
+        let rates = [1.0, 0.5, 0.0].map(|epsilon| lockstep_rate(&network, width, epsilon, budget));
+        println!("| {width} | {:.0} | {:.0} | {:.0} |", rates[0], rates[1], rates[2]);
+    }
+    println!("\n| rows | host kernels us | libtorch us | libtorch / host |");
+    println!("|---|---|---|---|");
+    for width in WIDTHS {
+        let (host, libtorch) = forward_micros(&network, width, budget);
+        println!("| {width} | {host:.1} | {libtorch:.1} | {:.2} |", libtorch / host);
+    }
+}

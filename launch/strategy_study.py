@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""The strategy study: cells of learner settings (the strategy preset with some flags changed),
+each trained by the single-process learner (`tennis-learner local`, one core) for several seeds,
+two runs at a time; every checkpoint of every run is scored by `time_to_strategy.sweep` (exact
+regret per decision at skill 0.90 and the exact match-win of the greedy choices) against the
+transitions taken and the wall time. Each run's rows go to docs/results/strategy/study/CELL-seedS.json
+as it finishes (a run already there is skipped, so the study resumes); its run directory
+under runs/study/ keeps the checkpoints' networks, not their training state. `--summary` prints the tables of docs/results/strategy.md from those files.
+
+    launch/strategy_study.sh [--cells A,B] [--seeds 1,2,3] [--jobs 2]   (builds, then runs this)
+    launch/strategy_study.sh --summary
+"""
+import argparse
+import concurrent.futures
+import json
+import math
+import pathlib
+import shutil
+import statistics
+import subprocess
+
+from time_to_strategy import sweep
+
+LEARNER = "target/release/tennis-learner"
+OUT = pathlib.Path("docs/results/strategy/study")
+RUNS = pathlib.Path("runs/study")
+GRID_MATCHES = "2000"  # about 1.3 M transitions: the budget every grid cell takes
+ABLATION_MATCHES = "4000"  # about 2.6 M transitions, a third of the preset's
+
+# name -> (what it is, learner flags on top of `--preset strategy`), in the order they run: the
+# cheap grid cells first, the ablations, then the grid's costliest ratio.
+CELLS = {}
+GRID = [(ratio, capacity, label) for ratio in ["0.05", "0.02", "0.01", "0.005", "0.125"]
+        for capacity, label in [("500000", "0.5M"), ("5000000", "5M")]]
+
+
+def add_grid_cells(cells: list[tuple[str, str, str]]) -> None:
+    for ratio, capacity, label in cells:
+        CELLS[f"grid-r{ratio}-c{label}"] = (
+            f"{ratio} updates per transition, buffer {label}, {GRID_MATCHES} matches",
+            ["--updates-per-transition", ratio, "--replay-capacity", capacity,
+             "--matches", GRID_MATCHES])
+
+
+add_grid_cells(GRID[:-2])
+ABLATIONS = {
+    "recipe": ("the preset as it is", []),
+    "paper-lr": ("the paper's learning rate, 5e-4", ["--lr", "5e-4"]),
+    "lr-decay": ("a learning rate falling from 2e-5 to 2e-6", ["--lr-last", "2e-6"]),
+    "no-advantage-learning": ("advantage learning off", ["--advantage-learning", "0"]),
+    "match-horizon": ("bootstrapping across points (horizon match)", ["--horizon", "match"]),
+    "paper-reward": ("the paper's shaped reward", ["--reward", "paper"]),
+    "hard-target": ("a hard target copy every 2000 updates instead of Polyak",
+                    ["--target-sync", "updates:2000"]),
+    "paper-epsilon": ("the paper's epsilon (1.0, x0.9975 a match, floor 0.01)",
+                      ["--epsilon-start", "1", "--epsilon-decay", "0.9975",
+                       "--epsilon-floor", "0.01"]),
+}
+for name, (what, flags) in ABLATIONS.items():
+    CELLS[f"ablation-{name}"] = (f"{what}, {ABLATION_MATCHES} matches",
+                                 [*flags, "--matches", ABLATION_MATCHES])
+# The paper's own settings (its preset), at its replay ratio and at a low one.
+CELLS["paper-r1"] = ("the paper's preset (one update per transition, batch 128)", [])
+CELLS["paper-r0.02"] = ("the paper's preset at 0.02 updates per transition",
+                        ["--updates-per-transition", "0.02"])
+add_grid_cells(GRID[-2:])
+
+
+def flags_of(cell: str) -> list[str]:
+    preset = "paper" if cell.startswith("paper-") else "strategy"
+    return ["--preset", preset, *CELLS[cell][1]]
+
+
+def result_path(cell: str, seed: int) -> pathlib.Path:
+    return OUT / f"{cell}-seed{seed}.json"
+
+
+def train_and_score(cell: str, seed: int) -> str:
+    run = RUNS / f"{cell}-seed{seed}"
+    shutil.rmtree(run, ignore_errors=True)
+    log = RUNS / f"{cell}-seed{seed}.log"
+    with log.open("w") as out:
+        subprocess.run([LEARNER, "local", *flags_of(cell), "--seed", str(seed),
+                        "--checkpoint-every", "250", "--runs-dir", str(RUNS),
+                        "--run-id", run.name], check=True, stdout=out, stderr=out)
+    rows = []
+    for checkpoint in sorted((run / "checkpoints").glob("match-*")):
+        sidecar = json.loads((checkpoint / "checkpoint.json").read_text())
+        result = sweep(checkpoint)
+        exact = result["policy_exact"]
+        match_win = next(r["match_win"] for r in exact["readings"] if r["fatigue"] == 1.0)
+        rows.append({"matches": sidecar["matches"], "transitions": sidecar["global_steps"],
+                     "updates": sidecar["updates"], "wall_seconds": sidecar["wall_seconds"],
+                     "regret_pp": 100 * result["regret"]["all"]["regret"],
+                     "exact_match_win": 100 * match_win,
+                     "gap_pp": 100 * (exact["optimum_match_win"] - match_win)})
+    record = {"cell": cell, "seed": seed, "flags": flags_of(cell), "checkpoints": rows}
+    result_path(cell, seed).write_text(json.dumps(record, indent=1) + "\n")
+    for state in run.glob("checkpoints/*/optimizer.safetensors"):
+        state.unlink()  # the replay buffer; the networks stay for launch/value_gaps.py
+    return f"{cell} seed {seed}: final regret {rows[-1]['regret_pp']:.4f} pp, gap {rows[-1]['gap_pp']:.2f}"
+
+
+def interval(values: list[float]) -> str:
+    """Mean and the half-width of a 95% Student-t interval."""
+    t = {2: 12.71, 3: 4.30, 4: 3.18, 5: 2.78}
+    if len(values) < 2:
+        return f"{values[0]:.3f}"
+    half = t.get(len(values), 2.0) * statistics.stdev(values) / math.sqrt(len(values))
+    return f"{statistics.mean(values):.3f} ± {half:.3f}"
+
+
+def first_below(rows: list[dict], threshold: float, key: str) -> float | None:
+    return next((r[key] for r in rows if r["regret_pp"] < threshold), None)
+
+
+def summary() -> None:
+    records: dict[str, list[dict]] = {}
+    for path in sorted(OUT.glob("*.json")):
+        record = json.loads(path.read_text())
+        records.setdefault(record["cell"], []).append(record)
+    print("| cell | seeds | final regret pp (0.90) | final gap pp | best regret in the last 5 checkpoints | "
+          "M transitions | training s | seeds below 0.02 / 0.01 pp at the end |")
+    print("|---|---|---|---|---|---|---|---|")
+    for cell in CELLS:
+        runs = records.get(cell)
+        if not runs:
+            continue
+        finals = [r["checkpoints"][-1] for r in runs]
+        regrets = [f["regret_pp"] for f in finals]
+        print(f"| {cell} | {len(runs)} | {interval(regrets)} | "
+              f"{interval([f['gap_pp'] for f in finals])} | "
+              f"{interval([min(c['regret_pp'] for c in r['checkpoints'][-5:]) for r in runs])} | "
+              f"{statistics.mean(f['transitions'] for f in finals) / 1e6:.2f} | "
+              f"{statistics.mean(f['wall_seconds'] for f in finals):.0f} | "
+              f"{sum(x < 0.02 for x in regrets)} / {sum(x < 0.01 for x in regrets)} |")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cells", help="comma-separated cell names (default: all)")
+    parser.add_argument("--seeds", default="1,2,3")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--summary", action="store_true")
+    args = parser.parse_args()
+    if args.summary:
+        summary()
+        return
+    known = list(CELLS)
+    cells = args.cells.split(",") if args.cells else known
+    unknown = [c for c in cells if c not in known]
+    if unknown:
+        parser.error(f"unknown cells {unknown}; known: {', '.join(known)}")
+    OUT.mkdir(parents=True, exist_ok=True)
+    RUNS.mkdir(parents=True, exist_ok=True)
+    todo = [(c, int(s)) for c in cells for s in args.seeds.split(",")
+            if not result_path(c, int(s)).exists()]
+    with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
+        for line in pool.map(lambda job: train_and_score(*job), todo):
+            print(line, flush=True)
+
+
+if __name__ == "__main__":
+    main()
