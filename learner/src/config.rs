@@ -143,19 +143,19 @@ impl Preset {
         };
         match self {
             Preset::Paper => paper,
-            // A low replay ratio over a large buffer: each transition sampled about 5 times
-            // (0.01 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000:
+            // A low replay ratio over a large buffer: each transition sampled about 10 times
+            // (0.02 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000:
             // `--updates-per-transition 0.125 --replay-capacity 500000 --matches 2000`, the
-            // preset two versions back; `--updates-per-transition 0.02 --matches 6000` the one
-            // before), and more fresh matches in the same time (docs/results/strategy.md).
+            // preset before), and more fresh matches in the same time (docs/results/strategy.md;
+            // 0.01 over 12,000 matches was tried and is no better).
             Preset::Strategy => TrainConfig {
-                matches: 12_000,
+                matches: 6000,
                 curriculum: Curriculum::Fixed(0.9),
                 epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5 },
                 replay_capacity: 5_000_000,
                 batch_size: 512,
                 learning_starts: 10_000,
-                updates_per_transition: 0.01,
+                updates_per_transition: 0.02,
                 target_sync: TargetSync::Polyak(0.005),
                 update: UpdateConfig {
                     gamma: 1.0,
