@@ -110,8 +110,30 @@ def interval(values: list[float]) -> str:
     return f"{statistics.mean(values):.3f} ± {half:.3f}"
 
 
-def first_below(rows: list[dict], threshold: float, key: str) -> float | None:
-    return next((r[key] for r in rows if r["regret_pp"] < threshold), None)
+def at(rows: list[dict], key: str, limit: float) -> dict | None:
+    """The last checkpoint with `key` at most `limit`."""
+    before = [r for r in rows if r[key] <= limit]
+    return before[-1] if before else None
+
+
+def budget_table(records: dict[str, list[dict]], key: str, limits: list[float], unit: str,
+                 scale: float) -> None:
+    """Mean regret and gap over seeds at each budget (`limit * scale` of `key`); "-" where a run
+    ended before nine tenths of it."""
+    print(f"\n| cell | " + " | ".join(f"regret pp / gap pp at {limit:g} {unit}" for limit in limits)
+          + " |")
+    print("|---|" + "---|" * len(limits))
+    for cell, runs in records.items():
+        cells = []
+        for limit in limits:
+            reached = [at(r["checkpoints"], key, limit * scale) for r in runs]
+            ended_early = any(r["checkpoints"][-1][key] < 0.9 * limit * scale for r in runs)
+            if ended_early or None in reached:
+                cells.append("-")
+            else:
+                cells.append(f"{statistics.mean(x['regret_pp'] for x in reached):.3f} / "
+                             f"{statistics.mean(x['gap_pp'] for x in reached):.2f}")
+        print(f"| {cell} | " + " | ".join(cells) + " |")
 
 
 def summary() -> None:
@@ -122,10 +144,8 @@ def summary() -> None:
     print("| cell | seeds | final regret pp (0.90) | final gap pp | best regret in the last 5 checkpoints | "
           "M transitions | training s | seeds below 0.02 / 0.01 pp at the end |")
     print("|---|---|---|---|---|---|---|---|")
-    for cell in CELLS:
-        runs = records.get(cell)
-        if not runs:
-            continue
+    records = {cell: records[cell] for cell in CELLS if cell in records}
+    for cell, runs in records.items():
         finals = [r["checkpoints"][-1] for r in runs]
         regrets = [f["regret_pp"] for f in finals]
         print(f"| {cell} | {len(runs)} | {interval(regrets)} | "
@@ -134,6 +154,11 @@ def summary() -> None:
               f"{statistics.mean(f['transitions'] for f in finals) / 1e6:.2f} | "
               f"{statistics.mean(f['wall_seconds'] for f in finals):.0f} | "
               f"{sum(x < 0.02 for x in regrets)} / {sum(x < 0.01 for x in regrets)} |")
+    grid = {c: r for c, r in records.items() if c.startswith("grid-")}
+    print("\nAt a fixed budget of transitions (the last checkpoint within it; the mean over seeds):")
+    budget_table(grid, "transitions", [0.5, 1.0, 1.3], "M transitions", 1e6)
+    print("\nAt a fixed wall time (the last checkpoint within it; the mean over seeds):")
+    budget_table(grid, "wall_seconds", [30, 60, 120, 240], "s", 1)
 
 
 def main() -> None:

@@ -88,6 +88,8 @@ fn values_out_of_range_are_refused() {
         &[
             &["local", "--matches", "0"],
             &["local", "--lr", "-1"],
+            &["local", "--lr-last", "0"],
+            &["local", "--lr-last", "fast"],
             &["local", "--gamma", "1.5"],
             &["local", "--batch-size", "0"],
             &["local", "--curriculum", "fixed:1.5"],
