@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The Python package's tests: builds the wheel with maturin and installs it into a fresh
-# virtualenv (packages from PyPI only), then runs its tests (Gymnasium's check_env, the trajectory
+# The Python package's tests: `pip install ./python` into a fresh virtualenv (packages from PyPI
+# only), then runs its tests (Gymnasium's check_env, the trajectory
 # against Rust, the random policy's rates against the Rust sweep, the exact tools, bad input) and a
 # short CleanRL-style DQN run on it. `--bench` runs python/benches/steps.py instead of the tests.
 set -euo pipefail
@@ -9,10 +9,9 @@ cd "$(dirname "$0")/.."
 venv=$(mktemp -d "${TMPDIR:-/tmp}/tennis-rl-python.XXXXXX")
 trap 'rm -rf "$venv"' EXIT
 python3 -m venv "$venv"
-"$venv/bin/pip" install --quiet "maturin>=1.9,<2" "gymnasium>=1.0" "numpy>=1.24" "pytest>=7"
-"$venv/bin/maturin" build --quiet --release --manifest-path python/Cargo.toml --out "$venv/dist" \
-  --interpreter "$venv/bin/python"
-"$venv/bin/pip" install --quiet "$venv"/dist/*.whl
+# As a Python user installs it: pip builds the wheel through the PEP 517 backend (maturin,
+# fetched into pip's own build environment) and installs it with its dependencies.
+"$venv/bin/pip" install --quiet "./python[test]"
 if [ "${1:-}" = "--bench" ]; then
   "$venv/bin/python" python/benches/steps.py
   exit 0

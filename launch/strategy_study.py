@@ -28,10 +28,11 @@ GRID_MATCHES = "2000"  # about 1.3 M transitions: the budget every grid cell tak
 ABLATION_MATCHES = "4000"  # about 2.6 M transitions, a third of the preset's
 
 # name -> (what it is, learner flags on top of `--preset strategy`), in the order they run: the
-# cheap grid cells first, the ablations, then the grid's costliest ratio.
+# cheap grid cells first, the ablations, then the grid's costliest ratio (0.125, over the
+# 0.5 M buffer only: the preset before; its 5 M cell is left out for time).
 CELLS = {}
 GRID = [(ratio, capacity, label) for ratio in ["0.05", "0.02", "0.01", "0.005", "0.125"]
-        for capacity, label in [("500000", "0.5M"), ("5000000", "5M")]]
+        for capacity, label in [("500000", "0.5M"), ("5000000", "5M")]][:-1]
 
 
 def add_grid_cells(cells: list[tuple[str, str, str]]) -> None:
@@ -42,19 +43,13 @@ def add_grid_cells(cells: list[tuple[str, str, str]]) -> None:
              "--matches", GRID_MATCHES])
 
 
-add_grid_cells(GRID[:-2])
+add_grid_cells(GRID[:-1])
 ABLATIONS = {
     "recipe": ("the preset as it is", []),
     "paper-lr": ("the paper's learning rate, 5e-4", ["--lr", "5e-4"]),
-    "lr-decay": ("a learning rate falling from 2e-5 to 2e-6", ["--lr-last", "2e-6"]),
     "no-advantage-learning": ("advantage learning off", ["--advantage-learning", "0"]),
     "match-horizon": ("bootstrapping across points (horizon match)", ["--horizon", "match"]),
-    "paper-reward": ("the paper's shaped reward", ["--reward", "paper"]),
-    "hard-target": ("a hard target copy every 2000 updates instead of Polyak",
-                    ["--target-sync", "updates:2000"]),
-    "paper-epsilon": ("the paper's epsilon (1.0, x0.9975 a match, floor 0.01)",
-                      ["--epsilon-start", "1", "--epsilon-decay", "0.9975",
-                       "--epsilon-floor", "0.01"]),
+    "lr-decay": ("a learning rate falling from 2e-5 to 2e-6", ["--lr-last", "2e-6"]),
 }
 for name, (what, flags) in ABLATIONS.items():
     CELLS[f"ablation-{name}"] = (f"{what}, {ABLATION_MATCHES} matches",
@@ -63,7 +58,7 @@ for name, (what, flags) in ABLATIONS.items():
 CELLS["paper-r1"] = ("the paper's preset (one update per transition, batch 128)", [])
 CELLS["paper-r0.02"] = ("the paper's preset at 0.02 updates per transition",
                         ["--updates-per-transition", "0.02"])
-add_grid_cells(GRID[-2:])
+add_grid_cells(GRID[-1:])  # 0.125 over 0.5 M: the preset before
 
 
 def flags_of(cell: str) -> list[str]:

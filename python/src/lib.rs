@@ -41,28 +41,63 @@ fn match_config(
     Ok(config)
 }
 
-/// The action an id names, if it is valid in the match's phase; a clear error otherwise.
-fn checked_action(state: &Match, id: i64) -> PyResult<Action> {
+/// What an environment does with an action id of another phase than the match's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum InvalidActionRule {
+    /// Refuse it (`ValueError`): the simulator's own rule.
+    Raise,
+    /// Play the phase's neutral shot instead (serve kick to the body, neutral return, neutral
+    /// rally ball), and say so in the step's info: for algorithms that know no masks.
+    Neutral,
+}
+
+impl InvalidActionRule {
+    fn parse(text: &str) -> PyResult<InvalidActionRule> {
+        match text {
+            "raise" => Ok(InvalidActionRule::Raise),
+            "neutral" => Ok(InvalidActionRule::Neutral),
+            other => Err(value_error(format!("invalid_action {other:?}: use \"raise\" or \"neutral\""))),
+        }
+    }
+}
+
+/// The neutral shot of a phase, what `InvalidActionRule::Neutral` plays.
+fn neutral_action(phase: Phase) -> Action {
+    match phase {
+        Phase::Serve => Action::ServeKickBody,
+        Phase::Return => Action::ReturnNeutral,
+        Phase::Rally => Action::RallyNeutral,
+    }
+}
+
+/// The action an id names and whether the rule replaced it: an id of no action is always an
+/// error; one of another phase is an error or the phase's neutral shot, as `rule` says.
+fn checked_action(state: &Match, id: i64, rule: InvalidActionRule) -> PyResult<(Action, bool)> {
     let phase = state.phase();
     let action = usize::try_from(id)
         .ok()
         .and_then(Action::from_id)
         .ok_or_else(|| value_error(format!("action {id} is not an action id (0 to 9)")))?;
-    if action.phase() != phase {
-        let valid: Vec<String> =
-            phase.actions().iter().map(|a| format!("{} {}", a.id(), a.name())).collect();
-        return Err(value_error(format!(
-            "action {id} ({action}) is not valid in the {phase} phase; valid: {}",
-            valid.join(", ")
-        )));
+    if action.phase() == phase {
+        return Ok((action, false));
     }
-    Ok(action)
+    if rule == InvalidActionRule::Neutral {
+        return Ok((neutral_action(phase), true));
+    }
+    let valid: Vec<String> =
+        phase.actions().iter().map(|a| format!("{} {}", a.id(), a.name())).collect();
+    Err(value_error(format!(
+        "action {id} ({action}) is not valid in the {phase} phase; valid: {} \
+         (invalid_action=\"neutral\" plays the phase's neutral shot instead)",
+        valid.join(", ")
+    )))
 }
 
 /// One match at a time.
 #[pyclass(module = "tennis_rl._core")]
 struct Core {
     config: MatchConfig,
+    rule: InvalidActionRule,
     seed: u64,
     episode: u64,
     state: Match,
@@ -71,17 +106,19 @@ struct Core {
 #[pymethods]
 impl Core {
     #[new]
-    #[pyo3(signature = (skill, reward, fatigue, best_of, max_steps))]
+    #[pyo3(signature = (skill, reward, fatigue, best_of, max_steps, invalid_action))]
     fn new(
         skill: f64,
         reward: &str,
         fatigue: bool,
         best_of: u8,
         max_steps: Option<u32>,
+        invalid_action: &str,
     ) -> PyResult<Core> {
         let config = match_config(skill, reward, fatigue, best_of, max_steps)?;
+        let rule = InvalidActionRule::parse(invalid_action)?;
         let state = Match::new(config, derive_seed(&[0, 0])).map_err(value_error)?;
-        Ok(Core { config, seed: 0, episode: 0, state })
+        Ok(Core { config, rule, seed: 0, episode: 0, state })
     }
 
     /// A new match: `seed` starts a new sequence of matches; without it the next match of the
@@ -101,12 +138,13 @@ impl Core {
     }
 
     /// Plays one shot: (observation, reward, terminated, truncated, point winner: 1 agent,
-    /// -1 opponent, 0 none).
-    fn step(&mut self, action: i64) -> PyResult<(Vec<f32>, f64, bool, bool, i8)> {
+    /// -1 opponent, 0 none, whether the invalid-action rule replaced the action).
+    #[allow(clippy::type_complexity)]
+    fn step(&mut self, action: i64) -> PyResult<(Vec<f32>, f64, bool, bool, i8, bool)> {
         if self.state.is_over() {
             return Err(value_error("the match is over: call reset() first"));
         }
-        let action = checked_action(&self.state, action)?;
+        let (action, replaced) = checked_action(&self.state, action, self.rule)?;
         let outcome = self.state.step(action).map_err(value_error)?;
         let winner = match outcome.point_winner {
             Some(tennis_sim::Player::Agent) => 1,
@@ -119,6 +157,7 @@ impl Core {
             outcome.terminated,
             outcome.truncated,
             winner,
+            replaced,
         ))
     }
 
@@ -151,6 +190,7 @@ type ObservationsAndMasks<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2
 #[pyclass(module = "tennis_rl._core")]
 struct VecCore {
     config: MatchConfig,
+    rule: InvalidActionRule,
     seed: u64,
     started: u64,
     matches: Vec<Match>,
@@ -161,7 +201,7 @@ struct VecCore {
 #[pymethods]
 impl VecCore {
     #[new]
-    #[pyo3(signature = (n, skill, reward, fatigue, best_of, max_steps))]
+    #[pyo3(signature = (n, skill, reward, fatigue, best_of, max_steps, invalid_action))]
     fn new(
         n: usize,
         skill: f64,
@@ -169,13 +209,21 @@ impl VecCore {
         fatigue: bool,
         best_of: u8,
         max_steps: Option<u32>,
+        invalid_action: &str,
     ) -> PyResult<VecCore> {
         if n == 0 {
             return Err(value_error("a vector environment needs at least one match"));
         }
         let config = match_config(skill, reward, fatigue, best_of, max_steps)?;
-        let mut core =
-            VecCore { config, seed: 0, started: 0, matches: Vec::new(), indices: Vec::new() };
+        let rule = InvalidActionRule::parse(invalid_action)?;
+        let mut core = VecCore {
+            config,
+            rule,
+            seed: 0,
+            started: 0,
+            matches: Vec::new(),
+            indices: Vec::new(),
+        };
         core.start(0, n)?;
         Ok(core)
     }
@@ -190,7 +238,8 @@ impl VecCore {
 
     /// One shot in every match. Returns observations (after the replacement of finished
     /// matches), rewards, terminated, truncated, the finished matches' last observations
-    /// (zeros elsewhere), their winner (1 agent, -1 opponent, 0 not finished) and the masks.
+    /// (zeros elsewhere), their winner (1 agent, -1 opponent, 0 not finished), the masks, and
+    /// where the invalid-action rule replaced the action.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
@@ -204,6 +253,7 @@ impl VecCore {
         Bound<'py, PyArray2<f32>>,
         Bound<'py, PyArray1<i8>>,
         Bound<'py, PyArray2<bool>>,
+        Bound<'py, PyArray1<bool>>,
     )> {
         let actions = actions.as_slice()?;
         let n = self.matches.len();
@@ -211,15 +261,18 @@ impl VecCore {
             return Err(value_error(format!("{} actions for {n} matches", actions.len())));
         }
         // Every action is checked before any match moves.
-        let chosen: Vec<Action> = self
+        let (chosen, replaced): (Vec<Action>, Vec<bool>) = self
             .matches
             .iter()
             .zip(actions)
             .enumerate()
             .map(|(i, (state, &id))| {
-                checked_action(state, id).map_err(|e| value_error(format!("match {i}: {e}")))
+                checked_action(state, id, self.rule)
+                    .map_err(|e| value_error(format!("match {i}: {e}")))
             })
-            .collect::<PyResult<_>>()?;
+            .collect::<PyResult<Vec<_>>>()?
+            .into_iter()
+            .unzip();
         let mut rewards = vec![0.0; n];
         let mut terminated = vec![false; n];
         let mut truncated = vec![false; n];
@@ -251,6 +304,7 @@ impl VecCore {
             final_observations,
             PyArray1::from_vec(py, winners),
             self.masks(py),
+            PyArray1::from_vec(py, replaced),
         ))
     }
 
@@ -371,7 +425,8 @@ fn rust_rollout(
     let mut observations = vec![state.observation().to_vec()];
     let mut rewards = Vec::new();
     for id in actions {
-        let outcome = state.step(checked_action(&state, id)?).map_err(value_error)?;
+        let (action, _) = checked_action(&state, id, InvalidActionRule::Raise)?;
+        let outcome = state.step(action).map_err(value_error)?;
         observations.push(state.observation().to_vec());
         rewards.push(outcome.reward);
     }

@@ -73,8 +73,12 @@ class TennisEnv(gym.Env):
     """One match against an opponent of ``skill``; each step is one agent shot.
 
     ``info["action_mask"]`` (int8, 10) marks the actions valid in the current phase (serve,
-    return or rally), as maskable algorithms expect (and ``action_masks()``); an invalid action
-    raises ``ValueError``; ``action_space.sample()`` draws a valid one.
+    return or rally), as maskable algorithms expect (and ``action_masks()``);
+    ``action_space.sample()`` draws a valid one. An action of another phase raises
+    ``ValueError`` (``invalid_action="raise"``, the default), or, with
+    ``invalid_action="neutral"`` (for algorithms that know no masks), plays the phase's neutral
+    shot instead (serve kick to the body, neutral return, neutral rally ball) and sets
+    ``info["invalid_action"]``.
     ``reward`` is ``"paper"`` (the paper's shaped reward), ``"points"`` (+1/-1 per point) or
     ``"match"`` (+1/-1 at the end). ``max_steps=None`` plays every match to its end.
     """
@@ -88,20 +92,22 @@ class TennisEnv(gym.Env):
         fatigue: bool = True,
         best_of: int = 3,
         max_steps: int | None = None,
+        invalid_action: str = "raise",
     ):
         super().__init__()
-        self._core = _core.Core(skill, reward, fatigue, best_of, max_steps)
+        self._core = _core.Core(skill, reward, fatigue, best_of, max_steps, invalid_action)
         self.skill = skill
         self.observation_space = _observation_space()
         self.action_space = PhaseActions(self.action_masks)
         self._over = True
 
-    def _info(self, point_winner: int = 0) -> dict:
+    def _info(self, point_winner: int = 0, invalid_action: bool = False) -> dict:
         sets, games, winner = self._core.score()
         return {
             "action_mask": np.array(self._core.action_mask(), dtype=np.int8),
             "phase": self._core.phase(),
             "point_winner": point_winner,
+            "invalid_action": invalid_action,
             "sets": sets,
             "games": games,
             "winner": winner,
@@ -118,14 +124,16 @@ class TennisEnv(gym.Env):
     def step(self, action):
         if self._over:
             raise RuntimeError("the match is over (or was never started): call reset() first")
-        observation, reward, terminated, truncated, point_winner = self._core.step(int(action))
+        observation, reward, terminated, truncated, point_winner, replaced = self._core.step(
+            int(action)
+        )
         self._over = terminated or truncated
         return (
             np.array(observation, dtype=np.float32),
             float(reward),
             bool(terminated),
             bool(truncated),
-            self._info(point_winner),
+            self._info(point_winner, replaced),
         )
 
     def action_masks(self) -> np.ndarray:
@@ -149,7 +157,8 @@ class TennisVecEnv:
     A match that ends is replaced at once by the next match of the sequence (same-step autoreset):
     the returned observation is the new match's, and ``infos["final_observation"]`` holds the
     finished one's last observation (``infos["done_winner"]``: 1 the agent won, -1 lost).
-    ``infos["action_mask"]`` is ``[n, 10]``.
+    ``infos["action_mask"]`` is ``[n, 10]``; ``invalid_action`` is as for ``TennisEnv``
+    (``infos["invalid_action"]``: where the rule replaced an action).
     """
 
     def __init__(
@@ -160,8 +169,9 @@ class TennisVecEnv:
         fatigue: bool = True,
         best_of: int = 3,
         max_steps: int | None = None,
+        invalid_action: str = "raise",
     ):
-        self._core = _core.VecCore(n, skill, reward, fatigue, best_of, max_steps)
+        self._core = _core.VecCore(n, skill, reward, fatigue, best_of, max_steps, invalid_action)
         self.num_envs = n
         self.single_observation_space = _observation_space()
         self.single_action_space = spaces.Discrete(10)
@@ -174,8 +184,15 @@ class TennisVecEnv:
 
     def step(self, actions):
         actions = np.ascontiguousarray(actions, dtype=np.int64)
-        observations, rewards, terminated, truncated, final, winners, masks = self._core.step(actions)
-        infos = {"action_mask": masks, "final_observation": final, "done_winner": winners}
+        observations, rewards, terminated, truncated, final, winners, masks, replaced = (
+            self._core.step(actions)
+        )
+        infos = {
+            "action_mask": masks,
+            "final_observation": final,
+            "done_winner": winners,
+            "invalid_action": replaced,
+        }
         return observations, rewards, terminated, truncated, infos
 
 

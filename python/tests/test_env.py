@@ -152,3 +152,39 @@ def test_bad_input_is_a_clear_error():
         vec.step(np.array([0]))
     with pytest.raises(ValueError, match="match 1"):
         vec.step(np.array([0, 7]))
+
+
+def test_the_neutral_rule_plays_the_phases_neutral_shot_and_says_so():
+    # Uniform over all ten ids, as an algorithm without masks plays: under "neutral" every
+    # invalid id becomes its phase's neutral shot, flagged, and the match is the one a strict
+    # environment plays with those shots.
+    neutral = {"serve": 2, "return": 4, "rally": 7}
+    rng = np.random.default_rng(5)
+    permissive = tennis_rl.TennisEnv(skill=0.9, invalid_action="neutral")
+    strict = tennis_rl.TennisEnv(skill=0.9)
+    observation, info = permissive.reset(seed=21)
+    strict_observation, strict_info = strict.reset(seed=21)
+    flagged = steps = 0
+    done = False
+    while not done:
+        action = int(rng.integers(10))
+        valid = bool(info["action_mask"][action])
+        played = action if valid else neutral[info["phase"]]
+        observation, reward, terminated, truncated, info = permissive.step(action)
+        strict_observation, strict_reward, *_ , strict_info = strict.step(played)
+        assert info["invalid_action"] == (not valid)
+        assert np.array_equal(observation, strict_observation) and reward == strict_reward
+        flagged += not valid
+        steps += 1
+        done = terminated or truncated
+    assert steps > 100 and 0.4 * steps < flagged < 0.9 * steps, (flagged, steps)
+    assert strict_info["invalid_action"] is False
+    vec = tennis_rl.TennisVecEnv(2, invalid_action="neutral")
+    vec.reset(seed=0)
+    *_, infos = vec.step(np.array([0, 7]))  # both serve: 7 is a rally shot
+    assert infos["invalid_action"].tolist() == [False, True]
+    with pytest.raises(ValueError, match="invalid_action"):
+        tennis_rl.TennisEnv(invalid_action="skip")
+    with pytest.raises(ValueError, match="not an action id"):
+        permissive.reset(seed=0)
+        permissive.step(12)
