@@ -25,7 +25,7 @@ LEARNER = "target/release/tennis-learner"
 OUT = pathlib.Path("docs/results/strategy/study")
 RUNS = pathlib.Path("runs/study")
 GRID_MATCHES = "2000"  # about 1.3 M transitions: the budget every grid cell takes
-ABLATION_MATCHES = "4000"  # about 2.6 M transitions, a third of the preset's
+ABLATION_MATCHES = "2000"  # about 1.3 M transitions, a third of the preset's, as the grid
 
 # name -> (what it is, learner flags on top of `--preset strategy`), in the order they run: the
 # cheap grid cells first, the ablations, then the grid's costliest ratio (0.125, over the
@@ -44,8 +44,9 @@ def add_grid_cells(cells: list[tuple[str, str, str]]) -> None:
 
 
 add_grid_cells(GRID[:-1])
+# Each lever of the recipe removed in turn; the recipe itself at this budget is the grid's
+# 0.02 over 5 M cell.
 ABLATIONS = {
-    "recipe": ("the preset as it is", []),
     "paper-lr": ("the paper's learning rate, 5e-4", ["--lr", "5e-4"]),
     "no-advantage-learning": ("advantage learning off", ["--advantage-learning", "0"]),
     "match-horizon": ("bootstrapping across points (horizon match)", ["--horizon", "match"]),
@@ -58,7 +59,7 @@ for name, (what, flags) in ABLATIONS.items():
 CELLS["paper-r1"] = ("the paper's preset (one update per transition, batch 128)", [])
 CELLS["paper-r0.02"] = ("the paper's preset at 0.02 updates per transition",
                         ["--updates-per-transition", "0.02"])
-add_grid_cells(GRID[-1:])  # 0.125 over 0.5 M: the preset before
+add_grid_cells(GRID[-1:])  # 0.125 over 0.5 M: the preset before (last: the costliest)
 
 
 def flags_of(cell: str) -> list[str]:
