@@ -150,16 +150,21 @@ class TennisEnv(gym.Env):
         return np.array(action_regrets(np.asarray(observation, dtype=np.float32).tolist(), self.skill))
 
 
-class TennisVecEnv:
-    """``n`` matches stepped together in Rust: ``step(actions)`` takes an int array of ``n``
-    actions and returns arrays (observations ``[n, 18]``, rewards, terminated, truncated, infos).
+class TennisVecEnv(gym.vector.VectorEnv):
+    """``n`` matches stepped together in Rust, as a Gymnasium ``VectorEnv``: ``step(actions)``
+    takes an int array of ``n`` actions and returns arrays (observations ``[n, 18]``, rewards,
+    terminated, truncated) and infos as Gymnasium's dict of arrays, each key ``k`` with its mask
+    ``_k`` (the sub-environments that have it).
 
-    A match that ends is replaced at once by the next match of the sequence (same-step autoreset):
-    the returned observation is the new match's, and ``infos["final_observation"]`` holds the
-    finished one's last observation (``infos["done_winner"]``: 1 the agent won, -1 lost).
-    ``infos["action_mask"]`` is ``[n, 10]``; ``invalid_action`` is as for ``TennisEnv``
-    (``infos["invalid_action"]``: where the rule replaced an action).
+    Same-step autoreset (``metadata["autoreset_mode"]``): a match that ends is replaced at once by
+    the next match of the sequence; the returned observation is the new match's, and
+    ``infos["final_obs"]`` holds the finished one's last observation where ``infos["_final_obs"]``
+    is set (``infos["done_winner"]``: 1 the agent won, -1 lost). ``infos["action_mask"]`` is
+    ``[n, 10]``; ``invalid_action`` is as for ``TennisEnv`` (``infos["invalid_action"]``: where
+    the rule replaced an action).
     """
+
+    metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP, "render_modes": []}
 
     def __init__(
         self,
@@ -175,23 +180,33 @@ class TennisVecEnv:
         self.num_envs = n
         self.single_observation_space = _observation_space()
         self.single_action_space = spaces.Discrete(10)
+        self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, n)
+        self.action_space = gym.vector.utils.batch_space(self.single_action_space, n)
+        self._everywhere = np.ones(n, dtype=bool)
 
-    def reset(self, seed: int = 0):
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Starts the sequence of matches ``seed`` (0 when none is given) in every slot."""
+        seed = 0 if seed is None else seed
         if seed < 0:
             raise ValueError(f"seed {seed} must be non-negative")
         observations, masks = self._core.reset(seed)
-        return observations, {"action_mask": masks}
+        return observations, {"action_mask": masks, "_action_mask": self._everywhere}
 
     def step(self, actions):
         actions = np.ascontiguousarray(actions, dtype=np.int64)
         observations, rewards, terminated, truncated, final, winners, masks, replaced = (
             self._core.step(actions)
         )
+        ended = terminated | truncated
         infos = {
             "action_mask": masks,
-            "final_observation": final,
-            "done_winner": winners,
+            "_action_mask": self._everywhere,
             "invalid_action": replaced,
+            "_invalid_action": self._everywhere,
+            "final_obs": final,
+            "_final_obs": ended,
+            "done_winner": winners,
+            "_done_winner": ended,
         }
         return observations, rewards, terminated, truncated, infos
 

@@ -91,7 +91,7 @@ def test_the_vector_env_plays_the_single_envs_matches():
             single = env.step(int(actions[i]))
             assert rewards[i] == single[1]
             if terminated[i] or truncated[i]:
-                assert np.array_equal(infos["final_observation"][i], single[0])
+                assert np.array_equal(infos["final_obs"][i], single[0])
                 alive[i] = False
             else:
                 assert np.array_equal(observations[i], single[0])
@@ -188,3 +188,30 @@ def test_the_neutral_rule_plays_the_phases_neutral_shot_and_says_so():
     with pytest.raises(ValueError, match="not an action id"):
         permissive.reset(seed=0)
         permissive.step(12)
+
+
+def test_the_vector_env_is_a_gymnasium_vector_env():
+    vec = tennis_rl.TennisVecEnv(8, skill=0.9, reward="points")
+    assert isinstance(vec, gym.vector.VectorEnv)
+    assert vec.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
+    assert vec.observation_space.shape == (8, 18) and vec.action_space.shape == (8,)
+    # Gymnasium's episode statistics around it: the returns it reports are the sums of the
+    # rewards of the matches played, match by match.
+    wrapped = gym.wrappers.vector.RecordEpisodeStatistics(vec)
+    observations, infos = wrapped.reset(seed=3)
+    assert wrapped.observation_space.contains(observations)
+    rng = np.random.default_rng(2)
+    running = np.zeros(8)
+    expected, reported = [], []
+    while len(reported) < 20:
+        noise = rng.random((8, 10)) * infos["action_mask"]
+        observations, rewards, terminated, truncated, infos = wrapped.step(noise.argmax(axis=1))
+        running += rewards
+        ended = terminated | truncated
+        assert np.array_equal(infos["_final_obs"], ended)
+        if ended.any():
+            assert np.array_equal(infos["_episode"], ended)
+            expected += running[ended].tolist()
+            reported += infos["episode"]["r"][ended].tolist()
+            running[ended] = 0
+    assert reported == pytest.approx(expected)
