@@ -114,8 +114,8 @@ def at(rows: list[dict], key: str, limit: float) -> dict | None:
 
 def budget_table(records: dict[str, list[dict]], key: str, limits: list[float], unit: str,
                  scale: float) -> None:
-    """Mean regret and gap over seeds at each budget (`limit * scale` of `key`); "-" where a run
-    ended before nine tenths of it."""
+    """Mean regret and gap over seeds at each budget (`limit * scale` of `key`); where a run
+    ended before nine tenths of it, the final values marked "(over)"; "-" before any checkpoint."""
     print(f"\n| cell | " + " | ".join(f"regret pp / gap pp at {limit:g} {unit}" for limit in limits)
           + " |")
     print("|---|" + "---|" * len(limits))
@@ -124,11 +124,12 @@ def budget_table(records: dict[str, list[dict]], key: str, limits: list[float], 
         for limit in limits:
             reached = [at(r["checkpoints"], key, limit * scale) for r in runs]
             ended_early = any(r["checkpoints"][-1][key] < 0.9 * limit * scale for r in runs)
-            if ended_early or None in reached:
+            if None in reached:
                 cells.append("-")
             else:
                 cells.append(f"{statistics.mean(x['regret_pp'] for x in reached):.3f} / "
-                             f"{statistics.mean(x['gap_pp'] for x in reached):.2f}")
+                             f"{statistics.mean(x['gap_pp'] for x in reached):.2f}"
+                             + (" (over)" if ended_early else ""))
         print(f"| {cell} | " + " | ".join(cells) + " |")
 
 
