@@ -2,14 +2,14 @@
 //! batched forward pass per step, transitions appended to a batch) at several widths V, at the
 //! strategy preset's epsilon (0.5) and greedy (0), beside the same loop with every action random
 //! (no forward pass: the simulator's own rate); then the forward pass alone at each width, by the
-//! host kernels (`QNetwork::q_values` on the CPU) against libtorch (`QNetwork::forward`), as a
+//! host kernels (`tennis_dqn::q_values` on the CPU) against libtorch (`QNetwork::q_values`), as a
 //! ratio measured in the same run. Run with `cargo bench -p tennis-actor` (`-- <seconds>` per
 //! measurement, default 2).
 
 use std::time::{Duration, Instant};
-use tch::{Device, Tensor};
+use tch::Device;
 use tennis_actor::{Lockstep, PlaySchedule};
-use tennis_dqn::{Architecture, QNetwork};
+use tennis_dqn::{q_values, Architecture, QNetwork};
 use tennis_protocol::TransitionBatch;
 use tennis_sim::{MatchConfig, OBSERVATION_SIZE};
 
@@ -35,7 +35,6 @@ fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duratio
 /// Microseconds per forward pass over `width` rows: (host kernels, libtorch).
 fn forward_micros(network: &QNetwork, width: usize, budget: Duration) -> (f64, f64) {
     let rows: Vec<f32> = (0..width * OBSERVATION_SIZE).map(|i| (i % 7) as f32 * 0.3).collect();
-    let input = Tensor::from_slice(&rows).view([width as i64, OBSERVATION_SIZE as i64]);
     let time = |pass: &mut dyn FnMut()| {
         let (started, mut calls) = (Instant::now(), 0u64);
         while started.elapsed() < budget {
@@ -45,11 +44,10 @@ fn forward_micros(network: &QNetwork, width: usize, budget: Duration) -> (f64, f
         started.elapsed().as_secs_f64() * 1e6 / calls as f64
     };
     let host = time(&mut || {
-        std::hint::black_box(network.q_values(&rows));
+        std::hint::black_box(q_values(network, &rows));
     });
     let libtorch = time(&mut || {
-        let q = tch::no_grad(|| network.forward(&input));
-        std::hint::black_box(Vec::<f32>::try_from(q.flatten(0, -1)).expect("floats"));
+        std::hint::black_box(network.q_values(&rows));
     });
     (host, libtorch)
 }

@@ -1,7 +1,6 @@
 //! A batch of transitions, as host arrays the replay buffer fills without allocating and as the
 //! tensors the autograd update takes.
 
-use crate::select::ActionMask;
 use tch::{Device, Kind, Tensor};
 use tennis_sim::{ACTION_COUNT, OBSERVATION_SIZE};
 
@@ -63,7 +62,7 @@ impl HostBatch {
         action: usize,
         reward: f32,
         next_observation: &[f32],
-        next_mask: &ActionMask,
+        next_mask: &[bool; ACTION_COUNT],
         discount: f32,
     ) {
         self.observations.extend_from_slice(observation);

@@ -9,7 +9,9 @@
 
 use crate::batch::HostBatch;
 use crate::config::{Algorithm, NextActions, UpdateConfig};
-use crate::network::{dense_names, slot, Architecture, ParameterSlot, HIDDEN_UNITS, STREAM_UNITS};
+use crate::network::{
+    dense_names, slot, Architecture, ParameterSlot, QNetwork, HIDDEN_UNITS, STREAM_UNITS,
+};
 use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE};
 
 const HIDDEN: usize = HIDDEN_UNITS as usize;
@@ -294,18 +296,19 @@ impl Pass {
     }
 }
 
-/// Q-values of the network `parameters` (a flat buffer of `layout`) for `observations` (rows of
-/// 18), by the host kernels: the forward pass that acting and evaluation take on the CPU, with no
-/// libtorch operation on it.
-pub(crate) fn host_q_values(
-    architecture: Architecture,
-    layout: &[ParameterSlot],
-    parameters: &[f32],
-    observations: &[f32],
-) -> Vec<f32> {
+/// Q-values of `network` for `observations` (rows of 18), copied out to the host: the forward
+/// pass of acting and evaluation. On the CPU by the host kernels, with no libtorch operation on
+/// it (the same numbers as `QNetwork::forward` within 1e-5, tested); elsewhere by libtorch.
+pub fn q_values(network: &QNetwork, observations: &[f32]) -> Vec<f32> {
+    if network.device() != tch::Device::Cpu {
+        return network.q_values(observations);
+    }
     crate::host::flush_denormals_on_this_thread();
+    // SAFETY: read only, while `network` is borrowed; the buffer is contiguous floats.
+    let parameters = unsafe { crate::host::host_slice(network.parameters()) };
     let mut pass = Pass::default();
-    pass.forward(&Layers::of(architecture, layout), parameters, &[observations]);
+    let layers = Layers::of(network.architecture(), network.layout());
+    pass.forward(&layers, parameters, &[observations]);
     pass.q
 }
 
@@ -520,5 +523,25 @@ impl HostUpdate {
             &self.hidden1_gradient,
             None,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use tch::{Device, Kind, Tensor};
+
+    #[test]
+    fn the_host_forward_pass_is_libtorchs() {
+        for architecture in
+            [Architecture::Dueling, Architecture::Plain, Architecture::ScaledDueling]
+        {
+            let net = QNetwork::new(architecture, 5, Device::Cpu);
+            let x = Tensor::randn([64, OBSERVATION_SIZE as i64], (Kind::Float, Device::Cpu)) * 3.0;
+            let rows = Vec::<f32>::try_from(x.flatten(0, -1)).unwrap();
+            let host = Tensor::from_slice(&q_values(&net, &rows)).view([64, ACTION_COUNT as i64]);
+            let expected = tch::no_grad(|| net.forward(&x));
+            assert!(host.allclose(&expected, 1e-5, 1e-5, false), "{architecture:?}");
+        }
     }
 }

@@ -13,8 +13,7 @@
 //!   to about [0, 1] (`tennis_sim::OBSERVATION_SCALE`), so that no raw count (games, rally
 //!   length) moves the first layer more than a flag does. Same parameters, same names.
 
-use crate::host::{flush_denormals_on_this_thread, host_floats, host_slice};
-use crate::host_update::host_q_values;
+use crate::host::{flush_denormals_on_this_thread, host_floats};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -284,14 +283,9 @@ impl QNetwork {
         self.parameters.narrow(0, slot(&self.layout, "value_fc.bias").offset, 2 * STREAM_UNITS)
     }
 
-    /// Q-values for a batch of observations given as rows of floats, copied out to the host: by
-    /// the host kernels on the CPU (`host_update::host_q_values`), else by `forward`.
+    /// Q-values for a batch of observations given as rows of floats, by libtorch (`forward`),
+    /// copied out to the host; `crate::q_values` takes the host kernels on the CPU.
     pub fn q_values(&self, observations: &[f32]) -> Vec<f32> {
-        if self.device() == Device::Cpu {
-            // SAFETY: read only, while `self` is borrowed; the buffer is contiguous floats.
-            let parameters = unsafe { host_slice(&self.parameters) };
-            return host_q_values(self.architecture, &self.layout, parameters, observations);
-        }
         let rows = (observations.len() / OBSERVATION_SIZE) as i64;
         let input =
             Tensor::from_slice(observations).view([rows, OBSERVATIONS]).to_device(self.device());
@@ -453,10 +447,6 @@ mod tests {
             let x = Tensor::randn([64, OBSERVATIONS], (Kind::Float, Device::Cpu)) * 3.0;
             let expected = layers_written_out(&net, &x);
             assert!(net.forward(&x).allclose(&expected, 1e-5, 1e-5, false), "{architecture:?}");
-            // The host kernels (what `q_values` takes on the CPU) compute the same.
-            let rows = Vec::<f32>::try_from(x.flatten(0, -1)).unwrap();
-            let host = Tensor::from_slice(&net.q_values(&rows)).view([64, ACTIONS]);
-            assert!(host.allclose(&expected, 1e-5, 1e-5, false), "{architecture:?} on the host");
         }
     }
 

@@ -1,6 +1,7 @@
 //! Action selection over the phase's valid actions only: greedy, or epsilon-greedy with a seeded
 //! generator, for one state or a batch (one forward pass for the whole batch).
 
+use crate::host_update::q_values;
 use crate::network::QNetwork;
 use rand::Rng;
 use tennis_sim::{Action, Match, StepError, ACTION_COUNT, OBSERVATION_SIZE};
@@ -40,7 +41,7 @@ pub fn epsilon_greedy_rows<R: Rng>(
     assert!(rngs.len() >= masks.len(), "a generator per row");
     let explore: Vec<bool> =
         rngs.iter_mut().take(masks.len()).map(|rng| rng.random::<f64>() < epsilon).collect();
-    let q = if explore.iter().all(|&e| e) { Vec::new() } else { network.q_values(observations) };
+    let q = if explore.iter().all(|&e| e) { Vec::new() } else { q_values(network, observations) };
     masks
         .iter()
         .zip(explore)
@@ -71,7 +72,7 @@ pub fn play_greedy_lockstep(network: &QNetwork, matches: &mut [Match]) -> Result
         if live.is_empty() {
             return Ok(());
         }
-        let q = network.q_values(&observations);
+        let q = q_values(network, &observations);
         for (row, &index) in live.iter().enumerate() {
             let state = &mut matches[index];
             let action = greedy_action(

@@ -5,7 +5,7 @@ use crate::sweep::{sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepCon
 use std::path::Path;
 use tch::Device;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_online_network};
-use tennis_dqn::{greedy_action, play_greedy_lockstep, Architecture, QNetwork};
+use tennis_dqn::{greedy_action, play_greedy_lockstep, q_values, Architecture, QNetwork};
 use tennis_sim::{
     decision_of, Action, BestOf, Match, Observation, ObservationPolicy, PolicyTable, ACTION_COUNT,
     OBSERVATION_SIZE,
@@ -33,7 +33,7 @@ impl ObservationPolicy for GreedyPlayer {
         for chunk in observations.chunks(EXACT_BATCH) {
             let rows: Vec<f32> = chunk.iter().flatten().copied().collect();
             debug_assert_eq!(rows.len(), chunk.len() * OBSERVATION_SIZE);
-            let q = self.0.q_values(&rows);
+            let q = q_values(&self.0, &rows);
             for (o, q) in chunk.iter().zip(q.chunks_exact(ACTION_COUNT)) {
                 let (phase, _) = decision_of(o).expect("observations the rules make");
                 actions.push(greedy_action(q, &phase.mask()));
