@@ -7,9 +7,11 @@
 
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use tennis_dqn::{epsilon_greedy_rows, ActionMask, QNetwork};
+use tennis_dqn::{epsilon_greedy_rows, QNetwork};
 use tennis_protocol::TransitionBatch;
-use tennis_sim::{Match, MatchConfig, MatchStats, Observation, Stream, OBSERVATION_SIZE};
+use tennis_sim::{
+    ActionMask, Match, MatchConfig, MatchStats, Observation, Stream, OBSERVATION_SIZE,
+};
 
 /// The most matches an actor plays side by side (each in a lockstep slot of its own).
 pub const MAX_LOCKSTEP: usize = 256;

@@ -4,21 +4,9 @@
 use crate::host_update::q_values;
 use crate::network::QNetwork;
 use rand::Rng;
-use tennis_sim::{Action, Match, StepError, ACTION_COUNT, OBSERVATION_SIZE};
-
-pub type ActionMask = [bool; ACTION_COUNT];
-
-/// The valid action with the highest Q-value (the lowest id among equals).
-pub fn greedy_action(q_values: &[f32], mask: &ActionMask) -> Action {
-    let mut best: Option<(usize, f32)> = None;
-    for (id, (&q, &valid)) in q_values.iter().zip(mask).enumerate() {
-        if valid && best.is_none_or(|(_, b)| q > b) {
-            best = Some((id, q));
-        }
-    }
-    let (id, _) = best.expect("a phase has at least one valid action");
-    Action::from_id(id).expect("ten action ids")
-}
+use tennis_sim::{
+    greedy_action, Action, ActionMask, Match, StepError, ACTION_COUNT, OBSERVATION_SIZE,
+};
 
 /// A uniformly random valid action.
 pub fn random_action(mask: &ActionMask, rng: &mut impl Rng) -> Action {
@@ -91,15 +79,6 @@ mod tests {
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;
     use tennis_sim::Phase;
-
-    #[test]
-    fn greedy_ignores_invalid_actions() {
-        let q = [9.0, 1.0, 2.0, 8.0, 0.5, 0.7, -1.0, -0.5, -3.0, -0.5];
-        assert_eq!(greedy_action(&q, &Phase::Serve.mask()), Action::ServeFlatWide);
-        assert_eq!(greedy_action(&q, &Phase::Return.mask()), Action::ReturnAggressive);
-        // Ties go to the lowest id.
-        assert_eq!(greedy_action(&q, &Phase::Rally.mask()), Action::RallyNeutral);
-    }
 
     #[test]
     fn random_actions_are_uniform_over_the_valid_ones() {

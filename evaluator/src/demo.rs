@@ -3,10 +3,10 @@
 //! end; the match's serve and return efficiency and action usage at the end. Deterministic for a
 //! seed.
 
-use crate::advisor::Advisor;
 use crate::metrics::{Aggregate, Summary};
 use serde::Serialize;
 use std::fmt::Write;
+use tennis_sim::predictor::Advice;
 use tennis_sim::{
     Action, Match, MatchConfig, Player, PointModel, PointObjective, Position, Score, Stream,
 };
@@ -69,7 +69,7 @@ pub fn score_text(score: &Score) -> String {
 
 /// Plays one match at `skill` with the match seed `seed`, stopping after `points` points if given.
 pub fn play_demo(
-    advisor: &mut Advisor,
+    advisor: &mut dyn Advice,
     skill: f64,
     seed: u64,
     points: Option<u32>,

@@ -7,14 +7,14 @@
 //! policy over skills, the baselines beside it); `trained` (a checkpoint as a policy); `report`
 //! (tables); `figures` (the paper's figures and the strategy map); `eval_log` (`eval.jsonl`);
 //! `run_report` (a run's report page); `watch` (following a run over Zenoh, the only module that
-//! opens a session); `advisor`, `predict` and `demo` (asking a policy about situations).
+//! opens a session); `advisor` and `demo` (asking a policy about situations; the predictor itself is
+//! `tennis_sim::predictor`).
 
 pub mod advisor;
 pub mod demo;
 pub mod eval_log;
 pub mod figures;
 pub mod metrics;
-pub mod predict;
 pub mod report;
 pub mod run_report;
 pub mod sweep;

@@ -4,10 +4,9 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::time::Duration;
-use tennis_evaluator::advisor::{Advisor, AdvisorArgs};
+use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs};
 use tennis_evaluator::demo::{demo_text, play_demo};
 use tennis_evaluator::figures::{sweep_figures, training_figure, write_figures, TrainingRun};
-use tennis_evaluator::predict::{predict as predict_situation, prediction_text, SituationSpec};
 use tennis_evaluator::report::{
     action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
 };
@@ -17,6 +16,7 @@ use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
 use tennis_process::{exit_bad_input, init_logs, parse_skill, Shutdown};
 use tennis_runlog::{JsonLines, RunDirectory};
+use tennis_sim::predictor::{predict as predict_situation, prediction_text, SituationSpec};
 use tennis_sim::{BestOf, RewardMode, Stream};
 use tennis_transport::{open_session_blocking, ZenohArgs};
 
@@ -220,7 +220,7 @@ fn usage_error(error: anyhow::Error) -> ! {
 }
 
 fn predict(args: PredictArgs) -> anyhow::Result<()> {
-    let mut advisor = Advisor::from_args(&args.advisor, 0).unwrap_or_else(|e| usage_error(e));
+    let mut advisor = advisor_from_args(&args.advisor, 0).unwrap_or_else(|e| usage_error(e));
     let specs: Vec<SituationSpec> = if args.stdin {
         std::io::stdin()
             .lines()
@@ -250,7 +250,7 @@ fn predict(args: PredictArgs) -> anyhow::Result<()> {
         .collect::<anyhow::Result<_>>()
         .unwrap_or_else(|e| usage_error(e));
     for (i, (situation, skill)) in situations.iter().enumerate() {
-        let prediction = predict_situation(&mut advisor, situation, *skill)
+        let prediction = predict_situation(advisor.as_mut(), situation, *skill)
             .with_context(|| format!("situation {}", i + 1))
             .unwrap_or_else(|e| usage_error(e));
         if args.json {
@@ -263,9 +263,9 @@ fn predict(args: PredictArgs) -> anyhow::Result<()> {
 }
 
 fn demo(args: DemoArgs) -> anyhow::Result<()> {
-    let mut advisor = Advisor::from_args(&args.advisor, Stream::Exploration.seed(args.seed, &[]))
+    let mut advisor = advisor_from_args(&args.advisor, Stream::Exploration.seed(args.seed, &[]))
         .unwrap_or_else(|e| usage_error(e));
-    let demo = play_demo(&mut advisor, args.skill, args.seed, args.points)?;
+    let demo = play_demo(advisor.as_mut(), args.skill, args.seed, args.points)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&demo)?);
     } else {

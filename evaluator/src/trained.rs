@@ -5,10 +5,10 @@ use crate::sweep::{sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepCon
 use std::path::Path;
 use tch::Device;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_online_network};
-use tennis_dqn::{greedy_action, play_greedy_lockstep, q_values, Architecture, QNetwork};
+use tennis_dqn::{play_greedy_lockstep, q_values, Architecture, QNetwork};
 use tennis_sim::{
-    decision_of, Action, BestOf, Match, Observation, ObservationPolicy, PolicyTable, ACTION_COUNT,
-    OBSERVATION_SIZE,
+    decision_of, greedy_action, Action, BestOf, Match, Observation, ObservationPolicy, PolicyTable,
+    ACTION_COUNT, OBSERVATION_SIZE,
 };
 
 /// Matches played together, one forward pass per step for all of them.

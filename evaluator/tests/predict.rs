@@ -3,14 +3,15 @@
 //! and plays as the sweep's oracle does, and bad situations are one-line errors with exit 2.
 
 use std::process::Command;
-use tennis_evaluator::advisor::{Advisor, AdvisorArgs};
+use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs};
 use tennis_evaluator::demo::play_demo;
-use tennis_evaluator::predict::{predict, softmax, SituationSpec};
 use tennis_evaluator::sweep::Baseline;
+use tennis_sim::predictor::Advice;
+use tennis_sim::predictor::{predict, softmax, SituationSpec};
 use tennis_sim::{play_out, BallDepth, Match, MatchConfig, OraclePolicy, Phase, Situation, Stream};
 
-fn advisor(policy: Baseline) -> Advisor {
-    Advisor::from_args(&AdvisorArgs { policy: Some(policy), checkpoint: None }, 5).unwrap()
+fn advisor(policy: Baseline) -> Box<dyn Advice> {
+    advisor_from_args(&AdvisorArgs { policy: Some(policy), checkpoint: None }, 5).unwrap()
 }
 
 /// Situations of every phase, pressure or not, at the net or not, tired or not.
@@ -46,7 +47,7 @@ fn the_oracle_recommends_its_own_action_at_zero_regret() {
     let mut oracle = advisor(Baseline::Oracle);
     for skill in [0.5, 0.9] {
         for situation in situations() {
-            let p = predict(&mut oracle, &situation, skill).unwrap();
+            let p = predict(oracle.as_mut(), &situation, skill).unwrap();
             assert_eq!(p.recommended, p.optimum, "{situation:?}");
             assert_eq!(p.phase, Phase::of(situation.rally_length, situation.agent_serving));
             assert_eq!(p.actions.len(), p.phase.actions().len());
@@ -69,7 +70,7 @@ fn confidence_is_the_softmax_at_temperature_two_and_uniform_for_random() {
     let expected = 1.0 / (1.0 + 1f64.exp());
     assert!((c[0] - expected).abs() < 1e-12 && (c[1] - (1.0 - expected)).abs() < 1e-12);
     let mut random = advisor(Baseline::Random);
-    let p = predict(&mut random, &Situation::default(), 0.5).unwrap();
+    let p = predict(random.as_mut(), &Situation::default(), 0.5).unwrap();
     assert!(p
         .actions
         .iter()
@@ -103,8 +104,8 @@ fn situations_from_flags_and_json_agree_and_bad_ones_are_refused() {
 
 #[test]
 fn a_demo_is_the_same_match_for_a_seed_and_plays_as_the_oracle_policy() {
-    let first = play_demo(&mut advisor(Baseline::Oracle), 0.9, 4, None).unwrap();
-    let again = play_demo(&mut advisor(Baseline::Oracle), 0.9, 4, None).unwrap();
+    let first = play_demo(advisor(Baseline::Oracle).as_mut(), 0.9, 4, None).unwrap();
+    let again = play_demo(advisor(Baseline::Oracle).as_mut(), 0.9, 4, None).unwrap();
     assert_eq!(serde_json::to_string(&first).unwrap(), serde_json::to_string(&again).unwrap());
     assert!(first.finished && first.winner.is_some());
     // The same match played by the sweep's oracle policy.
@@ -114,7 +115,7 @@ fn a_demo_is_the_same_match_for_a_seed_and_plays_as_the_oracle_policy() {
     assert_eq!(first.summary.serve_win, state.stats().serve_points.total().rate());
     let played: Vec<_> = first.shots.iter().filter_map(|s| s.score_after.clone()).collect();
     assert_eq!(played.len() as u32, first.points_played);
-    let short = play_demo(&mut advisor(Baseline::Random), 0.5, 4, Some(12)).unwrap();
+    let short = play_demo(advisor(Baseline::Random).as_mut(), 0.5, 4, Some(12)).unwrap();
     assert_eq!(short.points_played, 12);
     assert!(!short.finished);
 }

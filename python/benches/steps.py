@@ -1,16 +1,32 @@
-"""Steps per second of the Python package, measured in one run on one core: `TennisEnv` driven by
-a Python loop (random valid actions), and `TennisVecEnv` stepping n matches per call (random valid
-actions drawn for all of them at once with NumPy). The paper's own Python environment runs at
+"""Steps per second of the Python package on one core, beside the Rust simulator's own rate
+measured in the same run (random matches played to their end in Rust, no observations, as
+`cargo bench -p tennis-sim` does): `TennisEnv` driven by a Python loop, and `TennisVecEnv` at
+n = 1, 64, 1024 and 4096 matches per call, timing the `step` calls alone (the random valid actions
+are drawn by NumPy between them, outside the clock). The paper's own Python environment runs at
 about 15 thousand steps per second. Usage: python steps.py [--seconds S]"""
 
-import argparse
-import time
+import os
 
-import numpy as np
+# One core: NumPy's BLAS threads would otherwise spin on the other.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import tennis_rl
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import tennis_rl  # noqa: E402
+from tennis_rl import _core  # noqa: E402
 
 PAPER_ENVIRONMENT_STEPS_PER_SECOND = 15_000
+
+
+def rust_simulator(seconds):
+    steps, matches, started = 0, 0, time.perf_counter()
+    while time.perf_counter() - started < seconds:
+        steps += _core.rust_random_rates(0.5, 200, seed=matches)[3]
+        matches += 200
+    return steps / (time.perf_counter() - started)
 
 
 def single(seconds):
@@ -28,30 +44,36 @@ def single(seconds):
     return steps / (time.perf_counter() - started)
 
 
-def vectorised(n, seconds):
-    env = tennis_rl.TennisVecEnv(n, skill=0.5)
+def vectorised(n, seconds, copy):
+    env = tennis_rl.TennisVecEnv(n, skill=0.5, copy=copy)
     rng = np.random.default_rng(0)
     _, info = env.reset(seed=0)
-    steps, started = 0, time.perf_counter()
+    steps, stepping, started = 0, 0.0, time.perf_counter()
     while time.perf_counter() - started < seconds:
-        for _ in range(20):
-            actions = (rng.random((n, 10)) * info["action_mask"]).argmax(axis=1)
-            _, _, _, _, info = env.step(actions)
-        steps += 20 * n
-    return steps / (time.perf_counter() - started)
+        actions = (rng.random((n, 10)) * info["action_mask"]).argmax(axis=1)
+        before = time.perf_counter()
+        _, _, _, _, info = env.step(actions)
+        stepping += time.perf_counter() - before
+        steps += n
+    return steps / stepping
 
 
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--seconds", type=float, default=3.0)
     args = parser.parse_args()
+    rust = rust_simulator(args.seconds)
     one = single(args.seconds)
-    print(f"TennisEnv, Python loop: {one:,.0f} steps per second "
+    print(f"Rust simulator (random policy, one core): {rust / 1e6:.1f} M steps per second")
+    print(f"TennisEnv, Python loop: {one / 1e6:.3f} M steps per second "
           f"({one / PAPER_ENVIRONMENT_STEPS_PER_SECOND:.1f}x the paper's environment's ~15,000)")
-    for n in (64, 1024):
-        many = vectorised(n, args.seconds)
-        print(f"TennisVecEnv({n}): {many:,.0f} steps per second, {many / one:.1f}x TennisEnv "
-              f"in the same run ({many / PAPER_ENVIRONMENT_STEPS_PER_SECOND:.0f}x the paper's)")
+    print("| n | copy=True, M steps/s | against Rust | copy=False, M steps/s | against Rust |")
+    print("|---|---|---|---|---|")
+    for n in (1, 64, 1024, 4096):
+        copied = vectorised(n, args.seconds, copy=True)
+        shared = vectorised(n, args.seconds, copy=False)
+        print(f"| {n} | {copied / 1e6:.2f} | {copied / rust:.2f} | {shared / 1e6:.2f} | "
+              f"{shared / rust:.2f} |")
 
 
 if __name__ == "__main__":

@@ -2,11 +2,14 @@
 //! (`Core`, under `tennis_rl.TennisEnv`), many matches stepped together in Rust with NumPy arrays
 //! in and out (`VecCore`, under `tennis_rl.TennisVecEnv`), and the exact tools: the optimum's
 //! action and every action's exact regret for an observation, the exact point and match win
-//! probabilities. Seeds: match `k` after `reset(seed)` plays with `derive_seed([seed, k])`.
+//! probabilities; the predictor (`tennis_sim::predictor`) for a situation given as JSON, with the
+//! values of a network Python evaluated or a baseline's. Seeds: match `k` after `reset(seed)`
+//! plays with `derive_seed([seed, k])`.
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use tennis_sim::predictor::{situation_state, Advice, OracleAdvice, SituationSpec, ValuesAdvice};
 use tennis_sim::rules::EVALUATION_SAFETY_CAP_STEPS;
 use tennis_sim::{
     decision_of, derive_seed, play_out, Action, BestOf, DecisionState, Feature, Match,
@@ -70,14 +73,14 @@ fn neutral_action(phase: Phase) -> Action {
     }
 }
 
-/// The action an id names and whether the rule replaced it: an id of no action is always an
-/// error; one of another phase is an error or the phase's neutral shot, as `rule` says.
-fn checked_action(state: &Match, id: i64, rule: InvalidActionRule) -> PyResult<(Action, bool)> {
-    let phase = state.phase();
+/// The action an id names in a match's `phase` and whether the rule replaced it: an id of no
+/// action is always an error; one of another phase is an error or the phase's neutral shot, as
+/// `rule` says.
+fn checked_action(phase: Phase, id: i64, rule: InvalidActionRule) -> Result<(Action, bool), String> {
     let action = usize::try_from(id)
         .ok()
         .and_then(Action::from_id)
-        .ok_or_else(|| value_error(format!("action {id} is not an action id (0 to 9)")))?;
+        .ok_or_else(|| format!("action {id} is not an action id (0 to 9)"))?;
     if action.phase() == phase {
         return Ok((action, false));
     }
@@ -86,11 +89,11 @@ fn checked_action(state: &Match, id: i64, rule: InvalidActionRule) -> PyResult<(
     }
     let valid: Vec<String> =
         phase.actions().iter().map(|a| format!("{} {}", a.id(), a.name())).collect();
-    Err(value_error(format!(
+    Err(format!(
         "action {id} ({action}) is not valid in the {phase} phase; valid: {} \
          (invalid_action=\"neutral\" plays the phase's neutral shot instead)",
         valid.join(", ")
-    )))
+    ))
 }
 
 /// One match at a time.
@@ -144,13 +147,10 @@ impl Core {
         if self.state.is_over() {
             return Err(value_error("the match is over: call reset() first"));
         }
-        let (action, replaced) = checked_action(&self.state, action, self.rule)?;
+        let (action, replaced) =
+            checked_action(self.state.phase(), action, self.rule).map_err(value_error)?;
         let outcome = self.state.step(action).map_err(value_error)?;
-        let winner = match outcome.point_winner {
-            Some(tennis_sim::Player::Agent) => 1,
-            Some(tennis_sim::Player::Opponent) => -1,
-            None => 0,
-        };
+        let winner = player_code(outcome.point_winner);
         Ok((
             self.state.observation().to_vec(),
             outcome.reward,
@@ -173,20 +173,56 @@ impl Core {
     fn score(&self) -> ([u8; 2], [u8; 2], i8) {
         let score = self.state.score();
         let p = tennis_sim::Player::Agent;
-        let winner = match self.state.stats().winner {
-            Some(tennis_sim::Player::Agent) => 1,
-            Some(tennis_sim::Player::Opponent) => -1,
-            None => 0,
-        };
+        let winner = player_code(self.state.stats().winner);
         ([score.sets(p), score.sets(p.other())], [score.games(p), score.games(p.other())], winner)
     }
 }
 
-/// Observations `[n, 18]` and action masks `[n, 10]`.
-type ObservationsAndMasks<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<bool>>);
+/// The arrays a vector step writes, allocated once by the Python side and reused every step:
+/// observations `[n, 18]`, rewards, terminated, truncated, the finished matches' last
+/// observations `[n, 18]` (zeros elsewhere), their winner (1 agent, -1 opponent, 0 not finished),
+/// the masks `[n, 10]`, and where the invalid-action rule replaced the action.
+struct StepBuffers<'a> {
+    observations: &'a mut [f32],
+    rewards: &'a mut [f64],
+    terminated: &'a mut [bool],
+    truncated: &'a mut [bool],
+    final_observations: &'a mut [f32],
+    winners: &'a mut [i8],
+    masks: &'a mut [bool],
+    replaced: &'a mut [bool],
+}
+
+/// A buffer as a mutable slice of `len` elements, or a one-line error naming it.
+fn buffer<'a, T: numpy::Element, D: numpy::ndarray::Dimension>(
+    array: &'a mut numpy::PyReadwriteArray<'_, T, D>,
+    name: &str,
+    len: usize,
+) -> PyResult<&'a mut [T]> {
+    let slice = array
+        .as_slice_mut()
+        .map_err(|_| value_error(format!("the {name} buffer is not a contiguous array")))?;
+    if slice.len() != len {
+        return Err(value_error(format!(
+            "the {name} buffer holds {} values where {len} are needed",
+            slice.len()
+        )));
+    }
+    Ok(slice)
+}
+
+/// A point's or a match's winner as Python sees it: 1 the agent, -1 the opponent, 0 none yet.
+fn player_code(player: Option<tennis_sim::Player>) -> i8 {
+    match player {
+        Some(tennis_sim::Player::Agent) => 1,
+        Some(tennis_sim::Player::Opponent) => -1,
+        None => 0,
+    }
+}
 
 /// `n` matches stepped together; a match that ends is replaced by the next of its sequence at
-/// once (its last observation is kept for the caller).
+/// once (its last observation is kept for the caller). Steps write into the caller's arrays with
+/// the GIL released while Rust plays.
 #[pyclass(module = "tennis_rl._core")]
 struct VecCore {
     config: MatchConfig,
@@ -194,8 +230,12 @@ struct VecCore {
     seed: u64,
     started: u64,
     matches: Vec<Match>,
-    /// Per match: its index in the sequence (for the seeds).
-    indices: Vec<u64>,
+    /// Each match's phase now (what its next action is checked against).
+    phases: Vec<Phase>,
+    /// The actions of the step being played, checked (reused from step to step).
+    chosen: Vec<Action>,
+    /// The matches that ended on the last step: the rows of the final observations to clear.
+    ended: Vec<usize>,
 }
 
 #[pymethods]
@@ -222,90 +262,72 @@ impl VecCore {
             seed: 0,
             started: 0,
             matches: Vec::new(),
-            indices: Vec::new(),
+            phases: Vec::new(),
+            chosen: Vec::with_capacity(n),
+            ended: Vec::new(),
         };
         core.start(0, n)?;
         Ok(core)
     }
 
-    /// New matches from `seed`: match `i` is the sequence's match `i`, the next ones follow.
-    /// Returns observations `[n, 18]` and action masks `[n, 10]`.
-    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<ObservationsAndMasks<'py>> {
+    /// New matches from `seed` (match `i` is the sequence's match `i`, the next ones follow),
+    /// their observations `[n, 18]` and action masks `[n, 10]` written into the arrays given, and
+    /// the final observations' array `[n, 18]` cleared.
+    fn reset_into(
+        &mut self,
+        seed: u64,
+        mut observations: numpy::PyReadwriteArray2<'_, f32>,
+        mut masks: numpy::PyReadwriteArray2<'_, bool>,
+        mut final_observations: numpy::PyReadwriteArray2<'_, f32>,
+    ) -> PyResult<()> {
         let n = self.matches.len();
+        let observations = buffer(&mut observations, "observations", n * OBSERVATION_SIZE)?;
+        let masks = buffer(&mut masks, "masks", n * ACTION_COUNT)?;
+        buffer(&mut final_observations, "final observations", n * OBSERVATION_SIZE)?.fill(0.0);
         self.start(seed, n)?;
-        Ok((self.observations(py), self.masks(py)))
+        for (i, state) in self.matches.iter().enumerate() {
+            write_observation(observations, i, state);
+            masks[i * ACTION_COUNT..(i + 1) * ACTION_COUNT].copy_from_slice(&state.action_mask());
+        }
+        Ok(())
     }
 
-    /// One shot in every match. Returns observations (after the replacement of finished
-    /// matches), rewards, terminated, truncated, the finished matches' last observations
-    /// (zeros elsewhere), their winner (1 agent, -1 opponent, 0 not finished), the masks, and
-    /// where the invalid-action rule replaced the action.
-    #[allow(clippy::type_complexity)]
-    fn step<'py>(
+    /// One shot in every match, written into the arrays given (see `StepBuffers`), with the GIL
+    /// released while the matches play. Every action is checked before any match moves.
+    #[allow(clippy::too_many_arguments)]
+    fn step_into(
         &mut self,
-        py: Python<'py>,
-        actions: PyReadonlyArray1<'py, i64>,
-    ) -> PyResult<(
-        Bound<'py, PyArray2<f32>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray2<f32>>,
-        Bound<'py, PyArray1<i8>>,
-        Bound<'py, PyArray2<bool>>,
-        Bound<'py, PyArray1<bool>>,
-    )> {
+        py: Python<'_>,
+        actions: PyReadonlyArray1<'_, i64>,
+        mut observations: numpy::PyReadwriteArray2<'_, f32>,
+        mut rewards: numpy::PyReadwriteArray1<'_, f64>,
+        mut terminated: numpy::PyReadwriteArray1<'_, bool>,
+        mut truncated: numpy::PyReadwriteArray1<'_, bool>,
+        mut final_observations: numpy::PyReadwriteArray2<'_, f32>,
+        mut winners: numpy::PyReadwriteArray1<'_, i8>,
+        mut masks: numpy::PyReadwriteArray2<'_, bool>,
+        mut replaced: numpy::PyReadwriteArray1<'_, bool>,
+    ) -> PyResult<()> {
         let actions = actions.as_slice()?;
         let n = self.matches.len();
         if actions.len() != n {
             return Err(value_error(format!("{} actions for {n} matches", actions.len())));
         }
-        // Every action is checked before any match moves.
-        let (chosen, replaced): (Vec<Action>, Vec<bool>) = self
-            .matches
-            .iter()
-            .zip(actions)
-            .enumerate()
-            .map(|(i, (state, &id))| {
-                checked_action(state, id, self.rule)
-                    .map_err(|e| value_error(format!("match {i}: {e}")))
-            })
-            .collect::<PyResult<Vec<_>>>()?
-            .into_iter()
-            .unzip();
-        let mut rewards = vec![0.0; n];
-        let mut terminated = vec![false; n];
-        let mut truncated = vec![false; n];
-        let mut final_observations = vec![0.0f32; n * OBSERVATION_SIZE];
-        let mut winners = vec![0i8; n];
-        for i in 0..n {
-            let outcome = self.matches[i].step(chosen[i]).map_err(value_error)?;
-            rewards[i] = outcome.reward;
-            terminated[i] = outcome.terminated;
-            truncated[i] = outcome.truncated;
-            if outcome.done() {
-                final_observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE]
-                    .copy_from_slice(&self.matches[i].observation());
-                winners[i] = match self.matches[i].stats().winner {
-                    Some(tennis_sim::Player::Agent) => 1,
-                    Some(tennis_sim::Player::Opponent) => -1,
-                    None => 0,
-                };
-                self.replace(i)?;
-            }
-        }
-        let final_observations =
-            PyArray1::from_vec(py, final_observations).reshape([n, OBSERVATION_SIZE])?;
-        Ok((
-            self.observations(py),
-            PyArray1::from_vec(py, rewards),
-            PyArray1::from_vec(py, terminated),
-            PyArray1::from_vec(py, truncated),
-            final_observations,
-            PyArray1::from_vec(py, winners),
-            self.masks(py),
-            PyArray1::from_vec(py, replaced),
-        ))
+        let buffers = StepBuffers {
+            observations: buffer(&mut observations, "observations", n * OBSERVATION_SIZE)?,
+            rewards: buffer(&mut rewards, "rewards", n)?,
+            terminated: buffer(&mut terminated, "terminated", n)?,
+            truncated: buffer(&mut truncated, "truncated", n)?,
+            final_observations: buffer(
+                &mut final_observations,
+                "final observations",
+                n * OBSERVATION_SIZE,
+            )?,
+            winners: buffer(&mut winners, "winners", n)?,
+            masks: buffer(&mut masks, "masks", n * ACTION_COUNT)?,
+            replaced: buffer(&mut replaced, "replaced", n)?,
+        };
+        py.detach(|| self.play(actions, buffers)).map_err(value_error)
     }
 
     fn __len__(&self) -> usize {
@@ -313,39 +335,59 @@ impl VecCore {
     }
 }
 
+/// Match `i`'s observation into row `i` of `[n, 18]`.
+fn write_observation(rows: &mut [f32], i: usize, state: &Match) {
+    rows[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE].copy_from_slice(&state.observation());
+}
+
 impl VecCore {
     fn start(&mut self, seed: u64, n: usize) -> PyResult<()> {
         self.seed = seed;
-        self.indices = (0..n as u64).collect();
         self.started = n as u64;
-        self.matches = self
-            .indices
-            .iter()
-            .map(|&k| Match::new(self.config, derive_seed(&[seed, k])))
-            .collect::<Result<_, _>>()
+        self.ended.clear();
+        self.matches = (0..n as u64)
+            .map(|k| Match::new(self.config, derive_seed(&[seed, k])))
+            .collect::<Result<Vec<Match>, _>>()
             .map_err(value_error)?;
+        self.phases = self.matches.iter().map(Match::phase).collect();
         Ok(())
     }
 
-    fn replace(&mut self, i: usize) -> PyResult<()> {
-        let k = self.started;
-        self.started += 1;
-        self.indices[i] = k;
-        self.matches[i] =
-            Match::new(self.config, derive_seed(&[self.seed, k])).map_err(value_error)?;
+    /// The step itself, on Rust data only (it runs without the GIL).
+    fn play(&mut self, actions: &[i64], out: StepBuffers<'_>) -> Result<(), String> {
+        self.chosen.clear();
+        for (i, (&phase, &id)) in self.phases.iter().zip(actions).enumerate() {
+            let (action, was_replaced) =
+                checked_action(phase, id, self.rule).map_err(|e| format!("match {i}: {e}"))?;
+            self.chosen.push(action);
+            out.replaced[i] = was_replaced;
+        }
+        // Rows of matches that did not end are zeros: only last step's rows need clearing.
+        for &i in &self.ended {
+            out.final_observations[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE].fill(0.0);
+        }
+        self.ended.clear();
+        for (i, &action) in self.chosen.iter().enumerate() {
+            let outcome = self.matches[i].step(action).map_err(|e| e.to_string())?;
+            out.rewards[i] = outcome.reward;
+            out.terminated[i] = outcome.terminated;
+            out.truncated[i] = outcome.truncated;
+            out.winners[i] = 0;
+            if outcome.done() {
+                self.ended.push(i);
+                write_observation(out.final_observations, i, &self.matches[i]);
+                out.winners[i] = player_code(self.matches[i].stats().winner);
+                let k = self.started;
+                self.started += 1;
+                self.matches[i] = Match::new(self.config, derive_seed(&[self.seed, k]))
+                    .map_err(|e| e.to_string())?;
+            }
+            let phase = self.matches[i].phase();
+            self.phases[i] = phase;
+            write_observation(out.observations, i, &self.matches[i]);
+            out.masks[i * ACTION_COUNT..(i + 1) * ACTION_COUNT].copy_from_slice(&phase.mask());
+        }
         Ok(())
-    }
-
-    fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
-        let flat: Vec<f32> = self.matches.iter().flat_map(|m| m.observation()).collect();
-        PyArray1::from_vec(py, flat)
-            .reshape([self.matches.len(), OBSERVATION_SIZE])
-            .expect("n x 18 floats")
-    }
-
-    fn masks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
-        let flat: Vec<bool> = self.matches.iter().flat_map(|m| m.action_mask()).collect();
-        PyArray1::from_vec(py, flat).reshape([self.matches.len(), ACTION_COUNT]).expect("n x 10")
     }
 }
 
@@ -408,6 +450,72 @@ fn exact_match_win(skill: f64, best_of: u8, policy: &str) -> PyResult<f64> {
     Ok(ScoringProbabilities::compute(&points, config.best_of).match_win)
 }
 
+/// The valid-action masks `[n, 10]` of observations `[n, 18]` (each must pose a decision).
+#[pyfunction]
+fn observation_masks<'py>(
+    py: Python<'py>,
+    observations: PyReadonlyArray2<'py, f32>,
+) -> PyResult<Bound<'py, PyArray2<bool>>> {
+    let rows = observations.as_array();
+    if rows.ncols() != OBSERVATION_SIZE {
+        return Err(value_error(format!(
+            "observations of {} features: give [n, {OBSERVATION_SIZE}]",
+            rows.ncols()
+        )));
+    }
+    let mut masks = Vec::with_capacity(rows.nrows() * ACTION_COUNT);
+    for (i, row) in rows.rows().into_iter().enumerate() {
+        let row: Vec<f32> = row.to_vec();
+        let (phase, _) =
+            decision_of(&row).map_err(|e| value_error(format!("observation {i}: {e}")))?;
+        masks.extend(phase.mask());
+    }
+    PyArray1::from_vec(py, masks).reshape([rows.nrows(), ACTION_COUNT])
+}
+
+/// A situation as JSON with the predictor's names (`{"score": "40-30", "rally": 2, ...}`),
+/// checked, and the opponent's skill.
+fn situation_of(json: &str) -> PyResult<(tennis_sim::Situation, f64)> {
+    let spec: SituationSpec =
+        serde_json::from_str(json).map_err(|e| value_error(format!("situation: {e}")))?;
+    spec.situation().map_err(value_error)
+}
+
+/// The observation a policy sees in a situation (JSON, the predictor's names).
+#[pyfunction]
+fn situation_observation(situation: &str) -> PyResult<Vec<f32>> {
+    let (situation, skill) = situation_of(situation)?;
+    Ok(situation_state(&situation, skill).map_err(value_error)?.observation().to_vec())
+}
+
+/// The predictor's answer for a situation (JSON, the predictor's names) as JSON, the same as
+/// `tennis-evaluator predict --json`'s line: for `policy` "oracle" or "random" (a generator
+/// seeded 0, as the binary's for its first situation), or with `values`, the ten Q-values of a
+/// network evaluated elsewhere, greedy over them and named `policy`.
+#[pyfunction]
+#[pyo3(signature = (situation, policy, values=None))]
+fn predict(situation: &str, policy: &str, values: Option<Vec<f32>>) -> PyResult<String> {
+    let (situation, skill) = situation_of(situation)?;
+    let mut advice: Box<dyn Advice> = match (policy, values) {
+        (name, Some(values)) => {
+            let values: [f32; ACTION_COUNT] = values.try_into().map_err(|v: Vec<f32>| {
+                value_error(format!("{} values: give one per action ({ACTION_COUNT})", v.len()))
+            })?;
+            Box::new(ValuesAdvice { name: name.to_string(), values })
+        }
+        ("oracle", None) => Box::new(OracleAdvice),
+        ("random", None) => Box::new(RandomPolicy::new(0)),
+        (other, None) => {
+            return Err(value_error(format!(
+                "policy {other:?}: use oracle, random, or a loaded policy"
+            )))
+        }
+    };
+    let prediction = tennis_sim::predictor::predict(advice.as_mut(), &situation, skill)
+        .map_err(value_error)?;
+    serde_json::to_string(&prediction).map_err(value_error)
+}
+
 /// Plays `actions` in the match a `TennisEnv` plays after `reset(seed)`, in Rust alone: the
 /// observations after each shot and the rewards (for the trajectory test).
 #[pyfunction]
@@ -425,7 +533,8 @@ fn rust_rollout(
     let mut observations = vec![state.observation().to_vec()];
     let mut rewards = Vec::new();
     for id in actions {
-        let (action, _) = checked_action(&state, id, InvalidActionRule::Raise)?;
+        let (action, _) =
+            checked_action(state.phase(), id, InvalidActionRule::Raise).map_err(value_error)?;
         let outcome = state.step(action).map_err(value_error)?;
         observations.push(state.observation().to_vec());
         rewards.push(outcome.reward);
@@ -433,24 +542,26 @@ fn rust_rollout(
     Ok((observations, rewards))
 }
 
-/// The random policy's match-win rate and serve and return points won over `matches` matches
-/// played in Rust with the sweep's own random policy (for the agreement test).
+/// The random policy's match-win rate, serve and return points won, and the steps played, over
+/// `matches` matches played in Rust with the sweep's own random policy (for the agreement test,
+/// and timed by the bench as the simulator's own rate).
 #[pyfunction]
 #[pyo3(signature = (skill, matches, seed=0))]
-fn rust_random_rates(skill: f64, matches: u64, seed: u64) -> PyResult<(f64, f64, f64)> {
+fn rust_random_rates(skill: f64, matches: u64, seed: u64) -> PyResult<(f64, f64, f64, u64)> {
     let config = match_config(skill, "paper", true, 3, None)?;
-    let (mut wins, mut serve, mut ret) =
-        (0u64, tennis_sim::PointTally::default(), tennis_sim::PointTally::default());
+    let (mut wins, mut steps, mut serve, mut ret) =
+        (0u64, 0u64, tennis_sim::PointTally::default(), tennis_sim::PointTally::default());
     for k in 0..matches {
         let mut state = Match::new(config, derive_seed(&[seed, k])).map_err(value_error)?;
         play_out(&mut state, &mut RandomPolicy::new(derive_seed(&[seed, k, 1])))
             .map_err(value_error)?;
         let stats = state.stats();
         wins += u64::from(stats.agent_won());
+        steps += u64::from(stats.steps);
         serve.add(&stats.serve_points.total());
         ret.add(&stats.return_points.total());
     }
-    Ok((wins as f64 / matches.max(1) as f64, serve.rate(), ret.rate()))
+    Ok((wins as f64 / matches.max(1) as f64, serve.rate(), ret.rate(), steps))
 }
 
 #[pymodule]
@@ -461,6 +572,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(action_regrets, m)?)?;
     m.add_function(wrap_pyfunction!(exact_point_win, m)?)?;
     m.add_function(wrap_pyfunction!(exact_match_win, m)?)?;
+    m.add_function(wrap_pyfunction!(observation_masks, m)?)?;
+    m.add_function(wrap_pyfunction!(situation_observation, m)?)?;
+    m.add_function(wrap_pyfunction!(predict, m)?)?;
     m.add_function(wrap_pyfunction!(rust_rollout, m)?)?;
     m.add_function(wrap_pyfunction!(rust_random_rates, m)?)?;
     m.add("OBSERVATION_SIZE", OBSERVATION_SIZE)?;
@@ -468,6 +582,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // each (None: unbounded).
     m.add("FEATURE_NAMES", Feature::ALL.map(Feature::name).to_vec())?;
     m.add("FEATURE_BOUNDS", Feature::ALL.map(Feature::bound).to_vec())?;
+    // The feature-by-feature scale of the `scaled_dueling` networks' inputs.
+    m.add("OBSERVATION_SCALE", tennis_sim::OBSERVATION_SCALE.to_vec())?;
     m.add("ACTION_COUNT", ACTION_COUNT)?;
     m.add("ACTION_NAMES", Action::ALL.map(Action::name).to_vec())?;
     Ok(())

@@ -3,7 +3,9 @@
 `TennisEnv` is one match as an episode (the paper's environment: full scoring, ten tactical
 actions in three phases, fatigue, opponent skill), `TennisVecEnv` steps many matches in Rust per
 call with NumPy arrays in and out, and the exact tools give the optimum's action, every action's
-exact regret and the exact point and match win probabilities. Registered as ``TennisRL-v0``.
+exact regret and the exact point and match win probabilities. ``load_policy`` loads a trained
+agent of the Rust system in NumPy; ``predict`` is the strategy predictor. Registered as
+``TennisRL-v0``.
 """
 
 from __future__ import annotations
@@ -14,16 +16,20 @@ from gymnasium import spaces
 
 from . import _core
 from ._core import action_regrets, exact_match_win, exact_point_win, oracle_action
+from .policy import Policy, load_policy, predict
 
 __all__ = [
     "ACTION_NAMES",
     "FEATURES",
+    "Policy",
     "TennisEnv",
     "TennisVecEnv",
     "action_regrets",
     "exact_match_win",
     "exact_point_win",
+    "load_policy",
     "oracle_action",
+    "predict",
 ]
 
 ACTION_NAMES: list[str] = list(_core.ACTION_NAMES)
@@ -162,6 +168,11 @@ class TennisVecEnv(gym.vector.VectorEnv):
     is set (``infos["done_winner"]``: 1 the agent won, -1 lost). ``infos["action_mask"]`` is
     ``[n, 10]``; ``invalid_action`` is as for ``TennisEnv`` (``infos["invalid_action"]``: where
     the rule replaced an action).
+
+    Rust writes each step into arrays allocated once, with the GIL released while it plays. With
+    ``copy=True`` (the default, as Gymnasium's own vector envs) every step returns fresh copies of
+    them; with ``copy=False`` it returns the arrays themselves, which the next ``step`` or
+    ``reset`` overwrites (the fastest route, for code that consumes a step before the next).
     """
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP, "render_modes": []}
@@ -175,40 +186,72 @@ class TennisVecEnv(gym.vector.VectorEnv):
         best_of: int = 3,
         max_steps: int | None = None,
         invalid_action: str = "raise",
+        copy: bool = True,
     ):
         self._core = _core.VecCore(n, skill, reward, fatigue, best_of, max_steps, invalid_action)
         self.num_envs = n
+        self.copy = copy
         self.single_observation_space = _observation_space()
         self.single_action_space = spaces.Discrete(10)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, n)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, n)
         self._everywhere = np.ones(n, dtype=bool)
+        self._observations = np.zeros((n, 18), dtype=np.float32)
+        self._rewards = np.zeros(n, dtype=np.float64)
+        self._terminated = np.zeros(n, dtype=bool)
+        self._truncated = np.zeros(n, dtype=bool)
+        self._final = np.zeros((n, 18), dtype=np.float32)
+        self._winners = np.zeros(n, dtype=np.int8)
+        self._masks = np.zeros((n, 10), dtype=bool)
+        self._replaced = np.zeros(n, dtype=bool)
+        self._ended = np.zeros(n, dtype=bool)
+
+    def _out(self, array: np.ndarray) -> np.ndarray:
+        return array.copy() if self.copy else array
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Starts the sequence of matches ``seed`` (0 when none is given) in every slot."""
         seed = 0 if seed is None else seed
         if seed < 0:
             raise ValueError(f"seed {seed} must be non-negative")
-        observations, masks = self._core.reset(seed)
-        return observations, {"action_mask": masks, "_action_mask": self._everywhere}
+        self._core.reset_into(seed, self._observations, self._masks, self._final)
+        return self._out(self._observations), {
+            "action_mask": self._out(self._masks),
+            "_action_mask": self._everywhere,
+        }
 
     def step(self, actions):
         actions = np.ascontiguousarray(actions, dtype=np.int64)
-        observations, rewards, terminated, truncated, final, winners, masks, replaced = (
-            self._core.step(actions)
+        self._core.step_into(
+            actions,
+            self._observations,
+            self._rewards,
+            self._terminated,
+            self._truncated,
+            self._final,
+            self._winners,
+            self._masks,
+            self._replaced,
         )
-        ended = terminated | truncated
+        np.logical_or(self._terminated, self._truncated, out=self._ended)
+        ended = self._out(self._ended)
         infos = {
-            "action_mask": masks,
+            "action_mask": self._out(self._masks),
             "_action_mask": self._everywhere,
-            "invalid_action": replaced,
+            "invalid_action": self._out(self._replaced),
             "_invalid_action": self._everywhere,
-            "final_obs": final,
+            "final_obs": self._out(self._final),
             "_final_obs": ended,
-            "done_winner": winners,
+            "done_winner": self._out(self._winners),
             "_done_winner": ended,
         }
-        return observations, rewards, terminated, truncated, infos
+        return (
+            self._out(self._observations),
+            self._out(self._rewards),
+            self._out(self._terminated),
+            self._out(self._truncated),
+            infos,
+        )
 
 
 gym.register(id="TennisRL-v0", entry_point="tennis_rl:TennisEnv")

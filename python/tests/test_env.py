@@ -2,6 +2,8 @@
 as Rust for a seed, the vectorised form against the single one, the random policy's rates against
 the Rust sweep's (statistically), the exact tools, and clear errors."""
 
+import threading
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -110,7 +112,7 @@ def test_the_random_policys_rates_agree_with_the_rust_sweep():
         wins += int((infos["done_winner"][done] == 1).sum())
         finished += int(done.sum())
     python_rate = wins / finished
-    rust_rate, _, _ = _core.rust_random_rates(skill, matches, seed=202)
+    rust_rate, _, _, _ = _core.rust_random_rates(skill, matches, seed=202)
     standard_error = np.sqrt(python_rate * (1 - python_rate) / finished + rust_rate * (1 - rust_rate) / matches)
     assert abs(python_rate - rust_rate) < 4.5 * standard_error, (python_rate, rust_rate)
     # Both near the random policy's exact fatigue-free value (fatigue costs it about a point).
@@ -215,3 +217,52 @@ def test_the_vector_env_is_a_gymnasium_vector_env():
             reported += infos["episode"]["r"][ended].tolist()
             running[ended] = 0
     assert reported == pytest.approx(expected)
+
+
+def play(vec, steps, seed):
+    """Random valid actions for `steps` steps; every array returned, copied."""
+    observations, infos = vec.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    trace = [observations.copy()]
+    for _ in range(steps):
+        actions = (rng.random((vec.num_envs, 10)) * infos["action_mask"]).argmax(axis=1)
+        observations, rewards, terminated, truncated, infos = vec.step(actions)
+        trace += [observations.copy(), rewards.copy(), terminated.copy(), truncated.copy(),
+                  infos["final_obs"].copy(), infos["_final_obs"].copy()]
+    return trace
+
+
+def test_the_vector_envs_buffers_copies_and_threads():
+    steps = 1500
+    copied = tennis_rl.TennisVecEnv(16, skill=0.6, best_of=1)
+    shared = tennis_rl.TennisVecEnv(16, skill=0.6, best_of=1, copy=False)
+    reference = play(copied, steps, seed=8)
+    assert all(np.array_equal(a, b) for a, b in zip(reference, play(shared, steps, seed=8)))
+    # copy=False hands back the env's own arrays, overwritten by the next step; copy=True fresh
+    # arrays that stay as they were.
+    kept, _ = copied.reset(seed=1)
+    before = kept.copy()
+    copied.step(np.zeros(16, dtype=np.int64))
+    assert np.array_equal(kept, before)
+    first, _ = shared.reset(seed=1)
+    second, *_ = shared.step(np.zeros(16, dtype=np.int64))
+    assert first is second
+    # A finished match's last observation where it finished, zeros elsewhere.
+    finals, ended = reference[5::6], reference[6::6]
+    assert sum(e.sum() for e in ended) > 16
+    for final, done in zip(finals, ended):
+        assert not final[~done].any()
+    # Two threads stepping two envs at once (the GIL released while Rust plays) play what each
+    # plays alone.
+    results = {}
+
+    def run(key):
+        results[key] = play(tennis_rl.TennisVecEnv(16, skill=0.6, best_of=1), steps, seed=8)
+
+    threads = [threading.Thread(target=run, args=(k,)) for k in range(2)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    for key in range(2):
+        assert all(np.array_equal(a, b) for a, b in zip(reference, results[key]))

@@ -115,7 +115,7 @@ impl Phase {
     }
 
     /// The phase's valid-action mask over the ten action ids.
-    pub fn mask(self) -> [bool; ACTION_COUNT] {
+    pub fn mask(self) -> ActionMask {
         let mut mask = [false; ACTION_COUNT];
         for action in self.actions() {
             mask[action.id()] = true;
@@ -134,6 +134,22 @@ impl Phase {
             Phase::Rally => "rally",
         }
     }
+}
+
+/// Which of the ten action ids are valid now.
+pub type ActionMask = [bool; ACTION_COUNT];
+
+/// The valid action with the highest value (the lowest id among equals): how every greedy
+/// policy over Q-values chooses (the actors, the evaluator, the predictor, the Python package).
+pub fn greedy_action(values: &[f32], mask: &ActionMask) -> Action {
+    let mut best: Option<(usize, f32)> = None;
+    for (id, (&value, &valid)) in values.iter().zip(mask).enumerate() {
+        if valid && best.is_none_or(|(_, b)| value > b) {
+            best = Some((id, value));
+        }
+    }
+    let (id, _) = best.expect("a phase has at least one valid action");
+    Action::from_id(id).expect("ten action ids")
 }
 
 impl fmt::Display for Phase {

@@ -13,7 +13,8 @@
 //! - `tennis_match`: `Match`, one episode; `stats`: per-match statistics; `seed`: random streams;
 //! - `policy`: policies and the random one; `oracle`: the exact optimum (point model, action
 //!   values, regret, the scoring chain); `policy_value`: the exact match-win of any
-//!   deterministic policy that reads observations.
+//!   deterministic policy that reads observations; `predictor`: the paper's strategy predictor
+//!   (any policy's values beside the exact ones, for a situation a person writes).
 
 pub mod action;
 pub mod config;
@@ -23,6 +24,7 @@ pub mod observation;
 pub mod oracle;
 pub mod policy;
 pub mod policy_value;
+pub mod predictor;
 pub mod reward;
 pub mod rules;
 pub mod score;
@@ -32,7 +34,7 @@ pub mod situation;
 pub mod stats;
 pub mod tennis_match;
 
-pub use action::{Action, Phase, ACTION_COUNT, PHASE_COUNT};
+pub use action::{greedy_action, Action, ActionMask, Phase, ACTION_COUNT, PHASE_COUNT};
 pub use decisions::{DecisionKind, DecisionState, DecisionTally};
 pub use observation::{decision_of, Feature, Observation, OBSERVATION_SCALE, OBSERVATION_SIZE};
 pub use oracle::{

@@ -212,31 +212,26 @@ impl Match {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         let [agent_points, opponent_points] = self.score.display_points();
         let [deuce, agent_advantage, opponent_advantage] = self.score.deuce_flags();
-        let value = |feature: Feature| match feature {
-            Feature::AgentPoints => f32::from(agent_points),
-            Feature::OpponentPoints => f32::from(opponent_points),
-            Feature::AgentGames => f32::from(self.score.games(Player::Agent)),
-            Feature::OpponentGames => f32::from(self.score.games(Player::Opponent)),
-            Feature::AgentSets => f32::from(self.score.sets(Player::Agent)),
-            Feature::OpponentSets => f32::from(self.score.sets(Player::Opponent)),
-            Feature::AgentServing => flag(self.agent_serving()),
-            Feature::Deuce => flag(deuce),
-            Feature::AgentAdvantage => flag(agent_advantage),
-            Feature::OpponentAdvantage => flag(opponent_advantage),
-            Feature::Tiebreak => flag(self.score.in_tiebreak()),
-            Feature::AgentFatigue => self.agent_fatigue as f32,
-            Feature::OpponentFatigue => self.opponent_fatigue as f32,
-            Feature::AdCourt => flag(self.score.is_ad_court()),
-            Feature::RallyLength => f32::from(self.rally_length),
-            Feature::AgentPosition => f32::from(self.agent_position as u8),
-            Feature::OpponentPosition => f32::from(self.opponent_position as u8),
-            Feature::BallDepth => f32::from(self.ball_depth as u8),
-        };
-        let mut observation = [0.0; OBSERVATION_SIZE];
-        for feature in Feature::ALL {
-            observation[feature.index()] = value(feature);
-        }
-        observation
+        let mut o = [0.0; OBSERVATION_SIZE];
+        o[Feature::AgentPoints.index()] = f32::from(agent_points);
+        o[Feature::OpponentPoints.index()] = f32::from(opponent_points);
+        o[Feature::AgentGames.index()] = f32::from(self.score.games(Player::Agent));
+        o[Feature::OpponentGames.index()] = f32::from(self.score.games(Player::Opponent));
+        o[Feature::AgentSets.index()] = f32::from(self.score.sets(Player::Agent));
+        o[Feature::OpponentSets.index()] = f32::from(self.score.sets(Player::Opponent));
+        o[Feature::AgentServing.index()] = flag(self.agent_serving());
+        o[Feature::Deuce.index()] = flag(deuce);
+        o[Feature::AgentAdvantage.index()] = flag(agent_advantage);
+        o[Feature::OpponentAdvantage.index()] = flag(opponent_advantage);
+        o[Feature::Tiebreak.index()] = flag(self.score.in_tiebreak());
+        o[Feature::AgentFatigue.index()] = self.agent_fatigue as f32;
+        o[Feature::OpponentFatigue.index()] = self.opponent_fatigue as f32;
+        o[Feature::AdCourt.index()] = flag(self.score.is_ad_court());
+        o[Feature::RallyLength.index()] = f32::from(self.rally_length);
+        o[Feature::AgentPosition.index()] = f32::from(self.agent_position as u8);
+        o[Feature::OpponentPosition.index()] = f32::from(self.opponent_position as u8);
+        o[Feature::BallDepth.index()] = f32::from(self.ball_depth as u8);
+        o
     }
 
     /// Plays one agent shot.

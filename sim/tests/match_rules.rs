@@ -1,4 +1,5 @@
-//! Match-level rules checked through the public API: phases and errors, the observation,
+//! Match-level rules checked through the public API: phases and errors, the greedy choice over
+//! the valid actions, the observation,
 //! positions and fatigue shot by shot, truncation, reward modes and determinism by seed.
 
 use tennis_sim::*;
@@ -270,4 +271,13 @@ fn match_statistics_are_consistent() {
         let return_actions: u64 = stats.action_counts[3..6].iter().sum();
         assert_eq!(return_actions, stats.return_points.total().played);
     }
+}
+
+#[test]
+fn greedy_ignores_invalid_actions() {
+    let q = [9.0, 1.0, 2.0, 8.0, 0.5, 0.7, -1.0, -0.5, -3.0, -0.5];
+    assert_eq!(greedy_action(&q, &Phase::Serve.mask()), Action::ServeFlatWide);
+    assert_eq!(greedy_action(&q, &Phase::Return.mask()), Action::ReturnAggressive);
+    // Ties go to the lowest id.
+    assert_eq!(greedy_action(&q, &Phase::Rally.mask()), Action::RallyNeutral);
 }

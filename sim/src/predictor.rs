@@ -1,70 +1,166 @@
-//! `tennis-evaluator predict`: the paper's strategy predictor. For a situation (flags, or JSON
-//! lines with the same names), the valid actions with the advisor's values, the paper's
-//! confidence (a softmax of the values at temperature 2), the recommended action, the optimum's
-//! action, each action's exact regret and the shot odds behind the recommendation.
+//! The paper's strategy predictor: for a situation (given as a person writes it, by flag or JSON
+//! key), the valid actions with a policy's values, the paper's confidence (a softmax of the values
+//! at temperature 2), the recommended action, the optimum's action, each action's exact regret and
+//! the shot odds behind the recommendation. The policy is anything that is an `Advice` (the
+//! evaluator's networks and baselines, the Python package's NumPy networks), so the answer is the
+//! same wherever it is asked. With the `cli` feature a `SituationSpec` is also a set of clap flags.
 
-use crate::advisor::Advisor;
-use serde::{Deserialize, Serialize};
-use tennis_sim::rules::{
+use crate::rules::{
     LONG_RALLY, LONG_RALLY_LOSE_FACTOR, LONG_RALLY_WIN_FACTOR, NET_APPROACH_WIN_FACTOR,
     NET_RALLY_WIN_FACTOR, PRESSURE_LOSE_FACTOR, PRESSURE_WIN_FACTOR, VERY_LONG_RALLY,
     VERY_LONG_RALLY_LOSE_FACTOR, VERY_LONG_RALLY_WIN_FACTOR,
 };
-use tennis_sim::{
-    game_points, shot_odds, Action, BallDepth, Match, MatchConfig, Phase, PointModel,
-    PointObjective, Situation,
+use crate::{
+    game_points, greedy_action, shot_odds, Action, BallDepth, Match, MatchConfig, Phase,
+    PointModel, PointObjective, Policy, RandomPolicy, ShotContext, Situation, SituationError,
+    ACTION_COUNT,
 };
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A situation or a question about one that cannot be answered, in one line.
+#[derive(Debug, Error, PartialEq)]
+#[error("{0}")]
+pub struct PredictError(pub String);
+
+impl From<SituationError> for PredictError {
+    fn from(error: SituationError) -> PredictError {
+        PredictError(error.to_string())
+    }
+}
+
+fn ensure(condition: bool, message: impl FnOnce() -> String) -> Result<(), PredictError> {
+    if condition {
+        Ok(())
+    } else {
+        Err(PredictError(message()))
+    }
+}
+
+/// The policy asked: its name, its own value of each action (none for a policy without values)
+/// and the action it plays.
+pub trait Advice {
+    fn name(&self) -> &str;
+    /// `model` is the optimum at the match's skill.
+    fn values(&self, state: &Match, model: &PointModel) -> Option<[f32; ACTION_COUNT]>;
+    fn choose(&mut self, state: &Match, model: &PointModel) -> Action;
+}
+
+/// The exact optimum: the win-maximising action of the fatigue-free point model at the
+/// opponent's skill, valued by its exact point-win probabilities.
+pub struct OracleAdvice;
+
+impl Advice for OracleAdvice {
+    fn name(&self) -> &str {
+        "oracle"
+    }
+
+    fn values(&self, state: &Match, model: &PointModel) -> Option<[f32; ACTION_COUNT]> {
+        let decision = state.decision_state();
+        Some(std::array::from_fn(|id| {
+            let action = Action::from_id(id).expect("an action id");
+            model.action_value(decision, action) as f32
+        }))
+    }
+
+    fn choose(&mut self, state: &Match, model: &PointModel) -> Action {
+        let decision = state.decision_state();
+        model.best_action(
+            state.phase(),
+            decision.pressure,
+            decision.rally_length,
+            decision.agent_at_net,
+        )
+    }
+}
+
+/// The random policy: uniform over the valid actions, from its own seeded generator; no values.
+impl Advice for RandomPolicy {
+    fn name(&self) -> &str {
+        "random"
+    }
+
+    fn values(&self, _: &Match, _: &PointModel) -> Option<[f32; ACTION_COUNT]> {
+        None
+    }
+
+    fn choose(&mut self, state: &Match, _: &PointModel) -> Action {
+        self.select_action(state)
+    }
+}
+
+/// A policy known by its values alone, greedy over them among the valid actions (a network
+/// asked elsewhere, such as the Python package's).
+pub struct ValuesAdvice {
+    pub name: String,
+    pub values: [f32; ACTION_COUNT],
+}
+
+impl Advice for ValuesAdvice {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn values(&self, _: &Match, _: &PointModel) -> Option<[f32; ACTION_COUNT]> {
+        Some(self.values)
+    }
+
+    fn choose(&mut self, state: &Match, _: &PointModel) -> Action {
+        greedy_action(&self.values, &state.action_mask())
+    }
+}
 
 /// The paper's temperature for turning Q-values into a confidence per action.
 pub const CONFIDENCE_TEMPERATURE: f64 = 2.0;
 
 /// A situation as a person writes it: the same names as flags (`--score 40-30`) and as JSON keys
 /// (`{"score": "40-30"}`).
-#[derive(clap::Args, Clone, Debug, Default, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SituationSpec {
     /// The agent serves this point (the default).
-    #[arg(long, conflicts_with = "returning")]
+    #[cfg_attr(feature = "cli", arg(long, conflicts_with = "returning"))]
     #[serde(default)]
     pub serving: bool,
     /// The opponent serves this point.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     #[serde(default)]
     pub returning: bool,
     /// The game score as shown, agent first: 0, 15, 30, 40 or AD (such as 40-30).
-    #[arg(long, conflicts_with = "points")]
+    #[cfg_attr(feature = "cli", arg(long, conflicts_with = "points"))]
     pub score: Option<String>,
     /// Points of the game or tiebreak as counted, agent first (such as 5-4; for tiebreaks).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub points: Option<String>,
     /// Games of the current set, agent first (6-6 is a tiebreak).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub games: Option<String>,
     /// Sets, agent first.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub sets: Option<String>,
     /// Agent shots of this point that kept the rally going (0: the serve or the return).
-    #[arg(long, default_value_t = 0)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0))]
     #[serde(default)]
     pub rally: u16,
     /// The agent stands at the net.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     #[serde(default)]
     pub at_net: bool,
     /// The depth of the ball: neutral or deep.
-    #[arg(long, value_parser = parse_depth)]
+    #[cfg_attr(feature = "cli", arg(long, value_parser = parse_depth))]
     #[serde(default, deserialize_with = "depth_from_name")]
     pub depth: Option<BallDepth>,
     /// Agent fatigue in [0, 1].
-    #[arg(long, default_value_t = 0.0)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.0))]
     #[serde(default)]
     pub fatigue: f64,
     /// Opponent fatigue in [0, 1].
-    #[arg(long, default_value_t = 0.0)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.0))]
     #[serde(default)]
     pub opponent_fatigue: f64,
     /// Opponent skill in [0, 1].
-    #[arg(long, default_value_t = DEFAULT_SKILL)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = DEFAULT_SKILL))]
     #[serde(default = "default_skill")]
     pub skill: f64,
 }
@@ -90,34 +186,32 @@ fn depth_from_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Ball
 }
 
 /// "3-2" as two counts, agent first.
-fn pair<T: std::str::FromStr>(what: &str, text: &str) -> anyhow::Result<[T; 2]> {
+fn pair<T: std::str::FromStr>(what: &str, text: &str) -> Result<[T; 2], PredictError> {
     let parse = |s: &str| s.trim().parse::<T>().ok();
     match text.split_once('-').map(|(a, b)| (parse(a), parse(b))) {
         Some((Some(a), Some(b))) => Ok([a, b]),
-        _ => anyhow::bail!("{what} {text:?}: give two counts joined by '-' (such as 3-2)"),
+        _ => Err(PredictError(format!(
+            "{what} {text:?}: give two counts joined by '-' (such as 3-2)"
+        ))),
     }
 }
 
 impl SituationSpec {
     /// The situation and the opponent skill, checked.
-    pub fn situation(&self) -> anyhow::Result<(Situation, f64)> {
-        anyhow::ensure!(
-            (0.0..=1.0).contains(&self.skill),
-            "opponent skill {} is outside [0, 1]",
-            self.skill
-        );
-        anyhow::ensure!(!(self.serving && self.returning), "serving and returning at once");
-        anyhow::ensure!(
-            self.score.is_none() || self.points.is_none(),
-            "give the score or the points, not both"
-        );
+    pub fn situation(&self) -> Result<(Situation, f64), PredictError> {
+        ensure((0.0..=1.0).contains(&self.skill), || {
+            format!("opponent skill {} is outside [0, 1]", self.skill)
+        })?;
+        ensure(!(self.serving && self.returning), || "serving and returning at once".to_string())?;
+        ensure(self.score.is_none() || self.points.is_none(), || {
+            "give the score or the points, not both".to_string()
+        })?;
         let games = self.games.as_deref().map(|g| pair("games", g)).transpose()?.unwrap_or([0; 2]);
         let points = match (&self.score, &self.points) {
             (Some(score), _) => {
-                anyhow::ensure!(
-                    games != [6, 6],
-                    "a tiebreak is counted in points: give --points instead of --score"
-                );
+                ensure(games != [6, 6], || {
+                    "a tiebreak is counted in points: give --points instead of --score".to_string()
+                })?;
                 game_points(score)?
             }
             (None, Some(points)) => pair("points", points)?,
@@ -180,13 +274,19 @@ pub fn softmax(values: &[f64], temperature: f64) -> Vec<f64> {
     weights.iter().map(|w| w / total).collect()
 }
 
+/// The match standing in `situation` against an opponent of `skill`, as the predictor asks about
+/// it (evaluation rules: fatigue on, best of three).
+pub fn situation_state(situation: &Situation, skill: f64) -> Result<Match, PredictError> {
+    Ok(Match::at(MatchConfig::evaluation(skill), situation, 0)?)
+}
+
 /// Asks `advisor` about one situation.
 pub fn predict(
-    advisor: &mut Advisor,
+    advisor: &mut dyn Advice,
     situation: &Situation,
     skill: f64,
-) -> anyhow::Result<Prediction> {
-    let state = Match::at(MatchConfig::evaluation(skill), situation, 0)?;
+) -> Result<Prediction, PredictError> {
+    let state = situation_state(situation, skill)?;
     let model = PointModel::solve(skill, PointObjective::WinMaximising);
     let decision = state.decision_state();
     let phase = state.phase();
@@ -241,7 +341,7 @@ fn reasons(
     recommended: Action,
     optimum: Action,
     situation: &Situation,
-    context: &tennis_sim::ShotContext,
+    context: &ShotContext,
     has_values: bool,
 ) -> Vec<String> {
     let of = |action: Action| actions.iter().find(|a| a.action == action).expect("a valid action");

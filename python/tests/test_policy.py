@@ -1,0 +1,163 @@
+"""Trained agents in Python: a checkpoint the Rust learner makes here, loaded by `load_policy`
+(NumPy), gives the Rust evaluator's Q-values and greedy actions on 10,000 observations from play,
+and the predictor's dicts are the binary's `predict --json` lines (the oracle's exactly; a
+network's up to float rounding in its values). Needs the workspace's release binaries:
+`TENNIS_RL_BINARIES` names their folder (launch/python_test.sh sets it)."""
+
+import json
+import os
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+import tennis_rl
+from tennis_rl import FEATURES
+
+OBSERVATIONS = 10_000
+SKILLS = (0.5, 0.7, 0.9, 1.0)
+# NumPy's float32 products and libtorch's sum in different orders.
+Q_TOLERANCE = 1e-5
+
+
+def binary(name):
+    folder = os.environ.get("TENNIS_RL_BINARIES")
+    assert folder, "set TENNIS_RL_BINARIES to the folder of the release binaries (launch/python_test.sh does)"
+    path = os.path.join(folder, name)
+    assert os.access(path, os.X_OK), f"{path} is missing: build the workspace's binaries first"
+    return path
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    runs = tmp_path_factory.mktemp("runs")
+    subprocess.run(
+        [binary("tennis-learner"), "local", "--preset", "strategy", "--matches", "20", "--seed", "5",
+         "--runs-dir", str(runs), "--run-id", "python-policy"],
+        check=True, capture_output=True,
+    )
+    return str(runs / "python-policy" / "checkpoints" / "match-00020")
+
+
+def situation_of(observation, skill):
+    """The predictor's situation for an observation from play (the inverse of the observation)."""
+    value = lambda name: observation[FEATURES[name]]  # noqa: E731
+    spec = {
+        "returning": bool(value("agent_serving") == 0.0),
+        "points": f"{int(value('agent_points'))}-{int(value('opponent_points'))}",
+        "games": f"{int(value('agent_games'))}-{int(value('opponent_games'))}",
+        "sets": f"{int(value('agent_sets'))}-{int(value('opponent_sets'))}",
+        "rally": int(value("rally_length")),
+        "at_net": bool(value("agent_position") == 2.0),
+        "depth": ["short", "neutral", "deep"][int(value("ball_depth"))],
+        "fatigue": float(value("agent_fatigue")),
+        "opponent_fatigue": float(value("opponent_fatigue")),
+        "skill": skill,
+    }
+    return spec
+
+
+@pytest.fixture(scope="module")
+def situations():
+    """10,000 decisions met in play (random valid actions, fatigue on), each as a situation, with
+    its observation."""
+    env = tennis_rl.TennisVecEnv(100, skill=0.9)
+    observations, info = env.reset(seed=31)
+    rng = np.random.default_rng(31)
+    rows = []
+    while len(rows) < OBSERVATIONS:
+        rows.extend(observations)
+        actions = (rng.random((100, 10)) * info["action_mask"]).argmax(axis=1)
+        observations, _, _, _, info = env.step(actions)
+    rows = np.array(rows[:OBSERVATIONS], dtype=np.float32)
+    specs = [situation_of(row, SKILLS[i % len(SKILLS)]) for i, row in enumerate(rows)]
+    return rows, specs
+
+
+def rust_predictions(advisor, specs):
+    lines = "\n".join(json.dumps(spec) for spec in specs)
+    out = subprocess.run(
+        [binary("tennis-evaluator"), "predict", *advisor, "--stdin", "--json"],
+        input=lines, check=True, capture_output=True, text=True,
+    ).stdout
+    return [json.loads(line) for line in out.splitlines()]
+
+
+def test_situations_from_play_are_the_observations(situations):
+    rows, specs = situations
+    for row, spec in zip(rows[:500], specs[:500]):
+        observation = tennis_rl._core.situation_observation(json.dumps(spec))
+        # The situation's own fatigue is as given (f32 of the observation's f32).
+        assert np.array_equal(np.array(observation, dtype=np.float32), row), spec
+
+
+def test_load_policy_gives_the_rust_evaluators_values_and_actions(checkpoint, situations):
+    rows, specs = situations
+    policy = tennis_rl.load_policy(checkpoint)
+    assert policy.architecture == "dueling"
+    rust = rust_predictions(["--checkpoint", checkpoint], specs)
+    assert len(rust) == OBSERVATIONS
+    q = policy.q_values(rows)
+    actions = policy.act(rows)
+    ids = {name: i for i, name in enumerate(tennis_rl.ACTION_NAMES)}
+    gap = 0.0
+    for i, answer in enumerate(rust):
+        assert actions[i] == ids[answer["recommended"]], (specs[i], answer)
+        for advice in answer["actions"]:
+            gap = max(gap, abs(q[i, ids[advice["action"]]] - advice["value"]))
+    assert gap < Q_TOLERANCE, gap
+    # One observation at a time, and through the file rather than the directory.
+    assert policy.act(rows[7]) == actions[7]
+    same = tennis_rl.load_policy(os.path.join(checkpoint, "online.safetensors"))
+    assert np.allclose(same.q_values(rows[:50]), q[:50], rtol=0, atol=1e-6)
+    # The greedy choice is the binary's even where most actions differ: not a constant policy.
+    assert len(set(actions.tolist())) >= 3
+
+
+def close(python, rust, path="answer"):
+    """Equal, floats within Q_TOLERANCE (the numbers inside reason strings too)."""
+    if isinstance(rust, dict):
+        assert python.keys() == rust.keys(), path
+        for key in rust:
+            close(python[key], rust[key], f"{path}.{key}")
+    elif isinstance(rust, list):
+        assert len(python) == len(rust), path
+        for i, (a, b) in enumerate(zip(python, rust)):
+            close(a, b, f"{path}[{i}]")
+    elif isinstance(rust, float):
+        assert python == pytest.approx(rust, abs=Q_TOLERANCE), path
+    elif isinstance(rust, str) and path.startswith("answer.reasons"):
+        number = r"-?\d+\.\d+"
+        assert re.sub(number, "#", python) == re.sub(number, "#", rust), path
+        for a, b in zip(re.findall(number, python), re.findall(number, rust)):
+            assert float(a) == pytest.approx(float(b), abs=2e-4), path
+    else:
+        assert python == rust, path
+
+
+def test_the_predictor_dict_is_the_binarys_json(checkpoint, situations):
+    _, specs = situations
+    asked = specs[:300]
+    for rust, spec in zip(rust_predictions(["--policy", "oracle"], asked), asked):
+        assert tennis_rl.predict("oracle", **spec) == rust
+    policy = tennis_rl.load_policy(checkpoint)
+    for rust, spec in zip(rust_predictions(["--checkpoint", checkpoint], asked), asked):
+        close(policy.predict(**spec), rust)
+    # The binary's first situation with the random policy: the same generator, seeded 0.
+    assert tennis_rl.predict("random", **asked[0]) == rust_predictions(["--policy", "random"], asked[:1])[0]
+
+
+def test_bad_checkpoints_and_situations_are_clear_errors(tmp_path, checkpoint):
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        tennis_rl.load_policy(str(tmp_path / "nowhere"))
+    with pytest.raises(ValueError, match="checkpoint.json"):
+        tennis_rl.load_policy(str(tmp_path))
+    with pytest.raises(ValueError, match="opponent skill 1.5"):
+        tennis_rl.predict("oracle", skill=1.5)
+    with pytest.raises(ValueError, match="unknown field"):
+        tennis_rl.predict("oracle", scor="40-30")
+    with pytest.raises(ValueError, match="policy"):
+        tennis_rl.predict("greedy")
+    with pytest.raises(ValueError, match="observation 0: rally length -1"):
+        tennis_rl.load_policy(checkpoint).act(np.full((1, 18), -1.0, dtype=np.float32))
