@@ -28,7 +28,7 @@ GRID_MATCHES = "2000"  # about 1.3 M transitions: the budget every grid cell tak
 ABLATION_MATCHES = "2000"  # about 1.3 M transitions, a third of the preset's, as the grid
 
 # name -> (what it is, learner flags on top of `--preset strategy`), in the order they run: the
-# cheap grid cells first, the ablations, then the grid's costliest ratio (0.125, over the
+# cheap grid cells first, the ablations, the batch's size, then the grid's costliest ratio (0.125, over the
 # 0.5 M buffer only: the preset before; its 5 M cell is left out for time).
 CELLS = {}
 GRID = [(ratio, capacity, label) for ratio in ["0.05", "0.02", "0.01", "0.005", "0.125"]
@@ -55,6 +55,14 @@ ABLATIONS = {
 for name, (what, flags) in ABLATIONS.items():
     CELLS[f"ablation-{name}"] = (f"{what}, {ABLATION_MATCHES} matches",
                                  [*flags, "--matches", ABLATION_MATCHES])
+# The batch's size at the recipe's samples per transition (0.02 x 512 = 10.24: the grid's 0.02
+# over 5 M cell), so at about its compute: more, smaller steps.
+for batch, ratio in [("128", "0.08"), ("256", "0.04")]:
+    CELLS[f"batch-b{batch}-r{ratio}"] = (
+        f"batch {batch} at {ratio} updates per transition (10.24 samples per transition), "
+        f"buffer 5M, {GRID_MATCHES} matches",
+        ["--batch-size", batch, "--updates-per-transition", ratio,
+         "--replay-capacity", "5000000", "--matches", GRID_MATCHES])
 # The paper's own settings (its preset), at its replay ratio and at a low one.
 CELLS["paper-r1"] = ("the paper's preset (one update per transition, batch 128)", [])
 CELLS["paper-r0.02"] = ("the paper's preset at 0.02 updates per transition",

@@ -185,6 +185,7 @@ impl TrainConfig {
             reward_mode: self.reward_mode,
             fatigue: self.fatigue,
             max_steps: self.max_steps,
+            opponent: tennis_sim::Opponent::Paper,
         }
     }
 

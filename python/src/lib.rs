@@ -39,6 +39,7 @@ fn match_config(
         reward_mode: reward.parse::<RewardMode>().map_err(value_error)?,
         fatigue,
         max_steps: max_steps.unwrap_or(EVALUATION_SAFETY_CAP_STEPS),
+        opponent: tennis_sim::Opponent::Paper,
     };
     config.validate().map_err(value_error)?;
     Ok(config)

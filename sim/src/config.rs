@@ -1,6 +1,7 @@
-//! What a match is played under: the opponent's skill, the format, the reward, fatigue and the
-//! step limit.
+//! What a match is played under: the opponent (the paper's or a playing style) and its skill, the
+//! format, the reward, fatigue and the step limit.
 
+use crate::opponent::Opponent;
 use crate::reward::RewardMode;
 use crate::rules::{EVALUATION_SAFETY_CAP_STEPS, TRAINING_MAX_STEPS};
 use crate::score::BestOf;
@@ -17,6 +18,9 @@ pub struct MatchConfig {
     pub fatigue: bool,
     /// The match is truncated after this many agent shots.
     pub max_steps: u32,
+    /// The paper's scripted opponent (the default) or a playing style.
+    #[serde(default)]
+    pub opponent: Opponent,
 }
 
 impl MatchConfig {
@@ -28,6 +32,7 @@ impl MatchConfig {
             reward_mode: RewardMode::Paper,
             fatigue: true,
             max_steps: TRAINING_MAX_STEPS,
+            opponent: Opponent::Paper,
         }
     }
 

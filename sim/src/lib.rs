@@ -5,7 +5,8 @@
 //! shot until `Match::is_over()`. Nothing here depends on tch, zenoh or tokio.
 //!
 //! A guided tour, leaves first:
-//! - `rules`: every number of the rules; `action`: the ten actions and three phases;
+//! - `rules`: every number of the rules; `action`: the ten actions and three phases; `opponent`:
+//!   the paper's scripted opponent or a playing style;
 //! - `score`: points, games, sets, tiebreaks, the service rotation; `court`: positions and depth;
 //! - `shot`: a shot's odds; `reward`: the paper's reward and the others; `config`: `MatchConfig`;
 //! - `observation`: the 18 features by name; `decisions`: the point model's states, counted;
@@ -21,6 +22,7 @@ pub mod config;
 pub mod court;
 pub mod decisions;
 pub mod observation;
+pub mod opponent;
 pub mod oracle;
 pub mod policy;
 pub mod policy_value;
@@ -37,10 +39,11 @@ pub mod tennis_match;
 pub use action::{greedy_action, Action, ActionMask, Phase, ACTION_COUNT, PHASE_COUNT};
 pub use decisions::{DecisionKind, DecisionState, DecisionTally};
 pub use observation::{decision_of, Feature, Observation, OBSERVATION_SCALE, OBSERVATION_SIZE};
+pub use opponent::Opponent;
 pub use oracle::{
     OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
 };
-pub use policy::{play_out, Policy, RandomPolicy};
+pub use policy::{play_out, Policy, RandomPolicy, StylePolicy};
 pub use policy_value::{ObservationPolicy, PolicyTable, PolicyValue, PolicyValueError};
 pub use reward::{step_reward, RewardMode, ShotResult};
 pub use score::{BestOf, Player, Score};

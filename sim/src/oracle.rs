@@ -79,6 +79,7 @@ impl PointModel {
             rally_length: rally_length as u16,
             agent_at_net,
             opponent_at_net: false,
+            facing_deep: false,
         }
     }
 

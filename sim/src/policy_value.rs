@@ -263,6 +263,7 @@ fn point_win(choices: &[Action], skill: f64, pressure: bool) -> f64 {
             rally_length,
             agent_at_net: court.agent == Position::Net,
             opponent_at_net: court.opponent == Position::Net,
+            facing_deep: false,
         };
         shot_odds(action, &context)
     };

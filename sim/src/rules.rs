@@ -59,6 +59,15 @@ pub const OPPONENT_RALLY_COEFFICIENT: f64 = 0.002;
 pub const POINT_RECOVERY: f64 = 0.025;
 pub const MAX_FATIGUE: f64 = 1.0;
 
+/// The playing opponent's mode (`Opponent::Style`): both players strike in turn and each shot is
+/// scaled by both skills, the striker's `f(striker)` raising its win odds and lowering its loss
+/// odds as the receiver's `f(receiver)` does the reverse. The agent's skill there: the paper's
+/// agent, neutral (`f = 0`).
+pub const AGENT_SKILL: f64 = 0.5;
+/// Playing mode only: a striker facing a deep ball wins less and loses more.
+pub const DEEP_BALL_WIN_FACTOR: f64 = 0.9;
+pub const DEEP_BALL_LOSE_FACTOR: f64 = 1.1;
+
 /// Scoring.
 pub const GAME_POINTS: u16 = 4;
 pub const TIEBREAK_POINTS: u16 = 7;
@@ -102,4 +111,52 @@ pub const fn is_aggressive(action: Action) -> bool {
             | Action::RallyAggressive
             | Action::ApproachNet
     )
+}
+
+/// The opponent styles of the playing mode: each a stochastic policy, a probability per action of
+/// the phase (in id order) for each kind of shot it faces. Rows: serve (flat wide, flat T, kick);
+/// return (aggressive, neutral, block); rally from the baseline against a baseline player, from
+/// the baseline against a net player, and at the net (aggressive, neutral, approach, lob).
+pub mod styles {
+    #[derive(Debug, PartialEq)]
+    pub struct StyleTable {
+        pub serve: [f64; 3],
+        pub ret: [f64; 3],
+        pub rally_baseline: [f64; 4],
+        pub rally_against_net: [f64; 4],
+        pub rally_at_net: [f64; 4],
+    }
+
+    /// Stays back, rallies neutral, rarely approaches.
+    pub const BASELINER: StyleTable = StyleTable {
+        serve: [0.3, 0.3, 0.4],
+        ret: [0.2, 0.6, 0.2],
+        rally_baseline: [0.3, 0.6, 0.05, 0.05],
+        rally_against_net: [0.6, 0.2, 0.0, 0.2],
+        rally_at_net: [0.3, 0.5, 0.1, 0.1],
+    };
+    /// Attacks the return and comes in at every chance.
+    pub const NET_RUSHER: StyleTable = StyleTable {
+        serve: [0.4, 0.4, 0.2],
+        ret: [0.5, 0.3, 0.2],
+        rally_baseline: [0.2, 0.2, 0.55, 0.05],
+        rally_against_net: [0.5, 0.2, 0.1, 0.2],
+        rally_at_net: [0.4, 0.2, 0.35, 0.05],
+    };
+    /// Safe serves, blocked returns, long rallies and lobs against a net player.
+    pub const COUNTERPUNCHER: StyleTable = StyleTable {
+        serve: [0.15, 0.15, 0.7],
+        ret: [0.1, 0.4, 0.5],
+        rally_baseline: [0.1, 0.6, 0.05, 0.25],
+        rally_against_net: [0.5, 0.1, 0.0, 0.4],
+        rally_at_net: [0.2, 0.6, 0.1, 0.1],
+    };
+    /// Flat first serves and aggressive baseline play.
+    pub const BIG_SERVER: StyleTable = StyleTable {
+        serve: [0.5, 0.45, 0.05],
+        ret: [0.4, 0.4, 0.2],
+        rally_baseline: [0.5, 0.35, 0.1, 0.05],
+        rally_against_net: [0.6, 0.2, 0.0, 0.2],
+        rally_at_net: [0.5, 0.3, 0.15, 0.05],
+    };
 }

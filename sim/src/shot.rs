@@ -4,7 +4,9 @@
 use crate::action::Action;
 use crate::rules::*;
 
-/// Everything the outcome of a shot depends on besides the action.
+/// Everything the outcome of a shot depends on besides the action, from the striker's side: the
+/// agent's in the paper's mode; in the playing mode either player's, "agent" then meaning the
+/// striker and "opponent" the receiver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShotContext {
     /// Opponent skill in [0, 1].
@@ -17,6 +19,9 @@ pub struct ShotContext {
     pub rally_length: u16,
     pub agent_at_net: bool,
     pub opponent_at_net: bool,
+    /// The striker faces a deep ball (the playing mode only; the paper's rules have no such
+    /// factor).
+    pub facing_deep: bool,
 }
 
 /// Probability that the shot wins the point now and that it loses the point now; the rally
@@ -42,6 +47,14 @@ pub fn opponent_factors(skill: f64) -> (f64, f64) {
 pub fn shot_odds(action: Action, context: &ShotContext) -> ShotOdds {
     let (opponent_win, opponent_lose) = opponent_factors(context.skill);
     shot_odds_with_opponent(action, context, opponent_win, opponent_lose)
+}
+
+/// The playing mode's skill factors on the striker's win and lose probabilities: the receiver's
+/// `(1 - f, 1 + f)` times the striker's own `(1 + f, 1 - f)`.
+pub fn striker_factors(striker_skill: f64, receiver_skill: f64) -> (f64, f64) {
+    let (receiver_win, receiver_lose) = opponent_factors(receiver_skill);
+    let (striker_lose, striker_win) = opponent_factors(striker_skill);
+    (receiver_win * striker_win, receiver_lose * striker_lose)
 }
 
 /// `shot_odds` with the opponent factors precomputed (the match computes them once).
@@ -81,6 +94,10 @@ pub(crate) fn shot_odds_with_opponent(
         w *= OPPONENT_NET_AGGRESSIVE_FACTOR;
         l *= OPPONENT_NET_AGGRESSIVE_FACTOR;
     }
+    if context.facing_deep {
+        w *= DEEP_BALL_WIN_FACTOR;
+        l *= DEEP_BALL_LOSE_FACTOR;
+    }
     w = w.clamp(0.0, MAX_OUTCOME_PROBABILITY);
     l = l.clamp(0.0, MAX_OUTCOME_PROBABILITY);
     let total = w + l;
@@ -103,6 +120,7 @@ mod tests {
             rally_length: 0,
             agent_at_net: false,
             opponent_at_net: false,
+            facing_deep: false,
         }
     }
 

@@ -1,15 +1,18 @@
 //! One match as an RL episode: configuration, state, the 18-float observation, phase masks and
-//! `Match::step`, which plays one agent shot with the match's own seeded generator.
+//! `Match::step`, which plays one agent shot with the match's own seeded generator (and, against
+//! a playing opponent, the opponent's shots until the agent's next decision).
 
 use crate::action::{Action, Phase, ACTION_COUNT};
 pub use crate::config::{ConfigError, MatchConfig};
 pub use crate::court::{BallDepth, Court, Position};
 use crate::decisions::{DecisionState, DecisionTally};
 use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
-use crate::reward::{step_reward, ShotResult};
+use crate::reward::{step_reward, RewardMode, ShotResult};
 use crate::rules::*;
 use crate::score::{Player, PointEffect, Score};
-use crate::shot::{opponent_factors, shot_odds_with_opponent, ShotContext, ShotOdds};
+use crate::shot::{
+    opponent_factors, shot_odds_with_opponent, striker_factors, ShotContext, ShotOdds,
+};
 use crate::situation::{Situation, SituationError};
 use crate::stats::MatchStats;
 use rand::{Rng, SeedableRng};
@@ -45,8 +48,10 @@ impl StepOutcome {
 #[derive(Clone, Debug)]
 pub struct Match {
     config: MatchConfig,
-    /// Opponent factors on win and lose probabilities, fixed for the match.
+    /// Opponent factors on the agent's win and lose probabilities, fixed for the match.
     opponent_factors: (f64, f64),
+    /// The playing mode's factors on the opponent's own shots (unused in the paper's mode).
+    opponent_striking_factors: (f64, f64),
     score: Score,
     rally_length: u16,
     agent_position: Position,
@@ -64,7 +69,12 @@ impl Match {
         config.validate()?;
         Ok(Match {
             config,
-            opponent_factors: opponent_factors(config.skill),
+            opponent_factors: if config.opponent.is_playing() {
+                striker_factors(AGENT_SKILL, config.skill)
+            } else {
+                opponent_factors(config.skill)
+            },
+            opponent_striking_factors: striker_factors(config.skill, AGENT_SKILL),
             score: Score::new(config.best_of),
             rally_length: 0,
             agent_position: Position::Baseline,
@@ -204,6 +214,7 @@ impl Match {
             rally_length: self.rally_length,
             agent_at_net: self.agent_position == Position::Net,
             opponent_at_net: self.opponent_position == Position::Net,
+            facing_deep: self.config.opponent.is_playing() && self.ball_depth == BallDepth::Deep,
         }
     }
 
@@ -243,6 +254,9 @@ impl Match {
         if action.phase() != phase {
             return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
         }
+        if self.config.opponent.is_playing() {
+            return Ok(self.step_playing(action));
+        }
         let context = self.shot_context();
         let (opponent_win, opponent_lose) = self.opponent_factors;
         let odds = shot_odds_with_opponent(action, &context, opponent_win, opponent_lose);
@@ -263,37 +277,7 @@ impl Match {
         let decision = self.decision_state();
         self.decisions.record(decision, action);
         match point_winner {
-            Some(winner) => {
-                let won = winner == Player::Agent;
-                let points = if agent_serving {
-                    &mut self.stats.serve_points
-                } else {
-                    &mut self.stats.return_points
-                };
-                points.record(context.pressure, won);
-                let tiebreak = self.score.in_tiebreak();
-                let game_winner = match self.score.award_point(winner) {
-                    PointEffect::None => None,
-                    PointEffect::Game(w) | PointEffect::Set(w) => Some(w),
-                    PointEffect::Match(w) => {
-                        terminated = true;
-                        Some(w)
-                    }
-                };
-                if let Some(w) = game_winner {
-                    self.stats.games[w.index()] += 1;
-                    let games = match (tiebreak, agent_serving) {
-                        (true, _) => &mut self.stats.tiebreaks,
-                        (false, true) => &mut self.stats.service_games,
-                        (false, false) => &mut self.stats.return_games,
-                    };
-                    games.record(w == Player::Agent);
-                }
-                self.rally_length = 0;
-                self.agent_position = Position::Baseline;
-                self.opponent_position = Position::Baseline;
-                self.ball_depth = BallDepth::Neutral;
-            }
+            Some(winner) => terminated = self.award_point(winner, context.pressure),
             None => {
                 self.rally_length += 1;
                 self.move_players(action);
@@ -304,7 +288,16 @@ impl Match {
         }
         shot.match_winner = self.score.winner();
         let reward = step_reward(self.config.reward_mode, &shot);
+        Ok(self.finish_step(reward, point_winner, terminated))
+    }
 
+    /// The step's bookkeeping once its shots are played: steps, return, truncation, the winner.
+    fn finish_step(
+        &mut self,
+        reward: f64,
+        point_winner: Option<Player>,
+        terminated: bool,
+    ) -> StepOutcome {
         self.stats.steps += 1;
         self.stats.episode_return += reward;
         let truncated = !terminated && self.stats.steps >= self.config.max_steps;
@@ -318,7 +311,178 @@ impl Match {
         if terminated || truncated {
             self.stats.sets = self.score.finished_sets().to_vec();
         }
-        Ok(StepOutcome { reward, point_winner, terminated, truncated })
+        StepOutcome { reward, point_winner, terminated, truncated }
+    }
+
+    /// Records a point won by `winner` (statistics, score, games) and resets the court for the
+    /// next; whether it ended the match.
+    fn award_point(&mut self, winner: Player, pressure: bool) -> bool {
+        let agent_serving = self.agent_serving();
+        let won = winner == Player::Agent;
+        let points =
+            if agent_serving { &mut self.stats.serve_points } else { &mut self.stats.return_points };
+        points.record(pressure, won);
+        let tiebreak = self.score.in_tiebreak();
+        let mut terminated = false;
+        let game_winner = match self.score.award_point(winner) {
+            PointEffect::None => None,
+            PointEffect::Game(w) | PointEffect::Set(w) => Some(w),
+            PointEffect::Match(w) => {
+                terminated = true;
+                Some(w)
+            }
+        };
+        if let Some(w) = game_winner {
+            self.stats.games[w.index()] += 1;
+            let games = match (tiebreak, agent_serving) {
+                (true, _) => &mut self.stats.tiebreaks,
+                (false, true) => &mut self.stats.service_games,
+                (false, false) => &mut self.stats.return_games,
+            };
+            games.record(w == Player::Agent);
+        }
+        self.rally_length = 0;
+        self.agent_position = Position::Baseline;
+        self.opponent_position = Position::Baseline;
+        self.ball_depth = BallDepth::Neutral;
+        terminated
+    }
+
+    /// One agent step against a playing opponent: the agent's shot, the opponent's reply if the
+    /// rally goes on, and after a point the opponent's serves of the next points until the agent
+    /// has a shot to play (or the match ends). The reward is the mode's reward of the agent's shot
+    /// and the point it led to; a point the opponent's serve decides before the agent touches
+    /// the ball adds +1 or -1 (`paper` and `points` modes; `match` pays only at the end).
+    fn step_playing(&mut self, action: Action) -> StepOutcome {
+        let pressure = self.score.is_pressure_point();
+        let mut shot = ShotResult {
+            action,
+            point_winner: None,
+            agent_points: self.score.points(Player::Agent),
+            opponent_points: self.score.points(Player::Opponent),
+            agent_serving: self.agent_serving(),
+            rally_length: self.rally_length,
+            match_winner: None,
+        };
+        self.stats.record_action(action);
+        let decision = self.decision_state();
+        self.decisions.record(decision, action);
+        let mut point_winner = self.strike(Player::Agent, action);
+        if point_winner.is_none() {
+            let reply = self.opponent_choice();
+            point_winner = self.strike(Player::Opponent, reply);
+        }
+        let mut terminated = false;
+        let mut untouched_points = 0.0;
+        if let Some(winner) = point_winner {
+            terminated = self.end_point(winner, pressure);
+            while !terminated && !self.agent_serving() {
+                let pressure = self.score.is_pressure_point();
+                let serve = self.opponent_choice();
+                match self.strike(Player::Opponent, serve) {
+                    None => break,
+                    Some(winner) => {
+                        untouched_points += if winner == Player::Agent { 1.0 } else { -1.0 };
+                        terminated = self.end_point(winner, pressure);
+                    }
+                }
+            }
+        }
+        shot.point_winner = point_winner;
+        shot.match_winner = self.score.winner();
+        let mut reward = step_reward(self.config.reward_mode, &shot);
+        if self.config.reward_mode != RewardMode::Match {
+            reward += untouched_points;
+        }
+        self.finish_step(reward, point_winner, terminated)
+    }
+
+    /// A point over in the playing mode: awarded, and both players recover.
+    fn end_point(&mut self, winner: Player, pressure: bool) -> bool {
+        let terminated = self.award_point(winner, pressure);
+        if self.config.fatigue {
+            self.agent_fatigue = (self.agent_fatigue - POINT_RECOVERY).max(0.0);
+            self.opponent_fatigue = (self.opponent_fatigue - POINT_RECOVERY).max(0.0);
+        }
+        terminated
+    }
+
+    /// The opponent's shots so far in this point, when it is about to strike.
+    fn opponent_shots(&self) -> u16 {
+        if self.agent_serving() {
+            self.rally_length.saturating_sub(1)
+        } else {
+            self.rally_length
+        }
+    }
+
+    /// The playing opponent's next shot, drawn from its style's table.
+    fn opponent_choice(&mut self) -> Action {
+        let table = self.config.opponent.table().expect("a playing opponent has a style");
+        let phase = Phase::of(self.opponent_shots(), !self.agent_serving());
+        let u: f64 = self.rng.random();
+        table.pick(
+            phase,
+            self.opponent_position == Position::Net,
+            self.agent_position == Position::Net,
+            u,
+        )
+    }
+
+    /// One shot of the playing mode by `striker`, seen from its side: the odds by both skills,
+    /// positions, the depth it faces, pressure, its own shots so far and both fatigues; the draw;
+    /// if the rally goes on, the striker's count and the court after its shot; its fatigue.
+    /// The point's winner, if the shot ended it.
+    fn strike(&mut self, striker: Player, action: Action) -> Option<Player> {
+        let agent = striker == Player::Agent;
+        let (own_at_net, other_at_net) = if agent {
+            (self.agent_position, self.opponent_position)
+        } else {
+            (self.opponent_position, self.agent_position)
+        };
+        let (own_fatigue, other_fatigue) = if agent {
+            (self.agent_fatigue, self.opponent_fatigue)
+        } else {
+            (self.opponent_fatigue, self.agent_fatigue)
+        };
+        let context = ShotContext {
+            skill: self.config.skill,
+            fatigue_difference: own_fatigue - other_fatigue,
+            pressure: self.score.is_pressure_point(),
+            rally_length: if agent { self.rally_length } else { self.opponent_shots() },
+            agent_at_net: own_at_net == Position::Net,
+            opponent_at_net: other_at_net == Position::Net,
+            facing_deep: self.ball_depth == BallDepth::Deep,
+        };
+        let (win, lose) =
+            if agent { self.opponent_factors } else { self.opponent_striking_factors };
+        let odds = shot_odds_with_opponent(action, &context, win, lose);
+        let outcome = self.draw_point_winner(odds);
+        let winner = match (outcome, agent) {
+            (Some(p), true) => Some(p),
+            (Some(p), false) => Some(p.other()),
+            (None, _) => None,
+        };
+        if winner.is_none() {
+            if agent {
+                self.rally_length += 1;
+                self.move_players(action);
+            } else {
+                let court = Court {
+                    agent: self.opponent_position,
+                    opponent: self.agent_position,
+                    depth: self.ball_depth,
+                }
+                .after(action);
+                (self.opponent_position, self.agent_position, self.ball_depth) =
+                    (court.agent, court.opponent, court.depth);
+            }
+        }
+        if self.config.fatigue {
+            let fatigue = if agent { &mut self.agent_fatigue } else { &mut self.opponent_fatigue };
+            *fatigue = (*fatigue + AGENT_INTENSITY[action.id()]).min(MAX_FATIGUE);
+        }
+        winner
     }
 
     fn draw_point_winner(&mut self, odds: ShotOdds) -> Option<Player> {

@@ -1,0 +1,107 @@
+//! The playing opponent's mode: the paper's opponent untouched by it, the two seats symmetric
+//! (a style serving from the agent's seat wins its serve points as often as from the opponent's,
+//! within 4.5 standard errors over many points), the opponent really at the net, and the rewards
+//! accounting for every point, including those the opponent's serve decides alone.
+
+use tennis_sim::*;
+
+fn playing(opponent: Opponent, skill: f64, reward_mode: RewardMode) -> MatchConfig {
+    MatchConfig { opponent, reward_mode, ..MatchConfig::evaluation(skill) }
+}
+
+/// Serve points won and played by the agent's seat and by the opponent's, over `matches`.
+fn serve_points(agent: Opponent, opponent: Opponent, matches: u64) -> (PointTally, PointTally) {
+    let (mut agent_serving, mut agent_returning) = (PointTally::default(), PointTally::default());
+    for k in 0..matches {
+        let mut state =
+            Match::new(playing(opponent, AGENT_SKILL_FOR_TESTS, RewardMode::Points), k).unwrap();
+        play_out(&mut state, &mut StylePolicy::new(agent, 1_000 + k).unwrap()).unwrap();
+        agent_serving.add(&state.stats().serve_points.total());
+        agent_returning.add(&state.stats().return_points.total());
+    }
+    (agent_serving, agent_returning)
+}
+
+/// The opponent's skill equal to the agent's, so that the seats differ by nothing but the seat.
+const AGENT_SKILL_FOR_TESTS: f64 = rules::AGENT_SKILL;
+
+#[test]
+fn the_two_seats_are_symmetric() {
+    let matches = 1500;
+    for (a, b) in [
+        (Opponent::NetRusher, Opponent::Counterpuncher),
+        (Opponent::BigServer, Opponent::Baseliner),
+    ] {
+        // a in the agent's seat against b, then b in the agent's seat against a.
+        let (a_serving, a_returning) = serve_points(a, b, matches);
+        let (b_serving, b_returning) = serve_points(b, a, matches);
+        // a's serve points: won in the agent's seat, and as the opponent (b's return points lost).
+        for (seat_agent, seat_opponent, who) in
+            [(&a_serving, &b_returning, a), (&b_serving, &a_returning, b)]
+        {
+            let p1 = seat_agent.rate();
+            let p2 = 1.0 - seat_opponent.rate();
+            let n1 = seat_agent.played as f64;
+            let n2 = seat_opponent.played as f64;
+            let se = (p1 * (1.0 - p1) / n1 + p2 * (1.0 - p2) / n2).sqrt();
+            assert!(n1 > 50_000.0 && n2 > 50_000.0, "{n1} {n2}");
+            assert!((p1 - p2).abs() < 4.5 * se, "{who} serving: {p1} vs {p2} (se {se})");
+        }
+    }
+}
+
+#[test]
+fn the_papers_opponent_is_the_default_and_never_moves() {
+    assert_eq!(MatchConfig::evaluation(0.7).opponent, Opponent::Paper);
+    // A configuration written before the opponent existed reads as the paper's.
+    let mut written = serde_json::to_value(MatchConfig::evaluation(0.7)).unwrap();
+    assert_eq!(written["opponent"], "paper");
+    written.as_object_mut().unwrap().remove("opponent");
+    let old: MatchConfig = serde_json::from_value(written).unwrap();
+    assert_eq!(old, MatchConfig::evaluation(0.7));
+    let mut state = Match::new(MatchConfig::evaluation(0.7), 3).unwrap();
+    let mut policy = StylePolicy::new(Opponent::NetRusher, 4).unwrap();
+    while !state.is_over() {
+        assert_eq!(state.opponent_position(), Position::Baseline);
+        state.step(policy.select_action(&state)).unwrap();
+    }
+}
+
+#[test]
+fn a_net_rusher_comes_to_the_net_and_a_baseliner_seldom() {
+    let share_at_net = |opponent: Opponent| {
+        let (mut at_net, mut decisions) = (0u32, 0u32);
+        for k in 0..200 {
+            let mut state = Match::new(playing(opponent, 0.6, RewardMode::Paper), k).unwrap();
+            let mut policy = RandomPolicy::new(k);
+            while !state.is_over() {
+                decisions += 1;
+                at_net += u32::from(state.opponent_position() == Position::Net);
+                state.step(policy.select_action(&state)).unwrap();
+            }
+        }
+        f64::from(at_net) / f64::from(decisions)
+    };
+    let rusher = share_at_net(Opponent::NetRusher);
+    let baseliner = share_at_net(Opponent::Baseliner);
+    assert!(rusher > 0.15 && baseliner < 0.06 && rusher > 4.0 * baseliner, "{rusher} {baseliner}");
+}
+
+#[test]
+fn every_point_is_paid_including_those_the_opponents_serve_decides() {
+    for opponent in Opponent::STYLES {
+        for k in 0..30 {
+            let mut state = Match::new(playing(opponent, 0.8, RewardMode::Points), k).unwrap();
+            let mut policy = RandomPolicy::new(k);
+            let mut total = 0.0;
+            while !state.is_over() {
+                total += state.step(policy.select_action(&state)).unwrap().reward;
+            }
+            let stats = state.stats();
+            let won = stats.serve_points.total().won + stats.return_points.total().won;
+            let played = stats.serve_points.total().played + stats.return_points.total().played;
+            assert_eq!(total, 2.0 * won as f64 - played as f64, "{opponent} match {k}");
+            assert!(stats.winner.is_some());
+        }
+    }
+}
