@@ -14,7 +14,8 @@
 //! - `tennis_match`: `Match`, one episode; `stats`: per-match statistics; `seed`: random streams;
 //! - `policy`: policies and the random one; `oracle`: the exact optimum (point model, action
 //!   values, regret, the scoring chain); `policy_value`: the exact match-win of any
-//!   deterministic policy that reads observations; `predictor`: the paper's strategy predictor
+//!   deterministic policy that reads observations; `point_game`: the playing mode's point game
+//!   solved exactly (best responses, the equilibrium, exploitability); `predictor`: the paper's strategy predictor
 //!   (any policy's values beside the exact ones, for a situation a person writes).
 
 pub mod action;
@@ -25,6 +26,7 @@ pub mod observation;
 pub mod opponent;
 pub mod oracle;
 pub mod policy;
+pub mod point_game;
 pub mod policy_value;
 pub mod predictor;
 pub mod reward;
@@ -43,7 +45,8 @@ pub use opponent::Opponent;
 pub use oracle::{
     OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
 };
-pub use policy::{play_out, Policy, RandomPolicy, StylePolicy};
+pub use point_game::{PointGame, PointNode, Side};
+pub use policy::{play_out, OpponentPolicy, Policy, RandomPolicy, StylePolicy};
 pub use policy_value::{ObservationPolicy, PolicyTable, PolicyValue, PolicyValueError};
 pub use reward::{step_reward, RewardMode, ShotResult};
 pub use score::{BestOf, Player, Score};

@@ -19,9 +19,13 @@ pub enum Opponent {
     NetRusher,
     Counterpuncher,
     BigServer,
+    /// A playing opponent whose shots the caller chooses (`Match::step_against`): a checkpoint,
+    /// a league's snapshot, an exact policy.
+    External,
 }
 
 impl Opponent {
+    /// The opponents a name chooses (`External` is given in code, not by name).
     pub const ALL: [Opponent; 5] = [
         Opponent::Paper,
         Opponent::Baseliner,
@@ -39,13 +43,15 @@ impl Opponent {
             Opponent::NetRusher => "net-rusher",
             Opponent::Counterpuncher => "counterpuncher",
             Opponent::BigServer => "big-server",
+            Opponent::External => "external",
         }
     }
 
-    /// The style's table; none for the paper's opponent, which does not strike.
+    /// The style's table; none for the paper's opponent, which does not strike, and for an
+    /// external one.
     pub fn table(self) -> Option<&'static StyleTable> {
         match self {
-            Opponent::Paper => None,
+            Opponent::Paper | Opponent::External => None,
             Opponent::Baseliner => Some(&styles::BASELINER),
             Opponent::NetRusher => Some(&styles::NET_RUSHER),
             Opponent::Counterpuncher => Some(&styles::COUNTERPUNCHER),

@@ -7,6 +7,8 @@ pub use crate::config::{ConfigError, MatchConfig};
 pub use crate::court::{BallDepth, Court, Position};
 use crate::decisions::{DecisionState, DecisionTally};
 use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
+use crate::opponent::Opponent;
+use crate::policy::OpponentPolicy;
 use crate::reward::{step_reward, RewardMode, ShotResult};
 use crate::rules::*;
 use crate::score::{Player, PointEffect, Score};
@@ -25,6 +27,18 @@ pub enum StepError {
     InvalidAction { action: Action, phase: Phase, valid: &'static [Action] },
     #[error("the match is over")]
     MatchOver,
+    #[error("the opponent's action {action} is not valid in its {phase} phase")]
+    InvalidOpponentAction { action: Action, phase: Phase },
+    #[error("this match's opponent is given by the caller: step it with Match::step_against")]
+    NoOpponentPolicy,
+}
+
+/// Who chooses the playing opponent's shots in a step.
+enum Chooser<'a> {
+    /// Its style's table, drawn with the match's generator.
+    Style,
+    /// The caller's policy.
+    Given(&'a mut dyn OpponentPolicy),
 }
 
 /// What one step did.
@@ -245,6 +259,24 @@ impl Match {
         o
     }
 
+    /// Plays one agent shot against a playing opponent whose shots `opponent` chooses (a
+    /// checkpoint, a league's snapshot, an exact policy); it replaces the configured style. If
+    /// the policy returns an action of another phase the step fails with the agent's shot played.
+    pub fn step_against(
+        &mut self,
+        action: Action,
+        opponent: &mut dyn OpponentPolicy,
+    ) -> Result<StepOutcome, StepError> {
+        if self.is_over() {
+            return Err(StepError::MatchOver);
+        }
+        let phase = self.phase();
+        if action.phase() != phase {
+            return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
+        }
+        self.step_playing(action, Chooser::Given(opponent))
+    }
+
     /// Plays one agent shot.
     pub fn step(&mut self, action: Action) -> Result<StepOutcome, StepError> {
         if self.is_over() {
@@ -254,8 +286,10 @@ impl Match {
         if action.phase() != phase {
             return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
         }
-        if self.config.opponent.is_playing() {
-            return Ok(self.step_playing(action));
+        match self.config.opponent {
+            Opponent::Paper => {}
+            Opponent::External => return Err(StepError::NoOpponentPolicy),
+            _ => return self.step_playing(action, Chooser::Style),
         }
         let context = self.shot_context();
         let (opponent_win, opponent_lose) = self.opponent_factors;
@@ -353,7 +387,11 @@ impl Match {
     /// has a shot to play (or the match ends). The reward is the mode's reward of the agent's shot
     /// and the point it led to; a point the opponent's serve decides before the agent touches
     /// the ball adds +1 or -1 (`paper` and `points` modes; `match` pays only at the end).
-    fn step_playing(&mut self, action: Action) -> StepOutcome {
+    fn step_playing(
+        &mut self,
+        action: Action,
+        mut chooser: Chooser<'_>,
+    ) -> Result<StepOutcome, StepError> {
         let pressure = self.score.is_pressure_point();
         let mut shot = ShotResult {
             action,
@@ -369,7 +407,7 @@ impl Match {
         self.decisions.record(decision, action);
         let mut point_winner = self.strike(Player::Agent, action);
         if point_winner.is_none() {
-            let reply = self.opponent_choice();
+            let reply = self.opponent_choice(&mut chooser)?;
             point_winner = self.strike(Player::Opponent, reply);
         }
         let mut terminated = false;
@@ -378,7 +416,7 @@ impl Match {
             terminated = self.end_point(winner, pressure);
             while !terminated && !self.agent_serving() {
                 let pressure = self.score.is_pressure_point();
-                let serve = self.opponent_choice();
+                let serve = self.opponent_choice(&mut chooser)?;
                 match self.strike(Player::Opponent, serve) {
                     None => break,
                     Some(winner) => {
@@ -394,7 +432,7 @@ impl Match {
         if self.config.reward_mode != RewardMode::Match {
             reward += untouched_points;
         }
-        self.finish_step(reward, point_winner, terminated)
+        Ok(self.finish_step(reward, point_winner, terminated))
     }
 
     /// A point over in the playing mode: awarded, and both players recover.
@@ -408,7 +446,7 @@ impl Match {
     }
 
     /// The opponent's shots so far in this point, when it is about to strike.
-    fn opponent_shots(&self) -> u16 {
+    pub fn opponent_shots(&self) -> u16 {
         if self.agent_serving() {
             self.rally_length.saturating_sub(1)
         } else {
@@ -416,17 +454,31 @@ impl Match {
         }
     }
 
-    /// The playing opponent's next shot, drawn from its style's table.
-    fn opponent_choice(&mut self) -> Action {
-        let table = self.config.opponent.table().expect("a playing opponent has a style");
-        let phase = Phase::of(self.opponent_shots(), !self.agent_serving());
-        let u: f64 = self.rng.random();
-        table.pick(
-            phase,
-            self.opponent_position == Position::Net,
-            self.agent_position == Position::Net,
-            u,
-        )
+    /// The opponent's phase when it is about to strike.
+    pub fn opponent_phase(&self) -> Phase {
+        Phase::of(self.opponent_shots(), !self.agent_serving())
+    }
+
+    /// The playing opponent's next shot: drawn from its style's table, or the caller's policy's.
+    fn opponent_choice(&mut self, chooser: &mut Chooser<'_>) -> Result<Action, StepError> {
+        let phase = self.opponent_phase();
+        let action = match chooser {
+            Chooser::Given(policy) => policy.choose(self),
+            Chooser::Style => {
+                let table = self.config.opponent.table().expect("a playing opponent has a style");
+                let u: f64 = self.rng.random();
+                table.pick(
+                    phase,
+                    self.opponent_position == Position::Net,
+                    self.agent_position == Position::Net,
+                    u,
+                )
+            }
+        };
+        if action.phase() != phase {
+            return Err(StepError::InvalidOpponentAction { action, phase });
+        }
+        Ok(action)
     }
 
     /// One shot of the playing mode by `striker`, seen from its side: the odds by both skills,

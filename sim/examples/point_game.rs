@@ -1,0 +1,53 @@
+//! The playing mode's exact figures (fatigue off, best of three): for each opponent skill, the
+//! equilibrium's match-win and strategy, the best response to each style (its match-win, its
+//! gain over the equilibrium, how it differs from the equilibrium's play), and the exploitability
+//! of the random policy and of the paper-optimum's strategy (the oracle of the paper's rules
+//! played from the agent's seat). `cargo run --release -p tennis-sim --example point_game`.
+
+use tennis_sim::point_game::{style_side, uniform_side};
+use tennis_sim::*;
+
+/// The action an optimised side plays at the first rally shot from the baseline against a
+/// baseline player, neutral ball, not a pressure point; and at the net.
+fn rally_choices(game: &PointGame, striker: Player) -> (Action, Action, Action, Action) {
+    let node = |shots, at_net, deep| PointNode {
+        striker,
+        server: striker,
+        shots,
+        striker_at_net: at_net,
+        receiver_at_net: false,
+        facing_deep: deep,
+        pressure: false,
+    };
+    let serve = game.best_action(&node(0, false, false)).unwrap();
+    let ret = game.best_action(&PointNode { server: striker.other(), ..node(0, false, false) }).unwrap();
+    (serve, ret, game.best_action(&node(1, false, false)).unwrap(), game.best_action(&node(2, true, true)).unwrap())
+}
+
+fn main() {
+    for skill in [0.5, 0.7, 0.9] {
+        let equilibrium = PointGame::solve(skill, Side::Optimise, Side::Optimise);
+        let value = equilibrium.match_win(BestOf::Three);
+        let (serve, ret, rally, net) = rally_choices(&equilibrium, Player::Agent);
+        println!("skill {skill:.1}: equilibrium match-win {:.4} (points: {:?}); agent plays serve {serve}, return {ret}, baseline rally {rally}, at the net {net}", value, equilibrium.point_win_probabilities());
+        let (serve, ret, rally, net) = rally_choices(&equilibrium, Player::Opponent);
+        println!("  the equilibrium opponent: serve {serve}, return {ret}, baseline rally {rally}, at the net {net}");
+        for style in Opponent::STYLES {
+            let policy = style_side(style);
+            let best = PointGame::solve(skill, Side::Optimise, Side::Fixed(&policy));
+            let (serve, ret, rally, net) = rally_choices(&best, Player::Agent);
+            println!("  best response to {style}: match-win {:.4} (+{:.4}); serve {serve}, return {ret}, baseline rally {rally}, at the net {net}", best.match_win(BestOf::Three), best.match_win(BestOf::Three) - value);
+        }
+        let random = PointGame::solve(skill, Side::Fixed(&uniform_side), Side::Optimise);
+        println!("  random play against its best response: {:.4}, exploitability {:.4}", random.match_win(BestOf::Three), value - random.match_win(BestOf::Three));
+        let paper = PointModel::solve(skill, PointObjective::WinMaximising);
+        let paper_policy = |node: &PointNode| {
+            let mut p = [0.0; ACTION_COUNT];
+            let s = node.shots.min(decisions::STATIONARY_RALLY);
+            p[paper.best_action(node.phase(), node.pressure, s, node.striker_at_net).id()] = 1.0;
+            p
+        };
+        let exploited = PointGame::solve(skill, Side::Fixed(&paper_policy), Side::Optimise);
+        println!("  the paper-optimum's strategy against its best response: {:.4}, exploitability {:.4}", exploited.match_win(BestOf::Three), value - exploited.match_win(BestOf::Three));
+    }
+}

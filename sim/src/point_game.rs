@@ -1,0 +1,280 @@
+//! The playing mode's point game, solved exactly (fatigue-free, as the oracle's point model): both
+//! players strike in turn, so a point is a game of alternating moves with perfect information.
+//! Each side either optimises (the agent maximises its point-win probability, the opponent
+//! minimises it) or plays a fixed stochastic policy. Agent optimising against a fixed opponent:
+//! the best response to it; both optimising: the equilibrium (max and min); a fixed agent against
+//! the optimising opponent: what that agent is worth against its own best response, so its
+//! exploitability is the equilibrium's value minus that. Values are found by value iteration over
+//! the point's states (the rally's stationary tail makes the states a cycle); the match follows by
+//! the scoring chain, as for the oracle.
+
+use crate::action::{Action, Phase, ACTION_COUNT};
+use crate::court::{BallDepth, Court, Position};
+use crate::decisions::STATIONARY_RALLY;
+use crate::opponent::Opponent;
+use crate::oracle::{PointWinProbabilities, ScoringProbabilities};
+use crate::policy::{OpponentPolicy, Policy};
+use crate::rules::AGENT_SKILL;
+use crate::score::{BestOf, Player};
+use crate::shot::{shot_odds_with_opponent, striker_factors, ShotContext};
+use crate::tennis_match::Match;
+
+/// A state of the point where `striker` is about to play: who serves the point, the striker's
+/// own shots so far (capped where the odds stop changing), both positions, the depth the striker
+/// faces, pressure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PointNode {
+    pub striker: Player,
+    pub server: Player,
+    pub shots: u16,
+    pub striker_at_net: bool,
+    pub receiver_at_net: bool,
+    pub facing_deep: bool,
+    pub pressure: bool,
+}
+
+impl PointNode {
+    /// The striker's phase: the serve or the return as its first shot, the rally after.
+    pub fn phase(&self) -> Phase {
+        Phase::of(self.shots, self.striker == self.server)
+    }
+
+    /// The node of the agent's next decision in a playing-mode match.
+    pub fn of_match(state: &Match) -> PointNode {
+        PointNode {
+            striker: Player::Agent,
+            server: if state.agent_serving() { Player::Agent } else { Player::Opponent },
+            shots: state.rally_length().min(STATIONARY_RALLY),
+            striker_at_net: state.agent_position() == Position::Net,
+            receiver_at_net: state.opponent_position() == Position::Net,
+            facing_deep: state.ball_depth() == BallDepth::Deep,
+            pressure: state.is_pressure_point(),
+        }
+    }
+
+    /// The node of the opponent's shot in a playing-mode match, with the opponent to strike.
+    pub fn opponent_of_match(state: &Match) -> PointNode {
+        PointNode {
+            striker: Player::Opponent,
+            server: if state.agent_serving() { Player::Agent } else { Player::Opponent },
+            shots: state.opponent_shots().min(STATIONARY_RALLY),
+            striker_at_net: state.opponent_position() == Position::Net,
+            receiver_at_net: state.agent_position() == Position::Net,
+            facing_deep: state.ball_depth() == BallDepth::Deep,
+            pressure: state.is_pressure_point(),
+        }
+    }
+
+    fn index(&self) -> usize {
+        let mut i = usize::from(self.shots);
+        for flag in [
+            self.striker == Player::Agent,
+            self.server == Player::Agent,
+            self.striker_at_net,
+            self.receiver_at_net,
+            self.facing_deep,
+            self.pressure,
+        ] {
+            i = i * 2 + usize::from(flag);
+        }
+        i
+    }
+
+    /// Every node, in index order.
+    fn all() -> impl Iterator<Item = PointNode> {
+        (0..NODES).map(|i| {
+            let bit = |k: usize| (i >> k) & 1 == 1;
+            let player = |agent: bool| if agent { Player::Agent } else { Player::Opponent };
+            PointNode {
+                pressure: bit(0),
+                facing_deep: bit(1),
+                receiver_at_net: bit(2),
+                striker_at_net: bit(3),
+                server: player(bit(4)),
+                striker: player(bit(5)),
+                shots: (i >> 6) as u16,
+            }
+        })
+    }
+}
+
+const NODES: usize = (STATIONARY_RALLY as usize + 1) << 6;
+
+/// How a side of the point game plays: it optimises, or it plays a fixed stochastic policy (a
+/// probability for each action id in a node; only the node's phase's actions may have weight).
+pub enum Side<'a> {
+    Optimise,
+    Fixed(&'a dyn Fn(&PointNode) -> [f64; ACTION_COUNT]),
+}
+
+/// A playing style's table as a fixed side of the point game (from either seat).
+pub fn style_side(style: Opponent) -> impl Fn(&PointNode) -> [f64; ACTION_COUNT] {
+    let table = style.table().expect("a playing style");
+    move |node: &PointNode| {
+        let mut p = [0.0; ACTION_COUNT];
+        let phase = node.phase();
+        let row = table.probabilities(phase, node.striker_at_net, node.receiver_at_net);
+        for (&action, &w) in phase.actions().iter().zip(row) {
+            p[action.id()] = w;
+        }
+        p
+    }
+}
+
+/// Uniform over the phase's actions (the random policy).
+pub fn uniform_side(node: &PointNode) -> [f64; ACTION_COUNT] {
+    let mut p = [0.0; ACTION_COUNT];
+    let actions = node.phase().actions();
+    for action in actions {
+        p[action.id()] = 1.0 / actions.len() as f64;
+    }
+    p
+}
+
+/// The solved point game at an opponent skill.
+#[derive(Clone, Debug)]
+pub struct PointGame {
+    /// The agent's point-win probability at each node.
+    values: Vec<f64>,
+    /// Where a side optimised: its best action at each of its nodes.
+    best: Vec<Option<Action>>,
+}
+
+/// Value iteration stops when no value moves by more than this.
+const TOLERANCE: f64 = 1e-15;
+const MAX_SWEEPS: usize = 100_000;
+
+impl PointGame {
+    pub fn solve(skill: f64, agent: Side<'_>, opponent: Side<'_>) -> PointGame {
+        let factors = [striker_factors(AGENT_SKILL, skill), striker_factors(skill, AGENT_SKILL)];
+        let nodes: Vec<PointNode> = PointNode::all().collect();
+        let mut values = vec![0.5; NODES];
+        let mut best = vec![None; NODES];
+        for _ in 0..MAX_SWEEPS {
+            let mut change: f64 = 0.0;
+            for node in &nodes {
+                let agent_strikes = node.striker == Player::Agent;
+                let (win, lose) = factors[usize::from(!agent_strikes)];
+                let value_of = |action: Action, values: &[f64]| {
+                    let context = ShotContext {
+                        skill,
+                        fatigue_difference: 0.0,
+                        pressure: node.pressure,
+                        rally_length: node.shots,
+                        agent_at_net: node.striker_at_net,
+                        opponent_at_net: node.receiver_at_net,
+                        facing_deep: node.facing_deep,
+                    };
+                    let odds = shot_odds_with_opponent(action, &context, win, lose);
+                    let striker_wins = if agent_strikes { 1.0 } else { 0.0 };
+                    odds.win * striker_wins
+                        + odds.lose * (1.0 - striker_wins)
+                        + odds.carry_on() * values[next(node, action).index()]
+                };
+                let side = if agent_strikes { &agent } else { &opponent };
+                let actions = node.phase().actions();
+                let (value, action) = match side {
+                    Side::Fixed(policy) => {
+                        let p = policy(node);
+                        (actions.iter().map(|&a| p[a.id()] * value_of(a, &values)).sum(), None)
+                    }
+                    Side::Optimise => {
+                        let scored = actions.iter().map(|&a| (value_of(a, &values), a));
+                        // The agent maximises its point-win probability, the opponent minimises
+                        // it; the lowest id among equals.
+                        let pick = scored
+                            .reduce(|b, c| {
+                                let better = if agent_strikes { c.0 > b.0 } else { c.0 < b.0 };
+                                if better {
+                                    c
+                                } else {
+                                    b
+                                }
+                            })
+                            .expect("a phase has actions");
+                        (pick.0, Some(pick.1))
+                    }
+                };
+                let i = node.index();
+                change = change.max((value - values[i]).abs());
+                values[i] = value;
+                best[i] = action;
+            }
+            if change < TOLERANCE {
+                break;
+            }
+        }
+        PointGame { values, best }
+    }
+
+    /// The agent's point-win probability from a node.
+    pub fn value(&self, node: &PointNode) -> f64 {
+        self.values[node.index()]
+    }
+
+    /// The optimising side's action at its node (none where that side plays a fixed policy).
+    pub fn best_action(&self, node: &PointNode) -> Option<Action> {
+        self.best[node.index()]
+    }
+
+    /// The agent's point-win probabilities from the start of a point, serving and returning, on
+    /// normal and pressure points.
+    pub fn point_win_probabilities(&self) -> PointWinProbabilities {
+        let start = |server: Player, pressure: bool| {
+            self.value(&PointNode {
+                striker: server,
+                server,
+                shots: 0,
+                striker_at_net: false,
+                receiver_at_net: false,
+                facing_deep: false,
+                pressure,
+            })
+        };
+        PointWinProbabilities {
+            serve: [start(Player::Agent, false), start(Player::Agent, true)],
+            ret: [start(Player::Opponent, false), start(Player::Opponent, true)],
+        }
+    }
+
+    /// The agent's exact match-win probability (fatigue off).
+    pub fn match_win(&self, best_of: BestOf) -> f64 {
+        ScoringProbabilities::compute(&self.point_win_probabilities(), best_of).match_win
+    }
+}
+
+/// The node after `node`'s striker plays `action` and the rally goes on.
+fn next(node: &PointNode, action: Action) -> PointNode {
+    let court = Court {
+        agent: if node.striker_at_net { Position::Net } else { Position::Baseline },
+        opponent: if node.receiver_at_net { Position::Net } else { Position::Baseline },
+        depth: if node.facing_deep { BallDepth::Deep } else { BallDepth::Neutral },
+    }
+    .after(action);
+    // The server's shot k is answered by the receiver's shot k; the receiver's by the server's
+    // shot k + 1.
+    let shots = if node.striker == node.server { node.shots } else { node.shots + 1 };
+    PointNode {
+        striker: node.striker.other(),
+        server: node.server,
+        shots: shots.min(STATIONARY_RALLY),
+        striker_at_net: court.opponent == Position::Net,
+        receiver_at_net: court.agent == Position::Net,
+        facing_deep: court.depth == BallDepth::Deep,
+        pressure: node.pressure,
+    }
+}
+
+/// The agent side of a solved game played in a match: the optimised action at each decision.
+impl Policy for PointGame {
+    fn select_action(&mut self, state: &Match) -> Action {
+        self.best_action(&PointNode::of_match(state)).expect("the agent optimised this game")
+    }
+}
+
+/// The opponent side of a solved game played in a match (where the opponent optimised).
+impl OpponentPolicy for PointGame {
+    fn choose(&mut self, state: &Match) -> Action {
+        self.best_action(&PointNode::opponent_of_match(state)).expect("the opponent optimised")
+    }
+}
