@@ -5,14 +5,19 @@
 # on, evaluation seed 9001, unlike any training seed), with the exact match-win of its greedy
 # choices. Writes docs/results/strategy/product/seed-S.txt (the main job's summary and the sweep's
 # tables) as each seed finishes. Run it on an otherwise idle machine: about 20 minutes.
+#
+#   launch/strategy_seeds.sh [-- LEARNER FLAGS]   # flags on top of the preset, passed to local.sh
+#   OUT=DIR SEEDS="1 2" launch/strategy_seeds.sh   # another results folder, other seeds
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh
-out=docs/results/strategy/product
+out=${OUT:-docs/results/strategy/product}
+[ "${1:-}" = "--" ] && shift
 mkdir -p "$out"
 for seed in ${SEEDS:-1 2 3}; do
   run_id="product-strategy-seed$seed-$(date -u +%Y%m%dT%H%M%SZ)"
-  launch/local.sh --preset strategy --seed "$seed" --run-id "$run_id" > "$out/seed-$seed.main.log" 2>&1
+  launch/local.sh --preset strategy --seed "$seed" --run-id "$run_id" -- "$@" \
+    > "$out/seed-$seed.main.log" 2>&1
   checkpoint=$(ls -d runs/"$run_id"/checkpoints/match-* | sort | tail -1)
   {
     echo "# seed $seed: run $run_id, final checkpoint $checkpoint"

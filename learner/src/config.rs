@@ -9,7 +9,7 @@ use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::UpdateConfig;
 use tennis_sim::rules::TRAINING_MAX_STEPS;
-use tennis_sim::{BestOf, ConfigError, MatchConfig, RewardMode};
+use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
 use thiserror::Error;
 
 /// A training setting outside its range, or settings that do not go together.
@@ -109,6 +109,9 @@ pub struct TrainConfig {
     /// Adam's rate falls from `update.adam`'s to this over the run (none: constant).
     #[serde(default)]
     pub lr_decay: Option<LearningRateDecay>,
+    /// The paper's scripted opponent (the default) or a playing style.
+    #[serde(default)]
+    pub opponent: Opponent,
 }
 
 /// The named starting points of a configuration; flags then change single fields.
@@ -140,6 +143,7 @@ impl Preset {
             best_of: BestOf::Three,
             fatigue: true,
             lr_decay: None,
+            opponent: Opponent::Paper,
         };
         match self {
             Preset::Paper => paper,
@@ -185,7 +189,7 @@ impl TrainConfig {
             reward_mode: self.reward_mode,
             fatigue: self.fatigue,
             max_steps: self.max_steps,
-            opponent: tennis_sim::Opponent::Paper,
+            opponent: self.opponent,
         }
     }
 

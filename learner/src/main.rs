@@ -11,7 +11,7 @@ use tennis_learner::{
 };
 use tennis_process::{exit_bad_input, init_logs, Shutdown};
 use tennis_protocol::{Keys, DEFAULT_WINDOW_BATCHES};
-use tennis_sim::RewardMode;
+use tennis_sim::{Opponent, RewardMode};
 use tennis_transport::{open_session_blocking, ZenohArgs};
 
 #[derive(Parser)]
@@ -136,6 +136,10 @@ struct TrainArgs {
     /// Play without fatigue (both fatigues stay 0: the exactly solvable model).
     #[arg(long)]
     no_fatigue: bool,
+    /// The opponent: paper (the paper's scripted opponent, the default) or a playing style:
+    /// baseliner, net-rusher, counterpuncher, big-server.
+    #[arg(long, value_parser = opponent)]
+    opponent: Option<Opponent>,
 }
 
 #[derive(clap::Args)]
@@ -168,6 +172,11 @@ fn at_least_one(text: &str) -> Result<f64, String> {
 /// `--lr-last`: a decay to that rate, or none.
 #[derive(Clone, Copy)]
 struct LastRate(Option<LearningRateDecay>);
+
+/// An opponent named on the command line (not `external`, which only code can give).
+fn opponent(text: &str) -> Result<Opponent, String> {
+    text.parse()
+}
 
 fn lr_last(text: &str) -> Result<LastRate, String> {
     match text {
@@ -226,6 +235,7 @@ impl TrainArgs {
         if self.no_fatigue {
             c.fatigue = false;
         }
+        set(&mut c.opponent, &self.opponent);
         c
     }
 

@@ -12,8 +12,9 @@ use pyo3::prelude::*;
 use tennis_sim::predictor::{situation_state, Advice, OracleAdvice, SituationSpec, ValuesAdvice};
 use tennis_sim::rules::EVALUATION_SAFETY_CAP_STEPS;
 use tennis_sim::{
-    decision_of, derive_seed, play_out, Action, BestOf, DecisionState, Feature, Match,
-    MatchConfig, Phase, PointModel, PointObjective, RandomPolicy, RewardMode, ScoringProbabilities, ACTION_COUNT, OBSERVATION_SIZE,
+    decision_of, derive_seed, play_out, Action, BestOf, DecisionState, Feature, Match, MatchConfig,
+    Phase, PointGame, PointModel, PointObjective, RandomPolicy, RewardMode, ScoringProbabilities,
+    Side, ACTION_COUNT, OBSERVATION_SIZE,
 };
 
 fn value_error(message: impl std::fmt::Display) -> PyErr {
@@ -27,6 +28,7 @@ fn match_config(
     fatigue: bool,
     best_of: u8,
     max_steps: Option<u32>,
+    opponent: &str,
 ) -> PyResult<MatchConfig> {
     let best_of = match best_of {
         1 => BestOf::One,
@@ -39,7 +41,7 @@ fn match_config(
         reward_mode: reward.parse::<RewardMode>().map_err(value_error)?,
         fatigue,
         max_steps: max_steps.unwrap_or(EVALUATION_SAFETY_CAP_STEPS),
-        opponent: tennis_sim::Opponent::Paper,
+        opponent: opponent.parse::<tennis_sim::Opponent>().map_err(value_error)?,
     };
     config.validate().map_err(value_error)?;
     Ok(config)
@@ -60,7 +62,9 @@ impl InvalidActionRule {
         match text {
             "raise" => Ok(InvalidActionRule::Raise),
             "neutral" => Ok(InvalidActionRule::Neutral),
-            other => Err(value_error(format!("invalid_action {other:?}: use \"raise\" or \"neutral\""))),
+            other => {
+                Err(value_error(format!("invalid_action {other:?}: use \"raise\" or \"neutral\"")))
+            }
         }
     }
 }
@@ -77,7 +81,11 @@ fn neutral_action(phase: Phase) -> Action {
 /// The action an id names in a match's `phase` and whether the rule replaced it: an id of no
 /// action is always an error; one of another phase is an error or the phase's neutral shot, as
 /// `rule` says.
-fn checked_action(phase: Phase, id: i64, rule: InvalidActionRule) -> Result<(Action, bool), String> {
+fn checked_action(
+    phase: Phase,
+    id: i64,
+    rule: InvalidActionRule,
+) -> Result<(Action, bool), String> {
     let action = usize::try_from(id)
         .ok()
         .and_then(Action::from_id)
@@ -110,7 +118,7 @@ struct Core {
 #[pymethods]
 impl Core {
     #[new]
-    #[pyo3(signature = (skill, reward, fatigue, best_of, max_steps, invalid_action))]
+    #[pyo3(signature = (skill, reward, fatigue, best_of, max_steps, invalid_action, opponent))]
     fn new(
         skill: f64,
         reward: &str,
@@ -118,8 +126,9 @@ impl Core {
         best_of: u8,
         max_steps: Option<u32>,
         invalid_action: &str,
+        opponent: &str,
     ) -> PyResult<Core> {
-        let config = match_config(skill, reward, fatigue, best_of, max_steps)?;
+        let config = match_config(skill, reward, fatigue, best_of, max_steps, opponent)?;
         let rule = InvalidActionRule::parse(invalid_action)?;
         let state = Match::new(config, derive_seed(&[0, 0])).map_err(value_error)?;
         Ok(Core { config, rule, seed: 0, episode: 0, state })
@@ -242,7 +251,8 @@ struct VecCore {
 #[pymethods]
 impl VecCore {
     #[new]
-    #[pyo3(signature = (n, skill, reward, fatigue, best_of, max_steps, invalid_action))]
+    #[pyo3(signature = (n, skill, reward, fatigue, best_of, max_steps, invalid_action, opponent))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         n: usize,
         skill: f64,
@@ -251,11 +261,12 @@ impl VecCore {
         best_of: u8,
         max_steps: Option<u32>,
         invalid_action: &str,
+        opponent: &str,
     ) -> PyResult<VecCore> {
         if n == 0 {
             return Err(value_error("a vector environment needs at least one match"));
         }
-        let config = match_config(skill, reward, fatigue, best_of, max_steps)?;
+        let config = match_config(skill, reward, fatigue, best_of, max_steps, opponent)?;
         let rule = InvalidActionRule::parse(invalid_action)?;
         let mut core = VecCore {
             config,
@@ -442,13 +453,33 @@ fn exact_point_win(skill: f64, policy: &str) -> PyResult<([f64; 2], [f64; 2])> {
     Ok((points.serve, points.ret))
 }
 
-/// The exact match-win probability of the optimum (or the random policy), fatigue off.
+/// The exact match-win probability, fatigue off, of the optimum (or the random policy) against
+/// `opponent`: the paper's, or a playing style, against which "oracle" is the best response to
+/// it; "equilibrium" (playing mode, any opponent named) is both players optimising.
 #[pyfunction]
-#[pyo3(signature = (skill, best_of=3, policy="oracle"))]
-fn exact_match_win(skill: f64, best_of: u8, policy: &str) -> PyResult<f64> {
-    let config = match_config(skill, "paper", false, best_of, None)?;
-    let points = PointModel::solve(skill, objective(policy)?).point_win_probabilities();
-    Ok(ScoringProbabilities::compute(&points, config.best_of).match_win)
+#[pyo3(signature = (skill, best_of=3, policy="oracle", opponent="paper"))]
+fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyResult<f64> {
+    let config = match_config(skill, "paper", false, best_of, None, opponent)?;
+    if config.opponent == tennis_sim::Opponent::Paper {
+        let points = PointModel::solve(skill, objective(policy)?).point_win_probabilities();
+        return Ok(ScoringProbabilities::compute(&points, config.best_of).match_win);
+    }
+    let style = tennis_sim::point_game::style_side(config.opponent);
+    let game = match policy {
+        "oracle" => PointGame::solve(skill, Side::Optimise, Side::Fixed(&style)),
+        "random" => PointGame::solve(
+            skill,
+            Side::Fixed(&tennis_sim::point_game::uniform_side),
+            Side::Fixed(&style),
+        ),
+        "equilibrium" => PointGame::solve(skill, Side::Optimise, Side::Optimise),
+        other => {
+            return Err(value_error(format!(
+                "policy {other:?}: use oracle, random or equilibrium against a playing style"
+            )))
+        }
+    };
+    Ok(game.match_win(config.best_of))
 }
 
 /// The valid-action masks `[n, 10]` of observations `[n, 18]` (each must pose a decision).
@@ -512,8 +543,8 @@ fn predict(situation: &str, policy: &str, values: Option<Vec<f32>>) -> PyResult<
             )))
         }
     };
-    let prediction = tennis_sim::predictor::predict(advice.as_mut(), &situation, skill)
-        .map_err(value_error)?;
+    let prediction =
+        tennis_sim::predictor::predict(advice.as_mut(), &situation, skill).map_err(value_error)?;
     serde_json::to_string(&prediction).map_err(value_error)
 }
 
@@ -529,7 +560,7 @@ fn rust_rollout(
     fatigue: bool,
     best_of: u8,
 ) -> PyResult<(Vec<Vec<f32>>, Vec<f64>)> {
-    let config = match_config(skill, reward, fatigue, best_of, None)?;
+    let config = match_config(skill, reward, fatigue, best_of, None, "paper")?;
     let mut state = Match::new(config, derive_seed(&[seed, 0])).map_err(value_error)?;
     let mut observations = vec![state.observation().to_vec()];
     let mut rewards = Vec::new();
@@ -549,7 +580,7 @@ fn rust_rollout(
 #[pyfunction]
 #[pyo3(signature = (skill, matches, seed=0))]
 fn rust_random_rates(skill: f64, matches: u64, seed: u64) -> PyResult<(f64, f64, f64, u64)> {
-    let config = match_config(skill, "paper", true, 3, None)?;
+    let config = match_config(skill, "paper", true, 3, None, "paper")?;
     let (mut wins, mut steps, mut serve, mut ret) =
         (0u64, 0u64, tennis_sim::PointTally::default(), tennis_sim::PointTally::default());
     for k in 0..matches {

@@ -87,6 +87,9 @@ class TennisEnv(gym.Env):
     ``info["invalid_action"]``.
     ``reward`` is ``"paper"`` (the paper's shaped reward), ``"points"`` (+1/-1 per point) or
     ``"match"`` (+1/-1 at the end). ``max_steps=None`` plays every match to its end.
+    ``opponent`` is ``"paper"`` (the paper's scripted opponent) or a playing style
+    (``"baseliner"``, ``"net-rusher"``, ``"counterpuncher"``, ``"big-server"``), which strikes in
+    turn with the agent (docs/simulator.md).
     """
 
     metadata = {"render_modes": []}
@@ -99,9 +102,10 @@ class TennisEnv(gym.Env):
         best_of: int = 3,
         max_steps: int | None = None,
         invalid_action: str = "raise",
+        opponent: str = "paper",
     ):
         super().__init__()
-        self._core = _core.Core(skill, reward, fatigue, best_of, max_steps, invalid_action)
+        self._core = _core.Core(skill, reward, fatigue, best_of, max_steps, invalid_action, opponent)
         self.skill = skill
         self.observation_space = _observation_space()
         self.action_space = PhaseActions(self.action_masks)
@@ -187,8 +191,11 @@ class TennisVecEnv(gym.vector.VectorEnv):
         max_steps: int | None = None,
         invalid_action: str = "raise",
         copy: bool = True,
+        opponent: str = "paper",
     ):
-        self._core = _core.VecCore(n, skill, reward, fatigue, best_of, max_steps, invalid_action)
+        self._core = _core.VecCore(
+            n, skill, reward, fatigue, best_of, max_steps, invalid_action, opponent
+        )
         self.num_envs = n
         self.copy = copy
         self.single_observation_space = _observation_space()

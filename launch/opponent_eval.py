@@ -1,0 +1,63 @@
+#!/usr/bin/env python3
+"""A trained agent against a playing style, sampled and beside the exact figures: its greedy
+match-win over MATCHES matches (fatigue off, as the exact point game; evaluation seed of its own)
+with a 95% Wilson interval, beside the exact best response to the style, random play against it
+and the equilibrium. Needs the Python package (`pip install ./python`).
+
+    python launch/opponent_eval.py CHECKPOINT --opponent baseliner --skill 0.5 [--matches 4000]
+"""
+import argparse
+import math
+
+import numpy as np
+
+import tennis_rl
+
+
+def wilson(wins: int, n: int) -> tuple[float, float]:
+    z = 1.96
+    p = wins / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("checkpoint")
+    parser.add_argument("--opponent", required=True)
+    parser.add_argument("--skill", type=float, required=True)
+    parser.add_argument("--matches", type=int, default=4000)
+    parser.add_argument("--seed", type=int, default=9001)
+    args = parser.parse_args()
+    agent = tennis_rl.load_policy(args.checkpoint)
+    width = 200
+    per_slot = math.ceil(args.matches / width)
+    env = tennis_rl.TennisVecEnv(width, skill=args.skill, fatigue=False, reward="points",
+                                 opponent=args.opponent)
+    observations, infos = env.reset(seed=args.seed)
+    # Every slot plays the same number of matches (counting the first finishers overall would
+    # favour short matches).
+    played = np.zeros(width, dtype=int)
+    won = np.zeros(width, dtype=int)
+    while (played < per_slot).any():
+        actions = agent.act(observations, infos["action_mask"])
+        observations, _, _, _, infos = env.step(actions)
+        counted = infos["_final_obs"] & (played < per_slot)
+        won += counted & (infos["done_winner"] == 1)
+        played += counted
+    wins, finished = int(won.sum()), int(played.sum())
+    low, high = wilson(wins, finished)
+    best = tennis_rl.exact_match_win(args.skill, opponent=args.opponent)
+    rand = tennis_rl.exact_match_win(args.skill, policy="random", opponent=args.opponent)
+    eq = tennis_rl.exact_match_win(args.skill, policy="equilibrium", opponent=args.opponent)
+    print(f"{args.checkpoint} against {args.opponent} at skill {args.skill}, {finished} matches, "
+          f"fatigue off, seed {args.seed}")
+    print(f"| agent (sampled, 95% CI) | best response (exact) | gap pp | random play (exact) | equilibrium (exact) |")
+    print("|---|---|---|---|---|")
+    print(f"| {wins / finished:.4f} ({low:.4f}-{high:.4f}) | {best:.4f} | "
+          f"{100 * (best - wins / finished):.2f} | {rand:.4f} | {eq:.4f} |")
+
+
+if __name__ == "__main__":
+    main()
