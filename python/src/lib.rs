@@ -13,8 +13,8 @@ use tennis_sim::predictor::{situation_state, Advice, OracleAdvice, SituationSpec
 use tennis_sim::rules::EVALUATION_SAFETY_CAP_STEPS;
 use tennis_sim::{
     decision_of, derive_seed, play_out, Action, BestOf, DecisionState, Feature, Match, MatchConfig,
-    Phase, PointGame, PointModel, PointObjective, RandomPolicy, RewardMode, ScoringProbabilities,
-    Side, ACTION_COUNT, OBSERVATION_SIZE,
+    Phase, PointGame, PointModel, PointNode, PointObjective, RandomPolicy, RewardMode,
+    ScoringProbabilities, Side, ACTION_COUNT, OBSERVATION_SIZE,
 };
 
 fn value_error(message: impl std::fmt::Display) -> PyErr {
@@ -482,6 +482,42 @@ fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyR
     Ok(game.match_win(config.best_of))
 }
 
+/// The agent's nodes of the playing mode's point game, in the order `exploitability` reads a
+/// table: (agent serves, the agent's shots so far, agent at the net, opponent at the net, the
+/// ball it faces is deep, pressure point).
+#[pyfunction]
+fn agent_point_nodes() -> Vec<(bool, u16, bool, bool, bool, bool)> {
+    PointNode::agent_nodes()
+        .iter()
+        .map(|n| {
+            let serving = n.server == tennis_sim::Player::Agent;
+            (serving, n.shots, n.striker_at_net, n.receiver_at_net, n.facing_deep, n.pressure)
+        })
+        .collect()
+}
+
+/// A deterministic agent policy (one action id per node of `agent_point_nodes()`) in the
+/// playing mode at `skill`, fatigue off: its match-win against its own exact best response and
+/// the equilibrium's; the exploitability is their difference.
+#[pyfunction]
+#[pyo3(signature = (skill, actions, best_of=3))]
+fn exploitability(skill: f64, actions: Vec<i64>, best_of: u8) -> PyResult<(f64, f64)> {
+    let config = match_config(skill, "paper", false, best_of, None, "baseliner")?;
+    let actions = actions
+        .iter()
+        .map(|&id| {
+            usize::try_from(id)
+                .ok()
+                .and_then(Action::from_id)
+                .ok_or_else(|| value_error(format!("action {id} is not an action id (0 to 9)")))
+        })
+        .collect::<PyResult<Vec<Action>>>()?;
+    let policy = tennis_sim::point_game::table_side(&actions).map_err(value_error)?;
+    let punished = PointGame::solve(skill, Side::Fixed(&policy), Side::Optimise);
+    let equilibrium = PointGame::solve(skill, Side::Optimise, Side::Optimise);
+    Ok((punished.match_win(config.best_of), equilibrium.match_win(config.best_of)))
+}
+
 /// The valid-action masks `[n, 10]` of observations `[n, 18]` (each must pose a decision).
 #[pyfunction]
 fn observation_masks<'py>(
@@ -604,6 +640,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(action_regrets, m)?)?;
     m.add_function(wrap_pyfunction!(exact_point_win, m)?)?;
     m.add_function(wrap_pyfunction!(exact_match_win, m)?)?;
+    m.add_function(wrap_pyfunction!(agent_point_nodes, m)?)?;
+    m.add_function(wrap_pyfunction!(exploitability, m)?)?;
     m.add_function(wrap_pyfunction!(observation_masks, m)?)?;
     m.add_function(wrap_pyfunction!(situation_observation, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;

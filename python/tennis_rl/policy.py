@@ -70,12 +70,43 @@ class Policy:
         actions = q.argmax(axis=1)
         return int(actions[0]) if one else actions
 
+    def exploitability(self, skill: float, fatigue: float = 1.0, best_of: int = 3) -> dict:
+        """Against a playing opponent (fatigue off, the exact point game): this network's greedy
+        choices, asked once in each of the agent's states of a point (both fatigues at
+        ``fatigue``, the score 0-0 or deuce for pressure points), against their own exact best
+        response, beside the equilibrium: ``{"match_win", "equilibrium", "exploitability"}``."""
+        nodes = _core.agent_point_nodes()
+        observations = np.array([_node_observation(node, fatigue) for node in nodes], dtype=np.float32)
+        actions = self.act(observations)
+        against_best, equilibrium = _core.exploitability(skill, [int(a) for a in actions], best_of)
+        return {"match_win": against_best, "equilibrium": equilibrium,
+                "exploitability": equilibrium - against_best}
+
     def predict(self, **situation) -> dict:
         """The predictor's answer for a situation, given by the names of ``tennis-evaluator
         predict``'s flags (``score="40-30"``, ``rally=2``, ``at_net=True``, ``skill=0.9``...)."""
         spec = json.dumps(situation)
         values = self.q_values(_core.situation_observation(spec))
         return json.loads(_core.predict(spec, self.name, [float(v) for v in values]))
+
+
+def _node_observation(node, fatigue: float) -> np.ndarray:
+    """The agent's observation in a state of the point game: the first game of the match at 0-0,
+    or at deuce for a pressure point."""
+    from . import FEATURES
+
+    serving, shots, at_net, opponent_at_net, deep, pressure = node
+    o = np.zeros(18, dtype=np.float32)
+    points = 3.0 if pressure else 0.0
+    o[FEATURES["agent_points"]] = o[FEATURES["opponent_points"]] = points
+    o[FEATURES["deuce"]] = 1.0 if pressure else 0.0
+    o[FEATURES["agent_serving"]] = 1.0 if serving else 0.0
+    o[FEATURES["agent_fatigue"]] = o[FEATURES["opponent_fatigue"]] = fatigue
+    o[FEATURES["rally_length"]] = shots
+    o[FEATURES["agent_position"]] = 2.0 if at_net else 0.0
+    o[FEATURES["opponent_position"]] = 2.0 if opponent_at_net else 0.0
+    o[FEATURES["ball_depth"]] = 2.0 if deep else 1.0
+    return o
 
 
 def load_policy(path: str) -> Policy:

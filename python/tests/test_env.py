@@ -266,3 +266,32 @@ def test_the_vector_envs_buffers_copies_and_threads():
         thread.join()
     for key in range(2):
         assert all(np.array_equal(a, b) for a, b in zip(reference, results[key]))
+
+
+def test_a_playing_opponent_and_its_exact_best_response():
+    # The opponent's position reaches the net against a net-rusher, never against the paper's.
+    for opponent, comes_in in [("net-rusher", True), ("paper", False)]:
+        env = tennis_rl.TennisEnv(skill=0.6, opponent=opponent)
+        observation, info = env.reset(seed=4)
+        rng = np.random.default_rng(4)
+        at_net = 0
+        for _ in range(3000):
+            observation, _, terminated, truncated, info = env.step(random_valid(info["action_mask"], rng))
+            at_net += observation[tennis_rl.FEATURES["opponent_position"]] == 2.0
+            if terminated or truncated:
+                observation, info = env.reset()
+        assert (at_net > 300) == comes_in, (opponent, at_net)
+    # The exact best response to a style beats random play against it and the equilibrium; the
+    # paper's opponent keeps its figures.
+    best = tennis_rl.exact_match_win(0.5, opponent="baseliner")
+    random_play = tennis_rl.exact_match_win(0.5, policy="random", opponent="baseliner")
+    equilibrium = tennis_rl.exact_match_win(0.5, policy="equilibrium", opponent="baseliner")
+    assert best == pytest.approx(0.6616, abs=1e-4) and best > random_play and best > equilibrium
+    assert equilibrium == pytest.approx(0.5, abs=1e-3)
+    assert tennis_rl.exact_match_win(0.9) == pytest.approx(0.6414, abs=1e-4)
+    with pytest.raises(ValueError, match="net-rusher"):
+        tennis_rl.TennisEnv(opponent="federer")
+    with pytest.raises(ValueError, match="external"):
+        tennis_rl.TennisVecEnv(2, opponent="external")
+    with pytest.raises(ValueError, match="equilibrium"):
+        tennis_rl.exact_match_win(0.5, policy="greedy", opponent="baseliner")

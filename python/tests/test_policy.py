@@ -161,3 +161,21 @@ def test_bad_checkpoints_and_situations_are_clear_errors(tmp_path, checkpoint):
         tennis_rl.predict("greedy")
     with pytest.raises(ValueError, match="observation 0: rally length -1"):
         tennis_rl.load_policy(checkpoint).act(np.full((1, 18), -1.0, dtype=np.float32))
+
+
+def test_exploitability_of_a_loaded_agent_and_of_tables():
+    nodes = tennis_rl._core.agent_point_nodes()
+    # The neutral shot of each phase everywhere: serve kick, neutral return, neutral rally ball.
+    neutral = [2 if n[1] == 0 and n[0] else 4 if n[1] == 0 else 7 for n in nodes]
+    against_best, equilibrium = tennis_rl._core.exploitability(0.5, neutral)
+    assert 0.0 < against_best < equilibrium == pytest.approx(0.5, abs=1e-3)
+    with pytest.raises(ValueError, match="agent nodes"):
+        tennis_rl._core.exploitability(0.5, neutral[:-1])
+    with pytest.raises(ValueError, match="node"):
+        tennis_rl._core.exploitability(0.5, [0] * len(nodes))
+
+
+def test_a_loaded_agent_has_an_exploitability(checkpoint):
+    result = tennis_rl.load_policy(checkpoint).exploitability(0.5)
+    assert 0.0 <= result["exploitability"] == pytest.approx(result["equilibrium"] - result["match_win"])
+    assert result["match_win"] <= result["equilibrium"] + 1e-12

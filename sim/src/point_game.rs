@@ -80,6 +80,12 @@ impl PointNode {
         i
     }
 
+    /// The nodes where the agent strikes, in a fixed order (what a table of the agent's choices
+    /// is written against).
+    pub fn agent_nodes() -> Vec<PointNode> {
+        PointNode::all().filter(|n| n.striker == Player::Agent).collect()
+    }
+
     /// Every node, in index order.
     fn all() -> impl Iterator<Item = PointNode> {
         (0..NODES).map(|i| {
@@ -119,6 +125,29 @@ pub fn style_side(style: Opponent) -> impl Fn(&PointNode) -> [f64; ACTION_COUNT]
         }
         p
     }
+}
+
+/// A deterministic agent policy given as one action per node of `PointNode::agent_nodes()`, as a
+/// fixed side; fails if a count or an action does not fit.
+pub fn table_side(
+    actions: &[Action],
+) -> Result<impl Fn(&PointNode) -> [f64; ACTION_COUNT], String> {
+    let nodes = PointNode::agent_nodes();
+    if actions.len() != nodes.len() {
+        return Err(format!("{} actions for {} agent nodes", actions.len(), nodes.len()));
+    }
+    let mut table = vec![None; NODES];
+    for (node, &action) in nodes.iter().zip(actions) {
+        if action.phase() != node.phase() {
+            return Err(format!("{action} in a {} node", node.phase()));
+        }
+        table[node.index()] = Some(action);
+    }
+    Ok(move |node: &PointNode| {
+        let mut p = [0.0; ACTION_COUNT];
+        p[table[node.index()].expect("an agent node").id()] = 1.0;
+        p
+    })
 }
 
 /// Uniform over the phase's actions (the random policy).
