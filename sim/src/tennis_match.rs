@@ -76,6 +76,10 @@ pub struct Match {
     rng: Xoshiro256PlusPlus,
     stats: MatchStats,
     decisions: DecisionTally,
+    /// The observation's score features (points, games, sets, server, deuce and advantage flags,
+    /// tiebreak, court side; the rest zero): they change only when a point ends, so the match
+    /// keeps them (`score_view`) and each observation copies them.
+    score_view: Observation,
 }
 
 impl Match {
@@ -99,6 +103,7 @@ impl Match {
             rng: Xoshiro256PlusPlus::seed_from_u64(seed),
             stats: MatchStats::default(),
             decisions: DecisionTally::default(),
+            score_view: score_view(&Score::new(config.best_of)),
         })
     }
 
@@ -118,6 +123,7 @@ impl Match {
             situation.sets,
             situation.game_server(),
         );
+        state.score_view = score_view(&state.score);
         state.rally_length = situation.rally_length;
         state.agent_position =
             if situation.agent_at_net { Position::Net } else { Position::Baseline };
@@ -137,6 +143,7 @@ impl Match {
     ) -> Result<Match, ConfigError> {
         let mut state = Match::new(config, 0)?;
         state.score = score;
+        state.score_view = score_view(&state.score);
         state.rally_length = rally_length;
         (state.agent_position, state.opponent_position, state.ball_depth) =
             (court.agent, court.opponent, court.depth);
@@ -232,26 +239,12 @@ impl Match {
         }
     }
 
-    /// The 18-float observation, unscaled, each feature in its place (`Feature`).
+    /// The 18-float observation, unscaled, each feature in its place (`Feature`): the score's
+    /// features as kept since the last point, then the shot's.
     pub fn observation(&self) -> Observation {
-        let flag = |b: bool| if b { 1.0 } else { 0.0 };
-        let [agent_points, opponent_points] = self.score.display_points();
-        let [deuce, agent_advantage, opponent_advantage] = self.score.deuce_flags();
-        let mut o = [0.0; OBSERVATION_SIZE];
-        o[Feature::AgentPoints.index()] = f32::from(agent_points);
-        o[Feature::OpponentPoints.index()] = f32::from(opponent_points);
-        o[Feature::AgentGames.index()] = f32::from(self.score.games(Player::Agent));
-        o[Feature::OpponentGames.index()] = f32::from(self.score.games(Player::Opponent));
-        o[Feature::AgentSets.index()] = f32::from(self.score.sets(Player::Agent));
-        o[Feature::OpponentSets.index()] = f32::from(self.score.sets(Player::Opponent));
-        o[Feature::AgentServing.index()] = flag(self.agent_serving());
-        o[Feature::Deuce.index()] = flag(deuce);
-        o[Feature::AgentAdvantage.index()] = flag(agent_advantage);
-        o[Feature::OpponentAdvantage.index()] = flag(opponent_advantage);
-        o[Feature::Tiebreak.index()] = flag(self.score.in_tiebreak());
+        let mut o = self.score_view;
         o[Feature::AgentFatigue.index()] = self.agent_fatigue as f32;
         o[Feature::OpponentFatigue.index()] = self.opponent_fatigue as f32;
-        o[Feature::AdCourt.index()] = flag(self.score.is_ad_court());
         o[Feature::RallyLength.index()] = f32::from(self.rally_length);
         o[Feature::AgentPosition.index()] = f32::from(self.agent_position as u8);
         o[Feature::OpponentPosition.index()] = f32::from(self.opponent_position as u8);
@@ -366,6 +359,7 @@ impl Match {
                 Some(w)
             }
         };
+        self.score_view = score_view(&self.score);
         if let Some(w) = game_winner {
             self.stats.games[w.index()] += 1;
             let games = match (tiebreak, agent_serving) {
@@ -571,4 +565,25 @@ impl Match {
             self.opponent_fatigue = (self.opponent_fatigue - POINT_RECOVERY).max(0.0);
         }
     }
+}
+
+/// The observation's score features for `score`, every other feature zero.
+fn score_view(score: &Score) -> Observation {
+    let flag = |b: bool| if b { 1.0 } else { 0.0 };
+    let [agent_points, opponent_points] = score.display_points();
+    let [deuce, agent_advantage, opponent_advantage] = score.deuce_flags();
+    let mut o = [0.0; OBSERVATION_SIZE];
+    o[Feature::AgentPoints.index()] = f32::from(agent_points);
+    o[Feature::OpponentPoints.index()] = f32::from(opponent_points);
+    o[Feature::AgentGames.index()] = f32::from(score.games(Player::Agent));
+    o[Feature::OpponentGames.index()] = f32::from(score.games(Player::Opponent));
+    o[Feature::AgentSets.index()] = f32::from(score.sets(Player::Agent));
+    o[Feature::OpponentSets.index()] = f32::from(score.sets(Player::Opponent));
+    o[Feature::AgentServing.index()] = flag(score.server() == Player::Agent);
+    o[Feature::Deuce.index()] = flag(deuce);
+    o[Feature::AgentAdvantage.index()] = flag(agent_advantage);
+    o[Feature::OpponentAdvantage.index()] = flag(opponent_advantage);
+    o[Feature::Tiebreak.index()] = flag(score.in_tiebreak());
+    o[Feature::AdCourt.index()] = flag(score.is_ad_court());
+    o
 }
