@@ -48,9 +48,13 @@ def main() -> None:
         played += counted
     wins, finished = int(won.sum()), int(played.sum())
     low, high = wilson(wins, finished)
-    best = tennis_rl.exact_match_win(args.skill, opponent=args.opponent)
-    rand = tennis_rl.exact_match_win(args.skill, policy="random", opponent=args.opponent)
-    eq = tennis_rl.exact_match_win(args.skill, policy="equilibrium", opponent=args.opponent)
+    def exact(policy: str) -> float:
+        try:
+            return tennis_rl.exact_match_win(args.skill, policy=policy, opponent=args.opponent)
+        except ValueError:  # the adaptive opponent has no fixed policy, so no exact values
+            return math.nan
+
+    best, rand, eq = exact("oracle"), exact("random"), exact("equilibrium")
     print(f"{args.checkpoint} against {args.opponent} at skill {args.skill}, {finished} matches, "
           f"fatigue off, seed {args.seed}")
     print(f"| agent (sampled, 95% CI) | best response (exact) | gap pp | random play (exact) | equilibrium (exact) |")

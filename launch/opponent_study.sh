@@ -4,7 +4,7 @@
 # strategy --opponent STYLE --curriculum fixed:SKILL --no-fatigue`, one core, two runs at a time),
 # then its final weights against the style over 4000 matches (launch/opponent_eval.py: fatigue
 # off, evaluation seed 9001) beside the exact best response. Writes
-# docs/results/opponents/trained-STYLE-SKILL.txt as each finishes.
+# docs/results/opponents/trained-STYLE-SKILL-mMATCHES.txt as each finishes.
 #
 #   launch/opponent_study.sh [--matches N]     (default 4000 training matches)
 set -euo pipefail
@@ -19,7 +19,7 @@ venv="${XDG_CACHE_HOME:-$HOME/.cache}/tennis-rl/opponents-venv"
 out=docs/results/opponents
 mkdir -p "$out" runs/opponents
 one() {
-  local style=$1 skill=$2 run="$1-$2-seed1"
+  local style=$1 skill=$2 run="$1-$2-m$matches-seed1"
   rm -rf "runs/opponents/$run"
   target/release/tennis-learner local --preset strategy --opponent "$style" \
     --curriculum "fixed:$skill" --no-fatigue --matches "$matches" --seed 1 \
@@ -29,7 +29,7 @@ one() {
     OPENBLAS_NUM_THREADS=1 "$venv/bin/python" launch/opponent_eval.py \
       "runs/opponents/$run/checkpoints/match-$(printf %05d "$matches")" \
       --opponent "$style" --skill "$skill"
-  } > "$out/trained-$style-$skill.txt"
+  } > "$out/trained-$style-$skill-m$matches.txt"
   echo "$style $skill done"
 }
 pids=()

@@ -137,7 +137,7 @@ struct TrainArgs {
     #[arg(long)]
     no_fatigue: bool,
     /// The opponent: paper (the paper's scripted opponent, the default) or a playing style:
-    /// baseliner, net-rusher, counterpuncher, big-server.
+    /// baseliner, net-rusher, counterpuncher, big-server, adaptive.
     #[arg(long, value_parser = opponent)]
     opponent: Option<Opponent>,
 }

@@ -464,6 +464,16 @@ fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyR
         let points = PointModel::solve(skill, objective(policy)?).point_win_probabilities();
         return Ok(ScoringProbabilities::compute(&points, config.best_of).match_win);
     }
+    if policy == "equilibrium" {
+        let game = PointGame::solve(skill, Side::Optimise, Side::Optimise);
+        return Ok(game.match_win(config.best_of));
+    }
+    if config.opponent.table().is_none() {
+        return Err(value_error(format!(
+            "the {} opponent changes its play within a match: it has no exact value",
+            config.opponent
+        )));
+    }
     let style = tennis_sim::point_game::style_side(config.opponent);
     let game = match policy {
         "oracle" => PointGame::solve(skill, Side::Optimise, Side::Fixed(&style)),
@@ -472,7 +482,6 @@ fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyR
             Side::Fixed(&tennis_sim::point_game::uniform_side),
             Side::Fixed(&style),
         ),
-        "equilibrium" => PointGame::solve(skill, Side::Optimise, Side::Optimise),
         other => {
             return Err(value_error(format!(
                 "policy {other:?}: use oracle, random or equilibrium against a playing style"

@@ -88,7 +88,7 @@ class TennisEnv(gym.Env):
     ``reward`` is ``"paper"`` (the paper's shaped reward), ``"points"`` (+1/-1 per point) or
     ``"match"`` (+1/-1 at the end). ``max_steps=None`` plays every match to its end.
     ``opponent`` is ``"paper"`` (the paper's scripted opponent) or a playing style
-    (``"baseliner"``, ``"net-rusher"``, ``"counterpuncher"``, ``"big-server"``), which strikes in
+    (``"baseliner"``, ``"net-rusher"``, ``"counterpuncher"``, ``"big-server"``, ``"adaptive"``), which strikes in
     turn with the agent (docs/simulator.md).
     """
 

@@ -2,7 +2,9 @@
 //! equilibrium's match-win and strategy, the best response to each style (its match-win, its
 //! gain over the equilibrium, how it differs from the equilibrium's play), and the exploitability
 //! of the random policy and of the paper-optimum's strategy (the oracle of the paper's rules
-//! played from the agent's seat). `cargo run --release -p tennis-sim --example point_game`.
+//! played from the agent's seat); then, sampled (4000 matches, fatigue off), what the adaptive
+//! opponent takes from the paper-optimum's strategy against what the baseliner, whose table it
+//! starts from, concedes. `cargo run --release -p tennis-sim --example point_game`.
 
 use tennis_sim::point_game::{style_side, uniform_side};
 use tennis_sim::*;
@@ -20,8 +22,29 @@ fn rally_choices(game: &PointGame, striker: Player) -> (Action, Action, Action, 
         pressure: false,
     };
     let serve = game.best_action(&node(0, false, false)).unwrap();
-    let ret = game.best_action(&PointNode { server: striker.other(), ..node(0, false, false) }).unwrap();
-    (serve, ret, game.best_action(&node(1, false, false)).unwrap(), game.best_action(&node(2, true, true)).unwrap())
+    let ret =
+        game.best_action(&PointNode { server: striker.other(), ..node(0, false, false) }).unwrap();
+    (
+        serve,
+        ret,
+        game.best_action(&node(1, false, false)).unwrap(),
+        game.best_action(&node(2, true, true)).unwrap(),
+    )
+}
+
+/// The paper-optimum's strategy (its oracle, from the agent's seat) against `opponent`: match
+/// wins over 4000 matches, fatigue off, and the half-width of a 95% interval.
+fn sampled(opponent: Opponent, skill: f64) -> (f64, f64) {
+    let matches = 4000;
+    let config = MatchConfig { opponent, fatigue: false, ..MatchConfig::evaluation(skill) };
+    let mut wins = 0;
+    for k in 0..matches {
+        let mut state = Match::new(config, 9001_000 + k).expect("a valid configuration");
+        play_out(&mut state, &mut OraclePolicy::new(skill)).expect("the oracle plays valid shots");
+        wins += u32::from(state.stats().agent_won());
+    }
+    let p = f64::from(wins) / f64::from(matches as u32);
+    (p, 1.96 * (p * (1.0 - p) / f64::from(matches as u32)).sqrt())
 }
 
 fn main() {
@@ -39,7 +62,11 @@ fn main() {
             println!("  best response to {style}: match-win {:.4} (+{:.4}); serve {serve}, return {ret}, baseline rally {rally}, at the net {net}", best.match_win(BestOf::Three), best.match_win(BestOf::Three) - value);
         }
         let random = PointGame::solve(skill, Side::Fixed(&uniform_side), Side::Optimise);
-        println!("  random play against its best response: {:.4}, exploitability {:.4}", random.match_win(BestOf::Three), value - random.match_win(BestOf::Three));
+        println!(
+            "  random play against its best response: {:.4}, exploitability {:.4}",
+            random.match_win(BestOf::Three),
+            value - random.match_win(BestOf::Three)
+        );
         let paper = PointModel::solve(skill, PointObjective::WinMaximising);
         let paper_policy = |node: &PointNode| {
             let mut p = [0.0; ACTION_COUNT];
@@ -48,6 +75,15 @@ fn main() {
             p
         };
         let exploited = PointGame::solve(skill, Side::Fixed(&paper_policy), Side::Optimise);
-        println!("  the paper-optimum's strategy against its best response: {:.4}, exploitability {:.4}", exploited.match_win(BestOf::Three), value - exploited.match_win(BestOf::Three));
+        println!(
+            "  the paper-optimum's strategy against its best response: {:.4}, exploitability {:.4}",
+            exploited.match_win(BestOf::Three),
+            value - exploited.match_win(BestOf::Three)
+        );
+    }
+    for skill in [0.5, 0.7] {
+        let (baseliner, b) = sampled(Opponent::Baseliner, skill);
+        let (adaptive, a) = sampled(Opponent::Adaptive, skill);
+        println!("skill {skill:.1}, sampled: the paper-optimum's strategy wins {baseliner:.4} +- {b:.4} against the baseliner, {adaptive:.4} +- {a:.4} against the adaptive opponent: it takes {:.4}", baseliner - adaptive);
     }
 }

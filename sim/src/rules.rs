@@ -118,7 +118,7 @@ pub const fn is_aggressive(action: Action) -> bool {
 /// return (aggressive, neutral, block); rally from the baseline against a baseline player, from
 /// the baseline against a net player, and at the net (aggressive, neutral, approach, lob).
 pub mod styles {
-    #[derive(Debug, PartialEq)]
+    #[derive(Clone, Copy, Debug, PartialEq)]
     pub struct StyleTable {
         pub serve: [f64; 3],
         pub ret: [f64; 3],
@@ -151,6 +151,21 @@ pub mod styles {
         rally_against_net: [0.5, 0.1, 0.0, 0.4],
         rally_at_net: [0.2, 0.6, 0.1, 0.1],
     };
+    /// The adaptive opponent (`Opponent::Adaptive`): it plays the baseliner's table and changes
+    /// rows within a match against what the agent has done so far. Once the agent has played at
+    /// least `ADAPTIVE_MIN_SHOTS` rally shots of which more than `ADAPTIVE_APPROACH_SHARE`
+    /// approached, it stays back (`STAY_BACK`, its baseline rally) and lobs and passes the net
+    /// player (`PUNISH_NET`); once the agent has played at least `ADAPTIVE_MIN_SHOTS` returns of
+    /// which more than `ADAPTIVE_BLOCK_SHARE` were blocked, it attacks: flat serves
+    /// (`ATTACK_SERVE`) and, unless it is staying back, approaches (`ATTACK_RALLY`).
+    pub const ADAPTIVE_MIN_SHOTS: u64 = 20;
+    pub const ADAPTIVE_APPROACH_SHARE: f64 = 0.25;
+    pub const ADAPTIVE_BLOCK_SHARE: f64 = 0.5;
+    pub const STAY_BACK: [f64; 4] = [0.3, 0.7, 0.0, 0.0];
+    pub const PUNISH_NET: [f64; 4] = [0.4, 0.0, 0.0, 0.6];
+    pub const ATTACK_SERVE: [f64; 3] = [0.5, 0.5, 0.0];
+    pub const ATTACK_RALLY: [f64; 4] = [0.3, 0.2, 0.45, 0.05];
+
     /// Flat first serves and aggressive baseline play.
     pub const BIG_SERVER: StyleTable = StyleTable {
         serve: [0.5, 0.45, 0.05],

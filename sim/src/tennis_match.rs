@@ -7,7 +7,7 @@ pub use crate::config::{ConfigError, MatchConfig};
 pub use crate::court::{BallDepth, Court, Position};
 use crate::decisions::{DecisionState, DecisionTally};
 use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
-use crate::opponent::Opponent;
+use crate::opponent::{adaptive_table, Opponent};
 use crate::policy::OpponentPolicy;
 use crate::reward::{step_reward, RewardMode, ShotResult};
 use crate::rules::*;
@@ -346,8 +346,11 @@ impl Match {
     fn award_point(&mut self, winner: Player, pressure: bool) -> bool {
         let agent_serving = self.agent_serving();
         let won = winner == Player::Agent;
-        let points =
-            if agent_serving { &mut self.stats.serve_points } else { &mut self.stats.return_points };
+        let points = if agent_serving {
+            &mut self.stats.serve_points
+        } else {
+            &mut self.stats.return_points
+        };
         points.record(pressure, won);
         let tiebreak = self.score.in_tiebreak();
         let mut terminated = false;
@@ -459,7 +462,10 @@ impl Match {
         let action = match chooser {
             Chooser::Given(policy) => policy.choose(self),
             Chooser::Style => {
-                let table = self.config.opponent.table().expect("a playing opponent has a style");
+                let table = match self.config.opponent.table() {
+                    Some(table) => *table,
+                    None => adaptive_table(&self.stats.action_counts),
+                };
                 let u: f64 = self.rng.random();
                 table.pick(
                     phase,

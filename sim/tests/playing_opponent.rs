@@ -105,3 +105,58 @@ fn every_point_is_paid_including_those_the_opponents_serve_decides() {
         }
     }
 }
+
+/// Always the same shot of each phase: `serve`, `ret`, `rally` (and `rally` at the net too).
+struct Habit {
+    serve: Action,
+    ret: Action,
+    rally: Action,
+}
+
+impl Policy for Habit {
+    fn select_action(&mut self, state: &Match) -> Action {
+        match state.phase() {
+            Phase::Serve => self.serve,
+            Phase::Return => self.ret,
+            Phase::Rally => self.rally,
+        }
+    }
+}
+
+/// The share of the agent's decisions, after its first `settle` shots of each match, with the
+/// opponent at the net, over 300 matches.
+fn opponent_at_net(opponent: Opponent, habit: &mut Habit, settle: u32) -> f64 {
+    let (mut at_net, mut decisions) = (0u32, 0u32);
+    for k in 0..300 {
+        let mut state = Match::new(playing(opponent, 0.5, RewardMode::Points), k).unwrap();
+        while !state.is_over() {
+            if state.stats().steps >= settle {
+                decisions += 1;
+                at_net += u32::from(state.opponent_position() == Position::Net);
+            }
+            state.step(habit.select_action(&state)).unwrap();
+        }
+    }
+    f64::from(at_net) / f64::from(decisions)
+}
+
+#[test]
+fn the_adaptive_opponent_stays_back_against_an_approacher_and_attacks_a_blocker() {
+    let mut approacher =
+        Habit { serve: Action::ServeFlatT, ret: Action::ReturnNeutral, rally: Action::ApproachNet };
+    let mut blocker =
+        Habit { serve: Action::ServeFlatT, ret: Action::ReturnBlock, rally: Action::RallyNeutral };
+    let mut neither = Habit {
+        serve: Action::ServeFlatT,
+        ret: Action::ReturnNeutral,
+        rally: Action::RallyNeutral,
+    };
+    // The baseliner comes in now and then whoever it plays; the adaptive opponent, once it has
+    // seen the agent's habit, never against an approacher and far more often against a blocker.
+    let baseliner = opponent_at_net(Opponent::Baseliner, &mut approacher, 100);
+    let wary = opponent_at_net(Opponent::Adaptive, &mut approacher, 100);
+    let attacking = opponent_at_net(Opponent::Adaptive, &mut blocker, 100);
+    let plain = opponent_at_net(Opponent::Adaptive, &mut neither, 100);
+    assert!(baseliner > 0.01 && wary == 0.0, "{baseliner} {wary}");
+    assert!(attacking > 3.0 * plain && attacking > 0.15, "{attacking} {plain}");
+}

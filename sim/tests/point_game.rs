@@ -47,7 +47,11 @@ fn agrees(game: &PointGame, sampled: (PointTally, PointTally, PointTally), what:
     let check = |tally: &PointTally, p: f64, name: &str| {
         let n = tally.played as f64;
         let se = (p * (1.0 - p) / n).sqrt();
-        assert!((tally.rate() - p).abs() < 4.5 * se, "{what}, {name}: sampled {} exact {p}", tally.rate());
+        assert!(
+            (tally.rate() - p).abs() < 4.5 * se,
+            "{what}, {name}: sampled {} exact {p}",
+            tally.rate()
+        );
     };
     // Pressure points are a few percent of all: the normal points' value is checked at its own
     // precision, the mixture within its spread.
