@@ -39,7 +39,7 @@ fn sampled(opponent: Opponent, skill: f64) -> (f64, f64) {
     let config = MatchConfig { opponent, fatigue: false, ..MatchConfig::evaluation(skill) };
     let mut wins = 0;
     for k in 0..matches {
-        let mut state = Match::new(config, 9001_000 + k).expect("a valid configuration");
+        let mut state = Match::new(config, 9_001_000 + k).expect("a valid configuration");
         play_out(&mut state, &mut OraclePolicy::new(skill)).expect("the oracle plays valid shots");
         wins += u32::from(state.stats().agent_won());
     }
