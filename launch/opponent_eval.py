@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """A trained agent against a playing style, sampled and beside the exact figures: its greedy
 match-win over MATCHES matches (fatigue off, as the exact point game; evaluation seed of its own)
-with a 95% Wilson interval, beside the exact best response to the style, random play against it
-and the equilibrium. Needs the Python package (`pip install ./python`).
+with a 95% Wilson interval, and the exact match-win of its greedy choices asked once in each state
+of the point game (shown fatigue 0, as it trained), beside the exact best response to the style,
+random play against it and the equilibrium. Needs the Python package (`pip install ./python`).
 
     python launch/opponent_eval.py CHECKPOINT --opponent baseliner --skill 0.5 [--matches 4000]
 """
@@ -55,12 +56,18 @@ def main() -> None:
             return math.nan
 
     best, rand, eq = exact("oracle"), exact("random"), exact("equilibrium")
+    try:  # the agent's own greedy choices against the style, exactly (fatigue shown: 0)
+        agent_exact = agent.exact_match_win(args.skill, args.opponent, fatigue=0.0)
+    except ValueError:
+        agent_exact = math.nan
     print(f"{args.checkpoint} against {args.opponent} at skill {args.skill}, {finished} matches, "
           f"fatigue off, seed {args.seed}")
-    print(f"| agent (sampled, 95% CI) | best response (exact) | gap pp | random play (exact) | equilibrium (exact) |")
-    print("|---|---|---|---|---|")
+    print("| agent (sampled, 95% CI) | best response (exact) | gap pp | agent (exact) | exact gap pp "
+          "| random play (exact) | equilibrium (exact) |")
+    print("|---|---|---|---|---|---|---|")
     print(f"| {wins / finished:.4f} ({low:.4f}-{high:.4f}) | {best:.4f} | "
-          f"{100 * (best - wins / finished):.2f} | {rand:.4f} | {eq:.4f} |")
+          f"{100 * (best - wins / finished):.2f} | {agent_exact:.4f} | "
+          f"{100 * (best - agent_exact):.2f} | {rand:.4f} | {eq:.4f} |")
 
 
 if __name__ == "__main__":

@@ -506,12 +506,19 @@ fn agent_point_nodes() -> Vec<(bool, u16, bool, bool, bool, bool)> {
 }
 
 /// A deterministic agent policy (one action id per node of `agent_point_nodes()`) in the
-/// playing mode at `skill`, fatigue off: its match-win against its own exact best response and
-/// the equilibrium's; the exploitability is their difference.
+/// playing mode at `skill`, fatigue off: its exact match-win against `against` (its own exact
+/// best response, "best-response", or a style by name), and the equilibrium's match-win; against
+/// its best response the difference is its exploitability.
 #[pyfunction]
-#[pyo3(signature = (skill, actions, best_of=3))]
-fn exploitability(skill: f64, actions: Vec<i64>, best_of: u8) -> PyResult<(f64, f64)> {
-    let config = match_config(skill, "paper", false, best_of, None, "baseliner")?;
+#[pyo3(signature = (skill, actions, against="best-response", best_of=3))]
+fn table_match_win(
+    skill: f64,
+    actions: Vec<i64>,
+    against: &str,
+    best_of: u8,
+) -> PyResult<(f64, f64)> {
+    let opponent = if against == "best-response" { "paper" } else { against };
+    let config = match_config(skill, "paper", false, best_of, None, opponent)?;
     let actions = actions
         .iter()
         .map(|&id| {
@@ -522,9 +529,19 @@ fn exploitability(skill: f64, actions: Vec<i64>, best_of: u8) -> PyResult<(f64, 
         })
         .collect::<PyResult<Vec<Action>>>()?;
     let policy = tennis_sim::point_game::table_side(&actions).map_err(value_error)?;
-    let punished = PointGame::solve(skill, Side::Fixed(&policy), Side::Optimise);
+    let game = if against == "best-response" {
+        PointGame::solve(skill, Side::Fixed(&policy), Side::Optimise)
+    } else {
+        if config.opponent.table().is_none() {
+            return Err(value_error(format!(
+                "against {against:?}: give best-response or a style with a fixed table"
+            )));
+        }
+        let style = tennis_sim::point_game::style_side(config.opponent);
+        PointGame::solve(skill, Side::Fixed(&policy), Side::Fixed(&style))
+    };
     let equilibrium = PointGame::solve(skill, Side::Optimise, Side::Optimise);
-    Ok((punished.match_win(config.best_of), equilibrium.match_win(config.best_of)))
+    Ok((game.match_win(config.best_of), equilibrium.match_win(config.best_of)))
 }
 
 /// The valid-action masks `[n, 10]` of observations `[n, 18]` (each must pose a decision).
@@ -650,7 +667,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(exact_point_win, m)?)?;
     m.add_function(wrap_pyfunction!(exact_match_win, m)?)?;
     m.add_function(wrap_pyfunction!(agent_point_nodes, m)?)?;
-    m.add_function(wrap_pyfunction!(exploitability, m)?)?;
+    m.add_function(wrap_pyfunction!(table_match_win, m)?)?;
     m.add_function(wrap_pyfunction!(observation_masks, m)?)?;
     m.add_function(wrap_pyfunction!(situation_observation, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;

@@ -70,17 +70,28 @@ class Policy:
         actions = q.argmax(axis=1)
         return int(actions[0]) if one else actions
 
+    def _point_game_actions(self, fatigue: float) -> list[int]:
+        """The network's greedy choice in each of the agent's states of the point game (the first
+        game at 0-0, or deuce for pressure points; both fatigues at ``fatigue``)."""
+        nodes = _core.agent_point_nodes()
+        observations = np.array([_node_observation(n, fatigue) for n in nodes], dtype=np.float32)
+        return [int(a) for a in self.act(observations)]
+
     def exploitability(self, skill: float, fatigue: float = 1.0, best_of: int = 3) -> dict:
         """Against a playing opponent (fatigue off, the exact point game): this network's greedy
-        choices, asked once in each of the agent's states of a point (both fatigues at
-        ``fatigue``, the score 0-0 or deuce for pressure points), against their own exact best
-        response, beside the equilibrium: ``{"match_win", "equilibrium", "exploitability"}``."""
-        nodes = _core.agent_point_nodes()
-        observations = np.array([_node_observation(node, fatigue) for node in nodes], dtype=np.float32)
-        actions = self.act(observations)
-        against_best, equilibrium = _core.exploitability(skill, [int(a) for a in actions], best_of)
+        choices against their own exact best response, beside the equilibrium:
+        ``{"match_win", "equilibrium", "exploitability"}``."""
+        against_best, equilibrium = _core.table_match_win(
+            skill, self._point_game_actions(fatigue), "best-response", best_of)
         return {"match_win": against_best, "equilibrium": equilibrium,
                 "exploitability": equilibrium - against_best}
+
+    def exact_match_win(self, skill: float, opponent: str, fatigue: float = 1.0,
+                        best_of: int = 3) -> float:
+        """This network's greedy choices against a playing style, exactly (fatigue off, the
+        point game): no sampling noise."""
+        value, _ = _core.table_match_win(skill, self._point_game_actions(fatigue), opponent, best_of)
+        return value
 
     def predict(self, **situation) -> dict:
         """The predictor's answer for a situation, given by the names of ``tennis-evaluator

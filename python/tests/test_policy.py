@@ -167,15 +167,23 @@ def test_exploitability_of_a_loaded_agent_and_of_tables():
     nodes = tennis_rl._core.agent_point_nodes()
     # The neutral shot of each phase everywhere: serve kick, neutral return, neutral rally ball.
     neutral = [2 if n[1] == 0 and n[0] else 4 if n[1] == 0 else 7 for n in nodes]
-    against_best, equilibrium = tennis_rl._core.exploitability(0.5, neutral)
+    against_best, equilibrium = tennis_rl._core.table_match_win(0.5, neutral)
     assert 0.0 < against_best < equilibrium == pytest.approx(0.5, abs=1e-3)
     with pytest.raises(ValueError, match="agent nodes"):
-        tennis_rl._core.exploitability(0.5, neutral[:-1])
+        tennis_rl._core.table_match_win(0.5, neutral[:-1])
     with pytest.raises(ValueError, match="node"):
-        tennis_rl._core.exploitability(0.5, [0] * len(nodes))
+        tennis_rl._core.table_match_win(0.5, [0] * len(nodes))
 
 
-def test_a_loaded_agent_has_an_exploitability(checkpoint):
-    result = tennis_rl.load_policy(checkpoint).exploitability(0.5)
+def test_a_loaded_agent_has_an_exploitability_and_an_exact_value_against_a_style(checkpoint):
+    agent = tennis_rl.load_policy(checkpoint)
+    result = agent.exploitability(0.5)
     assert 0.0 <= result["exploitability"] == pytest.approx(result["equilibrium"] - result["match_win"])
     assert result["match_win"] <= result["equilibrium"] + 1e-12
+    # Against a style it wins at most the best response's match-win, and at least what it wins
+    # against its own best response.
+    against_style = agent.exact_match_win(0.5, "baseliner")
+    best = tennis_rl.exact_match_win(0.5, opponent="baseliner")
+    assert result["match_win"] - 1e-12 <= against_style <= best + 1e-12
+    with pytest.raises(ValueError, match="fixed table"):
+        agent.exact_match_win(0.5, "adaptive")
