@@ -46,7 +46,7 @@ pub use oracle::{
     OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
 };
 pub use point_game::{PointGame, PointNode, Side};
-pub use policy::{play_out, OpponentPolicy, Policy, RandomPolicy, StylePolicy};
+pub use policy::{play_out, Policy, RandomPolicy, StylePolicy};
 pub use policy_value::{ObservationPolicy, PolicyTable, PolicyValue, PolicyValueError};
 pub use reward::{step_reward, RewardMode, ShotResult};
 pub use score::{BestOf, Player, Score};
@@ -55,5 +55,6 @@ pub use shot::{shot_odds, ShotContext, ShotOdds};
 pub use situation::{game_points, Situation, SituationError};
 pub use stats::{MatchStats, PointSplit, PointTally};
 pub use tennis_match::{
-    BallDepth, ConfigError, Court, Match, MatchConfig, Position, StepError, StepOutcome,
+    BallDepth, ConfigError, Court, Match, MatchConfig, OpponentPolicy, Position, StepError,
+    StepOutcome,
 };

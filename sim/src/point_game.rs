@@ -13,11 +13,11 @@ use crate::court::{BallDepth, Court, Position};
 use crate::decisions::STATIONARY_RALLY;
 use crate::opponent::Opponent;
 use crate::oracle::{PointWinProbabilities, ScoringProbabilities};
-use crate::policy::{OpponentPolicy, Policy};
+use crate::policy::Policy;
 use crate::rules::AGENT_SKILL;
 use crate::score::{BestOf, Player};
 use crate::shot::{shot_odds_with_opponent, striker_factors, ShotContext};
-use crate::tennis_match::Match;
+use crate::tennis_match::{Match, OpponentPolicy};
 
 /// A state of the point where `striker` is about to play: who serves the point, the striker's
 /// own shots so far (capped where the odds stop changing), both positions, the depth the striker

@@ -34,13 +34,6 @@ impl Policy for RandomPolicy {
     }
 }
 
-/// Chooses a playing opponent's shots (`Match::step_against`): `state` is the match with the
-/// opponent about to strike (`Match::opponent_phase`; `point_game::PointNode::opponent_of_match`
-/// gives its node); must return one of that phase's actions.
-pub trait OpponentPolicy {
-    fn choose(&mut self, state: &Match) -> Action;
-}
-
 /// A style's table (`rules::styles`) played from the agent's seat, with its own seeded generator:
 /// the same player the opponent of that style is, seated on the other side.
 #[derive(Clone, Debug)]

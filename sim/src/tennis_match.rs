@@ -8,7 +8,6 @@ pub use crate::court::{BallDepth, Court, Position};
 use crate::decisions::{DecisionState, DecisionTally};
 use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
 use crate::opponent::{adaptive_table, Opponent};
-use crate::policy::OpponentPolicy;
 use crate::reward::{step_reward, RewardMode, ShotResult};
 use crate::rules::*;
 use crate::score::{Player, PointEffect, Score};
@@ -31,6 +30,13 @@ pub enum StepError {
     InvalidOpponentAction { action: Action, phase: Phase },
     #[error("this match's opponent is given by the caller: step it with Match::step_against")]
     NoOpponentPolicy,
+}
+
+/// Chooses a playing opponent's shots (`Match::step_against`): `state` is the match with the
+/// opponent about to strike (`Match::opponent_phase`; `point_game::PointNode::opponent_of_match`
+/// gives its node); must return one of that phase's actions.
+pub trait OpponentPolicy {
+    fn choose(&mut self, state: &Match) -> Action;
 }
 
 /// Who chooses the playing opponent's shots in a step.
