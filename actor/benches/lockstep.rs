@@ -17,7 +17,12 @@ const WIDTHS: [usize; 4] = [1, 16, 64, 256];
 
 /// Steps per second of a lockstep of `width` at `epsilon` for about `budget`.
 fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duration) -> f64 {
-    let schedule = PlaySchedule { version: 0, match_config: MatchConfig::training(0.9), epsilon };
+    let schedule = PlaySchedule {
+        version: 0,
+        match_config: MatchConfig::training(0.9),
+        epsilon,
+        epsilon_ladder: 0.0,
+    };
     let mut lockstep = Lockstep::new(schedule, width, 1, 0).expect("a valid width");
     let mut batch = TransitionBatch::new("bench", "bench", 0, 0, 8192);
     let mut finished = Vec::new();

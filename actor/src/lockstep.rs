@@ -7,7 +7,7 @@
 
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use tennis_dqn::{epsilon_greedy_rows, QNetwork};
+use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, QNetwork};
 use tennis_protocol::TransitionBatch;
 use tennis_sim::{
     ActionMask, Match, MatchConfig, MatchStats, Observation, Stream, OBSERVATION_SIZE,
@@ -17,12 +17,21 @@ use tennis_sim::{
 pub const MAX_LOCKSTEP: usize = 256;
 
 /// What to play next: the matches to start (the curriculum's skill and the run's rules), the
-/// exploration rate, and the version of the weights it came with.
+/// exploration rate and its ladder over matches (`tennis_dqn::laddered_epsilon`), and the version
+/// of the weights it came with.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlaySchedule {
     pub version: u64,
     pub match_config: MatchConfig,
     pub epsilon: f64,
+    pub epsilon_ladder: f64,
+}
+
+impl PlaySchedule {
+    /// The exploration rate of match `index`.
+    fn epsilon_of(&self, index: u64) -> f64 {
+        laddered_epsilon(self.epsilon, self.epsilon_ladder, index)
+    }
 }
 
 /// A finished match, with the skill, epsilon and weights version it ended with.
@@ -52,6 +61,7 @@ pub struct Lockstep {
     steps: u64,
     observations: Vec<f32>,
     masks: Vec<ActionMask>,
+    epsilons: Vec<f64>,
 }
 
 impl Lockstep {
@@ -76,6 +86,7 @@ impl Lockstep {
             steps: 0,
             observations: Vec::with_capacity(matches * OBSERVATION_SIZE),
             masks: Vec::with_capacity(matches),
+            epsilons: Vec::with_capacity(matches),
         })
     }
 
@@ -121,19 +132,22 @@ impl Lockstep {
         self.start_matches()?;
         self.observations.clear();
         self.masks.clear();
+        self.epsilons.clear();
         for slot in self.slots.iter().flatten() {
             self.observations.extend_from_slice(&slot.observation);
             self.masks.push(slot.state.action_mask());
+            self.epsilons.push(self.schedule.epsilon_of(slot.index));
         }
-        let epsilon = self.schedule.epsilon;
         let actions = epsilon_greedy_rows(
             network,
             &self.observations,
             &self.masks,
-            epsilon,
+            &self.epsilons,
             &mut self.explore,
         );
-        for (index, (place, action)) in self.slots.iter_mut().zip(actions).enumerate() {
+        for (index, ((place, action), &epsilon)) in
+            self.slots.iter_mut().zip(actions).zip(&self.epsilons).enumerate()
+        {
             let slot = place.as_mut().expect("every slot holds a match");
             let outcome = slot.state.step(action)?;
             let next_observation = slot.state.observation();
@@ -174,7 +188,12 @@ mod tests {
     use tennis_protocol::{validate, Message};
 
     fn schedule(skill: f64, epsilon: f64) -> PlaySchedule {
-        PlaySchedule { version: 3, match_config: MatchConfig::training(skill), epsilon }
+        PlaySchedule {
+            version: 3,
+            match_config: MatchConfig::training(skill),
+            epsilon,
+            epsilon_ladder: 0.0,
+        }
     }
 
     fn network() -> QNetwork {
@@ -201,10 +220,29 @@ mod tests {
         }
     }
 
+    #[test]
+    fn each_match_explores_at_its_rung_of_the_ladder() {
+        let network = network();
+        let laddered = PlaySchedule { epsilon_ladder: 7.0, ..schedule(0.5, 0.6) };
+        let mut actor = Lockstep::new(laddered, 4, 11, 0).unwrap();
+        let mut batch = TransitionBatch::new("run", "a", 0, 3, 1 << 16);
+        let mut finished = Vec::new();
+        while finished.len() < 10 {
+            actor.step(&network, &mut batch, &mut finished).unwrap();
+        }
+        for done in &finished {
+            assert_eq!(done.epsilon, laddered_epsilon(0.6, 7.0, done.index));
+        }
+        let rates: std::collections::BTreeSet<u64> =
+            finished.iter().map(|m| m.epsilon.to_bits()).collect();
+        assert!(rates.len() >= 4, "matches spread over the rungs: {rates:?}");
+    }
+
     /// Every match's (index, steps, return) over a run of `lockstep` side by side.
     fn play(lockstep: usize, first_match: u64, matches: usize) -> Vec<(u64, u32, u64)> {
         let network = network();
-        let mut actor = Lockstep::new(schedule(0.4, 0.5), lockstep, 5, first_match).unwrap();
+        let laddered = PlaySchedule { epsilon_ladder: 7.0, ..schedule(0.4, 0.5) };
+        let mut actor = Lockstep::new(laddered, lockstep, 5, first_match).unwrap();
         let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
         let mut finished = Vec::new();
         while finished.len() < matches {

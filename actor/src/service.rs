@@ -130,8 +130,12 @@ impl<'a> ActorService<'a> {
         if let Some(skill) = self.options.fixed_skill {
             match_config.skill = skill;
         }
-        let schedule =
-            PlaySchedule { version: snapshot.version, match_config, epsilon: snapshot.epsilon };
+        let schedule = PlaySchedule {
+            version: snapshot.version,
+            match_config,
+            epsilon: snapshot.epsilon,
+            epsilon_ladder: snapshot.epsilon_ladder,
+        };
         Ok((network, schedule))
     }
 

@@ -16,19 +16,39 @@ pub fn random_action(mask: &ActionMask, rng: &mut impl Rng) -> Action {
     Action::from_id(id.expect("pick < valid")).expect("ten action ids")
 }
 
+/// The rungs of the exploration ladder: match `i` explores at rung `i % EPSILON_RUNGS`.
+pub const EPSILON_RUNGS: u64 = 8;
+
+/// Match `match_index`'s exploration rate on a ladder of rates below the schedule's `epsilon`, as
+/// Ape-X spreads its actors' rates: `epsilon^(1 + ladder * rung / (EPSILON_RUNGS - 1))`, so the
+/// first rung explores at `epsilon` and the last at `epsilon^(1 + ladder)`. Ladder 0: every match
+/// at `epsilon`. By the match's index, not its actor or slot, so every actor and lockstep width
+/// plays the same spread.
+pub fn laddered_epsilon(epsilon: f64, ladder: f64, match_index: u64) -> f64 {
+    let rung = (match_index % EPSILON_RUNGS) as f64 / (EPSILON_RUNGS - 1) as f64;
+    epsilon.powf(1.0 + ladder * rung)
+}
+
 /// Epsilon-greedy actions for a batch of observations (rows of 18 floats) and their masks, each
-/// row with its own generator: it draws its exploration coin, and a random valid action if it
-/// explores. The network runs once for the batch, and only if some row exploits.
+/// row with its own exploration rate and generator: it draws its exploration coin, and a random
+/// valid action if it explores. The network runs once for the batch, and only if some row exploits.
 pub fn epsilon_greedy_rows<R: Rng>(
     network: &QNetwork,
     observations: &[f32],
     masks: &[ActionMask],
-    epsilon: f64,
+    epsilons: &[f64],
     rngs: &mut [R],
 ) -> Vec<Action> {
-    assert!(rngs.len() >= masks.len(), "a generator per row");
-    let explore: Vec<bool> =
-        rngs.iter_mut().take(masks.len()).map(|rng| rng.random::<f64>() < epsilon).collect();
+    assert!(
+        rngs.len() >= masks.len() && epsilons.len() >= masks.len(),
+        "a rate and generator per row"
+    );
+    let explore: Vec<bool> = rngs
+        .iter_mut()
+        .zip(epsilons)
+        .take(masks.len())
+        .map(|(rng, &epsilon)| rng.random::<f64>() < epsilon)
+        .collect();
     let q = if explore.iter().all(|&e| e) { Vec::new() } else { q_values(network, observations) };
     masks
         .iter()
@@ -119,13 +139,24 @@ mod tests {
         let observations: Vec<f32> = (0..64 * 18).map(|i| ((i * 7) % 11) as f32 / 3.0).collect();
         let masks: Vec<ActionMask> = (0..64).map(|i| Phase::ALL[i % 3].mask()).collect();
         let q = net.q_values(&observations);
-        let greedy = epsilon_greedy_rows(&net, &observations, &masks, 0.0, &mut rngs);
+        let greedy = epsilon_greedy_rows(&net, &observations, &masks, &[0.0; 64], &mut rngs);
         for (row, action) in greedy.iter().enumerate() {
             assert_eq!(*action, greedy_action(&q[row * 10..row * 10 + 10], &masks[row]));
         }
         // With epsilon 1 every action is valid for its row and the choices vary.
-        let random = epsilon_greedy_rows(&net, &observations, &masks, 1.0, &mut rngs);
+        let random = epsilon_greedy_rows(&net, &observations, &masks, &[1.0; 64], &mut rngs);
         assert!(random.iter().zip(&masks).all(|(a, m)| m[a.id()]));
         assert_ne!(random, greedy);
+    }
+
+    #[test]
+    fn the_ladder_spreads_rates_from_epsilon_down_to_its_last_rung() {
+        assert_eq!(laddered_epsilon(0.4, 0.0, 5), 0.4);
+        assert_eq!(laddered_epsilon(0.4, 7.0, 0), 0.4);
+        assert_eq!(laddered_epsilon(0.4, 7.0, EPSILON_RUNGS), 0.4);
+        // Ape-X's last actor: 0.4^8.
+        assert!((laddered_epsilon(0.4, 7.0, EPSILON_RUNGS - 1) - 0.4f64.powi(8)).abs() < 1e-15);
+        let rates: Vec<f64> = (0..EPSILON_RUNGS).map(|i| laddered_epsilon(0.5, 7.0, i)).collect();
+        assert!(rates.windows(2).all(|w| w[1] < w[0]), "{rates:?}");
     }
 }

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::UpdateConfig;
+use tennis_protocol::MAX_EPSILON_LADDER;
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
 use thiserror::Error;
@@ -130,7 +131,7 @@ impl Preset {
             matches: 1500,
             max_steps: TRAINING_MAX_STEPS,
             curriculum: Curriculum::Paper,
-            epsilon: EpsilonSchedule { start: 1.0, decay: 0.9975, floor: 0.01 },
+            epsilon: EpsilonSchedule::default(),
             replay_capacity: 20_000,
             batch_size: 128,
             learning_starts: 128,
@@ -155,7 +156,7 @@ impl Preset {
             Preset::Strategy => TrainConfig {
                 matches: 6000,
                 curriculum: Curriculum::Fixed(0.9),
-                epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5 },
+                epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5, ..paper.epsilon },
                 replay_capacity: 5_000_000,
                 batch_size: 512,
                 learning_starts: 10_000,
@@ -231,6 +232,13 @@ impl TrainConfig {
         let e = &self.epsilon;
         if ![e.start, e.decay, e.floor].iter().all(|v| (0.0..=1.0).contains(v)) {
             return Err("epsilon start, decay and floor must lie in [0, 1]".into());
+        }
+        if !(0.0..=MAX_EPSILON_LADDER).contains(&e.ladder) {
+            return Err(format!(
+                "the epsilon ladder {} must lie in [0, {MAX_EPSILON_LADDER}]",
+                e.ladder
+            )
+            .into());
         }
         self.update.validate()?;
         Ok(self.match_config(self.curriculum.skill(0)).validate()?)

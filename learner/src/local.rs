@@ -34,6 +34,7 @@ fn schedule(learner: &Learner) -> PlaySchedule {
         version: learner.updates(),
         match_config: learner.config().match_config(learner.skill()),
         epsilon: learner.epsilon(),
+        epsilon_ladder: learner.config().epsilon.ladder,
     }
 }
 

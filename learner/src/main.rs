@@ -130,6 +130,10 @@ struct TrainArgs {
     /// The lowest exploration rate the decay reaches.
     #[arg(long)]
     epsilon_floor: Option<f64>,
+    /// Spread of exploration over matches, as Ape-X spreads it over actors: match i explores at
+    /// epsilon^(1 + ladder * (i mod 8) / 7) (0: every match at epsilon; Ape-X: 7 from 0.4).
+    #[arg(long)]
+    epsilon_ladder: Option<f64>,
     /// Scale observations to about [0, 1] at the network's input: true or false.
     #[arg(long)]
     scaled_inputs: Option<bool>,
@@ -229,6 +233,7 @@ impl TrainArgs {
         set(&mut c.epsilon.start, &self.epsilon_start);
         set(&mut c.epsilon.decay, &self.epsilon_decay);
         set(&mut c.epsilon.floor, &self.epsilon_floor);
+        set(&mut c.epsilon.ladder, &self.epsilon_ladder);
         if self.argmax_all_actions {
             c.update.next_actions = NextActions::All;
         }

@@ -75,17 +75,21 @@ impl std::str::FromStr for Curriculum {
     }
 }
 
-/// Epsilon for exploration: starts at `start`, multiplied by `decay` after every match, floored.
+/// Epsilon for exploration: starts at `start`, multiplied by `decay` after every match, floored;
+/// each match then explores at its rung of the `ladder` below it (`tennis_dqn::laddered_epsilon`;
+/// 0, the default: every match at the schedule's epsilon).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EpsilonSchedule {
     pub start: f64,
     pub decay: f64,
     pub floor: f64,
+    #[serde(default)]
+    pub ladder: f64,
 }
 
 impl Default for EpsilonSchedule {
     fn default() -> EpsilonSchedule {
-        EpsilonSchedule { start: 1.0, decay: 0.9975, floor: 0.01 }
+        EpsilonSchedule { start: 1.0, decay: 0.9975, floor: 0.01, ladder: 0.0 }
     }
 }
 

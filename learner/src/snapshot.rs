@@ -14,6 +14,7 @@ pub fn weight_snapshot(learner: &Learner, run_id: &str, training_over: bool) -> 
         matches: learner.matches(),
         match_config: learner.config().match_config(learner.skill()),
         epsilon: learner.epsilon(),
+        epsilon_ladder: learner.config().epsilon.ladder,
         training_over,
         architecture: online.architecture().name().to_string(),
         tensors: named_tensors(online),

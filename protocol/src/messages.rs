@@ -217,6 +217,9 @@ pub struct MatchSummary {
     pub stats: MatchStats,
 }
 
+/// The steepest exploration ladder: its last rung explores at `epsilon^(1 + 16)`.
+pub const MAX_EPSILON_LADDER: f64 = 16.0;
+
 /// One parameter tensor by its PyTorch name.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NamedTensor {
@@ -237,6 +240,9 @@ pub struct WeightSnapshot {
     pub match_config: MatchConfig,
     /// The exploration rate actors are to act with now.
     pub epsilon: f64,
+    /// How far each match's rate falls below `epsilon` by its rung (`tennis_dqn::laddered_epsilon`;
+    /// 0: every match at `epsilon`), at most `MAX_EPSILON_LADDER`.
+    pub epsilon_ladder: f64,
     /// Set on the learner's last snapshot: training is over and actors may stop.
     pub training_over: bool,
     /// The network's architecture, as the checkpoint sidecar names it.

@@ -135,6 +135,12 @@ pub fn validate_transitions(batch: &TransitionBatch) -> Result<(), Rejection> {
 pub fn validate_weights(snapshot: &WeightSnapshot) -> Result<(), Rejection> {
     snapshot.match_config.validate().map_err(|e| malformed(format!("match configuration: {e}")))?;
     unit_interval(snapshot.epsilon, "epsilon")?;
+    if !(0.0..=MAX_EPSILON_LADDER).contains(&snapshot.epsilon_ladder) {
+        return Err(malformed(format!(
+            "epsilon ladder {} is outside [0, {MAX_EPSILON_LADDER}]",
+            snapshot.epsilon_ladder
+        )));
+    }
     let mut names = std::collections::HashSet::new();
     for tensor in &snapshot.tensors {
         if !names.insert(tensor.name.as_str()) {

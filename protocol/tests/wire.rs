@@ -40,6 +40,7 @@ fn snapshot() -> WeightSnapshot {
         matches: 40,
         match_config: MatchConfig::training(0.44),
         epsilon: 0.9,
+        epsilon_ladder: 7.0,
         training_over: false,
         architecture: "dueling".into(),
         tensors: vec![
@@ -213,6 +214,11 @@ fn bad_snapshots_are_rejected() {
     let mut skill = snapshot();
     skill.match_config.skill = 1.5;
     assert_eq!(rejected(&Message::Weights(skill)).reason(), "malformed");
+    for ladder in [-1.0, 17.0, f64::NAN] {
+        let mut steep = snapshot();
+        steep.epsilon_ladder = ladder;
+        assert_eq!(rejected(&Message::Weights(steep)).reason(), "malformed", "ladder {ladder}");
+    }
 }
 
 proptest! {

@@ -94,6 +94,8 @@ fn values_out_of_range_are_refused() {
             &["local", "--batch-size", "0"],
             &["local", "--curriculum", "fixed:1.5"],
             &["local", "--epsilon-start", "2"],
+            &["local", "--epsilon-ladder", "-1"],
+            &["local", "--epsilon-ladder", "20"],
             &["local", "--target-sync", "polyak:3"],
             &["local", "--updates-per-transition", "-1"],
             &["local", "--n-step", "0"],

@@ -37,6 +37,7 @@ fn snapshot(version: u64) -> Vec<u8> {
         matches: 0,
         match_config: MatchConfig::training(0.4),
         epsilon: 1.0,
+        epsilon_ladder: 0.0,
         training_over: false,
         architecture: "dueling".into(),
         tensors: vec![tensor],
