@@ -6,13 +6,16 @@
 # Everything runs on two cores.
 #
 #   launch/local.sh [--preset paper|strategy] [--seed S] [--actors N] [--matches N] [--run-id ID]
-#                   [--resume] [--port P] [--quick] [--secure] [-- LEARNER FLAGS...]
+#                   [--resume] [--port P] [--quick] [--secure | --hub ADDRESS] [-- LEARNER FLAGS...]
 #
 # Everything after `--` goes to the learner as it is (`-- --lr 1e-5 --replay-capacity 5000000`:
 # any flag of `tennis-learner run`, docs/flags.md), so a setting can be tried in the main job.
 # --quick: 60 matches and small sweeps, about half a minute. --secure: a throwaway CA and
 # certificates for the run (runs/<run-id>/secure/), a tennis-router in the middle with mutual TLS
-# and each role's access control (launch/zenoh/secure.sh), every process its client.
+# and each role's access control (launch/zenoh/secure.sh), every process its client. --hub: a
+# tennis-router listening on tcp/ADDRESS:P (0.0.0.0 for every interface) as the cluster's hub,
+# the learner, evaluator and local actors its clients; other hosts join with launch/actors.sh
+# --connect tcp/<this host>:P (--actors 0: none here; docs/scale.md).
 # Results: runs/<run-id>/ (report.html, eval-report.md, eval.jsonl, train.jsonl, TensorBoard
 # files, checkpoints, and each process's log under logs/).
 set -euo pipefail
@@ -26,6 +29,7 @@ run_id=""
 resume=""
 port=7447
 secure=""
+hub=""
 eval_matches=200
 every_updates=50000
 learner_flags=()
@@ -40,11 +44,17 @@ while [ $# -gt 0 ]; do
     --port) port="$2"; shift 2 ;;
     --quick) matches=(--matches 60); eval_matches=50; every_updates=10000; shift ;;
     --secure) secure=1; shift ;;
+    --hub) hub="$2"; shift 2 ;;
     --) shift; learner_flags=("$@"); break ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
+[[ "$actors" =~ ^[0-9]{1,4}$ ]] || { echo "error: --actors $actors is not a count" >&2; exit 2; }
+if [ -n "$hub" ]; then
+  [ -z "$secure" ] || { echo "error: --hub and --secure together are not supported yet" >&2; exit 2; }
+  [[ "$hub" =~ ^[0-9.]+$ ]] || { echo "error: --hub $hub is not an IPv4 address" >&2; exit 2; }
+fi
 [ -n "$run_id" ] || run_id="distributed-$preset-seed$seed-$(date -u +%Y%m%dT%H%M%SZ)"
 if [ -n "$resume" ] && [ ! -d "runs/$run_id" ]; then
   echo "--resume needs the --run-id of an existing run under runs/" >&2
@@ -66,6 +76,11 @@ if [ -n "$secure" ]; then
   launch/zenoh/secure.sh "$run_dir/secure" "$endpoint" "${actor_ids[@]}"
   # Each process a client of the router, with its certificate and nothing else.
   zenoh_of() { echo "--config $run_dir/secure/$1.json5"; }
+elif [ -n "$hub" ]; then
+  endpoint="tcp/$hub:$port"
+  here="tcp/${hub/#0.0.0.0/127.0.0.1}:$port"
+  # Each process a client of the hub router.
+  zenoh_of() { echo "--config launch/zenoh/client.json5 --connect $here"; }
 else
   endpoint="tcp/127.0.0.1:$port"
   zenoh_of() { if [ "$1" = learner ]; then echo "--listen $endpoint"; else echo "--connect $endpoint"; fi; }
@@ -84,8 +99,10 @@ trap stop_all EXIT
 trap 'echo "interrupted: stopping every process"; exit 130' INT TERM
 
 started=$(date +%s)
-if [ -n "$secure" ]; then
-  "${cores[@]}" "$bin/tennis-router" --config "$run_dir/secure/router.json5" 2> "$logs/router.log" &
+if [ -n "$secure" ] || [ -n "$hub" ]; then
+  if [ -n "$secure" ]; then router_config=(--config "$run_dir/secure/router.json5")
+  else router_config=(--config launch/zenoh/router.json5 --listen "$endpoint"); fi
+  "${cores[@]}" "$bin/tennis-router" "${router_config[@]}" 2> "$logs/router.log" &
   router=$!
   pids+=("$router")
   for _ in $(seq 100); do grep -q routing "$logs/router.log" && break; sleep 0.1; done
@@ -120,13 +137,13 @@ fi
 # first sweeps it and writes the report.
 for pid in "${actor_pids[@]}" "$evaluator"; do wait "$pid" || status=$?; done
 pids=()
-if [ -n "$secure" ]; then kill -TERM "$router"; wait "$router" || true; fi
+if [ -n "$secure" ] || [ -n "$hub" ]; then kill -TERM "$router"; wait "$router" || true; fi
 finished=$(date +%s)
 
 echo
 echo "training: $((trained - started)) s; with the final evaluation: $((finished - started)) s"
 grep -h "learner stopped" "$logs/learner.log" | tail -1 | sed 's/.*INFO //'
-grep -h "actor stopped" "$logs"/actor-*.log | sed 's/.*INFO //'
+grep -h "actor stopped" "$logs"/actor-*.log 2> /dev/null | sed 's/.*INFO //' || true
 if [ -n "$secure" ]; then
   echo "router: connections admitted by certificate: $(grep -o 'Common Name: [^.]*' "$logs/router.log" | cut -d' ' -f3 | sort | uniq -c | xargs)"
 fi

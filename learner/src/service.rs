@@ -84,6 +84,9 @@ struct Counters {
     duplicates: u64,
     early: u64,
     rejected: BTreeMap<String, u64>,
+    /// Weight snapshots published (queries answered aside) and their encoded bytes.
+    snapshots: u64,
+    snapshot_bytes: u64,
 }
 
 /// The two kinds of message an actor numbers, each in its own sequence.
@@ -178,6 +181,8 @@ impl<'a> LearnerService<'a> {
         let snapshot = weight_snapshot(&self.learner, &self.run_id, training_over);
         let bytes = ZBytes::from(encode(&Message::Weights(snapshot)));
         *self.latest_snapshot.lock().expect("snapshot lock") = bytes.clone();
+        self.counters.snapshots += 1;
+        self.counters.snapshot_bytes += bytes.len() as u64;
         let congestion = if last { CongestionControl::Block } else { CongestionControl::Drop };
         self.session
             .put(self.keys.weights(), bytes)
@@ -478,6 +483,8 @@ impl<'a> LearnerService<'a> {
             finished,
             seconds = report.seconds,
             updates_per_second = report.updates_per_second,
+            snapshots = self.counters.snapshots,
+            snapshot_bytes = self.counters.snapshot_bytes,
             "learner stopped"
         );
         Ok(report)

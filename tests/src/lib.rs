@@ -324,37 +324,47 @@ pub fn ip(args: &[&str]) -> bool {
     Command::new("ip").args(args).status().is_ok_and(|s| s.success())
 }
 
-/// A network namespace joined to this one by a veth pair; removed when dropped.
+/// A network namespace joined to this one by a veth pair of its own (a "host" of a test's
+/// cluster, subnet 10.213.<index>.0/30); removed when dropped.
 pub struct Namespace {
     pub name: String,
     /// The host's end of the veth pair, and the namespace's.
     pub host_link: String,
     pub peer_link: String,
+    /// This side's address on the pair (the namespace's is the next one).
+    pub host_address: String,
+}
+
+/// Whether this process runs as root (network namespaces need it).
+fn is_root() -> bool {
+    Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|out| String::from_utf8_lossy(&out.stdout).trim() == "0")
 }
 
 impl Namespace {
-    pub const HOST_ADDRESS: &'static str = "10.213.0.1";
-
-    /// None where this does not run as root (or has no `ip`).
-    pub fn create() -> Option<Namespace> {
-        let root = Command::new("id").arg("-u").output().ok()?;
-        if String::from_utf8_lossy(&root.stdout).trim() != "0" {
+    /// Namespace number `index` of this test process. None where this does not run as root (or
+    /// has no `ip`).
+    pub fn create(index: u8) -> Option<Namespace> {
+        if !is_root() {
             return None;
         }
         let id = std::process::id() % 100_000;
-        let peer = format!("te{id}n");
+        let peer = format!("te{id}n{index}");
         let ns = Namespace {
-            name: format!("tennis-e2e-{id}"),
-            host_link: format!("te{id}h"),
+            name: format!("tennis-e2e-{id}-{index}"),
+            host_link: format!("te{id}h{index}"),
             peer_link: peer.clone(),
+            host_address: format!("10.213.{index}.1"),
         };
         let steps: [&[&str]; 8] = [
             &["netns", "add", &ns.name],
             &["link", "add", &ns.host_link, "type", "veth", "peer", "name", &peer],
             &["link", "set", &peer, "netns", &ns.name],
-            &["addr", "add", &format!("{}/30", Namespace::HOST_ADDRESS), "dev", &ns.host_link],
+            &["addr", "add", &format!("{}/30", ns.host_address), "dev", &ns.host_link],
             &["link", "set", &ns.host_link, "up"],
-            &["-n", &ns.name, "addr", "add", "10.213.0.2/30", "dev", &peer],
+            &["-n", &ns.name, "addr", "add", &format!("10.213.{index}.2/30"), "dev", &peer],
             &["-n", &ns.name, "link", "set", &peer, "up"],
             &["-n", &ns.name, "link", "set", "lo", "up"],
         ];
@@ -372,6 +382,20 @@ impl Namespace {
     pub fn set_link(&self, up: bool) {
         let state = if up { "up" } else { "down" };
         assert!(ip(&["link", "set", &self.host_link, state]), "ip link set {state}");
+    }
+
+    /// Bytes through the pair so far, from this side's counters: (sent into the namespace,
+    /// received from it).
+    pub fn link_bytes(&self) -> (u64, u64) {
+        let counter = |name: &str| {
+            let path = format!("/sys/class/net/{}/statistics/{name}", self.host_link);
+            std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{path}: {e}"))
+                .trim()
+                .parse::<u64>()
+                .unwrap_or_else(|e| panic!("{path}: {e}"))
+        };
+        (counter("tx_bytes"), counter("rx_bytes"))
     }
 }
 

@@ -175,13 +175,13 @@ fn foreign_corrupt_and_non_finite_messages_are_rejected_and_counted_while_traini
 
 #[test]
 fn an_actor_in_another_network_namespace_feeds_the_learner_across_a_veth_pair() {
-    let Some(namespace) = Namespace::create() else {
+    let Some(namespace) = Namespace::create(0) else {
         println!("skipped: creating a network namespace and a veth pair needs root (and `ip`)");
         return;
     };
     let mut run = Run::new("netns");
     let port = run.endpoint.rsplit(':').next().unwrap().to_string();
-    run.endpoint = format!("tcp/{}:{port}", Namespace::HOST_ADDRESS);
+    run.endpoint = format!("tcp/{}:{port}", namespace.host_address);
     let mut learner = run.learner("learner", 8, &[]);
     learner.wait_for_log("serving");
     let args = run.actor_args("remote", &run.endpoint);

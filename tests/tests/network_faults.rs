@@ -69,13 +69,13 @@ fn outage(namespace: &Namespace, observer: &Observer, seconds: u64) -> f64 {
 
 #[test]
 fn training_goes_on_through_delay_loss_and_a_link_down_with_every_transition_taken_once() {
-    let Some(namespace) = Namespace::create() else {
+    let Some(namespace) = Namespace::create(0) else {
         println!("skipped: creating a network namespace and a veth pair needs root (and `ip`)");
         return;
     };
     let run = Run::new("netfault");
     let port = run.endpoint.rsplit(':').next().unwrap().to_string();
-    let across = format!("tcp/{}:{port}", Namespace::HOST_ADDRESS);
+    let across = format!("tcp/{}:{port}", namespace.host_address);
     let lease = run.dir.join("lease.json5");
     std::fs::write(&lease, LEASE).unwrap();
     let lease = lease.to_str().unwrap();

@@ -232,14 +232,14 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
 
 #[test]
 fn an_actor_in_another_network_namespace_trains_through_the_secure_router() {
-    let Some(namespace) = Namespace::create() else {
+    let Some(namespace) = Namespace::create(0) else {
         println!("skipped: creating a network namespace and a veth pair needs root (and `ip`)");
         return;
     };
     let run = Run::new("secure-netns");
     let port = run.endpoint.rsplit(':').next().unwrap().to_string();
     // The router's certificate names the address the other host reaches it at.
-    let endpoint = format!("tls/{}:{port}", Namespace::HOST_ADDRESS);
+    let endpoint = format!("tls/{}:{port}", namespace.host_address);
     let certs = secure_configs(&run.dir.join("certs"), &endpoint, &["remote"]);
     let router = Process::start(
         &run.dir,
