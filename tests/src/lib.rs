@@ -215,6 +215,16 @@ impl Observer {
     }
 }
 
+/// A process's resident memory in MiB from /proc: (now, peak), None once it has gone.
+pub fn resident_mib(pid: u32) -> Option<(f64, f64)> {
+    let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let kib = |key: &str| -> Option<f64> {
+        let value = text.lines().find_map(|l| l.strip_prefix(key))?;
+        value.trim().trim_end_matches("kB").trim().parse::<f64>().ok()
+    };
+    Some((kib("VmRSS:")? / 1024.0, kib("VmHWM:")? / 1024.0))
+}
+
 /// Short matches keep the tests quick: each is truncated after this many agent shots.
 pub const MAX_STEPS: &str = "120";
 

@@ -5,20 +5,15 @@ use tennis_e2e::*;
 
 /// The learner's peak resident memory (VmHWM) in MiB, polled until it exits.
 fn peak_rss_mib(learner: &mut Process) -> f64 {
-    let status = format!("/proc/{}/status", learner.pid());
-    let mut peak_kib = 0u64;
+    let mut peak = 0f64;
     wait_until("the learner to finish", || {
-        if let Ok(text) = std::fs::read_to_string(&status) {
-            let hwm = text.lines().find_map(|l| l.strip_prefix("VmHWM:"));
-            if let Some(kib) = hwm.and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
-            {
-                peak_kib = peak_kib.max(kib);
-            }
+        if let Some((_, hwm)) = resident_mib(learner.pid()) {
+            peak = peak.max(hwm);
         }
         std::thread::sleep(std::time::Duration::from_millis(50));
         learner.exited().then_some(())
     });
-    peak_kib as f64 / 1024.0
+    peak
 }
 
 /// A bounded run of `actors` actors (lockstep 4) on one learner: every actor served to the end,

@@ -213,8 +213,17 @@ fn hosts_behind_their_routers_get_one_copy_of_each_snapshot_and_survive_a_cut_li
     let recovered = since.elapsed().as_secs_f64();
     println!("host {HOSTS}: transitions flowing again {recovered:.2} s after its link came back");
 
+    let mut peaks = (0f64, 0f64);
+    wait_until("the learner to finish", || {
+        let learner_now = resident_mib(learner.pid()).map_or(0.0, |m| m.1);
+        let hub_now = resident_mib(hub.pid()).map_or(0.0, |m| m.1);
+        peaks = (peaks.0.max(learner_now), peaks.1.max(hub_now));
+        std::thread::sleep(Duration::from_millis(100));
+        learner.exited().then_some(())
+    });
     learner.wait_success();
     evaluator.wait_success();
+    println!("peak resident memory: learner {:.0} MiB, hub router {:.0} MiB", peaks.0, peaks.1);
     let learner_log = learner.log();
     let taken = field(&learner_log, "transitions").expect("the learner's transitions") as u64;
     let (mut acknowledged, mut resent) = (0, vec![0; hosts.len()]);
