@@ -6,7 +6,8 @@
 # Everything runs on two cores.
 #
 #   launch/local.sh [--preset paper|strategy] [--seed S] [--actors N] [--matches N] [--run-id ID]
-#                   [--resume] [--port P] [--quick] [--secure | --hub ADDRESS] [-- LEARNER FLAGS...]
+#                   [--resume] [--port P] [--quick] [--secure] [--hub ADDRESS [--hosts H1,H2...]]
+#                   [-- LEARNER FLAGS...]
 #
 # Everything after `--` goes to the learner as it is (`-- --lr 1e-5 --replay-capacity 5000000`:
 # any flag of `tennis-learner run`, docs/flags.md), so a setting can be tried in the main job.
@@ -15,7 +16,10 @@
 # and each role's access control (launch/zenoh/secure.sh), every process its client. --hub: a
 # tennis-router listening on tcp/ADDRESS:P (0.0.0.0 for every interface) as the cluster's hub,
 # the learner, evaluator and local actors its clients; other hosts join with launch/actors.sh
-# --connect tcp/<this host>:P (--actors 0: none here; docs/scale.md).
+# --connect tcp/<this host>:P (--actors 0: none here; docs/scale.md). --hub with --secure: the hub
+# with mutual TLS and the roles, admitting the routers of --hosts only (certificates in
+# runs/<run-id>/secure/: copy ca.pem and host-<H>* to host H, which joins with launch/actors.sh
+# --secure DIR); ADDRESS is then the one the hosts reach, and actors join only that way.
 # Results: runs/<run-id>/ (report.html, eval-report.md, eval.jsonl, train.jsonl, TensorBoard
 # files, checkpoints, and each process's log under logs/).
 set -euo pipefail
@@ -30,6 +34,7 @@ resume=""
 port=7447
 secure=""
 hub=""
+hosts=""
 eval_matches=200
 every_updates=50000
 learner_flags=()
@@ -45,16 +50,22 @@ while [ $# -gt 0 ]; do
     --quick) matches=(--matches 60); eval_matches=50; every_updates=10000; shift ;;
     --secure) secure=1; shift ;;
     --hub) hub="$2"; shift 2 ;;
+    --hosts) hosts="$2"; shift 2 ;;
     --) shift; learner_flags=("$@"); break ;;
-    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
 [[ "$actors" =~ ^[0-9]{1,4}$ ]] || { echo "error: --actors $actors is not a count" >&2; exit 2; }
 if [ -n "$hub" ]; then
-  [ -z "$secure" ] || { echo "error: --hub and --secure together are not supported yet" >&2; exit 2; }
   [[ "$hub" =~ ^[0-9.]+$ ]] || { echo "error: --hub $hub is not an IPv4 address" >&2; exit 2; }
+  if [ -n "$secure" ]; then
+    [ "$hub" != 0.0.0.0 ] || { echo "error: with --secure, --hub takes the address the hosts reach (its certificate names it)" >&2; exit 2; }
+    [ -n "$hosts" ] || { echo "error: --hub with --secure needs --hosts H1,H2,... (the hosts whose routers it admits)" >&2; exit 2; }
+    [ "$actors" = 0 ] || { echo "error: --hub with --secure: actors join through launch/actors.sh --secure; give --actors 0" >&2; exit 2; }
+  fi
 fi
+[ -z "$hosts" ] || [ -n "$hub" ] || { echo "error: --hosts goes with --hub" >&2; exit 2; }
 [ -n "$run_id" ] || run_id="distributed-$preset-seed$seed-$(date -u +%Y%m%dT%H%M%SZ)"
 if [ -n "$resume" ] && [ ! -d "runs/$run_id" ]; then
   echo "--resume needs the --run-id of an existing run under runs/" >&2
@@ -72,8 +83,14 @@ actor_ids=()
 for i in $(seq 1 "$actors"); do actor_ids+=("actor-$i"); done
 if [ -n "$secure" ]; then
   debian_package openssl openssl || { echo "error: --secure needs openssl" >&2; exit 2; }
-  endpoint="tls/127.0.0.1:$port"
-  launch/zenoh/secure.sh "$run_dir/secure" "$endpoint" "${actor_ids[@]}"
+  if [ -n "$hub" ]; then
+    endpoint="tls/$hub:$port"
+    IFS=, read -r -a host_names <<< "$hosts"
+    launch/zenoh/secure.sh --hosts "$run_dir/secure" "$endpoint" "${host_names[@]}"
+  else
+    endpoint="tls/127.0.0.1:$port"
+    launch/zenoh/secure.sh "$run_dir/secure" "$endpoint" "${actor_ids[@]}"
+  fi
   # Each process a client of the router, with its certificate and nothing else.
   zenoh_of() { echo "--config $run_dir/secure/$1.json5"; }
 elif [ -n "$hub" ]; then
@@ -123,7 +140,7 @@ for i in $(seq 1 "$actors"); do
   actor_pids+=("$!")
   pids+=("$!")
 done
-echo "run $run_id: learner $learner, evaluator $evaluator, actors ${actor_pids[*]} on $endpoint"
+echo "run $run_id: learner $learner, evaluator $evaluator, actors ${actor_pids[*]:-none here} on $endpoint"
 echo "follow: tail -f $logs/learner.log"
 
 status=0

@@ -179,7 +179,8 @@ for path in glob.glob(f"{run_dir}/host-*/*.log") + glob.glob(f"{run_dir}/logs/*.
         balanced += sent == acked + waiting
 rows = list(csv.DictReader(open(f"{out}/memory.csv")))
 def drift(column):
-    values = [float(r[column]) for r in rows if r[column]]
+    # After two minutes of warm-up (the replay buffer filling, the first sweeps).
+    values = [float(r[column]) for r in rows if r[column] and float(r[column]) > 0 and int(r["seconds"]) >= 120]
     if len(values) < 4:
         return "n/a"
     quarter = max(1, len(values) // 4)
@@ -191,9 +192,12 @@ with open(f"{out}/summary.md", "w") as f:
     f.write(f"- actors killed (SIGKILL) and restarted under their ids: {kills}; host links cut: {cuts}\n")
     f.write(f"- the learner took {taken} transitions; messages rejected: {'some' if rejected else 'none'}\n")
     f.write(f"- actors that ended with a report: {alive}, with sent = acknowledged + waiting: {balanced}\n")
-    f.write(f"- resident memory, mean of the first quarter of samples -> the last: learner {drift('learner_mib')}, hub {drift('hub_mib')}")
+    f.write(f"- resident memory after two minutes, mean of the first quarter of samples -> the last: learner {drift('learner_mib')}, hub {drift('hub_mib')}")
     for h in range(1, int(hosts) + 1):
         f.write(f", host {h} router {drift(f'host{h}_router_mib')}")
-    f.write("\n- every event: events.log; memory every 15 s: memory.csv\n")
+    f.write("\n- every event: events.log; memory every 15 s: memory.csv\n\n")
+    f.write("| minute | " + " | ".join(rows[0].keys()) + " |\n|" + "---|" * (len(rows[0]) + 1) + "\n")
+    for r in rows[::20]:
+        f.write(f"| {int(r['seconds']) // 60} | " + " | ".join(r.values()) + " |\n")
 print(open(f"{out}/summary.md").read())
 EOF

@@ -12,6 +12,14 @@
 #
 #   launch/zenoh/secure.sh DIR ROUTER_ENDPOINT ACTOR_ID...
 #   e.g. launch/zenoh/secure.sh certs tls/127.0.0.1:7448 actor-1 actor-2
+#   launch/zenoh/secure.sh --hosts DIR HUB_ENDPOINT HOST...
+#   e.g. launch/zenoh/secure.sh --hosts certs tls/192.0.2.10:7448 h1 h2
+#
+# --hosts: the host topology (docs/scale.md). The router is the hub; each host's router is its
+# client with a certificate of its own (CN host-<HOST>), and the hub lets it put only the keys of
+# its own actors, <HOST>-<i> (a host is the unit of trust: its router listens on the host's
+# loopback only, plain, and its actors need no certificate). Writes host-<HOST>.json5 (the host
+# router's configuration, for launch/actors.sh --secure DIR) instead of one file per actor.
 #
 # Writes into DIR: ca.pem (and ca-key.pem, keep it private), <name>.pem and <name>-key.pem for
 # router, learner, evaluator and every actor, and router.json5, learner.json5, evaluator.json5,
@@ -20,8 +28,10 @@
 # --config DIR/<its name>.json5. Needs openssl.
 set -euo pipefail
 
+hosts_mode=""
+if [ "${1:-}" = --hosts ]; then hosts_mode=1; shift; fi
 if [ $# -lt 3 ]; then
-  sed -n '2,20p' "$0" >&2
+  sed -n '2,28p' "$0" >&2
   exit 2
 fi
 dir=$1
@@ -34,11 +44,23 @@ host=${host#[}
 host=${host%]}
 [[ "$endpoint" == tls/*:* ]] || { echo "error: $endpoint is not a tls/<host>:<port> endpoint" >&2; exit 2; }
 for name in "${actors[@]}"; do
-  # The actor ids tennis_process::parse_id accepts, and not a role's name.
-  if ! [[ "$name" =~ ^[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}$ ]] || [[ "$name" =~ ^(router|learner|evaluator|ca)$ ]]; then
+  # The actor ids tennis_process::parse_id accepts, and not a role's name (a host's name leaves
+  # room for its actors' -<i>, as launch/actors.sh checks it).
+  if [ -n "$hosts_mode" ]; then
+    [[ "$name" =~ ^[A-Za-z0-9_][A-Za-z0-9_.-]{0,40}$ ]] \
+      || { echo "error: $name is not a host name (A-Z a-z 0-9 _ - ., at most 41)" >&2; exit 2; }
+  elif ! [[ "$name" =~ ^[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}$ ]] || [[ "$name" =~ ^(router|learner|evaluator|ca)$ ]]; then
     echo "error: $name is not an actor id (1 to 64 of A-Z a-z 0-9 _ - ., not starting with ., not a role)" >&2
     exit 2
   fi
+done
+# Who connects to the router for the actors, and the key chunk each may put under: every actor
+# for itself, or each host's router for all of its actors.
+subjects=()
+owned=()
+for name in "${actors[@]}"; do
+  if [ -n "$hosts_mode" ]; then subjects+=("host-$name"); owned+=("$name-\$*")
+  else subjects+=("$name"); owned+=("$name"); fi
 done
 command -v openssl > /dev/null || { echo "error: openssl is needed (apt-get install openssl)" >&2; exit 2; }
 
@@ -61,7 +83,7 @@ certificate() { # name, subjectAltName
   rm "$dir/$1.csr"
 }
 certificate router "$san"
-for name in learner evaluator "${actors[@]}"; do certificate "$name" "DNS:$name"; done
+for name in learner evaluator "${subjects[@]}"; do certificate "$name" "DNS:$name"; done
 rm -f "$dir/ca.srl"
 
 client() { # name: a client of the router, authenticated by its certificate
@@ -82,16 +104,40 @@ client() { # name: a client of the router, authenticated by its certificate
 }
 EOF
 }
-for name in learner evaluator "${actors[@]}"; do client "$name"; done
+host_router() { # host: its router, listening on its loopback for its actors, the hub's client
+  cat > "$dir/host-$1.json5" << EOF
+// The router of host $1: its actors connect to it on this host's loopback (plain: only
+// processes on this host reach it), and it connects to the hub at $endpoint with its
+// certificate (CN=host-$1), which lets it put only the keys of actors $1-<i>.
+{
+  mode: "router",
+  listen: { endpoints: ["tcp/127.0.0.1:7447"] },
+  connect: { endpoints: ["$endpoint"] },
+  scouting: { multicast: { enabled: false }, gossip: { enabled: false } },
+  transport: { link: { tls: {
+    root_ca_certificate: "$dir/ca.pem",
+    enable_mtls: true,
+    connect_private_key: "$dir/host-$1-key.pem",
+    connect_certificate: "$dir/host-$1.pem",
+  } } },
+}
+EOF
+}
+client learner
+client evaluator
+for name in "${actors[@]}"; do
+  if [ -n "$hosts_mode" ]; then host_router "$name"; else client "$name"; fi
+done
 
 quoted() { local out="" item; for item in "$@"; do out+="\"$item\", "; done; printf '%s' "${out%, }"; }
 actor_rules=""
 actor_subjects=""
 actor_policies=""
-for name in "${actors[@]}"; do
+for i in "${!subjects[@]}"; do
+  name=${subjects[$i]}
   actor_rules+="
       { id: \"$name puts its own\", permission: \"allow\", flows: [\"ingress\"], messages: [\"put\"],
-        key_exprs: [\"tennis/*/transitions/$name\", \"tennis/*/summaries/$name\"] },"
+        key_exprs: [\"tennis/*/transitions/${owned[$i]}\", \"tennis/*/summaries/${owned[$i]}\"] },"
   actor_subjects+="
       { id: \"$name\", cert_common_names: [\"$name\"] },"
   actor_policies+="
@@ -146,10 +192,11 @@ cat > "$dir/router.json5" << EOF
     policies: [
       { rules: ["learner publishes", "learner serves weights", "learner collects",
                 "learner receives", "learner is asked"], subjects: ["learner"] },
-      { rules: ["followers follow", "followers receive"], subjects: ["evaluator", $(quoted "${actors[@]}")] },
-      { rules: ["actors see the learner subscribed"], subjects: [$(quoted "${actors[@]}")] },$actor_policies
+      { rules: ["followers follow", "followers receive"], subjects: ["evaluator", $(quoted "${subjects[@]}")] },
+      { rules: ["actors see the learner subscribed"], subjects: [$(quoted "${subjects[@]}")] },$actor_policies
     ],
   },
 }
 EOF
-echo "wrote a CA, certificates and configurations for router, learner, evaluator and ${#actors[@]} actor(s) into $dir"
+if [ -n "$hosts_mode" ]; then what="${#actors[@]} host router(s)"; else what="${#actors[@]} actor(s)"; fi
+echo "wrote a CA, certificates and configurations for router, learner, evaluator and $what into $dir"

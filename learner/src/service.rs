@@ -84,9 +84,12 @@ struct Counters {
     duplicates: u64,
     early: u64,
     rejected: BTreeMap<String, u64>,
-    /// Weight snapshots published (queries answered aside) and their encoded bytes.
+    /// Weight snapshots published (queries answered aside) and their encoded bytes; flow signals
+    /// the same.
     snapshots: u64,
     snapshot_bytes: u64,
+    flows: u64,
+    flow_bytes: u64,
 }
 
 /// The two kinds of message an actor numbers, each in its own sequence.
@@ -216,8 +219,11 @@ impl<'a> LearnerService<'a> {
             window_batches: self.options.window_batches,
         };
         self.counters.news = false;
+        let bytes = encode(&Message::Flow(flow));
+        self.counters.flows += 1;
+        self.counters.flow_bytes += bytes.len() as u64;
         self.session
-            .put(self.keys.flow(), encode(&Message::Flow(flow)))
+            .put(self.keys.flow(), bytes)
             .congestion_control(if last {
                 CongestionControl::Block
             } else {
@@ -485,6 +491,8 @@ impl<'a> LearnerService<'a> {
             updates_per_second = report.updates_per_second,
             snapshots = self.counters.snapshots,
             snapshot_bytes = self.counters.snapshot_bytes,
+            flows = self.counters.flows,
+            flow_bytes = self.counters.flow_bytes,
             "learner stopped"
         );
         Ok(report)

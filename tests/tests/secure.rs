@@ -4,7 +4,7 @@
 //! an actor's certificate that publishes a weight snapshot, offers it to weight queries and puts
 //! another actor's transitions, and the evaluator's certificate that puts transitions. None of
 //! them gets in or gets through; the learner's counters show nothing of theirs was added; the
-//! router logs each refusal.
+//! router logs each refusal. And the host topology made secure: a host puts only its own actors' keys.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -17,13 +17,19 @@ use zenoh::Wait;
 /// A version no learner of this short run reaches: the forged snapshot's mark.
 const FORGED_VERSION: u64 = 1 << 40;
 
-/// Runs `launch/zenoh/secure.sh` for a fresh CA and the configurations of one run.
-fn secure_configs(dir: &Path, endpoint: &str, actors: &[&str]) -> PathBuf {
+/// Runs `launch/zenoh/secure.sh` for a fresh CA and the configurations of one run (`mode`:
+/// nothing, or `--hosts` for the host topology, `actors` then being hosts).
+fn secure_configs_of(mode: &[&str], dir: &Path, endpoint: &str, actors: &[&str]) -> PathBuf {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch/zenoh/secure.sh");
-    let made = Command::new("bash").arg(script).arg(dir).arg(endpoint).args(actors).output();
+    let mut command = Command::new("bash");
+    let made = command.arg(script).args(mode).arg(dir).arg(endpoint).args(actors).output();
     let made = made.expect("bash runs launch/zenoh/secure.sh");
     assert!(made.status.success(), "secure.sh: {}", String::from_utf8_lossy(&made.stderr));
     dir.to_path_buf()
+}
+
+fn secure_configs(dir: &Path, endpoint: &str, actors: &[&str]) -> PathBuf {
+    secure_configs_of(&[], dir, endpoint, actors)
 }
 
 /// A client configuration that trusts `ca` and presents `identity` (certificate and key), if any;
@@ -265,4 +271,85 @@ fn an_actor_in_another_network_namespace_trains_through_the_secure_router() {
     actor.wait_success();
     assert!(actor.log().contains("training_over: true"), "{}", actor.log());
     assert_eq!(run.train_log().len(), 8);
+}
+
+/// The host topology made secure (`secure.sh --hosts`): two hosts' routers, each a client of the
+/// hub with its host certificate, their actors plain clients on their own loopback ports (as
+/// `launch/actors.sh --secure` starts them). Training runs through them; an actor behind host
+/// h2's router that takes an id of host h1 is denied at the hub, because a host's certificate
+/// lets it put only its own actors' keys, and the learner never hears from it.
+#[test]
+fn the_secure_hub_lets_each_host_put_only_its_own_actors_keys() {
+    const MATCHES: u64 = 40;
+    let run = Run::new("secure-hub");
+    let endpoint = run.endpoint.replacen("tcp/", "tls/", 1);
+    let certs = secure_configs_of(&["--hosts"], &run.dir.join("certs"), &endpoint, &["h1", "h2"]);
+    let hub = Process::start_with(
+        &run.dir,
+        "hub",
+        Command::new(binary("tennis-router"))
+            .env_remove("RUST_LOG")
+            .arg("--config")
+            .arg(certs.join("router.json5")),
+    );
+    hub.wait_for_log("routing");
+    let args =
+        through_router(run.learner_args(MATCHES, &[]), "--listen", &certs.join("learner.json5"));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let mut learner = Process::start(&run.dir, "learner", "tennis-learner", &args);
+    learner.wait_for_log("serving");
+
+    let client = Path::new(env!("CARGO_MANIFEST_DIR")).join("../launch/zenoh/client.json5");
+    let mut routers = Vec::new();
+    let mut actors = Vec::new();
+    for (host, ids) in [("h1", ["h1-1", "h1-2"]), ("h2", ["h2-1", "h1-9"])] {
+        let local = free_endpoint();
+        let config = certs.join(format!("host-{host}.json5"));
+        let config = config.to_str().unwrap();
+        let router = Process::start(
+            &run.dir,
+            &format!("router-{host}"),
+            "tennis-router",
+            &["--config", config, "--listen", &local],
+        );
+        router.wait_for_log("routing");
+        routers.push(router);
+        for id in ids {
+            let mut args = run.actor_args(id, &local);
+            args.extend(["--config".to_string(), client.to_str().unwrap().to_string()]);
+            let args: Vec<&str> = args.iter().map(String::as_str).collect();
+            actors.push((id, Process::start(&run.dir, id, "tennis-actor", &args)));
+        }
+    }
+    learner.wait_success();
+    assert_eq!(match_indices(&run.train_log()), (0..MATCHES).collect::<Vec<u64>>());
+    let taken = field(&learner.log(), "transitions").expect("the learner's transitions") as u64;
+    let mut acknowledged = 0;
+    for (id, actor) in &mut actors {
+        actor.wait_success();
+        let log = actor.log();
+        assert!(log.contains("training_over: true"), "{id} never heard training was over: {log}");
+        let acked = reported(&log, "transitions_acknowledged");
+        if *id == "h1-9" {
+            assert_eq!(acked, 0, "the impostor's transitions were taken: {log}");
+            assert!(reported(&log, "batches") > 0, "the impostor never tried: {log}");
+        } else {
+            assert!(acked > 0, "{id} trained nothing through its host's router: {log}");
+        }
+        acknowledged += acked;
+    }
+    assert_eq!(taken, acknowledged, "the learner took exactly what the hosts' own actors sent");
+    let denied =
+        format!("is unauthorized to Put (ingress) on tennis/{}/transitions/h1-9", run.run_id);
+    let log = hub.log();
+    let refusals: Vec<&str> = log.lines().filter(|l| l.ends_with(&denied)).collect();
+    assert!(
+        refusals.iter().any(|l| l.contains("CertCommonName(host-h2)")),
+        "the hub did not deny host h2's put as h1-9:\n{log}"
+    );
+    println!(
+        "secure hub: 2 hosts, 3 actors of their own and an impostor; {MATCHES} matches, {taken} \
+         transitions taken, all from the hosts' own actors; {} refusals logged for the impostor",
+        refusals.len()
+    );
 }
