@@ -106,14 +106,7 @@ fi
 cores=()
 if command -v taskset > /dev/null && [ "$(nproc)" -gt 2 ]; then cores=(taskset -c 0,1); fi
 
-pids=()
-stop_all() {
-  for pid in "${pids[@]}"; do kill -TERM "$pid" 2> /dev/null || true; done
-  for pid in "${pids[@]}"; do wait "$pid" 2> /dev/null || true; done
-  pids=()
-}
-trap stop_all EXIT
-trap 'echo "interrupted: stopping every process"; exit 130' INT TERM
+source launch/processes.sh
 
 started=$(date +%s)
 if [ -n "$secure" ] || [ -n "$hub" ]; then
@@ -122,8 +115,7 @@ if [ -n "$secure" ] || [ -n "$hub" ]; then
   "${cores[@]}" "$bin/tennis-router" "${router_config[@]}" 2> "$logs/router.log" &
   router=$!
   pids+=("$router")
-  for _ in $(seq 100); do grep -q routing "$logs/router.log" && break; sleep 0.1; done
-  grep -q routing "$logs/router.log" || { echo "the router did not start: see $logs/router.log" >&2; exit 1; }
+  wait_for_router "$logs/router.log"
 fi
 "${cores[@]}" "$bin/tennis-learner" run --run-id "$run_id" --preset "$preset" --seed "$seed" \
   "${matches[@]}" $(zenoh_of learner) $resume "${learner_flags[@]}" 2> "$logs/learner.log" &

@@ -2,8 +2,8 @@
 # The host topology under abuse for a while (root: network namespaces as hosts; not in the test
 # command): a hub router, the learner and the evaluator on this side, HOSTS hosts of ACTORS
 # actors, each host a network namespace with its own router started by launch/actors.sh. For
-# MINUTES minutes an actor on a random host is killed (SIGKILL) and restarted under its id every
-# 20-40 s, and a random host's link is cut for 4-10 s every 2-3 minutes; the resident memory of
+# MINUTES minutes an actor on a random host is killed (SIGKILL) every 20-40 s (actors.sh starts it
+# again under its id), and a random host's link is cut for 4-10 s every 2-3 minutes; the resident memory of
 # the learner, the hub and every host router is sampled every 15 s. Then the learner is stopped
 # (SIGTERM: final checkpoint and weights) and the run checked: every match logged once, nothing
 # rejected, each actor that ended with its report has sent = acknowledged + waiting (a killed
@@ -114,7 +114,6 @@ next_cut=$((started + 120 + RANDOM % 60))
 next_sample=$started
 kills=0
 cuts=0
-restarted=()
 while [ "$(date +%s)" -lt "$end" ]; do
   now=$(date +%s)
   if [ "$now" -ge "$next_sample" ]; then
@@ -128,14 +127,10 @@ while [ "$(date +%s)" -lt "$end" ]; do
     a=$((1 + RANDOM % actors))
     victim=$(actor_pid "$h" "$a" || true)
     if [ -n "$victim" ]; then
+      # launch/actors.sh starts it again under its id.
       kill -KILL "$victim"
-      ip netns exec "$tag-$h" "$bin/tennis-actor" --run-id "$run_id" --actor-id "h$h-$a" \
-        --config "$run_dir/client.json5" --connect "tcp/127.0.0.1:7447" --lockstep 4 \
-        --status-every 5 2>> "$run_dir/logs/h$h-$a.restarted.log" &
-      pids+=("$!")
-      restarted+=("$!")
       kills=$((kills + 1))
-      log "killed actor h$h-$a (pid $victim), restarted as pid $!"
+      log "killed actor h$h-$a (pid $victim)"
     fi
     next_kill=$((now + 20 + RANDOM % 20))
   fi
@@ -157,8 +152,8 @@ done
 log "stopping the learner (SIGTERM), then every host's actors and router"
 kill -TERM "$learner"
 wait "$learner"
-for pid in "${host_pid[@]}" "${restarted[@]}"; do kill -TERM "$pid" 2> /dev/null || true; done
-for pid in "${host_pid[@]}" "${restarted[@]}"; do wait "$pid" 2> /dev/null || true; done
+for pid in "${host_pid[@]}"; do kill -TERM "$pid" 2> /dev/null || true; done
+for pid in "${host_pid[@]}"; do wait "$pid" 2> /dev/null || true; done
 
 python3 - "$run_dir" "$out" "$minutes" "$hosts" "$actors" "$kills" "$cuts" << 'EOF'
 import csv, glob, json, re, sys
@@ -168,9 +163,9 @@ once = matches == list(range(len(matches)))
 learner = open(f"{run_dir}/logs/learner.log").read()
 stopped = [l for l in learner.splitlines() if "learner stopped" in l][-1]
 taken = int(re.search(r"transitions=(\d+)", stopped).group(1))
-rejected = "rejected={\"" in learner
+rejected = sorted(set(re.findall(r'rejected a message: ([^\n]*?) reason', learner)))
 balanced, alive = 0, 0
-for path in glob.glob(f"{run_dir}/host-*/*.log") + glob.glob(f"{run_dir}/logs/*.restarted.log"):
+for path in glob.glob(f"{run_dir}/host-*/h*-*.log"):
     text = open(path).read()
     reports = re.findall(r"steps: (\d+), batches: \d+, transitions_acknowledged: (\d+), transitions_unacknowledged: (\d+)", text)
     if reports:
@@ -189,8 +184,9 @@ def drift(column):
 with open(f"{out}/summary.md", "w") as f:
     f.write(f"# Soak: {hosts} hosts x {actors} actors, {minutes} minutes (launch/soak.sh)\n\n")
     f.write(f"- run {run_dir.split('/')[-1]}: {len(matches)} matches logged, each once: {once}\n")
-    f.write(f"- actors killed (SIGKILL) and restarted under their ids: {kills}; host links cut: {cuts}\n")
-    f.write(f"- the learner took {taken} transitions; messages rejected: {'some' if rejected else 'none'}\n")
+    restarts = sum(open(p).read().count("starting it again") for p in glob.glob(f"{run_dir}/logs/host-*.out"))
+    f.write(f"- actors killed (SIGKILL): {kills}, started again under their ids by launch/actors.sh: {restarts}; host links cut: {cuts}\n")
+    f.write(f"- the learner took {taken} transitions; messages rejected: {'; '.join(rejected) if rejected else 'none'}\n")
     f.write(f"- actors that ended with a report: {alive}, with sent = acknowledged + waiting: {balanced}\n")
     f.write(f"- resident memory after two minutes, mean of the first quarter of samples -> the last: learner {drift('learner_mib')}, hub {drift('hub_mib')}")
     for h in range(1, int(hosts) + 1):

@@ -296,6 +296,18 @@ impl Run {
         Process::start(&self.dir, log_name, "tennis-actor", &args)
     }
 
+    /// An evaluator following the run (`watch`) through `zenoh` (its connection flags), sweeping
+    /// 8 matches at skill 0.5 every `every_updates` updates.
+    pub fn evaluator(&self, zenoh: &[&str], every_updates: u64) -> Process {
+        let runs_dir = self.dir.join("runs");
+        let mut args =
+            vec!["watch", "--run-id", &self.run_id, "--runs-dir", runs_dir.to_str().unwrap()];
+        args.extend_from_slice(zenoh);
+        let every = every_updates.to_string();
+        args.extend(["--skills", "0.5", "--matches", "8", "--every-updates", &every]);
+        Process::start(&self.dir, "evaluator", "tennis-evaluator", &args)
+    }
+
     pub fn train_log(&self) -> Vec<String> {
         lines(&self.run_dir().join("train.jsonl"))
     }

@@ -10,26 +10,7 @@ use tennis_protocol::{Header, Message, TransitionBatch};
 #[test]
 fn weights_flow_to_two_actors_and_the_evaluator_and_the_rate_limiter_holds() {
     let run = Run::new("flow");
-    let mut evaluator = Process::start(
-        &run.dir,
-        "evaluator",
-        "tennis-evaluator",
-        &[
-            "watch",
-            "--run-id",
-            &run.run_id,
-            "--runs-dir",
-            run.dir.join("runs").to_str().unwrap(),
-            "--connect",
-            &run.endpoint,
-            "--skills",
-            "0.5",
-            "--matches",
-            "8",
-            "--every-updates",
-            "500",
-        ],
-    );
+    let mut evaluator = run.evaluator(&["--connect", &run.endpoint], 500);
     // The actors first, both waiting for weights: the run is short enough for one actor alone to
     // play all of it before a second one has started.
     let mut actors = [run.actor("actor-1", "a1"), run.actor("actor-2", "a2")];

@@ -136,25 +136,8 @@ fn hosts_behind_their_routers_get_one_copy_of_each_snapshot_and_survive_a_cut_li
     learner.wait_for_log("serving");
     let observer = Observer::connect(&run.endpoint, &run.run_id);
     let meter = SnapshotMeter::new(&observer);
-    let runs_dir = run.dir.join("runs");
-    let evaluator_args = [
-        "watch",
-        "--run-id",
-        &run.run_id,
-        "--runs-dir",
-        runs_dir.to_str().unwrap(),
-        "--config",
-        &client,
-        "--connect",
-        &run.endpoint,
-        "--skills",
-        "0.5",
-        "--matches",
-        "8",
-        "--every-updates",
-        "1000000000",
-    ];
-    let mut evaluator = Process::start(&run.dir, "evaluator", "tennis-evaluator", &evaluator_args);
+    let zenoh = ["--config", &client, "--connect", &run.endpoint];
+    let mut evaluator = run.evaluator(&zenoh, 1_000_000_000);
 
     let mut hosts: Vec<Host> = namespaces
         .into_iter()
@@ -226,6 +209,16 @@ fn hosts_behind_their_routers_get_one_copy_of_each_snapshot_and_survive_a_cut_li
     println!("peak resident memory: learner {:.0} MiB, hub router {:.0} MiB", peaks.0, peaks.1);
     let learner_log = learner.log();
     let taken = field(&learner_log, "transitions").expect("the learner's transitions") as u64;
+    let (flows, flow_bytes) = (field(&learner_log, "flows"), field(&learner_log, "flow_bytes"));
+    let (flows, flow_bytes) = (flows.expect("flow signals"), flow_bytes.expect("their bytes"));
+    let seconds = field(&learner_log, "seconds").expect("the learner's seconds");
+    println!(
+        "flow signals: {:.0} a second of {:.0} B ({:.0} B per actor), {:.1} kB/s out of the learner",
+        flows / seconds,
+        flow_bytes / flows,
+        flow_bytes / flows / everyone as f64,
+        flow_bytes / seconds / 1e3
+    );
     let (mut acknowledged, mut resent) = (0, vec![0; hosts.len()]);
     for (h, host) in hosts.iter_mut().enumerate() {
         for actor in &mut host.actors {
