@@ -25,6 +25,9 @@ pub const EPSILON_RUNGS: u64 = 8;
 /// at `epsilon`. By the match's index, not its actor or slot, so every actor and lockstep width
 /// plays the same spread.
 pub fn laddered_epsilon(epsilon: f64, ladder: f64, match_index: u64) -> f64 {
+    if ladder == 0.0 {
+        return epsilon;
+    }
     let rung = (match_index % EPSILON_RUNGS) as f64 / (EPSILON_RUNGS - 1) as f64;
     epsilon.powf(1.0 + ladder * rung)
 }
