@@ -43,6 +43,7 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$hub" ] || { echo "error: --connect ENDPOINT (the hub router's) is needed" >&2; exit 2; }
 [ -n "$run_id" ] || { echo "error: --run-id ID (the learner's) is needed" >&2; exit 2; }
+[[ "$run_id" =~ ^[A-Za-z0-9_-][A-Za-z0-9_.-]{0,63}$ ]] || { echo "error: --run-id $run_id is not a run id (1 to 64 of A-Z a-z 0-9 _ - ., not starting with .)" >&2; exit 2; }
 [[ "$actors" =~ ^[1-9][0-9]{0,3}$ ]] || { echo "error: --actors $actors is not a count from 1 to 9999" >&2; exit 2; }
 [[ "$port" =~ ^[1-9][0-9]{0,4}$ ]] && [ "$port" -le 65535 ] || { echo "error: --port $port is not a port" >&2; exit 2; }
 [[ "$host" =~ ^[A-Za-z0-9_][A-Za-z0-9_.-]{0,40}$ ]] || { echo "error: --host $host is not a name (A-Z a-z 0-9 _ - ., at most 41)" >&2; exit 2; }
