@@ -14,6 +14,8 @@ pub struct Batch {
     /// The factor on the next state's value in the target: gamma^k for a k-step transition, 0
     /// where the transition ends its episode (truncation does not: it is bootstrapped).
     pub discounts: Tensor,
+    /// Each row's weight in the loss (prioritized replay's importance correction); none: all 1.
+    pub weights: Option<Tensor>,
 }
 
 /// A batch as host arrays, rows in order (what the replay buffer fills without allocating).
@@ -25,6 +27,8 @@ pub struct HostBatch {
     pub next_observations: Vec<f32>,
     pub next_masks: Vec<bool>,
     pub discounts: Vec<f32>,
+    /// Each row's weight in the loss (prioritized replay's importance correction); empty: all 1.
+    pub weights: Vec<f32>,
 }
 
 impl HostBatch {
@@ -36,6 +40,7 @@ impl HostBatch {
             next_observations: Vec::with_capacity(rows * OBSERVATION_SIZE),
             next_masks: Vec::with_capacity(rows * ACTION_COUNT),
             discounts: Vec::with_capacity(rows),
+            weights: Vec::with_capacity(rows),
         }
     }
 
@@ -46,6 +51,12 @@ impl HostBatch {
         self.next_observations.clear();
         self.next_masks.clear();
         self.discounts.clear();
+        self.weights.clear();
+    }
+
+    /// Row `row`'s weight in the loss.
+    pub fn weight(&self, row: usize) -> f32 {
+        self.weights.get(row).copied().unwrap_or(1.0)
     }
 
     pub fn len(&self) -> usize {
@@ -91,6 +102,8 @@ impl HostBatch {
                 .to_kind(Kind::Bool)
                 .to_device(device),
             discounts: Tensor::from_slice(&self.discounts).to_device(device),
+            weights: (!self.weights.is_empty())
+                .then(|| Tensor::from_slice(&self.weights).to_device(device)),
         }
     }
 }

@@ -403,8 +403,8 @@ impl HostUpdate {
     }
 
     /// One update: `online` and `gradient` are the online network's parameters and gradient
-    /// buffer; returns the loss and the gradient norm before clipping (clipping and the optimiser
-    /// step are the caller's).
+    /// buffer; returns the (row-weighted) loss, and each row's absolute TD error into
+    /// `td_errors` (clipping and the optimiser step are the caller's).
     pub fn loss_and_gradient(
         &mut self,
         config: &UpdateConfig,
@@ -412,6 +412,7 @@ impl HostUpdate {
         target: Option<&[f32]>,
         batch: &HostBatch,
         gradient: &mut [f32],
+        td_errors: &mut Vec<f32>,
     ) -> f64 {
         crate::host::flush_denormals_on_this_thread();
         let rows = batch.len();
@@ -420,14 +421,18 @@ impl HostUpdate {
         resize(&mut self.q_gradient, rows * ACTION_COUNT);
         self.q_gradient.fill(0.0);
         let mut loss = 0.0f64;
+        td_errors.clear();
         for row in 0..rows {
             let action = batch.actions[row] as usize;
             let difference = self.online.q_row(row)[action] - self.targets[row];
             let size = difference.abs();
-            loss +=
-                f64::from(if size < beta { 0.5 * size * size / beta } else { size - 0.5 * beta });
+            let weight = batch.weight(row);
+            td_errors.push(size);
+            loss += f64::from(
+                weight * if size < beta { 0.5 * size * size / beta } else { size - 0.5 * beta },
+            );
             self.q_gradient[row * ACTION_COUNT + action] =
-                (difference / beta).clamp(-1.0, 1.0) / rows as f32;
+                weight * (difference / beta).clamp(-1.0, 1.0) / rows as f32;
         }
         self.backward(online, rows, gradient);
         loss / rows as f64

@@ -117,6 +117,8 @@ pub struct Trainer {
     phase_masks: Tensor,
     /// The host route's buffers (the host route only).
     host: Option<HostUpdate>,
+    /// The last step's absolute TD error of each row (prioritized replay's new priorities).
+    td_errors: Vec<f32>,
 }
 
 impl Trainer {
@@ -143,7 +145,17 @@ impl Trainer {
             .to_device(device);
         let host = (compute.route == UpdateRoute::Host)
             .then(|| HostUpdate::new(config.architecture(), online.layout()));
-        Trainer { config, compute, online, target, optimizer, gradient, phase_masks, host }
+        Trainer {
+            config,
+            compute,
+            online,
+            target,
+            optimizer,
+            gradient,
+            phase_masks,
+            host,
+            td_errors: Vec::new(),
+        }
     }
 
     pub fn config(&self) -> &UpdateConfig {
@@ -174,6 +186,11 @@ impl Trainer {
     /// Adam's learning rate from the next step on (the configured one until then).
     pub fn set_learning_rate(&mut self, rate: f64) {
         self.optimizer.set_learning_rate(rate);
+    }
+
+    /// The absolute TD error |Q(s, a) - target| of each row of the last step's batch.
+    pub fn td_errors(&self) -> &[f32] {
+        &self.td_errors
     }
 
     /// Gradient steps taken.
@@ -218,20 +235,37 @@ impl Trainer {
                 host_slice(&self.gradient),
             )
         };
-        let loss = host.loss_and_gradient(&self.config, online, target, batch, gradient);
+        let loss = host.loss_and_gradient(
+            &self.config,
+            online,
+            target,
+            batch,
+            gradient,
+            &mut self.td_errors,
+        );
         let grad_norm = clip_grad_norm_host(gradient, self.config.max_grad_norm);
         self.optimizer.step_host(online, gradient);
         UpdateStats { loss, grad_norm }
     }
 
-    /// The autograd route: Huber loss between Q(s, a) and the targets, its gradient by
-    /// libtorch's autograd, the clip, Adam.
+    /// The autograd route: Huber loss between Q(s, a) and the targets (each row by its weight,
+    /// where the batch has weights), its gradient by libtorch's autograd, the clip, Adam.
     fn update_by_autograd(&mut self, batch: &Batch) -> UpdateStats {
         let targets = tch::no_grad(|| self.targets(batch));
         let parameters = self.online.parameters().set_requires_grad(true);
         let q = self.online.forward(&batch.observations);
         let predicted = q.gather(1, &batch.actions.unsqueeze(1), false).squeeze_dim(1);
-        let loss = predicted.smooth_l1_loss(&targets, Reduction::Mean, self.config.huber_beta);
+        let beta = self.config.huber_beta;
+        let loss = match &batch.weights {
+            None => predicted.smooth_l1_loss(&targets, Reduction::Mean, beta),
+            Some(weights) => {
+                (predicted.smooth_l1_loss(&targets, Reduction::None, beta) * weights).mean(None)
+            }
+        };
+        self.td_errors = Vec::<f32>::try_from(
+            tch::no_grad(|| (&predicted - &targets).abs()).to_device(Device::Cpu),
+        )
+        .expect("a float row per transition");
         loss.backward();
         let mut parameters = parameters.set_requires_grad(false);
         let mut gradient = parameters.grad();
@@ -362,6 +396,25 @@ mod tests {
     }
 
     #[test]
+    fn a_row_weighted_loss_is_the_weighted_mean_of_the_huber_losses() {
+        for compute in [AUTOGRAD, HOST] {
+            let mut plain = Trainer::new(UpdateConfig::default(), 5, compute);
+            let mut weighted = Trainer::new(UpdateConfig::default(), 5, compute);
+            let mut host = batch(3);
+            let unweighted = plain.update(&host).loss;
+            let errors = plain.td_errors().to_vec();
+            host.weights = vec![2.0, 0.0, 0.5];
+            let loss = weighted.update(&host).loss;
+            assert_eq!(weighted.td_errors(), &errors[..], "the same errors before the step");
+            let huber = |d: f32| f64::from(if d < 1.0 { 0.5 * d * d } else { d - 0.5 });
+            let expected = (2.0 * huber(errors[0]) + 0.5 * huber(errors[2])) / 3.0;
+            let mean = (huber(errors[0]) + huber(errors[1]) + huber(errors[2])) / 3.0;
+            assert!((unweighted - mean).abs() < 1e-5, "{compute:?}: {unweighted} vs {mean}");
+            assert!((loss - expected).abs() < 1e-5, "{compute:?}: {loss} vs {expected}");
+        }
+    }
+
+    #[test]
     fn advantage_learning_lowers_each_target_by_the_gap_to_the_best_valid_action() {
         let config = UpdateConfig { advantage_learning: 0.5, ..UpdateConfig::default() };
         let trainer = Trainer::new(config, 8, AUTOGRAD);
@@ -448,8 +501,20 @@ mod tests {
                 for r in &mut batch.rewards {
                     *r += (step % 7) as f32 * 0.3;
                 }
+                // Every other step weighs its rows (prioritized replay's correction).
+                if step % 2 == 1 {
+                    batch.weights = (0..96).map(|row| 0.2 + (row % 5) as f32 * 0.2).collect();
+                }
                 let a = host.update(&batch);
                 let b = reference.update(&batch);
+                let td_gap = host
+                    .td_errors()
+                    .iter()
+                    .zip(reference.td_errors())
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0f32, f32::max);
+                assert_eq!(host.td_errors().len(), 96, "{case}");
+                assert!(td_gap < 1e-4, "{case} step {step}: TD errors differ by {td_gap}");
                 assert!(
                     (a.loss - b.loss).abs() < 1e-5 * b.loss.max(1.0),
                     "{case} step {step}: loss {} vs {}",

@@ -2,6 +2,7 @@
 //! that fill it: `paper` (the paper's values, the default) and `strategy` (the recipe that learns
 //! the optimum's strategy). Each field has its own command-line flag; the defaults live here only.
 
+use crate::priority::Prioritized;
 use crate::replay::Horizon;
 use crate::schedule::{Curriculum, EpsilonSchedule, LearningRateDecay};
 use serde::{Deserialize, Serialize};
@@ -113,6 +114,9 @@ pub struct TrainConfig {
     /// The paper's scripted opponent (the default) or a playing style.
     #[serde(default)]
     pub opponent: Opponent,
+    /// Prioritized replay (none: uniform draws, the paper's and the presets').
+    #[serde(default)]
+    pub prioritized: Option<Prioritized>,
 }
 
 /// The named starting points of a configuration; flags then change single fields.
@@ -145,6 +149,7 @@ impl Preset {
             fatigue: true,
             lr_decay: None,
             opponent: Opponent::Paper,
+            prioritized: None,
         };
         match self {
             Preset::Paper => paper,
@@ -228,6 +233,9 @@ impl TrainConfig {
                     format!("the last learning rate {} must be positive", decay.last).into()
                 );
             }
+        }
+        if let Some(prioritized) = self.prioritized {
+            prioritized.validate()?;
         }
         let e = &self.epsilon;
         if ![e.start, e.decay, e.floor].iter().all(|v| (0.0..=1.0).contains(v)) {

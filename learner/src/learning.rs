@@ -117,7 +117,14 @@ impl Learner {
         Ok(Learner {
             run_id: run_id.to_string(),
             trainer: Trainer::new(config.update, network_seed, compute),
-            replay: ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma),
+            replay: {
+                let replay =
+                    ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma);
+                match config.prioritized {
+                    Some(settings) => replay.prioritized(settings),
+                    None => replay,
+                }
+            },
             n_step: NStep::new(config.n_step, config.update.gamma, config.horizon),
             batch: HostBatch::with_capacity(config.batch_size),
             config,
@@ -214,9 +221,17 @@ impl Learner {
         learner.recent_wins = progress.recent_wins.into_iter().collect();
         learner.wall_seconds_before = progress.wall_seconds;
         learner.last_checkpoint = Some((progress.matches, progress.updates, true));
-        learner.trainer.set_learning_rate(learner.config.learning_rate(learner.matches));
+        learner.follow_schedules();
         tracing::info!(checkpoint = %checkpoint.display(), matches = learner.matches, "resuming");
         Ok(learner)
+    }
+
+    /// The learning rate and prioritized replay's importance exponent of the next match.
+    fn follow_schedules(&mut self) {
+        self.trainer.set_learning_rate(self.config.learning_rate(self.matches));
+        if let Some(prioritized) = self.config.prioritized {
+            self.replay.set_priority_beta(prioritized.beta_at(self.matches, self.config.matches));
+        }
     }
 
     pub fn run_id(&self) -> &str {
@@ -307,12 +322,13 @@ impl Learner {
         self.updates_owed >= 1.0
     }
 
-    /// One gradient step on a uniform sample of the buffer, paying one owed step (if any);
-    /// returns the TD loss.
+    /// One gradient step on a sample of the buffer (uniform, or by priority, whose priorities
+    /// then follow the step's TD errors), paying one owed step (if any); returns the TD loss.
     pub fn update(&mut self, sampling: &mut impl Rng) -> f64 {
         self.updates_owed = (self.updates_owed - 1.0).max(0.0);
         self.replay.sample_into(self.config.batch_size, sampling, &mut self.batch);
         let loss = self.trainer.update(&self.batch).loss;
+        self.replay.update_priorities(self.trainer.td_errors());
         match self.config.target_sync {
             TargetSync::Polyak(tau) => self.trainer.soft_update_target(tau),
             TargetSync::EveryUpdates(every) if self.updates().is_multiple_of(every) => {
@@ -332,7 +348,7 @@ impl Learner {
         let index = self.matches;
         let won = end.stats.agent_won();
         self.matches += 1;
-        self.trainer.set_learning_rate(self.config.learning_rate(self.matches));
+        self.follow_schedules();
         if let TargetSync::EveryMatches(every) = self.config.target_sync {
             if self.matches.is_multiple_of(every) {
                 self.trainer.sync_target();

@@ -3,15 +3,17 @@
 //! loop in one process) and `run` (the service that actors feed over Zenoh).
 //!
 //! A guided tour: `config` (every setting and the presets) and `schedule` (curriculum, epsilon);
-//! `replay` (the buffer) and `n_step` (n-step returns); `run_files` (what the learner writes into
-//! its run directory); `learning` (`Learner`: networks, buffer, schedules, the bookkeeping of a
-//! finished match, checkpoints); `snapshot` (its weights as a message); `local` (the loop in one
-//! process); `rate_limiter` and `service` (the learner over Zenoh).
+//! `replay` (the buffer), `priority` (prioritized replay's draw) and `n_step` (n-step returns);
+//! `run_files` (what the learner writes into its run directory); `learning` (`Learner`: networks,
+//! buffer, schedules, the bookkeeping of a finished match, checkpoints); `snapshot` (its weights
+//! as a message); `local` (the loop in one process); `rate_limiter` and `service` (the learner
+//! over Zenoh).
 
 pub mod config;
 pub mod learning;
 pub mod local;
 pub mod n_step;
+pub mod priority;
 pub mod rate_limiter;
 pub mod replay;
 pub mod run_files;
@@ -22,6 +24,7 @@ pub mod snapshot;
 pub use config::{Preset, TargetSync, TrainConfig};
 pub use learning::{Learner, MatchEnd, Progress};
 pub use local::LocalRun;
+pub use priority::Prioritized;
 pub use rate_limiter::RateLimiter;
 pub use replay::{Horizon, ReplayBuffer};
 pub use run_files::RunFiles;

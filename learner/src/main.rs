@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 use tennis_dqn::{Algorithm, Compute, NextActions, UpdateRoute};
 use tennis_learner::{
-    Curriculum, Horizon, Learner, LearnerService, LearningRateDecay, LocalRun, Preset,
+    Curriculum, Horizon, Learner, LearnerService, LearningRateDecay, LocalRun, Preset, Prioritized,
     ServiceOptions, TargetSync, TrainConfig,
 };
 use tennis_process::{exit_bad_input, init_logs, Shutdown};
@@ -144,6 +144,10 @@ struct TrainArgs {
     /// baseliner, net-rusher, counterpuncher, big-server, adaptive.
     #[arg(long, value_parser = opponent)]
     opponent: Option<Opponent>,
+    /// Prioritized replay: ALPHA,BETA (proportional to (|TD error| + 0.001)^ALPHA, importance
+    /// exponent BETA rising to 1 over the run; Schaul et al.: 0.6,0.4), or none (uniform).
+    #[arg(long, value_parser = prioritized)]
+    prioritized: Option<Replay>,
 }
 
 #[derive(clap::Args)]
@@ -180,6 +184,17 @@ struct LastRate(Option<LearningRateDecay>);
 /// An opponent named on the command line (not `external`, which only code can give).
 fn opponent(text: &str) -> Result<Opponent, String> {
     text.parse()
+}
+
+/// `--prioritized`: its settings, or none (uniform draws).
+#[derive(Clone, Copy)]
+struct Replay(Option<Prioritized>);
+
+fn prioritized(text: &str) -> Result<Replay, String> {
+    match text {
+        "none" => Ok(Replay(None)),
+        _ => Ok(Replay(Some(text.parse()?))),
+    }
 }
 
 fn lr_last(text: &str) -> Result<LastRate, String> {
@@ -241,6 +256,9 @@ impl TrainArgs {
             c.fatigue = false;
         }
         set(&mut c.opponent, &self.opponent);
+        if let Some(Replay(prioritized)) = self.prioritized {
+            c.prioritized = prioritized;
+        }
         c
     }
 

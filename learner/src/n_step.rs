@@ -127,7 +127,7 @@ mod tests {
     }
 
     /// Every transition in the buffer as (first shot, reward, discount).
-    fn contents(replay: &ReplayBuffer, len: usize) -> Vec<(u32, f32, f32)> {
+    fn contents(replay: &mut ReplayBuffer, len: usize) -> Vec<(u32, f32, f32)> {
         let mut host = HostBatch::with_capacity(1);
         let mut seen: Vec<(u32, f32, f32)> = Vec::new();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
@@ -161,7 +161,7 @@ mod tests {
         count += composer.take(&batch, &mut replay);
         // Stream 0: shots 0-9, points end after shots 4 and 9 (the match): all ten are in.
         assert_eq!(count, 11);
-        let rows = contents(&replay, 11);
+        let rows = contents(&mut replay, 11);
         let expect = |k: u32, to: u32| {
             let reward: f32 =
                 (k..=to).enumerate().map(|(j, r)| 0.5f32.powi(j as i32) * r as f32).sum();
@@ -192,12 +192,12 @@ mod tests {
             2,
             "sequence 1 was lost: shots 0 and 1 go in, bootstrapped"
         );
-        let rows = contents(&replay, 2);
+        let rows = contents(&mut replay, 2);
         assert_eq!(rows, vec![(0, 0.5, 0.25), (1, 1.0, 0.5)]);
 
         let mut single = ReplayBuffer::new(64, Horizon::Match, 0.5);
         let mut one = NStep::new(1, 0.5, Horizon::Match);
         assert_eq!(one.take(&batch, &mut single), 2);
-        assert_eq!(contents(&single, 2), vec![(0, 0.0, 0.5), (1, 1.0, 0.5)]);
+        assert_eq!(contents(&mut single, 2), vec![(0, 0.0, 0.5), (1, 1.0, 0.5)]);
     }
 }

@@ -2,8 +2,10 @@
 //! how many shots each spans (a k-step transition's reward is the discounted sum of k rewards);
 //! sampled uniformly into a reused host batch without per-sample allocation, each row with its
 //! discount (gamma^k, or 0 where it ends the horizon); saved into checkpoints as the same columns,
-//! oldest first.
+//! oldest first. With prioritized replay (`priority`) the draw follows each slot's priority and
+//! the batch carries the importance weights.
 
+use crate::priority::{Priorities, Prioritized};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -55,6 +57,8 @@ pub struct ReplayBuffer {
     terminated: Vec<bool>,
     point_over: Vec<bool>,
     steps: Vec<u8>,
+    /// Prioritized replay's priorities (none: uniform draws).
+    priorities: Option<Priorities>,
 }
 
 /// How many rows ahead of the copy `sample_into` asks for a row's memory.
@@ -81,6 +85,28 @@ impl ReplayBuffer {
             terminated: vec![false; capacity],
             point_over: vec![false; capacity],
             steps: vec![1; capacity],
+            priorities: None,
+        }
+    }
+
+    /// The same buffer drawing by priority.
+    pub fn prioritized(mut self, settings: Prioritized) -> ReplayBuffer {
+        self.priorities = Some(Priorities::new(self.capacity, settings));
+        self
+    }
+
+    /// The importance exponent of the next prioritized draws (nothing for uniform ones).
+    pub fn set_priority_beta(&mut self, beta: f64) {
+        if let Some(priorities) = &mut self.priorities {
+            priorities.set_beta(beta);
+        }
+    }
+
+    /// The last batch's rows get priorities from their absolute TD errors (nothing for uniform
+    /// draws).
+    pub fn update_priorities(&mut self, td_errors: &[f32]) {
+        if let Some(priorities) = &mut self.priorities {
+            priorities.update(td_errors);
         }
     }
 
@@ -98,6 +124,7 @@ impl ReplayBuffer {
             + bytes(&self.point_over)
             + bytes(&self.steps)
             + bytes(&self.discount_by_steps)
+            + self.priorities.as_ref().map_or(0, Priorities::memory_bytes)
     }
 
     pub fn len(&self) -> usize {
@@ -145,19 +172,32 @@ impl ReplayBuffer {
         self.terminated[at] = batch.terminated.0[last] == 1;
         self.point_over[at] = batch.point_over.0[last] == 1;
         self.steps[at] = steps;
+        if let Some(priorities) = &mut self.priorities {
+            priorities.inserted(at);
+        }
         self.next = (self.next + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
     }
 
-    /// Fills `batch` with `count` transitions drawn uniformly with replacement; a transition is
-    /// done (not bootstrapped) when it ends the buffer's horizon.
-    pub fn sample_into(&self, count: usize, rng: &mut impl Rng, batch: &mut HostBatch) {
+    /// Fills `batch` with `count` transitions drawn with replacement, uniformly or by priority
+    /// (then with their importance weights); a transition is done (not bootstrapped) when it
+    /// ends the buffer's horizon.
+    pub fn sample_into(&mut self, count: usize, rng: &mut impl Rng, batch: &mut HostBatch) {
         assert!(self.len > 0, "sampling an empty replay buffer");
         batch.clear();
         // The slots are drawn first, in the order they are copied, so that each row's memory can
         // be asked for a few rows before it is read: at millions of transitions nearly every row
         // is a cache miss, and these overlap.
-        let slots: Vec<usize> = (0..count).map(|_| rng.random_range(0..self.len)).collect();
+        let slots: Vec<usize> = match &mut self.priorities {
+            None => (0..count).map(|_| rng.random_range(0..self.len)).collect(),
+            Some(priorities) => {
+                let mut slots = Vec::with_capacity(count);
+                let mut weights = std::mem::take(&mut batch.weights);
+                priorities.draw(count, self.len, || rng.random(), &mut slots, &mut weights);
+                batch.weights = weights;
+                slots
+            }
+        };
         for (k, &i) in slots.iter().enumerate() {
             if let Some(&ahead) = slots.get(k + PREFETCH_ROWS) {
                 self.prefetch(ahead);
@@ -230,7 +270,7 @@ impl ReplayBuffer {
             .collect();
         let actions: Vec<i64> = order.iter().map(|&i| i64::from(self.actions[i])).collect();
         let rewards: Vec<f32> = order.iter().map(|&i| self.rewards[i]).collect();
-        vec![
+        let mut tensors = vec![
             ("replay.observations".into(), gather_rows(&self.observations)),
             ("replay.actions".into(), Tensor::from_slice(&actions)),
             ("replay.rewards".into(), Tensor::from_slice(&rewards)),
@@ -242,10 +282,16 @@ impl ReplayBuffer {
                 "replay.steps".into(),
                 Tensor::from_slice(&order.iter().map(|&i| self.steps[i]).collect::<Vec<_>>()),
             ),
-        ]
+        ];
+        if let Some(priorities) = &self.priorities {
+            let values: Vec<f64> = order.iter().map(|&i| priorities.priority(i)).collect();
+            tensors.push(("replay.priorities".into(), Tensor::from_slice(&values)));
+        }
+        tensors
     }
 
-    /// Refills the buffer from `to_tensors` output.
+    /// Refills the buffer from `to_tensors` output (a prioritized buffer takes the priorities
+    /// saved with it, or gives every transition the same where none were).
     pub fn restore(&mut self, tensors: &HashMap<String, Tensor>) -> Result<(), InvalidReplay> {
         let get = |name: &str| tensors.get(name).ok_or_else(|| format!("missing {name}"));
         let floats = |name: &str| -> Result<Vec<f32>, String> {
@@ -296,6 +342,18 @@ impl ReplayBuffer {
             self.terminated[k] = terminated[skip + k] != 0;
             self.point_over[k] = point_over[skip + k] != 0;
             self.steps[k] = steps[skip + k];
+        }
+        if let Some(priorities) = &mut self.priorities {
+            let saved = match tensors.get("replay.priorities") {
+                Some(t) => Vec::<f64>::try_from(t).map_err(|e| format!("priorities: {e}"))?,
+                None => vec![1.0; n],
+            };
+            if saved.len() != n || saved.iter().any(|p| !(p.is_finite() && *p > 0.0)) {
+                return Err("replay priorities must be one positive number per transition".into());
+            }
+            for k in 0..kept {
+                priorities.restore(k, saved[skip + k]);
+            }
         }
         self.len = kept;
         self.next = kept % self.capacity;
@@ -386,6 +444,40 @@ mod tests {
         for &c in &counts {
             assert!((c as f64 - 512.0).abs() < 4.5 * 22.4, "{counts:?}");
         }
+    }
+
+    #[test]
+    fn prioritized_draws_carry_weights_and_their_priorities_round_trip() {
+        let settings = Prioritized { alpha: 1.0, beta: 1.0 };
+        let mut buffer = ReplayBuffer::new(8, Horizon::Point, 0.5).prioritized(settings);
+        fill(&mut buffer, 0..10);
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
+        let mut host = HostBatch::with_capacity(4);
+        buffer.sample_into(4, &mut rng, &mut host);
+        assert_eq!(host.weights, vec![1.0; 4], "new transitions share the largest priority");
+        // Transition k's row gets TD error k: its priority k + 0.001.
+        let errors: Vec<f32> =
+            (0..4).map(|row| host.observations[row * OBSERVATION_SIZE]).collect();
+        buffer.update_priorities(&errors);
+        let tensors: HashMap<String, Tensor> = buffer.to_tensors().into_iter().collect();
+        let mut restored = ReplayBuffer::new(8, Horizon::Point, 0.5).prioritized(settings);
+        restored.restore(&tensors).unwrap();
+        let priorities = |b: &ReplayBuffer| -> Vec<f64> {
+            b.age_order().map(|i| b.priorities.as_ref().unwrap().priority(i)).collect()
+        };
+        assert_eq!(priorities(&restored), priorities(&buffer));
+        for (row, &k) in errors.iter().enumerate() {
+            let slot = buffer.age_order().nth(k as usize - 2).unwrap();
+            assert!(
+                (buffer.priorities.as_ref().unwrap().priority(slot) - (f64::from(k) + 1e-3)).abs()
+                    < 1e-9,
+                "row {row}"
+            );
+        }
+        let mut uniform = ReplayBuffer::new(8, Horizon::Point, 0.5);
+        uniform.restore(&tensors).unwrap();
+        uniform.sample_into(4, &mut rng, &mut host);
+        assert!(host.weights.is_empty(), "a uniform buffer weighs nothing");
     }
 
     #[test]
