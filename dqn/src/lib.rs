@@ -6,6 +6,7 @@
 //! - `network`: `Architecture`, its named parameter layout and `QNetwork` (one flat buffer, a
 //!   forward pass on any device, under autograd too);
 //! - `select`: greedy and epsilon-greedy actions over the valid ones, batched;
+//! - `player`: a network in the playing mode: the opponent's seat, its exact standing;
 //! - `config` and `batch`: what an update is configured by and the batches it takes;
 //! - `adam`: Adam and the gradient-norm clip, on tensors and on host buffers;
 //! - `host_update`: the fast CPU route, the one hand-written backward pass;
@@ -20,6 +21,7 @@ pub mod config;
 mod host;
 mod host_update;
 pub mod network;
+pub mod player;
 pub mod select;
 pub mod snapshot;
 pub mod update;
@@ -29,6 +31,7 @@ pub use config::{Algorithm, NextActions, UpdateConfig};
 pub use host::{flush_denormals_on_this_thread, host_floats};
 pub use host_update::q_values;
 pub use network::{Architecture, QNetwork};
+pub use player::{ExactStanding, NetworkOpponent};
 pub use select::{epsilon_greedy_rows, laddered_epsilon, play_greedy_lockstep, EPSILON_RUNGS};
 pub use snapshot::{named_tensors, network_from_snapshot};
 pub use update::{Compute, Trainer, UpdateRoute, UpdateStats};

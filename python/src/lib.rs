@@ -505,6 +505,18 @@ fn agent_point_nodes() -> Vec<(bool, u16, bool, bool, bool, bool)> {
         .collect()
 }
 
+/// The observation of each node of `agent_point_nodes()`, `[n, 18]`: the first game of the match
+/// at 0-0, or at deuce for a pressure point, both fatigues at `fatigue` (`PointNode::observation`).
+#[pyfunction]
+fn agent_point_node_observations(
+    py: Python<'_>,
+    fatigue: f32,
+) -> PyResult<Bound<'_, PyArray2<f32>>> {
+    let nodes = PointNode::agent_nodes();
+    let values: Vec<f32> = nodes.iter().flat_map(|n| n.observation(fatigue)).collect();
+    PyArray1::from_vec(py, values).reshape([nodes.len(), OBSERVATION_SIZE])
+}
+
 /// A deterministic agent policy (one action id per node of `agent_point_nodes()`) in the
 /// playing mode at `skill`, fatigue off: its exact match-win against `against` (its own exact
 /// best response, "best-response", or a style by name), and the equilibrium's match-win; against
@@ -528,20 +540,15 @@ fn table_match_win(
                 .ok_or_else(|| value_error(format!("action {id} is not an action id (0 to 9)")))
         })
         .collect::<PyResult<Vec<Action>>>()?;
-    let policy = tennis_sim::point_game::table_side(&actions).map_err(value_error)?;
-    let game = if against == "best-response" {
-        PointGame::solve(skill, Side::Fixed(&policy), Side::Optimise)
-    } else {
-        if config.opponent.table().is_none() {
-            return Err(value_error(format!(
-                "against {against:?}: give best-response or a style with a fixed table"
-            )));
-        }
-        let style = tennis_sim::point_game::style_side(config.opponent);
-        PointGame::solve(skill, Side::Fixed(&policy), Side::Fixed(&style))
-    };
-    let equilibrium = PointGame::solve(skill, Side::Optimise, Side::Optimise);
-    Ok((game.match_win(config.best_of), equilibrium.match_win(config.best_of)))
+    let against = (against != "best-response").then_some(config.opponent);
+    if against.is_some_and(|style| style.table().is_none()) {
+        return Err(value_error(format!(
+            "against {opponent:?}: give best-response or a style with a fixed table"
+        )));
+    }
+    let value = tennis_sim::point_game::table_match_win(skill, &actions, against, config.best_of)
+        .map_err(value_error)?;
+    Ok((value, tennis_sim::point_game::equilibrium_match_win(skill, config.best_of)))
 }
 
 /// The valid-action masks `[n, 10]` of observations `[n, 18]` (each must pose a decision).
@@ -667,6 +674,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(exact_point_win, m)?)?;
     m.add_function(wrap_pyfunction!(exact_match_win, m)?)?;
     m.add_function(wrap_pyfunction!(agent_point_nodes, m)?)?;
+    m.add_function(wrap_pyfunction!(agent_point_node_observations, m)?)?;
     m.add_function(wrap_pyfunction!(table_match_win, m)?)?;
     m.add_function(wrap_pyfunction!(observation_masks, m)?)?;
     m.add_function(wrap_pyfunction!(situation_observation, m)?)?;

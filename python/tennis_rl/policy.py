@@ -73,8 +73,7 @@ class Policy:
     def _point_game_actions(self, fatigue: float) -> list[int]:
         """The network's greedy choice in each of the agent's states of the point game (the first
         game at 0-0, or deuce for pressure points; both fatigues at ``fatigue``)."""
-        nodes = _core.agent_point_nodes()
-        observations = np.array([_node_observation(n, fatigue) for n in nodes], dtype=np.float32)
+        observations = _core.agent_point_node_observations(fatigue)
         return [int(a) for a in self.act(observations)]
 
     def exploitability(self, skill: float, fatigue: float = 1.0, best_of: int = 3) -> dict:
@@ -99,25 +98,6 @@ class Policy:
         spec = json.dumps(situation)
         values = self.q_values(_core.situation_observation(spec))
         return json.loads(_core.predict(spec, self.name, [float(v) for v in values]))
-
-
-def _node_observation(node, fatigue: float) -> np.ndarray:
-    """The agent's observation in a state of the point game: the first game of the match at 0-0,
-    or at deuce for a pressure point."""
-    from . import FEATURES
-
-    serving, shots, at_net, opponent_at_net, deep, pressure = node
-    o = np.zeros(18, dtype=np.float32)
-    points = 3.0 if pressure else 0.0
-    o[FEATURES["agent_points"]] = o[FEATURES["opponent_points"]] = points
-    o[FEATURES["deuce"]] = 1.0 if pressure else 0.0
-    o[FEATURES["agent_serving"]] = 1.0 if serving else 0.0
-    o[FEATURES["agent_fatigue"]] = o[FEATURES["opponent_fatigue"]] = fatigue
-    o[FEATURES["rally_length"]] = shots
-    o[FEATURES["agent_position"]] = 2.0 if at_net else 0.0
-    o[FEATURES["opponent_position"]] = 2.0 if opponent_at_net else 0.0
-    o[FEATURES["ball_depth"]] = 2.0 if deep else 1.0
-    return o
 
 
 def load_policy(path: str) -> Policy:

@@ -140,6 +140,28 @@ pub const OBSERVATION_SCALE: Observation = {
     scale
 };
 
+/// The features that come in pairs, one for each player (the agent's first).
+const PAIRED: [(Feature, Feature); 5] = [
+    (Feature::AgentPoints, Feature::OpponentPoints),
+    (Feature::AgentGames, Feature::OpponentGames),
+    (Feature::AgentSets, Feature::OpponentSets),
+    (Feature::AgentAdvantage, Feature::OpponentAdvantage),
+    (Feature::AgentFatigue, Feature::OpponentFatigue),
+];
+
+/// The same moment seen from the other seat: each pair of the players' features swapped (and
+/// their positions) and the serve flag flipped; the rally length, which counts the striker's own
+/// shots, is the caller's (`Match::opponent_observation`).
+pub fn seat_swapped(observation: &Observation, rally_length: u16) -> Observation {
+    let mut o = *observation;
+    for (a, b) in PAIRED.iter().chain(&[(Feature::AgentPosition, Feature::OpponentPosition)]) {
+        o.swap(a.index(), b.index());
+    }
+    o[Feature::AgentServing.index()] = 1.0 - o[Feature::AgentServing.index()];
+    o[Feature::RallyLength.index()] = f32::from(rally_length);
+    o
+}
+
 /// An observation the rules cannot make: the wrong size, or a rally length that is not a count.
 #[derive(Debug, Error, PartialEq, Eq)]
 #[error("{0}")]

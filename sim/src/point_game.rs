@@ -11,10 +11,12 @@
 use crate::action::{Action, Phase, ACTION_COUNT};
 use crate::court::{BallDepth, Court, Position};
 use crate::decisions::STATIONARY_RALLY;
+use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
 use crate::opponent::Opponent;
 use crate::oracle::{PointWinProbabilities, ScoringProbabilities};
 use crate::policy::Policy;
 use crate::rules::AGENT_SKILL;
+use crate::rules::PRESSURE_POINTS;
 use crate::score::{BestOf, Player};
 use crate::shot::{shot_odds_with_opponent, striker_factors, ShotContext};
 use crate::tennis_match::{Match, OpponentPolicy};
@@ -63,6 +65,27 @@ impl PointNode {
             facing_deep: state.ball_depth() == BallDepth::Deep,
             pressure: state.is_pressure_point(),
         }
+    }
+
+    /// The node seen from the striker's seat as an observation: the first game of the match at
+    /// 0-0, or at deuce for a pressure point; both fatigues at `fatigue`.
+    pub fn observation(&self, fatigue: f32) -> Observation {
+        let mut o = [0.0; OBSERVATION_SIZE];
+        let points = if self.pressure { f32::from(PRESSURE_POINTS) } else { 0.0 };
+        o[Feature::AgentPoints.index()] = points;
+        o[Feature::OpponentPoints.index()] = points;
+        o[Feature::Deuce.index()] = f32::from(u8::from(self.pressure));
+        o[Feature::AgentServing.index()] = f32::from(u8::from(self.server == self.striker));
+        o[Feature::AgentFatigue.index()] = fatigue;
+        o[Feature::OpponentFatigue.index()] = fatigue;
+        o[Feature::RallyLength.index()] = f32::from(self.shots);
+        let position =
+            |at_net: bool| f32::from(if at_net { Position::Net } else { Position::Baseline } as u8);
+        o[Feature::AgentPosition.index()] = position(self.striker_at_net);
+        o[Feature::OpponentPosition.index()] = position(self.receiver_at_net);
+        let depth = if self.facing_deep { BallDepth::Deep } else { BallDepth::Neutral };
+        o[Feature::BallDepth.index()] = f32::from(depth as u8);
+        o
     }
 
     fn index(&self) -> usize {
@@ -270,6 +293,31 @@ impl PointGame {
     pub fn match_win(&self, best_of: BestOf) -> f64 {
         ScoringProbabilities::compute(&self.point_win_probabilities(), best_of).match_win
     }
+}
+
+/// A deterministic agent policy (one action per node of `PointNode::agent_nodes()`), exactly:
+/// its match-win against a style with a fixed table, or against its own best response where
+/// `against` is none (the equilibrium's match-win minus that is its exploitability).
+pub fn table_match_win(
+    skill: f64,
+    actions: &[Action],
+    against: Option<Opponent>,
+    best_of: BestOf,
+) -> Result<f64, String> {
+    let policy = table_side(actions)?;
+    let game = match against {
+        None => PointGame::solve(skill, Side::Fixed(&policy), Side::Optimise),
+        Some(style) if style.table().is_some() => {
+            PointGame::solve(skill, Side::Fixed(&policy), Side::Fixed(&style_side(style)))
+        }
+        Some(other) => return Err(format!("against {other}: a style with a fixed table")),
+    };
+    Ok(game.match_win(best_of))
+}
+
+/// The equilibrium's match-win: both players optimising.
+pub fn equilibrium_match_win(skill: f64, best_of: BestOf) -> f64 {
+    PointGame::solve(skill, Side::Optimise, Side::Optimise).match_win(best_of)
 }
 
 /// The node after `node`'s striker plays `action` and the rally goes on.

@@ -457,6 +457,12 @@ impl Match {
         }
     }
 
+    /// What the opponent sees when it is about to strike, as the agent's observation would show
+    /// it from the opponent's seat (a network trained in the agent's seat can play the opponent).
+    pub fn opponent_observation(&self) -> Observation {
+        crate::observation::seat_swapped(&self.observation(), self.opponent_shots())
+    }
+
     /// The opponent's phase when it is about to strike.
     pub fn opponent_phase(&self) -> Phase {
         Phase::of(self.opponent_shots(), !self.agent_serving())

@@ -3,6 +3,7 @@
 //! within 4.5 standard errors over many points), the opponent really at the net, and the rewards
 //! accounting for every point, including those the opponent's serve decides alone.
 
+use tennis_sim::observation::seat_swapped;
 use tennis_sim::*;
 
 fn playing(opponent: Opponent, skill: f64, reward_mode: RewardMode) -> MatchConfig {
@@ -159,4 +160,65 @@ fn the_adaptive_opponent_stays_back_against_an_approacher_and_attacks_a_blocker(
     let plain = opponent_at_net(Opponent::Adaptive, &mut neither, 100);
     assert!(baseliner > 0.01 && wary == 0.0, "{baseliner} {wary}");
     assert!(attacking > 3.0 * plain && attacking > 0.15, "{attacking} {plain}");
+}
+
+/// Records what the opponent's seat shows at each of its shots, and plays its style's table.
+struct Watching {
+    /// A low-discrepancy stream of uniform draws for the table.
+    u: f64,
+    seen: Vec<(Observation, PointNode, Phase)>,
+}
+
+impl OpponentPolicy for Watching {
+    fn choose(&mut self, state: &Match) -> Action {
+        self.seen.push((
+            state.opponent_observation(),
+            PointNode::opponent_of_match(state),
+            state.opponent_phase(),
+        ));
+        let node = PointNode::opponent_of_match(state);
+        self.u = (self.u + 0.618_034).fract();
+        let table = Opponent::Counterpuncher.table().unwrap();
+        table.pick(node.phase(), node.striker_at_net, node.receiver_at_net, self.u)
+    }
+}
+
+#[test]
+fn the_opponents_seat_sees_the_point_as_the_agent_would_from_it() {
+    let config = playing(Opponent::External, 0.5, RewardMode::Points);
+    let mut watching = Watching { u: 0.0, seen: vec![] };
+    let mut agent = StylePolicy::new(Opponent::NetRusher, 4).unwrap();
+    for seed in 0..20 {
+        let mut state = Match::new(config, seed).unwrap();
+        while !state.is_over() {
+            let action = agent.select_action(&state);
+            state.step_against(action, &mut watching).unwrap();
+        }
+    }
+    assert!(watching.seen.len() > 2000, "{} opponent shots", watching.seen.len());
+    let mut at_net = 0;
+    for (observation, node, phase) in &watching.seen {
+        let (seen_phase, decision) = decision_of(observation).unwrap();
+        assert_eq!(seen_phase, *phase, "{observation:?}");
+        assert_eq!(decision.pressure, node.pressure);
+        assert_eq!(decision.agent_at_net, node.striker_at_net);
+        // The node seen from its striker's seat, as the exact tools show it, agrees.
+        let shown = node.observation(0.0);
+        assert_eq!(decision_of(&shown).unwrap().0, *phase);
+        for feature in [
+            Feature::AgentServing,
+            Feature::RallyLength,
+            Feature::AgentPosition,
+            Feature::OpponentPosition,
+        ] {
+            assert_eq!(feature.of(&shown), feature.of(observation), "{feature:?}");
+        }
+        at_net += usize::from(node.striker_at_net);
+    }
+    assert!(at_net > 0, "the opponent came to the net");
+    // Swapped twice, a seat is back where it was.
+    let (observation, _, _) = watching.seen[7];
+    let rally = Feature::RallyLength.of(&observation) as u16;
+    let twice = seat_swapped(&seat_swapped(&observation, 5), rally);
+    assert_eq!(twice, observation);
 }
