@@ -5,26 +5,29 @@
 //! actor has its own random streams, derived from (seed, i), for the match and for exploration, so play
 //! does not depend on V, and a run that starts again at match `i` plays as it would have.
 
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, QNetwork};
-use tennis_protocol::TransitionBatch;
+use std::sync::Arc;
+use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, NetworkOpponent, QNetwork};
+use tennis_protocol::{Sparring, TransitionBatch};
 use tennis_sim::{
-    ActionMask, Match, MatchConfig, MatchStats, Observation, Stream, OBSERVATION_SIZE,
+    ActionMask, Match, MatchConfig, MatchStats, Observation, Opponent, Stream, OBSERVATION_SIZE,
 };
 
 /// The most matches an actor plays side by side (each in a lockstep slot of its own).
 pub const MAX_LOCKSTEP: usize = 256;
 
 /// What to play next: the matches to start (the curriculum's skill and the run's rules), the
-/// exploration rate and its ladder over matches (`tennis_dqn::laddered_epsilon`), and the version
-/// of the weights it came with.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// exploration rate and its ladder over matches (`tennis_dqn::laddered_epsilon`), whom each match
+/// is drawn to be played against (`Sparring`; none: the rules' opponent), and the version of the
+/// weights it came with.
+#[derive(Clone, Debug, PartialEq)]
 pub struct PlaySchedule {
     pub version: u64,
     pub match_config: MatchConfig,
     pub epsilon: f64,
     pub epsilon_ladder: f64,
+    pub sparring: Option<Sparring>,
 }
 
 impl PlaySchedule {
@@ -45,10 +48,21 @@ pub struct FinishedMatch {
     pub policy_version: u64,
 }
 
+/// Who plays a match's opponent.
+enum Rival {
+    /// The match rules' opponent (the paper's, or a style's table).
+    Rules,
+    /// The network the actor plays with (self-play while the league is empty).
+    Current,
+    /// A league member: a past snapshot.
+    Member(Arc<QNetwork>),
+}
+
 struct Slot {
     index: u64,
     state: Match,
     observation: Observation,
+    rival: Rival,
 }
 
 pub struct Lockstep {
@@ -62,6 +76,8 @@ pub struct Lockstep {
     observations: Vec<f32>,
     masks: Vec<ActionMask>,
     epsilons: Vec<f64>,
+    /// The league's members, oldest first (at most the sparring's `league_size`).
+    league: Vec<Arc<QNetwork>>,
 }
 
 impl Lockstep {
@@ -87,7 +103,39 @@ impl Lockstep {
             observations: Vec::with_capacity(matches * OBSERVATION_SIZE),
             masks: Vec::with_capacity(matches),
             epsilons: Vec::with_capacity(matches),
+            league: Vec::new(),
         })
+    }
+
+    /// A new league member (a past snapshot): matches drawn to play the league may meet it from
+    /// now on; the oldest goes once the league is full.
+    pub fn join_league(&mut self, member: QNetwork) {
+        let size = self.schedule.sparring.as_ref().map_or(1, |s| s.league_size);
+        self.league.push(Arc::new(member));
+        let excess = self.league.len().saturating_sub(size);
+        self.league.drain(..excess);
+    }
+
+    pub fn league_len(&self) -> usize {
+        self.league.len()
+    }
+
+    /// Match `index`'s rules and rival: the schedule's, or drawn from its sparring by the
+    /// match's own stream (the league with its share, else one of the styles, uniformly).
+    fn opponent_of(&self, index: u64) -> (MatchConfig, Rival) {
+        let config = self.schedule.match_config;
+        let Some(sparring) = &self.schedule.sparring else { return (config, Rival::Rules) };
+        let mut draw =
+            Xoshiro256PlusPlus::seed_from_u64(Stream::Opponent.seed(self.seed, &[index]));
+        if draw.random::<f64>() < sparring.league_share {
+            let rival = match self.league.len() {
+                0 => Rival::Current,
+                n => Rival::Member(Arc::clone(&self.league[draw.random_range(0..n)])),
+            };
+            return (MatchConfig { opponent: Opponent::External, ..config }, rival);
+        }
+        let style = sparring.styles[draw.random_range(0..sparring.styles.len())];
+        (MatchConfig { opponent: style, ..config }, Rival::Rules)
     }
 
     /// Takes a new schedule: matches already going keep their skill; epsilon applies at once.
@@ -104,18 +152,17 @@ impl Lockstep {
     }
 
     fn start_matches(&mut self) -> anyhow::Result<()> {
-        for (slot, explore) in self.slots.iter_mut().zip(&mut self.explore) {
-            if slot.is_none() {
+        for place in 0..self.slots.len() {
+            if self.slots[place].is_none() {
                 let index = self.next_match;
                 self.next_match += 1;
-                let state = Match::new(
-                    self.schedule.match_config,
-                    Stream::Match.seed(self.seed, &[index]),
-                )?;
-                *explore = Xoshiro256PlusPlus::seed_from_u64(
+                let (config, rival) = self.opponent_of(index);
+                let state = Match::new(config, Stream::Match.seed(self.seed, &[index]))?;
+                self.explore[place] = Xoshiro256PlusPlus::seed_from_u64(
                     Stream::Exploration.seed(self.seed, &[index]),
                 );
-                *slot = Some(Slot { index, observation: state.observation(), state });
+                self.slots[place] =
+                    Some(Slot { index, observation: state.observation(), state, rival });
             }
         }
         Ok(())
@@ -149,7 +196,15 @@ impl Lockstep {
             self.slots.iter_mut().zip(actions).zip(&self.epsilons).enumerate()
         {
             let slot = place.as_mut().expect("every slot holds a match");
-            let outcome = slot.state.step(action)?;
+            let outcome = match &slot.rival {
+                Rival::Rules => slot.state.step(action)?,
+                Rival::Current => {
+                    slot.state.step_against(action, &mut NetworkOpponent { network })?
+                }
+                Rival::Member(member) => {
+                    slot.state.step_against(action, &mut NetworkOpponent { network: member })?
+                }
+            };
             let next_observation = slot.state.observation();
             let next_mask = slot.state.action_mask();
             let reward = outcome.reward as f32;
@@ -193,6 +248,7 @@ mod tests {
             match_config: MatchConfig::training(skill),
             epsilon,
             epsilon_ladder: 0.0,
+            sparring: None,
         }
     }
 
@@ -282,5 +338,58 @@ mod tests {
         }
         assert_eq!(finished[0].skill, 0.4);
         assert_eq!(finished.last().unwrap().skill, 0.9, "a match started after the schedule");
+    }
+
+    #[test]
+    fn matches_draw_their_opponents_from_the_sparring_and_the_league_keeps_its_newest() {
+        let sparring = Sparring {
+            styles: vec![Opponent::Baseliner, Opponent::NetRusher],
+            league_share: 0.5,
+            league_every: 10,
+            league_size: 2,
+        };
+        let schedule = PlaySchedule {
+            sparring: Some(sparring),
+            match_config: MatchConfig {
+                reward_mode: tennis_sim::RewardMode::Points,
+                ..MatchConfig::evaluation(0.5)
+            },
+            ..schedule(0.5, 0.0)
+        };
+        let mut actor = Lockstep::new(schedule, 1, 5, 0).unwrap();
+        let mut counts = std::collections::HashMap::new();
+        let draws = 4000;
+        for index in 0..draws {
+            let (config, rival) = actor.opponent_of(index);
+            let kind = match rival {
+                Rival::Rules => config.opponent.name(),
+                Rival::Current => "current",
+                Rival::Member(_) => "member",
+            };
+            *counts.entry(kind).or_insert(0u32) += 1;
+            if !matches!(actor.opponent_of(index).1, Rival::Rules) {
+                assert_eq!(config.opponent, Opponent::External);
+            }
+        }
+        // Half against the league (the current network while it is empty), a quarter each style:
+        // within 4.5 binomial standard errors.
+        for (kind, share) in [("current", 0.5), ("baseliner", 0.25), ("net-rusher", 0.25)] {
+            let expected = share * draws as f64;
+            let sd = (expected * (1.0 - share)).sqrt();
+            let count = f64::from(counts[kind]);
+            assert!((count - expected).abs() < 4.5 * sd, "{kind}: {counts:?}");
+        }
+        for seed in 0..3 {
+            actor.join_league(QNetwork::new(Architecture::Dueling, seed, Device::Cpu));
+        }
+        assert_eq!(actor.league_len(), 2, "the oldest went");
+        assert!(matches!(actor.opponent_of(1).1, Rival::Member(_) | Rival::Rules));
+        // A match against the league plays whole, with the league member's shots.
+        let mut batch = TransitionBatch::new("run", "a", 0, 0, 64);
+        let mut finished = Vec::new();
+        let network = network();
+        while finished.len() < 4 {
+            actor.step(&network, &mut batch, &mut finished).unwrap();
+        }
     }
 }

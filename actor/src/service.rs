@@ -9,6 +9,7 @@
 //! weights and feeds the learner again when it returns. What the flow signal has not
 //! acknowledged is kept and sent again (`Outbox`), so nothing published while the learner was
 //! out of reach is lost; an actor restarted under its id numbers on from what the learner took.
+//! In a self-playing run it follows the league too, each member joining its pool of opponents.
 //! It stops on the learner's last snapshot or on a shutdown request.
 
 use crate::flow_lease::FlowLease;
@@ -21,7 +22,7 @@ use tennis_protocol::{
     encode, receive, FlowControl, Header, Keys, MatchSummary, Message, Rejection, TransitionBatch,
     WeightSnapshot,
 };
-use tennis_transport::{transport_error, WeightClient};
+use tennis_transport::{transport_error, LeagueClient, WeightClient};
 use zenoh::handlers::RingChannel;
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
@@ -65,6 +66,8 @@ pub struct ActorReport {
     /// Batches and summaries sent again because acknowledgements stalled.
     pub resent: u64,
     pub snapshots_applied: u64,
+    /// League members (past snapshots, self-play) taken into its pool of opponents.
+    pub league_members: u64,
     pub training_over: bool,
     pub steps_per_second: f64,
 }
@@ -88,6 +91,7 @@ pub struct ActorService<'a> {
     summaries_out: Outbox,
     matches: u64,
     snapshots_applied: u64,
+    league_members: u64,
     started: Instant,
 }
 
@@ -117,6 +121,7 @@ impl<'a> ActorService<'a> {
             summaries_out: Outbox::default(),
             matches: 0,
             snapshots_applied: 0,
+            league_members: 0,
             started: Instant::now(),
             options,
         })
@@ -135,6 +140,7 @@ impl<'a> ActorService<'a> {
             match_config,
             epsilon: snapshot.epsilon,
             epsilon_ladder: snapshot.epsilon_ladder,
+            sparring: snapshot.sparring.clone(),
         };
         Ok((network, schedule))
     }
@@ -306,6 +312,12 @@ impl<'a> ActorService<'a> {
             "first weights"
         );
         let mut training_over = snapshot.training_over;
+        let mut league = match &snapshot.sparring {
+            Some(sparring) if sparring.league_share > 0.0 => {
+                Some(LeagueClient::new(self.session, &self.options.run_id)?)
+            }
+            _ => None,
+        };
         let (mut network, schedule) = self.take(&snapshot)?;
         let mut lockstep = Lockstep::new(schedule, self.options.lockstep, self.options.seed, 0)?;
         self.snapshots_applied = 1;
@@ -321,6 +333,10 @@ impl<'a> ActorService<'a> {
                 (network, schedule) = self.take(&snapshot)?;
                 lockstep.apply(schedule);
                 self.snapshots_applied += 1;
+            }
+            while let Some(member) = league.as_mut().and_then(LeagueClient::try_next) {
+                lockstep.join_league(network_from_snapshot(&member)?);
+                self.league_members += 1;
             }
             if let Ok(Some(sample)) = flow.try_recv() {
                 match receive(&sample.payload().to_bytes(), &self.options.run_id) {
@@ -387,6 +403,7 @@ impl<'a> ActorService<'a> {
             transitions_unacknowledged: self.transitions_out.counts().1,
             resent: self.transitions_out.resent() + self.summaries_out.resent(),
             snapshots_applied: self.snapshots_applied,
+            league_members: self.league_members,
             training_over,
             steps_per_second: steps as f64 / self.started.elapsed().as_secs_f64(),
         }

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::UpdateConfig;
-use tennis_protocol::MAX_EPSILON_LADDER;
+use tennis_protocol::{Sparring, MAX_EPSILON_LADDER};
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
 use thiserror::Error;
@@ -114,6 +114,10 @@ pub struct TrainConfig {
     /// The paper's scripted opponent (the default) or a playing style.
     #[serde(default)]
     pub opponent: Opponent,
+    /// Whom the matches are played against beyond the match rules' opponent: a mix of styles,
+    /// a league of the run's own past snapshots (self-play), or both (none: the rules' only).
+    #[serde(default)]
+    pub sparring: Option<Sparring>,
     /// Prioritized replay (none: uniform draws, the paper's and the presets').
     #[serde(default)]
     pub prioritized: Option<Prioritized>,
@@ -149,6 +153,7 @@ impl Preset {
             fatigue: true,
             lr_decay: None,
             opponent: Opponent::Paper,
+            sparring: None,
             prioritized: None,
         };
         match self {
@@ -233,6 +238,9 @@ impl TrainConfig {
                     format!("the last learning rate {} must be positive", decay.last).into()
                 );
             }
+        }
+        if let Some(sparring) = &self.sparring {
+            sparring.validate()?;
         }
         if let Some(prioritized) = self.prioritized {
             prioritized.validate()?;

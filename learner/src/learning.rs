@@ -98,6 +98,8 @@ pub struct Learner {
     /// the training state.
     last_checkpoint: Option<(u64, u64, bool)>,
     state_pacing: StatePacing,
+    /// League members taken so far (self-play): one each `league_every` updates.
+    league_members: u64,
     wall_seconds_before: f64,
     session_started: Instant,
     steps_at_session_start: u64,
@@ -137,6 +139,7 @@ impl Learner {
             loss_since_match: (0.0, 0),
             last_checkpoint: None,
             state_pacing: StatePacing::default(),
+            league_members: 0,
             wall_seconds_before: 0.0,
             session_started: Instant::now(),
             steps_at_session_start: 0,
@@ -222,6 +225,9 @@ impl Learner {
         learner.wall_seconds_before = progress.wall_seconds;
         learner.last_checkpoint = Some((progress.matches, progress.updates, true));
         learner.follow_schedules();
+        // The league is not in checkpoints: a resumed run's starts again from its next member.
+        learner.league_members =
+            learner.league_every().map_or(0, |every| learner.updates() / every);
         tracing::info!(checkpoint = %checkpoint.display(), matches = learner.matches, "resuming");
         Ok(learner)
     }
@@ -232,6 +238,21 @@ impl Learner {
         if let Some(prioritized) = self.config.prioritized {
             self.replay.set_priority_beta(prioritized.beta_at(self.matches, self.config.matches));
         }
+    }
+
+    /// A new league member every this many updates, in a self-playing run.
+    fn league_every(&self) -> Option<u64> {
+        self.config.sparring.as_ref().filter(|s| s.league_share > 0.0).map(|s| s.league_every)
+    }
+
+    /// Whether the online network is to join the league now: once each time the updates pass a
+    /// multiple of `league_every` (never outside self-play).
+    pub fn league_member_due(&mut self) -> bool {
+        let Some(every) = self.league_every() else { return false };
+        let members = self.updates() / every;
+        let due = members > self.league_members;
+        self.league_members = members;
+        due
     }
 
     pub fn run_id(&self) -> &str {

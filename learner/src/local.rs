@@ -3,6 +3,8 @@
 //! take the gradient steps it owes (`updates_per_transition`; the paper: one per step) once the
 //! buffer holds `learning_starts`; then decay epsilon, sync the target, log, and checkpoint.
 //!
+//! In a self-playing run the online network joins the actor's league every `league_every` updates.
+//!
 //! It runs the same actor (`tennis_actor::Lockstep`, one match at a time) and the same learner
 //! (`Learner`, which also keeps the log and the checkpoints) as the distributed system, joined in
 //! memory instead of over Zenoh. Every random stream is seeded from (run seed, match index), and
@@ -35,6 +37,7 @@ fn schedule(learner: &Learner) -> PlaySchedule {
         match_config: learner.config().match_config(learner.skill()),
         epsilon: learner.epsilon(),
         epsilon_ladder: learner.config().epsilon.ladder,
+        sparring: learner.config().sparring.clone(),
     }
 }
 
@@ -68,6 +71,13 @@ impl LocalRun {
             learner.insert(&self.batch);
             while learner.owes_update() {
                 learner.update(&mut sampling);
+            }
+            if learner.league_member_due() {
+                let online = learner.trainer().online();
+                let mut member =
+                    tennis_dqn::QNetwork::zeros(online.architecture(), online.device());
+                member.copy_from(online);
+                self.actor.join_league(member);
             }
         }
         let done = finished.pop().expect("a finished match");

@@ -10,7 +10,7 @@ use tennis_learner::{
     ServiceOptions, TargetSync, TrainConfig,
 };
 use tennis_process::{exit_bad_input, init_logs, Shutdown};
-use tennis_protocol::{Keys, DEFAULT_WINDOW_BATCHES};
+use tennis_protocol::{Keys, Sparring, DEFAULT_WINDOW_BATCHES, MAX_LEAGUE};
 use tennis_sim::{Opponent, RewardMode};
 use tennis_transport::{open_session_blocking, ZenohArgs};
 
@@ -144,6 +144,20 @@ struct TrainArgs {
     /// baseliner, net-rusher, counterpuncher, big-server, adaptive.
     #[arg(long, value_parser = opponent)]
     opponent: Option<Opponent>,
+    /// Each match against one of these styles, drawn per match (a mix of styles across all
+    /// actors' matches): STYLE,STYLE,...
+    #[arg(long, value_parser = styles)]
+    opponent_mix: Option<Styles>,
+    /// Self-play: the share of matches played against the league of the run's own past
+    /// snapshots (the rest against --opponent-mix's styles); 0 is off.
+    #[arg(long)]
+    league: Option<f64>,
+    /// A new league member every this many gradient steps.
+    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
+    league_every: u64,
+    /// League members kept (the newest).
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u64).range(1..=MAX_LEAGUE as u64))]
+    league_size: u64,
     /// Prioritized replay: ALPHA,BETA (proportional to (|TD error| + 0.001)^ALPHA, importance
     /// exponent BETA rising to 1 over the run; Schaul et al.: 0.6,0.4), or none (uniform).
     #[arg(long, value_parser = prioritized)]
@@ -184,6 +198,16 @@ struct LastRate(Option<LearningRateDecay>);
 /// An opponent named on the command line (not `external`, which only code can give).
 fn opponent(text: &str) -> Result<Opponent, String> {
     text.parse()
+}
+
+/// `--opponent-mix`: the playing styles to draw from.
+#[derive(Clone)]
+struct Styles(Vec<Opponent>);
+
+fn styles(text: &str) -> Result<Styles, String> {
+    let styles = text.split(',').map(str::parse).collect::<Result<Vec<Opponent>, String>>()?;
+    Sparring::styles(styles.clone()).validate()?;
+    Ok(Styles(styles))
 }
 
 /// `--prioritized`: its settings, or none (uniform draws).
@@ -256,6 +280,16 @@ impl TrainArgs {
             c.fatigue = false;
         }
         set(&mut c.opponent, &self.opponent);
+        let styles = self.opponent_mix.clone().map(|Styles(s)| s).unwrap_or_default();
+        let league_share = self.league.unwrap_or(0.0);
+        if !styles.is_empty() || league_share > 0.0 {
+            c.sparring = Some(Sparring {
+                styles,
+                league_share,
+                league_every: self.league_every,
+                league_size: self.league_size as usize,
+            });
+        }
         if let Some(Replay(prioritized)) = self.prioritized {
             c.prioritized = prioritized;
         }

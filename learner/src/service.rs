@@ -13,7 +13,7 @@ use crate::snapshot::weight_snapshot;
 use anyhow::Context;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tennis_process::Shutdown;
@@ -144,6 +144,9 @@ pub struct LearnerService<'a> {
     counters: Counters,
     /// The newest encoded snapshot, answered to queries.
     latest_snapshot: Arc<Mutex<ZBytes>>,
+    /// The league's members (self-play), oldest first, as (version, encoded snapshot): answered
+    /// to queries on the league's key.
+    league: Arc<Mutex<VecDeque<(u64, ZBytes)>>>,
     published: Option<(u64, u64)>,
     started: Instant,
 }
@@ -169,6 +172,7 @@ impl<'a> LearnerService<'a> {
             sampling,
             counters: Counters::default(),
             latest_snapshot: Arc::new(Mutex::new(ZBytes::new())),
+            league: Arc::default(),
             published: None,
             started: Instant::now(),
         })
@@ -194,6 +198,47 @@ impl<'a> LearnerService<'a> {
             .map_err(transport_error("publishing weights"))?;
         self.published = Some((self.learner.updates(), self.learner.matches()));
         Ok(())
+    }
+
+    /// Publishes the online network as the league's newest member, and keeps it for queries.
+    fn publish_league_member(&mut self) -> anyhow::Result<()> {
+        let snapshot = weight_snapshot(&self.learner, &self.run_id, false);
+        let (version, bytes) =
+            (snapshot.version, ZBytes::from(encode(&Message::Weights(snapshot))));
+        let size = self.learner.config().sparring.as_ref().map_or(1, |s| s.league_size);
+        {
+            let mut league = self.league.lock().expect("league lock");
+            league.push_back((version, bytes.clone()));
+            while league.len() > size {
+                league.pop_front();
+            }
+        }
+        self.session
+            .put(self.keys.league_member(version), bytes)
+            .congestion_control(CongestionControl::Block)
+            .wait()
+            .map_err(transport_error("publishing a league member"))?;
+        tracing::info!(version, "league member");
+        Ok(())
+    }
+
+    /// Answers league queries with every member, each on its own key.
+    fn declare_league_queryable(&self) -> anyhow::Result<zenoh::query::Queryable<()>> {
+        let league = self.league.clone();
+        let keys = self.keys.clone();
+        self.session
+            .declare_queryable(self.keys.league())
+            .callback(move |query| {
+                for (version, bytes) in league.lock().expect("league lock").iter() {
+                    if let Err(e) = query.reply(keys.league_member(*version), bytes.clone()).wait()
+                    {
+                        tracing::warn!("answering a league query: {e}");
+                    }
+                }
+            })
+            .wait()
+            .map_err(transport_error("declaring the league queryable"))
+            .map_err(anyhow::Error::from)
     }
 
     fn weights_due(&self) -> bool {
@@ -386,6 +431,9 @@ impl<'a> LearnerService<'a> {
         self.ingest(inbox)?;
         self.pace(clock)?;
         let trained = self.train_round();
+        if self.learner.league_member_due() {
+            self.publish_league_member()?;
+        }
         if self.weights_due() {
             self.publish_weights(false)?;
         }
@@ -425,6 +473,7 @@ impl<'a> LearnerService<'a> {
             summaries: subscribe(self.keys.all_summaries(), "subscribing to summaries")?,
         };
         let _queryable = self.declare_weights_queryable()?;
+        let _league = self.declare_league_queryable()?;
         self.publish_weights(false)?;
         tracing::info!(
             run = %self.run_id,

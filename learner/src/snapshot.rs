@@ -15,6 +15,7 @@ pub fn weight_snapshot(learner: &Learner, run_id: &str, training_over: bool) -> 
         match_config: learner.config().match_config(learner.skill()),
         epsilon: learner.epsilon(),
         epsilon_ladder: learner.config().epsilon.ladder,
+        sparring: learner.config().sparring.clone(),
         training_over,
         architecture: online.architecture().name().to_string(),
         tensors: named_tensors(online),

@@ -62,6 +62,16 @@ impl Keys {
         format!("{}/weights", self.prefix)
     }
 
+    /// The league's member of `version` (a past weight snapshot, for self-play).
+    pub fn league_member(&self, version: u64) -> String {
+        format!("{}/league/{version}", self.prefix)
+    }
+
+    /// Every league member (subscribed to, and queried by late joiners).
+    pub fn league(&self) -> String {
+        format!("{}/league/*", self.prefix)
+    }
+
     pub fn flow(&self) -> String {
         format!("{}/flow", self.prefix)
     }

@@ -7,11 +7,12 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Duration;
 use tennis_sim::{
-    Action, MatchConfig, MatchStats, Observation, StepOutcome, ACTION_COUNT, OBSERVATION_SIZE,
+    Action, MatchConfig, MatchStats, Observation, Opponent, StepOutcome, ACTION_COUNT,
+    OBSERVATION_SIZE,
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 4;
+pub const PROTOCOL_VERSION: u16 = 5;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -220,6 +221,49 @@ pub struct MatchSummary {
 /// The steepest exploration ladder: its last rung explores at `epsilon^(1 + 16)`.
 pub const MAX_EPSILON_LADDER: f64 = 16.0;
 
+/// The most past snapshots a league holds.
+pub const MAX_LEAGUE: usize = 64;
+
+/// Whom a run's matches are played against, drawn for each match from its own stream
+/// (`tennis_sim::Stream::Opponent`): with probability `league_share` a member of the league (the
+/// learner's past snapshots, published every `league_every` updates, the newest `league_size`
+/// kept; while there is none, the actor's current network), otherwise a style of `styles`
+/// uniformly (none: the match rules' opponent). Fictitious play: mostly past selves, some styles.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sparring {
+    pub styles: Vec<Opponent>,
+    pub league_share: f64,
+    pub league_every: u64,
+    pub league_size: usize,
+}
+
+impl Sparring {
+    /// A mix of styles only: each match against one of them.
+    pub fn styles(styles: Vec<Opponent>) -> Sparring {
+        Sparring { styles, league_share: 0.0, league_every: 1, league_size: 1 }
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        if let Some(bad) = self.styles.iter().find(|s| !s.is_playing() || **s == Opponent::External)
+        {
+            return Err(format!("{bad} is not a playing style to spar with"));
+        }
+        if !(0.0..=1.0).contains(&self.league_share) {
+            return Err(format!("league share {} is outside [0, 1]", self.league_share));
+        }
+        if self.league_share < 1.0 && self.styles.is_empty() {
+            return Err("matches not against the league need styles to play".into());
+        }
+        if self.league_every == 0 || !(1..=MAX_LEAGUE).contains(&self.league_size) {
+            return Err(format!(
+                "a league member every {} updates (at least 1), {} kept (1 to {MAX_LEAGUE})",
+                self.league_every, self.league_size
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// One parameter tensor by its PyTorch name.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NamedTensor {
@@ -243,6 +287,9 @@ pub struct WeightSnapshot {
     /// How far each match's rate falls below `epsilon` by its rung (`tennis_dqn::laddered_epsilon`;
     /// 0: every match at `epsilon`), at most `MAX_EPSILON_LADDER`.
     pub epsilon_ladder: f64,
+    /// Whom matches are played against, where not only the match rules' opponent.
+    #[serde(default)]
+    pub sparring: Option<Sparring>,
     /// Set on the learner's last snapshot: training is over and actors may stop.
     pub training_over: bool,
     /// The network's architecture, as the checkpoint sidecar names it.

@@ -141,6 +141,9 @@ pub fn validate_weights(snapshot: &WeightSnapshot) -> Result<(), Rejection> {
             snapshot.epsilon_ladder
         )));
     }
+    if let Some(sparring) = &snapshot.sparring {
+        sparring.validate().map_err(|e| malformed(format!("sparring: {e}")))?;
+    }
     let mut names = std::collections::HashSet::new();
     for tensor in &snapshot.tensors {
         if !names.insert(tensor.name.as_str()) {

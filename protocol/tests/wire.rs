@@ -3,7 +3,9 @@
 
 use proptest::prelude::*;
 use tennis_protocol::*;
-use tennis_sim::{play_out, Match, MatchConfig, Phase, Policy, RandomPolicy, OBSERVATION_SIZE};
+use tennis_sim::{
+    play_out, Match, MatchConfig, Opponent, Phase, Policy, RandomPolicy, OBSERVATION_SIZE,
+};
 
 const RUN: &str = "test-run";
 
@@ -41,6 +43,12 @@ fn snapshot() -> WeightSnapshot {
         match_config: MatchConfig::training(0.44),
         epsilon: 0.9,
         epsilon_ladder: 7.0,
+        sparring: Some(Sparring {
+            styles: vec![Opponent::Baseliner, Opponent::Adaptive],
+            league_share: 0.8,
+            league_every: 500,
+            league_size: 8,
+        }),
         training_over: false,
         architecture: "dueling".into(),
         tensors: vec![
@@ -219,6 +227,18 @@ fn bad_snapshots_are_rejected() {
         steep.epsilon_ladder = ladder;
         assert_eq!(rejected(&Message::Weights(steep)).reason(), "malformed", "ladder {ladder}");
     }
+    let spar = |edit: fn(&mut Sparring)| {
+        let mut s = snapshot();
+        edit(s.sparring.as_mut().unwrap());
+        rejected(&Message::Weights(s)).to_string()
+    };
+    assert!(spar(|s| s.styles.push(Opponent::Paper)).contains("not a playing style"));
+    assert!(spar(|s| s.styles.push(Opponent::External)).contains("not a playing style"));
+    assert!(spar(|s| s.league_share = 1.5).contains("league share"));
+    assert!(spar(|s| s.league_share = f64::NAN).contains("league share"));
+    assert!(spar(|s| s.styles.clear()).contains("need styles"));
+    assert!(spar(|s| s.league_size = MAX_LEAGUE + 1).contains("kept"));
+    assert!(spar(|s| s.league_every = 0).contains("kept"));
 }
 
 proptest! {

@@ -27,6 +27,8 @@ pub enum Stream {
     Network = 4,
     /// The replay sampling of a service run, by (seed, stream, matches done when it started).
     ServiceSampling = 5,
+    /// A match's draw of its opponent from a run's sparring pool, by (seed, stream, match index).
+    Opponent = 6,
 }
 
 impl Stream {

@@ -177,3 +177,41 @@ fn an_actor_in_another_network_namespace_feeds_the_learner_across_a_veth_pair() 
     assert!(actor.log().contains("training_over: true"), "{}", actor.log());
     assert_eq!(run.train_log().len(), 8);
 }
+
+#[test]
+fn a_self_playing_run_publishes_its_league_and_a_late_actor_fetches_it_by_query() {
+    let run = Run::new("league");
+    // The paper's one update per transition: a member every 100 updates comes soon.
+    let league = [
+        "--league",
+        "0.8",
+        "--opponent-mix",
+        "baseliner,net-rusher",
+        "--league-every",
+        "100",
+        "--league-size",
+        "3",
+        "--curriculum",
+        "fixed:0.5",
+    ];
+    let mut learner = run.learner("learner", 60, &league);
+    learner.wait_for_log("serving");
+    let mut first = run.actor("actor-1", "a1");
+    let members = learner.wait_for_log("league member");
+    assert!(members.contains("league member"));
+    // Three members published before the second actor starts: it gets the newest three by query.
+    wait_until("three league members", || {
+        (learner.log().matches("league member").count() >= 3).then_some(())
+    });
+    let mut late = run.actor("actor-2", "a2");
+    learner.wait_success();
+    for actor in [&mut first, &mut late] {
+        actor.wait_success();
+        let log = actor.log();
+        let joined = field(&log, "league_members").unwrap();
+        assert!(joined >= 3.0, "{} took {joined} league members:\n{log}", actor.name);
+    }
+    let published = learner.log().matches("league member").count() as f64;
+    assert!(field(&first.log(), "league_members").unwrap() <= published);
+    assert_eq!(match_indices(&run.train_log()), (0..60).collect::<Vec<_>>());
+}

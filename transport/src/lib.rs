@@ -10,4 +10,4 @@ pub use session::{
     open_session, open_session_blocking, transport_error, zenoh_config, SessionError,
     TransportError, ZenohArgs,
 };
-pub use weights::WeightClient;
+pub use weights::{LeagueClient, WeightClient};
