@@ -5,6 +5,7 @@ use crate::sweep::SkillResult;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tennis_runlog::read_json_lines;
+use tennis_sim::point_game::Standing;
 
 /// One line of `eval.jsonl`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -15,6 +16,10 @@ pub struct EvalRecord {
     pub wall_seconds: f64,
     #[serde(flatten)]
     pub result: SkillResult,
+    /// For a run against playing opponents: the snapshot's exact standing at this skill
+    /// (exploitability, match-win against each style).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub standing: Option<Standing>,
 }
 
 /// One evaluated snapshot of the weights.

@@ -5,7 +5,9 @@
 //!
 //! A guided tour: `metrics` (rates with 95% intervals, regret and strategy cells); `sweep` (a
 //! policy over skills, the baselines beside it); `trained` (a checkpoint as a policy); `report`
-//! (tables); `figures` (the paper's figures and the strategy map); `eval_log` (`eval.jsonl`);
+//! (tables); `standing` (exact standings against playing opponents: best response,
+//! exploitability, styles); `figures` (the paper's figures and the strategy map); `eval_log`
+//! (`eval.jsonl`);
 //! `run_report` (a run's report page); `watch` (following a run over Zenoh, the only module that
 //! opens a session); `advisor` and `demo` (asking a policy about situations; the predictor itself is
 //! `tennis_sim::predictor`).
@@ -17,6 +19,7 @@ pub mod figures;
 pub mod metrics;
 pub mod report;
 pub mod run_report;
+pub mod standing;
 pub mod sweep;
 pub mod trained;
 pub mod watch;

@@ -11,6 +11,7 @@ use tennis_evaluator::report::{
     action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
 };
 use tennis_evaluator::run_report::RunEvaluation;
+use tennis_evaluator::standing::{reference_standings, standing_table, StandingRow};
 use tennis_evaluator::sweep::{read_sweep, sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
@@ -42,6 +43,29 @@ enum Command {
     Demo(DemoArgs),
     /// Write a run's report page (report.html, figures inline) and eval-report.md.
     Report(ReportArgs),
+    /// Against playing opponents, exactly (fatigue off): each checkpoint's match-win against its
+    /// own best response (its exploitability) and against each style, beside random play and
+    /// the equilibrium.
+    Standing(StandingArgs),
+}
+
+#[derive(clap::Args)]
+struct StandingArgs {
+    /// Trained networks (checkpoint directories or their online.safetensors).
+    #[arg(long, num_args = 0..)]
+    checkpoint: Vec<PathBuf>,
+    /// Opponent skills, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.5, 0.7], value_parser = parse_skill)]
+    skills: Vec<f64>,
+    /// The fatigue the networks are shown (both players), in [0, 1].
+    #[arg(long, default_value_t = 0.0, value_parser = parse_skill)]
+    fatigue: f64,
+    /// Sets per match: 1 or 3.
+    #[arg(long, default_value = "3", value_parser = parse_best_of)]
+    best_of: BestOf,
+    /// Print one JSON line per policy and skill instead of the table.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(clap::Args)]
@@ -202,7 +226,42 @@ fn main() -> anyhow::Result<()> {
         Command::Predict(args) => predict(args),
         Command::Demo(args) => demo(args),
         Command::Report(args) => report(args),
+        Command::Standing(args) => standing(args),
     }
+}
+
+fn standing(args: StandingArgs) -> anyhow::Result<()> {
+    let networks: Vec<(String, tennis_dqn::QNetwork)> = args
+        .checkpoint
+        .iter()
+        .map(|path| {
+            let network = tennis_dqn::checkpoint::load_online_network(path)
+                .with_context(|| format!("loading {}", path.display()))?;
+            Ok((format!("dqn:{}", path.display()), network))
+        })
+        .collect::<anyhow::Result<_>>()
+        .unwrap_or_else(|e| usage_error(e));
+    let mut rows = Vec::new();
+    for &skill in &args.skills {
+        rows.extend(reference_standings(skill, args.best_of));
+        for (name, network) in &networks {
+            let standing = tennis_dqn::standing(network, skill, args.fatigue as f32, args.best_of);
+            rows.push(StandingRow { policy: name.clone(), standing });
+        }
+    }
+    if args.json {
+        for row in &rows {
+            let line = serde_json::json!({"policy": row.policy, "standing": row.standing});
+            println!("{line}");
+        }
+    } else {
+        println!(
+            "Exact standings against playing opponents (fatigue off, best of {}; match-win %):\n\n{}",
+            if args.best_of == BestOf::One { 1 } else { 3 },
+            standing_table(&rows)
+        );
+    }
+    Ok(())
 }
 
 fn report(args: ReportArgs) -> anyhow::Result<()> {

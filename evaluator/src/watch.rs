@@ -1,7 +1,9 @@
 //! `tennis-evaluator watch`: follows a run's weight snapshots over Zenoh and sweeps the newest one
 //! every N updates or T seconds, never falling behind (snapshots that arrive during a sweep are
 //! skipped for the newest). It writes the dashboard logs under `runs/<run-id>/`: `eval.jsonl` (one
-//! line per snapshot and skill), TensorBoard scalars under `eval-tensorboard/`, a table in its log
+//! line per snapshot and skill; for a run against playing opponents with the snapshot's exact
+//! standing: exploitability, match-win against each style), TensorBoard scalars under
+//! `eval-tensorboard/`, a table in its log
 //! per sweep, and after every sweep `eval-report.md` and `report.html` (`run_report`): the newest
 //! snapshot beside the random baseline and the exact optimum, the figures, the history.
 
@@ -9,15 +11,16 @@ use crate::eval_log::{EvalRecord, Snapshot};
 use crate::figures::TrainingRun;
 use crate::report::outcome_table;
 use crate::run_report::RunEvaluation;
-use crate::sweep::{baselines, SkillResult, SweepConfig};
+use crate::sweep::{baselines, PolicyExact, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use tennis_dqn::network_from_snapshot;
+use tennis_dqn::{network_from_snapshot, standing};
 use tennis_process::Shutdown;
 use tennis_protocol::WeightSnapshot;
 use tennis_runlog::{EventWriter, JsonLines, RunDirectory};
+use tennis_sim::point_game::Standing;
 use tennis_sim::{DecisionKind, Phase};
 use tennis_transport::WeightClient;
 use zenoh::Session;
@@ -105,13 +108,22 @@ impl<'a> Watcher<'a> {
         let results =
             TrainedPolicy::from_network(&name, &network).sweep(&self.options.skills, &config)?;
         let wall_seconds = self.started.elapsed().as_secs_f64();
+        let rules = &snapshot.match_config;
+        let playing = snapshot.sparring.is_some() || rules.opponent.is_playing();
+        let reading = if rules.fatigue { PolicyExact::READING } else { 0.0 };
         for result in &results {
+            let standing =
+                playing.then(|| standing(&network, result.skill, reading, rules.best_of));
+            if let Some(standing) = &standing {
+                self.write_standing(snapshot.version as i64, standing)?;
+            }
             let record = EvalRecord {
                 version: snapshot.version,
                 matches_trained: snapshot.matches,
                 training_over: snapshot.training_over,
                 wall_seconds,
                 result: result.clone(),
+                standing,
             };
             self.log.write(&record)?;
         }
@@ -150,6 +162,20 @@ impl<'a> Watcher<'a> {
             training,
         };
         evaluation.write(directory, REPORT_MAP_SKILL)
+    }
+
+    /// A snapshot's exact standing against playing opponents, as TensorBoard scalars.
+    fn write_standing(&mut self, step: i64, standing: &Standing) -> anyhow::Result<()> {
+        let skill = format!("{:.2}", standing.skill);
+        self.events.scalar(
+            &format!("eval/exploitability/{skill}"),
+            step,
+            standing.exploitability,
+        )?;
+        for (style, match_win) in &standing.against_styles {
+            self.events.scalar(&format!("eval/exact_against/{style}/{skill}"), step, *match_win)?;
+        }
+        Ok(())
     }
 
     fn write_scalars(&mut self, step: i64, results: &[SkillResult]) -> anyhow::Result<()> {

@@ -20,6 +20,8 @@ use crate::rules::PRESSURE_POINTS;
 use crate::score::{BestOf, Player};
 use crate::shot::{shot_odds_with_opponent, striker_factors, ShotContext};
 use crate::tennis_match::{Match, OpponentPolicy};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// A state of the point where `striker` is about to play: who serves the point, the striker's
 /// own shots so far (capped where the odds stop changing), both positions, the depth the striker
@@ -318,6 +320,46 @@ pub fn table_match_win(
 /// The equilibrium's match-win: both players optimising.
 pub fn equilibrium_match_win(skill: f64, best_of: BestOf) -> f64 {
     PointGame::solve(skill, Side::Optimise, Side::Optimise).match_win(best_of)
+}
+
+/// A fixed agent policy's exact standing in the playing mode at a skill (fatigue off): its
+/// match-win against its own best response and against each style, beside the equilibrium's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Standing {
+    pub skill: f64,
+    pub equilibrium: f64,
+    pub against_best_response: f64,
+    /// What the best response against the policy gains over the equilibrium's value.
+    pub exploitability: f64,
+    /// Each of `Opponent::STYLES` by name, and the policy's match-win against it.
+    pub against_styles: BTreeMap<String, f64>,
+}
+
+impl Standing {
+    pub fn of(
+        agent: &dyn Fn(&PointNode) -> [f64; ACTION_COUNT],
+        skill: f64,
+        best_of: BestOf,
+    ) -> Standing {
+        let equilibrium = equilibrium_match_win(skill, best_of);
+        let against_best_response =
+            PointGame::solve(skill, Side::Fixed(agent), Side::Optimise).match_win(best_of);
+        let against_styles = Opponent::STYLES
+            .iter()
+            .map(|&style| {
+                let game =
+                    PointGame::solve(skill, Side::Fixed(agent), Side::Fixed(&style_side(style)));
+                (style.name().to_string(), game.match_win(best_of))
+            })
+            .collect();
+        Standing {
+            skill,
+            equilibrium,
+            against_best_response,
+            exploitability: equilibrium - against_best_response,
+            against_styles,
+        }
+    }
 }
 
 /// The node after `node`'s striker plays `action` and the rally goes on.

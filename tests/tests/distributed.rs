@@ -196,6 +196,7 @@ fn a_self_playing_run_publishes_its_league_and_a_late_actor_fetches_it_by_query(
     ];
     let mut learner = run.learner("learner", 60, &league);
     learner.wait_for_log("serving");
+    let mut evaluator = run.evaluator(&["--connect", &run.endpoint], 2000);
     let mut first = run.actor("actor-1", "a1");
     let members = learner.wait_for_log("league member");
     assert!(members.contains("league member"));
@@ -214,4 +215,14 @@ fn a_self_playing_run_publishes_its_league_and_a_late_actor_fetches_it_by_query(
     let published = learner.log().matches("league member").count() as f64;
     assert!(field(&first.log(), "league_members").unwrap() <= published);
     assert_eq!(match_indices(&run.train_log()), (0..60).collect::<Vec<_>>());
+    // The evaluator gives every snapshot it swept its exact standing against playing opponents.
+    evaluator.wait_success();
+    let evaluations = lines(&run.run_dir().join("eval.jsonl"));
+    assert!(!evaluations.is_empty());
+    for line in &evaluations {
+        let record: serde_json::Value = serde_json::from_str(line).unwrap();
+        let exploitability = record["standing"]["exploitability"].as_f64().unwrap();
+        assert!((0.0..0.5).contains(&exploitability), "{line}");
+        assert_eq!(record["standing"]["against_styles"].as_object().unwrap().len(), 4);
+    }
 }
