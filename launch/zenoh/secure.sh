@@ -3,9 +3,10 @@
 # is its role, and an actor's is its actor id), and the Zenoh configurations of a router in the
 # middle with mutual TLS and access control, and of the learner, the evaluator and each actor as
 # its clients. Roles bound to certificates, enforced by the router:
-#   learner    puts weights, flow and its status; answers weight queries; receives transitions
-#              and summaries
-#   actor <id> puts only tennis/<run>/transitions/<id> and summaries/<id>; gets weights and flow
+#   learner    puts weights, league members, flow and its status; answers weight and league
+#              queries; receives transitions and summaries
+#   actor <id> puts only tennis/<run>/transitions/<id> and summaries/<id>; gets weights, the
+#              league and flow
 #   evaluator  only subscribes and queries (weights, flow, the learner's status)
 # Anything else is denied (default deny), and a client without a certificate of this CA cannot
 # connect at all.
@@ -163,9 +164,11 @@ cat > "$dir/router.json5" << EOF
     default_permission: "deny",
     rules: [
       { id: "learner publishes", permission: "allow", flows: ["ingress"], messages: ["put"],
-        key_exprs: ["tennis/*/weights", "tennis/*/flow", "tennis/*/status/learner"] },
+        key_exprs: ["tennis/*/weights", "tennis/*/league/*", "tennis/*/flow",
+                    "tennis/*/status/learner"] },
       { id: "learner serves weights", permission: "allow", flows: ["ingress"],
-        messages: ["declare_queryable", "reply"], key_exprs: ["tennis/*/weights"] },
+        messages: ["declare_queryable", "reply"],
+        key_exprs: ["tennis/*/weights", "tennis/*/league/*"] },
       { id: "learner collects", permission: "allow", flows: ["ingress"],
         messages: ["declare_subscriber"],
         key_exprs: ["tennis/*/transitions/*", "tennis/*/summaries/*"] },
@@ -174,13 +177,15 @@ cat > "$dir/router.json5" << EOF
         key_exprs: ["tennis/*/transitions/*", "tennis/*/summaries/*", "tennis/*/weights",
                     "tennis/*/flow", "tennis/*/status/learner"] },
       { id: "learner is asked", permission: "allow", flows: ["egress"], messages: ["query"],
-        key_exprs: ["tennis/*/weights"] },
+        key_exprs: ["tennis/*/weights", "tennis/*/league/*"] },
       { id: "followers follow", permission: "allow", flows: ["ingress"],
         messages: ["declare_subscriber", "query"],
-        key_exprs: ["tennis/*/weights", "tennis/*/flow", "tennis/*/status/learner"] },
+        key_exprs: ["tennis/*/weights", "tennis/*/league/*", "tennis/*/flow",
+                    "tennis/*/status/learner"] },
       { id: "followers receive", permission: "allow", flows: ["egress"],
         messages: ["put", "reply", "declare_queryable"],
-        key_exprs: ["tennis/*/weights", "tennis/*/flow", "tennis/*/status/learner"] },
+        key_exprs: ["tennis/*/weights", "tennis/*/league/*", "tennis/*/flow",
+                    "tennis/*/status/learner"] },
       { id: "actors see the learner subscribed", permission: "allow", flows: ["egress"],
         messages: ["declare_subscriber"],
         key_exprs: ["tennis/*/transitions/*", "tennis/*/summaries/*"] },$actor_rules

@@ -118,6 +118,10 @@ pub struct TrainConfig {
     /// a league of the run's own past snapshots (self-play), or both (none: the rules' only).
     #[serde(default)]
     pub sparring: Option<Sparring>,
+    /// Checkpoints whose online networks are the league's first members (opponents to train
+    /// against; with no self-play the league stays these).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub opponent_checkpoints: Vec<std::path::PathBuf>,
     /// Prioritized replay (none: uniform draws, the paper's and the presets').
     #[serde(default)]
     pub prioritized: Option<Prioritized>,
@@ -154,6 +158,7 @@ impl Preset {
             lr_decay: None,
             opponent: Opponent::Paper,
             sparring: None,
+            opponent_checkpoints: Vec::new(),
             prioritized: None,
         };
         match self {
@@ -241,6 +246,21 @@ impl TrainConfig {
         }
         if let Some(sparring) = &self.sparring {
             sparring.validate()?;
+        }
+        if !self.opponent_checkpoints.is_empty()
+            && self.sparring.as_ref().is_none_or(|s| s.league_share == 0.0)
+        {
+            return Err("opponent checkpoints are league members: give the league a share".into());
+        }
+        if let Some(sparring) = &self.sparring {
+            if self.opponent_checkpoints.len() > sparring.league_size {
+                return Err(format!(
+                    "{} opponent checkpoints in a league of {}: raise --league-size",
+                    self.opponent_checkpoints.len(),
+                    sparring.league_size
+                )
+                .into());
+            }
         }
         if let Some(prioritized) = self.prioritized {
             prioritized.validate()?;

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tch::Tensor;
 use tennis_dqn::checkpoint::{self, CheckpointContents};
-use tennis_dqn::{Compute, HostBatch, Trainer};
+use tennis_dqn::{Compute, HostBatch, QNetwork, Trainer};
 use tennis_protocol::TransitionBatch;
 use tennis_runlog::{MatchRecord, RunDirectory};
 use tennis_sim::{MatchStats, Stream};
@@ -100,9 +100,23 @@ pub struct Learner {
     state_pacing: StatePacing,
     /// League members taken so far (self-play): one each `league_every` updates.
     league_members: u64,
+    /// The networks of the configuration's opponent checkpoints: the league's first members.
+    opponent_networks: Vec<QNetwork>,
     wall_seconds_before: f64,
     session_started: Instant,
     steps_at_session_start: u64,
+}
+
+/// The networks of a configuration's opponent checkpoints (loaded before anything is written).
+fn opponent_networks(config: &TrainConfig) -> anyhow::Result<Vec<QNetwork>> {
+    config
+        .opponent_checkpoints
+        .iter()
+        .map(|path| {
+            checkpoint::load_online_network(path)
+                .with_context(|| format!("opponent checkpoint {}", path.display()))
+        })
+        .collect()
 }
 
 impl Learner {
@@ -112,6 +126,7 @@ impl Learner {
         files: RunFiles,
         checkpoint_every: u64,
         compute: Compute,
+        opponent_networks: Vec<QNetwork>,
     ) -> anyhow::Result<Learner> {
         config.validate()?;
         anyhow::ensure!(checkpoint_every > 0, "checkpoint interval must be at least one match");
@@ -140,6 +155,7 @@ impl Learner {
             last_checkpoint: None,
             state_pacing: StatePacing::default(),
             league_members: 0,
+            opponent_networks,
             wall_seconds_before: 0.0,
             session_started: Instant::now(),
             steps_at_session_start: 0,
@@ -155,8 +171,9 @@ impl Learner {
         compute: Compute,
     ) -> anyhow::Result<Learner> {
         config.validate()?;
+        let opponents = opponent_networks(&config)?;
         let files = RunFiles::create(directory, &config)?;
-        Learner::fresh(run_id, config, files, checkpoint_every, compute)
+        Learner::fresh(run_id, config, files, checkpoint_every, compute, opponents)
     }
 
     /// Continues the run in `directory` from its latest checkpoint that holds the training state
@@ -191,6 +208,7 @@ impl Learner {
             );
         }
         config.validate()?;
+        let opponents = opponent_networks(&config)?;
         // The run goes back to that checkpoint: the newer ones (networks only) are remade.
         for newer in all.iter().filter(|c| **c > checkpoint) {
             tracing::warn!(checkpoint = %newer.display(), "dropped: newer than the training state");
@@ -198,7 +216,8 @@ impl Learner {
                 .with_context(|| format!("removing {}", newer.display()))?;
         }
         let files = RunFiles::reopen(directory, progress.matches)?;
-        let mut learner = Learner::fresh(run_id, config, files, checkpoint_every, compute)?;
+        let mut learner =
+            Learner::fresh(run_id, config, files, checkpoint_every, compute, opponents)?;
         if sidecar.architecture != learner.trainer.online().architecture() {
             anyhow::bail!(
                 "checkpoint {} holds a {:?} network",
@@ -243,6 +262,11 @@ impl Learner {
     /// A new league member every this many updates, in a self-playing run.
     fn league_every(&self) -> Option<u64> {
         self.config.sparring.as_ref().filter(|s| s.league_share > 0.0).map(|s| s.league_every)
+    }
+
+    /// The opponent checkpoints' networks: the league's first members.
+    pub fn opponent_networks(&self) -> &[QNetwork] {
+        &self.opponent_networks
     }
 
     /// Whether the online network is to join the league now: once each time the updates pass a

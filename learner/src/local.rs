@@ -45,7 +45,12 @@ impl LocalRun {
     /// The actor starts at the learner's next match, so a resumed run plays on as it would have.
     pub fn new(learner: Learner) -> anyhow::Result<LocalRun> {
         let seed = learner.config().seed;
-        let actor = Lockstep::new(schedule(&learner), 1, seed, learner.matches())?;
+        let mut actor = Lockstep::new(schedule(&learner), 1, seed, learner.matches())?;
+        for network in learner.opponent_networks() {
+            let mut member = tennis_dqn::QNetwork::zeros(network.architecture(), network.device());
+            member.copy_from(network);
+            actor.join_league(member);
+        }
         let batch = TransitionBatch::new(learner.run_id(), ACTOR_ID, 0, 0, 1);
         Ok(LocalRun { learner, actor, batch })
     }

@@ -152,9 +152,14 @@ struct TrainArgs {
     /// snapshots (the rest against --opponent-mix's styles); 0 is off.
     #[arg(long)]
     league: Option<f64>,
-    /// A new league member every this many gradient steps.
-    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..))]
-    league_every: u64,
+    /// A new league member every this many gradient steps (default 2000; with only
+    /// --opponent-checkpoint and no --league, never: the league is those checkpoints).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    league_every: Option<u64>,
+    /// Checkpoints to train against: the league's first members (without --league, every match
+    /// not against --opponent-mix's styles is against one of them).
+    #[arg(long, num_args = 1..)]
+    opponent_checkpoint: Vec<PathBuf>,
     /// League members kept (the newest).
     #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u64).range(1..=MAX_LEAGUE as u64))]
     league_size: u64,
@@ -281,14 +286,31 @@ impl TrainArgs {
         }
         set(&mut c.opponent, &self.opponent);
         let styles = self.opponent_mix.clone().map(|Styles(s)| s).unwrap_or_default();
-        let league_share = self.league.unwrap_or(0.0);
+        let fixed_league = self.league.is_none() && !self.opponent_checkpoint.is_empty();
+        let league_share = match self.league {
+            Some(share) => share,
+            None if fixed_league && styles.is_empty() => 1.0,
+            None if fixed_league => exit_bad_input(
+                "--opponent-checkpoint with --opponent-mix: give --league SHARE, the share of \
+                 matches against the checkpoints",
+            ),
+            None => 0.0,
+        };
+        let league_every = match (self.league_every, fixed_league) {
+            (Some(every), _) => every,
+            (None, true) => u64::MAX,
+            (None, false) => 2000,
+        };
         if !styles.is_empty() || league_share > 0.0 {
             c.sparring = Some(Sparring {
                 styles,
                 league_share,
-                league_every: self.league_every,
+                league_every,
                 league_size: self.league_size as usize,
             });
+        }
+        if !self.opponent_checkpoint.is_empty() {
+            c.opponent_checkpoints = self.opponent_checkpoint.clone();
         }
         if let Some(Replay(prioritized)) = self.prioritized {
             c.prioritized = prioritized;

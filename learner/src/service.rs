@@ -9,7 +9,7 @@
 
 use crate::learning::{Learner, MatchEnd};
 use crate::rate_limiter::RateLimiter;
-use crate::snapshot::weight_snapshot;
+use crate::snapshot::{network_snapshot, weight_snapshot};
 use anyhow::Context;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -18,7 +18,8 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tennis_process::Shutdown;
 use tennis_protocol::{
-    encode, receive, Admission, FlowControl, Header, Keys, LearnerStatus, Message, FLOW_HEARTBEAT,
+    encode, receive, Admission, FlowControl, Header, Keys, LearnerStatus, Message, WeightSnapshot,
+    FLOW_HEARTBEAT,
 };
 use tennis_sim::Stream;
 use tennis_transport::transport_error;
@@ -200,9 +201,24 @@ impl<'a> LearnerService<'a> {
         Ok(())
     }
 
-    /// Publishes the online network as the league's newest member, and keeps it for queries.
+    /// The opponent checkpoints' networks as the league's first members, numbered down from
+    /// the largest version so that no training snapshot's number meets theirs.
+    fn publish_opponent_checkpoints(&mut self) -> anyhow::Result<()> {
+        let snapshots: Vec<WeightSnapshot> = (self.learner.opponent_networks().iter().enumerate())
+            .map(|(i, network)| {
+                network_snapshot(&self.learner, network, u64::MAX - i as u64, &self.run_id, false)
+            })
+            .collect();
+        snapshots.into_iter().try_for_each(|snapshot| self.publish_to_league(snapshot))
+    }
+
+    /// Publishes the online network as the league's newest member.
     fn publish_league_member(&mut self) -> anyhow::Result<()> {
-        let snapshot = weight_snapshot(&self.learner, &self.run_id, false);
+        self.publish_to_league(weight_snapshot(&self.learner, &self.run_id, false))
+    }
+
+    /// Publishes a league member, and keeps it for queries.
+    fn publish_to_league(&mut self, snapshot: WeightSnapshot) -> anyhow::Result<()> {
         let (version, bytes) =
             (snapshot.version, ZBytes::from(encode(&Message::Weights(snapshot))));
         let size = self.learner.config().sparring.as_ref().map_or(1, |s| s.league_size);
@@ -474,6 +490,7 @@ impl<'a> LearnerService<'a> {
         };
         let _queryable = self.declare_weights_queryable()?;
         let _league = self.declare_league_queryable()?;
+        self.publish_opponent_checkpoints()?;
         self.publish_weights(false)?;
         tracing::info!(
             run = %self.run_id,

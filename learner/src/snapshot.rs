@@ -2,15 +2,25 @@
 //! schedule position as a protocol message.
 
 use crate::learning::Learner;
-use tennis_dqn::named_tensors;
+use tennis_dqn::{named_tensors, QNetwork};
 use tennis_protocol::{Header, WeightSnapshot};
 
 /// The learner's current weights, every tensor by its PyTorch name with its shape.
 pub fn weight_snapshot(learner: &Learner, run_id: &str, training_over: bool) -> WeightSnapshot {
-    let online = learner.trainer().online();
+    network_snapshot(learner, learner.trainer().online(), learner.updates(), run_id, training_over)
+}
+
+/// `network` as a snapshot numbered `version`, with the learner's schedule.
+pub fn network_snapshot(
+    learner: &Learner,
+    online: &QNetwork,
+    version: u64,
+    run_id: &str,
+    training_over: bool,
+) -> WeightSnapshot {
     WeightSnapshot {
         header: Header::new(run_id),
-        version: learner.updates(),
+        version,
         matches: learner.matches(),
         match_config: learner.config().match_config(learner.skill()),
         epsilon: learner.epsilon(),
