@@ -12,13 +12,15 @@ use tennis_evaluator::report::{
 };
 use tennis_evaluator::run_report::RunEvaluation;
 use tennis_evaluator::standing::{reference_standings, standing_table, StandingRow};
-use tennis_evaluator::sweep::{read_sweep, sweep_baseline, Baseline, SweepConfig, DEFAULT_SKILLS};
+use tennis_evaluator::sweep::{
+    read_sweep, sweep_baseline, Baseline, SkillResult, SweepConfig, DEFAULT_SKILLS,
+};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
 use tennis_process::{exit_bad_input, init_logs, parse_skill, Shutdown};
 use tennis_runlog::{JsonLines, RunDirectory};
 use tennis_sim::predictor::{predict as predict_situation, prediction_text, SituationSpec};
-use tennis_sim::{BestOf, RewardMode, Stream};
+use tennis_sim::{BestOf, Opponent, RewardMode, Stream};
 use tennis_transport::{open_session_blocking, ZenohArgs};
 
 #[derive(Parser)]
@@ -206,6 +208,15 @@ struct SweepArgs {
     /// Append one JSON line per skill to this file.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// The opponent: paper (the default) or a playing style (baseliner, net-rusher,
+    /// counterpuncher, big-server, adaptive): a checkpoint or random play against it, sampled
+    /// (its exact values: `standing`).
+    #[arg(long, default_value = "paper", value_parser = parse_opponent)]
+    opponent: Opponent,
+}
+
+fn parse_opponent(text: &str) -> Result<Opponent, String> {
+    text.parse()
 }
 
 fn parse_best_of(s: &str) -> Result<BestOf, String> {
@@ -383,7 +394,15 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         best_of: args.best_of,
         reward_mode: args.reward,
         fatigue: !args.no_fatigue,
+        opponent: args.opponent,
     };
+    if !config.against_paper() && (args.baselines || args.policy == Some(Baseline::Oracle)) {
+        usage_error(anyhow::anyhow!(
+            "--opponent {}: the oracle is the paper opponent's optimum; against a style, \
+             `standing` gives the best response's exact value",
+            args.opponent
+        ));
+    }
     let started = std::time::Instant::now();
     let mut results = Vec::new();
     if let Some(path) = &args.checkpoint {
@@ -411,6 +430,9 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     );
     println!("{}", outcome_table(&results));
     println!("Action usage within each phase (%):\n\n{}", action_usage_table(&results));
+    if !config.against_paper() {
+        return write_sweep_json(args.json.as_deref(), &results);
+    }
     println!(
         "Exact regret per decision against the optimum (fatigue-free action values; pp) and \
          agreement with its actions (%):\n\n{}",
@@ -425,9 +447,14 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         "Simulated against exact (the exact values are for the fatigue-free model; %):\n\n{}",
         exact_table(&results)
     );
-    if let Some(path) = args.json {
-        let mut file = JsonLines::append(&path)?;
-        for result in &results {
+    write_sweep_json(args.json.as_deref(), &results)
+}
+
+/// Appends the sweep's results to `path` as JSON lines, if a path is given.
+fn write_sweep_json(path: Option<&std::path::Path>, results: &[SkillResult]) -> anyhow::Result<()> {
+    if let Some(path) = path {
+        let mut file = JsonLines::append(path)?;
+        for result in results {
             file.write(result)?;
         }
         tracing::info!(path = %path.display(), lines = results.len(), "wrote JSON lines");

@@ -15,6 +15,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use tennis_dqn::checkpoint::{read_sidecar, Sidecar};
 use tennis_runlog::{CheckpointProgress, MatchRules, RunDirectory};
+use tennis_sim::Opponent;
 
 /// Everything a run's reports show.
 #[derive(Clone, Debug)]
@@ -60,6 +61,7 @@ impl RunEvaluation {
                 best_of: rules.best_of,
                 reward_mode: rules.reward_mode,
                 fatigue: rules.fatigue,
+                opponent: Opponent::Paper,
             };
             let checkpoint = run
                 .latest_checkpoint()

@@ -6,9 +6,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tennis_sim::{
-    derive_seed, play_out, BestOf, Match, MatchConfig, OraclePolicy, PointModel, PointObjective,
-    PointWinProbabilities, Policy, PolicyTable, PolicyValue, RandomPolicy, RewardMode,
-    ScoringProbabilities,
+    derive_seed, play_out, BestOf, Match, MatchConfig, Opponent, OraclePolicy, PointModel,
+    PointObjective, PointWinProbabilities, Policy, PolicyTable, PolicyValue, RandomPolicy,
+    RewardMode, ScoringProbabilities,
 };
 
 /// The paper's sweep (0.35 to 0.55) and beyond it, where policies actually differ.
@@ -94,6 +94,10 @@ pub struct SweepConfig {
     pub best_of: BestOf,
     pub reward_mode: RewardMode,
     pub fatigue: bool,
+    /// The paper's opponent (the default), or a playing style: then the exact regret and values,
+    /// which are the paper opponent's, are left out (`standing` has a playing opponent's).
+    #[serde(default)]
+    pub opponent: Opponent,
 }
 
 impl SweepConfig {
@@ -102,8 +106,14 @@ impl SweepConfig {
             best_of: self.best_of,
             reward_mode: self.reward_mode,
             fatigue: self.fatigue,
+            opponent: self.opponent,
             ..MatchConfig::evaluation(skill)
         }
+    }
+
+    /// Against the paper's opponent, where the oracle's point model applies.
+    pub fn against_paper(&self) -> bool {
+        !self.opponent.is_playing()
     }
 }
 
@@ -207,12 +217,18 @@ pub fn sweep_policy<M: MatchPlayer>(
         progress.set_message(format!("{name} @ {skill:.2}"));
         let aggregate =
             evaluate_skill(skill, config, &progress, group_size, |seed| make_player(skill, seed))?;
+        let mut summary =
+            aggregate.summary(&PointModel::solve(skill, PointObjective::WinMaximising));
+        if !config.against_paper() {
+            summary.regret.clear();
+            summary.strategy.clear();
+        }
         results.push(SkillResult {
             policy: name.to_string(),
             skill,
             config: *config,
-            summary: aggregate.summary(&PointModel::solve(skill, PointObjective::WinMaximising)),
-            exact: exact(skill),
+            summary,
+            exact: exact(skill).filter(|_| config.against_paper()),
             policy_exact: None,
         });
     }

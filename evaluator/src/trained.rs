@@ -86,9 +86,11 @@ impl TrainedPolicy {
             |_, _| self.player(),
             |_| None,
         )?;
-        let tables = self.exact_tables(config.best_of)?;
-        for result in &mut results {
-            result.policy_exact = Some(PolicyExact::of(&tables, result.skill));
+        if config.against_paper() {
+            let tables = self.exact_tables(config.best_of)?;
+            for result in &mut results {
+                result.policy_exact = Some(PolicyExact::of(&tables, result.skill));
+            }
         }
         Ok(results)
     }

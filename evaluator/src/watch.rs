@@ -21,7 +21,7 @@ use tennis_process::Shutdown;
 use tennis_protocol::WeightSnapshot;
 use tennis_runlog::{EventWriter, JsonLines, RunDirectory};
 use tennis_sim::point_game::Standing;
-use tennis_sim::{DecisionKind, Phase};
+use tennis_sim::{DecisionKind, Opponent, Phase};
 use tennis_transport::WeightClient;
 use zenoh::Session;
 
@@ -90,6 +90,9 @@ impl<'a> Watcher<'a> {
             best_of: rules.best_of,
             reward_mode: rules.reward_mode,
             fatigue: rules.fatigue,
+            // The sweeps and the page are the paper opponent's (its oracle, its regret); a run
+            // against playing opponents has its exact standing logged beside them.
+            opponent: Opponent::Paper,
         }
     }
 

@@ -17,6 +17,7 @@ fn the_optimum_has_no_regret_and_agrees_with_itself() {
         best_of: BestOf::Three,
         reward_mode: RewardMode::Paper,
         fatigue: true,
+        opponent: tennis_sim::Opponent::Paper,
     };
     let results = sweep_baseline(Baseline::Oracle, &[0.5, 0.9], &config).unwrap();
     for result in results {

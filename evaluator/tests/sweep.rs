@@ -11,6 +11,7 @@ fn config(matches: u64) -> SweepConfig {
         best_of: BestOf::Three,
         reward_mode: RewardMode::Paper,
         fatigue: true,
+        opponent: tennis_sim::Opponent::Paper,
     }
 }
 
@@ -82,4 +83,22 @@ fn tables_and_json_lines_cover_every_skill() {
 #[test]
 fn an_invalid_skill_is_an_error() {
     assert!(sweep_baseline(Baseline::Random, &[1.5], &config(10)).is_err());
+}
+
+#[test]
+fn a_sweep_against_a_playing_style_matches_the_exact_point_game_and_drops_the_papers_values() {
+    let config = SweepConfig {
+        fatigue: false,
+        opponent: tennis_sim::Opponent::Baseliner,
+        reward_mode: RewardMode::Points,
+        ..config(3000)
+    };
+    let result = &sweep_baseline(Baseline::Random, &[0.5], &config).unwrap()[0];
+    assert!(result.summary.regret.is_empty() && result.exact.is_none(), "the paper's values");
+    // Random play against the baseliner, exactly: the point game with the uniform side.
+    let standing = tennis_evaluator::standing::reference_standings(0.5, BestOf::Three);
+    let exact = standing[0].standing.against_styles["baseliner"];
+    let se = (exact * (1.0 - exact) / 3000.0).sqrt();
+    let sampled = result.summary.win_rate;
+    assert!((sampled - exact).abs() < 4.5 * se, "sampled {sampled} against exact {exact}");
 }

@@ -25,6 +25,7 @@ fn a_checkpoint_plays_greedily_and_reproducibly() {
         best_of: BestOf::One,
         reward_mode: RewardMode::Paper,
         fatigue: true,
+        opponent: tennis_sim::Opponent::Paper,
     };
     let first = trained.sweep(&[0.5, 0.9], &config).unwrap();
     let again = trained.sweep(&[0.5, 0.9], &config).unwrap();

@@ -143,6 +143,8 @@ fn values_out_of_range_are_refused() {
             &["demo", "--policy", "oracle", "--skill", "-0.1"],
             &["demo", "--checkpoint", "no/such/checkpoint"],
             &["predict", "--policy", "oracle", "--score", "50-30"],
+            &["sweep", "--policy", "oracle", "--opponent", "baseliner"],
+            &["sweep", "--policy", "random", "--opponent", "tiger"],
             &["standing", "--checkpoint", "no/such/checkpoint"],
             &["standing", "--skills", "2"],
             &["standing", "--fatigue", "-1"],
