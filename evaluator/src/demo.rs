@@ -1,15 +1,66 @@
 //! `tennis-evaluator demo`: one match, play by play. Every shot with the score, the server, the
-//! rally, the players' positions, the action and its outcome; the running score at each point's
-//! end; the match's serve and return efficiency and action usage at the end. Deterministic for a
-//! seed.
+//! rally, the players' positions, the action and its outcome (and, against a playing opponent, the
+//! opponent's shots in between); the running score at each point's end; the match's serve and
+//! return efficiency and action usage at the end. Deterministic for a seed.
 
 use crate::metrics::{Aggregate, Summary};
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::Serialize;
 use std::fmt::Write;
+use tennis_dqn::{NetworkOpponent, QNetwork};
+use tennis_sim::opponent::adaptive_table;
 use tennis_sim::predictor::Advice;
+use tennis_sim::tennis_match::OpponentPolicy;
 use tennis_sim::{
-    Action, Match, MatchConfig, Player, PointModel, PointObjective, Position, Score, Stream,
+    Action, Match, MatchConfig, Opponent, Player, PointModel, PointObjective, Position, Score,
+    Stream,
 };
+
+/// Who plays the other side of the demo: the paper's opponent, a style (its table drawn with a
+/// generator of its own), or a trained network in the opponent's seat.
+pub enum DemoOpponent {
+    Paper,
+    Style(Opponent),
+    Network { name: String, network: QNetwork },
+}
+
+impl DemoOpponent {
+    pub fn name(&self) -> &str {
+        match self {
+            DemoOpponent::Paper => "the paper's opponent",
+            DemoOpponent::Style(style) => style.name(),
+            DemoOpponent::Network { name, .. } => name,
+        }
+    }
+}
+
+/// Plays the opponent's shots for the demo and keeps them, in order.
+struct Recording<'a> {
+    opponent: &'a DemoOpponent,
+    draws: Xoshiro256PlusPlus,
+    shots: Vec<Action>,
+}
+
+impl OpponentPolicy for Recording<'_> {
+    fn choose(&mut self, state: &Match) -> Action {
+        let action = match self.opponent {
+            DemoOpponent::Network { network, .. } => NetworkOpponent { network }.choose(state),
+            DemoOpponent::Style(style) => {
+                let table = style
+                    .table()
+                    .copied()
+                    .unwrap_or_else(|| adaptive_table(&state.stats().action_counts));
+                let at_net = state.opponent_position() == Position::Net;
+                let receiver_at_net = state.agent_position() == Position::Net;
+                table.pick(state.opponent_phase(), at_net, receiver_at_net, self.draws.random())
+            }
+            DemoOpponent::Paper => unreachable!("the paper's opponent does not strike"),
+        };
+        self.shots.push(action);
+        action
+    }
+}
 
 /// One shot of the transcript.
 #[derive(Clone, Debug, Serialize)]
@@ -24,6 +75,10 @@ pub struct Shot {
     pub agent_position: Position,
     pub opponent_position: Position,
     pub action: Action,
+    /// A playing opponent's shots after the agent's, in order (its reply, and its serves of the
+    /// next points until the agent strikes again).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub opponent_shots: Vec<Action>,
     /// "agent wins the point", "opponent wins the point" or "rally goes on".
     pub outcome: &'static str,
     /// After a point: the score it left.
@@ -34,6 +89,7 @@ pub struct Shot {
 #[derive(Clone, Debug, Serialize)]
 pub struct Demo {
     pub policy: String,
+    pub opponent: String,
     pub skill: f64,
     pub seed: u64,
     pub shots: Vec<Shot>,
@@ -67,14 +123,25 @@ pub fn score_text(score: &Score) -> String {
     )
 }
 
-/// Plays one match at `skill` with the match seed `seed`, stopping after `points` points if given.
+/// Plays one match at `skill` against `opponent` with the match seed `seed`, stopping after
+/// `points` points if given.
 pub fn play_demo(
     advisor: &mut dyn Advice,
+    opponent: &DemoOpponent,
     skill: f64,
     seed: u64,
     points: Option<u32>,
 ) -> anyhow::Result<Demo> {
-    let mut state = Match::new(MatchConfig::evaluation(skill), Stream::Match.seed(seed, &[]))?;
+    let rules = match opponent {
+        DemoOpponent::Paper => MatchConfig::evaluation(skill),
+        _ => MatchConfig { opponent: Opponent::External, ..MatchConfig::evaluation(skill) },
+    };
+    let mut state = Match::new(rules, Stream::Match.seed(seed, &[]))?;
+    let mut recording = Recording {
+        opponent,
+        draws: Xoshiro256PlusPlus::seed_from_u64(Stream::Opponent.seed(seed, &[])),
+        shots: Vec::new(),
+    };
     let model = PointModel::solve(skill, PointObjective::WinMaximising);
     let mut shots = Vec::new();
     let mut point = 1;
@@ -84,7 +151,10 @@ pub fn play_demo(
         let (rally_length, agent_position, opponent_position) =
             (state.rally_length(), state.agent_position(), state.opponent_position());
         let action = advisor.choose(&state, &model);
-        let outcome = state.step(action)?;
+        let outcome = match opponent {
+            DemoOpponent::Paper => state.step(action)?,
+            _ => state.step_against(action, &mut recording)?,
+        };
         let (outcome_text, score_after) = match outcome.point_winner {
             Some(Player::Agent) => ("agent wins the point", Some(score_text(state.score()))),
             Some(Player::Opponent) => ("opponent wins the point", Some(score_text(state.score()))),
@@ -99,6 +169,7 @@ pub fn play_demo(
             agent_position,
             opponent_position,
             action,
+            opponent_shots: std::mem::take(&mut recording.shots),
             outcome: outcome_text,
             score_after,
         });
@@ -108,6 +179,7 @@ pub fn play_demo(
     }
     Ok(Demo {
         policy: advisor.name().to_string(),
+        opponent: opponent.name().to_string(),
         skill,
         seed,
         shots,
@@ -129,8 +201,8 @@ fn position(p: Position) -> &'static str {
 /// The transcript as text.
 pub fn demo_text(demo: &Demo) -> String {
     let mut out = format!(
-        "{} against an opponent of skill {:.2}, match seed {}\n\n",
-        demo.policy, demo.skill, demo.seed
+        "{} against {} of skill {:.2}, match seed {}\n\n",
+        demo.policy, demo.opponent, demo.skill, demo.seed
     );
     for shot in &demo.shots {
         let server = match shot.server {
@@ -149,6 +221,10 @@ pub fn demo_text(demo: &Demo) -> String {
             shot.action.name(),
             shot.outcome
         );
+        if !shot.opponent_shots.is_empty() {
+            let names: Vec<&str> = shot.opponent_shots.iter().map(|a| a.name()).collect();
+            let _ = writeln!(out, "      opponent plays {}", names.join(", "));
+        }
         if let Some(after) = &shot.score_after {
             let _ = writeln!(out, "      => {after}");
         }

@@ -5,7 +5,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::time::Duration;
 use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs};
-use tennis_evaluator::demo::{demo_text, play_demo};
+use tennis_evaluator::demo::{demo_text, play_demo, DemoOpponent};
 use tennis_evaluator::figures::{sweep_figures, training_figure, write_figures, TrainingRun};
 use tennis_evaluator::report::{
     action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
@@ -115,6 +115,10 @@ struct DemoArgs {
     /// Stop after this many points.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     points: Option<u32>,
+    /// The opponent: paper (the default), a playing style (baseliner, net-rusher, counterpuncher,
+    /// big-server, adaptive), or a checkpoint played greedily from the opponent's seat.
+    #[arg(long, default_value = "paper")]
+    opponent: String,
     /// Print the transcript as one JSON document.
     #[arg(long)]
     json: bool,
@@ -335,13 +339,35 @@ fn predict(args: PredictArgs) -> anyhow::Result<()> {
 fn demo(args: DemoArgs) -> anyhow::Result<()> {
     let mut advisor = advisor_from_args(&args.advisor, Stream::Exploration.seed(args.seed, &[]))
         .unwrap_or_else(|e| usage_error(e));
-    let demo = play_demo(advisor.as_mut(), args.skill, args.seed, args.points)?;
+    let opponent = demo_opponent(&args.opponent).unwrap_or_else(|e| usage_error(e));
+    if !matches!(opponent, DemoOpponent::Paper) && args.advisor.policy == Some(Baseline::Oracle) {
+        usage_error(anyhow::anyhow!(
+            "--opponent {}: the oracle is the paper opponent's optimum (give --checkpoint or \
+             --policy random)",
+            args.opponent
+        ));
+    }
+    let demo = play_demo(advisor.as_mut(), &opponent, args.skill, args.seed, args.points)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&demo)?);
     } else {
         print!("{}", demo_text(&demo));
     }
     Ok(())
+}
+
+/// `--opponent`: a name (paper or a style), or else a checkpoint's path.
+fn demo_opponent(text: &str) -> anyhow::Result<DemoOpponent> {
+    if let Ok(opponent) = text.parse::<Opponent>() {
+        return Ok(match opponent {
+            Opponent::Paper => DemoOpponent::Paper,
+            style => DemoOpponent::Style(style),
+        });
+    }
+    let path = std::path::Path::new(text);
+    let network = tennis_dqn::checkpoint::load_online_network(path)
+        .with_context(|| format!("--opponent {text:?}: neither a style nor a checkpoint"))?;
+    Ok(DemoOpponent::Network { name: format!("dqn:{}", path.display()), network })
 }
 
 fn watch(args: WatchArgs) -> anyhow::Result<()> {

@@ -4,11 +4,14 @@
 
 use std::process::Command;
 use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs};
-use tennis_evaluator::demo::play_demo;
+use tennis_evaluator::demo::{demo_text, play_demo, DemoOpponent};
 use tennis_evaluator::sweep::Baseline;
 use tennis_sim::predictor::Advice;
 use tennis_sim::predictor::{predict, softmax, SituationSpec};
-use tennis_sim::{play_out, BallDepth, Match, MatchConfig, OraclePolicy, Phase, Situation, Stream};
+use tennis_sim::{
+    play_out, Action, BallDepth, Match, MatchConfig, Opponent, OraclePolicy, Phase, Position,
+    Situation, Stream,
+};
 
 fn advisor(policy: Baseline) -> Box<dyn Advice> {
     advisor_from_args(&AdvisorArgs { policy: Some(policy), checkpoint: None }, 5).unwrap()
@@ -104,8 +107,10 @@ fn situations_from_flags_and_json_agree_and_bad_ones_are_refused() {
 
 #[test]
 fn a_demo_is_the_same_match_for_a_seed_and_plays_as_the_oracle_policy() {
-    let first = play_demo(advisor(Baseline::Oracle).as_mut(), 0.9, 4, None).unwrap();
-    let again = play_demo(advisor(Baseline::Oracle).as_mut(), 0.9, 4, None).unwrap();
+    let first =
+        play_demo(advisor(Baseline::Oracle).as_mut(), &DemoOpponent::Paper, 0.9, 4, None).unwrap();
+    let again =
+        play_demo(advisor(Baseline::Oracle).as_mut(), &DemoOpponent::Paper, 0.9, 4, None).unwrap();
     assert_eq!(serde_json::to_string(&first).unwrap(), serde_json::to_string(&again).unwrap());
     assert!(first.finished && first.winner.is_some());
     // The same match played by the sweep's oracle policy.
@@ -115,9 +120,26 @@ fn a_demo_is_the_same_match_for_a_seed_and_plays_as_the_oracle_policy() {
     assert_eq!(first.summary.serve_win, state.stats().serve_points.total().rate());
     let played: Vec<_> = first.shots.iter().filter_map(|s| s.score_after.clone()).collect();
     assert_eq!(played.len() as u32, first.points_played);
-    let short = play_demo(advisor(Baseline::Random).as_mut(), 0.5, 4, Some(12)).unwrap();
+    let short =
+        play_demo(advisor(Baseline::Random).as_mut(), &DemoOpponent::Paper, 0.5, 4, Some(12))
+            .unwrap();
     assert_eq!(short.points_played, 12);
     assert!(!short.finished);
+}
+
+#[test]
+fn a_demo_against_a_playing_opponent_shows_its_shots_and_replays_for_a_seed() {
+    let opponent = DemoOpponent::Style(Opponent::NetRusher);
+    let play = || play_demo(advisor(Baseline::Random).as_mut(), &opponent, 0.5, 2, None).unwrap();
+    let (first, again) = (play(), play());
+    assert_eq!(serde_json::to_string(&first).unwrap(), serde_json::to_string(&again).unwrap());
+    assert!(first.finished && first.opponent == "net-rusher");
+    let replies: Vec<Action> = first.shots.iter().flat_map(|s| s.opponent_shots.clone()).collect();
+    assert!(replies.len() > first.shots.len() / 2, "{} opponent shots", replies.len());
+    // The net-rusher comes in: its approaches are among its shots, and it was seen at the net.
+    assert!(replies.contains(&Action::ApproachNet));
+    assert!(first.shots.iter().any(|s| s.opponent_position == Position::Net));
+    assert!(demo_text(&first).contains("opponent plays"));
 }
 
 #[test]

@@ -142,6 +142,8 @@ fn values_out_of_range_are_refused() {
             &["report", "no-such-run"],
             &["demo", "--policy", "oracle", "--skill", "-0.1"],
             &["demo", "--checkpoint", "no/such/checkpoint"],
+            &["demo", "--policy", "random", "--opponent", "tiger"],
+            &["demo", "--policy", "oracle", "--opponent", "baseliner"],
             &["predict", "--policy", "oracle", "--score", "50-30"],
             &["sweep", "--policy", "oracle", "--opponent", "baseliner"],
             &["sweep", "--policy", "random", "--opponent", "tiger"],
