@@ -29,6 +29,8 @@ pub struct Snapshot {
     pub matches_trained: u64,
     pub training_over: bool,
     pub results: Vec<SkillResult>,
+    /// Its exact standings against playing opponents, one per skill (a run against them only).
+    pub standings: Vec<Standing>,
 }
 
 /// The watcher's log as snapshots, in the order they were swept.
@@ -36,12 +38,16 @@ pub fn read_eval_log(path: &Path) -> anyhow::Result<Vec<Snapshot>> {
     let mut history: Vec<Snapshot> = Vec::new();
     for record in read_json_lines::<EvalRecord>(path)? {
         match history.last_mut() {
-            Some(last) if last.version == record.version => last.results.push(record.result),
+            Some(last) if last.version == record.version => {
+                last.results.push(record.result);
+                last.standings.extend(record.standing);
+            }
             _ => history.push(Snapshot {
                 version: record.version,
                 matches_trained: record.matches_trained,
                 training_over: record.training_over,
                 results: vec![record.result],
+                standings: record.standing.into_iter().collect(),
             }),
         }
     }

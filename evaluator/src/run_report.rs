@@ -74,6 +74,7 @@ impl RunEvaluation {
                 matches_trained: progress.record.matches,
                 training_over: true,
                 results: trained.sweep(skills, &config)?,
+                standings: Vec::new(),
             };
             (config, vec![snapshot])
         };
@@ -138,6 +139,7 @@ impl RunEvaluation {
             }
             text.push('\n');
         }
+        text.push_str(&standings_by_snapshot(&self.history));
         text
     }
 
@@ -216,6 +218,41 @@ impl RunEvaluation {
             .with_context(|| format!("writing {}", page.display()))?;
         Ok(page)
     }
+}
+
+/// For a run against playing opponents: each snapshot's exact exploitability and match-win
+/// against each style (points and %), skill by skill; nothing for other runs.
+fn standings_by_snapshot(history: &[Snapshot]) -> String {
+    let Some(first) = history.iter().find(|s| !s.standings.is_empty()) else {
+        return String::new();
+    };
+    let styles: Vec<&String> = first.standings[0].against_styles.keys().collect();
+    let mut text = String::from(
+        "\n## Against playing opponents, exactly, by snapshot (fatigue off)\n\nExploitability: \
+         what the best response against the snapshot's choices gains over the equilibrium's \
+         match-win (points); then its match-win against each style (%).\n\n| updates | matches | skill | exploitability |",
+    );
+    for style in &styles {
+        let _ = write!(text, " {style} |");
+    }
+    let _ = writeln!(text, "\n|---|---|---|---|{}", "---|".repeat(styles.len()));
+    for snapshot in history {
+        for standing in &snapshot.standings {
+            let _ = write!(
+                text,
+                "| {} | {} | {:.2} | {:.2} |",
+                snapshot.version,
+                snapshot.matches_trained,
+                standing.skill,
+                100.0 * standing.exploitability
+            );
+            for style in &styles {
+                let _ = write!(text, " {:.2} |", 100.0 * standing.against_styles[*style]);
+            }
+            text.push('\n');
+        }
+    }
+    text
 }
 
 const STYLE: &str = "body{font-family:sans-serif;max-width:1500px;margin:1.5em auto;padding:0 1em;color:#222}\

@@ -114,11 +114,13 @@ impl<'a> Watcher<'a> {
         let rules = &snapshot.match_config;
         let playing = snapshot.sparring.is_some() || rules.opponent.is_playing();
         let reading = if rules.fatigue { PolicyExact::READING } else { 0.0 };
+        let mut standings = Vec::new();
         for result in &results {
             let standing =
                 playing.then(|| standing(&network, result.skill, reading, rules.best_of));
             if let Some(standing) = &standing {
                 self.write_standing(snapshot.version as i64, standing)?;
+                standings.push(standing.clone());
             }
             let record = EvalRecord {
                 version: snapshot.version,
@@ -143,6 +145,7 @@ impl<'a> Watcher<'a> {
             matches_trained: snapshot.matches,
             training_over: snapshot.training_over,
             results,
+            standings,
         });
         self.report = Some(self.write_reports(&config)?);
         Ok(())

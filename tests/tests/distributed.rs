@@ -225,4 +225,7 @@ fn a_self_playing_run_publishes_its_league_and_a_late_actor_fetches_it_by_query(
         assert!((0.0..0.5).contains(&exploitability), "{line}");
         assert_eq!(record["standing"]["against_styles"].as_object().unwrap().len(), 4);
     }
+    let report = std::fs::read_to_string(run.run_dir().join("eval-report.md")).unwrap();
+    assert!(report.contains("Against playing opponents, exactly, by snapshot"), "{report}");
+    assert!(report.contains("| exploitability | baseliner |"), "{report}");
 }
