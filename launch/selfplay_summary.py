@@ -1,0 +1,55 @@
+#!/usr/bin/env python3
+"""Self-play's exploitability over training (docs/results/opponents.md#self-play): for each seed of
+launch/selfplay_study.sh, every checkpoint's exact exploitability (from
+docs/results/opponents/selfplay-seedS.txt) against the minutes of training at which the learner
+wrote it (from the run's log), as a percentage of random play's; and the first checkpoint below 10%
+and 2% of it. Prints markdown.
+
+    launch/selfplay_summary.py [SEED...]        (default 1 2 3)
+"""
+import datetime
+import re
+import sys
+
+seeds = sys.argv[1:] or ["1", "2", "3"]
+rows = {}
+random_exploitability = None
+for seed in seeds:
+    table = open(f"docs/results/opponents/selfplay-seed{seed}.txt").read()
+    points = {}
+    for line in table.splitlines():
+        cells = [c.strip() for c in line.split("|")]
+        if len(cells) > 5 and cells[1] == "random":
+            random_exploitability = float(cells[4])
+        match = re.search(r"match-(\d+)", line)
+        if match and len(cells) > 5:
+            points[int(match.group(1))] = float(cells[4])
+    log = open(f"runs/selfplay/selfplay-m20000-seed{seed}.log").read().splitlines()
+    stamp = lambda line: datetime.datetime.fromisoformat(line.split()[0].replace("Z", "+00:00"))
+    start = stamp(next(l for l in log if l[:4].isdigit()))
+    minutes = {}
+    for line in log:
+        match = re.search(r"checkpoint matches=(\d+)", line)
+        if match:
+            minutes[int(match.group(1))] = (stamp(line) - start).total_seconds() / 60
+    rows[seed] = [(m, minutes.get(m), e) for m, e in sorted(points.items())]
+
+print(f"Random play's exploitability: {random_exploitability:.2f} points (10%: "
+      f"{random_exploitability / 10:.2f}, 2%: {random_exploitability / 50:.2f}).\n")
+print("| seed | final exploitability (points; % of random's) | minutes of training | first below 10% "
+      "(matches, minutes) | below 10% from then on | first below 2% | at the last checkpoint "
+      "within 15 minutes |")
+print("|---|---|---|---|---|---|---|")
+for seed, points in rows.items():
+    last = points[-1]
+    share = lambda e: 100 * e / random_exploitability
+    def first_below(limit):
+        hit = next((p for p in points if p[2] < limit), None)
+        return f"{hit[0]}, {hit[1]:.1f}" if hit else "never"
+    ten = random_exploitability / 10
+    hit = next((i for i, p in enumerate(points) if p[2] < ten), None)
+    stays = "yes" if hit is not None and all(p[2] < ten for p in points[hit:]) else "no"
+    within = [p for p in points if p[1] is not None and p[1] <= 15]
+    at15 = f"{within[-1][2]:.2f} ({share(within[-1][2]):.1f}%) at {within[-1][0]} matches" if within else "-"
+    print(f"| {seed} | {last[2]:.2f} ({share(last[2]):.1f}%) | {last[1]:.1f} | {first_below(ten)} | "
+          f"{stays} | {first_below(random_exploitability / 50)} | {at15} |")
