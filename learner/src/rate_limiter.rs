@@ -31,6 +31,12 @@ impl RateLimiter {
         };
         std::mem::replace(&mut self.paused, paused) != paused
     }
+
+    /// Pauses the actors for good (training is over: nothing they play would be trained on);
+    /// returns whether it changed.
+    pub fn hold(&mut self) -> bool {
+        !std::mem::replace(&mut self.paused, true)
+    }
 }
 
 #[cfg(test)]
@@ -49,5 +55,7 @@ mod tests {
         assert!(limiter.observe(50.0));
         assert!(!limiter.paused());
         assert!(!limiter.observe(0.0));
+        assert!(limiter.hold(), "held at the end of training");
+        assert!(!limiter.hold() && limiter.paused(), "and held still");
     }
 }

@@ -466,13 +466,25 @@ impl<'a> LearnerService<'a> {
     }
 
     /// The last transitions' gradient steps, as the paper's loop takes them before it ends; the
-    /// actors stay held meanwhile (a lapsed hold would let them play on for nothing).
-    fn pay_what_is_owed(&mut self, shutdown: &Shutdown, clock: &mut Clock) -> anyhow::Result<()> {
+    /// actors stay held meanwhile (a lapsed hold would let them play on for nothing). What is
+    /// still in flight is taken in and acknowledged: a learner that stopped reading would have
+    /// its actors send everything again every second, and its router close its link.
+    fn pay_what_is_owed(
+        &mut self,
+        inbox: &Inbox,
+        shutdown: &Shutdown,
+        clock: &mut Clock,
+    ) -> anyhow::Result<()> {
+        let mut newly_held = self.limiter.hold();
         while !shutdown.requested() && self.learner.owes_update() {
+            self.ingest(inbox)?;
             self.train_round();
-            if clock.last_flow.elapsed() >= FLOW_HEARTBEAT {
+            let since = clock.last_flow.elapsed();
+            let news = self.counters.news && since >= FLOW_NEWS;
+            if newly_held || news || since >= FLOW_HEARTBEAT {
                 self.publish_flow(false)?;
                 clock.last_flow = Instant::now();
+                newly_held = false;
             }
         }
         Ok(())
@@ -514,7 +526,7 @@ impl<'a> LearnerService<'a> {
         }
         let finished = self.learner.training_over();
         if finished {
-            self.pay_what_is_owed(shutdown, &mut clock)?;
+            self.pay_what_is_owed(&inbox, shutdown, &mut clock)?;
         }
         for subscriber in [inbox.transitions, inbox.summaries] {
             subscriber.undeclare().wait().map_err(transport_error("undeclaring"))?;

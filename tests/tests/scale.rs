@@ -125,7 +125,13 @@ fn hosts_behind_their_routers_get_one_copy_of_each_snapshot_and_survive_a_cut_li
 
     let client = with_lease(&run, "client.json5");
     let learner_hub = format!("tcp/{}:{hub_port}", learner_side.host_address);
-    let mut args = run.learner_args(MATCHES, &["--config", &client, "--connect", &learner_hub]);
+    // A tenth of the paper's replay ratio: what is measured here is the transport, and at one
+    // update per transition the learner on two cores shared with 16 actors sets the pace (the
+    // cut host's backlog alone would hold the others paused for minutes).
+    let mut args = run.learner_args(
+        MATCHES,
+        &["--config", &client, "--connect", &learner_hub, "--updates-per-transition", "0.1"],
+    );
     let listen = args.iter().position(|a| a == "--listen").unwrap();
     args.drain(listen..listen + 2);
     let mut learner = Process::start_with(
