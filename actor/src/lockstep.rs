@@ -7,7 +7,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use std::sync::Arc;
+use std::rc::Rc;
 use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, NetworkOpponent, QNetwork};
 use tennis_protocol::{Sparring, TransitionBatch};
 use tennis_sim::{
@@ -55,7 +55,7 @@ enum Rival {
     /// The network the actor plays with (self-play while the league is empty).
     Current,
     /// A league member: a past snapshot.
-    Member(Arc<QNetwork>),
+    Member(Rc<QNetwork>),
 }
 
 struct Slot {
@@ -77,7 +77,7 @@ pub struct Lockstep {
     masks: Vec<ActionMask>,
     epsilons: Vec<f64>,
     /// The league's members, oldest first (at most the sparring's `league_size`).
-    league: Vec<Arc<QNetwork>>,
+    league: Vec<Rc<QNetwork>>,
 }
 
 impl Lockstep {
@@ -111,7 +111,7 @@ impl Lockstep {
     /// now on; the oldest goes once the league is full.
     pub fn join_league(&mut self, member: QNetwork) {
         let size = self.schedule.sparring.as_ref().map_or(1, |s| s.league_size);
-        self.league.push(Arc::new(member));
+        self.league.push(Rc::new(member));
         let excess = self.league.len().saturating_sub(size);
         self.league.drain(..excess);
     }
@@ -130,7 +130,7 @@ impl Lockstep {
         if draw.random::<f64>() < sparring.league_share {
             let rival = match self.league.len() {
                 0 => Rival::Current,
-                n => Rival::Member(Arc::clone(&self.league[draw.random_range(0..n)])),
+                n => Rival::Member(Rc::clone(&self.league[draw.random_range(0..n)])),
             };
             return (MatchConfig { opponent: Opponent::External, ..config }, rival);
         }

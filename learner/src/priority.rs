@@ -22,7 +22,7 @@ impl Prioritized {
     }
 
     pub fn validate(&self) -> Result<(), String> {
-        if !(self.alpha > 0.0 && self.alpha <= 1.0) || !(0.0..=1.0).contains(&self.beta) {
+        if !(self.alpha > 0.0 && self.alpha <= 1.0 && (0.0..=1.0).contains(&self.beta)) {
             return Err(format!(
                 "prioritized replay alpha {} must lie in (0, 1] and beta {} in [0, 1]",
                 self.alpha, self.beta
