@@ -22,6 +22,7 @@ fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duratio
         match_config: MatchConfig::training(0.9),
         epsilon,
         epsilon_ladder: 0.0,
+        exploration_weights: Default::default(),
         sparring: None,
     };
     let mut lockstep = Lockstep::new(schedule, width, 1, 0).expect("a valid width");

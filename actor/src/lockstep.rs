@@ -9,7 +9,7 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::rc::Rc;
 use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, NetworkOpponent, QNetwork};
-use tennis_protocol::{Sparring, TransitionBatch};
+use tennis_protocol::{ExplorationWeights, Sparring, TransitionBatch};
 use tennis_sim::{
     ActionMask, Match, MatchConfig, MatchStats, Observation, Opponent, Stream, OBSERVATION_SIZE,
 };
@@ -18,7 +18,8 @@ use tennis_sim::{
 pub const MAX_LOCKSTEP: usize = 256;
 
 /// What to play next: the matches to start (the curriculum's skill and the run's rules), the
-/// exploration rate and its ladder over matches (`tennis_dqn::laddered_epsilon`), whom each match
+/// exploration rate and its ladder over matches (`tennis_dqn::laddered_epsilon`) and the odds of
+/// each action when a match explores, whom each match
 /// is drawn to be played against (`Sparring`; none: the rules' opponent), and the version of the
 /// weights it came with.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,6 +28,7 @@ pub struct PlaySchedule {
     pub match_config: MatchConfig,
     pub epsilon: f64,
     pub epsilon_ladder: f64,
+    pub exploration_weights: ExplorationWeights,
     pub sparring: Option<Sparring>,
 }
 
@@ -189,7 +191,7 @@ impl Lockstep {
             network,
             &self.observations,
             &self.masks,
-            &self.epsilons,
+            (&self.epsilons, &self.schedule.exploration_weights),
             &mut self.explore,
         );
         for (index, ((place, action), &epsilon)) in
@@ -240,6 +242,7 @@ mod tests {
     use super::*;
     use tch::Device;
     use tennis_dqn::Architecture;
+    use tennis_sim::Action;
     use tennis_protocol::{validate, Message};
 
     fn schedule(skill: f64, epsilon: f64) -> PlaySchedule {
@@ -248,6 +251,7 @@ mod tests {
             match_config: MatchConfig::training(skill),
             epsilon,
             epsilon_ladder: 0.0,
+            exploration_weights: ExplorationWeights::default(),
             sparring: None,
         }
     }
@@ -292,6 +296,28 @@ mod tests {
         let rates: std::collections::BTreeSet<u64> =
             finished.iter().map(|m| m.epsilon.to_bits()).collect();
         assert!(rates.len() >= 4, "matches spread over the rungs: {rates:?}");
+    }
+
+    #[test]
+    fn exploring_matches_draw_their_actions_by_the_schedules_odds() {
+        let network = network();
+        let weights = "approach_net=9".parse().unwrap();
+        let biased = PlaySchedule { exploration_weights: weights, ..schedule(0.5, 1.0) };
+        let mut actor = Lockstep::new(biased, 4, 3, 0).unwrap();
+        let mut batch = TransitionBatch::new("run", "a", 0, 3, 1 << 16);
+        let mut finished = Vec::new();
+        while finished.len() < 8 {
+            actor.step(&network, &mut batch, &mut finished).unwrap();
+        }
+        let counts = finished.iter().fold([0u64; 10], |mut sum, m| {
+            sum.iter_mut().zip(m.stats.action_counts).for_each(|(s, c)| *s += c);
+            sum
+        });
+        let rally: u64 = counts[6..].iter().sum();
+        // Odds 1 : 1 : 9 : 1 at every rally shot: p = 0.75.
+        let share = counts[Action::ApproachNet.id()] as f64 / rally as f64;
+        let sd = (0.75 * 0.25 / rally as f64).sqrt();
+        assert!(rally > 1000 && (share - 0.75).abs() < 4.5 * sd, "{share} of {rally}: {counts:?}");
     }
 
     /// Every match's (index, steps, return) over a run of `lockstep` side by side.

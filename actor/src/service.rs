@@ -140,6 +140,7 @@ impl<'a> ActorService<'a> {
             match_config,
             epsilon: snapshot.epsilon,
             epsilon_ladder: snapshot.epsilon_ladder,
+            exploration_weights: snapshot.exploration_weights,
             sparring: snapshot.sparring.clone(),
         };
         Ok((network, schedule))

@@ -276,6 +276,7 @@ impl TrainConfig {
             )
             .into());
         }
+        e.weights.validate()?;
         self.update.validate()?;
         Ok(self.match_config(self.curriculum.skill(0)).validate()?)
     }

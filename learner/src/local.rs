@@ -37,6 +37,7 @@ fn schedule(learner: &Learner) -> PlaySchedule {
         match_config: learner.config().match_config(learner.skill()),
         epsilon: learner.epsilon(),
         epsilon_ladder: learner.config().epsilon.ladder,
+        exploration_weights: learner.config().epsilon.weights,
         sparring: learner.config().sparring.clone(),
     }
 }

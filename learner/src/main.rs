@@ -10,7 +10,7 @@ use tennis_learner::{
     ServiceOptions, TargetSync, TrainConfig,
 };
 use tennis_process::{exit_bad_input, init_logs, Shutdown};
-use tennis_protocol::{Keys, Sparring, DEFAULT_WINDOW_BATCHES, MAX_LEAGUE};
+use tennis_protocol::{ExplorationWeights, Keys, Sparring, DEFAULT_WINDOW_BATCHES, MAX_LEAGUE};
 use tennis_sim::{Opponent, RewardMode};
 use tennis_transport::{open_session_blocking, ZenohArgs};
 
@@ -134,6 +134,10 @@ struct TrainArgs {
     /// epsilon^(1 + ladder * (i mod 8) / 7) (0: every match at epsilon; Ape-X: 7 from 0.4).
     #[arg(long)]
     epsilon_ladder: Option<f64>,
+    /// The odds of each action when a match explores, by action name: approach_net=3 draws the
+    /// approach three times as often as each other rally shot (unnamed actions: 1; `uniform`).
+    #[arg(long)]
+    explore_weights: Option<ExplorationWeights>,
     /// Scale observations to about [0, 1] at the network's input: true or false.
     #[arg(long)]
     scaled_inputs: Option<bool>,
@@ -278,6 +282,7 @@ impl TrainArgs {
         set(&mut c.epsilon.decay, &self.epsilon_decay);
         set(&mut c.epsilon.floor, &self.epsilon_floor);
         set(&mut c.epsilon.ladder, &self.epsilon_ladder);
+        set(&mut c.epsilon.weights, &self.explore_weights);
         if self.argmax_all_actions {
             c.update.next_actions = NextActions::All;
         }

@@ -25,6 +25,7 @@ pub fn network_snapshot(
         match_config: learner.config().match_config(learner.skill()),
         epsilon: learner.epsilon(),
         epsilon_ladder: learner.config().epsilon.ladder,
+        exploration_weights: learner.config().epsilon.weights,
         sparring: learner.config().sparring.clone(),
         training_over,
         architecture: online.architecture().name().to_string(),

@@ -12,7 +12,7 @@ use tennis_sim::{
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 5;
+pub const PROTOCOL_VERSION: u16 = 6;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -221,6 +221,77 @@ pub struct MatchSummary {
 /// The steepest exploration ladder: its last rung explores at `epsilon^(1 + 16)`.
 pub const MAX_EPSILON_LADDER: f64 = 16.0;
 
+/// The largest odds an action may be given when a match explores.
+pub const MAX_EXPLORATION_WEIGHT: f64 = 1000.0;
+
+/// The relative odds of each action when a match explores: its random action is drawn among the
+/// phase's valid actions in proportion to their weights (all 1, the default: uniformly). Written
+/// `approach_net=3,defensive_lob=0.5` (unnamed actions keep 1), or `uniform`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ExplorationWeights(pub [f64; ACTION_COUNT]);
+
+impl Default for ExplorationWeights {
+    fn default() -> ExplorationWeights {
+        ExplorationWeights([1.0; ACTION_COUNT])
+    }
+}
+
+impl ExplorationWeights {
+    pub fn is_uniform(&self) -> bool {
+        *self == ExplorationWeights::default()
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        match self.0.iter().position(|w| !(*w > 0.0 && *w <= MAX_EXPLORATION_WEIGHT)) {
+            Some(id) => Err(format!(
+                "the exploration weight of {} is {}, not in (0, {MAX_EXPLORATION_WEIGHT}]",
+                Action::ALL[id],
+                self.0[id]
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
+impl std::str::FromStr for ExplorationWeights {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<ExplorationWeights, String> {
+        let mut weights = ExplorationWeights::default();
+        if text.trim() == "uniform" {
+            return Ok(weights);
+        }
+        for pair in text.split(',') {
+            let (name, weight) = pair
+                .split_once('=')
+                .ok_or_else(|| format!("'{pair}' is not ACTION=WEIGHT (approach_net=3, say)"))?;
+            let action = Action::ALL
+                .into_iter()
+                .find(|a| a.name() == name.trim())
+                .ok_or_else(|| format!("no action is called '{}'", name.trim()))?;
+            weights.0[action.id()] = weight
+                .trim()
+                .parse()
+                .map_err(|_| format!("the weight of {action} is not a number: '{weight}'"))?;
+        }
+        weights.validate()?;
+        Ok(weights)
+    }
+}
+
+impl std::fmt::Display for ExplorationWeights {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.is_uniform() {
+            return f.write_str("uniform");
+        }
+        let named: Vec<String> = (Action::ALL.iter().zip(self.0))
+            .filter(|(_, w)| *w != 1.0)
+            .map(|(a, w)| format!("{a}={w}"))
+            .collect();
+        f.write_str(&named.join(","))
+    }
+}
+
 /// The most past snapshots a league holds.
 pub const MAX_LEAGUE: usize = 64;
 
@@ -287,6 +358,8 @@ pub struct WeightSnapshot {
     /// How far each match's rate falls below `epsilon` by its rung (`tennis_dqn::laddered_epsilon`;
     /// 0: every match at `epsilon`), at most `MAX_EPSILON_LADDER`.
     pub epsilon_ladder: f64,
+    /// The odds of each action when a match explores.
+    pub exploration_weights: ExplorationWeights,
     /// Whom matches are played against, where not only the match rules' opponent.
     #[serde(default)]
     pub sparring: Option<Sparring>,

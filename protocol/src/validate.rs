@@ -141,6 +141,7 @@ pub fn validate_weights(snapshot: &WeightSnapshot) -> Result<(), Rejection> {
             snapshot.epsilon_ladder
         )));
     }
+    snapshot.exploration_weights.validate().map_err(malformed)?;
     if let Some(sparring) = &snapshot.sparring {
         sparring.validate().map_err(|e| malformed(format!("sparring: {e}")))?;
     }

@@ -4,7 +4,7 @@
 use proptest::prelude::*;
 use tennis_protocol::*;
 use tennis_sim::{
-    play_out, Match, MatchConfig, Opponent, Phase, Policy, RandomPolicy, OBSERVATION_SIZE,
+    play_out, Action, Match, MatchConfig, Opponent, Phase, Policy, RandomPolicy, OBSERVATION_SIZE,
 };
 
 const RUN: &str = "test-run";
@@ -43,6 +43,7 @@ fn snapshot() -> WeightSnapshot {
         match_config: MatchConfig::training(0.44),
         epsilon: 0.9,
         epsilon_ladder: 7.0,
+        exploration_weights: "approach_net=3,defensive_lob=0.5".parse().unwrap(),
         sparring: Some(Sparring {
             styles: vec![Opponent::Baseliner, Opponent::Adaptive],
             league_share: 0.8,
@@ -227,6 +228,13 @@ fn bad_snapshots_are_rejected() {
         steep.epsilon_ladder = ladder;
         assert_eq!(rejected(&Message::Weights(steep)).reason(), "malformed", "ladder {ladder}");
     }
+    for weight in [0.0, -1.0, 1001.0, f64::NAN] {
+        let mut odd = snapshot();
+        odd.exploration_weights.0[8] = weight;
+        let rejection = rejected(&Message::Weights(odd));
+        assert_eq!(rejection.reason(), "malformed", "weight {weight}");
+        assert!(rejection.to_string().contains("approach_net"), "{rejection}");
+    }
     let spar = |edit: fn(&mut Sparring)| {
         let mut s = snapshot();
         edit(s.sparring.as_mut().unwrap());
@@ -302,4 +310,25 @@ fn each_message_of_a_stream_is_taken_once_and_in_order() {
     assert_eq!(Admission::of(Some(9), 0), Admission::Duplicate);
     // Overtook a lost one: not taken until the lost one has been sent again.
     assert_eq!(Admission::of(Some(9), 11), Admission::Early);
+}
+
+#[test]
+fn exploration_weights_are_read_by_action_name_and_printed_back() {
+    let weights: ExplorationWeights = "approach_net=3, defensive_lob=0.5".parse().unwrap();
+    assert_eq!(weights.0[Action::ApproachNet.id()], 3.0);
+    assert_eq!(weights.0[Action::DefensiveLob.id()], 0.5);
+    assert_eq!(weights.0.iter().filter(|&&w| w == 1.0).count(), 8, "the others keep 1");
+    assert_eq!(weights.to_string(), "approach_net=3,defensive_lob=0.5");
+    assert_eq!(weights.to_string().parse::<ExplorationWeights>(), Ok(weights));
+    assert!("uniform".parse::<ExplorationWeights>().unwrap().is_uniform());
+    for (bad, says) in [
+        ("approach=3", "no action is called 'approach'"),
+        ("approach_net", "not ACTION=WEIGHT"),
+        ("approach_net=many", "not a number"),
+        ("approach_net=0", "not in (0, 1000]"),
+        ("approach_net=inf", "not in (0, 1000]"),
+    ] {
+        let error = bad.parse::<ExplorationWeights>().unwrap_err();
+        assert!(error.contains(says), "{bad}: {error}");
+    }
 }

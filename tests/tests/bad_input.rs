@@ -96,6 +96,8 @@ fn values_out_of_range_are_refused() {
             &["local", "--epsilon-start", "2"],
             &["local", "--epsilon-ladder", "-1"],
             &["local", "--epsilon-ladder", "20"],
+            &["local", "--explore-weights", "approach=3"],
+            &["local", "--explore-weights", "approach_net=0"],
             &["local", "--prioritized", "0.6"],
             &["local", "--prioritized", "2,0.4"],
             &["local", "--opponent-mix", "paper"],
