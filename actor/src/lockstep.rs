@@ -242,8 +242,8 @@ mod tests {
     use super::*;
     use tch::Device;
     use tennis_dqn::Architecture;
-    use tennis_sim::Action;
     use tennis_protocol::{validate, Message};
+    use tennis_sim::Action;
 
     fn schedule(skill: f64, epsilon: f64) -> PlaySchedule {
         PlaySchedule {

@@ -6,8 +6,8 @@ use crate::sweep::Baseline;
 use std::path::PathBuf;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_online_network};
 use tennis_dqn::QNetwork;
-use tennis_sim::predictor::{Advice, OracleAdvice};
-use tennis_sim::{greedy_action, Action, Match, PointModel, RandomPolicy, ACTION_COUNT};
+use tennis_sim::predictor::{Advice, Exact, OracleAdvice};
+use tennis_sim::{greedy_action, Action, Match, RandomPolicy, ACTION_COUNT};
 
 /// Which policy: `--checkpoint C` or `--policy oracle|random`.
 #[derive(clap::Args, Clone, Debug)]
@@ -32,13 +32,13 @@ impl Advice for NetworkAdvice {
         &self.name
     }
 
-    fn values(&self, state: &Match, _: &PointModel) -> Option<[f32; ACTION_COUNT]> {
+    fn values(&self, state: &Match, _: &Exact) -> Option<[f32; ACTION_COUNT]> {
         let q = self.network.q_values(&state.observation());
         Some(q.try_into().expect("ten Q-values for one observation"))
     }
 
-    fn choose(&mut self, state: &Match, model: &PointModel) -> Action {
-        let q = self.values(state, model).expect("a network has Q-values");
+    fn choose(&mut self, state: &Match, exact: &Exact) -> Action {
+        let q = self.values(state, exact).expect("a network has Q-values");
         greedy_action(&q, &state.action_mask())
     }
 }

@@ -10,7 +10,7 @@ use serde::Serialize;
 use std::fmt::Write;
 use tennis_dqn::{NetworkOpponent, QNetwork};
 use tennis_sim::opponent::adaptive_table;
-use tennis_sim::predictor::Advice;
+use tennis_sim::predictor::{Advice, Exact};
 use tennis_sim::tennis_match::OpponentPolicy;
 use tennis_sim::{
     Action, Match, MatchConfig, Opponent, Player, PointModel, PointObjective, Position, Score,
@@ -143,6 +143,11 @@ pub fn play_demo(
         shots: Vec::new(),
     };
     let model = PointModel::solve(skill, PointObjective::WinMaximising);
+    // The oracle plays the best response to a style with a table; otherwise the paper's optimum.
+    let exact = match opponent {
+        DemoOpponent::Style(style) if style.table().is_some() => Exact::solve(skill, *style)?,
+        _ => Exact::Paper(model.clone()),
+    };
     let mut shots = Vec::new();
     let mut point = 1;
     while !state.is_over() && points.is_none_or(|limit| point <= limit) {
@@ -150,7 +155,7 @@ pub fn play_demo(
         let server = state.score().server();
         let (rally_length, agent_position, opponent_position) =
             (state.rally_length(), state.agent_position(), state.opponent_position());
-        let action = advisor.choose(&state, &model);
+        let action = advisor.choose(&state, &exact);
         let outcome = match opponent {
             DemoOpponent::Paper => state.step(action)?,
             _ => state.step_against(action, &mut recording)?,

@@ -97,6 +97,11 @@ struct PredictArgs {
     /// Read situations as JSON lines from stdin (the flags' names as keys) instead of the flags.
     #[arg(long)]
     stdin: bool,
+    /// The opponent: paper (the default) or a style with a table (baseliner, net-rusher,
+    /// counterpuncher, big-server): the exact values and the optimum are then the best response
+    /// to it.
+    #[arg(long, default_value = "paper", value_parser = parse_opponent)]
+    opponent: Opponent,
     /// Print one JSON line per situation.
     #[arg(long)]
     json: bool,
@@ -324,7 +329,7 @@ fn predict(args: PredictArgs) -> anyhow::Result<()> {
         .collect::<anyhow::Result<_>>()
         .unwrap_or_else(|e| usage_error(e));
     for (i, (situation, skill)) in situations.iter().enumerate() {
-        let prediction = predict_situation(advisor.as_mut(), situation, *skill)
+        let prediction = predict_situation(advisor.as_mut(), situation, *skill, args.opponent)
             .with_context(|| format!("situation {}", i + 1))
             .unwrap_or_else(|e| usage_error(e));
         if args.json {

@@ -6,8 +6,9 @@ use std::process::Command;
 use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs};
 use tennis_evaluator::demo::{demo_text, play_demo, DemoOpponent};
 use tennis_evaluator::sweep::Baseline;
+use tennis_sim::point_game::{style_side, PointGame, PointNode, Side};
 use tennis_sim::predictor::Advice;
-use tennis_sim::predictor::{predict, softmax, SituationSpec};
+use tennis_sim::predictor::{predict, prediction_text, situation_state, softmax, SituationSpec};
 use tennis_sim::{
     play_out, Action, BallDepth, Match, MatchConfig, Opponent, OraclePolicy, Phase, Position,
     Situation, Stream,
@@ -50,7 +51,7 @@ fn the_oracle_recommends_its_own_action_at_zero_regret() {
     let mut oracle = advisor(Baseline::Oracle);
     for skill in [0.5, 0.9] {
         for situation in situations() {
-            let p = predict(oracle.as_mut(), &situation, skill).unwrap();
+            let p = predict(oracle.as_mut(), &situation, skill, Opponent::Paper).unwrap();
             assert_eq!(p.recommended, p.optimum, "{situation:?}");
             assert_eq!(p.phase, Phase::of(situation.rally_length, situation.agent_serving));
             assert_eq!(p.actions.len(), p.phase.actions().len());
@@ -67,13 +68,49 @@ fn the_oracle_recommends_its_own_action_at_zero_regret() {
     }
 }
 
+/// Against a style the optimum is the best response to it: its action is the point game's, its
+/// values the point game's values, the opponent's position counts, and it differs from the
+/// optimum against the paper's opponent somewhere.
+#[test]
+fn against_a_style_the_oracle_recommends_the_best_response() {
+    let mut oracle = advisor(Baseline::Oracle);
+    let mut differs = 0;
+    for style in Opponent::STYLES {
+        let game = PointGame::solve(0.9, Side::Optimise, Side::Fixed(&style_side(style)));
+        for situation in situations().into_iter().flat_map(|s| {
+            let opponent_at_net = Situation { opponent_at_net: true, ..s.clone() };
+            [Some(s.clone()), (s.rally_length > 0).then_some(opponent_at_net)]
+        }) {
+            let Some(situation) = situation else { continue };
+            let p = predict(oracle.as_mut(), &situation, 0.9, style).unwrap();
+            let state = situation_state(&situation, 0.9, style).unwrap();
+            let node = PointNode::of_match(&state);
+            assert_eq!(node.receiver_at_net, situation.opponent_at_net);
+            assert_eq!((p.recommended, Some(p.optimum)), (p.optimum, game.best_action(&node)));
+            for a in &p.actions {
+                assert!((a.point_win - game.action_value(&node, a.action)).abs() < 1e-12);
+                assert!((a.value.unwrap() - a.point_win).abs() < 1e-6);
+            }
+            let paper = predict(
+                oracle.as_mut(),
+                &Situation { opponent_at_net: false, ..situation },
+                0.9,
+                Opponent::Paper,
+            );
+            differs += usize::from(paper.unwrap().optimum != p.optimum);
+            assert!(prediction_text(&p).contains(&format!("the best response to {style}")));
+        }
+    }
+    assert!(differs > 0, "the best responses all play as against the paper's opponent");
+}
+
 #[test]
 fn confidence_is_the_softmax_at_temperature_two_and_uniform_for_random() {
     let c = softmax(&[1.0, 3.0], 2.0);
     let expected = 1.0 / (1.0 + 1f64.exp());
     assert!((c[0] - expected).abs() < 1e-12 && (c[1] - (1.0 - expected)).abs() < 1e-12);
     let mut random = advisor(Baseline::Random);
-    let p = predict(random.as_mut(), &Situation::default(), 0.5).unwrap();
+    let p = predict(random.as_mut(), &Situation::default(), 0.5, Opponent::Paper).unwrap();
     assert!(p
         .actions
         .iter()
@@ -151,6 +188,9 @@ fn the_command_line_refuses_a_bad_situation_in_one_line_with_exit_2() {
         &["--rally", "1", "--at-net"],
         &["--games", "6-3"],
         &["--skill", "2"],
+        &["--rally", "3", "--opponent-at-net"],
+        &["--rally", "0", "--opponent-at-net", "--opponent", "baseliner"],
+        &["--opponent", "adaptive"],
     ] {
         let output = Command::new(evaluator)
             .args(["predict", "--policy", "oracle"])

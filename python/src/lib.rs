@@ -582,21 +582,32 @@ fn situation_of(json: &str) -> PyResult<(tennis_sim::Situation, f64)> {
     spec.situation().map_err(value_error)
 }
 
-/// The observation a policy sees in a situation (JSON, the predictor's names).
+/// The observation a policy sees in a situation (JSON, the predictor's names) against
+/// `opponent` (paper, or a playing style).
 #[pyfunction]
-fn situation_observation(situation: &str) -> PyResult<Vec<f32>> {
+#[pyo3(signature = (situation, opponent="paper"))]
+fn situation_observation(situation: &str, opponent: &str) -> PyResult<Vec<f32>> {
     let (situation, skill) = situation_of(situation)?;
-    Ok(situation_state(&situation, skill).map_err(value_error)?.observation().to_vec())
+    let opponent = opponent.parse::<tennis_sim::Opponent>().map_err(value_error)?;
+    let state = situation_state(&situation, skill, opponent).map_err(value_error)?;
+    Ok(state.observation().to_vec())
 }
 
 /// The predictor's answer for a situation (JSON, the predictor's names) as JSON, the same as
 /// `tennis-evaluator predict --json`'s line: for `policy` "oracle" or "random" (a generator
 /// seeded 0, as the binary's for its first situation), or with `values`, the ten Q-values of a
-/// network evaluated elsewhere, greedy over them and named `policy`.
+/// network evaluated elsewhere, greedy over them and named `policy`; against `opponent` (paper,
+/// or a style with a table: the exact values are then the best response to it).
 #[pyfunction]
-#[pyo3(signature = (situation, policy, values=None))]
-fn predict(situation: &str, policy: &str, values: Option<Vec<f32>>) -> PyResult<String> {
+#[pyo3(signature = (situation, policy, values=None, opponent="paper"))]
+fn predict(
+    situation: &str,
+    policy: &str,
+    values: Option<Vec<f32>>,
+    opponent: &str,
+) -> PyResult<String> {
     let (situation, skill) = situation_of(situation)?;
+    let opponent = opponent.parse::<tennis_sim::Opponent>().map_err(value_error)?;
     let mut advice: Box<dyn Advice> = match (policy, values) {
         (name, Some(values)) => {
             let values: [f32; ACTION_COUNT] = values.try_into().map_err(|v: Vec<f32>| {
@@ -612,8 +623,8 @@ fn predict(situation: &str, policy: &str, values: Option<Vec<f32>>) -> PyResult<
             )))
         }
     };
-    let prediction =
-        tennis_sim::predictor::predict(advice.as_mut(), &situation, skill).map_err(value_error)?;
+    let prediction = tennis_sim::predictor::predict(advice.as_mut(), &situation, skill, opponent)
+        .map_err(value_error)?;
     serde_json::to_string(&prediction).map_err(value_error)
 }
 

@@ -92,12 +92,13 @@ class Policy:
         value, _ = _core.table_match_win(skill, self._point_game_actions(fatigue), opponent, best_of)
         return value
 
-    def predict(self, **situation) -> dict:
+    def predict(self, opponent: str = "paper", **situation) -> dict:
         """The predictor's answer for a situation, given by the names of ``tennis-evaluator
-        predict``'s flags (``score="40-30"``, ``rally=2``, ``at_net=True``, ``skill=0.9``...)."""
+        predict``'s flags (``score="40-30"``, ``rally=2``, ``at_net=True``, ``skill=0.9``...),
+        against ``opponent`` (``"paper"`` or a style: the exact values are the best response's)."""
         spec = json.dumps(situation)
-        values = self.q_values(_core.situation_observation(spec))
-        return json.loads(_core.predict(spec, self.name, [float(v) for v in values]))
+        values = self.q_values(_core.situation_observation(spec, opponent))
+        return json.loads(_core.predict(spec, self.name, [float(v) for v in values], opponent))
 
 
 def load_policy(path: str) -> Policy:
@@ -131,12 +132,13 @@ def load_policy(path: str) -> Policy:
     return policy
 
 
-def predict(policy: str | Policy = "oracle", **situation) -> dict:
+def predict(policy: str | Policy = "oracle", opponent: str = "paper", **situation) -> dict:
     """The predictor's answer for a situation as a dict (the fields of ``tennis-evaluator predict
     --json``): ``policy`` is ``"oracle"``, ``"random"`` (a generator seeded 0) or a loaded
     ``Policy``; the situation by the flags' names (``returning=True``, ``score="30-40"``,
     ``games="5-4"``, ``rally=3``, ``at_net=True``, ``depth="deep"``, ``fatigue=0.8``,
-    ``opponent_fatigue=0.9``, ``skill=0.9``)."""
+    ``opponent_fatigue=0.9``, ``skill=0.9``, ``opponent_at_net=True``) against ``opponent``
+    (``"paper"``, or a style with a table: ``"baseliner"``, ``"net-rusher"``, ...)."""
     if isinstance(policy, Policy):
-        return policy.predict(**situation)
-    return json.loads(_core.predict(json.dumps(situation), policy))
+        return policy.predict(opponent=opponent, **situation)
+    return json.loads(_core.predict(json.dumps(situation), policy, None, opponent))

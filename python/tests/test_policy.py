@@ -146,6 +146,19 @@ def test_the_predictor_dict_is_the_binarys_json(checkpoint, situations):
         close(policy.predict(**spec), rust)
     # The binary's first situation with the random policy: the same generator, seeded 0.
     assert tennis_rl.predict("random", **asked[0]) == rust_predictions(["--policy", "random"], asked[:1])[0]
+    # Against a style: the best response to it, from either side.
+    at_net = [dict(spec, opponent_at_net=True) for spec in asked[:100] if spec.get("rally", 0) > 0]
+    for style in ["baseliner", "net-rusher"]:
+        styled = asked[:100] + at_net
+        for rust, spec in zip(rust_predictions(["--policy", "oracle", "--opponent", style], styled), styled):
+            assert tennis_rl.predict("oracle", opponent=style, **spec) == rust
+            assert rust["opponent"] == style
+        for rust, spec in zip(rust_predictions(["--checkpoint", checkpoint, "--opponent", style], styled), styled):
+            close(policy.predict(opponent=style, **spec), rust)
+    with pytest.raises(ValueError, match="no exact best response"):
+        tennis_rl.predict("oracle", opponent="adaptive")
+    with pytest.raises(ValueError, match="never moves"):
+        tennis_rl.predict("oracle", rally=3, opponent_at_net=True)
 
 
 def test_bad_checkpoints_and_situations_are_clear_errors(tmp_path, checkpoint):

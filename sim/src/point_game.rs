@@ -188,10 +188,36 @@ pub fn uniform_side(node: &PointNode) -> [f64; ACTION_COUNT] {
 /// The solved point game at an opponent skill.
 #[derive(Clone, Debug)]
 pub struct PointGame {
+    skill: f64,
     /// The agent's point-win probability at each node.
     values: Vec<f64>,
     /// Where a side optimised: its best action at each of its nodes.
     best: Vec<Option<Action>>,
+}
+
+/// The agent's point-win probability when the striker at `node` plays `action` and the point
+/// goes on at `values`.
+fn action_value(skill: f64, node: &PointNode, action: Action, values: &[f64]) -> f64 {
+    let agent_strikes = node.striker == Player::Agent;
+    let (win, lose) = if agent_strikes {
+        striker_factors(AGENT_SKILL, skill)
+    } else {
+        striker_factors(skill, AGENT_SKILL)
+    };
+    let context = ShotContext {
+        skill,
+        fatigue_difference: 0.0,
+        pressure: node.pressure,
+        rally_length: node.shots,
+        agent_at_net: node.striker_at_net,
+        opponent_at_net: node.receiver_at_net,
+        facing_deep: node.facing_deep,
+    };
+    let odds = shot_odds_with_opponent(action, &context, win, lose);
+    let striker_wins = if agent_strikes { 1.0 } else { 0.0 };
+    odds.win * striker_wins
+        + odds.lose * (1.0 - striker_wins)
+        + odds.carry_on() * values[next(node, action).index()]
 }
 
 /// Value iteration stops when no value moves by more than this.
@@ -200,7 +226,6 @@ const MAX_SWEEPS: usize = 100_000;
 
 impl PointGame {
     pub fn solve(skill: f64, agent: Side<'_>, opponent: Side<'_>) -> PointGame {
-        let factors = [striker_factors(AGENT_SKILL, skill), striker_factors(skill, AGENT_SKILL)];
         let nodes: Vec<PointNode> = PointNode::all().collect();
         let mut values = vec![0.5; NODES];
         let mut best = vec![None; NODES];
@@ -208,23 +233,8 @@ impl PointGame {
             let mut change: f64 = 0.0;
             for node in &nodes {
                 let agent_strikes = node.striker == Player::Agent;
-                let (win, lose) = factors[usize::from(!agent_strikes)];
-                let value_of = |action: Action, values: &[f64]| {
-                    let context = ShotContext {
-                        skill,
-                        fatigue_difference: 0.0,
-                        pressure: node.pressure,
-                        rally_length: node.shots,
-                        agent_at_net: node.striker_at_net,
-                        opponent_at_net: node.receiver_at_net,
-                        facing_deep: node.facing_deep,
-                    };
-                    let odds = shot_odds_with_opponent(action, &context, win, lose);
-                    let striker_wins = if agent_strikes { 1.0 } else { 0.0 };
-                    odds.win * striker_wins
-                        + odds.lose * (1.0 - striker_wins)
-                        + odds.carry_on() * values[next(node, action).index()]
-                };
+                let value_of =
+                    |action: Action, values: &[f64]| action_value(skill, node, action, values);
                 let side = if agent_strikes { &agent } else { &opponent };
                 let actions = node.phase().actions();
                 let (value, action) = match side {
@@ -258,7 +268,13 @@ impl PointGame {
                 break;
             }
         }
-        PointGame { values, best }
+        PointGame { skill, values, best }
+    }
+
+    /// The agent's point-win probability when the striker at `node` plays `action` and the
+    /// point goes on as solved.
+    pub fn action_value(&self, node: &PointNode, action: Action) -> f64 {
+        action_value(self.skill, node, action, &self.values)
     }
 
     /// The agent's point-win probability from a node.

@@ -1,19 +1,21 @@
 //! The paper's strategy predictor: for a situation (given as a person writes it, by flag or JSON
 //! key), the valid actions with a policy's values, the paper's confidence (a softmax of the values
 //! at temperature 2), the recommended action, the optimum's action, each action's exact regret and
-//! the shot odds behind the recommendation. The policy is anything that is an `Advice` (the
+//! the shot odds behind the recommendation, against the paper's opponent or a playing style (whose
+//! exact answers are the best response to it). The policy is anything that is an `Advice` (the
 //! evaluator's networks and baselines, the Python package's NumPy networks), so the answer is the
 //! same wherever it is asked. With the `cli` feature a `SituationSpec` is also a set of clap flags.
 
+use crate::point_game::{style_side, PointGame, PointNode, Side};
 use crate::rules::{
-    LONG_RALLY, LONG_RALLY_LOSE_FACTOR, LONG_RALLY_WIN_FACTOR, NET_APPROACH_WIN_FACTOR,
-    NET_RALLY_WIN_FACTOR, PRESSURE_LOSE_FACTOR, PRESSURE_WIN_FACTOR, VERY_LONG_RALLY,
+    DEEP_BALL_LOSE_FACTOR, DEEP_BALL_WIN_FACTOR, LONG_RALLY, LONG_RALLY_LOSE_FACTOR,
+    LONG_RALLY_WIN_FACTOR, NET_APPROACH_WIN_FACTOR, NET_RALLY_WIN_FACTOR,
+    OPPONENT_NET_AGGRESSIVE_FACTOR, PRESSURE_LOSE_FACTOR, PRESSURE_WIN_FACTOR, VERY_LONG_RALLY,
     VERY_LONG_RALLY_LOSE_FACTOR, VERY_LONG_RALLY_WIN_FACTOR,
 };
 use crate::{
-    game_points, greedy_action, shot_odds, Action, BallDepth, Match, MatchConfig, Phase,
-    PointModel, PointObjective, Policy, RandomPolicy, ShotContext, Situation, SituationError,
-    ACTION_COUNT,
+    game_points, greedy_action, Action, BallDepth, Match, MatchConfig, Opponent, Phase, PointModel,
+    PointObjective, Policy, RandomPolicy, ShotContext, Situation, SituationError, ACTION_COUNT,
 };
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -37,17 +39,80 @@ fn ensure(condition: bool, message: impl FnOnce() -> String) -> Result<(), Predi
     }
 }
 
+/// The exact answers (fatigue-free) a decision is measured against: the optimum against the
+/// paper's opponent (its point model), or the best response to a playing style (the point game
+/// against that style's table).
+pub enum Exact {
+    Paper(PointModel),
+    Style(Opponent, PointGame),
+}
+
+impl Exact {
+    /// The exact answers at `skill` against `opponent`; none against the adaptive opponent, whose
+    /// play follows the agent's.
+    pub fn solve(skill: f64, opponent: Opponent) -> Result<Exact, PredictError> {
+        if opponent == Opponent::Paper {
+            return Ok(Exact::Paper(PointModel::solve(skill, PointObjective::WinMaximising)));
+        }
+        ensure(opponent.table().is_some(), || {
+            let styles = Opponent::STYLES.map(Opponent::name).join(", ");
+            format!("{opponent} has no exact best response (its play follows the agent's): give paper or a style ({styles})")
+        })?;
+        let side = style_side(opponent);
+        Ok(Exact::Style(opponent, PointGame::solve(skill, Side::Optimise, Side::Fixed(&side))))
+    }
+
+    /// Who the optimum is: the paper's, or the best response to a style.
+    pub fn optimum_name(&self) -> String {
+        match self {
+            Exact::Paper(_) => "the optimum".to_string(),
+            Exact::Style(style, _) => format!("the best response to {style}"),
+        }
+    }
+
+    /// The point-win probability of playing `action` now and the optimum afterwards.
+    pub fn action_value(&self, state: &Match, action: Action) -> f64 {
+        match self {
+            Exact::Paper(model) => model.action_value(state.decision_state(), action),
+            Exact::Style(_, game) => game.action_value(&PointNode::of_match(state), action),
+        }
+    }
+
+    pub fn best_action(&self, state: &Match) -> Action {
+        match self {
+            Exact::Paper(model) => {
+                let d = state.decision_state();
+                model.best_action(state.phase(), d.pressure, d.rally_length, d.agent_at_net)
+            }
+            Exact::Style(_, game) => {
+                game.best_action(&PointNode::of_match(state)).expect("the agent optimises")
+            }
+        }
+    }
+
+    /// The point-win probability `action` gives up against the optimum's action.
+    pub fn regret(&self, state: &Match, action: Action) -> f64 {
+        match self {
+            Exact::Paper(model) => model.regret(state.decision_state(), action),
+            Exact::Style(..) => (self.action_value(state, self.best_action(state))
+                - self.action_value(state, action))
+            .max(0.0),
+        }
+    }
+}
+
 /// The policy asked: its name, its own value of each action (none for a policy without values)
 /// and the action it plays.
 pub trait Advice {
     fn name(&self) -> &str;
-    /// `model` is the optimum at the match's skill.
-    fn values(&self, state: &Match, model: &PointModel) -> Option<[f32; ACTION_COUNT]>;
-    fn choose(&mut self, state: &Match, model: &PointModel) -> Action;
+    /// `exact` is the optimum at the match's skill against its opponent.
+    fn values(&self, state: &Match, exact: &Exact) -> Option<[f32; ACTION_COUNT]>;
+    fn choose(&mut self, state: &Match, exact: &Exact) -> Action;
 }
 
 /// The exact optimum: the win-maximising action of the fatigue-free point model at the
-/// opponent's skill, valued by its exact point-win probabilities.
+/// opponent's skill (against a style, the best response to it), valued by its exact point-win
+/// probabilities (the invalid actions: minus infinity).
 pub struct OracleAdvice;
 
 impl Advice for OracleAdvice {
@@ -55,22 +120,20 @@ impl Advice for OracleAdvice {
         "oracle"
     }
 
-    fn values(&self, state: &Match, model: &PointModel) -> Option<[f32; ACTION_COUNT]> {
-        let decision = state.decision_state();
+    fn values(&self, state: &Match, exact: &Exact) -> Option<[f32; ACTION_COUNT]> {
+        let mask = state.action_mask();
         Some(std::array::from_fn(|id| {
             let action = Action::from_id(id).expect("an action id");
-            model.action_value(decision, action) as f32
+            if mask[id] {
+                exact.action_value(state, action) as f32
+            } else {
+                f32::NEG_INFINITY
+            }
         }))
     }
 
-    fn choose(&mut self, state: &Match, model: &PointModel) -> Action {
-        let decision = state.decision_state();
-        model.best_action(
-            state.phase(),
-            decision.pressure,
-            decision.rally_length,
-            decision.agent_at_net,
-        )
+    fn choose(&mut self, state: &Match, exact: &Exact) -> Action {
+        exact.best_action(state)
     }
 }
 
@@ -80,11 +143,11 @@ impl Advice for RandomPolicy {
         "random"
     }
 
-    fn values(&self, _: &Match, _: &PointModel) -> Option<[f32; ACTION_COUNT]> {
+    fn values(&self, _: &Match, _: &Exact) -> Option<[f32; ACTION_COUNT]> {
         None
     }
 
-    fn choose(&mut self, state: &Match, _: &PointModel) -> Action {
+    fn choose(&mut self, state: &Match, _: &Exact) -> Action {
         self.select_action(state)
     }
 }
@@ -101,11 +164,11 @@ impl Advice for ValuesAdvice {
         &self.name
     }
 
-    fn values(&self, _: &Match, _: &PointModel) -> Option<[f32; ACTION_COUNT]> {
+    fn values(&self, _: &Match, _: &Exact) -> Option<[f32; ACTION_COUNT]> {
         Some(self.values)
     }
 
-    fn choose(&mut self, state: &Match, _: &PointModel) -> Action {
+    fn choose(&mut self, state: &Match, _: &Exact) -> Action {
         greedy_action(&self.values, &state.action_mask())
     }
 }
@@ -147,6 +210,10 @@ pub struct SituationSpec {
     #[cfg_attr(feature = "cli", arg(long))]
     #[serde(default)]
     pub at_net: bool,
+    /// The opponent stands at the net (a playing opponent only).
+    #[cfg_attr(feature = "cli", arg(long))]
+    #[serde(default)]
+    pub opponent_at_net: bool,
     /// The depth of the ball: neutral or deep.
     #[cfg_attr(feature = "cli", arg(long, value_parser = parse_depth))]
     #[serde(default, deserialize_with = "depth_from_name")]
@@ -224,6 +291,7 @@ impl SituationSpec {
             sets: self.sets.as_deref().map(|s| pair("sets", s)).transpose()?.unwrap_or([0; 2]),
             rally_length: self.rally,
             agent_at_net: self.at_net,
+            opponent_at_net: self.opponent_at_net,
             ball_depth: self.depth.unwrap_or(if self.at_net && self.rally == 2 {
                 BallDepth::Deep
             } else {
@@ -259,6 +327,7 @@ pub struct Prediction {
     pub policy: String,
     pub situation: Situation,
     pub skill: f64,
+    pub opponent: Opponent,
     pub phase: Phase,
     pub actions: Vec<ActionAdvice>,
     pub recommended: Action,
@@ -274,24 +343,29 @@ pub fn softmax(values: &[f64], temperature: f64) -> Vec<f64> {
     weights.iter().map(|w| w / total).collect()
 }
 
-/// The match standing in `situation` against an opponent of `skill`, as the predictor asks about
+/// The match standing in `situation` against `opponent` of `skill`, as the predictor asks about
 /// it (evaluation rules: fatigue on, best of three).
-pub fn situation_state(situation: &Situation, skill: f64) -> Result<Match, PredictError> {
-    Ok(Match::at(MatchConfig::evaluation(skill), situation, 0)?)
+pub fn situation_state(
+    situation: &Situation,
+    skill: f64,
+    opponent: Opponent,
+) -> Result<Match, PredictError> {
+    let config = MatchConfig { opponent, ..MatchConfig::evaluation(skill) };
+    Ok(Match::at(config, situation, 0)?)
 }
 
-/// Asks `advisor` about one situation.
+/// Asks `advisor` about one situation against `opponent` (the paper's or a style).
 pub fn predict(
     advisor: &mut dyn Advice,
     situation: &Situation,
     skill: f64,
+    opponent: Opponent,
 ) -> Result<Prediction, PredictError> {
-    let state = situation_state(situation, skill)?;
-    let model = PointModel::solve(skill, PointObjective::WinMaximising);
-    let decision = state.decision_state();
+    let state = situation_state(situation, skill, opponent)?;
+    let exact = Exact::solve(skill, opponent)?;
     let phase = state.phase();
     let valid = state.valid_actions();
-    let values = advisor.values(&state, &model);
+    let values = advisor.values(&state, &exact);
     let valued: Option<Vec<f64>> =
         values.map(|v| valid.iter().map(|a| f64::from(v[a.id()])).collect());
     let confidence = match &valued {
@@ -303,26 +377,32 @@ pub fn predict(
         .iter()
         .enumerate()
         .map(|(i, &action)| {
-            let odds = shot_odds(action, &context);
+            let odds = state.agent_shot_odds(action);
             ActionAdvice {
                 action,
                 value: valued.as_ref().map(|v| v[i]),
                 confidence: confidence[i],
-                point_win: model.action_value(decision, action),
-                regret: model.regret(decision, action),
+                point_win: exact.action_value(&state, action),
+                regret: exact.regret(&state, action),
                 wins_now: odds.win,
                 loses_now: odds.lose,
             }
         })
         .collect();
-    let recommended = advisor.choose(&state, &model);
-    let optimum =
-        model.best_action(phase, decision.pressure, decision.rally_length, decision.agent_at_net);
-    let reasons = reasons(&actions, recommended, optimum, situation, &context, valued.is_some());
+    let recommended = advisor.choose(&state, &exact);
+    let optimum = exact.best_action(&state);
+    let reasons = reasons(
+        &actions,
+        (recommended, optimum, &exact.optimum_name()),
+        situation,
+        &context,
+        valued.is_some(),
+    );
     Ok(Prediction {
         policy: advisor.name().to_string(),
         situation: situation.clone(),
         skill,
+        opponent,
         phase,
         actions,
         recommended,
@@ -338,8 +418,7 @@ fn pp(x: f64) -> String {
 /// Why the recommendation: its odds, the modifiers in force, how it compares with the optimum.
 fn reasons(
     actions: &[ActionAdvice],
-    recommended: Action,
-    optimum: Action,
+    (recommended, optimum, optimum_name): (Action, Action, &str),
     situation: &Situation,
     context: &ShotContext,
     has_values: bool,
@@ -394,15 +473,25 @@ fn reasons(
             context.fatigue_difference.abs()
         ));
     }
+    if situation.opponent_at_net {
+        reasons.push(format!(
+            "the opponent at the net: an aggressive rally shot wins and loses x{OPPONENT_NET_AGGRESSIVE_FACTOR}"
+        ));
+    }
+    if context.facing_deep {
+        reasons.push(format!(
+            "a deep ball against a playing opponent: win odds x{DEEP_BALL_WIN_FACTOR}, loss odds x{DEEP_BALL_LOSE_FACTOR}"
+        ));
+    }
     if recommended == optimum {
         reasons.push(format!(
-            "the optimum plays the same: point-win probability {} (fatigue-free point model)",
+            "{optimum_name} plays the same: point-win probability {} (fatigue-free point model)",
             pp(chosen.point_win)
         ));
     } else {
         let best = of(optimum);
         reasons.push(format!(
-            "the optimum plays {optimum} (point-win {}); {recommended} gives up {:.2} points of point-win probability ({})",
+            "{optimum_name} plays {optimum} (point-win {}); {recommended} gives up {:.2} points of point-win probability ({})",
             pp(best.point_win),
             100.0 * chosen.regret,
             pp(chosen.point_win)
@@ -416,18 +505,20 @@ pub fn prediction_text(p: &Prediction) -> String {
     use std::fmt::Write;
     let s = &p.situation;
     let mut out = format!(
-        "{} | agent {} | points {}-{} games {}-{} sets {}-{} | rally {}{} | ball {} | fatigue {:.2} / {:.2} | opponent skill {:.2} | {} phase\n\n",
+        "{} | agent {} | points {}-{} games {}-{} sets {}-{} | rally {}{}{} | ball {} | fatigue {:.2} / {:.2} | opponent {}skill {:.2} | {} phase\n\n",
         p.policy,
         if s.agent_serving { "serving" } else { "returning" },
         s.points[0], s.points[1], s.games[0], s.games[1], s.sets[0], s.sets[1],
         s.rally_length,
         if s.agent_at_net { " at the net" } else { " at the baseline" },
+        if s.opponent_at_net { ", opponent at the net" } else { "" },
         match s.ball_depth {
             BallDepth::Short => "short",
             BallDepth::Neutral => "neutral",
             BallDepth::Deep => "deep",
         },
         s.fatigue[0], s.fatigue[1],
+        if p.opponent == Opponent::Paper { String::new() } else { format!("{} ", p.opponent) },
         p.skill,
         p.phase,
     );

@@ -23,6 +23,9 @@ pub struct Situation {
     /// Agent shots of this point that kept the rally going: 0 is the serve or the return.
     pub rally_length: u16,
     pub agent_at_net: bool,
+    /// The opponent stands at the net (a playing opponent only: the paper's never moves).
+    #[serde(default)]
+    pub opponent_at_net: bool,
     pub ball_depth: BallDepth,
     /// Agent and opponent fatigue, each in [0, 1].
     pub fatigue: [f64; 2],
@@ -38,6 +41,7 @@ impl Default for Situation {
             sets: [0; 2],
             rally_length: 0,
             agent_at_net: false,
+            opponent_at_net: false,
             ball_depth: BallDepth::Neutral,
             fatigue: [0.0; 2],
         }
@@ -61,6 +65,10 @@ pub enum SituationError {
     WrongServer(&'static str, u8, u8),
     #[error("the agent at the net at rally length {0}: serve, return and the first rally shot are played from the baseline")]
     NetTooEarly(u16),
+    #[error("the opponent at the net at rally length 0: the serve and the return are played from the baseline")]
+    OpponentNetTooEarly,
+    #[error("the opponent at the net: the paper's opponent never moves (give a playing opponent)")]
+    OpponentNeverMoves,
     #[error("a {0:?} ball at rally length {1}: the ball is deep only after an aggressive rally shot, an approach or a lob, and never short")]
     Depth(BallDepth, u16),
     #[error("the agent at the net at rally length 2 with a {0:?} ball: the approach that took it there plays the ball deep")]
@@ -138,6 +146,9 @@ impl Situation {
         }
         if self.agent_at_net && self.rally_length < 2 {
             return Err(SituationError::NetTooEarly(self.rally_length));
+        }
+        if self.opponent_at_net && self.rally_length == 0 {
+            return Err(SituationError::OpponentNetTooEarly);
         }
         let depth_reachable = match self.ball_depth {
             BallDepth::Neutral => true,
@@ -219,6 +230,7 @@ mod tests {
             Situation { rally_length: 1, ball_depth: BallDepth::Deep, ..first.clone() },
             Situation { rally_length: 5, ball_depth: BallDepth::Short, ..first.clone() },
             Situation { rally_length: 2, agent_at_net: true, ..first.clone() },
+            Situation { opponent_at_net: true, ..first.clone() },
             Situation { fatigue: [1.5, 0.0], ..first.clone() },
         ];
         for case in &cases {
@@ -252,6 +264,7 @@ mod tests {
             sets: [1, 1],
             rally_length: 3,
             agent_at_net: true,
+            opponent_at_net: false,
             ball_depth: BallDepth::Neutral,
             fatigue: [0.25, 0.5],
         };

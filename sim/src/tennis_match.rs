@@ -121,6 +121,9 @@ impl Match {
         seed: u64,
     ) -> Result<Match, SituationError> {
         situation.validate(config.best_of, config.fatigue)?;
+        if situation.opponent_at_net && !config.opponent.is_playing() {
+            return Err(SituationError::OpponentNeverMoves);
+        }
         let mut state = Match::new(config, seed).map_err(SituationError::Config)?;
         state.score = Score::at(
             config.best_of,
@@ -131,8 +134,9 @@ impl Match {
         );
         state.score_view = score_view(&state.score);
         state.rally_length = situation.rally_length;
-        state.agent_position =
-            if situation.agent_at_net { Position::Net } else { Position::Baseline };
+        let position = |at_net: bool| if at_net { Position::Net } else { Position::Baseline };
+        state.agent_position = position(situation.agent_at_net);
+        state.opponent_position = position(situation.opponent_at_net);
         state.ball_depth = situation.ball_depth;
         [state.agent_fatigue, state.opponent_fatigue] = situation.fatigue;
         Ok(state)
@@ -245,6 +249,12 @@ impl Match {
         }
     }
 
+    /// The odds of the agent's shot `action` now (the paper's opponent or a playing one).
+    pub fn agent_shot_odds(&self, action: Action) -> ShotOdds {
+        let (opponent_win, opponent_lose) = self.opponent_factors;
+        shot_odds_with_opponent(action, &self.shot_context(), opponent_win, opponent_lose)
+    }
+
     /// The 18-float observation, unscaled, each feature in its place (`Feature`): the score's
     /// features as kept since the last point, then the shot's.
     pub fn observation(&self) -> Observation {
@@ -290,9 +300,7 @@ impl Match {
             Opponent::External => return Err(StepError::NoOpponentPolicy),
             _ => return self.step_playing(action, Chooser::Style),
         }
-        let context = self.shot_context();
-        let (opponent_win, opponent_lose) = self.opponent_factors;
-        let odds = shot_odds_with_opponent(action, &context, opponent_win, opponent_lose);
+        let odds = self.agent_shot_odds(action);
         let point_winner = self.draw_point_winner(odds);
 
         let agent_serving = self.agent_serving();
@@ -310,7 +318,7 @@ impl Match {
         let decision = self.decision_state();
         self.decisions.record(decision, action);
         match point_winner {
-            Some(winner) => terminated = self.award_point(winner, context.pressure),
+            Some(winner) => terminated = self.award_point(winner, self.score.is_pressure_point()),
             None => {
                 self.rally_length += 1;
                 self.move_players(action);
