@@ -146,7 +146,7 @@ pub fn play_demo(
     // The oracle plays the best response to a style with a table; otherwise the paper's optimum.
     let exact = match opponent {
         DemoOpponent::Style(style) if style.table().is_some() => Exact::solve(skill, *style)?,
-        _ => Exact::Paper(model.clone()),
+        _ => Exact::Paper(Box::new(model.clone())),
     };
     let mut shots = Vec::new();
     let mut point = 1;

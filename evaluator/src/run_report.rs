@@ -4,7 +4,9 @@
 //! sweep; `tennis-evaluator report RUN_DIR` makes them for any run, local or distributed.
 
 use crate::eval_log::{read_eval_log, Snapshot};
-use crate::figures::{history_figure, sweep_figures, training_figure, Figure, TrainingRun};
+use crate::figures::{
+    history_figure, standings_figure, sweep_figures, training_figure, Figure, TrainingRun,
+};
 use crate::report::{
     action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
 };
@@ -15,6 +17,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use tennis_dqn::checkpoint::{read_sidecar, Sidecar};
 use tennis_runlog::{CheckpointProgress, MatchRules, RunDirectory};
+use tennis_sim::point_game::Standing;
 use tennis_sim::Opponent;
 
 /// Everything a run's reports show.
@@ -150,6 +153,12 @@ impl RunEvaluation {
             let history: Vec<(u64, &[SkillResult])> =
                 self.history.iter().map(|s| (s.matches_trained, s.results.as_slice())).collect();
             figures.push(history_figure(&history, &self.baselines)?);
+        }
+        if self.history.iter().any(|s| !s.standings.is_empty()) {
+            let standings: Vec<(u64, &[Standing])> = (self.history.iter())
+                .map(|s| (s.matches_trained, s.standings.as_slice()))
+                .collect();
+            figures.push(standings_figure(&standings, self.config.best_of)?);
         }
         if let Some(training) = &self.training {
             figures.push(training_figure(std::slice::from_ref(training))?);

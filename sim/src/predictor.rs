@@ -43,7 +43,7 @@ fn ensure(condition: bool, message: impl FnOnce() -> String) -> Result<(), Predi
 /// paper's opponent (its point model), or the best response to a playing style (the point game
 /// against that style's table).
 pub enum Exact {
-    Paper(PointModel),
+    Paper(Box<PointModel>),
     Style(Opponent, PointGame),
 }
 
@@ -52,7 +52,10 @@ impl Exact {
     /// play follows the agent's.
     pub fn solve(skill: f64, opponent: Opponent) -> Result<Exact, PredictError> {
         if opponent == Opponent::Paper {
-            return Ok(Exact::Paper(PointModel::solve(skill, PointObjective::WinMaximising)));
+            return Ok(Exact::Paper(Box::new(PointModel::solve(
+                skill,
+                PointObjective::WinMaximising,
+            ))));
         }
         ensure(opponent.table().is_some(), || {
             let styles = Opponent::STYLES.map(Opponent::name).join(", ");

@@ -228,4 +228,6 @@ fn a_self_playing_run_publishes_its_league_and_a_late_actor_fetches_it_by_query(
     let report = std::fs::read_to_string(run.run_dir().join("eval-report.md")).unwrap();
     assert!(report.contains("Against playing opponents, exactly, by snapshot"), "{report}");
     assert!(report.contains("| exploitability | baseliner |"), "{report}");
+    let page = std::fs::read_to_string(run.run_dir().join("report.html")).unwrap();
+    assert!(page.contains("id=\"standings\""), "the standings figure on the report page");
 }

@@ -38,6 +38,7 @@ fn snapshot(version: u64) -> Vec<u8> {
         match_config: MatchConfig::training(0.4),
         epsilon: 1.0,
         epsilon_ladder: 0.0,
+        exploration_weights: Default::default(),
         sparring: None,
         training_over: false,
         architecture: "dueling".into(),

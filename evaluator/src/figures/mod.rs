@@ -19,7 +19,7 @@ pub use kit::{display_name, rolling_mean, short_name};
 pub use raster::{write_figures, Rasteriser};
 pub use runs::TrainingRun;
 pub use sweep::sweep_figures;
-pub use training::{history_figure, training_figure};
+pub use training::{history_figure, standings_figure, training_figure};
 
 /// A drawn figure: its file stem, its title and its SVG document.
 #[derive(Clone, Debug)]

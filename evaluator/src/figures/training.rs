@@ -1,5 +1,6 @@
-//! The figures of training: the win rate of each evaluated snapshot, and the training curves of
-//! one or several runs beside the baselines' exact match-win.
+//! The figures of training: the win rate of each evaluated snapshot, the training curves of one
+//! or several runs beside the baselines' exact match-win, and a run's exact standings against
+//! playing opponents snapshot by snapshot.
 
 use super::kit::*;
 use super::runs::TrainingRun;
@@ -8,6 +9,8 @@ use crate::sweep::{Baseline, SkillResult};
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 use tennis_runlog::MatchRecord;
+use tennis_sim::point_game::{style_side, uniform_side, Side, Standing};
+use tennis_sim::{BestOf, Opponent, PointGame};
 
 /// The win rate of each snapshot against the matches it had trained on, one line per skill, with
 /// the random policy's and the optimum's win rate at the same skills (dashed, swept the same way).
@@ -157,5 +160,91 @@ pub fn training_figure(runs: &[TrainingRun]) -> anyhow::Result<Figure> {
             "Training win rate (last {WIN_RATE_WINDOW} matches, exploring) beside the baselines' exact match-win"
         );
         draw_curves(&lower, &axes(&win_caption, "win %", 0.0..1.02, true), &wins)
+    })
+}
+
+/// The canvas of the standings figure, and the width of its left panel.
+const STANDINGS_SIZE: (u32, u32) = (1200, 520);
+const STANDINGS_LEFT_PANEL: u32 = 560;
+
+/// A run against playing opponents, snapshot by snapshot, exactly (fatigue off): left, each
+/// skill's exploitability (what the best response against the snapshot gains over the
+/// equilibrium's value) beside random play's (dashed); right, the match-win against each style at
+/// the first skill beside the best response to that style (dashed).
+pub fn standings_figure(history: &[(u64, &[Standing])], best_of: BestOf) -> anyhow::Result<Figure> {
+    let Some((_, first)) = history.iter().find(|(_, s)| !s.is_empty()) else {
+        anyhow::bail!("no standings to draw")
+    };
+    let last = history.iter().map(|(m, _)| *m).max().unwrap_or(1).max(1) as f64;
+    let flat = |value: f64| vec![(0.0, value, None), (last, value, None)];
+    let mut exploitability = Vec::new();
+    for (i, skill) in first.iter().map(|s| s.skill).enumerate() {
+        let colour = AGENT_COLOURS[i % AGENT_COLOURS.len()];
+        let points = (history.iter())
+            .filter_map(|(m, standings)| {
+                let s = standings.iter().find(|s| s.skill == skill)?;
+                Some((*m as f64, s.exploitability, None))
+            })
+            .collect();
+        exploitability.push(Curve {
+            name: format!("agent at {skill:.2}"),
+            colour,
+            dashed: false,
+            points,
+        });
+        let random = Standing::of(&uniform_side, skill, best_of).exploitability;
+        exploitability.push(Curve {
+            name: format!("random at {skill:.2}"),
+            colour: shade(colour, 0.35),
+            dashed: true,
+            points: flat(random),
+        });
+    }
+    let skill = first[0].skill;
+    let mut styles = Vec::new();
+    for (i, style) in Opponent::STYLES.into_iter().enumerate() {
+        let colour = AGENT_COLOURS[i % AGENT_COLOURS.len()];
+        let points = (history.iter())
+            .filter_map(|(m, standings)| {
+                let s = standings.iter().find(|s| s.skill == skill)?;
+                Some((*m as f64, *s.against_styles.get(style.name())?, None))
+            })
+            .collect();
+        styles.push(Curve { name: format!("against {style}"), colour, dashed: false, points });
+        let side = style_side(style);
+        let best = PointGame::solve(skill, Side::Optimise, Side::Fixed(&side)).match_win(best_of);
+        styles.push(Curve {
+            name: format!("best response to {style}"),
+            colour: shade(colour, 0.6),
+            dashed: true,
+            points: flat(best),
+        });
+    }
+    let ys: Vec<f64> = exploitability.iter().flat_map(|c| c.points.iter().map(|p| p.1)).collect();
+    let top = ys.iter().copied().fold(0.0, f64::max) * 1.08 + 0.005;
+    let win_ys: Vec<f64> = styles.iter().flat_map(|c| c.points.iter().map(|p| p.1)).collect();
+    let title = "Exact standing of each snapshot against playing opponents".to_string();
+    svg_figure("standings", title, STANDINGS_SIZE, |root| {
+        let (left, right) = root.split_horizontally(STANDINGS_LEFT_PANEL);
+        let axes = |caption, y_desc, y, legend| Axes {
+            caption,
+            x_desc: "training matches",
+            y_desc,
+            x: 0.0..last,
+            y,
+            percent: true,
+            whole_x: true,
+            legend,
+        };
+        let left_axes = axes(
+            "Exploitability (dashed: random play)",
+            "match-win points given up",
+            0.0..top,
+            SeriesLabelPosition::UpperRight,
+        );
+        draw_curves(&left, &left_axes, &exploitability)?;
+        let caption = format!("Match-win at skill {skill:.2} (dashed: each style's best response)");
+        let (y, legend) = (value_range(win_ys.iter()), SeriesLabelPosition::LowerLeft);
+        draw_curves(&right, &axes(&caption, "match win %", y, legend), &styles)
     })
 }
