@@ -105,7 +105,7 @@ fn checked_action(
     ))
 }
 
-/// One match at a time.
+/// One match at a time; the opponent's shots by the rules, or by a Python callable.
 #[pyclass(module = "tennis_rl._core")]
 struct Core {
     config: MatchConfig,
@@ -113,12 +113,56 @@ struct Core {
     seed: u64,
     episode: u64,
     state: Match,
+    /// Chooses a playing opponent's shots: `(observation from its seat, its action mask) ->
+    /// action id`.
+    chooser: Option<Py<PyAny>>,
+    /// The chooser failed during a step: the match stands mid-shot until the next reset.
+    broken: bool,
+}
+
+/// A Python callable in the opponent's seat. The first error it raises, or the first action
+/// it gives that its phase does not allow, is kept (its phase's neutral shot is played instead)
+/// and raised once the step is over.
+struct CallableOpponent<'a, 'py> {
+    py: Python<'py>,
+    chooser: &'a Py<PyAny>,
+    error: Option<PyErr>,
+}
+
+impl CallableOpponent<'_, '_> {
+    fn ask(&self, state: &Match) -> PyResult<Action> {
+        let phase = state.opponent_phase();
+        let observation = state.opponent_observation().to_vec();
+        let mask = phase.mask().to_vec();
+        let id: i64 = self.chooser.call1(self.py, (observation, mask))?.extract(self.py)?;
+        let action = usize::try_from(id).ok().and_then(Action::from_id);
+        match action.filter(|a| a.phase() == phase) {
+            Some(action) => Ok(action),
+            None => Err(value_error(format!(
+                "the opponent chose action {id}, not one of its {phase} phase's: {:?}",
+                phase.actions().iter().map(|a| a.id()).collect::<Vec<_>>()
+            ))),
+        }
+    }
+}
+
+impl tennis_sim::OpponentPolicy for CallableOpponent<'_, '_> {
+    fn choose(&mut self, state: &Match) -> Action {
+        match self.ask(state) {
+            Ok(action) => action,
+            Err(error) => {
+                self.error.get_or_insert(error);
+                neutral_action(state.opponent_phase())
+            }
+        }
+    }
 }
 
 #[pymethods]
 impl Core {
     #[new]
-    #[pyo3(signature = (skill, reward, fatigue, best_of, max_steps, invalid_action, opponent))]
+    #[pyo3(signature = (skill, reward, fatigue, best_of, max_steps, invalid_action, opponent, chooser=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         skill: f64,
         reward: &str,
@@ -127,11 +171,15 @@ impl Core {
         max_steps: Option<u32>,
         invalid_action: &str,
         opponent: &str,
+        chooser: Option<Py<PyAny>>,
     ) -> PyResult<Core> {
-        let config = match_config(skill, reward, fatigue, best_of, max_steps, opponent)?;
+        let mut config = match_config(skill, reward, fatigue, best_of, max_steps, opponent)?;
+        if chooser.is_some() {
+            config.opponent = tennis_sim::Opponent::External;
+        }
         let rule = InvalidActionRule::parse(invalid_action)?;
         let state = Match::new(config, derive_seed(&[0, 0])).map_err(value_error)?;
-        Ok(Core { config, rule, seed: 0, episode: 0, state })
+        Ok(Core { config, rule, seed: 0, episode: 0, state, chooser, broken: false })
     }
 
     /// A new match: `seed` starts a new sequence of matches; without it the next match of the
@@ -145,6 +193,7 @@ impl Core {
             }
             None => self.episode += 1,
         }
+        self.broken = false;
         self.state = Match::new(self.config, derive_seed(&[self.seed, self.episode]))
             .map_err(value_error)?;
         Ok(self.state.observation().to_vec())
@@ -153,13 +202,31 @@ impl Core {
     /// Plays one shot: (observation, reward, terminated, truncated, point winner: 1 agent,
     /// -1 opponent, 0 none, whether the invalid-action rule replaced the action).
     #[allow(clippy::type_complexity)]
-    fn step(&mut self, action: i64) -> PyResult<(Vec<f32>, f64, bool, bool, i8, bool)> {
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        action: i64,
+    ) -> PyResult<(Vec<f32>, f64, bool, bool, i8, bool)> {
         if self.state.is_over() {
             return Err(value_error("the match is over: call reset() first"));
         }
+        if self.broken {
+            return Err(value_error("the opponent failed during the last step: call reset() first"));
+        }
         let (action, replaced) =
             checked_action(self.state.phase(), action, self.rule).map_err(value_error)?;
-        let outcome = self.state.step(action).map_err(value_error)?;
+        let outcome = match &self.chooser {
+            None => self.state.step(action).map_err(value_error)?,
+            Some(chooser) => {
+                let mut opponent = CallableOpponent { py, chooser, error: None };
+                let outcome = self.state.step_against(action, &mut opponent);
+                if let Some(error) = opponent.error {
+                    self.broken = true;
+                    return Err(error);
+                }
+                outcome.map_err(value_error)?
+            }
+        };
         let winner = player_code(outcome.point_winner);
         Ok((
             self.state.observation().to_vec(),

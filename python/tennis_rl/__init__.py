@@ -89,7 +89,11 @@ class TennisEnv(gym.Env):
     ``"match"`` (+1/-1 at the end). ``max_steps=None`` plays every match to its end.
     ``opponent`` is ``"paper"`` (the paper's scripted opponent) or a playing style
     (``"baseliner"``, ``"net-rusher"``, ``"counterpuncher"``, ``"big-server"``, ``"adaptive"``), which strikes in
-    turn with the agent (docs/simulator.md).
+    turn with the agent (docs/simulator.md); or a player of your own in the opponent's seat: a
+    loaded ``Policy`` (a checkpoint, played greedily) or any callable ``(observation, mask) ->
+    action id`` given the observation from the opponent's seat (the same 18 features, its own
+    first) and its valid actions. An error it raises, or an action its phase does not allow, is
+    raised from ``step`` (the match must then be reset).
     """
 
     metadata = {"render_modes": []}
@@ -102,10 +106,21 @@ class TennisEnv(gym.Env):
         best_of: int = 3,
         max_steps: int | None = None,
         invalid_action: str = "raise",
-        opponent: str = "paper",
+        opponent="paper",
     ):
         super().__init__()
-        self._core = _core.Core(skill, reward, fatigue, best_of, max_steps, invalid_action, opponent)
+        if isinstance(opponent, str):
+            chooser = None
+        elif isinstance(opponent, Policy):
+            chooser = opponent.act
+        elif callable(opponent):
+            chooser = opponent
+        else:
+            raise TypeError(f"opponent {opponent!r}: give a style's name, a Policy or a callable")
+        self._core = _core.Core(
+            skill, reward, fatigue, best_of, max_steps, invalid_action,
+            opponent if chooser is None else "paper", chooser,
+        )
         self.skill = skill
         self.observation_space = _observation_space()
         self.action_space = PhaseActions(self.action_masks)

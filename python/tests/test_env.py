@@ -295,3 +295,48 @@ def test_a_playing_opponent_and_its_exact_best_response():
         tennis_rl.TennisVecEnv(2, opponent="external")
     with pytest.raises(ValueError, match="equilibrium"):
         tennis_rl.exact_match_win(0.5, policy="greedy", opponent="baseliner")
+
+
+def test_a_player_of_your_own_in_the_opponents_seat():
+    calls = []
+
+    def first_valid(observation, mask):
+        calls.append((list(observation), list(mask)))
+        return int(np.flatnonzero(mask)[0])
+
+    def rusher(observation, mask):
+        # approach_net (8) whenever it is valid, else the phase's first action.
+        return 8 if mask[8] else int(np.flatnonzero(mask)[0])
+
+    net = tennis_rl.FEATURES["opponent_position"]
+    for opponent, comes_in in [(first_valid, False), (rusher, True)]:
+        env = tennis_rl.TennisEnv(skill=0.6, opponent=opponent)
+        observation, info = env.reset(seed=2)
+        rng = np.random.default_rng(2)
+        at_net, steps, done = 0, 0, False
+        while not done:
+            observation, _, terminated, truncated, info = env.step(random_valid(info["action_mask"], rng))
+            at_net += observation[net] == 2.0
+            steps += 1
+            done = terminated or truncated
+        assert (at_net > 50) == comes_in, (opponent.__name__, at_net, steps)
+    # It is asked in the opponent's seat: 18 features and a mask of one phase's actions.
+    assert calls and all(len(o) == 18 and sum(m) in (3, 4) for o, m in calls)
+    # Its errors and its invalid actions come out of step, and the match must be reset.
+    def broken(observation, mask):
+        raise RuntimeError("no idea")
+
+    for chooser, error, says in [(broken, RuntimeError, "no idea"), (lambda o, m: 0 if m[8] else 8, ValueError, "the opponent chose action")]:
+        env = tennis_rl.TennisEnv(opponent=chooser)
+        _, info = env.reset(seed=1)
+        rng = np.random.default_rng(1)
+        with pytest.raises(error, match=says):
+            for _ in range(50):
+                _, _, terminated, _, info = env.step(random_valid(info["action_mask"], rng))
+                if terminated:
+                    _, info = env.reset()
+        with pytest.raises(ValueError, match="call reset"):
+            env.step(random_valid(info["action_mask"], rng))
+        env.reset(seed=1)
+    with pytest.raises(TypeError, match="a Policy or a callable"):
+        tennis_rl.TennisEnv(opponent=3)

@@ -200,3 +200,27 @@ def test_a_loaded_agent_has_an_exploitability_and_an_exact_value_against_a_style
     assert result["match_win"] - 1e-12 <= against_style <= best + 1e-12
     with pytest.raises(ValueError, match="fixed table"):
         agent.exact_match_win(0.5, "adaptive")
+
+
+def test_a_checkpoint_in_the_opponents_seat(checkpoint):
+    policy = tennis_rl.load_policy(checkpoint)
+    chosen = []
+
+    def recording(observation, mask):
+        chosen.append(policy.act(observation, mask))
+        return chosen[-1]
+
+    trajectories = []
+    for opponent in [policy, recording]:
+        env = tennis_rl.TennisEnv(skill=0.5, opponent=opponent)
+        observation, info = env.reset(seed=3)
+        rng = np.random.default_rng(3)
+        trajectory, done = [observation], False
+        while not done:
+            mask = info["action_mask"].astype(bool)
+            observation, reward, terminated, truncated, info = env.step(rng.choice(np.flatnonzero(mask)))
+            trajectory.append(observation)
+            done = terminated or truncated
+        trajectories.append(np.array(trajectory))
+    # The loaded policy plays greedily from the opponent's seat, as its own act() does.
+    assert chosen and np.array_equal(trajectories[0], trajectories[1])
