@@ -110,6 +110,17 @@ pub(crate) struct Axes<'a> {
 }
 
 impl Axes<'_> {
+    /// Axes over training matches (`x_desc` names them), whole numbers on x.
+    pub(crate) fn matches<'a>(
+        (caption, x_desc, y_desc): (&'a str, &'a str, &'a str),
+        x: std::ops::Range<f64>,
+        y: std::ops::Range<f64>,
+        percent: bool,
+        legend: SeriesLabelPosition,
+    ) -> Axes<'a> {
+        Axes { caption, x_desc, y_desc, x, y, percent, whole_x: true, legend }
+    }
+
     /// Axes over skills with the legend at the upper right.
     pub(crate) fn skills<'a>(
         caption: &'a str,

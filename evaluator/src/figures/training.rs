@@ -142,15 +142,9 @@ pub fn training_figure(runs: &[TrainingRun]) -> anyhow::Result<Figure> {
     let title = format!("Training curves: {}", names.join(", "));
     svg_figure("training", title, TRAINING_SIZE, |root| {
         let (upper, lower) = root.split_vertically(TRAINING_UPPER_PANEL);
-        let axes = |caption, y_desc, y, percent| Axes {
-            caption,
-            x_desc: "match",
-            y_desc,
-            x: x.clone(),
-            y,
-            percent,
-            whole_x: true,
-            legend: SeriesLabelPosition::LowerRight,
+        let axes = |caption, y_desc, y, percent| {
+            let legend = SeriesLabelPosition::LowerRight;
+            Axes::matches((caption, "match", y_desc), x.clone(), y, percent, legend)
         };
         let return_caption =
             format!("Return per training match (mean of the last {RETURN_WINDOW})");
@@ -226,15 +220,8 @@ pub fn standings_figure(history: &[(u64, &[Standing])], best_of: BestOf) -> anyh
     let title = "Exact standing of each snapshot against playing opponents".to_string();
     svg_figure("standings", title, STANDINGS_SIZE, |root| {
         let (left, right) = root.split_horizontally(STANDINGS_LEFT_PANEL);
-        let axes = |caption, y_desc, y, legend| Axes {
-            caption,
-            x_desc: "training matches",
-            y_desc,
-            x: 0.0..last,
-            y,
-            percent: true,
-            whole_x: true,
-            legend,
+        let axes = |caption, y_desc, y, legend| {
+            Axes::matches((caption, "training matches", y_desc), 0.0..last, y, true, legend)
         };
         let left_axes = axes(
             "Exploitability (dashed: random play)",
