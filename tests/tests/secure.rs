@@ -4,7 +4,8 @@
 //! an actor's certificate that publishes a weight snapshot, offers it to weight queries and puts
 //! another actor's transitions, and the evaluator's certificate that puts transitions. None of
 //! them gets in or gets through; the learner's counters show nothing of theirs was added; the
-//! router logs each refusal. And the host topology made secure: a host puts only its own actors' keys.
+//! router logs each refusal. And the host topology made secure: a host puts only its own actors'
+//! keys; and self-play's league reaches its actors through the secure router.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -271,6 +272,50 @@ fn an_actor_in_another_network_namespace_trains_through_the_secure_router() {
     actor.wait_success();
     assert!(actor.log().contains("training_over: true"), "{}", actor.log());
     assert_eq!(run.train_log().len(), 8);
+}
+
+/// Self-play through the secure router: the learner's league members reach an actor that was
+/// there from the start and one that joined after two were published (by query or by the
+/// members published since: the test does not tell which), and training runs to its end.
+#[test]
+fn the_league_reaches_its_actors_through_the_secure_router() {
+    let run = Run::new("secure-league");
+    let endpoint = run.endpoint.replacen("tcp/", "tls/", 1);
+    let certs = secure_configs(&run.dir.join("certs"), &endpoint, &["a1", "a2"]);
+    let router = Process::start(
+        &run.dir,
+        "router",
+        "tennis-router",
+        &["--config", certs.join("router.json5").to_str().unwrap()],
+    );
+    router.wait_for_log("routing");
+    let league = ["--league", "1", "--league-every", "100", "--league-size", "2"];
+    let args = run.learner_args(40, &league);
+    let args = through_router(args, "--listen", &certs.join("learner.json5"));
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let mut learner = Process::start(&run.dir, "learner", "tennis-learner", &args);
+    learner.wait_for_log("serving");
+    let actor = |id: &str| {
+        let args = through_router(
+            run.actor_args(id, &endpoint),
+            "--connect",
+            &certs.join(format!("{id}.json5")),
+        );
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        Process::start(&run.dir, id, "tennis-actor", &args)
+    };
+    let mut first = actor("a1");
+    wait_until("two league members", || {
+        (learner.log().matches("league member").count() >= 2).then_some(())
+    });
+    let mut late = actor("a2");
+    learner.wait_success();
+    for actor in [&mut first, &mut late] {
+        actor.wait_success();
+        let joined = field(&actor.log(), "league_members").unwrap();
+        assert!(joined >= 2.0, "{} took {joined} league members:\n{}", actor.name, actor.log());
+    }
+    assert_eq!(run.train_log().len(), 40);
 }
 
 /// The host topology made secure (`secure.sh --hosts`): two hosts' routers, each a client of the
