@@ -18,7 +18,9 @@ use zenoh::Wait;
 
 const HOSTS: u8 = 4;
 const ACTORS_PER_HOST: usize = 4;
-const MATCHES: u64 = 1200;
+/// Enough that the run outlasts the cut by far: at a tenth of the paper's replay ratio the
+/// other twelve actors would finish 1200 matches while one host is cut off (seen in CI).
+const MATCHES: u64 = 4000;
 /// How long the host's link stays down: past the lease, so its sessions close.
 const CUT: Duration = Duration::from_secs(6);
 /// How long the bytes are counted while every actor plays.
@@ -192,6 +194,7 @@ fn hosts_behind_their_routers_get_one_copy_of_each_snapshot_and_survive_a_cut_li
         later - during
     );
     assert!(later > during, "the other hosts stopped training while one was cut off");
+    assert!(!learner.exited(), "the run ended while a host was cut off: give it more matches");
     let (_, received_before) = cut.namespace.link_bytes();
     cut.namespace.set_link(true);
     let since = Instant::now();
