@@ -96,22 +96,60 @@ pub struct UpdateConfig {
     /// `alpha * (max_b Q'(s, b) - Q'(s, a))`, by the target network, which widens the gap between
     /// the best action and the others by 1 / (1 - alpha) without changing which is best. 0: off.
     pub advantage_learning: f64,
-    /// Observations scaled to about [0, 1] at the network's input (`Architecture::ScaledDueling`).
-    pub scaled_inputs: bool,
+    /// What the dueling network is shown of an observation.
+    #[serde(default)]
+    pub inputs: Inputs,
+}
+
+/// What the network is shown of an observation: the observation itself, scaled feature by feature
+/// (`Architecture::ScaledDueling`), or the point's state, the score cleared
+/// (`Architecture::PointDueling`: for runs that bootstrap within the point only).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Inputs {
+    #[default]
+    Raw,
+    Scaled,
+    Point,
+}
+
+impl Inputs {
+    pub fn name(self) -> &'static str {
+        match self {
+            Inputs::Raw => "raw",
+            Inputs::Scaled => "scaled",
+            Inputs::Point => "point",
+        }
+    }
+}
+
+impl std::str::FromStr for Inputs {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Inputs, String> {
+        [Inputs::Raw, Inputs::Scaled, Inputs::Point]
+            .into_iter()
+            .find(|i| i.name() == s)
+            .ok_or_else(|| format!("unknown inputs {s:?} (raw, scaled, point)"))
+    }
 }
 
 impl UpdateConfig {
     /// The network the algorithm trains.
     pub fn architecture(&self) -> Architecture {
-        match (self.algorithm.architecture(), self.scaled_inputs) {
-            (Architecture::Dueling, true) => Architecture::ScaledDueling,
+        match (self.algorithm.architecture(), self.inputs) {
+            (Architecture::Dueling, Inputs::Scaled) => Architecture::ScaledDueling,
+            (Architecture::Dueling, Inputs::Point) => Architecture::PointDueling,
             (architecture, _) => architecture,
         }
     }
 
     pub fn validate(&self) -> Result<(), InvalidUpdateConfig> {
-        if self.scaled_inputs && !self.algorithm.architecture().is_dueling() {
-            return Err("scaled inputs are a variant of the dueling network".into());
+        if self.inputs != Inputs::Raw && !self.algorithm.architecture().is_dueling() {
+            return Err(format!(
+                "{} inputs are a variant of the dueling network",
+                self.inputs.name()
+            )
+            .into());
         }
         if !(0.0..=1.0).contains(&self.gamma) {
             return Err(format!("gamma {} must lie in [0, 1]", self.gamma).into());
@@ -145,7 +183,7 @@ impl Default for UpdateConfig {
             huber_beta: 1.0,
             next_actions: NextActions::Valid,
             advantage_learning: 0.0,
-            scaled_inputs: false,
+            inputs: Inputs::Raw,
         }
     }
 }

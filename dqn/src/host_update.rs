@@ -12,7 +12,7 @@ use crate::config::{Algorithm, NextActions, UpdateConfig};
 use crate::network::{
     dense_names, slot, Architecture, ParameterSlot, QNetwork, HIDDEN_UNITS, STREAM_UNITS,
 };
-use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE};
+use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SIZE};
 
 const HIDDEN: usize = HIDDEN_UNITS as usize;
 const STREAM: usize = STREAM_UNITS as usize;
@@ -44,7 +44,7 @@ struct Layers {
     first: Dense,
     second: Dense,
     head: Head,
-    scaled: bool,
+    architecture: Architecture,
 }
 
 impl Layers {
@@ -62,7 +62,7 @@ impl Layers {
         };
         let head = match architecture {
             Architecture::Plain => Head::Plain(dense("out", HIDDEN, ACTION_COUNT)),
-            Architecture::Dueling | Architecture::ScaledDueling => {
+            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
                 let (value, advantage) =
                     (dense("value_fc", HIDDEN, STREAM), dense("adv_fc", HIDDEN, STREAM));
                 assert!(
@@ -81,7 +81,7 @@ impl Layers {
             first: dense("fc1", OBSERVATION_SIZE, HIDDEN),
             second: dense("fc2", HIDDEN, HIDDEN),
             head,
-            scaled: architecture == Architecture::ScaledDueling,
+            architecture,
         }
     }
 }
@@ -237,13 +237,7 @@ impl Pass {
         for part in observations {
             self.input.extend_from_slice(part);
         }
-        if layers.scaled {
-            for row in self.input.chunks_exact_mut(OBSERVATION_SIZE) {
-                for (v, s) in row.iter_mut().zip(OBSERVATION_SCALE) {
-                    *v *= s;
-                }
-            }
-        }
+        layers.architecture.host_inputs(&mut self.input);
         resize(&mut self.hidden1, rows * HIDDEN);
         resize(&mut self.hidden2, rows * HIDDEN);
         resize(&mut self.q, rows * ACTION_COUNT);
@@ -538,11 +532,10 @@ mod tests {
 
     #[test]
     fn the_host_forward_pass_is_libtorchs() {
-        for architecture in
-            [Architecture::Dueling, Architecture::Plain, Architecture::ScaledDueling]
-        {
+        for architecture in Architecture::ALL {
             let net = QNetwork::new(architecture, 5, Device::Cpu);
-            let x = Tensor::randn([64, OBSERVATION_SIZE as i64], (Kind::Float, Device::Cpu)) * 3.0;
+            let x = Tensor::randn([64, OBSERVATION_SIZE as i64], (Kind::Float, Device::Cpu)) * 3.0
+                + 2.0;
             let rows = Vec::<f32>::try_from(x.flatten(0, -1)).unwrap();
             let host = Tensor::from_slice(&q_values(&net, &rows)).view([64, ACTION_COUNT as i64]);
             let expected = tch::no_grad(|| net.forward(&x));

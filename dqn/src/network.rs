@@ -12,13 +12,20 @@
 //! - `Architecture::ScaledDueling`: the dueling network on observations scaled feature by feature
 //!   to about [0, 1] (`tennis_sim::OBSERVATION_SCALE`), so that no raw count (games, rally
 //!   length) moves the first layer more than a flag does. Same parameters, same names.
+//! - `Architecture::PointDueling`: the dueling network on the point's state
+//!   (`tennis_sim::point_state`: the score cleared, pressure kept), for runs whose bootstrapping
+//!   stops at the end of every point, where no value depends on the score. Same parameters.
 
 use crate::host::{flush_denormals_on_this_thread, host_floats};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use tch::{Device, Kind, Tensor};
-use tennis_sim::{ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE};
+use tennis_sim::{
+    point_state, Feature, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE, POINT_STATE_KEPT,
+    POINT_STATE_PRESSURE,
+};
+use tennis_sim::rules::PRESSURE_POINTS;
 use thiserror::Error;
 
 pub const HIDDEN_UNITS: i64 = 128;
@@ -32,6 +39,7 @@ pub enum Architecture {
     Dueling,
     Plain,
     ScaledDueling,
+    PointDueling,
 }
 
 /// Parameters that do not fit a network: a wrong count, name or shape, or a non-finite value.
@@ -68,19 +76,25 @@ impl ParameterSlot {
 }
 
 impl Architecture {
+    pub const ALL: [Architecture; 4] = [
+        Architecture::Dueling,
+        Architecture::Plain,
+        Architecture::ScaledDueling,
+        Architecture::PointDueling,
+    ];
+
     /// The name a checkpoint sidecar or a weight snapshot gives it.
     pub fn name(self) -> &'static str {
         match self {
             Architecture::Dueling => "dueling",
             Architecture::Plain => "plain",
             Architecture::ScaledDueling => "scaled_dueling",
+            Architecture::PointDueling => "point_dueling",
         }
     }
 
     pub fn from_name(name: &str) -> Option<Architecture> {
-        [Architecture::Dueling, Architecture::Plain, Architecture::ScaledDueling]
-            .into_iter()
-            .find(|a| a.name() == name)
+        Architecture::ALL.into_iter().find(|a| a.name() == name)
     }
 
     /// The network has the two dueling streams.
@@ -92,7 +106,7 @@ impl Architecture {
     /// (weights, then biases) so both run as one 128 -> 128 layer.
     pub fn layout(self) -> Vec<ParameterSlot> {
         let layers: &[(&'static str, &[i64], i64)] = match self {
-            Architecture::Dueling | Architecture::ScaledDueling => &[
+            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => &[
                 ("fc1.weight", &[HIDDEN_UNITS, OBSERVATIONS], OBSERVATIONS),
                 ("fc1.bias", &[HIDDEN_UNITS], OBSERVATIONS),
                 ("fc2.weight", &[HIDDEN_UNITS, HIDDEN_UNITS], HIDDEN_UNITS),
@@ -124,6 +138,41 @@ impl Architecture {
                 slot
             })
             .collect()
+    }
+
+    /// The network's input from observations `[B, 18]`: as they are, scaled feature by feature, or
+    /// reduced to the point state; `host_inputs` does the same to rows of host floats.
+    fn inputs(self, observations: &Tensor) -> Tensor {
+        let device = observations.device();
+        let row = |values: &[f32]| Tensor::from_slice(values).to_device(device);
+        match self {
+            Architecture::ScaledDueling => observations * row(&OBSERVATION_SCALE),
+            Architecture::PointDueling => {
+                let points = |f: Feature| observations.narrow(1, f.index() as i64, 1);
+                let pressure = points(Feature::AgentPoints)
+                    .minimum(&points(Feature::OpponentPoints))
+                    .ge(f64::from(PRESSURE_POINTS))
+                    .to_kind(Kind::Float);
+                let mut place = [0.0; OBSERVATION_SIZE];
+                place[POINT_STATE_PRESSURE.index()] = 1.0;
+                observations * row(&POINT_STATE_KEPT) + pressure * row(&place)
+            }
+            Architecture::Dueling | Architecture::Plain => observations.shallow_clone(),
+        }
+    }
+
+    /// `inputs` on rows of 18 host floats, in place.
+    pub(crate) fn host_inputs(self, rows: &mut [f32]) {
+        let rows = rows.chunks_exact_mut(OBSERVATION_SIZE);
+        match self {
+            Architecture::ScaledDueling => {
+                for row in rows {
+                    row.iter_mut().zip(OBSERVATION_SCALE).for_each(|(v, s)| *v *= s);
+                }
+            }
+            Architecture::PointDueling => rows.for_each(point_state),
+            Architecture::Dueling | Architecture::Plain => {}
+        }
     }
 
     pub fn parameter_count(self) -> i64 {
@@ -247,17 +296,11 @@ impl QNetwork {
             let (weight, bias) = self.dense(&views, name);
             x.linear(&weight, Some(&bias))
         };
-        let observations = match self.architecture {
-            Architecture::ScaledDueling => {
-                let scale = Tensor::from_slice(&OBSERVATION_SCALE).to_device(observations.device());
-                observations * scale
-            }
-            Architecture::Dueling | Architecture::Plain => observations.shallow_clone(),
-        };
+        let observations = self.architecture.inputs(observations);
         let hidden = layer(&layer(&observations, "fc1").relu(), "fc2").relu();
         match self.architecture {
             Architecture::Plain => layer(&hidden, "out"),
-            Architecture::Dueling | Architecture::ScaledDueling => {
+            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
                 // value_fc and adv_fc run as one 128 -> 128 layer: their weights, and their
                 // biases, are adjacent in the buffer.
                 let streams =
@@ -423,14 +466,14 @@ mod tests {
             let (weight, bias) = dense_names(layer);
             x.matmul(&named[weight.as_str()].tr()) + &named[bias.as_str()]
         };
-        let x = match net.architecture() {
-            Architecture::ScaledDueling => x * Tensor::from_slice(&OBSERVATION_SCALE),
-            Architecture::Dueling | Architecture::Plain => x.shallow_clone(),
-        };
+        // The input by the host's transform (the forward pass has its own, on tensors).
+        let mut rows = host_floats(x);
+        net.architecture().host_inputs(&mut rows);
+        let x = Tensor::from_slice(&rows).view([-1, OBSERVATIONS]);
         let h = dense(&dense(&x, "fc1").relu(), "fc2").relu();
         match net.architecture() {
             Architecture::Plain => dense(&h, "out"),
-            Architecture::Dueling | Architecture::ScaledDueling => {
+            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
                 let value = dense(&dense(&h, "value_fc").relu(), "value_out");
                 let advantage = dense(&dense(&h, "adv_fc").relu(), "adv_out");
                 &value + &advantage - advantage.mean_dim(1, true, Kind::Float)
@@ -440,11 +483,10 @@ mod tests {
 
     #[test]
     fn forward_follows_the_layers_written_out() {
-        for architecture in
-            [Architecture::Dueling, Architecture::Plain, Architecture::ScaledDueling]
-        {
+        for architecture in Architecture::ALL {
             let net = network(architecture);
-            let x = Tensor::randn([64, OBSERVATIONS], (Kind::Float, Device::Cpu)) * 3.0;
+            // Points from -4 to 8 or so: pressure points and others.
+            let x = Tensor::randn([64, OBSERVATIONS], (Kind::Float, Device::Cpu)) * 3.0 + 2.0;
             let expected = layers_written_out(&net, &x);
             assert!(net.forward(&x).allclose(&expected, 1e-5, 1e-5, false), "{architecture:?}");
         }

@@ -325,6 +325,7 @@ impl Trainer {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Inputs;
     use tennis_sim::{Phase, OBSERVATION_SIZE};
 
     const AUTOGRAD: Compute = Compute { device: Device::Cpu, route: UpdateRoute::Autograd };
@@ -475,20 +476,21 @@ mod tests {
     #[test]
     fn the_host_route_follows_the_autograd_reference() {
         let cases = [
-            (Algorithm::DuelingDouble, 0.0, false, NextActions::Valid),
-            (Algorithm::DuelingDouble, 0.9, false, NextActions::Valid),
-            (Algorithm::DuelingDouble, 0.9, true, NextActions::Valid),
-            (Algorithm::DuelingDouble, 0.0, false, NextActions::All),
-            (Algorithm::Double, 0.0, false, NextActions::All),
-            (Algorithm::Double, 0.3, false, NextActions::Valid),
-            (Algorithm::Dueling, 0.5, false, NextActions::Valid),
-            (Algorithm::Dqn, 0.0, false, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.0, Inputs::Raw, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.9, Inputs::Raw, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.9, Inputs::Scaled, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.9, Inputs::Point, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.0, Inputs::Raw, NextActions::All),
+            (Algorithm::Double, 0.0, Inputs::Raw, NextActions::All),
+            (Algorithm::Double, 0.3, Inputs::Raw, NextActions::Valid),
+            (Algorithm::Dueling, 0.5, Inputs::Raw, NextActions::Valid),
+            (Algorithm::Dqn, 0.0, Inputs::Raw, NextActions::Valid),
         ];
-        for (algorithm, advantage_learning, scaled_inputs, next_actions) in cases {
+        for (algorithm, advantage_learning, inputs, next_actions) in cases {
             let config = UpdateConfig {
                 algorithm,
                 advantage_learning,
-                scaled_inputs,
+                inputs,
                 next_actions,
                 ..UpdateConfig::default()
             };

@@ -8,7 +8,7 @@ use crate::schedule::{Curriculum, EpsilonSchedule, LearningRateDecay};
 use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
-use tennis_dqn::UpdateConfig;
+use tennis_dqn::{Inputs, UpdateConfig};
 use tennis_protocol::{Sparring, MAX_EPSILON_LADDER};
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
@@ -167,7 +167,9 @@ impl Preset {
             // (0.02 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000:
             // `--updates-per-transition 0.125 --replay-capacity 500000 --matches 2000`, the
             // preset before), and more fresh matches in the same time (docs/results/strategy.md;
-            // 0.01 over 12,000 matches was tried and is no better).
+            // 0.01 over 12,000 matches was tried and is no better). The network is shown the
+            // point's state, not the score, which no value depends on within the point
+            // (`--inputs raw`, the preset before, learns the net approach in two seeds of three).
             Preset::Strategy => TrainConfig {
                 matches: 6000,
                 curriculum: Curriculum::Fixed(0.9),
@@ -180,6 +182,7 @@ impl Preset {
                 update: UpdateConfig {
                     gamma: 1.0,
                     advantage_learning: 0.9,
+                    inputs: Inputs::Point,
                     adam: AdamConfig { learning_rate: 2e-5, ..paper.update.adam },
                     ..paper.update
                 },
@@ -277,6 +280,14 @@ impl TrainConfig {
             .into());
         }
         e.weights.validate()?;
+        if self.update.inputs == Inputs::Point
+            && (self.horizon != Horizon::Point || self.reward_mode != RewardMode::Points)
+        {
+            return Err("point inputs clear the score, which values depend on unless the \
+                        reward is points and the horizon the point (--reward points --horizon \
+                        point)"
+                .into());
+        }
         self.update.validate()?;
         Ok(self.match_config(self.curriculum.skill(0)).validate()?)
     }

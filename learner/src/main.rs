@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::time::Duration;
-use tennis_dqn::{Algorithm, Compute, NextActions, UpdateRoute};
+use tennis_dqn::{Algorithm, Compute, Inputs, NextActions, UpdateRoute};
 use tennis_learner::{
     Curriculum, Horizon, Learner, LearnerService, LearningRateDecay, LocalRun, Preset, Prioritized,
     ServiceOptions, TargetSync, TrainConfig,
@@ -138,9 +138,10 @@ struct TrainArgs {
     /// approach three times as often as each other rally shot (unnamed actions: 1; `uniform`).
     #[arg(long)]
     explore_weights: Option<ExplorationWeights>,
-    /// Scale observations to about [0, 1] at the network's input: true or false.
+    /// What the network is shown: raw (the observation), scaled (each feature to about [0, 1]) or
+    /// point (the point's state: the score cleared, pressure kept; needs --horizon point).
     #[arg(long)]
-    scaled_inputs: Option<bool>,
+    inputs: Option<Inputs>,
     /// Play without fatigue (both fatigues stay 0: the exactly solvable model).
     #[arg(long)]
     no_fatigue: bool,
@@ -273,7 +274,7 @@ impl TrainArgs {
         if let Some(LastRate(decay)) = self.lr_last {
             c.lr_decay = decay;
         }
-        set(&mut c.update.scaled_inputs, &self.scaled_inputs);
+        set(&mut c.update.inputs, &self.inputs);
         set(&mut c.batch_size, &self.batch_size);
         set(&mut c.replay_capacity, &self.replay_capacity);
         set(&mut c.learning_starts, &self.learning_starts);

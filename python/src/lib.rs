@@ -641,6 +641,25 @@ fn observation_masks<'py>(
     PyArray1::from_vec(py, masks).reshape([rows.nrows(), ACTION_COUNT])
 }
 
+/// Observations `[n, 18]` reduced to the point state (`tennis_sim::point_state`): what the
+/// `point_dueling` networks are shown.
+#[pyfunction]
+fn point_states<'py>(
+    py: Python<'py>,
+    observations: PyReadonlyArray2<'py, f32>,
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let rows = observations.as_array();
+    if rows.ncols() != OBSERVATION_SIZE {
+        return Err(value_error(format!(
+            "observations of {} features: give [n, {OBSERVATION_SIZE}]",
+            rows.ncols()
+        )));
+    }
+    let mut states: Vec<f32> = rows.iter().copied().collect();
+    states.chunks_exact_mut(OBSERVATION_SIZE).for_each(tennis_sim::point_state);
+    PyArray1::from_vec(py, states).reshape([rows.nrows(), OBSERVATION_SIZE])
+}
+
 /// A situation as JSON with the predictor's names (`{"score": "40-30", "rally": 2, ...}`),
 /// checked, and the opponent's skill.
 fn situation_of(json: &str) -> PyResult<(tennis_sim::Situation, f64)> {
@@ -755,6 +774,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(agent_point_node_observations, m)?)?;
     m.add_function(wrap_pyfunction!(table_match_win, m)?)?;
     m.add_function(wrap_pyfunction!(observation_masks, m)?)?;
+    m.add_function(wrap_pyfunction!(point_states, m)?)?;
     m.add_function(wrap_pyfunction!(situation_observation, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;
     m.add_function(wrap_pyfunction!(rust_rollout, m)?)?;

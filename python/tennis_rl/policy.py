@@ -17,7 +17,12 @@ _SIDECAR = "checkpoint.json"
 _ONLINE = "online.safetensors"
 _DUELING_LAYERS = ("fc1", "fc2", "value_fc", "adv_fc", "value_out", "adv_out")
 _PLAIN_LAYERS = ("fc1", "fc2", "out")
-_ARCHITECTURES = {"dueling": _DUELING_LAYERS, "scaled_dueling": _DUELING_LAYERS, "plain": _PLAIN_LAYERS}
+_ARCHITECTURES = {
+    "dueling": _DUELING_LAYERS,
+    "scaled_dueling": _DUELING_LAYERS,
+    "point_dueling": _DUELING_LAYERS,
+    "plain": _PLAIN_LAYERS,
+}
 _OBSERVATION_SCALE = np.array(_core.OBSERVATION_SCALE, dtype=np.float32)
 
 
@@ -47,6 +52,8 @@ class Policy:
         x = x.reshape(-1, 18)
         if self.architecture == "scaled_dueling":
             x = x * _OBSERVATION_SCALE
+        elif self.architecture == "point_dueling":
+            x = _core.point_states(np.ascontiguousarray(x))
         hidden = _relu(self._dense(_relu(self._dense(x, "fc1")), "fc2"))
         if self.architecture == "plain":
             q = self._dense(hidden, "out")

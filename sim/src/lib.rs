@@ -9,7 +9,7 @@
 //!   the paper's scripted opponent or a playing style;
 //! - `score`: points, games, sets, tiebreaks, the service rotation; `court`: positions and depth;
 //! - `shot`: a shot's odds; `reward`: the paper's reward and the others; `config`: `MatchConfig`;
-//! - `observation`: the 18 features by name; `decisions`: the point model's states, counted;
+//! - `observation`: the 18 features by name, and the point state (the score cleared); `decisions`: the point model's states, counted;
 //! - `situation`: a situation given from outside, checked to be reachable;
 //! - `tennis_match`: `Match`, one episode; `stats`: per-match statistics; `seed`: random streams;
 //! - `policy`: policies and the random one; `oracle`: the exact optimum (point model, action
@@ -40,7 +40,10 @@ pub mod tennis_match;
 
 pub use action::{greedy_action, Action, ActionMask, Phase, ACTION_COUNT, PHASE_COUNT};
 pub use decisions::{DecisionKind, DecisionState, DecisionTally};
-pub use observation::{decision_of, Feature, Observation, OBSERVATION_SCALE, OBSERVATION_SIZE};
+pub use observation::{
+    decision_of, point_state, Feature, Observation, OBSERVATION_SCALE, OBSERVATION_SIZE,
+    POINT_STATE_KEPT, POINT_STATE_PRESSURE,
+};
 pub use opponent::Opponent;
 pub use oracle::{
     OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,

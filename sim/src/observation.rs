@@ -162,6 +162,52 @@ pub fn seat_swapped(observation: &Observation, rally_length: u16) -> Observation
     o
 }
 
+/// A pressure point: both players at 3 points or more (deuce or advantage in a game, 3-3 on in a
+/// tiebreak), read from the points the observation shows.
+fn shows_pressure(observation: &[f32]) -> bool {
+    [Feature::AgentPoints, Feature::OpponentPoints]
+        .iter()
+        .all(|f| f.of(observation) >= f32::from(PRESSURE_POINTS))
+}
+
+/// Where the point state keeps an observation's feature (1) and where it clears it (0): it keeps
+/// what a point's odds depend on (the serve, both fatigues, the rally length, both positions, the
+/// ball's depth) and clears the score, whose one effect on the odds, pressure, it carries in the
+/// `Deuce` place (`point_state`).
+pub const POINT_STATE_KEPT: Observation = {
+    let mut kept = [0.0; OBSERVATION_SIZE];
+    let mut i = 0;
+    while i < OBSERVATION_SIZE {
+        kept[i] = match Feature::ALL[i] {
+            Feature::AgentServing
+            | Feature::AgentFatigue
+            | Feature::OpponentFatigue
+            | Feature::RallyLength
+            | Feature::AgentPosition
+            | Feature::OpponentPosition
+            | Feature::BallDepth => 1.0,
+            _ => 0.0,
+        };
+        i += 1;
+    }
+    kept
+};
+
+/// The place where the point state carries the pressure flag.
+pub const POINT_STATE_PRESSURE: Feature = Feature::Deuce;
+
+/// An observation (a row of 18) reduced in place to the point's state: the score cleared, pressure
+/// in the `Deuce` place (`POINT_STATE_KEPT`). When bootstrapping stops at the end of every point
+/// (the points reward's `Horizon::Point`), every value the agent learns is a function of it alone:
+/// two moments of a match that differ only in their score, pressure aside, are the same decision.
+pub fn point_state(observation: &mut [f32]) {
+    let pressure = shows_pressure(observation);
+    for (value, kept) in observation.iter_mut().zip(POINT_STATE_KEPT) {
+        *value *= kept;
+    }
+    observation[POINT_STATE_PRESSURE.index()] = f32::from(u8::from(pressure));
+}
+
 /// An observation the rules cannot make: the wrong size, or a rally length that is not a count.
 #[derive(Debug, Error, PartialEq, Eq)]
 #[error("{0}")]
@@ -189,9 +235,7 @@ pub fn decision_of(observation: &[f32]) -> Result<(Phase, DecisionState), Invali
         return Err(format!("rally length {rally} is not a count").into());
     }
     let rally = rally as u16;
-    let pressure = [Feature::AgentPoints, Feature::OpponentPoints]
-        .iter()
-        .all(|f| f.of(observation) >= f32::from(PRESSURE_POINTS));
+    let pressure = shows_pressure(observation);
     let at_net = Feature::AgentPosition.of(observation) == 2.0;
     let serving = Feature::AgentServing.of(observation) == 1.0;
     Ok((Phase::of(rally, serving), DecisionState::new(pressure, rally, at_net)))
@@ -211,6 +255,47 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), OBSERVATION_SIZE);
         assert_eq!(OBSERVATION_SCALE[Feature::RallyLength.index()], 0.125);
+    }
+
+    #[test]
+    fn the_point_state_keeps_the_point_and_clears_the_score() {
+        use rand::{Rng, SeedableRng};
+        // A whole match of random play at evaluation length: every state it passes through.
+        let mut game = crate::Match::new(crate::MatchConfig::evaluation(0.5), 7).unwrap();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let (mut pressure_seen, mut calm_seen) = (0, 0);
+        while !game.is_over() {
+            let observation = game.observation();
+            let mut state = observation;
+            point_state(&mut state);
+            let pressure = state[POINT_STATE_PRESSURE.index()];
+            assert_eq!(pressure == 1.0, game.is_pressure_point(), "{observation:?}");
+            if pressure == 1.0 {
+                pressure_seen += 1;
+            } else {
+                calm_seen += 1;
+            }
+            for feature in Feature::ALL.into_iter().filter(|&f| f != POINT_STATE_PRESSURE) {
+                let kept = POINT_STATE_KEPT[feature.index()] * feature.of(&observation);
+                assert_eq!(feature.of(&state), kept, "{feature:?}");
+            }
+            let actions = game.valid_actions();
+            game.step(actions[rng.random_range(0..actions.len())]).unwrap();
+        }
+        assert!(pressure_seen > 0 && calm_seen > 0, "{pressure_seen} / {calm_seen}");
+        // A tiebreak shows raw counts: 5-4 is a pressure point, 6-2 is not.
+        let mut tiebreak = [0.0; OBSERVATION_SIZE];
+        tiebreak[Feature::Tiebreak.index()] = 1.0;
+        for (points, pressure) in [([5.0, 4.0], 1.0), ([6.0, 2.0], 0.0)] {
+            let mut state = tiebreak;
+            state[Feature::AgentPoints.index()] = points[0];
+            state[Feature::OpponentPoints.index()] = points[1];
+            point_state(&mut state);
+            assert_eq!(state[POINT_STATE_PRESSURE.index()], pressure, "{points:?}");
+            assert_eq!(state.iter().sum::<f32>(), pressure, "the score cleared");
+        }
+        // Kept: the serve, both fatigues, the rally, both positions, the depth.
+        assert_eq!(POINT_STATE_KEPT.iter().sum::<f32>(), 7.0);
     }
 
     #[test]
