@@ -1,5 +1,7 @@
 //! Checkpoint files. A checkpoint is a directory: `online.safetensors` and `target.safetensors`
 //! (tensors named as PyTorch names them, so `load_state_dict` takes them as they are),
+//! `policy.safetensors` in runs whose playing network is an average of the online weights (what
+//! evaluation then loads),
 //! `optimizer.safetensors` (the training state: Adam's moments and the replay buffer's contents,
 //! in the checkpoints that a run can resume from), and
 //! `checkpoint.json`, the sidecar with the architecture, the progress and whatever the trainer
@@ -14,6 +16,7 @@ use thiserror::Error;
 
 pub const ONLINE_FILE: &str = "online.safetensors";
 pub const TARGET_FILE: &str = "target.safetensors";
+pub const POLICY_FILE: &str = "policy.safetensors";
 pub const STATE_FILE: &str = "optimizer.safetensors";
 pub const SIDECAR_FILE: &str = "checkpoint.json";
 /// Bumped whenever the files change meaning.
@@ -49,6 +52,8 @@ pub struct Sidecar<T> {
 pub struct CheckpointContents<'a, T> {
     pub online: &'a QNetwork,
     pub target: Option<&'a QNetwork>,
+    /// The network that plays, where it is not the online one (an average of its weights).
+    pub policy: Option<&'a QNetwork>,
     /// The training state's named tensors (optimizer state, replay buffer), if this checkpoint
     /// holds it.
     pub state: Option<Vec<(String, Tensor)>>,
@@ -114,6 +119,9 @@ fn write_staging<T: Serialize>(
     write_network(contents.online, ONLINE_FILE)?;
     if let Some(target) = contents.target {
         write_network(target, TARGET_FILE)?;
+    }
+    if let Some(policy) = contents.policy {
+        write_network(policy, POLICY_FILE)?;
     }
     if let Some(state) = &contents.state {
         let state_path = staging.join(STATE_FILE);
@@ -205,16 +213,30 @@ pub fn checkpoint_directory(path: &Path) -> &Path {
     }
 }
 
-/// A greedy-evaluation network from a checkpoint directory or its `online.safetensors`.
-pub fn load_online_network(path: &Path) -> Result<QNetwork, CheckpointError> {
+/// The network a checkpoint plays with: from a directory, its `policy.safetensors` where it has
+/// one, else its `online.safetensors`; or the network file named.
+pub fn load_playing_network(path: &Path) -> Result<QNetwork, CheckpointError> {
     if !path.exists() {
         return Err(invalid(path, "does not exist"));
     }
     let directory = checkpoint_directory(path);
     let sidecar: Sidecar<serde_json::Value> = read_sidecar(directory)?;
     let mut network = QNetwork::zeros(sidecar.architecture, tch::Device::Cpu);
-    load_network(&directory.join(ONLINE_FILE), &mut network)?;
+    let file = match path.is_dir() {
+        true => playing_file(directory),
+        false => path.to_path_buf(),
+    };
+    load_network(&file, &mut network)?;
     Ok(network)
+}
+
+/// The file of the network a checkpoint directory plays with.
+pub fn playing_file(directory: &Path) -> PathBuf {
+    let policy = directory.join(POLICY_FILE);
+    match policy.is_file() {
+        true => policy,
+        false => directory.join(ONLINE_FILE),
+    }
 }
 
 #[cfg(test)]
@@ -245,6 +267,7 @@ mod tests {
             &CheckpointContents {
                 online: &online,
                 target: Some(&target),
+                policy: None,
                 state: Some(state),
                 record: &Progress { matches: 100 },
             },
@@ -253,7 +276,7 @@ mod tests {
         let sidecar: Sidecar<Progress> = read_sidecar(&directory).unwrap();
         assert_eq!(sidecar.record, Progress { matches: 100 });
         assert!(sidecar.has_target);
-        let loaded = load_online_network(&directory.join(ONLINE_FILE)).unwrap();
+        let loaded = load_playing_network(&directory.join(ONLINE_FILE)).unwrap();
         assert_eq!(loaded.to_flat_vec(), online.to_flat_vec());
         let mut target_again = QNetwork::zeros(Architecture::Dueling, Device::Cpu);
         load_network(&directory.join(TARGET_FILE), &mut target_again).unwrap();
@@ -264,11 +287,26 @@ mod tests {
         // Networks only: evaluable, not resumable.
         let networks_only = root.join("match-00200");
         let record = Progress { matches: 200 };
-        let contents =
-            CheckpointContents { online: &online, target: None, state: None, record: &record };
+        let contents = CheckpointContents {
+            online: &online,
+            target: None,
+            policy: None,
+            state: None,
+            record: &record,
+        };
         save(&networks_only, &contents).unwrap();
         assert!(!has_training_state(&networks_only));
-        assert!(load_online_network(&networks_only).is_ok());
+        assert_eq!(
+            load_playing_network(&networks_only).unwrap().to_flat_vec(),
+            online.to_flat_vec()
+        );
+        // With an averaged policy, the directory plays it; the online file stays loadable.
+        let averaged = root.join("match-00300");
+        let policy = QNetwork::new(Architecture::Dueling, 5, Device::Cpu);
+        save(&averaged, &CheckpointContents { policy: Some(&policy), ..contents }).unwrap();
+        assert_eq!(load_playing_network(&averaged).unwrap().to_flat_vec(), policy.to_flat_vec());
+        let online_file = averaged.join(ONLINE_FILE);
+        assert_eq!(load_playing_network(&online_file).unwrap().to_flat_vec(), online.to_flat_vec());
 
         // A network file of another architecture is refused by name.
         let mut plain = QNetwork::zeros(Architecture::Plain, Device::Cpu);
@@ -279,11 +317,11 @@ mod tests {
         let online_path = directory.join(ONLINE_FILE);
         let bytes = std::fs::read(&online_path).unwrap();
         std::fs::write(&online_path, &bytes[..bytes.len() / 2]).unwrap();
-        let message = load_online_network(&online_path).unwrap_err().to_string();
+        let message = load_playing_network(&online_path).unwrap_err().to_string();
         assert!(message.contains("not a safetensors file"), "{message}");
         // A broken sidecar is refused.
         std::fs::write(directory.join(SIDECAR_FILE), b"{\"format\": 1").unwrap();
-        let message = load_online_network(&directory).unwrap_err().to_string();
+        let message = load_playing_network(&directory).unwrap_err().to_string();
         assert!(message.contains("unreadable sidecar"), "{message}");
         std::fs::remove_dir_all(&root).unwrap();
     }

@@ -21,11 +21,11 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use tch::{Device, Kind, Tensor};
+use tennis_sim::rules::PRESSURE_POINTS;
 use tennis_sim::{
     point_state, Feature, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE, POINT_STATE_KEPT,
     POINT_STATE_PRESSURE,
 };
-use tennis_sim::rules::PRESSURE_POINTS;
 use thiserror::Error;
 
 pub const HIDDEN_UNITS: i64 = 128;
@@ -251,6 +251,15 @@ impl QNetwork {
 
     pub fn device(&self) -> Device {
         self.parameters.device()
+    }
+
+    /// Moves this network's parameters a share `rate` of the way to another's (a Polyak or
+    /// exponential average: `self += rate (other - self)`).
+    pub fn follow(&mut self, other: &QNetwork, rate: f64) {
+        assert_eq!(self.architecture, other.architecture, "an average between architectures");
+        tch::no_grad(|| {
+            let _ = self.parameters.shallow_clone().lerp_(&other.parameters, rate);
+        });
     }
 
     /// Copies another network's parameters into this one (the hard target update).

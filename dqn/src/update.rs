@@ -208,9 +208,7 @@ impl Trainer {
     /// The soft target update (Polyak averaging): target += tau (online - target).
     pub fn soft_update_target(&mut self, tau: f64) {
         if let Some(target) = &mut self.target {
-            tch::no_grad(|| {
-                let _ = target.parameters().shallow_clone().lerp_(self.online.parameters(), tau);
-            });
+            target.follow(&self.online, tau);
         }
     }
 

@@ -4,7 +4,7 @@
 
 use crate::sweep::Baseline;
 use std::path::PathBuf;
-use tennis_dqn::checkpoint::{checkpoint_directory, load_online_network};
+use tennis_dqn::checkpoint::{checkpoint_directory, load_playing_network};
 use tennis_dqn::QNetwork;
 use tennis_sim::predictor::{Advice, Exact, OracleAdvice};
 use tennis_sim::{greedy_action, Action, Match, RandomPolicy, ACTION_COUNT};
@@ -47,7 +47,7 @@ impl Advice for NetworkAdvice {
 pub fn advisor_from_args(args: &AdvisorArgs, seed: u64) -> anyhow::Result<Box<dyn Advice>> {
     match (&args.checkpoint, args.policy) {
         (Some(path), _) => {
-            let network = load_online_network(path)
+            let network = load_playing_network(path)
                 .map_err(|e| anyhow::anyhow!("loading {}: {e}", path.display()))?;
             let name = format!("dqn:{}", checkpoint_directory(path).display());
             Ok(Box::new(NetworkAdvice { name, network }))

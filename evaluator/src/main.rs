@@ -255,7 +255,7 @@ fn standing(args: StandingArgs) -> anyhow::Result<()> {
         .checkpoint
         .iter()
         .map(|path| {
-            let network = tennis_dqn::checkpoint::load_online_network(path)
+            let network = tennis_dqn::checkpoint::load_playing_network(path)
                 .with_context(|| format!("loading {}", path.display()))?;
             Ok((format!("dqn:{}", path.display()), network))
         })
@@ -370,7 +370,7 @@ fn demo_opponent(text: &str) -> anyhow::Result<DemoOpponent> {
         });
     }
     let path = std::path::Path::new(text);
-    let network = tennis_dqn::checkpoint::load_online_network(path)
+    let network = tennis_dqn::checkpoint::load_playing_network(path)
         .with_context(|| format!("--opponent {text:?}: neither a style nor a checkpoint"))?;
     Ok(DemoOpponent::Network { name: format!("dqn:{}", path.display()), network })
 }

@@ -4,7 +4,7 @@
 use crate::sweep::{sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepConfig};
 use std::path::Path;
 use tch::Device;
-use tennis_dqn::checkpoint::{checkpoint_directory, load_online_network};
+use tennis_dqn::checkpoint::{checkpoint_directory, load_playing_network};
 use tennis_dqn::{play_greedy_lockstep, q_values, Architecture, QNetwork};
 use tennis_sim::{
     decision_of, greedy_action, Action, BestOf, Match, Observation, ObservationPolicy, PolicyTable,
@@ -54,7 +54,7 @@ impl TrainedPolicy {
     /// Loads `online.safetensors` (or the checkpoint directory holding it), with every check the
     /// checkpoint format makes.
     pub fn load(path: &Path) -> anyhow::Result<TrainedPolicy> {
-        let network = load_online_network(path)?;
+        let network = load_playing_network(path)?;
         let name = format!("dqn:{}", checkpoint_directory(path).display());
         Ok(TrainedPolicy::from_network(&name, &network))
     }

@@ -15,7 +15,13 @@ fn a_checkpoint_plays_greedily_and_reproducibly() {
     let record = serde_json::json!({"note": "untrained"});
     save(
         &dir.join("match-00001"),
-        &CheckpointContents { online: &online, target: None, state: None, record: &record },
+        &CheckpointContents {
+            online: &online,
+            target: None,
+            policy: None,
+            state: None,
+            record: &record,
+        },
     )
     .unwrap();
     let trained = TrainedPolicy::load(&dir.join("match-00001").join(ONLINE_FILE)).unwrap();

@@ -125,6 +125,11 @@ pub struct TrainConfig {
     /// Prioritized replay (none: uniform draws, the paper's and the presets').
     #[serde(default)]
     pub prioritized: Option<Prioritized>,
+    /// The network that plays (the actors', the evaluator's, the checkpoints' policy): an
+    /// exponential average of the online weights over about this many updates (a running mean
+    /// until then), or the online network itself (none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub average_over: Option<u64>,
 }
 
 /// The named starting points of a configuration; flags then change single fields.
@@ -160,6 +165,7 @@ impl Preset {
             sparring: None,
             opponent_checkpoints: Vec::new(),
             prioritized: None,
+            average_over: None,
         };
         match self {
             Preset::Paper => paper,
@@ -188,6 +194,7 @@ impl Preset {
                 },
                 reward_mode: RewardMode::Points,
                 horizon: Horizon::Point,
+                average_over: Some(10_000),
                 ..paper
             },
         }
@@ -280,6 +287,9 @@ impl TrainConfig {
             .into());
         }
         e.weights.validate()?;
+        if self.average_over == Some(0) {
+            return Err("an average over 0 updates: give at least 1, or none".into());
+        }
         if self.update.inputs == Inputs::Point
             && (self.horizon != Horizon::Point || self.reward_mode != RewardMode::Points)
         {

@@ -102,6 +102,8 @@ pub struct Learner {
     league_members: u64,
     /// The networks of the configuration's opponent checkpoints: the league's first members.
     opponent_networks: Vec<QNetwork>,
+    /// The average of the online weights that plays, in a run with `average_over`.
+    average: Option<QNetwork>,
     wall_seconds_before: f64,
     session_started: Instant,
     steps_at_session_start: u64,
@@ -113,10 +115,16 @@ fn opponent_networks(config: &TrainConfig) -> anyhow::Result<Vec<QNetwork>> {
         .opponent_checkpoints
         .iter()
         .map(|path| {
-            checkpoint::load_online_network(path)
+            checkpoint::load_playing_network(path)
                 .with_context(|| format!("opponent checkpoint {}", path.display()))
         })
         .collect()
+}
+
+/// The playing average after the online network's `updates`-th update: a running mean over the
+/// first `span` updates, then an exponential average with rate 1 / `span`.
+fn follow_average(average: &mut QNetwork, online: &QNetwork, updates: u64, span: u64) {
+    average.follow(online, 1.0 / updates.clamp(1, span) as f64);
 }
 
 impl Learner {
@@ -131,9 +139,16 @@ impl Learner {
         config.validate()?;
         anyhow::ensure!(checkpoint_every > 0, "checkpoint interval must be at least one match");
         let network_seed = Stream::Network.seed(config.seed, &[]);
+        let trainer = Trainer::new(config.update, network_seed, compute);
+        let average = config.average_over.map(|_| {
+            let online = trainer.online();
+            let mut average = QNetwork::zeros(online.architecture(), online.device());
+            average.copy_from(online);
+            average
+        });
         Ok(Learner {
             run_id: run_id.to_string(),
-            trainer: Trainer::new(config.update, network_seed, compute),
+            trainer,
             replay: {
                 let replay =
                     ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma);
@@ -156,6 +171,7 @@ impl Learner {
             state_pacing: StatePacing::default(),
             league_members: 0,
             opponent_networks,
+            average,
             wall_seconds_before: 0.0,
             session_started: Instant::now(),
             steps_at_session_start: 0,
@@ -232,6 +248,9 @@ impl Learner {
         checkpoint::load_network(&checkpoint.join(checkpoint::ONLINE_FILE), online)?;
         if let Some(target) = target {
             checkpoint::load_network(&checkpoint.join(checkpoint::TARGET_FILE), target)?;
+        }
+        if let Some(average) = &mut learner.average {
+            checkpoint::load_network(&checkpoint.join(checkpoint::POLICY_FILE), average)?;
         }
         let steps = tensor("adam.steps")?.int64_value(&[0]) as u64;
         optimizer.restore(tensor("adam.first_moment")?, tensor("adam.second_moment")?, steps);
@@ -313,6 +332,11 @@ impl Learner {
         &self.trainer
     }
 
+    /// The network that plays: the average of the online weights, or the online network.
+    pub fn policy(&self) -> &QNetwork {
+        self.average.as_ref().unwrap_or(self.trainer.online())
+    }
+
     pub fn replay(&self) -> &ReplayBuffer {
         &self.replay
     }
@@ -373,6 +397,9 @@ impl Learner {
         self.updates_owed = (self.updates_owed - 1.0).max(0.0);
         self.replay.sample_into(self.config.batch_size, sampling, &mut self.batch);
         let loss = self.trainer.update(&self.batch).loss;
+        if let (Some(average), Some(span)) = (&mut self.average, self.config.average_over) {
+            follow_average(average, self.trainer.online(), self.trainer.updates(), span);
+        }
         self.replay.update_priorities(self.trainer.td_errors());
         match self.config.target_sync {
             TargetSync::Polyak(tau) => self.trainer.soft_update_target(tau),
@@ -502,6 +529,7 @@ impl Learner {
         let contents = CheckpointContents {
             online: self.trainer.online(),
             target: self.trainer.target(),
+            policy: self.average.as_ref(),
             state,
             record: &progress,
         };
@@ -514,6 +542,39 @@ impl Learner {
 mod tests {
     use super::*;
     use std::time::Duration;
+
+    #[test]
+    fn the_playing_average_is_a_running_mean_then_an_exponential_one() {
+        use tennis_dqn::Architecture;
+        let networks: Vec<QNetwork> = (0..6)
+            .map(|seed| QNetwork::new(Architecture::Dueling, seed, tch::Device::Cpu))
+            .collect();
+        let flat: Vec<Vec<f32>> = networks.iter().map(QNetwork::to_flat_vec).collect();
+        let mut average = QNetwork::zeros(Architecture::Dueling, tch::Device::Cpu);
+        let span = 3;
+        let mut expected = vec![0.0f64; flat[0].len()];
+        for (update, online) in networks.iter().enumerate().map(|(i, n)| (i as u64 + 1, n)) {
+            follow_average(&mut average, online, update, span);
+            let rate = 1.0 / update.min(span) as f64;
+            for (e, &w) in expected.iter_mut().zip(&flat[update as usize - 1]) {
+                *e += rate * (f64::from(w) - *e);
+            }
+        }
+        // After 3 updates the mean of the first three; then each new one weighs a third.
+        let got = average.to_flat_vec();
+        let worst = got.iter().zip(&expected).map(|(&g, &e)| (f64::from(g) - e).abs());
+        assert!(worst.fold(0.0, f64::max) < 1e-6);
+        let mean3: Vec<f64> = (0..flat[0].len())
+            .map(|i| flat[..3].iter().map(|f| f64::from(f[i])).sum::<f64>() / 3.0)
+            .collect();
+        let mut again = QNetwork::zeros(Architecture::Dueling, tch::Device::Cpu);
+        for (update, online) in networks[..3].iter().enumerate() {
+            follow_average(&mut again, online, update as u64 + 1, span);
+        }
+        let gap =
+            again.to_flat_vec().into_iter().zip(&mean3).map(|(g, &m)| (f64::from(g) - m).abs());
+        assert!(gap.fold(0.0, f64::max) < 1e-6, "the running mean of the first span");
+    }
 
     #[test]
     fn the_training_state_takes_at_most_its_share_of_the_time() {

@@ -172,6 +172,10 @@ struct TrainArgs {
     /// exponent BETA rising to 1 over the run; Schaul et al.: 0.6,0.4), or none (uniform).
     #[arg(long, value_parser = prioritized)]
     prioritized: Option<Replay>,
+    /// The network that plays (actors, evaluator, checkpoints): an exponential average of the
+    /// online weights over about UPDATES updates, or none (the online network itself).
+    #[arg(long, value_parser = average_over)]
+    average_over: Option<Average>,
 }
 
 #[derive(clap::Args)]
@@ -218,6 +222,20 @@ fn styles(text: &str) -> Result<Styles, String> {
     let styles = text.split(',').map(str::parse).collect::<Result<Vec<Opponent>, String>>()?;
     Sparring::styles(styles.clone()).validate()?;
     Ok(Styles(styles))
+}
+
+/// `--average-over`: the average's span in updates, or none (the online network plays).
+#[derive(Clone, Copy)]
+struct Average(Option<u64>);
+
+fn average_over(text: &str) -> Result<Average, String> {
+    match text {
+        "none" => Ok(Average(None)),
+        _ => match text.parse::<u64>() {
+            Ok(updates) if updates >= 1 => Ok(Average(Some(updates))),
+            _ => Err(format!("{text:?} is neither a number of updates (1 or more) nor none")),
+        },
+    }
 }
 
 /// `--prioritized`: its settings, or none (uniform draws).
@@ -320,6 +338,9 @@ impl TrainArgs {
         }
         if let Some(Replay(prioritized)) = self.prioritized {
             c.prioritized = prioritized;
+        }
+        if let Some(Average(updates)) = self.average_over {
+            c.average_over = updates;
         }
         c
     }

@@ -1,5 +1,6 @@
-//! Weight snapshots on the learner's side: its online network (`tennis_dqn::snapshot`) and
-//! schedule position as a protocol message.
+//! Weight snapshots on the learner's side: its playing network (the online one, or their
+//! average: `Learner::policy`; `tennis_dqn::snapshot`) and schedule position as a protocol
+//! message.
 
 use crate::learning::Learner;
 use tennis_dqn::{named_tensors, QNetwork};
@@ -7,7 +8,7 @@ use tennis_protocol::{Header, WeightSnapshot};
 
 /// The learner's current weights, every tensor by its PyTorch name with its shape.
 pub fn weight_snapshot(learner: &Learner, run_id: &str, training_over: bool) -> WeightSnapshot {
-    network_snapshot(learner, learner.trainer().online(), learner.updates(), run_id, training_over)
+    network_snapshot(learner, learner.policy(), learner.updates(), run_id, training_over)
 }
 
 /// `network` as a snapshot numbered `version`, with the learner's schedule.

@@ -108,26 +108,39 @@ fn the_autograd_route_trains_as_the_host_route_does() {
     std::fs::remove_dir_all(&root).unwrap();
 }
 
+/// Also with a playing average of the online weights, which the checkpoints hold as the policy.
 #[test]
 fn a_resumed_run_continues_exactly() {
-    let root = scratch("resume");
-    let whole = run(&root.join("whole"), small(9));
-    let split = root.join("split");
-    run(&split, small(4)); // checkpoints at 3 and 4; the 4th match will be replayed from match 3
-    let run_directory = RunDirectory::new(&split);
-    // The newest checkpoint holds its networks only (as when the state was not due): the run
-    // goes back to the one before, and the newer one is remade.
-    checkpoint::drop_training_state(&run_directory.checkpoint(4)).unwrap();
-    let learner =
-        Learner::resume(&split, "test", small(9), CHECKPOINT_EVERY, Default::default()).unwrap();
-    assert_eq!(learner.matches(), 3);
-    assert_eq!(run_directory.latest_checkpoint(), Some(run_directory.checkpoint(3)));
-    LocalRun::new(learner).unwrap().train().unwrap();
-    let resumed = read_log(&split);
-    assert_eq!(resumed.len(), 9, "the log keeps matches 0-2 and continues from 3");
-    let strip = |log: Vec<MatchRecord>| log.into_iter().map(deterministic).collect::<Vec<_>>();
-    assert_eq!(strip(resumed), strip(whole));
-    std::fs::remove_dir_all(&root).unwrap();
+    for average_over in [None, Some(50)] {
+        let root = scratch(&format!("resume-{average_over:?}"));
+        let config = |matches| TrainConfig { average_over, ..small(matches) };
+        let whole = run(&root.join("whole"), config(9));
+        let split = root.join("split");
+        run(&split, config(4)); // checkpoints at 3 and 4; the 4th match will be replayed from 3
+        let run_directory = RunDirectory::new(&split);
+        // The newest checkpoint holds its networks only (as when the state was not due): the
+        // run goes back to the one before, and the newer one is remade.
+        checkpoint::drop_training_state(&run_directory.checkpoint(4)).unwrap();
+        let learner =
+            Learner::resume(&split, "test", config(9), CHECKPOINT_EVERY, Default::default())
+                .unwrap();
+        assert_eq!(learner.matches(), 3);
+        assert_eq!(run_directory.latest_checkpoint(), Some(run_directory.checkpoint(3)));
+        LocalRun::new(learner).unwrap().train().unwrap();
+        let resumed = read_log(&split);
+        assert_eq!(resumed.len(), 9, "the log keeps matches 0-2 and continues from 3");
+        let strip = |log: Vec<MatchRecord>| log.into_iter().map(deterministic).collect::<Vec<_>>();
+        assert_eq!(strip(resumed), strip(whole), "{average_over:?}");
+        let last = run_directory.checkpoint(9);
+        let online = checkpoint::load_playing_network(&last.join(checkpoint::ONLINE_FILE));
+        let playing = checkpoint::load_playing_network(&last).unwrap().to_flat_vec();
+        assert_eq!(
+            playing == online.unwrap().to_flat_vec(),
+            average_over.is_none(),
+            "the checkpoint plays the average where there is one"
+        );
+        std::fs::remove_dir_all(&root).unwrap();
+    }
 }
 
 #[test]

@@ -15,6 +15,7 @@ from . import _core
 
 _SIDECAR = "checkpoint.json"
 _ONLINE = "online.safetensors"
+_POLICY = "policy.safetensors"
 _DUELING_LAYERS = ("fc1", "fc2", "value_fc", "adv_fc", "value_out", "adv_out")
 _PLAIN_LAYERS = ("fc1", "fc2", "out")
 _ARCHITECTURES = {
@@ -109,7 +110,8 @@ class Policy:
 
 
 def load_policy(path: str) -> Policy:
-    """The online network of a checkpoint: its directory, or its ``online.safetensors``."""
+    """The network a checkpoint plays with: from its directory, ``policy.safetensors`` where the
+    run averaged the online weights, else ``online.safetensors``; or the network file named."""
     path = os.fspath(path)
     if not os.path.exists(path):
         raise FileNotFoundError(f"checkpoint {path}: does not exist")
@@ -123,13 +125,18 @@ def load_policy(path: str) -> Policy:
         raise ValueError(f"checkpoint {directory}: no readable {_SIDECAR} ({error})") from None
     if architecture not in _ARCHITECTURES:
         raise ValueError(f"checkpoint {directory}: unknown architecture {architecture!r}")
-    tensors = load_file(os.path.join(directory, _ONLINE))
+    if os.path.isdir(path):
+        averaged = os.path.join(directory, _POLICY)
+        network = averaged if os.path.isfile(averaged) else os.path.join(directory, _ONLINE)
+    else:
+        network = path
+    tensors = load_file(network)
     layers = {}
     for layer in _ARCHITECTURES[architecture]:
         try:
             weight, bias = tensors[f"{layer}.weight"], tensors[f"{layer}.bias"]
         except KeyError as missing:
-            raise ValueError(f"checkpoint {directory}: {_ONLINE} has no {missing}") from None
+            raise ValueError(f"checkpoint {directory}: {os.path.basename(network)} has no {missing}") from None
         layers[layer] = (weight.astype(np.float32), bias.astype(np.float32))
     policy = Policy(directory, architecture, layers)
     try:
