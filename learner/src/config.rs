@@ -170,14 +170,14 @@ impl Preset {
         match self {
             Preset::Paper => paper,
             // A low replay ratio over a large buffer: each transition sampled about 10 times
-            // (0.02 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000:
-            // `--updates-per-transition 0.125 --replay-capacity 500000 --matches 2000`, the
-            // preset before), and more fresh matches in the same time (docs/results/strategy.md;
-            // 0.01 over 12,000 matches was tried and is no better). The network is shown the
-            // point's state, not the score, which no value depends on within the point
-            // (`--inputs raw`, the preset before, learns the net approach in two seeds of three).
+            // (0.02 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000).
+            // The network is shown the point's state, not the score, which no value depends on
+            // within the point; the learning rate falls to a fifth over the run, and the network
+            // that plays is the average of the online weights over the last 10,000 updates
+            // (docs/results/strategy.md; `--inputs raw --lr-last none --average-over none
+            // --matches 6000` is the preset before).
             Preset::Strategy => TrainConfig {
-                matches: 6000,
+                matches: 4500,
                 curriculum: Curriculum::Fixed(0.9),
                 epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5, ..paper.epsilon },
                 replay_capacity: 5_000_000,
@@ -194,6 +194,7 @@ impl Preset {
                 },
                 reward_mode: RewardMode::Points,
                 horizon: Horizon::Point,
+                lr_decay: Some(LearningRateDecay { last: 4e-6 }),
                 average_over: Some(10_000),
                 ..paper
             },
