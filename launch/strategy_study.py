@@ -70,9 +70,15 @@ CELLS["paper-r0.02"] = ("the paper's preset at 0.02 updates per transition",
 add_grid_cells(GRID[-1:])  # 0.125 over 0.5 M: the preset before (last: the costliest)
 
 
+# The strategy preset as the study was made: before its point inputs, falling learning rate and
+# playing average (docs/results/strategy.md).
+STRATEGY_BEFORE = ["--preset", "strategy", "--inputs", "raw", "--lr-last", "none",
+                   "--average-over", "none"]
+
+
 def flags_of(cell: str) -> list[str]:
-    preset = "paper" if cell.startswith("paper-") else "strategy"
-    return ["--preset", preset, *CELLS[cell][1]]
+    preset = ["--preset", "paper"] if cell.startswith("paper-") else STRATEGY_BEFORE
+    return [*preset, *CELLS[cell][1]]
 
 
 def result_path(cell: str, seed: int) -> pathlib.Path:

@@ -4,7 +4,10 @@ the sidecar) swept at skill 0.90 (400 matches, fatigue on, evaluation seed 9001)
 regret per decision and the exact match-win of its greedy choices (shown both fatigues at 1);
 prints one table per run and the minutes until the regret falls below 0.02 and 0.01 pp.
 
-    launch/time_to_strategy.py runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
+    launch/time_to_strategy.py [--every N] runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
+
+--every N takes only the checkpoints whose match count is a multiple of N (each sweep takes
+about 20 s on one core).
 """
 import json
 import pathlib
@@ -24,13 +27,18 @@ def sweep(checkpoint: pathlib.Path) -> dict:
         return json.loads(pathlib.Path(out.name).read_text().splitlines()[0])
 
 
-def main(runs: list[str]) -> None:
-    for run in map(pathlib.Path, runs):
+def main(argv: list[str]) -> None:
+    every = 1
+    if argv[:1] == ["--every"]:
+        every, argv = int(argv[1]), argv[2:]
+    for run in map(pathlib.Path, argv):
         print(f"\n{run.name}\n\n| matches | minutes | regret pp (0.90) | exact match-win % | gap pp |")
         print("|---|---|---|---|---|")
         reached = {0.02: None, 0.01: None}
         for checkpoint in sorted((run / "checkpoints").glob("match-*")):
             sidecar = json.loads((checkpoint / "checkpoint.json").read_text())
+            if sidecar["matches"] % every:
+                continue
             result = sweep(checkpoint)
             regret = 100 * result["regret"]["all"]["regret"]
             exact = result["policy_exact"]

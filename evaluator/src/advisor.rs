@@ -15,7 +15,8 @@ pub struct AdvisorArgs {
     /// A baseline policy.
     #[arg(long, value_enum, required_unless_present = "checkpoint")]
     pub policy: Option<Baseline>,
-    /// A trained network played greedily: a checkpoint directory or its online.safetensors.
+    /// A trained network played greedily: a checkpoint directory (the network it plays with) or
+    /// one of its network files.
     #[arg(long, conflicts_with = "policy")]
     pub checkpoint: Option<PathBuf>,
 }

@@ -187,7 +187,8 @@ struct SweepArgs {
     /// A baseline policy to evaluate.
     #[arg(long, value_enum, required_unless_present = "checkpoint")]
     policy: Option<Baseline>,
-    /// A trained network to evaluate greedily: a checkpoint directory or its online.safetensors.
+    /// A trained network to evaluate greedily: a checkpoint directory (the network it plays
+    /// with) or one of its network files.
     #[arg(long, conflicts_with = "policy")]
     checkpoint: Option<PathBuf>,
     /// Put both baselines (random and the oracle) in the same table.

@@ -95,7 +95,8 @@ def test_situations_from_play_are_the_observations(situations):
 def test_load_policy_gives_the_rust_evaluators_values_and_actions(checkpoint, situations):
     rows, specs = situations
     policy = tennis_rl.load_policy(checkpoint)
-    assert policy.architecture == "dueling"
+    # The strategy preset's: shown the point state, playing an average of the online weights.
+    assert policy.architecture == "point_dueling"
     rust = rust_predictions(["--checkpoint", checkpoint], specs)
     assert len(rust) == OBSERVATIONS
     q = policy.q_values(rows)
@@ -109,8 +110,11 @@ def test_load_policy_gives_the_rust_evaluators_values_and_actions(checkpoint, si
     assert gap < Q_TOLERANCE, gap
     # One observation at a time, and through the file rather than the directory.
     assert policy.act(rows[7]) == actions[7]
-    same = tennis_rl.load_policy(os.path.join(checkpoint, "online.safetensors"))
+    same = tennis_rl.load_policy(os.path.join(checkpoint, "policy.safetensors"))
     assert np.allclose(same.q_values(rows[:50]), q[:50], rtol=0, atol=1e-6)
+    # The online network, named by its file, is another: the policy is its average.
+    online = tennis_rl.load_policy(os.path.join(checkpoint, "online.safetensors"))
+    assert not np.allclose(online.q_values(rows[:50]), q[:50], rtol=0, atol=1e-6)
     # The greedy choice is the binary's even where most actions differ: not a constant policy.
     assert len(set(actions.tolist())) >= 3
 
