@@ -618,12 +618,10 @@ fn table_match_win(
     Ok((value, tennis_sim::point_game::equilibrium_match_win(skill, config.best_of)))
 }
 
-/// The valid-action masks `[n, 10]` of observations `[n, 18]` (each must pose a decision).
-#[pyfunction]
-fn observation_masks<'py>(
-    py: Python<'py>,
-    observations: PyReadonlyArray2<'py, f32>,
-) -> PyResult<Bound<'py, PyArray2<bool>>> {
+/// Observations `[n, 18]` as rows; another width is an error.
+fn observation_rows<'a>(
+    observations: &'a PyReadonlyArray2<'_, f32>,
+) -> PyResult<numpy::ndarray::ArrayView2<'a, f32>> {
     let rows = observations.as_array();
     if rows.ncols() != OBSERVATION_SIZE {
         return Err(value_error(format!(
@@ -631,6 +629,16 @@ fn observation_masks<'py>(
             rows.ncols()
         )));
     }
+    Ok(rows)
+}
+
+/// The valid-action masks `[n, 10]` of observations `[n, 18]` (each must pose a decision).
+#[pyfunction]
+fn observation_masks<'py>(
+    py: Python<'py>,
+    observations: PyReadonlyArray2<'py, f32>,
+) -> PyResult<Bound<'py, PyArray2<bool>>> {
+    let rows = observation_rows(&observations)?;
     let mut masks = Vec::with_capacity(rows.nrows() * ACTION_COUNT);
     for (i, row) in rows.rows().into_iter().enumerate() {
         let row: Vec<f32> = row.to_vec();
@@ -648,13 +656,7 @@ fn point_states<'py>(
     py: Python<'py>,
     observations: PyReadonlyArray2<'py, f32>,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let rows = observations.as_array();
-    if rows.ncols() != OBSERVATION_SIZE {
-        return Err(value_error(format!(
-            "observations of {} features: give [n, {OBSERVATION_SIZE}]",
-            rows.ncols()
-        )));
-    }
+    let rows = observation_rows(&observations)?;
     let mut states: Vec<f32> = rows.iter().copied().collect();
     states.chunks_exact_mut(OBSERVATION_SIZE).for_each(tennis_sim::point_state);
     PyArray1::from_vec(py, states).reshape([rows.nrows(), OBSERVATION_SIZE])
