@@ -173,7 +173,7 @@ impl Preset {
             // (0.02 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000).
             // The network is shown the point's state, not the score, which no value depends on
             // within the point; the learning rate falls to a fifth over the run, and the network
-            // that plays is the average of the online weights over the last 10,000 updates
+            // that plays is the average of the online weights over the last 3,000 updates
             // (docs/results/strategy.md; `--inputs raw --lr-last none --average-over none
             // --matches 6000` is the preset before).
             Preset::Strategy => TrainConfig {
@@ -195,7 +195,7 @@ impl Preset {
                 reward_mode: RewardMode::Points,
                 horizon: Horizon::Point,
                 lr_decay: Some(LearningRateDecay { last: 4e-6 }),
-                average_over: Some(10_000),
+                average_over: Some(3_000),
                 ..paper
             },
         }
