@@ -16,15 +16,12 @@ cargo build --release --quiet -p tennis-learner --bins
 venv="${XDG_CACHE_HOME:-$HOME/.cache}/tennis-rl/opponents-venv"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/pip" install --quiet ./python
-# The strategy preset as these results were made: before its point inputs, falling learning
-# rate and playing average (docs/results/strategy.md).
-preset=(--preset strategy --inputs raw --lr-last none --average-over none)
 out=docs/results/opponents
 mkdir -p "$out" runs/opponents
 one() {
   local style=$1 skill=$2 run="$1-$2-m$matches-seed1"
   rm -rf "runs/opponents/$run"
-  target/release/tennis-learner local "${preset[@]}" --opponent "$style" \
+  target/release/tennis-learner local --preset strategy --opponent "$style" \
     --curriculum "fixed:$skill" --no-fatigue --matches "$matches" --seed 1 \
     --runs-dir runs/opponents --run-id "$run" > "runs/opponents/$run.log" 2>&1
   {

@@ -7,11 +7,11 @@
 # (`tennis-evaluator standing`: exploitability and match-win against each style, beside random
 # play and the equilibrium). Writes docs/results/opponents/selfplay-seedS.txt as each finishes.
 #
-#   launch/selfplay_study.sh [--matches N] [--seeds "1 2 3"]   (default 20000 matches: ~10 min)
+#   launch/selfplay_study.sh [--matches N] [--seeds "1 2 3"]   (default 12000 matches)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh
-matches=20000
+matches=12000
 seeds="1 2 3"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -21,15 +21,12 @@ while [ $# -gt 0 ]; do
   esac
 done
 cargo build --release --quiet -p tennis-learner -p tennis-evaluator --bins
-# The strategy preset as these results were made: before its point inputs, falling learning
-# rate and playing average (docs/results/strategy.md).
-preset=(--preset strategy --inputs raw --lr-last none --average-over none)
 out=docs/results/opponents
 mkdir -p "$out" runs/selfplay
 one() {
   local seed=$1 run="selfplay-m$matches-seed$1"
   rm -rf "runs/selfplay/$run"
-  target/release/tennis-learner local "${preset[@]}" --seed "$seed" --curriculum fixed:0.5 \
+  target/release/tennis-learner local --preset strategy --seed "$seed" --curriculum fixed:0.5 \
     --no-fatigue --league 0.8 --opponent-mix baseliner,net-rusher,counterpuncher,big-server \
     --league-every 2000 --league-size 16 --matches "$matches" --checkpoint-every 1000 \
     --runs-dir runs/selfplay --run-id "$run" > "runs/selfplay/$run.log" 2>&1

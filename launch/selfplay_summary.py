@@ -24,7 +24,8 @@ for seed in seeds:
         match = re.search(r"match-(\d+)", line)
         if match and len(cells) > 5:
             points[int(match.group(1))] = float(cells[4])
-    log = open(f"runs/selfplay/selfplay-m20000-seed{seed}.log").read().splitlines()
+    run = re.search(r"# self-play seed \S+: (\S+)", table).group(1)
+    log = open(f"{run}.log").read().splitlines()
     stamp = lambda line: datetime.datetime.fromisoformat(line.split()[0].replace("Z", "+00:00"))
     start = stamp(next(l for l in log if l[:4].isdigit()))
     minutes = {}

@@ -31,7 +31,7 @@ pub use config::{Algorithm, Inputs, NextActions, UpdateConfig};
 pub use host::{flush_denormals_on_this_thread, host_floats};
 pub use host_update::q_values;
 pub use network::{Architecture, QNetwork};
-pub use player::{standing, NetworkOpponent};
+pub use player::{playing_table, point_game_actions, GreedyChoices, NetworkOpponent};
 pub use select::{epsilon_greedy_rows, laddered_epsilon, play_greedy_lockstep, EPSILON_RUNGS};
 pub use snapshot::{named_tensors, network_from_snapshot};
 pub use update::{Compute, Trainer, UpdateRoute, UpdateStats};

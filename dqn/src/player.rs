@@ -1,14 +1,16 @@
 //! A network as a player of the playing mode: the opponent's shots in a match (greedy over its
 //! phase's actions, shown the match from its own seat: a network trained in the agent's seat
-//! plays the other one), and its greedy choice in each of the agent's states of the exact point
-//! game, against which a best response, a style's exact value and its exploitability follow
-//! (`tennis_sim::point_game::Standing`).
+//! plays the other one), and its greedy choices at every score in each of the agent's states of
+//! the exact point game, against which a best response, a style's exact value and its
+//! exploitability follow (`tennis_sim::PlayingTable`).
 
 use crate::host_update::q_values;
 use crate::network::QNetwork;
-use tennis_sim::point_game::{table_side, Standing};
 use tennis_sim::tennis_match::OpponentPolicy;
-use tennis_sim::{greedy_action, Action, BestOf, Match, PointNode};
+use tennis_sim::{
+    decision_of, greedy_action, Action, BestOf, Match, Observation, ObservationPolicy,
+    PlayingTable, PointNode, ACTION_COUNT,
+};
 
 /// A network choosing the playing opponent's shots (`Match::step_against`).
 pub struct NetworkOpponent<'a> {
@@ -22,31 +24,49 @@ impl OpponentPolicy for NetworkOpponent<'_> {
     }
 }
 
-/// The network's greedy action in each node of `PointNode::agent_nodes()`, shown each node at
-/// both fatigues `fatigue` (`PointNode::observation`), in one batched forward pass.
-pub fn point_game_actions(network: &QNetwork, fatigue: f32) -> Vec<Action> {
-    let nodes = PointNode::agent_nodes();
-    let observations: Vec<f32> = nodes.iter().flat_map(|n| n.observation(fatigue)).collect();
-    let q = q_values(network, &observations);
-    nodes
-        .iter()
-        .zip(q.chunks_exact(tennis_sim::ACTION_COUNT))
-        .map(|(node, values)| greedy_action(values, &node.phase().mask()))
-        .collect()
+/// Observations a network is asked at once where a table of choices is built.
+const CHOICE_BATCH: usize = 8192;
+
+/// A network's greedy valid action for each observation, asked in batches: the questions of the
+/// exact tables (`PolicyTable`, `PlayingTable`).
+pub struct GreedyChoices<'a>(pub &'a QNetwork);
+
+impl ObservationPolicy for GreedyChoices<'_> {
+    fn choose(&mut self, observations: &[Observation]) -> Vec<Action> {
+        let mut actions = Vec::with_capacity(observations.len());
+        for chunk in observations.chunks(CHOICE_BATCH) {
+            let rows: Vec<f32> = chunk.iter().flatten().copied().collect();
+            let q = q_values(self.0, &rows);
+            for (o, q) in chunk.iter().zip(q.chunks_exact(ACTION_COUNT)) {
+                let (phase, _) = decision_of(o).expect("observations the rules make");
+                actions.push(greedy_action(q, &phase.mask()));
+            }
+        }
+        actions
+    }
 }
 
-/// The network's exact standing in the playing mode at a skill (fatigue off), its greedy choices
-/// read at both fatigues `fatigue`.
-pub fn standing(network: &QNetwork, skill: f64, fatigue: f32, best_of: BestOf) -> Standing {
-    let side = table_side(&point_game_actions(network, fatigue)).expect("valid actions per node");
-    Standing::of(&side, skill, best_of)
+/// The network's greedy action in each node of `PointNode::agent_nodes()`, shown each node at
+/// both fatigues `fatigue` at one score (`PointNode::observation`: the first game at 0-0, or deuce
+/// on pressure points), in one batched forward pass: what its strategy map is drawn from.
+pub fn point_game_actions(network: &QNetwork, fatigue: f32) -> Vec<Action> {
+    let observations: Vec<Observation> =
+        PointNode::agent_nodes().iter().map(|n| n.observation(fatigue)).collect();
+    GreedyChoices(network).choose(&observations)
+}
+
+/// The network's greedy choices at every score of a match in the playing mode, shown both
+/// fatigues at `fatigue`: its exact standing at any skill follows (`PlayingTable::standing`).
+pub fn playing_table(network: &QNetwork, fatigue: f32, best_of: BestOf) -> PlayingTable {
+    PlayingTable::build(&mut GreedyChoices(network), best_of, fatigue)
+        .expect("greedy choices are valid actions, one per observation")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::network::Architecture;
-    use tennis_sim::{MatchConfig, Opponent, PointGame, RewardMode, Side};
+    use tennis_sim::{MatchConfig, Opponent, RewardMode};
 
     #[test]
     fn a_network_plays_the_opponents_seat_with_valid_shots_and_has_an_exact_standing() {
@@ -64,13 +84,9 @@ mod tests {
             state.step_against(action, &mut opponent).expect("the network's shots are valid");
             shots += 1;
         }
-        let standing = standing(&network, 0.5, 0.0, BestOf::Three);
+        let standing = playing_table(&network, 0.0, BestOf::Three).standing(0.5);
         assert!(standing.exploitability > 0.0, "an untrained network is exploitable");
-        // Its table, solved directly, gives the same value.
-        let actions = point_game_actions(&network, 0.0);
-        let side = table_side(&actions).unwrap();
-        let direct = PointGame::solve(0.5, Side::Fixed(&side), Side::Optimise);
-        assert_eq!(standing.against_best_response, direct.match_win(BestOf::Three));
+        assert!(standing.against_best_response < standing.against_styles["baseliner"]);
         assert_eq!(standing.against_styles.len(), tennis_sim::Opponent::STYLES.len());
     }
 }

@@ -6,12 +6,16 @@ use std::path::PathBuf;
 use std::time::Duration;
 use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs};
 use tennis_evaluator::demo::{demo_text, play_demo, DemoOpponent};
-use tennis_evaluator::figures::{sweep_figures, training_figure, write_figures, TrainingRun};
+use tennis_evaluator::figures::{
+    style_map_figure, sweep_figures, training_figure, write_figures, TrainingRun,
+};
 use tennis_evaluator::report::{
     action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
 };
-use tennis_evaluator::run_report::RunEvaluation;
-use tennis_evaluator::standing::{reference_standings, standing_table, StandingRow};
+use tennis_evaluator::run_report::{RunEvaluation, StyleOptions};
+use tennis_evaluator::standing::{
+    reference_standings, standing_table, style_map_cells, StandingRow,
+};
 use tennis_evaluator::sweep::{
     read_sweep, sweep_baseline, Baseline, SkillResult, SweepConfig, DEFAULT_SKILLS,
 };
@@ -68,6 +72,13 @@ struct StandingArgs {
     /// Print one JSON line per policy and skill instead of the table.
     #[arg(long)]
     json: bool,
+    /// Also draw the one checkpoint's strategy map against this style, exactly, at the first
+    /// skill (SVG and PNG in --out).
+    #[arg(long, value_parser = parse_style)]
+    map: Option<Opponent>,
+    /// The directory the strategy map is written to (with --map).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -86,6 +97,13 @@ struct ReportArgs {
     /// The skill of the action distribution and the strategy map.
     #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
     map_skill: f64,
+    /// A run against playing opponents: its newest checkpoint is played against each style at
+    /// this skill (--matches each, fatigue off) beside the exact values...
+    #[arg(long, default_value_t = 0.5, value_parser = parse_skill)]
+    styles_skill: f64,
+    /// ...and its exact strategy map drawn against this style.
+    #[arg(long, default_value = "net-rusher", value_parser = parse_style)]
+    map_opponent: Opponent,
 }
 
 #[derive(clap::Args)]
@@ -229,6 +247,18 @@ fn parse_opponent(text: &str) -> Result<Opponent, String> {
     text.parse()
 }
 
+/// A playing style with a fixed table (what an exact best response is taken against).
+fn parse_style(text: &str) -> Result<Opponent, String> {
+    let opponent: Opponent = text.parse()?;
+    match opponent.table() {
+        Some(_) => Ok(opponent),
+        None => Err(format!(
+            "{opponent}: a style with a fixed table ({})",
+            Opponent::STYLES.iter().map(|s| s.name()).collect::<Vec<_>>().join(", ")
+        )),
+    }
+}
+
 fn parse_best_of(s: &str) -> Result<BestOf, String> {
     match s {
         "1" => Ok(BestOf::One),
@@ -262,12 +292,28 @@ fn standing(args: StandingArgs) -> anyhow::Result<()> {
         })
         .collect::<anyhow::Result<_>>()
         .unwrap_or_else(|e| usage_error(e));
+    if let Some(style) = args.map {
+        let [(name, network)] = networks.as_slice() else {
+            usage_error(anyhow::anyhow!("--map draws one checkpoint's map: give one --checkpoint"))
+        };
+        let Some(out) = &args.out else {
+            usage_error(anyhow::anyhow!("--map writes its figure into --out DIR: give one"))
+        };
+        let skill = args.skills[0];
+        let actions = tennis_dqn::point_game_actions(network, args.fatigue as f32);
+        let cells = style_map_cells(&actions, style, skill);
+        for path in write_figures(&[style_map_figure(name, style, skill, &cells)?], out)? {
+            eprintln!("{}", path.display());
+        }
+    }
+    let tables: Vec<_> = (networks.iter())
+        .map(|(_, network)| tennis_dqn::playing_table(network, args.fatigue as f32, args.best_of))
+        .collect();
     let mut rows = Vec::new();
     for &skill in &args.skills {
         rows.extend(reference_standings(skill, args.best_of));
-        for (name, network) in &networks {
-            let standing = tennis_dqn::standing(network, skill, args.fatigue as f32, args.best_of);
-            rows.push(StandingRow { policy: name.clone(), standing });
+        for ((name, _), table) in networks.iter().zip(&tables) {
+            rows.push(StandingRow { policy: name.clone(), standing: table.standing(skill) });
         }
     }
     if args.json {
@@ -287,7 +333,13 @@ fn standing(args: StandingArgs) -> anyhow::Result<()> {
 
 fn report(args: ReportArgs) -> anyhow::Result<()> {
     let evaluation =
-        RunEvaluation::from_run_directory(&args.run_dir, &args.skills, args.matches, args.seed)
+        RunEvaluation::from_run_directory(
+            &args.run_dir,
+            &args.skills,
+            args.matches,
+            args.seed,
+            StyleOptions { skill: args.styles_skill, map_style: args.map_opponent },
+        )
             .unwrap_or_else(|e| usage_error(e));
     let run = RunDirectory::new(&args.run_dir);
     println!("{}", evaluation.write(&run, args.map_skill)?.display());

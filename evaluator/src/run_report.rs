@@ -10,6 +10,7 @@ use crate::figures::{
 use crate::report::{
     action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
 };
+use crate::standing::AgainstStyles;
 use crate::sweep::{baselines, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
@@ -32,6 +33,26 @@ pub struct RunEvaluation {
     /// The training configuration (`config.json`), if the run has one.
     pub training_config: Option<String>,
     pub training: Option<TrainingRun>,
+    /// For a run against playing opponents: its newest checkpoint against each style.
+    pub against_styles: Option<AgainstStyles>,
+}
+
+/// What the report of a run against playing opponents adds: its newest checkpoint against each
+/// style at `skill`, and its strategy map against `map_style`.
+#[derive(Clone, Copy, Debug)]
+pub struct StyleOptions {
+    pub skill: f64,
+    pub map_style: Opponent,
+}
+
+/// Whether a run's configuration (`config.json`) trains against playing opponents.
+fn trains_against_players(training_config: Option<&str>) -> bool {
+    let Some(config) = training_config.and_then(|t| serde_json::from_str::<serde_json::Value>(t).ok())
+    else {
+        return false;
+    };
+    let paper = config.get("opponent").and_then(|o| o.as_str()).is_none_or(|o| o == "paper");
+    !paper || config.get("sparring").is_some_and(|s| !s.is_null())
 }
 
 impl RunEvaluation {
@@ -42,6 +63,7 @@ impl RunEvaluation {
         skills: &[f64],
         matches: u64,
         seed: u64,
+        styles: StyleOptions,
     ) -> anyhow::Result<RunEvaluation> {
         anyhow::ensure!(directory.is_dir(), "{} is not a run directory", directory.display());
         let run = RunDirectory::new(directory);
@@ -82,7 +104,21 @@ impl RunEvaluation {
             (config, vec![snapshot])
         };
         let skills: Vec<f64> = history[0].results.iter().map(|r| r.skill).collect();
+        let against_styles = match run.latest_checkpoint() {
+            Some(checkpoint) if trains_against_players(training_config.as_deref()) => {
+                Some(AgainstStyles::evaluate(
+                    &checkpoint,
+                    styles.skill,
+                    config.matches,
+                    seed,
+                    config.best_of,
+                    styles.map_style,
+                )?)
+            }
+            _ => None,
+        };
         Ok(RunEvaluation {
+            against_styles,
             baselines: baselines(&skills, &config)?,
             run_id: run.name(),
             config,
@@ -143,6 +179,9 @@ impl RunEvaluation {
             text.push('\n');
         }
         text.push_str(&standings_by_snapshot(&self.history));
+        if let Some(against) = &self.against_styles {
+            text.push_str(&against.markdown());
+        }
         text
     }
 
@@ -159,6 +198,9 @@ impl RunEvaluation {
                 .map(|s| (s.matches_trained, s.standings.as_slice()))
                 .collect();
             figures.push(standings_figure(&standings, self.config.best_of)?);
+        }
+        if let Some(against) = &self.against_styles {
+            figures.push(against.map_figure()?);
         }
         if let Some(training) = &self.training {
             figures.push(training_figure(std::slice::from_ref(training))?);

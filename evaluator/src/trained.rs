@@ -5,11 +5,8 @@ use crate::sweep::{sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepCon
 use std::path::Path;
 use tch::Device;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_playing_network};
-use tennis_dqn::{play_greedy_lockstep, q_values, Architecture, QNetwork};
-use tennis_sim::{
-    decision_of, greedy_action, Action, BestOf, Match, Observation, ObservationPolicy, PolicyTable,
-    ACTION_COUNT, OBSERVATION_SIZE,
-};
+use tennis_dqn::{play_greedy_lockstep, Architecture, GreedyChoices, QNetwork};
+use tennis_sim::{Action, BestOf, Match, Observation, ObservationPolicy, PolicyTable};
 
 /// Matches played together, one forward pass per step for all of them.
 const LOCKSTEP_MATCHES: u64 = 64;
@@ -23,23 +20,10 @@ impl MatchPlayer for GreedyPlayer {
     }
 }
 
-/// Observations the exact evaluation asks the network at once.
-const EXACT_BATCH: usize = 8192;
-
 impl ObservationPolicy for GreedyPlayer {
     /// The valid action with the highest Q-value, as in play.
     fn choose(&mut self, observations: &[Observation]) -> Vec<Action> {
-        let mut actions = Vec::with_capacity(observations.len());
-        for chunk in observations.chunks(EXACT_BATCH) {
-            let rows: Vec<f32> = chunk.iter().flatten().copied().collect();
-            debug_assert_eq!(rows.len(), chunk.len() * OBSERVATION_SIZE);
-            let q = q_values(&self.0, &rows);
-            for (o, q) in chunk.iter().zip(q.chunks_exact(ACTION_COUNT)) {
-                let (phase, _) = decision_of(o).expect("observations the rules make");
-                actions.push(greedy_action(q, &phase.mask()));
-            }
-        }
-        actions
+        GreedyChoices(&self.0).choose(observations)
     }
 }
 

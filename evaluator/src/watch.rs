@@ -16,7 +16,7 @@ use crate::trained::TrainedPolicy;
 use anyhow::Context;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
-use tennis_dqn::{network_from_snapshot, standing};
+use tennis_dqn::{network_from_snapshot, playing_table};
 use tennis_process::Shutdown;
 use tennis_protocol::WeightSnapshot;
 use tennis_runlog::{EventWriter, JsonLines, RunDirectory};
@@ -114,10 +114,10 @@ impl<'a> Watcher<'a> {
         let rules = &snapshot.match_config;
         let playing = snapshot.sparring.is_some() || rules.opponent.is_playing();
         let reading = if rules.fatigue { PolicyExact::READING } else { 0.0 };
+        let table = playing.then(|| playing_table(&network, reading, rules.best_of));
         let mut standings = Vec::new();
         for result in &results {
-            let standing =
-                playing.then(|| standing(&network, result.skill, reading, rules.best_of));
+            let standing = table.as_ref().map(|table| table.standing(result.skill));
             if let Some(standing) = &standing {
                 self.write_standing(snapshot.version as i64, standing)?;
                 standings.push(standing.clone());
@@ -166,6 +166,9 @@ impl<'a> Watcher<'a> {
             baselines: self.baselines.clone().unwrap_or_default(),
             training_config: std::fs::read_to_string(directory.config()).ok(),
             training,
+            // Sampled against every style on each snapshot would slow the watch: `report`
+            // adds it for the run's newest checkpoint.
+            against_styles: None,
         };
         evaluation.write(directory, REPORT_MAP_SKILL)
     }

@@ -13,7 +13,7 @@ use tennis_sim::predictor::{situation_state, Advice, OracleAdvice, SituationSpec
 use tennis_sim::rules::EVALUATION_SAFETY_CAP_STEPS;
 use tennis_sim::{
     decision_of, derive_seed, play_out, Action, BestOf, DecisionState, Feature, Match, MatchConfig,
-    Phase, PointGame, PointModel, PointNode, PointObjective, RandomPolicy, RewardMode,
+    Phase, PlayingTable, PointGame, PointModel, PointObjective, RandomPolicy, RewardMode,
     ScoringProbabilities, Side, ACTION_COUNT, OBSERVATION_SIZE,
 };
 
@@ -558,39 +558,31 @@ fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyR
     Ok(game.match_win(config.best_of))
 }
 
-/// The agent's nodes of the playing mode's point game, in the order `exploitability` reads a
-/// table: (agent serves, the agent's shots so far, agent at the net, opponent at the net, the
-/// ball it faces is deep, pressure point).
+/// Every observation of the playing mode's exact standing, `[n, 18]`: each of the agent's nodes of
+/// the point game at every score of a match of `best_of` sets (its server's and its pressure's),
+/// both fatigues at `fatigue` (`PlayingTable::observations`); `playing_match_win` reads a policy's
+/// answers in this order.
 #[pyfunction]
-fn agent_point_nodes() -> Vec<(bool, u16, bool, bool, bool, bool)> {
-    PointNode::agent_nodes()
-        .iter()
-        .map(|n| {
-            let serving = n.server == tennis_sim::Player::Agent;
-            (serving, n.shots, n.striker_at_net, n.receiver_at_net, n.facing_deep, n.pressure)
-        })
-        .collect()
-}
-
-/// The observation of each node of `agent_point_nodes()`, `[n, 18]`: the first game of the match
-/// at 0-0, or at deuce for a pressure point, both fatigues at `fatigue` (`PointNode::observation`).
-#[pyfunction]
-fn agent_point_node_observations(
+#[pyo3(signature = (fatigue, best_of=3))]
+fn playing_observations(
     py: Python<'_>,
     fatigue: f32,
+    best_of: u8,
 ) -> PyResult<Bound<'_, PyArray2<f32>>> {
-    let nodes = PointNode::agent_nodes();
-    let values: Vec<f32> = nodes.iter().flat_map(|n| n.observation(fatigue)).collect();
-    PyArray1::from_vec(py, values).reshape([nodes.len(), OBSERVATION_SIZE])
+    let config = match_config(0.5, "paper", false, best_of, None, "paper")?;
+    let observations = PlayingTable::observations(config.best_of, fatigue);
+    let rows = observations.len();
+    PyArray1::from_vec(py, observations.into_iter().flatten().collect())
+        .reshape([rows, OBSERVATION_SIZE])
 }
 
-/// A deterministic agent policy (one action id per node of `agent_point_nodes()`) in the
-/// playing mode at `skill`, fatigue off: its exact match-win against `against` (its own exact
-/// best response, "best-response", or a style by name), and the equilibrium's match-win; against
-/// its best response the difference is its exploitability.
+/// A deterministic agent policy given by its answers (action ids) to `playing_observations()`,
+/// in the playing mode at `skill`, fatigue off: its exact match-win against `against` (its own
+/// exact best response, "best-response", or a style by name), and the equilibrium's match-win;
+/// against its best response the difference is its exploitability.
 #[pyfunction]
 #[pyo3(signature = (skill, actions, against="best-response", best_of=3))]
-fn table_match_win(
+fn playing_match_win(
     skill: f64,
     actions: Vec<i64>,
     against: &str,
@@ -607,14 +599,20 @@ fn table_match_win(
                 .ok_or_else(|| value_error(format!("action {id} is not an action id (0 to 9)")))
         })
         .collect::<PyResult<Vec<Action>>>()?;
-    let against = (against != "best-response").then_some(config.opponent);
-    if against.is_some_and(|style| style.table().is_none()) {
-        return Err(value_error(format!(
-            "against {opponent:?}: give best-response or a style with a fixed table"
-        )));
-    }
-    let value = tennis_sim::point_game::table_match_win(skill, &actions, against, config.best_of)
-        .map_err(value_error)?;
+    let table = PlayingTable::from_choices(config.best_of, &actions)
+        .map_err(|e| value_error(e.to_string()))?;
+    let value = match against {
+        "best-response" => table.match_win(skill, Side::Optimise),
+        _ if config.opponent.table().is_some() => {
+            let style = tennis_sim::point_game::style_side(config.opponent);
+            table.match_win(skill, Side::Fixed(&style))
+        }
+        _ => {
+            return Err(value_error(format!(
+                "against {opponent:?}: give best-response or a style with a fixed table"
+            )))
+        }
+    };
     Ok((value, tennis_sim::point_game::equilibrium_match_win(skill, config.best_of)))
 }
 
@@ -772,9 +770,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(action_regrets, m)?)?;
     m.add_function(wrap_pyfunction!(exact_point_win, m)?)?;
     m.add_function(wrap_pyfunction!(exact_match_win, m)?)?;
-    m.add_function(wrap_pyfunction!(agent_point_nodes, m)?)?;
-    m.add_function(wrap_pyfunction!(agent_point_node_observations, m)?)?;
-    m.add_function(wrap_pyfunction!(table_match_win, m)?)?;
+    m.add_function(wrap_pyfunction!(playing_observations, m)?)?;
+    m.add_function(wrap_pyfunction!(playing_match_win, m)?)?;
     m.add_function(wrap_pyfunction!(observation_masks, m)?)?;
     m.add_function(wrap_pyfunction!(point_states, m)?)?;
     m.add_function(wrap_pyfunction!(situation_observation, m)?)?;

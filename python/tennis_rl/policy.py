@@ -78,26 +78,28 @@ class Policy:
         actions = q.argmax(axis=1)
         return int(actions[0]) if one else actions
 
-    def _point_game_actions(self, fatigue: float) -> list[int]:
-        """The network's greedy choice in each of the agent's states of the point game (the first
-        game at 0-0, or deuce for pressure points; both fatigues at ``fatigue``)."""
-        observations = _core.agent_point_node_observations(fatigue)
+    def _playing_actions(self, fatigue: float, best_of: int) -> list[int]:
+        """The network's greedy choice in each of the agent's states of the point game at every
+        score of a match (both fatigues at ``fatigue``), as ``_core.playing_match_win`` reads
+        them."""
+        observations = _core.playing_observations(fatigue, best_of)
         return [int(a) for a in self.act(observations)]
 
     def exploitability(self, skill: float, fatigue: float = 1.0, best_of: int = 3) -> dict:
-        """Against a playing opponent (fatigue off, the exact point game): this network's greedy
-        choices against their own exact best response, beside the equilibrium:
+        """Against a playing opponent (fatigue off, the exact point game at every score): this
+        network's greedy choices against their own exact best response, beside the equilibrium:
         ``{"match_win", "equilibrium", "exploitability"}``."""
-        against_best, equilibrium = _core.table_match_win(
-            skill, self._point_game_actions(fatigue), "best-response", best_of)
+        against_best, equilibrium = _core.playing_match_win(
+            skill, self._playing_actions(fatigue, best_of), "best-response", best_of)
         return {"match_win": against_best, "equilibrium": equilibrium,
                 "exploitability": equilibrium - against_best}
 
     def exact_match_win(self, skill: float, opponent: str, fatigue: float = 1.0,
                         best_of: int = 3) -> float:
         """This network's greedy choices against a playing style, exactly (fatigue off, the
-        point game): no sampling noise."""
-        value, _ = _core.table_match_win(skill, self._point_game_actions(fatigue), opponent, best_of)
+        point game at every score): no sampling noise."""
+        value, _ = _core.playing_match_win(
+            skill, self._playing_actions(fatigue, best_of), opponent, best_of)
         return value
 
     def predict(self, opponent: str = "paper", **situation) -> dict:

@@ -180,16 +180,22 @@ def test_bad_checkpoints_and_situations_are_clear_errors(tmp_path, checkpoint):
         tennis_rl.load_policy(checkpoint).act(np.full((1, 18), -1.0, dtype=np.float32))
 
 
-def test_exploitability_of_a_loaded_agent_and_of_tables():
-    nodes = tennis_rl._core.agent_point_nodes()
+def test_exploitability_of_tables_at_every_score():
+    observations = tennis_rl._core.playing_observations(1.0, best_of=1)
+    masks = tennis_rl._core.observation_masks(observations)
     # The neutral shot of each phase everywhere: serve kick, neutral return, neutral rally ball.
-    neutral = [2 if n[1] == 0 and n[0] else 4 if n[1] == 0 else 7 for n in nodes]
-    against_best, equilibrium = tennis_rl._core.table_match_win(0.5, neutral)
+    neutral = [2 if m[0] else 4 if m[3] else 7 for m in masks]
+    against_best, equilibrium = tennis_rl._core.playing_match_win(0.5, neutral, best_of=1)
     assert 0.0 < against_best < equilibrium == pytest.approx(0.5, abs=1e-3)
-    with pytest.raises(ValueError, match="agent nodes"):
-        tennis_rl._core.table_match_win(0.5, neutral[:-1])
-    with pytest.raises(ValueError, match="node"):
-        tennis_rl._core.table_match_win(0.5, [0] * len(nodes))
+    # Played by the score (an aggressive return when behind in games), the value changes.
+    behind = [3 if m[3] and o[2] < o[3] else a for a, m, o in zip(neutral, masks, observations)]
+    assert tennis_rl._core.playing_match_win(0.5, behind, best_of=1)[0] != against_best
+    with pytest.raises(ValueError, match="actions for"):
+        tennis_rl._core.playing_match_win(0.5, neutral[:-1], best_of=1)
+    with pytest.raises(ValueError, match="phase"):
+        tennis_rl._core.playing_match_win(0.5, [0] * len(neutral), best_of=1)
+    with pytest.raises(ValueError, match="fixed table"):
+        tennis_rl._core.playing_match_win(0.5, neutral, "adaptive", best_of=1)
 
 
 def test_a_loaded_agent_has_an_exploitability_and_an_exact_value_against_a_style(checkpoint):

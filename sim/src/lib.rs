@@ -14,8 +14,10 @@
 //! - `tennis_match`: `Match`, one episode; `stats`: per-match statistics; `seed`: random streams;
 //! - `policy`: policies and the random one; `oracle`: the exact optimum (point model, action
 //!   values, regret, the scoring chain); `policy_value`: the exact match-win of any
-//!   deterministic policy that reads observations; `point_game`: the playing mode's point game
-//!   solved exactly (best responses, the equilibrium, exploitability); `predictor`: the paper's strategy predictor
+//!   deterministic policy that reads observations, over `score_chain` (every score, as a Markov
+//!   chain); `point_game`: the playing mode's point game solved exactly (best responses, the
+//!   equilibrium, exploitability); `playing_value`: a policy's exact standing there at every
+//!   score; `predictor`: the paper's strategy predictor
 //!   (any policy's values beside the exact ones, for a situation a person writes).
 
 pub mod action;
@@ -26,12 +28,14 @@ pub mod observation;
 pub mod opponent;
 pub mod oracle;
 pub mod point_game;
+pub mod playing_value;
 pub mod policy;
 pub mod policy_value;
 pub mod predictor;
 pub mod reward;
 pub mod rules;
 pub mod score;
+pub mod score_chain;
 pub mod seed;
 pub mod shot;
 pub mod situation;
@@ -49,6 +53,7 @@ pub use oracle::{
     OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
 };
 pub use point_game::{PointGame, PointNode, Side};
+pub use playing_value::PlayingTable;
 pub use policy::{play_out, Policy, RandomPolicy, StylePolicy};
 pub use policy_value::{ObservationPolicy, PolicyTable, PolicyValue, PolicyValueError};
 pub use reward::{step_reward, RewardMode, ShotResult};

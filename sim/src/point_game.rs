@@ -17,9 +17,9 @@ use crate::oracle::{PointWinProbabilities, ScoringProbabilities};
 use crate::policy::Policy;
 use crate::rules::AGENT_SKILL;
 use crate::rules::PRESSURE_POINTS;
-use crate::score::{BestOf, Player};
-use crate::shot::{shot_odds_with_opponent, striker_factors, ShotContext};
-use crate::tennis_match::{Match, OpponentPolicy};
+use crate::score::{BestOf, Player, Score};
+use crate::shot::{shot_odds_with_opponent, striker_factors, ShotContext, ShotOdds};
+use crate::tennis_match::{score_view, Match, OpponentPolicy};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -69,6 +69,19 @@ impl PointNode {
         }
     }
 
+    /// The start of a point `server` serves, on a pressure point or not.
+    pub fn point_start(server: Player, pressure: bool) -> PointNode {
+        PointNode {
+            striker: server,
+            server,
+            shots: 0,
+            striker_at_net: false,
+            receiver_at_net: false,
+            facing_deep: false,
+            pressure,
+        }
+    }
+
     /// The node seen from the striker's seat as an observation: the first game of the match at
     /// 0-0, or at deuce for a pressure point; both fatigues at `fatigue`.
     pub fn observation(&self, fatigue: f32) -> Observation {
@@ -78,6 +91,21 @@ impl PointNode {
         o[Feature::OpponentPoints.index()] = points;
         o[Feature::Deuce.index()] = f32::from(u8::from(self.pressure));
         o[Feature::AgentServing.index()] = f32::from(u8::from(self.server == self.striker));
+        self.write_point(&mut o, fatigue);
+        o
+    }
+
+    /// The node at `score` as a match shows it to the striker: the score's features, then the
+    /// point's. The score's server and pressure must be the node's (from the agent's seat).
+    pub fn observation_at(&self, score: &Score, fatigue: f32) -> Observation {
+        debug_assert!(score.server() == self.server && score.is_pressure_point() == self.pressure);
+        let mut o = score_view(score);
+        self.write_point(&mut o, fatigue);
+        o
+    }
+
+    /// The point's features: both fatigues, the striker's shots, both positions, the depth.
+    fn write_point(&self, o: &mut Observation, fatigue: f32) {
         o[Feature::AgentFatigue.index()] = fatigue;
         o[Feature::OpponentFatigue.index()] = fatigue;
         o[Feature::RallyLength.index()] = f32::from(self.shots);
@@ -87,7 +115,6 @@ impl PointNode {
         o[Feature::OpponentPosition.index()] = position(self.receiver_at_net);
         let depth = if self.facing_deep { BallDepth::Deep } else { BallDepth::Neutral };
         o[Feature::BallDepth.index()] = f32::from(depth as u8);
-        o
     }
 
     fn index(&self) -> usize {
@@ -109,6 +136,11 @@ impl PointNode {
     /// is written against).
     pub fn agent_nodes() -> Vec<PointNode> {
         PointNode::all().filter(|n| n.striker == Player::Agent).collect()
+    }
+
+    /// The nodes where the opponent strikes, in the same order.
+    pub fn opponent_nodes() -> Vec<PointNode> {
+        PointNode::all().filter(|n| n.striker == Player::Opponent).collect()
     }
 
     /// Every node, in index order.
@@ -133,6 +165,7 @@ const NODES: usize = (STATIONARY_RALLY as usize + 1) << 6;
 
 /// How a side of the point game plays: it optimises, or it plays a fixed stochastic policy (a
 /// probability for each action id in a node; only the node's phase's actions may have weight).
+#[derive(Clone, Copy)]
 pub enum Side<'a> {
     Optimise,
     Fixed(&'a dyn Fn(&PointNode) -> [f64; ACTION_COUNT]),
@@ -195,9 +228,9 @@ pub struct PointGame {
     best: Vec<Option<Action>>,
 }
 
-/// The agent's point-win probability when the striker at `node` plays `action` and the point
-/// goes on at `values`.
-fn action_value(skill: f64, node: &PointNode, action: Action, values: &[f64]) -> f64 {
+/// The odds of the striker's `action` at `node`: from the base odds, both skills, both
+/// positions, the depth, pressure and the rally.
+pub fn shot_odds_at(skill: f64, node: &PointNode, action: Action) -> ShotOdds {
     let agent_strikes = node.striker == Player::Agent;
     let (win, lose) = if agent_strikes {
         striker_factors(AGENT_SKILL, skill)
@@ -213,8 +246,14 @@ fn action_value(skill: f64, node: &PointNode, action: Action, values: &[f64]) ->
         opponent_at_net: node.receiver_at_net,
         facing_deep: node.facing_deep,
     };
-    let odds = shot_odds_with_opponent(action, &context, win, lose);
-    let striker_wins = if agent_strikes { 1.0 } else { 0.0 };
+    shot_odds_with_opponent(action, &context, win, lose)
+}
+
+/// The agent's point-win probability when the striker at `node` plays `action` and the point
+/// goes on at `values`.
+fn action_value(skill: f64, node: &PointNode, action: Action, values: &[f64]) -> f64 {
+    let odds = shot_odds_at(skill, node, action);
+    let striker_wins = if node.striker == Player::Agent { 1.0 } else { 0.0 };
     odds.win * striker_wins
         + odds.lose * (1.0 - striker_wins)
         + odds.carry_on() * values[next(node, action).index()]
@@ -226,49 +265,85 @@ const MAX_SWEEPS: usize = 100_000;
 
 impl PointGame {
     pub fn solve(skill: f64, agent: Side<'_>, opponent: Side<'_>) -> PointGame {
-        let nodes: Vec<PointNode> = PointNode::all().collect();
-        let mut values = vec![0.5; NODES];
-        let mut best = vec![None; NODES];
-        for _ in 0..MAX_SWEEPS {
-            let mut change: f64 = 0.0;
-            for node in &nodes {
-                let agent_strikes = node.striker == Player::Agent;
-                let value_of =
-                    |action: Action, values: &[f64]| action_value(skill, node, action, values);
-                let side = if agent_strikes { &agent } else { &opponent };
-                let actions = node.phase().actions();
-                let (value, action) = match side {
-                    Side::Fixed(policy) => {
-                        let p = policy(node);
-                        (actions.iter().map(|&a| p[a.id()] * value_of(a, &values)).sum(), None)
-                    }
-                    Side::Optimise => {
-                        let scored = actions.iter().map(|&a| (value_of(a, &values), a));
-                        // The agent maximises its point-win probability, the opponent minimises
-                        // it; the lowest id among equals.
-                        let pick = scored
-                            .reduce(|b, c| {
-                                let better = if agent_strikes { c.0 > b.0 } else { c.0 < b.0 };
-                                if better {
-                                    c
-                                } else {
-                                    b
-                                }
-                            })
-                            .expect("a phase has actions");
-                        (pick.0, Some(pick.1))
-                    }
-                };
-                let i = node.index();
-                change = change.max((value - values[i]).abs());
-                values[i] = value;
-                best[i] = action;
-            }
-            if change < TOLERANCE {
-                break;
+        PointGame::solve_nodes(skill, agent, opponent, PointNode::all())
+    }
+
+    /// The agent's point-win probability from the start of one kind of point (its server, on
+    /// pressure or not), solving only the nodes such a point reaches.
+    pub fn point_win(
+        skill: f64,
+        agent: Side<'_>,
+        opponent: Side<'_>,
+        server: Player,
+        pressure: bool,
+    ) -> f64 {
+        let nodes = PointNode::all().filter(|n| n.server == server && n.pressure == pressure);
+        let game = PointGame::solve_nodes(skill, agent, opponent, nodes);
+        game.value(&PointNode::point_start(server, pressure))
+    }
+
+    /// Solves `nodes`, which must hold every node they lead to (the others stay unsolved).
+    fn solve_nodes(
+        skill: f64,
+        agent: Side<'_>,
+        opponent: Side<'_>,
+        nodes: impl Iterator<Item = PointNode>,
+    ) -> PointGame {
+        let mut game = PointGame { skill, values: vec![0.5; NODES], best: vec![None; NODES] };
+        // The rally's stationary tail leads only to itself: it is solved first, by value
+        // iteration over its nodes alone; every other node leads to nodes of more shots, or of
+        // as many where the receiver answers the server, so sweeps from the most shots down
+        // settle them in a few passes.
+        let (tail, rest): (Vec<PointNode>, Vec<PointNode>) =
+            nodes.partition(|n| n.shots == STATIONARY_RALLY);
+        let rest: Vec<PointNode> = rest.into_iter().rev().collect();
+        for nodes in [&tail, &rest] {
+            for _ in 0..MAX_SWEEPS {
+                let change = nodes
+                    .iter()
+                    .map(|node| game.update(node, &agent, &opponent))
+                    .fold(0.0, f64::max);
+                if change < TOLERANCE {
+                    break;
+                }
             }
         }
-        PointGame { skill, values, best }
+        game
+    }
+
+    /// One Bellman update of `node`'s value by its striker's side; returns how far it moved.
+    fn update(&mut self, node: &PointNode, agent: &Side<'_>, opponent: &Side<'_>) -> f64 {
+        let agent_strikes = node.striker == Player::Agent;
+        let value_of = |action: Action| action_value(self.skill, node, action, &self.values);
+        let side = if agent_strikes { agent } else { opponent };
+        let actions = node.phase().actions();
+        let (value, action) = match side {
+            Side::Fixed(policy) => {
+                let p = policy(node);
+                (actions.iter().map(|&a| p[a.id()] * value_of(a)).sum(), None)
+            }
+            Side::Optimise => {
+                let scored = actions.iter().map(|&a| (value_of(a), a));
+                // The agent maximises its point-win probability, the opponent minimises it; the
+                // lowest id among equals.
+                let pick = scored
+                    .reduce(|b, c| {
+                        let better = if agent_strikes { c.0 > b.0 } else { c.0 < b.0 };
+                        if better {
+                            c
+                        } else {
+                            b
+                        }
+                    })
+                    .expect("a phase has actions");
+                (pick.0, Some(pick.1))
+            }
+        };
+        let i = node.index();
+        let change = (value - self.values[i]).abs();
+        self.values[i] = value;
+        self.best[i] = action;
+        change
     }
 
     /// The agent's point-win probability when the striker at `node` plays `action` and the
@@ -290,17 +365,8 @@ impl PointGame {
     /// The agent's point-win probabilities from the start of a point, serving and returning, on
     /// normal and pressure points.
     pub fn point_win_probabilities(&self) -> PointWinProbabilities {
-        let start = |server: Player, pressure: bool| {
-            self.value(&PointNode {
-                striker: server,
-                server,
-                shots: 0,
-                striker_at_net: false,
-                receiver_at_net: false,
-                facing_deep: false,
-                pressure,
-            })
-        };
+        let start =
+            |server: Player, pressure: bool| self.value(&PointNode::point_start(server, pressure));
         PointWinProbabilities {
             serve: [start(Player::Agent, false), start(Player::Agent, true)],
             ret: [start(Player::Opponent, false), start(Player::Opponent, true)],
@@ -313,24 +379,70 @@ impl PointGame {
     }
 }
 
-/// A deterministic agent policy (one action per node of `PointNode::agent_nodes()`), exactly:
-/// its match-win against a style with a fixed table, or against its own best response where
-/// `against` is none (the equilibrium's match-win minus that is its exploitability).
-pub fn table_match_win(
-    skill: f64,
-    actions: &[Action],
-    against: Option<Opponent>,
-    best_of: BestOf,
-) -> Result<f64, String> {
-    let policy = table_side(actions)?;
-    let game = match against {
-        None => PointGame::solve(skill, Side::Fixed(&policy), Side::Optimise),
-        Some(style) if style.table().is_some() => {
-            PointGame::solve(skill, Side::Fixed(&policy), Side::Fixed(&style_side(style)))
+/// A stochastic policy of a side: a probability for each action id in a node.
+pub type NodePolicy<'a> = &'a dyn Fn(&PointNode) -> [f64; ACTION_COUNT];
+
+/// How often each node is reached in four points, one of each kind (the agent serving and
+/// receiving, on normal and on pressure points), both sides playing as given at `skill`: the
+/// expected visits of each node (`Visits::at`).
+pub struct Visits {
+    visits: Vec<f64>,
+}
+
+impl Visits {
+    pub fn of(skill: f64, agent: NodePolicy<'_>, opponent: NodePolicy<'_>) -> Visits {
+        let mut visits = vec![0.0; NODES];
+        for server in [Player::Agent, Player::Opponent] {
+            for pressure in [false, true] {
+                visits[PointNode::point_start(server, pressure).index()] = 1.0;
+            }
         }
-        Some(other) => return Err(format!("against {other}: a style with a fixed table")),
-    };
-    Ok(game.match_win(best_of))
+        let flow = |node: &PointNode, mass: f64, into: &mut Vec<f64>| {
+            let policy = if node.striker == Player::Agent { agent } else { opponent };
+            let p = policy(node);
+            for &action in node.phase().actions() {
+                let carried = mass * p[action.id()] * shot_odds_at(skill, node, action).carry_on();
+                into[next(node, action).index()] += carried;
+            }
+        };
+        // Before the stationary tail every shot leads on: the server's shot k to the receiver's
+        // k, the receiver's to the server's k + 1, so one pass in that order carries every mass.
+        let mut order: Vec<PointNode> =
+            PointNode::all().filter(|n| n.shots < STATIONARY_RALLY).collect();
+        order.sort_by_key(|n| (n.shots, n.striker != n.server));
+        for node in &order {
+            let mass = visits[node.index()];
+            if mass > 0.0 {
+                flow(node, mass, &mut visits);
+            }
+        }
+        // The tail leads to itself: its visits are what enters it plus what it carries on, found
+        // by iteration (each shot ends the point with probability at least 0.11).
+        let tail: Vec<PointNode> =
+            PointNode::all().filter(|n| n.shots == STATIONARY_RALLY).collect();
+        let entering: Vec<f64> = tail.iter().map(|n| visits[n.index()]).collect();
+        for _ in 0..MAX_SWEEPS {
+            let mut carried = vec![0.0; NODES];
+            for node in &tail {
+                flow(node, visits[node.index()], &mut carried);
+            }
+            let mut change: f64 = 0.0;
+            for (node, &enter) in tail.iter().zip(&entering) {
+                let value = enter + carried[node.index()];
+                change = change.max((value - visits[node.index()]).abs());
+                visits[node.index()] = value;
+            }
+            if change < TOLERANCE {
+                break;
+            }
+        }
+        Visits { visits }
+    }
+
+    /// The expected visits of `node`.
+    pub fn at(&self, node: &PointNode) -> f64 {
+        self.visits[node.index()]
+    }
 }
 
 /// The equilibrium's match-win: both players optimising.
@@ -352,21 +464,18 @@ pub struct Standing {
 }
 
 impl Standing {
-    pub fn of(
-        agent: &dyn Fn(&PointNode) -> [f64; ACTION_COUNT],
+    /// A policy's standing from its match-win against any opponent side: its best response
+    /// (`Side::Optimise`) and each style's table.
+    pub fn from_match_wins(
         skill: f64,
         best_of: BestOf,
+        match_win: &dyn Fn(Side<'_>) -> f64,
     ) -> Standing {
         let equilibrium = equilibrium_match_win(skill, best_of);
-        let against_best_response =
-            PointGame::solve(skill, Side::Fixed(agent), Side::Optimise).match_win(best_of);
+        let against_best_response = match_win(Side::Optimise);
         let against_styles = Opponent::STYLES
             .iter()
-            .map(|&style| {
-                let game =
-                    PointGame::solve(skill, Side::Fixed(agent), Side::Fixed(&style_side(style)));
-                (style.name().to_string(), game.match_win(best_of))
-            })
+            .map(|&style| (style.name().to_string(), match_win(Side::Fixed(&style_side(style)))))
             .collect();
         Standing {
             skill,
@@ -375,6 +484,17 @@ impl Standing {
             exploitability: equilibrium - against_best_response,
             against_styles,
         }
+    }
+
+    /// The standing of a policy that plays the same at every score (one table of nodes).
+    pub fn of(
+        agent: &dyn Fn(&PointNode) -> [f64; ACTION_COUNT],
+        skill: f64,
+        best_of: BestOf,
+    ) -> Standing {
+        Standing::from_match_wins(skill, best_of, &|opponent| {
+            PointGame::solve(skill, Side::Fixed(agent), opponent).match_win(best_of)
+        })
     }
 }
 

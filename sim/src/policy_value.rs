@@ -14,10 +14,10 @@ use crate::config::MatchConfig;
 use crate::court::{BallDepth, Court, Position};
 use crate::decisions::STATIONARY_RALLY;
 use crate::observation::Observation;
-use crate::score::{BestOf, Player, Score};
+use crate::score::BestOf;
+use crate::score_chain::ScoreChain;
 use crate::shot::{shot_odds, ShotContext};
 use crate::tennis_match::Match;
-use std::collections::HashMap;
 use thiserror::Error;
 
 /// A deterministic policy asked in batches: one action per observation.
@@ -68,55 +68,12 @@ fn rally_index(rally_length: u16, court: Court) -> usize {
     }
 }
 
-/// A score as the chain keys it: long deuces and long tiebreaks folded onto equivalent scores.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-struct ScoreKey {
-    points: [u16; 2],
-    games: [u8; 2],
-    sets: [u8; 2],
-    game_server: Player,
-    winner: Option<Player>,
-}
-
-fn fold(score: &Score) -> Score {
-    if score.is_over() {
-        return score.clone();
-    }
-    let mut points = [score.points(Player::Agent), score.points(Player::Opponent)];
-    // Two points off each side in a tiebreak keep the server and the court side; one in a game.
-    let (floor, step) = if score.in_tiebreak() { (8, 2) } else { (4, 1) };
-    while points[0] >= floor && points[1] >= floor {
-        points = [points[0] - step, points[1] - step];
-    }
-    let games = [score.games(Player::Agent), score.games(Player::Opponent)];
-    let sets = [score.sets(Player::Agent), score.sets(Player::Opponent)];
-    Score::at(score.best_of(), points, games, sets, score.game_server())
-}
-
-fn key(score: &Score) -> ScoreKey {
-    ScoreKey {
-        points: [score.points(Player::Agent), score.points(Player::Opponent)],
-        games: [score.games(Player::Agent), score.games(Player::Opponent)],
-        sets: [score.sets(Player::Agent), score.sets(Player::Opponent)],
-        game_server: score.game_server(),
-        winner: score.winner(),
-    }
-}
-
-/// One score of the chain: its successors after a point won and lost, and the policy's choice in
-/// each of its rally states.
-struct ScoreState {
-    score: Score,
-    won: usize,
-    lost: usize,
-    choices: Vec<Action>,
-}
-
 /// A policy's choices in every state of a match of `best_of` sets, asked once; valued at any
 /// skill afterwards (the observation does not show the skill).
 pub struct PolicyTable {
-    best_of: BestOf,
-    states: Vec<ScoreState>,
+    chain: ScoreChain,
+    /// The policy's choices in each rally state (`rally_index` order) of each score still played.
+    choices: Vec<Vec<Action>>,
     fatigue: f32,
 }
 
@@ -126,50 +83,26 @@ impl PolicyTable {
         best_of: BestOf,
         fatigue: f32,
     ) -> Result<PolicyTable, PolicyValueError> {
-        let mut index: HashMap<ScoreKey, usize> = HashMap::new();
-        let mut states: Vec<ScoreState> = Vec::new();
-        let mut add = |score: Score, states: &mut Vec<ScoreState>| -> usize {
-            *index.entry(key(&score)).or_insert_with(|| {
-                states.push(ScoreState { score, won: 0, lost: 0, choices: Vec::new() });
-                states.len() - 1
-            })
-        };
-        let start = add(Score::new(best_of), &mut states);
-        debug_assert_eq!(start, 0);
-        let mut next = 0;
-        while next < states.len() {
-            if !states[next].score.is_over() {
-                for winner in [Player::Agent, Player::Opponent] {
-                    let mut score = states[next].score.clone();
-                    score.award_point(winner);
-                    let child = add(fold(&score), &mut states);
-                    match winner {
-                        Player::Agent => states[next].won = child,
-                        Player::Opponent => states[next].lost = child,
-                    }
-                }
-            }
-            next += 1;
-        }
-        let mut table = PolicyTable { best_of, states, fatigue };
+        let chain = ScoreChain::new(best_of);
+        let choices = vec![Vec::new(); chain.len()];
+        let mut table = PolicyTable { chain, choices, fatigue };
         table.ask(policy)?;
         Ok(table)
     }
 
     pub fn best_of(&self) -> BestOf {
-        self.best_of
+        self.chain.best_of()
     }
 
     /// Asks the policy in every rally state of every score that is still being played.
     fn ask(&mut self, policy: &mut dyn ObservationPolicy) -> Result<(), PolicyValueError> {
         let config = MatchConfig { fatigue: false, ..MatchConfig::evaluation(0.5) };
         let fatigue = [f64::from(self.fatigue); 2];
-        let playing: Vec<usize> =
-            (0..self.states.len()).filter(|&i| !self.states[i].score.is_over()).collect();
+        let playing = self.chain.playing();
         let mut observations = Vec::with_capacity(playing.len() * RALLY_STATES);
         let mut phases = Vec::with_capacity(playing.len() * RALLY_STATES);
         for &i in &playing {
-            let score = &self.states[i].score;
+            let score = self.chain.score(i);
             let mut place = |rally_length: u16, court: Court| {
                 let state = Match::placed(config, score.clone(), rally_length, court, fatigue)
                     .expect("a valid configuration");
@@ -184,64 +117,27 @@ impl PolicyTable {
             }
         }
         let actions = policy.choose(&observations);
-        if actions.len() != observations.len() {
-            return Err(PolicyValueError::WrongCount {
-                given: actions.len(),
-                asked: observations.len(),
-            });
-        }
-        for (&action, &phase) in actions.iter().zip(&phases) {
-            if action.phase() != phase {
-                return Err(PolicyValueError::InvalidAction { action, phase });
-            }
-        }
+        check_choices(&actions, &phases)?;
         for (chunk, &i) in actions.chunks(RALLY_STATES).zip(&playing) {
-            self.states[i].choices = chunk.to_vec();
+            self.choices[i] = chunk.to_vec();
         }
         Ok(())
     }
 
-    /// The probability of winning the point from each score, by the policy's choices.
-    fn point_wins(&self, skill: f64) -> Vec<f64> {
-        self.states
-            .iter()
-            .map(|state| {
-                if state.score.is_over() {
-                    return 0.0;
-                }
-                point_win(&state.choices, skill, state.score.is_pressure_point())
-            })
-            .collect()
-    }
-
     /// The policy's exact probabilities at `skill`.
     pub fn value(&self, skill: f64) -> PolicyValue {
-        let point = self.point_wins(skill);
-        let mut win: Vec<f64> = (self.states.iter())
-            .map(|s| match s.score.winner() {
-                Some(Player::Agent) => 1.0,
-                Some(Player::Opponent) => 0.0,
-                None => 0.5,
+        let point: Vec<f64> = (0..self.chain.len())
+            .map(|i| {
+                let score = self.chain.score(i);
+                if score.is_over() {
+                    return 0.0;
+                }
+                point_win(&self.choices[i], skill, score.is_pressure_point())
             })
             .collect();
-        // The chain's only cycles are deuces and long tiebreaks, which end with probability at
-        // least that of two points in a row: the sweeps converge geometrically.
-        for _ in 0..100_000 {
-            let mut change: f64 = 0.0;
-            for (i, state) in self.states.iter().enumerate() {
-                if state.score.is_over() {
-                    continue;
-                }
-                let value = point[i] * win[state.won] + (1.0 - point[i]) * win[state.lost];
-                change = change.max((value - win[i]).abs());
-                win[i] = value;
-            }
-            if change < 1e-15 {
-                break;
-            }
-        }
+        let win = self.chain.match_wins(&point);
         // Four points won from the start: love in the second game, which the opponent serves.
-        let second_game = (0..4).fold(0, |i, _| self.states[i].won);
+        let second_game = self.chain.after_points_won(4);
         PolicyValue {
             skill,
             fatigue: self.fatigue,
@@ -250,6 +146,19 @@ impl PolicyTable {
             return_point: point[second_game],
         }
     }
+}
+
+/// A policy's answers checked against the questions: one valid action per observation.
+pub(crate) fn check_choices(actions: &[Action], phases: &[Phase]) -> Result<(), PolicyValueError> {
+    if actions.len() != phases.len() {
+        return Err(PolicyValueError::WrongCount { given: actions.len(), asked: phases.len() });
+    }
+    for (&action, &phase) in actions.iter().zip(phases) {
+        if action.phase() != phase {
+            return Err(PolicyValueError::InvalidAction { action, phase });
+        }
+    }
+    Ok(())
 }
 
 /// The point-win probability of a point whose rally states the policy answers with `choices`

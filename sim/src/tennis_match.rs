@@ -594,7 +594,7 @@ impl Match {
 }
 
 /// The observation's score features for `score`, every other feature zero.
-fn score_view(score: &Score) -> Observation {
+pub(crate) fn score_view(score: &Score) -> Observation {
     let flag = |b: bool| if b { 1.0 } else { 0.0 };
     let [agent_points, opponent_points] = score.display_points();
     let [deuce, agent_advantage, opponent_advantage] = score.deuce_flags();

@@ -120,3 +120,21 @@ fn an_external_opponent_needs_a_policy() {
     let mut state = Match::new(config(Opponent::External, 0.5), 1).unwrap();
     assert_eq!(state.step(Action::ServeFlatT), Err(StepError::NoOpponentPolicy));
 }
+
+#[test]
+fn every_point_reached_ends_once() {
+    // Four points, one of each kind: the mass that leaves the rally at each node sums to four.
+    let skill = 0.7;
+    let style = style_side(Opponent::NetRusher);
+    let visits = point_game::Visits::of(skill, &uniform_side, &style);
+    let mut ended = 0.0;
+    for node in PointNode::agent_nodes().iter().chain(&PointNode::opponent_nodes()) {
+        let policy: [f64; ACTION_COUNT] =
+            if node.striker == Player::Agent { uniform_side(node) } else { style(node) };
+        for &action in node.phase().actions() {
+            let odds = point_game::shot_odds_at(skill, node, action);
+            ended += visits.at(node) * policy[action.id()] * (1.0 - odds.carry_on());
+        }
+    }
+    assert!((ended - 4.0).abs() < 1e-9, "{ended}");
+}

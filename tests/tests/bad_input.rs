@@ -156,6 +156,10 @@ fn values_out_of_range_are_refused() {
             &["standing", "--checkpoint", "no/such/checkpoint"],
             &["standing", "--skills", "2"],
             &["standing", "--fatigue", "-1"],
+            &["standing", "--map", "adaptive", "--out", "maps"],
+            &["standing", "--map", "baseliner"],
+            &["standing", "--map", "baseliner", "--out", "maps"],
+            &["report", "no-such-run", "--map-opponent", "tiger"],
         ],
     );
 }

@@ -230,4 +230,19 @@ fn a_self_playing_run_publishes_its_league_and_a_late_actor_fetches_it_by_query(
     assert!(report.contains("| exploitability | baseliner |"), "{report}");
     let page = std::fs::read_to_string(run.run_dir().join("report.html")).unwrap();
     assert!(page.contains("id=\"standings\""), "the standings figure on the report page");
+    // `report` adds the newest checkpoint against each style, beside the exact values, and its
+    // exact strategy map against one.
+    let output = std::process::Command::new(binary("tennis-evaluator"))
+        .args(["report", "--matches", "20", "--map-opponent", "baseliner"])
+        .arg(run.run_dir())
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let report = std::fs::read_to_string(run.run_dir().join("eval-report.md")).unwrap();
+    assert!(report.contains("against each style at skill 0.50"), "{report}");
+    for style in ["baseliner", "net-rusher", "counterpuncher", "big-server"] {
+        assert!(report.contains(&format!("| {style} | ")), "{style}: {report}");
+    }
+    let page = std::fs::read_to_string(run.run_dir().join("report.html")).unwrap();
+    assert!(page.contains("id=\"strategy_map_against_style\""), "the map against a style");
 }

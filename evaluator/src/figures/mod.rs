@@ -18,7 +18,7 @@ mod training;
 pub use kit::{display_name, rolling_mean, short_name};
 pub use raster::{write_figures, Rasteriser};
 pub use runs::TrainingRun;
-pub use sweep::sweep_figures;
+pub use sweep::{style_map_figure, sweep_figures, MapCell};
 pub use training::{history_figure, standings_figure, training_figure};
 
 /// A drawn figure: its file stem, its title and its SVG document.

@@ -9,7 +9,7 @@ use crate::sweep::SkillResult;
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 use tennis_sim::decisions::STATIONARY_RALLY;
-use tennis_sim::{Action, Phase};
+use tennis_sim::{Action, Opponent, Phase};
 
 /// Canvases: two panels side by side; the action distribution; one heatmap panel per policy; the
 /// strategy map.
@@ -285,11 +285,37 @@ const MAP_ROWS: [(Phase, bool, bool, &str); 8] = [
 /// Regret (pp) at which a cell is fully coloured.
 const MAP_FULL_REGRET: f64 = 0.01;
 
-/// The agent's cells of the strategy map by (row, rally length).
-fn map_cells(result: &SkillResult) -> BTreeMap<(usize, u16), &StrategyCell> {
-    result
-        .summary
-        .strategy
+/// One cell of a strategy map: the policy's action there, the optimum's, and the mean regret per
+/// decision (point-win probability given up).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapCell {
+    pub phase: Phase,
+    pub agent_at_net: bool,
+    pub pressure: bool,
+    /// Capped at `STATIONARY_RALLY`.
+    pub rally_length: u16,
+    pub action: Action,
+    pub optimum: Action,
+    pub regret: f64,
+}
+
+impl From<&StrategyCell> for MapCell {
+    fn from(c: &StrategyCell) -> MapCell {
+        MapCell {
+            phase: c.phase,
+            agent_at_net: c.agent_at_net,
+            pressure: c.pressure,
+            rally_length: c.rally_length,
+            action: c.action,
+            optimum: c.optimum,
+            regret: c.regret,
+        }
+    }
+}
+
+/// Cells by (row, rally length).
+fn map_cells(cells: &[MapCell]) -> BTreeMap<(usize, u16), &MapCell> {
+    cells
         .iter()
         .filter_map(|c| {
             MAP_ROWS
@@ -314,7 +340,7 @@ fn reachable(phase: Phase, at_net: bool, column: i32) -> bool {
 }
 
 /// A cell's colour (regret) and text (the action, and the optimum's where it differs).
-fn cell_look(cell: Option<&&StrategyCell>) -> (RGBColor, String) {
+fn cell_look(cell: Option<&&MapCell>) -> (RGBColor, String) {
     let Some(c) = cell else { return (UNPLAYED_CELL, "–".to_string()) };
     let fill = shade(REGRET_COLOUR, c.regret / MAP_FULL_REGRET);
     let text = if c.action == c.optimum {
@@ -329,18 +355,47 @@ const REGRET_COLOUR: RGBColor = RGBColor(200, 40, 40);
 const UNPLAYED_CELL: RGBColor = RGBColor(225, 225, 225);
 
 fn strategy_map_figure(name: &str, result: &SkillResult) -> anyhow::Result<Figure> {
-    let cells = map_cells(result);
-    let columns = i32::from(STATIONARY_RALLY) + 1;
+    let cells: Vec<MapCell> = result.summary.strategy.iter().map(MapCell::from).collect();
     let title = format!(
         "Strategy map of {name} at skill {:.2}: its most frequent action (top) against the optimum's (below, where they differ), coloured by regret",
         result.skill
     );
-    svg_figure("strategy_map", title.clone(), STRATEGY_MAP_SIZE, |root| {
+    let caption = format!(
+        "{name} at skill {:.2}: most frequent action / the optimum's where it differs; colour: regret (full at {:.0} pp)",
+        result.skill,
+        100.0 * MAP_FULL_REGRET
+    );
+    map_figure("strategy_map", title, caption, &cells)
+}
+
+/// The strategy map of a policy against a playing style, exact (`standing::style_map_cells`).
+pub fn style_map_figure(
+    name: &str,
+    style: Opponent,
+    skill: f64,
+    cells: &[MapCell],
+) -> anyhow::Result<Figure> {
+    let title = format!(
+        "Strategy map of {name} against the {style} at skill {skill:.2}, exactly: its choice where the point most often reaches each cell (top) against the best response's (below, where they differ), coloured by regret"
+    );
+    let caption = format!(
+        "{name} against the {style} at skill {skill:.2}, exact: its choice / the best response's where it differs; colour: regret (full at {:.0} pp)",
+        100.0 * MAP_FULL_REGRET
+    );
+    map_figure("strategy_map_against_style", title, caption, cells)
+}
+
+fn map_figure(
+    name: &'static str,
+    title: String,
+    caption: String,
+    cells: &[MapCell],
+) -> anyhow::Result<Figure> {
+    let cells = map_cells(cells);
+    let columns = i32::from(STATIONARY_RALLY) + 1;
+    svg_figure(name, title, STRATEGY_MAP_SIZE, |root| {
         let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!("{name} at skill {:.2}: most frequent action / the optimum's where it differs; colour: regret (full at {:.0} pp)", result.skill, 100.0 * MAP_FULL_REGRET),
-                (FONT, 15),
-            )
+            .caption(caption, (FONT, 15))
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(130)
