@@ -5,17 +5,21 @@ docs/results/opponents/selfplay-seedS.txt) against the minutes of training at wh
 wrote it (from the run's log), as a percentage of random play's; and the first checkpoint below 10%
 and 2% of it. Prints markdown.
 
-    launch/selfplay_summary.py [SEED...]        (default 1 2 3)
+    launch/selfplay_summary.py [--name NAME] [SEED...]        (default 1 2 3)
 """
 import datetime
 import re
 import sys
 
-seeds = sys.argv[1:] or ["1", "2", "3"]
+args = sys.argv[1:]
+name = "selfplay"
+if args[:1] == ["--name"]:
+    name, args = f"selfplay-{args[1]}", args[2:]
+seeds = args or ["1", "2", "3"]
 rows = {}
 random_exploitability = None
 for seed in seeds:
-    table = open(f"docs/results/opponents/selfplay-seed{seed}.txt").read()
+    table = open(f"docs/results/opponents/{name}-seed{seed}.txt").read()
     points = {}
     for line in table.splitlines():
         cells = [c.strip() for c in line.split("|")]

@@ -26,20 +26,18 @@ fn by_the_court(o: &[f32]) -> Action {
 fn by_the_score(o: &[f32]) -> Action {
     let (phase, _) = decision_of(o).unwrap();
     let at = |feature: Feature| feature.of(o);
-    match phase {
-        Phase::Serve if at(Feature::AgentGames) < at(Feature::OpponentGames) => {
-            Action::ServeKickBody
-        }
-        Phase::Return if at(Feature::AgentPoints) >= 3.0 && at(Feature::OpponentPoints) >= 3.0 => {
-            Action::ReturnAggressive
-        }
-        Phase::Rally
-            if at(Feature::AgentPosition) != 2.0
-                && at(Feature::AgentPoints) <= at(Feature::OpponentPoints) =>
-        {
-            Action::RallyNeutral
-        }
-        _ => by_the_court(o),
+    let behind_in_games = at(Feature::AgentGames) < at(Feature::OpponentGames);
+    let pressure = at(Feature::AgentPoints).min(at(Feature::OpponentPoints)) >= 3.0;
+    let not_ahead = at(Feature::AgentPoints) <= at(Feature::OpponentPoints);
+    let back = at(Feature::AgentPosition) != 2.0;
+    if phase == Phase::Serve && behind_in_games {
+        Action::ServeKickBody
+    } else if phase == Phase::Return && pressure {
+        Action::ReturnAggressive
+    } else if phase == Phase::Rally && back && not_ahead {
+        Action::RallyNeutral
+    } else {
+        by_the_court(o)
     }
 }
 
