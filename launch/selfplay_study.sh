@@ -1,22 +1,22 @@
 #!/usr/bin/env bash
 # Self-play toward the equilibrium (docs/results/opponents.md#self-play): for each training seed,
-# the strategy preset at skill 0.5, fatigue off (the exact point game's model), 80% of matches
+# the strategy preset at skill 0.5, fatigue off (the exact point game's model), 95% of matches
 # against a league of the run's own past snapshots (a member every 2000 updates, the newest 16
-# kept) and 20% against the four styles (`tennis-learner local ... --league 0.8 --opponent-mix
+# kept) and 5% against the four styles (`tennis-learner local ... --league 0.95 --opponent-mix
 # ...`, one core, two seeds at a time), then the exact standing of every checkpoint
 # (`tennis-evaluator standing`: exploitability and match-win against each style, beside random
 # play and the equilibrium). Writes docs/results/opponents/selfplay[-NAME]-seedS.txt as each
 # finishes; flags after -- go to the learner (a variant, given a --name of its own).
 #
 #   launch/selfplay_study.sh [--matches N] [--seeds "1 2 3"] [--league SHARE] [--name NAME]
-#                            [-- LEARNER FLAGS]          (default 12000 matches, league share 0.8)
+#                            [-- LEARNER FLAGS]          (default 12000 matches, league share 0.95)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh
 matches=12000
 seeds="1 2 3"
 name=selfplay
-league=0.8
+league=0.95
 while [ $# -gt 0 ]; do
   case "$1" in
     --matches) matches="$2"; shift 2 ;;
