@@ -1,6 +1,7 @@
 //! The actor's only job, as in Acme: select actions, observe, take new orders. `Lockstep` runs V
 //! matches side by side with one batched epsilon-greedy forward pass per step through the network
-//! it is given, appends every transition to the batch being filled, and starts a new match in a
+//! it is given, appends every transition to the batch being filled (where the schedule branches,
+//! also one for each other valid action, played on a copy of the match), and starts a new match in a
 //! finished one's place at the next step, at the skill of the newest schedule. Match `i` of an
 //! actor has its own random streams, derived from (seed, i), for the match and for exploration, so play
 //! does not depend on V, and a run that starts again at match `i` plays as it would have.
@@ -9,9 +10,10 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::rc::Rc;
 use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, NetworkOpponent, QNetwork};
-use tennis_protocol::{ExplorationWeights, Sparring, TransitionBatch};
+use tennis_protocol::{Branching, ExplorationWeights, Sparring, TransitionBatch};
 use tennis_sim::{
-    ActionMask, Match, MatchConfig, MatchStats, Observation, Opponent, Stream, OBSERVATION_SIZE,
+    Action, ActionMask, Match, MatchConfig, MatchStats, Observation, Opponent, StepOutcome, Stream,
+    OBSERVATION_SIZE,
 };
 
 /// The most matches an actor plays side by side (each in a lockstep slot of its own).
@@ -29,6 +31,8 @@ pub struct PlaySchedule {
     pub epsilon: f64,
     pub epsilon_ladder: f64,
     pub exploration_weights: ExplorationWeights,
+    /// The decisions also tried with every other action, on copies of the match.
+    pub branching: Branching,
     pub sparring: Option<Sparring>,
 }
 
@@ -65,6 +69,22 @@ struct Slot {
     state: Match,
     observation: Observation,
     rival: Rival,
+}
+
+/// One shot of `state` by `action`, against `rival` (`network`: the actor's own).
+fn play_shot(
+    state: &mut Match,
+    action: Action,
+    rival: &Rival,
+    network: &QNetwork,
+) -> anyhow::Result<StepOutcome> {
+    Ok(match rival {
+        Rival::Rules => state.step(action)?,
+        Rival::Current => state.step_against(action, &mut NetworkOpponent { network })?,
+        Rival::Member(member) => {
+            state.step_against(action, &mut NetworkOpponent { network: member })?
+        }
+    })
 }
 
 pub struct Lockstep {
@@ -198,19 +218,28 @@ impl Lockstep {
             self.slots.iter_mut().zip(actions).zip(&self.epsilons).enumerate()
         {
             let slot = place.as_mut().expect("every slot holds a match");
-            let outcome = match &slot.rival {
-                Rival::Rules => slot.state.step(action)?,
-                Rival::Current => {
-                    slot.state.step_against(action, &mut NetworkOpponent { network })?
+            let index = u8::try_from(index).expect("at most MAX_LOCKSTEP matches");
+            if self.schedule.branching.branches(slot.state.phase()) {
+                // Each copy holds the match's generator as it stands, so it draws what the shot
+                // played is about to.
+                for &other in slot.state.valid_actions().iter().filter(|&&a| a != action) {
+                    let mut copy = slot.state.clone();
+                    let outcome = play_shot(&mut copy, other, &slot.rival, network)?;
+                    batch.push(
+                        index,
+                        &slot.observation,
+                        other,
+                        outcome.reward as f32,
+                        &copy.observation(),
+                        &copy.action_mask(),
+                        &outcome,
+                    );
                 }
-                Rival::Member(member) => {
-                    slot.state.step_against(action, &mut NetworkOpponent { network: member })?
-                }
-            };
+            }
+            let outcome = play_shot(&mut slot.state, action, &slot.rival, network)?;
             let next_observation = slot.state.observation();
             let next_mask = slot.state.action_mask();
             let reward = outcome.reward as f32;
-            let index = u8::try_from(index).expect("at most MAX_LOCKSTEP matches");
             batch.push(
                 index,
                 &slot.observation,
@@ -243,7 +272,7 @@ mod tests {
     use tch::Device;
     use tennis_dqn::Architecture;
     use tennis_protocol::{validate, Message};
-    use tennis_sim::Action;
+    use tennis_sim::{Phase, RewardMode};
 
     fn schedule(skill: f64, epsilon: f64) -> PlaySchedule {
         PlaySchedule {
@@ -252,12 +281,69 @@ mod tests {
             epsilon,
             epsilon_ladder: 0.0,
             exploration_weights: ExplorationWeights::default(),
+            branching: Branching::None,
             sparring: None,
         }
     }
 
     fn network() -> QNetwork {
         QNetwork::new(Architecture::Dueling, 7, Device::Cpu)
+    }
+
+    #[test]
+    fn a_branched_first_shot_sends_every_action_drawn_with_the_same_numbers() {
+        let network = network();
+        let schedule = PlaySchedule {
+            branching: Branching::FirstShot,
+            match_config: MatchConfig {
+                reward_mode: RewardMode::Points,
+                ..MatchConfig::training(0.5)
+            },
+            ..schedule(0.5, 1.0)
+        };
+        let mut actor = Lockstep::new(schedule, 1, 3, 0).unwrap();
+        let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
+        let mut finished = Vec::new();
+        while finished.len() < 6 {
+            actor.step(&network, &mut batch, &mut finished).unwrap();
+        }
+        let row =
+            |i: usize| &batch.observations.0[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE];
+        let (mut start, mut first_shots, mut serves, mut both_flat_serves_win) = (0, 0, 0, 0);
+        while start < batch.len() {
+            let mut end = start + 1;
+            while end < batch.len() && row(end) == row(start) {
+                end += 1;
+            }
+            let actions: Vec<Action> =
+                (start..end).map(|i| Action::ALL[usize::from(batch.actions.0[i])]).collect();
+            let phase = actions[0].phase();
+            let mut sorted = actions.clone();
+            sorted.sort_by_key(|a| a.id());
+            if phase == Phase::Rally {
+                assert_eq!(actions.len(), 1, "a rally shot is not branched");
+            } else {
+                assert_eq!(sorted, phase.actions(), "a first shot is sent with every action");
+                first_shots += 1;
+            }
+            if phase == Phase::Serve {
+                serves += 1;
+                let won = |action: Action| {
+                    let i = start + actions.iter().position(|&a| a == action).unwrap();
+                    batch.rewards.0[i] > 0.0
+                };
+                if won(Action::ServeFlatWide) && won(Action::ServeFlatT) {
+                    both_flat_serves_win += 1;
+                }
+            }
+            start = end;
+        }
+        assert_eq!(batch.len() as u64, actor.steps() + 2 * first_shots);
+        // With one draw for both serves, both win whenever the draw is below the lesser of their
+        // odds (about 0.40 at skill 0.5); drawn apart, both would win about 0.40 x 0.42 = 0.17 of
+        // the time. Over these 386 serves the two lie 4 and 5 standard errors either side of 0.28.
+        let share = f64::from(both_flat_serves_win) / f64::from(serves);
+        assert!(serves > 300 && share > 0.28, "both flat serves won {share:.3} of {serves} serves");
     }
 
     #[test]

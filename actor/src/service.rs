@@ -141,6 +141,7 @@ impl<'a> ActorService<'a> {
             epsilon: snapshot.epsilon,
             epsilon_ladder: snapshot.epsilon_ladder,
             exploration_weights: snapshot.exploration_weights,
+            branching: snapshot.branching,
             sparring: snapshot.sparring.clone(),
         };
         Ok((network, schedule))

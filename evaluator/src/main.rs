@@ -10,7 +10,8 @@ use tennis_evaluator::figures::{
     style_map_figure, sweep_figures, training_figure, write_figures, TrainingRun,
 };
 use tennis_evaluator::report::{
-    action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
+    action_usage_table, data_bound_table, exact_table, outcome_table, policy_exact_table,
+    regret_table,
 };
 use tennis_evaluator::run_report::{RunEvaluation, StyleOptions};
 use tennis_evaluator::standing::{
@@ -22,8 +23,10 @@ use tennis_evaluator::sweep::{
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
 use tennis_process::{exit_bad_input, init_logs, parse_skill, Shutdown};
+use tennis_protocol::Branching;
 use tennis_runlog::{JsonLines, RunDirectory};
 use tennis_sim::predictor::{predict as predict_situation, prediction_text, SituationSpec};
+use tennis_sim::sample_bound::decision_bounds;
 use tennis_sim::{BestOf, Opponent, RewardMode, Stream};
 use tennis_transport::{open_session_blocking, ZenohArgs};
 
@@ -53,6 +56,36 @@ enum Command {
     /// own best response (its exploitability) and against each style, beside random play and
     /// the equilibrium.
     Standing(StandingArgs),
+    /// How much training data each decision needs: the optimum's margin over the runner-up in
+    /// each state against the standard error of an ideal learner that estimates each action's
+    /// value from its samples (training matches, the optimum exploring as the actors do).
+    DataBound(DataBoundArgs),
+}
+
+#[derive(clap::Args)]
+struct DataBoundArgs {
+    /// The opponent skill trained against.
+    #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
+    skill: f64,
+    /// The actors' exploration rate (the strategy preset's: 0.5).
+    #[arg(long, default_value_t = 0.5, value_parser = parse_epsilon)]
+    epsilon: f64,
+    /// Training matches to state the bound at, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [4500, 18000, 40000], value_parser = clap::value_parser!(u64).range(1..))]
+    matches: Vec<u64>,
+    /// Matches played to count each state's samples per match.
+    #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..))]
+    probe_matches: u64,
+    /// The decisions the actors branch at (`--branching` of the learner): none, first-shot or
+    /// all.
+    #[arg(long, default_value = "none")]
+    branching: Branching,
+    /// List the states reached at least this often per match.
+    #[arg(long, default_value_t = 1.0, value_parser = parse_visits)]
+    min_visits: f64,
+    /// The probe's seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 #[derive(clap::Args)]
@@ -243,6 +276,20 @@ struct SweepArgs {
     opponent: Opponent,
 }
 
+fn parse_epsilon(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(epsilon) if (0.0..=1.0).contains(&epsilon) => Ok(epsilon),
+        _ => Err(format!("{text:?} is not an exploration rate: use a number in [0, 1]")),
+    }
+}
+
+fn parse_visits(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(visits) if visits >= 0.0 && visits.is_finite() => Ok(visits),
+        _ => Err(format!("{text:?} is not a number of visits per match: use one of 0 or more")),
+    }
+}
+
 fn parse_opponent(text: &str) -> Result<Opponent, String> {
     text.parse()
 }
@@ -278,7 +325,19 @@ fn main() -> anyhow::Result<()> {
         Command::Demo(args) => demo(args),
         Command::Report(args) => report(args),
         Command::Standing(args) => standing(args),
+        Command::DataBound(args) => data_bound(args),
     }
+}
+
+fn data_bound(args: DataBoundArgs) -> anyhow::Result<()> {
+    let branched = |phase| args.branching.branches(phase);
+    let bounds = decision_bounds(args.skill, args.epsilon, branched, args.probe_matches, args.seed);
+    println!(
+        "# Data bound at skill {:.2}, epsilon {:.2}, branching {} ({} probe matches, seed {})\n",
+        args.skill, args.epsilon, args.branching, args.probe_matches, args.seed
+    );
+    print!("{}", data_bound_table(&bounds, &args.matches, args.min_visits));
+    Ok(())
 }
 
 fn standing(args: StandingArgs) -> anyhow::Result<()> {
@@ -332,15 +391,14 @@ fn standing(args: StandingArgs) -> anyhow::Result<()> {
 }
 
 fn report(args: ReportArgs) -> anyhow::Result<()> {
-    let evaluation =
-        RunEvaluation::from_run_directory(
-            &args.run_dir,
-            &args.skills,
-            args.matches,
-            args.seed,
-            StyleOptions { skill: args.styles_skill, map_style: args.map_opponent },
-        )
-            .unwrap_or_else(|e| usage_error(e));
+    let evaluation = RunEvaluation::from_run_directory(
+        &args.run_dir,
+        &args.skills,
+        args.matches,
+        args.seed,
+        StyleOptions { skill: args.styles_skill, map_style: args.map_opponent },
+    )
+    .unwrap_or_else(|e| usage_error(e));
     let run = RunDirectory::new(&args.run_dir);
     println!("{}", evaluation.write(&run, args.map_skill)?.display());
     Ok(())

@@ -3,6 +3,7 @@
 
 use crate::sweep::{PolicyExact, SkillResult};
 use std::fmt::Write;
+use tennis_sim::sample_bound::{expected_regret, pooled, DecisionBound};
 use tennis_sim::{DecisionKind, Phase, PointTally};
 
 fn percent(x: f64) -> String {
@@ -158,3 +159,88 @@ pub fn regret_table(results: &[SkillResult]) -> String {
     }
     out
 }
+
+/// How much data each decision needs (`tennis_sim::sample_bound`): a row per decision state
+/// reached at least `min_visits` times a training match, then for each count of training
+/// matches the expected regret per decision of the ideal learner that values each state
+/// separately, and the pooled bound of each decision kind.
+pub fn data_bound_table(bounds: &[DecisionBound], matches: &[u64], min_visits: f64) -> String {
+    let shown: Vec<&DecisionBound> =
+        bounds.iter().filter(|b| b.visits_per_match >= min_visits).collect();
+    let mut out = String::from(
+        "| decision | best / runner-up | margin pp | samples per match | sd of a target |",
+    );
+    for n in matches {
+        let _ = write!(out, " z at {n} | P(wrong) at {n} |");
+    }
+    out.push_str(" matches for P(wrong) 1% |\n|---|---|---|---|---|");
+    out.push_str(&"---|---|".repeat(matches.len()));
+    out.push_str("---|\n");
+    for b in &shown {
+        let s = &b.state;
+        let place = match b.phase {
+            Phase::Rally => format!(
+                "rally {} {}",
+                s.rally_length,
+                if s.agent_at_net { "net" } else { "baseline" }
+            ),
+            phase => phase.name().to_string(),
+        };
+        let _ = write!(
+            out,
+            "| {place}{} | {} / {} | {:.4} | {:.1} / {:.1} | {:.3} / {:.3} |",
+            if s.pressure { ", pressure" } else { "" },
+            b.best.action.name(),
+            b.runner_up.action.name(),
+            100.0 * b.margin(),
+            b.best.per_match,
+            b.runner_up.per_match,
+            b.best.spread,
+            b.runner_up.spread,
+        );
+        for &n in matches {
+            let _ =
+                write!(out, " {:.2} | {} |", b.z(n as f64), percent(b.error_probability(n as f64)));
+        }
+        let _ = writeln!(out, " {:.0} |", b.matches_for(Z_ONE_PERCENT));
+    }
+    let _ = writeln!(
+        out,
+        "\n{} decision states of {} reached at least {min_visits} times a match ({:.0}% of the \
+         decisions). Each state valued from its own samples, the expected regret per decision:",
+        shown.len(),
+        bounds.len(),
+        100.0 * shown.iter().map(|b| b.visits_per_match).sum::<f64>()
+            / bounds.iter().map(|b| b.visits_per_match).sum::<f64>()
+    );
+    for &n in matches {
+        let _ = writeln!(
+            out,
+            "- after {n} matches: {:.4} pp",
+            100.0 * expected_regret(bounds, n as f64)
+        );
+    }
+    out.push_str("\nEvery state of a kind pooled (z / P(wrong) %):\n\n| decision |");
+    for n in matches {
+        let _ = write!(out, " after {n} |");
+    }
+    out.push_str("\n|---|");
+    out.push_str(&"---|".repeat(matches.len()));
+    out.push('\n');
+    for kind in DecisionKind::ALL {
+        let _ = write!(out, "| {} |", kind.name());
+        for &n in matches {
+            match pooled(bounds, kind, n as f64) {
+                Some((z, wrong)) => {
+                    let _ = write!(out, " {z:.2} / {} |", percent(wrong));
+                }
+                None => out.push_str(" – |"),
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The normal quantile of 0.99.
+const Z_ONE_PERCENT: f64 = 2.326_347_874;

@@ -47,7 +47,8 @@ pub struct StyleOptions {
 
 /// Whether a run's configuration (`config.json`) trains against playing opponents.
 fn trains_against_players(training_config: Option<&str>) -> bool {
-    let Some(config) = training_config.and_then(|t| serde_json::from_str::<serde_json::Value>(t).ok())
+    let Some(config) =
+        training_config.and_then(|t| serde_json::from_str::<serde_json::Value>(t).ok())
     else {
         return false;
     };

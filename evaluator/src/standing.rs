@@ -12,8 +12,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use tennis_dqn::checkpoint::load_playing_network;
 use tennis_dqn::{playing_table, point_game_actions};
-use tennis_sim::RewardMode;
 use tennis_sim::point_game::{style_side, table_side, uniform_side, Side, Standing, Visits};
+use tennis_sim::RewardMode;
 use tennis_sim::{Action, BestOf, Opponent, Phase, PointGame, PointNode, ACTION_COUNT};
 
 /// A named policy's standing at one skill.
@@ -70,7 +70,13 @@ pub fn style_map_cells(actions: &[Action], style: Opponent, skill: f64) -> Vec<M
         let optimum = best.best_action(node).expect("the agent optimised");
         let regret = best.action_value(node, optimum) - best.action_value(node, action);
         let key = (node.phase().index(), node.striker_at_net, node.pressure, node.shots);
-        let cell = cells.entry(key).or_insert(Cell { weight: 0.0, regret: 0.0, most: 0.0, action, optimum });
+        let cell = cells.entry(key).or_insert(Cell {
+            weight: 0.0,
+            regret: 0.0,
+            most: 0.0,
+            action,
+            optimum,
+        });
         cell.weight += weight;
         cell.regret += weight * regret;
         if weight > cell.most {

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::{Inputs, UpdateConfig};
-use tennis_protocol::{Sparring, MAX_EPSILON_LADDER};
+use tennis_protocol::{Branching, Sparring, MAX_EPSILON_LADDER};
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
 use thiserror::Error;
@@ -130,6 +130,14 @@ pub struct TrainConfig {
     /// until then), or the online network itself (none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub average_over: Option<u64>,
+    /// The decisions at which actors also try every other action on a copy of the match
+    /// (`tennis_protocol::Branching`; none: the paper's and the presets').
+    #[serde(default, skip_serializing_if = "is_unbranched")]
+    pub branching: Branching,
+}
+
+fn is_unbranched(branching: &Branching) -> bool {
+    *branching == Branching::None
 }
 
 /// The named starting points of a configuration; flags then change single fields.
@@ -166,6 +174,7 @@ impl Preset {
             opponent_checkpoints: Vec::new(),
             prioritized: None,
             average_over: None,
+            branching: Branching::None,
         };
         match self {
             Preset::Paper => paper,
@@ -229,6 +238,14 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<(), InvalidTrainConfig> {
         if !(1..=255).contains(&self.n_step) {
             return Err(format!("n-step returns of {} shots: 1 to 255", self.n_step).into());
+        }
+        if self.branching != Branching::None && self.n_step != 1 {
+            return Err(format!(
+                "branching sends one-shot transitions beside the match's: n-step returns of {} \
+                 shots need --branching none",
+                self.n_step
+            )
+            .into());
         }
         if self.matches == 0 {
             return Err("a run trains at least one match".into());

@@ -38,6 +38,7 @@ fn schedule(learner: &Learner) -> PlaySchedule {
         epsilon: learner.epsilon(),
         epsilon_ladder: learner.config().epsilon.ladder,
         exploration_weights: learner.config().epsilon.weights,
+        branching: learner.config().branching,
         sparring: learner.config().sparring.clone(),
     }
 }

@@ -10,7 +10,9 @@ use tennis_learner::{
     ServiceOptions, TargetSync, TrainConfig,
 };
 use tennis_process::{exit_bad_input, init_logs, Shutdown};
-use tennis_protocol::{ExplorationWeights, Keys, Sparring, DEFAULT_WINDOW_BATCHES, MAX_LEAGUE};
+use tennis_protocol::{
+    Branching, ExplorationWeights, Keys, Sparring, DEFAULT_WINDOW_BATCHES, MAX_LEAGUE,
+};
 use tennis_sim::{Opponent, RewardMode};
 use tennis_transport::{open_session_blocking, ZenohArgs};
 
@@ -138,6 +140,11 @@ struct TrainArgs {
     /// approach three times as often as each other rally shot (unnamed actions: 1; `uniform`).
     #[arg(long)]
     explore_weights: Option<ExplorationWeights>,
+    /// Where actors also try every other action, each on a copy of the match drawing the same
+    /// random numbers, and send its one-shot transition too: none, first-shot (the serve and
+    /// the return) or all (needs --n-step 1).
+    #[arg(long)]
+    branching: Option<Branching>,
     /// What the network is shown: raw (the observation), scaled (each feature to about [0, 1]) or
     /// point (the point's state: the score cleared, pressure kept; needs --horizon point).
     #[arg(long)]
@@ -302,6 +309,7 @@ impl TrainArgs {
         set(&mut c.epsilon.floor, &self.epsilon_floor);
         set(&mut c.epsilon.ladder, &self.epsilon_ladder);
         set(&mut c.epsilon.weights, &self.explore_weights);
+        set(&mut c.branching, &self.branching);
         if self.argmax_all_actions {
             c.update.next_actions = NextActions::All;
         }

@@ -27,6 +27,7 @@ pub fn network_snapshot(
         epsilon: learner.epsilon(),
         epsilon_ladder: learner.config().epsilon.ladder,
         exploration_weights: learner.config().epsilon.weights,
+        branching: learner.config().branching,
         sparring: learner.config().sparring.clone(),
         training_over,
         architecture: online.architecture().name().to_string(),

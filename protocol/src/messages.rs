@@ -7,12 +7,12 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Duration;
 use tennis_sim::{
-    Action, MatchConfig, MatchStats, Observation, Opponent, StepOutcome, ACTION_COUNT,
+    Action, MatchConfig, MatchStats, Observation, Opponent, Phase, StepOutcome, ACTION_COUNT,
     OBSERVATION_SIZE,
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 6;
+pub const PROTOCOL_VERSION: u16 = 7;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -292,6 +292,54 @@ impl std::fmt::Display for ExplorationWeights {
     }
 }
 
+/// Which decisions an actor branches at: besides the action it plays, it tries every other valid
+/// action on a copy of the match, which draws the same random numbers (common random numbers, as
+/// PEGASUS fixes them), and sends each copy's one-shot transition with the one played. The match
+/// goes on with the action played only. Written `none`, `first-shot` (the serve and the return)
+/// or `all`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Branching {
+    #[default]
+    None,
+    FirstShot,
+    All,
+}
+
+impl Branching {
+    /// Whether a decision in `phase` is branched.
+    pub fn branches(self, phase: Phase) -> bool {
+        match self {
+            Branching::None => false,
+            Branching::FirstShot => phase != Phase::Rally,
+            Branching::All => true,
+        }
+    }
+}
+
+impl std::str::FromStr for Branching {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Branching, String> {
+        match text {
+            "none" => Ok(Branching::None),
+            "first-shot" => Ok(Branching::FirstShot),
+            "all" => Ok(Branching::All),
+            _ => Err(format!("branching {text:?}: none, first-shot or all")),
+        }
+    }
+}
+
+impl std::fmt::Display for Branching {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Branching::None => "none",
+            Branching::FirstShot => "first-shot",
+            Branching::All => "all",
+        })
+    }
+}
+
 /// The most past snapshots a league holds.
 pub const MAX_LEAGUE: usize = 64;
 
@@ -360,6 +408,9 @@ pub struct WeightSnapshot {
     pub epsilon_ladder: f64,
     /// The odds of each action when a match explores.
     pub exploration_weights: ExplorationWeights,
+    /// The decisions actors also try every other action at.
+    #[serde(default)]
+    pub branching: Branching,
     /// Whom matches are played against, where not only the match rules' opponent.
     #[serde(default)]
     pub sparring: Option<Sparring>,

@@ -44,6 +44,7 @@ fn snapshot() -> WeightSnapshot {
         epsilon: 0.9,
         epsilon_ladder: 7.0,
         exploration_weights: "approach_net=3,defensive_lob=0.5".parse().unwrap(),
+        branching: Branching::FirstShot,
         sparring: Some(Sparring {
             styles: vec![Opponent::Baseliner, Opponent::Adaptive],
             league_share: 0.8,

@@ -27,13 +27,14 @@ pub mod decisions;
 pub mod observation;
 pub mod opponent;
 pub mod oracle;
-pub mod point_game;
 pub mod playing_value;
+pub mod point_game;
 pub mod policy;
 pub mod policy_value;
 pub mod predictor;
 pub mod reward;
 pub mod rules;
+pub mod sample_bound;
 pub mod score;
 pub mod score_chain;
 pub mod seed;
@@ -52,8 +53,8 @@ pub use opponent::Opponent;
 pub use oracle::{
     OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
 };
-pub use point_game::{PointGame, PointNode, Side};
 pub use playing_value::PlayingTable;
+pub use point_game::{PointGame, PointNode, Side};
 pub use policy::{play_out, Policy, RandomPolicy, StylePolicy};
 pub use policy_value::{ObservationPolicy, PolicyTable, PolicyValue, PolicyValueError};
 pub use reward::{step_reward, RewardMode, ShotResult};

@@ -13,7 +13,7 @@ use crate::policy::Policy;
 use crate::policy_value::ObservationPolicy;
 use crate::rules::{PRESSURE_POINTS, SET_GAMES, TIEBREAK_POINTS, WIN_MARGIN};
 use crate::score::BestOf;
-use crate::shot::{shot_odds, ShotContext};
+use crate::shot::{shot_odds, ShotContext, ShotOdds};
 use crate::tennis_match::{Match, Position};
 use serde::{Deserialize, Serialize};
 
@@ -171,6 +171,13 @@ impl PointModel {
     /// The probability of winning the point from `state` by playing `action` now and following
     /// the model's policy afterwards.
     pub fn action_value(&self, state: DecisionState, action: Action) -> f64 {
+        let (odds, continuation) = self.action_outcomes(state, action);
+        odds.win + odds.carry_on() * continuation
+    }
+
+    /// What `action` in `state` leads to: its odds of winning and losing the point now, and the
+    /// value of the state the rally goes on in (under the model's policy afterwards).
+    pub fn action_outcomes(&self, state: DecisionState, action: Action) -> (ShotOdds, f64) {
         let p = usize::from(state.pressure);
         let r = usize::from(state.rally_length).min(STATIONARY_RALLY);
         let continuation = match action.phase() {
@@ -181,8 +188,7 @@ impl PointModel {
             }
         };
         let context = self.context(state.pressure, r, state.agent_at_net);
-        let odds = shot_odds(action, &context);
-        odds.win + odds.carry_on() * continuation
+        (shot_odds(action, &context), continuation)
     }
 
     /// The point-win probability `action` gives up in `state` against the best action (the

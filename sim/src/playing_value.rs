@@ -56,7 +56,10 @@ impl PlayingTable {
     }
 
     /// The table from a policy's answers to `observations(best_of, _)`.
-    pub fn from_choices(best_of: BestOf, choices: &[Action]) -> Result<PlayingTable, PolicyValueError> {
+    pub fn from_choices(
+        best_of: BestOf,
+        choices: &[Action],
+    ) -> Result<PlayingTable, PolicyValueError> {
         let Questions { chain, asked, .. } = questions(best_of, 0.0);
         let nodes = PointNode::agent_nodes();
         let phases: Vec<Phase> = asked.iter().map(|&(_, k)| nodes[k].phase()).collect();
@@ -113,7 +116,13 @@ impl PlayingTable {
                 let (table, server, pressure) =
                     (self.table_of[i], score.server(), score.is_pressure_point());
                 *solved.entry((table, server, pressure)).or_insert_with(|| {
-                    PointGame::point_win(skill, Side::Fixed(&sides[table]), opponent, server, pressure)
+                    PointGame::point_win(
+                        skill,
+                        Side::Fixed(&sides[table]),
+                        opponent,
+                        server,
+                        pressure,
+                    )
                 })
             })
             .collect();

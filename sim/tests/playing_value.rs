@@ -66,7 +66,9 @@ fn a_policy_that_ignores_the_score_has_the_point_games_standing() {
     for skill in [0.5, 0.9] {
         let every_score = table.standing(skill);
         let one_score = Standing::of(&side, skill, BestOf::Three);
-        assert!((every_score.against_best_response - one_score.against_best_response).abs() < 1e-12);
+        assert!(
+            (every_score.against_best_response - one_score.against_best_response).abs() < 1e-12
+        );
         for (style, value) in &one_score.against_styles {
             assert!((every_score.against_styles[style] - value).abs() < 1e-12, "{style}");
         }
@@ -84,7 +86,8 @@ fn a_policy_that_plays_by_the_score_wins_what_its_exact_value_says() {
         assert_eq!(exact, standing.against_styles[style.name()]);
         let mut wins = PointTally::default();
         for k in 0..MATCHES {
-            let config = MatchConfig { opponent: style, fatigue: false, ..MatchConfig::evaluation(skill) };
+            let config =
+                MatchConfig { opponent: style, fatigue: false, ..MatchConfig::evaluation(skill) };
             let mut state = Match::new(config, 91_000 + k).unwrap();
             let mut policy = Reads(by_the_score);
             while !state.is_over() {
@@ -93,7 +96,11 @@ fn a_policy_that_plays_by_the_score_wins_what_its_exact_value_says() {
             wins.record(state.stats().agent_won());
         }
         let se = (exact * (1.0 - exact) / MATCHES as f64).sqrt();
-        assert!((wins.rate() - exact).abs() < 4.5 * se, "{style}: sampled {} exact {exact}", wins.rate());
+        assert!(
+            (wins.rate() - exact).abs() < 4.5 * se,
+            "{style}: sampled {} exact {exact}",
+            wins.rate()
+        );
         // Its best response takes at least what the style does.
         assert!(standing.against_best_response <= exact + 1e-12);
     }

@@ -109,6 +109,9 @@ fn values_out_of_range_are_refused() {
             &["local", "--target-sync", "polyak:3"],
             &["local", "--updates-per-transition", "-1"],
             &["local", "--n-step", "0"],
+            &["local", "--branching", "sometimes"],
+            &["local", "--branching", "all", "--n-step", "3"],
+            &["run", "--branching", "first-shot", "--n-step", "2", "--listen", "tcp/127.0.0.1:0"],
             &["local", "--inputs", "pixels"],
             &["local", "--inputs", "point"],
             &["local", "--preset", "strategy", "--horizon", "match"],
@@ -160,6 +163,11 @@ fn values_out_of_range_are_refused() {
             &["standing", "--map", "baseliner"],
             &["standing", "--map", "baseliner", "--out", "maps"],
             &["report", "no-such-run", "--map-opponent", "tiger"],
+            &["data-bound", "--epsilon", "1.5"],
+            &["data-bound", "--matches", "0"],
+            &["data-bound", "--probe-matches", "0"],
+            &["data-bound", "--min-visits", "-1"],
+            &["data-bound", "--skill", "nan"],
         ],
     );
 }

@@ -7,7 +7,7 @@ use std::process::Command;
 use tennis_e2e::binary;
 
 /// Every command a user runs, as (binary, subcommand).
-const COMMANDS: [(&str, Option<&str>); 11] = [
+const COMMANDS: [(&str, Option<&str>); 13] = [
     ("tennis-learner", Some("local")),
     ("tennis-learner", Some("run")),
     ("tennis-actor", None),
@@ -17,6 +17,8 @@ const COMMANDS: [(&str, Option<&str>); 11] = [
     ("tennis-evaluator", Some("figures")),
     ("tennis-evaluator", Some("predict")),
     ("tennis-evaluator", Some("demo")),
+    ("tennis-evaluator", Some("standing")),
+    ("tennis-evaluator", Some("data-bound")),
     ("tennis-router", None),
     ("tennis-learner", None),
 ];

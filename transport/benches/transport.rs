@@ -39,6 +39,7 @@ fn snapshot(version: u64) -> Vec<u8> {
         epsilon: 1.0,
         epsilon_ladder: 0.0,
         exploration_weights: Default::default(),
+        branching: Default::default(),
         sparring: None,
         training_over: false,
         architecture: "dueling".into(),
