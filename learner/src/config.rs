@@ -130,6 +130,10 @@ pub struct TrainConfig {
     /// until then), or the online network itself (none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub average_over: Option<u64>,
+    /// The average's span grows to this share of the updates so far once that is the longer
+    /// (none: it stays `average_over`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub average_share: Option<f64>,
     /// The decisions at which actors also try every other action on a copy of the match
     /// (`tennis_protocol::Branching`; none: the paper's and the presets').
     #[serde(default, skip_serializing_if = "is_unbranched")]
@@ -174,6 +178,7 @@ impl Preset {
             opponent_checkpoints: Vec::new(),
             prioritized: None,
             average_over: None,
+            average_share: None,
             branching: Branching::None,
         };
         match self {
@@ -307,6 +312,14 @@ impl TrainConfig {
         e.weights.validate()?;
         if self.average_over == Some(0) {
             return Err("an average over 0 updates: give at least 1, or none".into());
+        }
+        if let Some(share) = self.average_share {
+            if self.average_over.is_none() || !(share > 0.0 && share <= 1.0) {
+                return Err(format!(
+                    "an average share of {share}: a number in (0, 1], with --average-over"
+                )
+                .into());
+            }
         }
         if self.update.inputs == Inputs::Point
             && (self.horizon != Horizon::Point || self.reward_mode != RewardMode::Points)

@@ -122,8 +122,16 @@ fn opponent_networks(config: &TrainConfig) -> anyhow::Result<Vec<QNetwork>> {
 }
 
 /// The playing average after the online network's `updates`-th update: a running mean over the
-/// first `span` updates, then an exponential average with rate 1 / `span`.
-fn follow_average(average: &mut QNetwork, online: &QNetwork, updates: u64, span: u64) {
+/// first `span` updates, then an exponential average with rate 1 / `span`; with a `share`, the
+/// span grows to that share of the updates so far once it is the longer.
+fn follow_average(
+    average: &mut QNetwork,
+    online: &QNetwork,
+    updates: u64,
+    span: u64,
+    share: Option<f64>,
+) {
+    let span = share.map_or(span, |share| span.max((share * updates as f64) as u64));
     average.follow(online, 1.0 / updates.clamp(1, span) as f64);
 }
 
@@ -398,7 +406,8 @@ impl Learner {
         self.replay.sample_into(self.config.batch_size, sampling, &mut self.batch);
         let loss = self.trainer.update(&self.batch).loss;
         if let (Some(average), Some(span)) = (&mut self.average, self.config.average_over) {
-            follow_average(average, self.trainer.online(), self.trainer.updates(), span);
+            let (updates, share) = (self.trainer.updates(), self.config.average_share);
+            follow_average(average, self.trainer.online(), updates, span, share);
         }
         self.replay.update_priorities(self.trainer.td_errors());
         match self.config.target_sync {
@@ -554,7 +563,7 @@ mod tests {
         let span = 3;
         let mut expected = vec![0.0f64; flat[0].len()];
         for (update, online) in networks.iter().enumerate().map(|(i, n)| (i as u64 + 1, n)) {
-            follow_average(&mut average, online, update, span);
+            follow_average(&mut average, online, update, span, None);
             let rate = 1.0 / update.min(span) as f64;
             for (e, &w) in expected.iter_mut().zip(&flat[update as usize - 1]) {
                 *e += rate * (f64::from(w) - *e);
@@ -569,11 +578,25 @@ mod tests {
             .collect();
         let mut again = QNetwork::zeros(Architecture::Dueling, tch::Device::Cpu);
         for (update, online) in networks[..3].iter().enumerate() {
-            follow_average(&mut again, online, update as u64 + 1, span);
+            follow_average(&mut again, online, update as u64 + 1, span, None);
         }
         let gap =
             again.to_flat_vec().into_iter().zip(&mean3).map(|(g, &m)| (f64::from(g) - m).abs());
         assert!(gap.fold(0.0, f64::max) < 1e-6, "the running mean of the first span");
+        // A span growing to the whole run (share 1) keeps the running mean of every update.
+        let mut growing = QNetwork::zeros(Architecture::Dueling, tch::Device::Cpu);
+        for (update, online) in networks.iter().enumerate() {
+            follow_average(&mut growing, online, update as u64 + 1, span, Some(1.0));
+        }
+        let mean_all: Vec<f64> = (0..flat[0].len())
+            .map(|i| flat.iter().map(|f| f64::from(f[i])).sum::<f64>() / flat.len() as f64)
+            .collect();
+        let gap = growing
+            .to_flat_vec()
+            .into_iter()
+            .zip(&mean_all)
+            .map(|(g, &m)| (f64::from(g) - m).abs());
+        assert!(gap.fold(0.0, f64::max) < 1e-6, "the running mean of every update");
     }
 
     #[test]

@@ -183,6 +183,10 @@ struct TrainArgs {
     /// online weights over about UPDATES updates, or none (the online network itself).
     #[arg(long, value_parser = average_over)]
     average_over: Option<Average>,
+    /// The average's span grows to this share of the updates so far, once that is longer than
+    /// --average-over's (0.3: about the last 30% of the run at its end).
+    #[arg(long)]
+    average_share: Option<f64>,
 }
 
 #[derive(clap::Args)]
@@ -349,6 +353,9 @@ impl TrainArgs {
         }
         if let Some(Average(updates)) = self.average_over {
             c.average_over = updates;
+        }
+        if self.average_share.is_some() {
+            c.average_share = self.average_share;
         }
         c
     }

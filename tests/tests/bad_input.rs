@@ -110,6 +110,8 @@ fn values_out_of_range_are_refused() {
             &["local", "--updates-per-transition", "-1"],
             &["local", "--n-step", "0"],
             &["local", "--branching", "sometimes"],
+            &["local", "--average-share", "0.3", "--average-over", "none"],
+            &["local", "--average-share", "1.5", "--average-over", "100"],
             &["local", "--branching", "all", "--n-step", "3"],
             &["run", "--branching", "first-shot", "--n-step", "2", "--listen", "tcp/127.0.0.1:0"],
             &["local", "--inputs", "pixels"],
