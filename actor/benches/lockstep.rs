@@ -24,6 +24,7 @@ fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duratio
         epsilon_ladder: 0.0,
         exploration_weights: Default::default(),
         branching: Default::default(),
+        phase_shares: Default::default(),
         sparring: None,
     };
     let mut lockstep = Lockstep::new(schedule, width, 1, 0).expect("a valid width");

@@ -10,7 +10,7 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::rc::Rc;
 use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, NetworkOpponent, QNetwork};
-use tennis_protocol::{Branching, ExplorationWeights, Sparring, TransitionBatch};
+use tennis_protocol::{Branching, ExplorationWeights, PhaseShares, Sparring, TransitionBatch};
 use tennis_sim::{
     Action, ActionMask, Match, MatchConfig, MatchStats, Observation, Opponent, StepOutcome, Stream,
     OBSERVATION_SIZE,
@@ -33,6 +33,8 @@ pub struct PlaySchedule {
     pub exploration_weights: ExplorationWeights,
     /// The decisions also tried with every other action, on copies of the match.
     pub branching: Branching,
+    /// The share of each phase's decisions sent (the others are played and not sent).
+    pub phase_shares: PhaseShares,
     pub sparring: Option<Sparring>,
 }
 
@@ -93,6 +95,8 @@ pub struct Lockstep {
     slots: Vec<Option<Slot>>,
     /// Each slot's exploration stream (its match's).
     explore: Vec<Xoshiro256PlusPlus>,
+    /// Each slot's stream for the coin that keeps a decision (its match's).
+    keep: Vec<Xoshiro256PlusPlus>,
     next_match: u64,
     steps: u64,
     observations: Vec<f32>,
@@ -120,6 +124,7 @@ impl Lockstep {
             seed,
             slots: (0..matches).map(|_| None).collect(),
             explore: (0..matches).map(|_| Xoshiro256PlusPlus::seed_from_u64(0)).collect(),
+            keep: (0..matches).map(|_| Xoshiro256PlusPlus::seed_from_u64(0)).collect(),
             next_match: first_match,
             steps: 0,
             observations: Vec::with_capacity(matches * OBSERVATION_SIZE),
@@ -183,6 +188,8 @@ impl Lockstep {
                 self.explore[place] = Xoshiro256PlusPlus::seed_from_u64(
                     Stream::Exploration.seed(self.seed, &[index]),
                 );
+                self.keep[place] =
+                    Xoshiro256PlusPlus::seed_from_u64(Stream::Keep.seed(self.seed, &[index]));
                 self.slots[place] =
                     Some(Slot { index, observation: state.observation(), state, rival });
             }
@@ -214,12 +221,16 @@ impl Lockstep {
             (&self.epsilons, &self.schedule.exploration_weights),
             &mut self.explore,
         );
-        for (index, ((place, action), &epsilon)) in
-            self.slots.iter_mut().zip(actions).zip(&self.epsilons).enumerate()
+        for (index, (((place, action), &epsilon), keep)) in
+            self.slots.iter_mut().zip(actions).zip(&self.epsilons).zip(&mut self.keep).enumerate()
         {
             let slot = place.as_mut().expect("every slot holds a match");
             let index = u8::try_from(index).expect("at most MAX_LOCKSTEP matches");
-            if self.schedule.branching.branches(slot.state.phase()) {
+            let phase = slot.state.phase();
+            let share = self.schedule.phase_shares.of(phase);
+            // No coin is drawn where everything is sent, so such a run plays as before.
+            let sent = share >= 1.0 || keep.random::<f64>() < share;
+            if sent && self.schedule.branching.branches(phase) {
                 // Each copy holds the match's generator as it stands, so it draws what the shot
                 // played is about to.
                 for &other in slot.state.valid_actions().iter().filter(|&&a| a != action) {
@@ -239,16 +250,17 @@ impl Lockstep {
             let outcome = play_shot(&mut slot.state, action, &slot.rival, network)?;
             let next_observation = slot.state.observation();
             let next_mask = slot.state.action_mask();
-            let reward = outcome.reward as f32;
-            batch.push(
-                index,
-                &slot.observation,
-                action,
-                reward,
-                &next_observation,
-                &next_mask,
-                &outcome,
-            );
+            if sent {
+                batch.push(
+                    index,
+                    &slot.observation,
+                    action,
+                    outcome.reward as f32,
+                    &next_observation,
+                    &next_mask,
+                    &outcome,
+                );
+            }
             slot.observation = next_observation;
             self.steps += 1;
             if slot.state.is_over() {
@@ -282,6 +294,7 @@ mod tests {
             epsilon_ladder: 0.0,
             exploration_weights: ExplorationWeights::default(),
             branching: Branching::None,
+            phase_shares: PhaseShares::default(),
             sparring: None,
         }
     }
@@ -344,6 +357,48 @@ mod tests {
         // the time. Over these 386 serves the two lie 4 and 5 standard errors either side of 0.28.
         let share = f64::from(both_flat_serves_win) / f64::from(serves);
         assert!(serves > 300 && share > 0.28, "both flat serves won {share:.3} of {serves} serves");
+    }
+
+    #[test]
+    fn phase_shares_send_that_share_of_a_phase_and_leave_play_as_it_was() {
+        let network = network();
+        let play = |phase_shares: PhaseShares| {
+            let mut actor =
+                Lockstep::new(PlaySchedule { phase_shares, ..schedule(0.5, 0.5) }, 4, 5, 0)
+                    .unwrap();
+            let mut batch = TransitionBatch::new("run", "a", 0, 3, 1 << 16);
+            let mut finished = Vec::new();
+            while finished.len() < 8 {
+                actor.step(&network, &mut batch, &mut finished).unwrap();
+            }
+            let mut per_phase = [0u64; 3];
+            for &id in &batch.actions.0 {
+                per_phase[Action::ALL[usize::from(id)].phase().index()] += 1;
+            }
+            let played: Vec<_> =
+                finished.iter().map(|m| (m.index, m.stats.action_counts)).collect();
+            (per_phase, played, actor.steps())
+        };
+        let (all, played_all, steps_all) = play(PhaseShares::default());
+        let (some, played_some, steps_some) = play("rally=0.25".parse().unwrap());
+        assert_eq!(
+            (played_some, steps_some),
+            (played_all, steps_all),
+            "the coin does not touch play"
+        );
+        assert_eq!(all.iter().sum::<u64>(), steps_all, "everything is sent by default");
+        let (serve, ret, rally) =
+            (Phase::Serve.index(), Phase::Return.index(), Phase::Rally.index());
+        assert_eq!(
+            (some[serve], some[ret]),
+            (all[serve], all[ret]),
+            "the first shots are all sent"
+        );
+        // Each rally shot kept with probability 0.25: within 4.5 standard errors of a binomial.
+        let n = all[rally] as f64;
+        let sd = (0.25 * 0.75 / n).sqrt();
+        let share = some[rally] as f64 / n;
+        assert!(n > 2000.0 && (share - 0.25).abs() < 4.5 * sd, "{share} of {n} rally shots sent");
     }
 
     #[test]

@@ -142,6 +142,7 @@ impl<'a> ActorService<'a> {
             epsilon_ladder: snapshot.epsilon_ladder,
             exploration_weights: snapshot.exploration_weights,
             branching: snapshot.branching,
+            phase_shares: snapshot.phase_shares,
             sparring: snapshot.sparring.clone(),
         };
         Ok((network, schedule))

@@ -1,7 +1,8 @@
 //! Learner and actor costs on one thread. The update of the paper's Dueling Double DQN at batch
 //! 128 and 512 by the host route beside the autograd route (the same step by libtorch's autograd,
 //! the route a GPU takes), measured in the same run, with their ratio; the other algorithms;
-//! inference per state at batch 1 and 64. Run with `cargo bench -p tennis-dqn` (after `source
+//! inference per state at batch 1 and 64; the host route's batch of 512 split over two threads
+//! against one, interleaved. Run with `cargo bench -p tennis-dqn` (after `source
 //! launch/env.sh`), on an otherwise idle machine.
 
 use std::hint::black_box;
@@ -49,7 +50,7 @@ fn main() {
     tch::set_num_threads(1);
     let device = Device::Cpu;
     let host_route = Compute::default();
-    let autograd_route = Compute { device, route: UpdateRoute::Autograd };
+    let autograd_route = Compute { device, route: UpdateRoute::Autograd, host_threads: 1 };
     for rows in [128usize, 512] {
         let host = random_batch(rows, 1);
         let iterations = 150_000 / rows;
@@ -68,6 +69,28 @@ fn main() {
             rows as f64 * 1e6 / autograd,
         );
     }
+    // The host route with each batch split over two threads (`--threads 2`), against one, at the
+    // strategy preset's batch of 512 and advantage learning.
+    let host = random_batch(512, 1);
+    let preset = UpdateConfig { advantage_learning: 0.9, ..UpdateConfig::default() };
+    let mut one = Trainer::new(preset, 0, host_route);
+    let mut two = Trainer::new(preset, 0, Compute { host_threads: 2, ..host_route });
+    let (mut on_one, mut on_two) = (Vec::new(), Vec::new());
+    for _ in 0..5 {
+        on_one.push(time_per_call(3, 200, || {
+            black_box(one.update(&host));
+        }));
+        on_two.push(time_per_call(3, 200, || {
+            black_box(two.update(&host));
+        }));
+    }
+    on_one.sort_by(f64::total_cmp);
+    on_two.sort_by(f64::total_cmp);
+    let (one_us, two_us) = (on_one[2], on_two[2]);
+    println!(
+        "update dueling-double with advantage learning batch 512: one thread {one_us:.1} us; two threads {two_us:.1} us; ratio {:.2}",
+        one_us / two_us
+    );
     let host = random_batch(128, 1);
     for algorithm in [Algorithm::Double, Algorithm::Dueling, Algorithm::Dqn] {
         let mut trainer =

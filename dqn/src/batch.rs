@@ -84,6 +84,23 @@ impl HostBatch {
         self.discounts.push(discount);
     }
 
+    /// Rows `rows` of this batch into `out` (cleared first; its allocations kept).
+    pub fn rows_into(&self, rows: std::ops::Range<usize>, out: &mut HostBatch) {
+        let wide = rows.start * OBSERVATION_SIZE..rows.end * OBSERVATION_SIZE;
+        out.clear();
+        out.observations.extend_from_slice(&self.observations[wide.clone()]);
+        out.next_observations.extend_from_slice(&self.next_observations[wide]);
+        out.next_masks.extend_from_slice(
+            &self.next_masks[rows.start * ACTION_COUNT..rows.end * ACTION_COUNT],
+        );
+        out.actions.extend_from_slice(&self.actions[rows.clone()]);
+        out.rewards.extend_from_slice(&self.rewards[rows.clone()]);
+        out.discounts.extend_from_slice(&self.discounts[rows.clone()]);
+        if !self.weights.is_empty() {
+            out.weights.extend_from_slice(&self.weights[rows]);
+        }
+    }
+
     pub fn to_tensors(&self, device: Device) -> Batch {
         let rows = self.len() as i64;
         let obs = OBSERVATION_SIZE as i64;

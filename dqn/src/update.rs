@@ -53,11 +53,14 @@ impl std::str::FromStr for UpdateRoute {
     }
 }
 
-/// Where the networks live and which route updates them.
+/// Where the networks live, which route updates them, and over how many threads the host route
+/// splits a batch (each takes a contiguous share of the rows, forward and backward, and their
+/// gradients are summed, weighted by rows: the same step up to the order of the additions).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Compute {
     pub device: Device,
     pub route: UpdateRoute,
+    pub host_threads: usize,
 }
 
 impl Compute {
@@ -85,13 +88,97 @@ impl Compute {
         if route == UpdateRoute::Host && device != Device::Cpu {
             return Err("the host route runs on the CPU only (--update autograd)".into());
         }
-        Ok(Compute { device, route })
+        Ok(Compute { device, route, host_threads: 1 })
     }
 }
 
 impl Default for Compute {
     fn default() -> Compute {
-        Compute { device: Device::Cpu, route: UpdateRoute::Host }
+        Compute { device: Device::Cpu, route: UpdateRoute::Host, host_threads: 1 }
+    }
+}
+
+/// The host route's batch split over threads: this thread's share of the rows, and the others.
+#[derive(Debug)]
+struct HostSplit {
+    share: HostBatch,
+    helpers: Vec<Helper>,
+}
+
+/// One more thread of the host route: its update's buffers, its share of the batch, and what
+/// its share gave.
+#[derive(Debug)]
+struct Helper {
+    update: HostUpdate,
+    share: HostBatch,
+    gradient: Vec<f32>,
+    td_errors: Vec<f32>,
+    loss: f64,
+}
+
+impl Helper {
+    fn new(update: HostUpdate) -> Helper {
+        Helper {
+            update,
+            share: HostBatch::default(),
+            gradient: Vec::new(),
+            td_errors: Vec::new(),
+            loss: 0.0,
+        }
+    }
+}
+
+impl HostSplit {
+    /// The host step over `1 + helpers` threads: this one (by `host`) takes the first share of
+    /// the rows, each helper the next, each its loss and mean gradient over its rows; then the
+    /// gradients and losses are summed weighted by rows (the mean over the batch) and the TD
+    /// errors joined in row order. Returns the batch's loss.
+    fn step(
+        &mut self,
+        host: &mut HostUpdate,
+        config: &UpdateConfig,
+        (online, target): (&[f32], Option<&[f32]>),
+        batch: &HostBatch,
+        gradient: &mut [f32],
+        td_errors: &mut Vec<f32>,
+    ) -> f64 {
+        let HostSplit { share: first, helpers } = self;
+        let rows = batch.len();
+        let parts = helpers.len() + 1;
+        let bounds: Vec<usize> = (0..=parts).map(|i| i * rows / parts).collect();
+        batch.rows_into(bounds[0]..bounds[1], first);
+        for (i, helper) in helpers.iter_mut().enumerate() {
+            batch.rows_into(bounds[i + 1]..bounds[i + 2], &mut helper.share);
+            helper.gradient.resize(gradient.len(), 0.0);
+        }
+        let loss = std::thread::scope(|scope| {
+            for helper in helpers.iter_mut() {
+                scope.spawn(move || {
+                    helper.loss = helper.update.loss_and_gradient(
+                        config,
+                        online,
+                        target,
+                        &helper.share,
+                        &mut helper.gradient,
+                        &mut helper.td_errors,
+                    );
+                });
+            }
+            host.loss_and_gradient(config, online, target, first, gradient, td_errors)
+        });
+        let weight = |share: &HostBatch| share.len() as f32 / rows as f32;
+        let own = weight(first);
+        gradient.iter_mut().for_each(|g| *g *= own);
+        let mut total = loss * f64::from(own);
+        for helper in helpers.iter() {
+            let share = weight(&helper.share);
+            for (g, h) in gradient.iter_mut().zip(&helper.gradient) {
+                *g += share * h;
+            }
+            total += helper.loss * f64::from(share);
+            td_errors.extend_from_slice(&helper.td_errors);
+        }
+        total
     }
 }
 
@@ -117,6 +204,8 @@ pub struct Trainer {
     phase_masks: Tensor,
     /// The host route's buffers (the host route only).
     host: Option<HostUpdate>,
+    /// The host route's split of each batch over threads (none: one thread).
+    split: Option<HostSplit>,
     /// The last step's absolute TD error of each row (prioritized replay's new priorities).
     td_errors: Vec<f32>,
 }
@@ -145,6 +234,12 @@ impl Trainer {
             .to_device(device);
         let host = (compute.route == UpdateRoute::Host)
             .then(|| HostUpdate::new(config.architecture(), online.layout()));
+        let split = (host.is_some() && compute.host_threads > 1).then(|| HostSplit {
+            share: HostBatch::default(),
+            helpers: (1..compute.host_threads)
+                .map(|_| Helper::new(HostUpdate::new(config.architecture(), online.layout())))
+                .collect(),
+        });
         Trainer {
             config,
             compute,
@@ -154,6 +249,7 @@ impl Trainer {
             gradient,
             phase_masks,
             host,
+            split,
             td_errors: Vec::new(),
         }
     }
@@ -233,14 +329,24 @@ impl Trainer {
                 host_slice(&self.gradient),
             )
         };
-        let loss = host.loss_and_gradient(
-            &self.config,
-            online,
-            target,
-            batch,
-            gradient,
-            &mut self.td_errors,
-        );
+        let loss = match &mut self.split {
+            None => host.loss_and_gradient(
+                &self.config,
+                online,
+                target,
+                batch,
+                gradient,
+                &mut self.td_errors,
+            ),
+            Some(split) => split.step(
+                host,
+                &self.config,
+                (online, target),
+                batch,
+                gradient,
+                &mut self.td_errors,
+            ),
+        };
         let grad_norm = clip_grad_norm_host(gradient, self.config.max_grad_norm);
         self.optimizer.step_host(online, gradient);
         UpdateStats { loss, grad_norm }
@@ -326,8 +432,10 @@ mod tests {
     use crate::config::Inputs;
     use tennis_sim::{Phase, OBSERVATION_SIZE};
 
-    const AUTOGRAD: Compute = Compute { device: Device::Cpu, route: UpdateRoute::Autograd };
-    const HOST: Compute = Compute { device: Device::Cpu, route: UpdateRoute::Host };
+    const AUTOGRAD: Compute =
+        Compute { device: Device::Cpu, route: UpdateRoute::Autograd, host_threads: 1 };
+    const HOST: Compute =
+        Compute { device: Device::Cpu, route: UpdateRoute::Host, host_threads: 1 };
 
     /// A batch with every phase, terminal rows, and 1-, 2- and 3-step discounts (n-step returns
     /// differ from one-step ones only in the discount the replay buffer gives each row).
@@ -470,7 +578,8 @@ mod tests {
 
     /// The host route against the autograd reference, step by step for 40 steps with the targets
     /// moving and the target network synchronised now and then: the loss, the gradient norm, the
-    /// clipped gradient element by element, Adam's moments and the parameters.
+    /// clipped gradient element by element, Adam's moments and the parameters; on one thread, and
+    /// with the batch split over five (shares of 19 and 20 rows).
     #[test]
     fn the_host_route_follows_the_autograd_reference() {
         let cases = [
@@ -484,7 +593,9 @@ mod tests {
             (Algorithm::Dueling, 0.5, Inputs::Raw, NextActions::Valid),
             (Algorithm::Dqn, 0.0, Inputs::Raw, NextActions::Valid),
         ];
-        for (algorithm, advantage_learning, inputs, next_actions) in cases {
+        for ((algorithm, advantage_learning, inputs, next_actions), threads) in
+            cases.into_iter().flat_map(|case| [(case, 1), (case, 5)])
+        {
             let config = UpdateConfig {
                 algorithm,
                 advantage_learning,
@@ -492,8 +603,8 @@ mod tests {
                 next_actions,
                 ..UpdateConfig::default()
             };
-            let case = format!("{config:?}");
-            let mut host = Trainer::new(config, 4, HOST);
+            let case = format!("{config:?} on {threads} threads");
+            let mut host = Trainer::new(config, 4, Compute { host_threads: threads, ..HOST });
             let mut reference = Trainer::new(config, 4, AUTOGRAD);
             for step in 0..40 {
                 let mut batch = batch(96);

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::{Inputs, UpdateConfig};
-use tennis_protocol::{Branching, Sparring, MAX_EPSILON_LADDER};
+use tennis_protocol::{Branching, PhaseShares, Sparring, MAX_EPSILON_LADDER};
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
 use thiserror::Error;
@@ -138,6 +138,10 @@ pub struct TrainConfig {
     /// (`tennis_protocol::Branching`; none: the paper's and the presets').
     #[serde(default, skip_serializing_if = "is_unbranched")]
     pub branching: Branching,
+    /// The share of each phase's decisions actors send (`tennis_protocol::PhaseShares`; all: the
+    /// paper's).
+    #[serde(default, skip_serializing_if = "PhaseShares::is_all")]
+    pub phase_shares: PhaseShares,
 }
 
 fn is_unbranched(branching: &Branching) -> bool {
@@ -180,6 +184,7 @@ impl Preset {
             average_over: None,
             average_share: None,
             branching: Branching::None,
+            phase_shares: PhaseShares::default(),
         };
         match self {
             Preset::Paper => paper,
@@ -252,6 +257,15 @@ impl TrainConfig {
             )
             .into());
         }
+        if !self.phase_shares.is_all() && self.n_step != 1 {
+            return Err(format!(
+                "phase shares send some one-shot transitions of a match: n-step returns of {} \
+                 shots need --phase-shares all",
+                self.n_step
+            )
+            .into());
+        }
+        self.phase_shares.validate()?;
         if self.matches == 0 {
             return Err("a run trains at least one match".into());
         }

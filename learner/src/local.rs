@@ -39,6 +39,7 @@ fn schedule(learner: &Learner) -> PlaySchedule {
         epsilon_ladder: learner.config().epsilon.ladder,
         exploration_weights: learner.config().epsilon.weights,
         branching: learner.config().branching,
+        phase_shares: learner.config().phase_shares,
         sparring: learner.config().sparring.clone(),
     }
 }

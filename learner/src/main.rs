@@ -11,7 +11,7 @@ use tennis_learner::{
 };
 use tennis_process::{exit_bad_input, init_logs, Shutdown};
 use tennis_protocol::{
-    Branching, ExplorationWeights, Keys, Sparring, DEFAULT_WINDOW_BATCHES, MAX_LEAGUE,
+    Branching, ExplorationWeights, Keys, PhaseShares, Sparring, DEFAULT_WINDOW_BATCHES, MAX_LEAGUE,
 };
 use tennis_sim::{Opponent, RewardMode};
 use tennis_transport::{open_session_blocking, ZenohArgs};
@@ -50,7 +50,8 @@ struct TrainArgs {
     /// A checkpoint every this many matches (and at the end).
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
     checkpoint_every: u64,
-    /// libtorch threads.
+    /// Threads of the update: the host route splits each batch over this many (each a share of
+    /// the rows; the same step up to rounding), libtorch's autograd uses them as its own.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(i32).range(1..=256))]
     threads: i32,
     /// Where the networks live and train: cpu, cuda or cuda:N.
@@ -145,6 +146,12 @@ struct TrainArgs {
     /// the return) or all (needs --n-step 1).
     #[arg(long)]
     branching: Option<Branching>,
+    /// The share of each phase's decisions actors send to the learner, by phase name:
+    /// rally=0.25 sends one rally shot in four, chosen at random (unnamed phases: 1; `all`).
+    /// With more --matches, the learner's intake and updates go to the scarce decisions (needs
+    /// --n-step 1).
+    #[arg(long)]
+    phase_shares: Option<PhaseShares>,
     /// What the network is shown: raw (the observation), scaled (each feature to about [0, 1]) or
     /// point (the point's state: the score cleared, pressure kept; needs --horizon point).
     #[arg(long)]
@@ -314,6 +321,7 @@ impl TrainArgs {
         set(&mut c.epsilon.ladder, &self.epsilon_ladder);
         set(&mut c.epsilon.weights, &self.explore_weights);
         set(&mut c.branching, &self.branching);
+        set(&mut c.phase_shares, &self.phase_shares);
         if self.argmax_all_actions {
             c.update.next_actions = NextActions::All;
         }
@@ -385,6 +393,7 @@ impl TrainArgs {
             exit_bad_input(format!("--run-id {run_id:?}: {problem}"));
         }
         let compute = Compute::parse(&self.device, self.update)
+            .map(|compute| Compute { host_threads: self.threads as usize, ..compute })
             .unwrap_or_else(|e| exit_bad_input(format!("--device {}: {e}", self.device)));
         tch::set_num_threads(self.threads);
         let directory = self.runs_dir.join(&run_id);

@@ -148,7 +148,8 @@ pub struct LearnerService<'a> {
     /// The league's members (self-play), oldest first, as (version, encoded snapshot): answered
     /// to queries on the league's key.
     league: Arc<Mutex<VecDeque<(u64, ZBytes)>>>,
-    published: Option<(u64, u64)>,
+    /// The update count and the schedule (skill, epsilon) of the last snapshot published.
+    published: Option<(u64, (f64, f64))>,
     started: Instant,
 }
 
@@ -197,7 +198,7 @@ impl<'a> LearnerService<'a> {
             .congestion_control(congestion)
             .wait()
             .map_err(transport_error("publishing weights"))?;
-        self.published = Some((self.learner.updates(), self.learner.matches()));
+        self.published = Some((self.learner.updates(), self.schedule()));
         Ok(())
     }
 
@@ -257,12 +258,19 @@ impl<'a> LearnerService<'a> {
             .map_err(anyhow::Error::from)
     }
 
+    /// What actors are to play now: the curriculum's skill and the exploration rate.
+    fn schedule(&self) -> (f64, f64) {
+        (self.learner.skill(), self.learner.epsilon())
+    }
+
+    /// A snapshot is due every `publish_every_updates` updates and whenever the schedule moves
+    /// (a fixed schedule's matches need no snapshot of their own).
     fn weights_due(&self) -> bool {
         match self.published {
             None => true,
-            Some((updates, matches)) => {
+            Some((updates, schedule)) => {
                 self.learner.updates() >= updates + self.options.publish_every_updates
-                    || self.learner.matches() != matches
+                    || self.schedule() != schedule
             }
         }
     }

@@ -28,6 +28,7 @@ pub fn network_snapshot(
         epsilon_ladder: learner.config().epsilon.ladder,
         exploration_weights: learner.config().epsilon.weights,
         branching: learner.config().branching,
+        phase_shares: learner.config().phase_shares,
         sparring: learner.config().sparring.clone(),
         training_over,
         architecture: online.architecture().name().to_string(),

@@ -8,11 +8,11 @@ use std::collections::BTreeMap;
 use std::time::Duration;
 use tennis_sim::{
     Action, MatchConfig, MatchStats, Observation, Opponent, Phase, StepOutcome, ACTION_COUNT,
-    OBSERVATION_SIZE,
+    OBSERVATION_SIZE, PHASE_COUNT,
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 7;
+pub const PROTOCOL_VERSION: u16 = 8;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -261,22 +261,41 @@ impl std::str::FromStr for ExplorationWeights {
         if text.trim() == "uniform" {
             return Ok(weights);
         }
-        for pair in text.split(',') {
-            let (name, weight) = pair
-                .split_once('=')
-                .ok_or_else(|| format!("'{pair}' is not ACTION=WEIGHT (approach_net=3, say)"))?;
-            let action = Action::ALL
-                .into_iter()
-                .find(|a| a.name() == name.trim())
-                .ok_or_else(|| format!("no action is called '{}'", name.trim()))?;
-            weights.0[action.id()] = weight
-                .trim()
-                .parse()
-                .map_err(|_| format!("the weight of {action} is not a number: '{weight}'"))?;
+        for (action, weight) in named_numbers(
+            text,
+            (&Action::ALL, "action", Action::name),
+            "ACTION=WEIGHT (approach_net=3, say)",
+        )? {
+            weights.0[action.id()] = weight;
         }
         weights.validate()?;
         Ok(weights)
     }
+}
+
+/// `NAME=NUMBER,...` read against `items` (each a `kind`) by their `name`: each pair, in the order
+/// written (`form` says what a pair looks like, for the error).
+fn named_numbers<T: Copy>(
+    text: &str,
+    (items, kind, name): (&[T], &str, fn(T) -> &'static str),
+    form: &str,
+) -> Result<Vec<(T, f64)>, String> {
+    text.split(',')
+        .map(|pair| {
+            let (key, number) =
+                pair.split_once('=').ok_or_else(|| format!("'{pair}' is not {form}"))?;
+            let item = items
+                .iter()
+                .copied()
+                .find(|&item| name(item) == key.trim())
+                .ok_or_else(|| format!("no {kind} is called '{}'", key.trim()))?;
+            let value = number
+                .trim()
+                .parse()
+                .map_err(|_| format!("the value of {} is not a number: '{number}'", key.trim()))?;
+            Ok((item, value))
+        })
+        .collect()
 }
 
 impl std::fmt::Display for ExplorationWeights {
@@ -337,6 +356,77 @@ impl std::fmt::Display for Branching {
             Branching::FirstShot => "first-shot",
             Branching::All => "all",
         })
+    }
+}
+
+/// The share of each phase's decisions an actor sends to the learner, each decision kept by a coin
+/// of the match's own (`tennis_sim::Stream::Keep`): all 1 (the default) sends everything. Playing
+/// more matches while sending a share of the decisions whose data is plentiful spends the
+/// learner's intake and updates where the data is scarce (the return's, in the strategy preset).
+/// Written `serve=0.25,rally=0.25` (unnamed phases keep 1), or `all`. A share applies to the
+/// one-shot transitions of n-step 1 (a kept decision sends its branches too).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhaseShares(pub [f64; PHASE_COUNT]);
+
+impl Default for PhaseShares {
+    fn default() -> PhaseShares {
+        PhaseShares([1.0; PHASE_COUNT])
+    }
+}
+
+impl PhaseShares {
+    pub fn is_all(&self) -> bool {
+        *self == PhaseShares::default()
+    }
+
+    /// The share of `phase`'s decisions sent.
+    pub fn of(&self, phase: Phase) -> f64 {
+        self.0[phase.index()]
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        match Phase::ALL.into_iter().find(|&p| !(self.of(p) > 0.0 && self.of(p) <= 1.0)) {
+            Some(phase) => Err(format!(
+                "the share of {} decisions is {}, not in (0, 1]",
+                phase.name(),
+                self.of(phase)
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
+impl std::str::FromStr for PhaseShares {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<PhaseShares, String> {
+        let mut shares = PhaseShares::default();
+        if text.trim() == "all" {
+            return Ok(shares);
+        }
+        for (phase, share) in named_numbers(
+            text,
+            (&Phase::ALL, "phase", Phase::name),
+            "PHASE=SHARE (rally=0.25, say)",
+        )? {
+            shares.0[phase.index()] = share;
+        }
+        shares.validate()?;
+        Ok(shares)
+    }
+}
+
+impl std::fmt::Display for PhaseShares {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.is_all() {
+            return f.write_str("all");
+        }
+        let named: Vec<String> = Phase::ALL
+            .into_iter()
+            .filter(|&p| self.of(p) != 1.0)
+            .map(|p| format!("{}={}", p.name(), self.of(p)))
+            .collect();
+        f.write_str(&named.join(","))
     }
 }
 
@@ -411,6 +501,9 @@ pub struct WeightSnapshot {
     /// The decisions actors also try every other action at.
     #[serde(default)]
     pub branching: Branching,
+    /// The share of each phase's decisions actors send.
+    #[serde(default)]
+    pub phase_shares: PhaseShares,
     /// Whom matches are played against, where not only the match rules' opponent.
     #[serde(default)]
     pub sparring: Option<Sparring>,

@@ -142,6 +142,7 @@ pub fn validate_weights(snapshot: &WeightSnapshot) -> Result<(), Rejection> {
         )));
     }
     snapshot.exploration_weights.validate().map_err(malformed)?;
+    snapshot.phase_shares.validate().map_err(malformed)?;
     if let Some(sparring) = &snapshot.sparring {
         sparring.validate().map_err(|e| malformed(format!("sparring: {e}")))?;
     }

@@ -45,6 +45,7 @@ fn snapshot() -> WeightSnapshot {
         epsilon_ladder: 7.0,
         exploration_weights: "approach_net=3,defensive_lob=0.5".parse().unwrap(),
         branching: Branching::FirstShot,
+        phase_shares: PhaseShares([0.25, 1.0, 0.5]),
         sparring: Some(Sparring {
             styles: vec![Opponent::Baseliner, Opponent::Adaptive],
             league_share: 0.8,
@@ -311,6 +312,28 @@ fn each_message_of_a_stream_is_taken_once_and_in_order() {
     assert_eq!(Admission::of(Some(9), 0), Admission::Duplicate);
     // Overtook a lost one: not taken until the lost one has been sent again.
     assert_eq!(Admission::of(Some(9), 11), Admission::Early);
+}
+
+#[test]
+fn phase_shares_are_read_by_phase_name_and_printed_back() {
+    let shares: PhaseShares = "serve=0.25, rally=0.5".parse().unwrap();
+    assert_eq!(shares.of(Phase::Serve), 0.25);
+    assert_eq!(shares.of(Phase::Return), 1.0, "an unnamed phase keeps 1");
+    assert_eq!(shares.of(Phase::Rally), 0.5);
+    assert_eq!(shares.to_string(), "serve=0.25,rally=0.5");
+    assert_eq!(shares.to_string().parse::<PhaseShares>(), Ok(shares));
+    assert!("all".parse::<PhaseShares>().unwrap().is_all());
+    for (bad, says) in [
+        ("volley=0.5", "no phase is called 'volley'"),
+        ("rally", "not PHASE=SHARE"),
+        ("rally=half", "not a number"),
+        ("rally=0", "not in (0, 1]"),
+        ("rally=1.5", "not in (0, 1]"),
+        ("rally=NaN", "not in (0, 1]"),
+    ] {
+        let error = bad.parse::<PhaseShares>().unwrap_err();
+        assert!(error.contains(says), "{bad}: {error}");
+    }
 }
 
 #[test]

@@ -29,6 +29,9 @@ pub enum Stream {
     ServiceSampling = 5,
     /// A match's draw of its opponent from a run's sparring pool, by (seed, stream, match index).
     Opponent = 6,
+    /// A match's coin for which decisions its actor sends (`PhaseShares`), by (seed, stream,
+    /// match index).
+    Keep = 7,
 }
 
 impl Stream {

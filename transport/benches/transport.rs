@@ -40,6 +40,7 @@ fn snapshot(version: u64) -> Vec<u8> {
         epsilon_ladder: 0.0,
         exploration_weights: Default::default(),
         branching: Default::default(),
+        phase_shares: Default::default(),
         sparring: None,
         training_over: false,
         architecture: "dueling".into(),
