@@ -96,9 +96,48 @@ pub struct UpdateConfig {
     /// `alpha * (max_b Q'(s, b) - Q'(s, a))`, by the target network, which widens the gap between
     /// the best action and the others by 1 / (1 - alpha) without changing which is best. 0: off.
     pub advantage_learning: f64,
+    /// Which action advantage learning measures the gap to.
+    #[serde(default, skip_serializing_if = "AdvantageGap::is_max")]
+    pub advantage_gap: AdvantageGap,
     /// What the dueling network is shown of an observation.
     #[serde(default)]
     pub inputs: Inputs,
+}
+
+/// The action whose value advantage learning's gap is measured to, both valued by the target
+/// network: the best one by the target network itself (`max`, Bellemare et al.), or the online
+/// network's choice (`online`), which, as Double DQN does for the next state, keeps one network's
+/// noise from both picking and valuing: the gap is 0 wherever the action taken is the online
+/// network's, where the max of noisy values lowers the greedy action's target too.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AdvantageGap {
+    #[default]
+    Max,
+    Online,
+}
+
+impl AdvantageGap {
+    pub fn name(self) -> &'static str {
+        match self {
+            AdvantageGap::Max => "max",
+            AdvantageGap::Online => "online",
+        }
+    }
+
+    pub fn is_max(&self) -> bool {
+        *self == AdvantageGap::Max
+    }
+}
+
+impl std::str::FromStr for AdvantageGap {
+    type Err = String;
+    fn from_str(s: &str) -> Result<AdvantageGap, String> {
+        [AdvantageGap::Max, AdvantageGap::Online]
+            .into_iter()
+            .find(|g| g.name() == s)
+            .ok_or_else(|| format!("unknown advantage gap {s:?} (max, online)"))
+    }
 }
 
 /// What the network is shown of an observation: the observation itself, scaled feature by feature
@@ -169,6 +208,9 @@ impl UpdateConfig {
         if self.advantage_learning > 0.0 && !self.algorithm.uses_target_network() {
             return Err("advantage learning needs a target network".into());
         }
+        if self.advantage_gap != AdvantageGap::Max && self.advantage_learning == 0.0 {
+            return Err("an advantage gap other than max needs advantage learning".into());
+        }
         Ok(())
     }
 }
@@ -183,6 +225,7 @@ impl Default for UpdateConfig {
             huber_beta: 1.0,
             next_actions: NextActions::Valid,
             advantage_learning: 0.0,
+            advantage_gap: AdvantageGap::Max,
             inputs: Inputs::Raw,
         }
     }

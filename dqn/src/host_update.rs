@@ -8,7 +8,7 @@
 //! the one hand-written backward pass, tested against the autograd route (`update.rs`).
 
 use crate::batch::HostBatch;
-use crate::config::{Algorithm, NextActions, UpdateConfig};
+use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig};
 use crate::network::{
     dense_names, slot, Architecture, ParameterSlot, QNetwork, HIDDEN_UNITS, STREAM_UNITS,
 };
@@ -389,7 +389,11 @@ impl HostUpdate {
             if alpha > 0.0 {
                 let action = batch.actions[row] as usize;
                 let q = self.target.q_row(rows + row);
-                let (_, top) = best(q, Some(&self.phase_masks[action]));
+                let valid = Some(&self.phase_masks[action][..]);
+                let top = match config.advantage_gap {
+                    AdvantageGap::Max => best(q, valid).1,
+                    AdvantageGap::Online => q[best(self.online.q_row(row), valid).0],
+                };
                 value -= (top - q[action]) * alpha;
             }
             self.targets.push(value);

@@ -27,7 +27,7 @@ pub mod snapshot;
 pub mod update;
 
 pub use batch::{Batch, HostBatch};
-pub use config::{Algorithm, Inputs, NextActions, UpdateConfig};
+pub use config::{AdvantageGap, Algorithm, Inputs, NextActions, UpdateConfig};
 pub use host::{flush_denormals_on_this_thread, host_floats};
 pub use host_update::q_values;
 pub use network::{Architecture, QNetwork};

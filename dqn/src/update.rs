@@ -7,7 +7,7 @@
 
 use crate::adam::{clip_grad_norm, clip_grad_norm_host, Adam};
 use crate::batch::{Batch, HostBatch};
-use crate::config::{Algorithm, NextActions, UpdateConfig};
+use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig};
 use crate::host::host_slice;
 use crate::host_update::HostUpdate;
 use crate::network::QNetwork;
@@ -392,7 +392,15 @@ impl Trainer {
         let target = self.target.as_ref().expect("validated: advantage learning has a target");
         let q = target.forward(&batch.observations);
         let masks = self.phase_masks.index_select(0, &batch.actions);
-        let best = q.masked_fill(&masks.logical_not(), f64::NEG_INFINITY).amax(1, false);
+        let invalid = masks.logical_not();
+        let best = match self.config.advantage_gap {
+            AdvantageGap::Max => q.masked_fill(&invalid, f64::NEG_INFINITY).amax(1, false),
+            AdvantageGap::Online => {
+                let online = self.online.forward(&batch.observations);
+                let chosen = online.masked_fill(&invalid, f64::NEG_INFINITY).argmax(1, true);
+                q.gather(1, &chosen, false).squeeze_dim(1)
+            }
+        };
         let taken = q.gather(1, &batch.actions.unsqueeze(1), false).squeeze_dim(1);
         targets - (best - taken) * alpha
     }
@@ -546,6 +554,49 @@ mod tests {
     }
 
     #[test]
+    fn the_online_gap_is_to_the_online_networks_choice_valued_by_the_target_network() {
+        let config = UpdateConfig {
+            advantage_learning: 0.5,
+            advantage_gap: AdvantageGap::Online,
+            ..UpdateConfig::default()
+        };
+        let mut trainer = Trainer::new(config, 8, AUTOGRAD);
+        let host = batch(48);
+        // Steps apart from the target network, so that the two networks choose differently.
+        for _ in 0..30 {
+            trainer.update(&host);
+        }
+        let tensors = host.to_tensors(Device::Cpu);
+        let (with, without, q, online) = tch::no_grad(|| {
+            let without = &tensors.rewards + trainer.next_values(&tensors) * &tensors.discounts;
+            let q = trainer.target.as_ref().unwrap().forward(&tensors.observations);
+            (trainer.targets(&tensors), without, q, trainer.online.forward(&tensors.observations))
+        });
+        let (mut taken_by_online, mut not_targets_best) = (0, 0);
+        for row in 0..48 {
+            let value = |t: &Tensor, a: Action| t.double_value(&[row as i64, a.id() as i64]);
+            let action = Action::from_id(host.actions[row] as usize).unwrap();
+            let valid = action.phase().actions();
+            let chosen = *valid
+                .iter()
+                .max_by(|a, b| value(&online, **a).total_cmp(&value(&online, **b)))
+                .unwrap();
+            let best = valid.iter().map(|&a| value(&q, a)).fold(f64::NEG_INFINITY, f64::max);
+            not_targets_best += usize::from(best - value(&q, chosen) > 1e-6);
+            taken_by_online += usize::from(chosen == action);
+            let gap = value(&q, chosen) - value(&q, action);
+            let lowered = without.double_value(&[row as i64]) - with.double_value(&[row as i64]);
+            assert!((lowered - 0.5 * gap).abs() < 1e-5, "row {row}: {lowered} vs {}", 0.5 * gap);
+        }
+        // Both cases the max gap would treat otherwise occur in the batch.
+        assert!(
+            taken_by_online > 0 && not_targets_best > 0,
+            "{taken_by_online} rows took the online choice; {not_targets_best} where it is not \
+             the target network's best"
+        );
+    }
+
+    #[test]
     fn next_actions_valid_or_all() {
         let tensors = batch(64).to_tensors(Device::Cpu);
         for algorithm in [Algorithm::DuelingDouble, Algorithm::Dueling, Algorithm::Dqn] {
@@ -583,22 +634,30 @@ mod tests {
     #[test]
     fn the_host_route_follows_the_autograd_reference() {
         let cases = [
-            (Algorithm::DuelingDouble, 0.0, Inputs::Raw, NextActions::Valid),
-            (Algorithm::DuelingDouble, 0.9, Inputs::Raw, NextActions::Valid),
-            (Algorithm::DuelingDouble, 0.9, Inputs::Scaled, NextActions::Valid),
-            (Algorithm::DuelingDouble, 0.9, Inputs::Point, NextActions::Valid),
-            (Algorithm::DuelingDouble, 0.0, Inputs::Raw, NextActions::All),
-            (Algorithm::Double, 0.0, Inputs::Raw, NextActions::All),
-            (Algorithm::Double, 0.3, Inputs::Raw, NextActions::Valid),
-            (Algorithm::Dueling, 0.5, Inputs::Raw, NextActions::Valid),
-            (Algorithm::Dqn, 0.0, Inputs::Raw, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.0, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
+            (
+                Algorithm::DuelingDouble,
+                0.9,
+                AdvantageGap::Online,
+                Inputs::Point,
+                NextActions::Valid,
+            ),
+            (Algorithm::DuelingDouble, 0.9, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.9, AdvantageGap::Max, Inputs::Scaled, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.9, AdvantageGap::Max, Inputs::Point, NextActions::Valid),
+            (Algorithm::DuelingDouble, 0.0, AdvantageGap::Max, Inputs::Raw, NextActions::All),
+            (Algorithm::Double, 0.0, AdvantageGap::Max, Inputs::Raw, NextActions::All),
+            (Algorithm::Double, 0.3, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
+            (Algorithm::Dueling, 0.5, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
+            (Algorithm::Dqn, 0.0, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
         ];
-        for ((algorithm, advantage_learning, inputs, next_actions), threads) in
+        for ((algorithm, advantage_learning, advantage_gap, inputs, next_actions), threads) in
             cases.into_iter().flat_map(|case| [(case, 1), (case, 5)])
         {
             let config = UpdateConfig {
                 algorithm,
                 advantage_learning,
+                advantage_gap,
                 inputs,
                 next_actions,
                 ..UpdateConfig::default()

@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::time::Duration;
-use tennis_dqn::{Algorithm, Compute, Inputs, NextActions, UpdateRoute};
+use tennis_dqn::{AdvantageGap, Algorithm, Compute, Inputs, NextActions, UpdateRoute};
 use tennis_learner::{
     Curriculum, Horizon, Learner, LearnerService, LearningRateDecay, LocalRun, Preset, Prioritized,
     ServiceOptions, TargetSync, TrainConfig,
@@ -104,6 +104,11 @@ struct TrainArgs {
     /// Advantage-learning coefficient in [0, 1) (0: off).
     #[arg(long)]
     advantage_learning: Option<f64>,
+    /// The action advantage learning's gap is measured to, valued by the target network: max
+    /// (the best by the target network, the presets') or online (the online network's choice,
+    /// as Double DQN picks the next action).
+    #[arg(long)]
+    advantage_gap: Option<AdvantageGap>,
     /// Adam's learning rate (at the first match, where it decays).
     #[arg(long)]
     lr: Option<f64>,
@@ -306,6 +311,7 @@ impl TrainArgs {
         set(&mut c.update.gamma, &self.gamma);
         set(&mut c.n_step, &self.n_step);
         set(&mut c.update.advantage_learning, &self.advantage_learning);
+        set(&mut c.update.advantage_gap, &self.advantage_gap);
         set(&mut c.update.adam.learning_rate, &self.lr);
         if let Some(LastRate(decay)) = self.lr_last {
             c.lr_decay = decay;

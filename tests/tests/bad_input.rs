@@ -115,6 +115,8 @@ fn values_out_of_range_are_refused() {
             &["local", "--branching", "all", "--n-step", "3"],
             &["run", "--branching", "first-shot", "--n-step", "2", "--listen", "tcp/127.0.0.1:0"],
             &["local", "--phase-shares", "rally=0"],
+            &["local", "--advantage-gap", "min"],
+            &["local", "--advantage-gap", "online"],
             &["local", "--phase-shares", "volley=0.5"],
             &["local", "--phase-shares", "rally=0.25", "--n-step", "3"],
             &["local", "--inputs", "pixels"],
