@@ -190,6 +190,9 @@ impl UpdateConfig {
             )
             .into());
         }
+        if !(self.huber_beta > 0.0 && self.huber_beta.is_finite()) {
+            return Err(format!("Huber threshold {} must be positive", self.huber_beta).into());
+        }
         if !(0.0..=1.0).contains(&self.gamma) {
             return Err(format!("gamma {} must lie in [0, 1]", self.gamma).into());
         }

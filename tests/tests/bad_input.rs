@@ -117,6 +117,7 @@ fn values_out_of_range_are_refused() {
             &["local", "--phase-shares", "rally=0"],
             &["local", "--advantage-gap", "min"],
             &["local", "--advantage-gap", "online"],
+            &["local", "--huber-beta", "0"],
             &["local", "--phase-shares", "volley=0.5"],
             &["local", "--phase-shares", "rally=0.25", "--n-step", "3"],
             &["local", "--inputs", "pixels"],
