@@ -9,7 +9,7 @@
 use std::time::{Duration, Instant};
 use tch::Device;
 use tennis_actor::{Lockstep, PlaySchedule};
-use tennis_dqn::{q_values, Architecture, QNetwork};
+use tennis_dqn::{q_values, Architecture, QNetwork, Shape};
 use tennis_protocol::TransitionBatch;
 use tennis_sim::{MatchConfig, OBSERVATION_SIZE};
 
@@ -65,7 +65,7 @@ fn main() {
     let seconds = std::env::args().skip(1).find_map(|a| a.parse::<f64>().ok()).unwrap_or(2.0);
     let budget = Duration::from_secs_f64(seconds);
     tch::set_num_threads(1);
-    let network = QNetwork::new(Architecture::Dueling, 7, Device::Cpu);
+    let network = QNetwork::new(Shape::paper(Architecture::Dueling), 7, Device::Cpu);
     println!("| lockstep width | random actions (no network) | epsilon 0.5 | greedy |");
     println!("|---|---|---|---|");
     for width in WIDTHS {

@@ -282,7 +282,7 @@ impl Lockstep {
 mod tests {
     use super::*;
     use tch::Device;
-    use tennis_dqn::Architecture;
+    use tennis_dqn::{Architecture, Shape};
     use tennis_protocol::{validate, Message};
     use tennis_sim::{Phase, RewardMode};
 
@@ -300,7 +300,7 @@ mod tests {
     }
 
     fn network() -> QNetwork {
-        QNetwork::new(Architecture::Dueling, 7, Device::Cpu)
+        QNetwork::new(Shape::paper(Architecture::Dueling), 7, Device::Cpu)
     }
 
     #[test]
@@ -547,7 +547,11 @@ mod tests {
             assert!((count - expected).abs() < 4.5 * sd, "{kind}: {counts:?}");
         }
         for seed in 0..3 {
-            actor.join_league(QNetwork::new(Architecture::Dueling, seed, Device::Cpu));
+            actor.join_league(QNetwork::new(
+                Shape::paper(Architecture::Dueling),
+                seed,
+                Device::Cpu,
+            ));
         }
         assert_eq!(actor.league_len(), 2, "the oldest went");
         assert!(matches!(actor.opponent_of(1).1, Rival::Member(_) | Rival::Rules));

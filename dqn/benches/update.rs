@@ -106,7 +106,7 @@ fn main() {
         black_box(trainer.update(&host));
     });
     println!("update dueling-double with advantage learning batch 128: {micros:>7.1} us");
-    let net = QNetwork::new(tennis_dqn::Architecture::Dueling, 0, device);
+    let net = QNetwork::new(tennis_dqn::Shape::paper(tennis_dqn::Architecture::Dueling), 0, device);
     for rows in [1usize, 64] {
         let observations: Vec<f32> = (0..rows * OBSERVATION_SIZE).map(|i| (i % 7) as f32).collect();
         let micros = time_per_call(7, 2000, || {

@@ -8,7 +8,7 @@
 //! stores. The directory is written under a temporary name and renamed, so a reader never sees
 //! half of one.
 
-use crate::network::{Architecture, QNetwork};
+use crate::network::{validate_hidden_units, Architecture, QNetwork, Shape, PAPER_HIDDEN_UNITS};
 use serde::{de::DeserializeOwned, Serialize};
 use std::path::{Path, PathBuf};
 use tch::Tensor;
@@ -38,15 +38,29 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {
     move |source| CheckpointError::Io { path: path.to_path_buf(), source }
 }
 
-/// The sidecar: the format, the architecture and the trainer's own record.
+/// The sidecar: the format, the network's shape and the trainer's own record.
 #[derive(Debug, Serialize, serde::Deserialize)]
 pub struct Sidecar<T> {
     pub format: u32,
     pub architecture: Architecture,
+    /// The hidden layers' width (checkpoints from before it was recorded: the paper's).
+    #[serde(default = "paper_hidden_units")]
+    pub hidden_units: i64,
     pub parameter_count: i64,
     pub has_target: bool,
     #[serde(flatten)]
     pub record: T,
+}
+
+fn paper_hidden_units() -> i64 {
+    PAPER_HIDDEN_UNITS
+}
+
+impl<T> Sidecar<T> {
+    /// The shape of the networks the checkpoint holds.
+    pub fn shape(&self) -> Shape {
+        Shape { architecture: self.architecture, hidden_units: self.hidden_units }
+    }
 }
 
 pub struct CheckpointContents<'a, T> {
@@ -135,7 +149,8 @@ fn write_staging<T: Serialize>(
     let sidecar = Sidecar {
         format: CHECKPOINT_FORMAT,
         architecture: contents.online.architecture(),
-        parameter_count: contents.online.architecture().parameter_count(),
+        hidden_units: contents.online.shape().hidden_units,
+        parameter_count: contents.online.shape().parameter_count(),
         has_target: contents.target.is_some(),
         record: contents.record,
     };
@@ -158,7 +173,8 @@ pub fn read_sidecar<T: DeserializeOwned>(directory: &Path) -> Result<Sidecar<T>,
             format!("format {} (this build reads {CHECKPOINT_FORMAT})", sidecar.format),
         ));
     }
-    if sidecar.parameter_count != sidecar.architecture.parameter_count() {
+    validate_hidden_units(sidecar.hidden_units).map_err(|problem| invalid(&path, problem))?;
+    if sidecar.parameter_count != sidecar.shape().parameter_count() {
         return Err(invalid(&path, "parameter count does not match the architecture"));
     }
     Ok(sidecar)
@@ -169,12 +185,12 @@ pub fn load_network(path: &Path, network: &mut QNetwork) -> Result<(), Checkpoin
     let tensors = Tensor::read_safetensors(path)
         .map_err(|e| invalid(path, format!("not a safetensors file: {e}")))?;
     let mut by_name: std::collections::HashMap<String, Tensor> = tensors.into_iter().collect();
-    let mut flat = Vec::with_capacity(network.architecture().parameter_count() as usize);
+    let mut flat = Vec::with_capacity(network.shape().parameter_count() as usize);
     for slot in network.layout().to_vec() {
         let tensor = by_name.remove(slot.name).ok_or_else(|| {
             invalid(
                 path,
-                format!("missing tensor {} for a {:?} network", slot.name, network.architecture()),
+                format!("missing tensor {} for a {:?} network", slot.name, network.shape()),
             )
         })?;
         if tensor.size() != slot.shape {
@@ -188,7 +204,7 @@ pub fn load_network(path: &Path, network: &mut QNetwork) -> Result<(), Checkpoin
     if let Some(extra) = by_name.keys().next() {
         return Err(invalid(
             path,
-            format!("unexpected tensor {extra}: not a {:?} network", network.architecture()),
+            format!("unexpected tensor {extra}: not a {:?} network", network.shape()),
         ));
     }
     network.load_flat(&flat).map_err(|problem| invalid(path, problem.0))
@@ -221,7 +237,7 @@ pub fn load_playing_network(path: &Path) -> Result<QNetwork, CheckpointError> {
     }
     let directory = checkpoint_directory(path);
     let sidecar: Sidecar<serde_json::Value> = read_sidecar(directory)?;
-    let mut network = QNetwork::zeros(sidecar.architecture, tch::Device::Cpu);
+    let mut network = QNetwork::zeros(sidecar.shape(), tch::Device::Cpu);
     let file = match path.is_dir() {
         true => playing_file(directory),
         false => path.to_path_buf(),
@@ -257,8 +273,8 @@ mod tests {
 
     #[test]
     fn round_trip_and_refusals() {
-        let online = QNetwork::new(Architecture::Dueling, 3, Device::Cpu);
-        let target = QNetwork::new(Architecture::Dueling, 4, Device::Cpu);
+        let online = QNetwork::new(Shape::paper(Architecture::Dueling), 3, Device::Cpu);
+        let target = QNetwork::new(Shape::paper(Architecture::Dueling), 4, Device::Cpu);
         let root = scratch("round-trip");
         let directory = root.join("match-00100");
         let state = vec![("adam.steps".to_string(), Tensor::from_slice(&[7i64]))];
@@ -278,7 +294,7 @@ mod tests {
         assert!(sidecar.has_target);
         let loaded = load_playing_network(&directory.join(ONLINE_FILE)).unwrap();
         assert_eq!(loaded.to_flat_vec(), online.to_flat_vec());
-        let mut target_again = QNetwork::zeros(Architecture::Dueling, Device::Cpu);
+        let mut target_again = QNetwork::zeros(Shape::paper(Architecture::Dueling), Device::Cpu);
         load_network(&directory.join(TARGET_FILE), &mut target_again).unwrap();
         assert_eq!(target_again.to_flat_vec(), target.to_flat_vec());
         assert_eq!(load_state(&directory).unwrap()["adam.steps"].int64_value(&[0]), 7);
@@ -302,17 +318,36 @@ mod tests {
         );
         // With an averaged policy, the directory plays it; the online file stays loadable.
         let averaged = root.join("match-00300");
-        let policy = QNetwork::new(Architecture::Dueling, 5, Device::Cpu);
+        let policy = QNetwork::new(Shape::paper(Architecture::Dueling), 5, Device::Cpu);
         save(&averaged, &CheckpointContents { policy: Some(&policy), ..contents }).unwrap();
         assert_eq!(load_playing_network(&averaged).unwrap().to_flat_vec(), policy.to_flat_vec());
         let online_file = averaged.join(ONLINE_FILE);
         assert_eq!(load_playing_network(&online_file).unwrap().to_flat_vec(), online.to_flat_vec());
 
         // A network file of another architecture is refused by name.
-        let mut plain = QNetwork::zeros(Architecture::Plain, Device::Cpu);
+        let mut plain = QNetwork::zeros(Shape::paper(Architecture::Plain), Device::Cpu);
         let message =
             load_network(&directory.join(ONLINE_FILE), &mut plain).unwrap_err().to_string();
         assert!(message.contains("missing tensor out.weight"), "{message}");
+        // A network of another width is saved with its width and refused by shape elsewhere.
+        let narrow = Shape { architecture: Architecture::PointDueling, hidden_units: 64 };
+        let narrow_online = QNetwork::new(narrow, 6, Device::Cpu);
+        let narrow_directory = root.join("match-00400");
+        let narrow_contents = CheckpointContents {
+            online: &narrow_online,
+            target: None,
+            policy: None,
+            state: None,
+            record: &record,
+        };
+        save(&narrow_directory, &narrow_contents).unwrap();
+        let loaded = load_playing_network(&narrow_directory).unwrap();
+        assert_eq!(loaded.shape(), narrow);
+        assert_eq!(loaded.to_flat_vec(), narrow_online.to_flat_vec());
+        let mut wide = QNetwork::zeros(Shape::paper(Architecture::PointDueling), Device::Cpu);
+        let message =
+            load_network(&narrow_directory.join(ONLINE_FILE), &mut wide).unwrap_err().to_string();
+        assert!(message.contains("fc1.weight has shape [64, 18]"), "{message}");
         // A truncated file is refused.
         let online_path = directory.join(ONLINE_FILE);
         let bytes = std::fs::read(&online_path).unwrap();

@@ -2,7 +2,7 @@
 //! next-state maximisation runs over, the discount, Adam, clipping and advantage learning.
 
 use crate::adam::AdamConfig;
-use crate::network::Architecture;
+use crate::network::{validate_hidden_units, Architecture, Shape, PAPER_HIDDEN_UNITS};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -102,6 +102,13 @@ pub struct UpdateConfig {
     /// What the dueling network is shown of an observation.
     #[serde(default)]
     pub inputs: Inputs,
+    /// The width of the network's hidden layers (each dueling stream half of it).
+    #[serde(default = "paper_hidden_units")]
+    pub hidden_units: i64,
+}
+
+fn paper_hidden_units() -> i64 {
+    PAPER_HIDDEN_UNITS
 }
 
 /// The action whose value advantage learning's gap is measured to, both valued by the target
@@ -182,7 +189,13 @@ impl UpdateConfig {
         }
     }
 
+    /// The network's architecture at its width.
+    pub fn shape(&self) -> Shape {
+        Shape { architecture: self.architecture(), hidden_units: self.hidden_units }
+    }
+
     pub fn validate(&self) -> Result<(), InvalidUpdateConfig> {
+        validate_hidden_units(self.hidden_units)?;
         if self.inputs != Inputs::Raw && !self.algorithm.architecture().is_dueling() {
             return Err(format!(
                 "{} inputs are a variant of the dueling network",
@@ -230,6 +243,7 @@ impl Default for UpdateConfig {
             advantage_learning: 0.0,
             advantage_gap: AdvantageGap::Max,
             inputs: Inputs::Raw,
+            hidden_units: PAPER_HIDDEN_UNITS,
         }
     }
 }

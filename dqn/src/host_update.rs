@@ -9,13 +9,8 @@
 
 use crate::batch::HostBatch;
 use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig};
-use crate::network::{
-    dense_names, slot, Architecture, ParameterSlot, QNetwork, HIDDEN_UNITS, STREAM_UNITS,
-};
+use crate::network::{dense_names, slot, Architecture, ParameterSlot, QNetwork, Shape};
 use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SIZE};
-
-const HIDDEN: usize = HIDDEN_UNITS as usize;
-const STREAM: usize = STREAM_UNITS as usize;
 
 /// A dense layer's place in the flat buffer.
 #[derive(Clone, Copy, Debug)]
@@ -30,8 +25,8 @@ struct Dense {
 #[derive(Clone, Copy, Debug)]
 enum Head {
     Plain(Dense),
-    /// Both streams' first layers as one 128 -> 128 layer (value rows first), then the value
-    /// (64 -> 1) and the advantage (64 -> 10) outputs.
+    /// Both streams' first layers as one hidden -> hidden layer (value rows first), then the
+    /// value (stream -> 1) and the advantage (stream -> 10) outputs.
     Dueling {
         streams: Dense,
         value: Dense,
@@ -45,12 +40,16 @@ struct Layers {
     second: Dense,
     head: Head,
     architecture: Architecture,
+    /// The hidden layers' width and each dueling stream's.
+    hidden: usize,
+    stream: usize,
 }
 
 impl Layers {
     /// The layers by name in `layout`. The dueling streams' first layers run as one: their
     /// weights are adjacent in the buffer, and so are their biases.
-    fn of(architecture: Architecture, layout: &[ParameterSlot]) -> Layers {
+    fn of(shape: Shape, layout: &[ParameterSlot]) -> Layers {
+        let (hidden, stream) = (shape.hidden_units as usize, shape.stream_units() as usize);
         let dense = |layer: &str, inputs: usize, outputs: usize| {
             let (weight, bias) = dense_names(layer);
             Dense {
@@ -60,28 +59,30 @@ impl Layers {
                 outputs,
             }
         };
-        let head = match architecture {
-            Architecture::Plain => Head::Plain(dense("out", HIDDEN, ACTION_COUNT)),
+        let head = match shape.architecture {
+            Architecture::Plain => Head::Plain(dense("out", hidden, ACTION_COUNT)),
             Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
                 let (value, advantage) =
-                    (dense("value_fc", HIDDEN, STREAM), dense("adv_fc", HIDDEN, STREAM));
+                    (dense("value_fc", hidden, stream), dense("adv_fc", hidden, stream));
                 assert!(
-                    advantage.weight == value.weight + STREAM * HIDDEN
-                        && advantage.bias == value.bias + STREAM,
+                    advantage.weight == value.weight + stream * hidden
+                        && advantage.bias == value.bias + stream,
                     "the dueling streams' first layers sit side by side"
                 );
                 Head::Dueling {
-                    streams: Dense { outputs: 2 * STREAM, ..value },
-                    value: dense("value_out", STREAM, 1),
-                    advantage: dense("adv_out", STREAM, ACTION_COUNT),
+                    streams: Dense { outputs: 2 * stream, ..value },
+                    value: dense("value_out", stream, 1),
+                    advantage: dense("adv_out", stream, ACTION_COUNT),
                 }
             }
         };
         Layers {
-            first: dense("fc1", OBSERVATION_SIZE, HIDDEN),
-            second: dense("fc2", HIDDEN, HIDDEN),
+            first: dense("fc1", OBSERVATION_SIZE, hidden),
+            second: dense("fc2", hidden, hidden),
             head,
-            architecture,
+            architecture: shape.architecture,
+            hidden,
+            stream,
         }
     }
 }
@@ -238,8 +239,8 @@ impl Pass {
             self.input.extend_from_slice(part);
         }
         layers.architecture.host_inputs(&mut self.input);
-        resize(&mut self.hidden1, rows * HIDDEN);
-        resize(&mut self.hidden2, rows * HIDDEN);
+        resize(&mut self.hidden1, rows * layers.hidden);
+        resize(&mut self.hidden2, rows * layers.hidden);
         resize(&mut self.q, rows * ACTION_COUNT);
         dense_forward(
             p,
@@ -250,22 +251,46 @@ impl Pass {
             &mut self.hidden1,
             true,
         );
-        dense_forward(p, layers.second, &self.hidden1, HIDDEN, rows, &mut self.hidden2, true);
+        dense_forward(
+            p,
+            layers.second,
+            &self.hidden1,
+            layers.hidden,
+            rows,
+            &mut self.hidden2,
+            true,
+        );
         match layers.head {
             Head::Plain(out) => {
-                dense_forward(p, out, &self.hidden2, HIDDEN, rows, &mut self.q, false)
+                dense_forward(p, out, &self.hidden2, layers.hidden, rows, &mut self.q, false)
             }
             Head::Dueling { streams, value, advantage } => {
-                resize(&mut self.streams, rows * 2 * STREAM);
+                resize(&mut self.streams, rows * 2 * layers.stream);
                 resize(&mut self.value, rows);
                 resize(&mut self.advantage, rows * ACTION_COUNT);
-                dense_forward(p, streams, &self.hidden2, HIDDEN, rows, &mut self.streams, true);
-                dense_forward(p, value, &self.streams, 2 * STREAM, rows, &mut self.value, false);
+                dense_forward(
+                    p,
+                    streams,
+                    &self.hidden2,
+                    layers.hidden,
+                    rows,
+                    &mut self.streams,
+                    true,
+                );
+                dense_forward(
+                    p,
+                    value,
+                    &self.streams,
+                    2 * layers.stream,
+                    rows,
+                    &mut self.value,
+                    false,
+                );
                 dense_forward(
                     p,
                     advantage,
-                    &self.streams[STREAM..],
-                    2 * STREAM,
+                    &self.streams[layers.stream..],
+                    2 * layers.stream,
                     rows,
                     &mut self.advantage,
                     false,
@@ -301,7 +326,7 @@ pub fn q_values(network: &QNetwork, observations: &[f32]) -> Vec<f32> {
     // SAFETY: read only, while `network` is borrowed; the buffer is contiguous floats.
     let parameters = unsafe { crate::host::host_slice(network.parameters()) };
     let mut pass = Pass::default();
-    let layers = Layers::of(network.architecture(), network.layout());
+    let layers = Layers::of(network.shape(), network.layout());
     pass.forward(&layers, parameters, &[observations]);
     pass.q
 }
@@ -335,9 +360,9 @@ pub(crate) struct HostUpdate {
 }
 
 impl HostUpdate {
-    pub fn new(architecture: Architecture, layout: &[ParameterSlot]) -> HostUpdate {
+    pub fn new(shape: Shape, layout: &[ParameterSlot]) -> HostUpdate {
         HostUpdate {
-            layers: Layers::of(architecture, layout),
+            layers: Layers::of(shape, layout),
             online: Pass::default(),
             target: Pass::default(),
             targets: Vec::new(),
@@ -440,23 +465,23 @@ impl HostUpdate {
     fn backward(&mut self, p: &[f32], rows: usize, g: &mut [f32]) {
         let layers = self.layers;
         let pass = &self.online;
-        resize(&mut self.hidden2_gradient, rows * HIDDEN);
-        resize(&mut self.hidden1_gradient, rows * HIDDEN);
+        resize(&mut self.hidden2_gradient, rows * layers.hidden);
+        resize(&mut self.hidden1_gradient, rows * layers.hidden);
         match layers.head {
             Head::Plain(out) => dense_backward(
                 p,
                 g,
                 out,
                 &pass.hidden2,
-                HIDDEN,
+                layers.hidden,
                 rows,
                 &self.q_gradient,
-                Some((&mut self.hidden2_gradient, HIDDEN)),
+                Some((&mut self.hidden2_gradient, layers.hidden)),
             ),
             Head::Dueling { streams, value, advantage } => {
                 resize(&mut self.value_gradient, rows);
                 resize(&mut self.advantage_gradient, rows * ACTION_COUNT);
-                resize(&mut self.streams_gradient, rows * 2 * STREAM);
+                resize(&mut self.streams_gradient, rows * 2 * layers.stream);
                 // Q = V + A - mean(A): dV = sum over actions of dQ, dA = dQ - mean(dQ).
                 for ((dq, dv), da) in self
                     .q_gradient
@@ -476,46 +501,49 @@ impl HostUpdate {
                     g,
                     value,
                     &pass.streams,
-                    2 * STREAM,
+                    2 * layers.stream,
                     rows,
                     &self.value_gradient,
-                    Some((&mut self.streams_gradient, 2 * STREAM)),
+                    Some((&mut self.streams_gradient, 2 * layers.stream)),
                 );
                 dense_backward(
                     p,
                     g,
                     advantage,
-                    &pass.streams[STREAM..],
-                    2 * STREAM,
+                    &pass.streams[layers.stream..],
+                    2 * layers.stream,
                     rows,
                     &self.advantage_gradient,
-                    Some((&mut self.streams_gradient[STREAM..], 2 * STREAM)),
+                    Some((&mut self.streams_gradient[layers.stream..], 2 * layers.stream)),
                 );
-                relu_backward(&pass.streams[..rows * 2 * STREAM], &mut self.streams_gradient);
+                relu_backward(
+                    &pass.streams[..rows * 2 * layers.stream],
+                    &mut self.streams_gradient,
+                );
                 dense_backward(
                     p,
                     g,
                     streams,
                     &pass.hidden2,
-                    HIDDEN,
+                    layers.hidden,
                     rows,
                     &self.streams_gradient,
-                    Some((&mut self.hidden2_gradient, HIDDEN)),
+                    Some((&mut self.hidden2_gradient, layers.hidden)),
                 );
             }
         }
-        relu_backward(&pass.hidden2[..rows * HIDDEN], &mut self.hidden2_gradient);
+        relu_backward(&pass.hidden2[..rows * layers.hidden], &mut self.hidden2_gradient);
         dense_backward(
             p,
             g,
             layers.second,
             &pass.hidden1,
-            HIDDEN,
+            layers.hidden,
             rows,
             &self.hidden2_gradient,
-            Some((&mut self.hidden1_gradient, HIDDEN)),
+            Some((&mut self.hidden1_gradient, layers.hidden)),
         );
-        relu_backward(&pass.hidden1[..rows * HIDDEN], &mut self.hidden1_gradient);
+        relu_backward(&pass.hidden1[..rows * layers.hidden], &mut self.hidden1_gradient);
         dense_backward(
             p,
             g,
@@ -537,13 +565,18 @@ mod tests {
     #[test]
     fn the_host_forward_pass_is_libtorchs() {
         for architecture in Architecture::ALL {
-            let net = QNetwork::new(architecture, 5, Device::Cpu);
-            let x = Tensor::randn([64, OBSERVATION_SIZE as i64], (Kind::Float, Device::Cpu)) * 3.0
-                + 2.0;
-            let rows = Vec::<f32>::try_from(x.flatten(0, -1)).unwrap();
-            let host = Tensor::from_slice(&q_values(&net, &rows)).view([64, ACTION_COUNT as i64]);
-            let expected = tch::no_grad(|| net.forward(&x));
-            assert!(host.allclose(&expected, 1e-5, 1e-5, false), "{architecture:?}");
+            for hidden_units in [crate::network::PAPER_HIDDEN_UNITS, 64] {
+                let shape = Shape { architecture, hidden_units };
+                let net = QNetwork::new(shape, 5, Device::Cpu);
+                let x = Tensor::randn([64, OBSERVATION_SIZE as i64], (Kind::Float, Device::Cpu))
+                    * 3.0
+                    + 2.0;
+                let rows = Vec::<f32>::try_from(x.flatten(0, -1)).unwrap();
+                let host =
+                    Tensor::from_slice(&q_values(&net, &rows)).view([64, ACTION_COUNT as i64]);
+                let expected = tch::no_grad(|| net.forward(&x));
+                assert!(host.allclose(&expected, 1e-5, 1e-5, false), "{shape:?}");
+            }
         }
     }
 }

@@ -3,8 +3,8 @@
 //!
 //! A guided tour, leaves first:
 //! - `host`: the CPU's view of tensor buffers (slices, host floats, the subnormal flush);
-//! - `network`: `Architecture`, its named parameter layout and `QNetwork` (one flat buffer, a
-//!   forward pass on any device, under autograd too);
+//! - `network`: `Architecture`, its `Shape` at a width, their named parameter layout and
+//!   `QNetwork` (one flat buffer, a forward pass on any device, under autograd too);
 //! - `select`: greedy and epsilon-greedy actions over the valid ones, batched;
 //! - `player`: a network in the playing mode: the opponent's seat, its exact standing;
 //! - `config` and `batch`: what an update is configured by and the batches it takes;
@@ -30,7 +30,7 @@ pub use batch::{Batch, HostBatch};
 pub use config::{AdvantageGap, Algorithm, Inputs, NextActions, UpdateConfig};
 pub use host::{flush_denormals_on_this_thread, host_floats};
 pub use host_update::q_values;
-pub use network::{Architecture, QNetwork};
+pub use network::{Architecture, QNetwork, Shape, PAPER_HIDDEN_UNITS};
 pub use player::{playing_table, point_game_actions, GreedyChoices, NetworkOpponent};
 pub use select::{epsilon_greedy_rows, laddered_epsilon, play_greedy_lockstep, EPSILON_RUNGS};
 pub use snapshot::{named_tensors, network_from_snapshot};

@@ -9,6 +9,9 @@
 //!   128 -> 64 -> ReLU -> 1 and an advantage stream 128 -> 64 -> ReLU -> 10, combined as
 //!   Q = V + (A - mean over the 10 actions of A).
 //! - `Architecture::Plain`, for the ablations: 18 -> 128 -> ReLU -> 128 -> ReLU -> 10.
+//!
+//! The paper's hidden layers are 128 wide (each dueling stream half of it); a `Shape` is an
+//! architecture at a width of its own (`--hidden-units`).
 //! - `Architecture::ScaledDueling`: the dueling network on observations scaled feature by feature
 //!   to about [0, 1] (`tennis_sim::OBSERVATION_SCALE`), so that no raw count (games, rally
 //!   length) moves the first layer more than a flag does. Same parameters, same names.
@@ -28,8 +31,10 @@ use tennis_sim::{
 };
 use thiserror::Error;
 
-pub const HIDDEN_UNITS: i64 = 128;
-pub const STREAM_UNITS: i64 = 64;
+/// The paper's hidden-layer width.
+pub const PAPER_HIDDEN_UNITS: i64 = 128;
+/// The widths a network may have (even, so that each dueling stream is half).
+pub const HIDDEN_UNITS_RANGE: std::ops::RangeInclusive<i64> = 2..=1024;
 const OBSERVATIONS: i64 = OBSERVATION_SIZE as i64;
 const ACTIONS: i64 = ACTION_COUNT as i64;
 
@@ -102,44 +107,6 @@ impl Architecture {
         self != Architecture::Plain
     }
 
-    /// The parameters in flat-buffer order. The dueling streams' first layers sit side by side
-    /// (weights, then biases) so both run as one 128 -> 128 layer.
-    pub fn layout(self) -> Vec<ParameterSlot> {
-        let layers: &[(&'static str, &[i64], i64)] = match self {
-            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => &[
-                ("fc1.weight", &[HIDDEN_UNITS, OBSERVATIONS], OBSERVATIONS),
-                ("fc1.bias", &[HIDDEN_UNITS], OBSERVATIONS),
-                ("fc2.weight", &[HIDDEN_UNITS, HIDDEN_UNITS], HIDDEN_UNITS),
-                ("fc2.bias", &[HIDDEN_UNITS], HIDDEN_UNITS),
-                ("value_fc.weight", &[STREAM_UNITS, HIDDEN_UNITS], HIDDEN_UNITS),
-                ("adv_fc.weight", &[STREAM_UNITS, HIDDEN_UNITS], HIDDEN_UNITS),
-                ("value_fc.bias", &[STREAM_UNITS], HIDDEN_UNITS),
-                ("adv_fc.bias", &[STREAM_UNITS], HIDDEN_UNITS),
-                ("value_out.weight", &[1, STREAM_UNITS], STREAM_UNITS),
-                ("value_out.bias", &[1], STREAM_UNITS),
-                ("adv_out.weight", &[ACTIONS, STREAM_UNITS], STREAM_UNITS),
-                ("adv_out.bias", &[ACTIONS], STREAM_UNITS),
-            ],
-            Architecture::Plain => &[
-                ("fc1.weight", &[HIDDEN_UNITS, OBSERVATIONS], OBSERVATIONS),
-                ("fc1.bias", &[HIDDEN_UNITS], OBSERVATIONS),
-                ("fc2.weight", &[HIDDEN_UNITS, HIDDEN_UNITS], HIDDEN_UNITS),
-                ("fc2.bias", &[HIDDEN_UNITS], HIDDEN_UNITS),
-                ("out.weight", &[ACTIONS, HIDDEN_UNITS], HIDDEN_UNITS),
-                ("out.bias", &[ACTIONS], HIDDEN_UNITS),
-            ],
-        };
-        let mut offset = 0;
-        layers
-            .iter()
-            .map(|&(name, shape, fan_in)| {
-                let slot = ParameterSlot { name, shape: shape.to_vec(), offset, fan_in };
-                offset += slot.numel();
-                slot
-            })
-            .collect()
-    }
-
     /// The network's input from observations `[B, 18]`: as they are, scaled feature by feature, or
     /// reduced to the point state; `host_inputs` does the same to rows of host floats.
     fn inputs(self, observations: &Tensor) -> Tensor {
@@ -174,6 +141,78 @@ impl Architecture {
             Architecture::Dueling | Architecture::Plain => {}
         }
     }
+}
+
+/// A network's shape: its architecture and the width of its hidden layers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Shape {
+    pub architecture: Architecture,
+    pub hidden_units: i64,
+}
+
+/// Whether `hidden_units` is a width a network may have.
+pub fn validate_hidden_units(hidden_units: i64) -> Result<(), String> {
+    if HIDDEN_UNITS_RANGE.contains(&hidden_units) && hidden_units % 2 == 0 {
+        return Ok(());
+    }
+    Err(format!(
+        "{hidden_units} hidden units: an even number from {} to {}",
+        HIDDEN_UNITS_RANGE.start(),
+        HIDDEN_UNITS_RANGE.end()
+    ))
+}
+
+impl Shape {
+    /// The architecture at the paper's width.
+    pub fn paper(architecture: Architecture) -> Shape {
+        Shape { architecture, hidden_units: PAPER_HIDDEN_UNITS }
+    }
+
+    /// The width of each dueling stream's first layer: half the hidden layers'.
+    pub fn stream_units(self) -> i64 {
+        self.hidden_units / 2
+    }
+
+    /// The parameters in flat-buffer order. The dueling streams' first layers sit side by side
+    /// (weights, then biases) so both run as one layer as wide as the hidden ones.
+    pub fn layout(self) -> Vec<ParameterSlot> {
+        let (hidden, stream) = (self.hidden_units, self.stream_units());
+        let layers: Vec<(&'static str, Vec<i64>, i64)> = match self.architecture {
+            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
+                vec![
+                    ("fc1.weight", vec![hidden, OBSERVATIONS], OBSERVATIONS),
+                    ("fc1.bias", vec![hidden], OBSERVATIONS),
+                    ("fc2.weight", vec![hidden, hidden], hidden),
+                    ("fc2.bias", vec![hidden], hidden),
+                    ("value_fc.weight", vec![stream, hidden], hidden),
+                    ("adv_fc.weight", vec![stream, hidden], hidden),
+                    ("value_fc.bias", vec![stream], hidden),
+                    ("adv_fc.bias", vec![stream], hidden),
+                    ("value_out.weight", vec![1, stream], stream),
+                    ("value_out.bias", vec![1], stream),
+                    ("adv_out.weight", vec![ACTIONS, stream], stream),
+                    ("adv_out.bias", vec![ACTIONS], stream),
+                ]
+            }
+            Architecture::Plain => vec![
+                ("fc1.weight", vec![hidden, OBSERVATIONS], OBSERVATIONS),
+                ("fc1.bias", vec![hidden], OBSERVATIONS),
+                ("fc2.weight", vec![hidden, hidden], hidden),
+                ("fc2.bias", vec![hidden], hidden),
+                ("out.weight", vec![ACTIONS, hidden], hidden),
+                ("out.bias", vec![ACTIONS], hidden),
+            ],
+        };
+        let mut offset = 0;
+        layers
+            .into_iter()
+            .map(|(name, shape, fan_in)| {
+                let slot = ParameterSlot { name, shape, offset, fan_in };
+                offset += slot.numel();
+                slot
+            })
+            .collect()
+    }
 
     pub fn parameter_count(self) -> i64 {
         self.layout().iter().map(ParameterSlot::numel).sum()
@@ -193,10 +232,10 @@ pub fn dense_names(layer: &str) -> (String, String) {
     (format!("{layer}.weight"), format!("{layer}.bias"))
 }
 
-/// A Q-network: the architecture and its flat parameter buffer.
+/// A Q-network: its shape and its flat parameter buffer.
 #[derive(Debug)]
 pub struct QNetwork {
-    architecture: Architecture,
+    shape: Shape,
     layout: Vec<ParameterSlot>,
     parameters: Tensor,
 }
@@ -205,39 +244,42 @@ impl QNetwork {
     /// A network with PyTorch's default initialisation of `nn.Linear`: weights and biases uniform
     /// in +-1/sqrt(fan_in). The values come from a generator seeded with `seed`, not libtorch's
     /// global one, so they do not depend on what other threads draw meanwhile.
-    pub fn new(architecture: Architecture, seed: u64, device: Device) -> QNetwork {
+    pub fn new(shape: Shape, seed: u64, device: Device) -> QNetwork {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
-        let mut values = Vec::with_capacity(architecture.parameter_count() as usize);
-        for slot in architecture.layout() {
+        let mut values = Vec::with_capacity(shape.parameter_count() as usize);
+        for slot in shape.layout() {
             let bound = 1.0 / (slot.fan_in as f32).sqrt();
             values.extend((0..slot.numel()).map(|_| rng.random_range(-bound..bound)));
         }
-        QNetwork::from_flat(architecture, &values, device)
-            .expect("finite values of the right count")
+        QNetwork::from_flat(shape, &values, device).expect("finite values of the right count")
     }
 
     /// A network with every parameter 0, to load weights into.
-    pub fn zeros(architecture: Architecture, device: Device) -> QNetwork {
+    pub fn zeros(shape: Shape, device: Device) -> QNetwork {
         QNetwork {
-            architecture,
-            layout: architecture.layout(),
-            parameters: Tensor::zeros([architecture.parameter_count()], (Kind::Float, device)),
+            shape,
+            layout: shape.layout(),
+            parameters: Tensor::zeros([shape.parameter_count()], (Kind::Float, device)),
         }
     }
 
     /// A network with the given parameters (host floats in layout order).
     pub fn from_flat(
-        architecture: Architecture,
+        shape: Shape,
         values: &[f32],
         device: Device,
     ) -> Result<QNetwork, InvalidParameters> {
-        let mut network = QNetwork::zeros(architecture, device);
+        let mut network = QNetwork::zeros(shape, device);
         network.load_flat(values)?;
         Ok(network)
     }
 
     pub fn architecture(&self) -> Architecture {
-        self.architecture
+        self.shape.architecture
+    }
+
+    pub fn shape(&self) -> Shape {
+        self.shape
     }
 
     pub fn layout(&self) -> &[ParameterSlot] {
@@ -256,7 +298,7 @@ impl QNetwork {
     /// Moves this network's parameters a share `rate` of the way to another's (a Polyak or
     /// exponential average: `self += rate (other - self)`).
     pub fn follow(&mut self, other: &QNetwork, rate: f64) {
-        assert_eq!(self.architecture, other.architecture, "an average between architectures");
+        assert_eq!(self.shape, other.shape, "an average between shapes");
         tch::no_grad(|| {
             let _ = self.parameters.shallow_clone().lerp_(&other.parameters, rate);
         });
@@ -264,7 +306,7 @@ impl QNetwork {
 
     /// Copies another network's parameters into this one (the hard target update).
     pub fn copy_from(&mut self, other: &QNetwork) {
-        assert_eq!(self.architecture, other.architecture, "copy between architectures");
+        assert_eq!(self.shape, other.shape, "copy between shapes");
         tch::no_grad(|| self.parameters.copy_(&other.parameters));
     }
 
@@ -305,34 +347,36 @@ impl QNetwork {
             let (weight, bias) = self.dense(&views, name);
             x.linear(&weight, Some(&bias))
         };
-        let observations = self.architecture.inputs(observations);
+        let observations = self.architecture().inputs(observations);
         let hidden = layer(&layer(&observations, "fc1").relu(), "fc2").relu();
-        match self.architecture {
+        match self.architecture() {
             Architecture::Plain => layer(&hidden, "out"),
             Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
-                // value_fc and adv_fc run as one 128 -> 128 layer: their weights, and their
-                // biases, are adjacent in the buffer.
+                // value_fc and adv_fc run as one layer as wide as the hidden ones: their
+                // weights, and their biases, are adjacent in the buffer.
                 let streams =
                     hidden.linear(&self.stream_weight(), Some(&self.stream_bias())).relu();
-                let value = layer(&streams.narrow(1, 0, STREAM_UNITS), "value_out");
-                let advantage = layer(&streams.narrow(1, STREAM_UNITS, STREAM_UNITS), "adv_out");
+                let stream = self.shape.stream_units();
+                let value = layer(&streams.narrow(1, 0, stream), "value_out");
+                let advantage = layer(&streams.narrow(1, stream, stream), "adv_out");
                 let centred = &advantage - advantage.mean_dim(1, true, Kind::Float);
                 centred + value
             }
         }
     }
 
-    /// The two dueling streams' first layers as one `[128, 128]` weight and `[128]` bias.
+    /// The two dueling streams' first layers as one `[hidden, hidden]` weight and `[hidden]`
+    /// bias.
     fn stream_weight(&self) -> Tensor {
         let value = slot(&self.layout, "value_fc.weight");
         debug_assert_eq!(slot(&self.layout, "adv_fc.weight").offset, value.offset + value.numel());
-        self.parameters
-            .narrow(0, value.offset, 2 * STREAM_UNITS * HIDDEN_UNITS)
-            .view([2 * STREAM_UNITS, HIDDEN_UNITS])
+        let hidden = self.shape.hidden_units;
+        self.parameters.narrow(0, value.offset, hidden * hidden).view([hidden, hidden])
     }
 
     fn stream_bias(&self) -> Tensor {
-        self.parameters.narrow(0, slot(&self.layout, "value_fc.bias").offset, 2 * STREAM_UNITS)
+        let offset = slot(&self.layout, "value_fc.bias").offset;
+        self.parameters.narrow(0, offset, self.shape.hidden_units)
     }
 
     /// Q-values for a batch of observations given as rows of floats, by libtorch (`forward`),
@@ -352,12 +396,12 @@ impl QNetwork {
 
     /// Loads parameters from host floats in layout order.
     pub fn load_flat(&mut self, values: &[f32]) -> Result<(), InvalidParameters> {
-        let expected = self.architecture.parameter_count() as usize;
+        let expected = self.shape.parameter_count() as usize;
         if values.len() != expected {
             return Err(format!(
                 "{} parameters given, {:?} needs {expected}",
                 values.len(),
-                self.architecture
+                self.shape
             )
             .into());
         }
@@ -386,12 +430,12 @@ impl QNetwork {
             return Err(format!(
                 "{} parameters given, {:?} has {}",
                 given.len(),
-                self.architecture,
+                self.shape,
                 self.layout.len()
             )
             .into());
         }
-        let mut flat = Vec::with_capacity(self.architecture.parameter_count() as usize);
+        let mut flat = Vec::with_capacity(self.shape.parameter_count() as usize);
         for slot in &self.layout {
             let (shape, values) =
                 given.get(slot.name).ok_or_else(|| format!("parameter {} missing", slot.name))?;
@@ -415,7 +459,7 @@ mod tests {
     use super::*;
 
     fn network(architecture: Architecture) -> QNetwork {
-        QNetwork::new(architecture, 0, Device::Cpu)
+        QNetwork::new(Shape::paper(architecture), 0, Device::Cpu)
     }
 
     #[test]
@@ -440,8 +484,12 @@ mod tests {
         ];
         assert_eq!(shapes, expected);
         let count = 18 * 128 + 128 + 128 * 128 + 128 + 2 * (128 * 64 + 64) + 65 + 64 * 10 + 10;
-        assert_eq!(Architecture::Dueling.parameter_count(), count);
-        assert_eq!(Architecture::Plain.parameter_count(), 18 * 128 + 128 + 128 * 128 + 128 + 1290);
+        assert_eq!(Shape::paper(Architecture::Dueling).parameter_count(), count);
+        let plain = 18 * 128 + 128 + 128 * 128 + 128 + 1290;
+        assert_eq!(Shape::paper(Architecture::Plain).parameter_count(), plain);
+        let narrow = Shape { architecture: Architecture::PointDueling, hidden_units: 64 };
+        let count = 18 * 64 + 64 + 64 * 64 + 64 + 2 * (64 * 32 + 32) + 33 + 32 * 10 + 10;
+        assert_eq!(narrow.parameter_count(), count);
     }
 
     #[test]
@@ -493,11 +541,14 @@ mod tests {
     #[test]
     fn forward_follows_the_layers_written_out() {
         for architecture in Architecture::ALL {
-            let net = network(architecture);
-            // Points from -4 to 8 or so: pressure points and others.
-            let x = Tensor::randn([64, OBSERVATIONS], (Kind::Float, Device::Cpu)) * 3.0 + 2.0;
-            let expected = layers_written_out(&net, &x);
-            assert!(net.forward(&x).allclose(&expected, 1e-5, 1e-5, false), "{architecture:?}");
+            for hidden_units in [PAPER_HIDDEN_UNITS, 64] {
+                let shape = Shape { architecture, hidden_units };
+                let net = QNetwork::new(shape, 0, Device::Cpu);
+                // Points from -4 to 8 or so: pressure points and others.
+                let x = Tensor::randn([64, OBSERVATIONS], (Kind::Float, Device::Cpu)) * 3.0 + 2.0;
+                let expected = layers_written_out(&net, &x);
+                assert!(net.forward(&x).allclose(&expected, 1e-5, 1e-5, false), "{shape:?}");
+            }
         }
     }
 
@@ -546,7 +597,7 @@ mod tests {
             .rev()
             .collect();
         let named = || host.iter().map(|(n, s, v)| (*n, s.clone(), v.as_slice()));
-        let mut other = QNetwork::zeros(Architecture::Dueling, Device::Cpu);
+        let mut other = QNetwork::zeros(Shape::paper(Architecture::Dueling), Device::Cpu);
         other.load_named(named()).unwrap();
         assert_eq!(other.to_flat_vec(), net.to_flat_vec());
         assert!(other.load_named(named().skip(1)).unwrap_err().0.contains("parameters given"));
@@ -554,7 +605,10 @@ mod tests {
         assert!(other.load_named(wrong_shape).unwrap_err().0.contains("shape"));
         let twice = named().map(|(_, s, v)| ("fc1.bias", s, v));
         assert!(other.load_named(twice).unwrap_err().0.contains("twice"));
-        let mut plain = QNetwork::zeros(Architecture::Plain, Device::Cpu);
+        let mut plain = QNetwork::zeros(Shape::paper(Architecture::Plain), Device::Cpu);
         assert!(plain.load_named(named()).is_err());
+        let narrow = Shape { architecture: Architecture::Dueling, hidden_units: 64 };
+        let mut narrow = QNetwork::zeros(narrow, Device::Cpu);
+        assert!(narrow.load_named(named()).unwrap_err().0.contains("shape"));
     }
 }

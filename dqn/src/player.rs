@@ -65,12 +65,12 @@ pub fn playing_table(network: &QNetwork, fatigue: f32, best_of: BestOf) -> Playi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::network::Architecture;
+    use crate::network::{Architecture, Shape};
     use tennis_sim::{MatchConfig, Opponent, RewardMode};
 
     #[test]
     fn a_network_plays_the_opponents_seat_with_valid_shots_and_has_an_exact_standing() {
-        let network = QNetwork::new(Architecture::Dueling, 3, tch::Device::Cpu);
+        let network = QNetwork::new(Shape::paper(Architecture::Dueling), 3, tch::Device::Cpu);
         let config = MatchConfig {
             opponent: Opponent::External,
             reward_mode: RewardMode::Points,

@@ -123,7 +123,7 @@ pub fn play_greedy_lockstep(network: &QNetwork, matches: &mut [Match]) -> Result
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::network::Architecture;
+    use crate::network::{Architecture, Shape};
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;
     use tennis_sim::Phase;
@@ -171,7 +171,7 @@ mod tests {
     #[test]
     fn lockstep_play_matches_one_at_a_time() {
         use tennis_sim::MatchConfig;
-        let net = QNetwork::new(Architecture::Dueling, 2, tch::Device::Cpu);
+        let net = QNetwork::new(Shape::paper(Architecture::Dueling), 2, tch::Device::Cpu);
         let config = MatchConfig { max_steps: 300, ..MatchConfig::training(0.6) };
         let mut together: Vec<Match> = (0..8).map(|s| Match::new(config, s).unwrap()).collect();
         play_greedy_lockstep(&net, &mut together).unwrap();
@@ -185,7 +185,7 @@ mod tests {
 
     #[test]
     fn epsilon_zero_is_greedy_and_epsilon_one_is_random() {
-        let net = QNetwork::new(Architecture::Dueling, 1, tch::Device::Cpu);
+        let net = QNetwork::new(Shape::paper(Architecture::Dueling), 1, tch::Device::Cpu);
         let mut rngs: Vec<_> = (0..64).map(Xoshiro256PlusPlus::seed_from_u64).collect();
         let observations: Vec<f32> = (0..64 * 18).map(|i| ((i * 7) % 11) as f32 / 3.0).collect();
         let masks: Vec<ActionMask> = (0..64).map(|i| Phase::ALL[i % 3].mask()).collect();

@@ -3,7 +3,7 @@
 //! actors and the evaluator (which read).
 
 use crate::host::host_floats;
-use crate::network::{Architecture, InvalidParameters, QNetwork};
+use crate::network::{validate_hidden_units, Architecture, InvalidParameters, QNetwork, Shape};
 use tch::Device;
 use tennis_protocol::{FloatBlock, NamedTensor, WeightSnapshot};
 
@@ -25,7 +25,17 @@ pub fn network_from_snapshot(snapshot: &WeightSnapshot) -> Result<QNetwork, Inva
     let architecture = Architecture::from_name(&snapshot.architecture).ok_or_else(|| {
         InvalidParameters(format!("unknown architecture {:?}", snapshot.architecture))
     })?;
-    let mut network = QNetwork::zeros(architecture, Device::Cpu);
+    // The width is the first layer's, as the tensors' shapes give it; `load_named` then checks
+    // every shape against it.
+    let hidden_units = snapshot
+        .tensors
+        .iter()
+        .find(|t| t.name == "fc1.bias")
+        .and_then(|t| t.shape.first())
+        .ok_or_else(|| InvalidParameters("no tensor fc1.bias of one dimension".to_string()))?;
+    let hidden_units = i64::from(*hidden_units);
+    validate_hidden_units(hidden_units)?;
+    let mut network = QNetwork::zeros(Shape { architecture, hidden_units }, Device::Cpu);
     network.load_named(snapshot.tensors.iter().map(|t| {
         (t.name.as_str(), t.shape.iter().map(|&d| i64::from(d)).collect(), t.values.0.as_slice())
     }))?;

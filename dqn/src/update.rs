@@ -219,9 +219,9 @@ impl Trainer {
             compute.route == UpdateRoute::Autograd || device == Device::Cpu,
             "the host route runs on the CPU"
         );
-        let online = QNetwork::new(config.architecture(), seed, device);
+        let online = QNetwork::new(config.shape(), seed, device);
         let target = config.algorithm.uses_target_network().then(|| {
-            let mut target = QNetwork::zeros(config.architecture(), device);
+            let mut target = QNetwork::zeros(config.shape(), device);
             target.copy_from(&online);
             target
         });
@@ -233,11 +233,11 @@ impl Trainer {
             .view([ACTION_COUNT as i64, ACTION_COUNT as i64])
             .to_device(device);
         let host = (compute.route == UpdateRoute::Host)
-            .then(|| HostUpdate::new(config.architecture(), online.layout()));
+            .then(|| HostUpdate::new(config.shape(), online.layout()));
         let split = (host.is_some() && compute.host_threads > 1).then(|| HostSplit {
             share: HostBatch::default(),
             helpers: (1..compute.host_threads)
-                .map(|_| Helper::new(HostUpdate::new(config.architecture(), online.layout())))
+                .map(|_| Helper::new(HostUpdate::new(config.shape(), online.layout())))
                 .collect(),
         });
         Trainer {
@@ -651,8 +651,14 @@ mod tests {
             (Algorithm::Dueling, 0.5, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
             (Algorithm::Dqn, 0.0, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
         ];
-        for ((algorithm, advantage_learning, advantage_gap, inputs, next_actions), threads) in
-            cases.into_iter().flat_map(|case| [(case, 1), (case, 5)])
+        // Every case at the paper's width, the strategy preset's (point inputs, advantage
+        // learning 0.9) also at 64 hidden units.
+        let paper = crate::network::PAPER_HIDDEN_UNITS;
+        let widths = cases.into_iter().map(|case| (case, paper)).chain([(cases[4], 64)]);
+        for (
+            ((algorithm, advantage_learning, advantage_gap, inputs, next_actions), hidden_units),
+            threads,
+        ) in widths.flat_map(|case| [(case, 1), (case, 5)])
         {
             let config = UpdateConfig {
                 algorithm,
@@ -660,6 +666,7 @@ mod tests {
                 advantage_gap,
                 inputs,
                 next_actions,
+                hidden_units,
                 ..UpdateConfig::default()
             };
             let case = format!("{config:?} on {threads} threads");

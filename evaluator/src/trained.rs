@@ -5,7 +5,7 @@ use crate::sweep::{sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepCon
 use std::path::Path;
 use tch::Device;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_playing_network};
-use tennis_dqn::{play_greedy_lockstep, Architecture, GreedyChoices, QNetwork};
+use tennis_dqn::{play_greedy_lockstep, GreedyChoices, QNetwork, Shape};
 use tennis_sim::{Action, BestOf, Match, Observation, ObservationPolicy, PolicyTable};
 
 /// Matches played together, one forward pass per step for all of them.
@@ -30,7 +30,7 @@ impl ObservationPolicy for GreedyPlayer {
 /// A checkpoint's online network as plain data, shareable across worker threads.
 pub struct TrainedPolicy {
     pub name: String,
-    architecture: Architecture,
+    shape: Shape,
     weights: Vec<f32>,
 }
 
@@ -47,13 +47,13 @@ impl TrainedPolicy {
     pub fn from_network(name: &str, network: &QNetwork) -> TrainedPolicy {
         TrainedPolicy {
             name: name.to_string(),
-            architecture: network.architecture(),
+            shape: network.shape(),
             weights: network.to_flat_vec(),
         }
     }
 
     fn player(&self) -> GreedyPlayer {
-        let network = QNetwork::from_flat(self.architecture, &self.weights, Device::Cpu)
+        let network = QNetwork::from_flat(self.shape, &self.weights, Device::Cpu)
             .expect("weights checked when they were loaded");
         GreedyPlayer(network)
     }

@@ -2,7 +2,7 @@
 
 use tch::Device;
 use tennis_dqn::checkpoint::{save, CheckpointContents, ONLINE_FILE};
-use tennis_dqn::{Architecture, QNetwork};
+use tennis_dqn::{Architecture, QNetwork, Shape};
 use tennis_evaluator::sweep::{sweep_baseline, Baseline, PolicyExact, SweepConfig};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_sim::{BestOf, RewardMode};
@@ -11,7 +11,7 @@ use tennis_sim::{BestOf, RewardMode};
 fn a_checkpoint_plays_greedily_and_reproducibly() {
     let dir = std::env::temp_dir().join(format!("tennis-evaluator-trained-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let online = QNetwork::new(Architecture::Dueling, 11, Device::Cpu);
+    let online = QNetwork::new(Shape::paper(Architecture::Dueling), 11, Device::Cpu);
     let record = serde_json::json!({"note": "untrained"});
     save(
         &dir.join("match-00001"),

@@ -150,7 +150,7 @@ impl Learner {
         let trainer = Trainer::new(config.update, network_seed, compute);
         let average = config.average_over.map(|_| {
             let online = trainer.online();
-            let mut average = QNetwork::zeros(online.architecture(), online.device());
+            let mut average = QNetwork::zeros(online.shape(), online.device());
             average.copy_from(online);
             average
         });
@@ -221,6 +221,7 @@ impl Learner {
                 },
             )?;
         let sidecar: checkpoint::Sidecar<Progress> = checkpoint::read_sidecar(&checkpoint)?;
+        let shape = sidecar.shape();
         let progress = sidecar.record;
         let saved = TrainConfig { matches: config.matches, ..progress.config.clone() };
         if saved != config {
@@ -242,12 +243,8 @@ impl Learner {
         let files = RunFiles::reopen(directory, progress.matches)?;
         let mut learner =
             Learner::fresh(run_id, config, files, checkpoint_every, compute, opponents)?;
-        if sidecar.architecture != learner.trainer.online().architecture() {
-            anyhow::bail!(
-                "checkpoint {} holds a {:?} network",
-                checkpoint.display(),
-                sidecar.architecture
-            );
+        if shape != learner.trainer.online().shape() {
+            anyhow::bail!("checkpoint {} holds a {shape:?} network", checkpoint.display());
         }
         let state = checkpoint::load_state(&checkpoint)?;
         let tensor =
@@ -554,12 +551,12 @@ mod tests {
 
     #[test]
     fn the_playing_average_is_a_running_mean_then_an_exponential_one() {
-        use tennis_dqn::Architecture;
+        use tennis_dqn::{Architecture, Shape};
         let networks: Vec<QNetwork> = (0..6)
-            .map(|seed| QNetwork::new(Architecture::Dueling, seed, tch::Device::Cpu))
+            .map(|seed| QNetwork::new(Shape::paper(Architecture::Dueling), seed, tch::Device::Cpu))
             .collect();
         let flat: Vec<Vec<f32>> = networks.iter().map(QNetwork::to_flat_vec).collect();
-        let mut average = QNetwork::zeros(Architecture::Dueling, tch::Device::Cpu);
+        let mut average = QNetwork::zeros(Shape::paper(Architecture::Dueling), tch::Device::Cpu);
         let span = 3;
         let mut expected = vec![0.0f64; flat[0].len()];
         for (update, online) in networks.iter().enumerate().map(|(i, n)| (i as u64 + 1, n)) {
@@ -576,7 +573,7 @@ mod tests {
         let mean3: Vec<f64> = (0..flat[0].len())
             .map(|i| flat[..3].iter().map(|f| f64::from(f[i])).sum::<f64>() / 3.0)
             .collect();
-        let mut again = QNetwork::zeros(Architecture::Dueling, tch::Device::Cpu);
+        let mut again = QNetwork::zeros(Shape::paper(Architecture::Dueling), tch::Device::Cpu);
         for (update, online) in networks[..3].iter().enumerate() {
             follow_average(&mut again, online, update as u64 + 1, span, None);
         }
@@ -584,7 +581,7 @@ mod tests {
             again.to_flat_vec().into_iter().zip(&mean3).map(|(g, &m)| (f64::from(g) - m).abs());
         assert!(gap.fold(0.0, f64::max) < 1e-6, "the running mean of the first span");
         // A span growing to the whole run (share 1) keeps the running mean of every update.
-        let mut growing = QNetwork::zeros(Architecture::Dueling, tch::Device::Cpu);
+        let mut growing = QNetwork::zeros(Shape::paper(Architecture::Dueling), tch::Device::Cpu);
         for (update, online) in networks.iter().enumerate() {
             follow_average(&mut growing, online, update as u64 + 1, span, Some(1.0));
         }

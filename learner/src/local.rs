@@ -50,7 +50,7 @@ impl LocalRun {
         let seed = learner.config().seed;
         let mut actor = Lockstep::new(schedule(&learner), 1, seed, learner.matches())?;
         for network in learner.opponent_networks() {
-            let mut member = tennis_dqn::QNetwork::zeros(network.architecture(), network.device());
+            let mut member = tennis_dqn::QNetwork::zeros(network.shape(), network.device());
             member.copy_from(network);
             actor.join_league(member);
         }
@@ -82,8 +82,7 @@ impl LocalRun {
             }
             if learner.league_member_due() {
                 let online = learner.trainer().online();
-                let mut member =
-                    tennis_dqn::QNetwork::zeros(online.architecture(), online.device());
+                let mut member = tennis_dqn::QNetwork::zeros(online.shape(), online.device());
                 member.copy_from(online);
                 self.actor.join_league(member);
             }

@@ -167,6 +167,10 @@ struct TrainArgs {
     /// point (the point's state: the score cleared, pressure kept; needs --horizon point).
     #[arg(long)]
     inputs: Option<Inputs>,
+    /// The width of the network's hidden layers, each dueling stream half of it: an even number
+    /// from 2 to 1024 (the paper's 128; the strategy preset's 64).
+    #[arg(long)]
+    hidden_units: Option<i64>,
     /// Play without fatigue (both fatigues stay 0: the exactly solvable model).
     #[arg(long)]
     no_fatigue: bool,
@@ -324,6 +328,7 @@ impl TrainArgs {
             c.lr_decay = decay;
         }
         set(&mut c.update.inputs, &self.inputs);
+        set(&mut c.update.hidden_units, &self.hidden_units);
         set(&mut c.batch_size, &self.batch_size);
         set(&mut c.replay_capacity, &self.replay_capacity);
         set(&mut c.learning_starts, &self.learning_starts);
