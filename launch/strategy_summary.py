@@ -13,10 +13,15 @@ import sys
 from pathlib import Path
 
 SKILLS = ("0.70", "0.90", "1.00")
+NAN = float("nan")
 
 
 def cells(line):
     return [c.strip() for c in line.strip().strip("|").split("|")]
+
+
+def agreement(kind):
+    return "–" if kind[1] != kind[1] else f"{kind[1]:.1f}"
 
 
 def seed_row(path):
@@ -32,9 +37,13 @@ def seed_row(path):
         skill = c[1]
         if c[0].startswith("dqn:") and len(c) == 6 and re.fullmatch(r"-?\d+\.\d+", c[4]):
             gaps[skill] = float(c[4])
-        elif c[0].startswith("dqn:") and "/" in c[2] and len(c) == 7:
+        elif c[0].startswith("dqn:") and "/" in c[6] and len(c) == 7:
             if skill == "0.90":
-                regret = [tuple(float(x) for x in cell.split(" / ")) for cell in c[2:7]]
+                # A decision the policy never met (the net, where it never goes) reads "–".
+                regret = [
+                    tuple(float(x) for x in cell.split(" / ")) if "/" in cell else (NAN, NAN)
+                    for cell in c[2:7]
+                ]
         elif len(c) >= 4 and c[2] == "4000":
             match = re.match(r"([\d.]+) \(([\d.]+)–([\d.]+)\)", c[3])
             if match:
@@ -57,7 +66,7 @@ def seed_row(path):
     return (
         f"| {path.stem.removeprefix('seed-')} | {training.group(1) if training else '?'} s "
         f"| {' / '.join(f'{gaps[s]:.2f}' for s in SKILLS)} | {overall[0]:.3f} "
-        f"| {serve[1]:.1f} / {ret[1]:.1f} / {baseline[1]:.1f} / {net[1]:.1f} "
+        f"| {' / '.join(agreement(kind) for kind in (serve, ret, baseline, net))} "
         f"| {wins['0.90'][0]:.2f} ({wins['0.90'][1]:.2f}–{wins['0.90'][2]:.2f}) "
         f"| {'yes' if inside else 'no'} | {'yes' if meets else 'no'} |"
     )

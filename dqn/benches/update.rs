@@ -2,13 +2,15 @@
 //! 128 and 512 by the host route beside the autograd route (the same step by libtorch's autograd,
 //! the route a GPU takes), measured in the same run, with their ratio; the other algorithms;
 //! inference per state at batch 1 and 64; the host route's batch of 512 split over two threads
-//! against one, interleaved. Run with `cargo bench -p tennis-dqn` (after `source
+//! against one, and the strategy preset's update at 128 hidden units against its 64, interleaved. Run with `cargo bench -p tennis-dqn` (after `source
 //! launch/env.sh`), on an otherwise idle machine.
 
 use std::hint::black_box;
 use std::time::Instant;
 use tch::Device;
-use tennis_dqn::{Algorithm, Compute, HostBatch, QNetwork, Trainer, UpdateConfig, UpdateRoute};
+use tennis_dqn::{
+    Algorithm, Compute, HostBatch, Inputs, QNetwork, Trainer, UpdateConfig, UpdateRoute,
+};
 use tennis_sim::{Phase, ACTION_COUNT, OBSERVATION_SIZE};
 
 fn random_batch(rows: usize, seed: usize) -> HostBatch {
@@ -46,6 +48,23 @@ fn time_per_call(rounds: usize, iterations: usize, mut f: impl FnMut()) -> f64 {
     timings[rounds / 2]
 }
 
+/// Two workloads timed in turn, five rounds each of three medians of 200 calls: the median round
+/// of each, in microseconds per call.
+fn interleaved<A, B>(mut a: impl FnMut() -> A, mut b: impl FnMut() -> B) -> (f64, f64) {
+    let (mut on_a, mut on_b) = (Vec::new(), Vec::new());
+    for _ in 0..5 {
+        on_a.push(time_per_call(3, 200, || {
+            black_box(a());
+        }));
+        on_b.push(time_per_call(3, 200, || {
+            black_box(b());
+        }));
+    }
+    on_a.sort_by(f64::total_cmp);
+    on_b.sort_by(f64::total_cmp);
+    (on_a[2], on_b[2])
+}
+
 fn main() {
     tch::set_num_threads(1);
     let device = Device::Cpu;
@@ -75,21 +94,20 @@ fn main() {
     let preset = UpdateConfig { advantage_learning: 0.9, ..UpdateConfig::default() };
     let mut one = Trainer::new(preset, 0, host_route);
     let mut two = Trainer::new(preset, 0, Compute { host_threads: 2, ..host_route });
-    let (mut on_one, mut on_two) = (Vec::new(), Vec::new());
-    for _ in 0..5 {
-        on_one.push(time_per_call(3, 200, || {
-            black_box(one.update(&host));
-        }));
-        on_two.push(time_per_call(3, 200, || {
-            black_box(two.update(&host));
-        }));
-    }
-    on_one.sort_by(f64::total_cmp);
-    on_two.sort_by(f64::total_cmp);
-    let (one_us, two_us) = (on_one[2], on_two[2]);
+    let (one_us, two_us) = interleaved(|| one.update(&host), || two.update(&host));
     println!(
         "update dueling-double with advantage learning batch 512: one thread {one_us:.1} us; two threads {two_us:.1} us; ratio {:.2}",
         one_us / two_us
+    );
+    // The strategy preset's update (the point's state, advantage learning, batch 512) at the
+    // paper's width against the preset's 64 hidden units.
+    let strategy = UpdateConfig { inputs: Inputs::Point, ..preset };
+    let mut wide = Trainer::new(strategy, 0, host_route);
+    let mut narrow = Trainer::new(UpdateConfig { hidden_units: 64, ..strategy }, 0, host_route);
+    let (wide_us, narrow_us) = interleaved(|| wide.update(&host), || narrow.update(&host));
+    println!(
+        "update of the strategy preset batch 512: 128 hidden units {wide_us:.1} us; 64 hidden units {narrow_us:.1} us; ratio {:.2}",
+        wide_us / narrow_us
     );
     let host = random_batch(128, 1);
     for algorithm in [Algorithm::Double, Algorithm::Dueling, Algorithm::Dqn] {

@@ -102,6 +102,11 @@ pub struct UpdateConfig {
     /// What the dueling network is shown of an observation.
     #[serde(default)]
     pub inputs: Inputs,
+    /// The bootstrapped next value clamped to [-bound, bound] before the target is formed: the
+    /// range every value lies in (1 with the points reward and the point horizon), so that
+    /// values bootstrapped from values cannot run away. None: unclamped (the paper's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value_bound: Option<f64>,
     /// The width of the network's hidden layers (each dueling stream half of it).
     #[serde(default = "paper_hidden_units")]
     pub hidden_units: i64,
@@ -203,6 +208,11 @@ impl UpdateConfig {
             )
             .into());
         }
+        if let Some(bound) = self.value_bound {
+            if !(bound > 0.0 && bound.is_finite()) {
+                return Err(format!("value bound {bound} must be positive").into());
+            }
+        }
         if !(self.huber_beta > 0.0 && self.huber_beta.is_finite()) {
             return Err(format!("Huber threshold {} must be positive", self.huber_beta).into());
         }
@@ -243,6 +253,7 @@ impl Default for UpdateConfig {
             advantage_learning: 0.0,
             advantage_gap: AdvantageGap::Max,
             inputs: Inputs::Raw,
+            value_bound: None,
             hidden_units: PAPER_HIDDEN_UNITS,
         }
     }

@@ -410,6 +410,10 @@ impl HostUpdate {
                 Algorithm::Dueling => best(self.target.q_row(row), mask).1,
                 Algorithm::Dqn => best(self.online.q_row(rows + row), mask).1,
             };
+            let next = match config.value_bound {
+                Some(bound) => next.clamp(-bound as f32, bound as f32),
+                None => next,
+            };
             let mut value = batch.rewards[row] + next * batch.discounts[row];
             if alpha > 0.0 {
                 let action = batch.actions[row] as usize;

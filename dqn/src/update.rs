@@ -380,11 +380,16 @@ impl Trainer {
         UpdateStats { loss: loss.double_value(&[]), grad_norm: grad_norm.double_value(&[]) }
     }
 
-    /// The TD target of each row: `r + discount * next value`, less the advantage-learning term
+    /// The TD target of each row: `r + discount * next value` (the next value clamped to the
+    /// value bound, where there is one), less the advantage-learning term
     /// `alpha * (max_b Q'(s, b) - Q'(s, a))` over the valid actions of the row's state (the
     /// phase of the action taken), by the target network.
     fn targets(&self, batch: &Batch) -> Tensor {
-        let targets = &batch.rewards + self.next_values(batch) * &batch.discounts;
+        let next = match self.config.value_bound {
+            Some(bound) => self.next_values(batch).clamp(-bound, bound),
+            None => self.next_values(batch),
+        };
+        let targets = &batch.rewards + next * &batch.discounts;
         let alpha = self.config.advantage_learning;
         if alpha == 0.0 {
             return targets;
@@ -554,6 +559,28 @@ mod tests {
     }
 
     #[test]
+    fn a_value_bound_clamps_the_next_value_and_nothing_else() {
+        let tensors = batch(48).to_tensors(Device::Cpu);
+        // The bound at the median next value of the same initial weights (the same seed).
+        let free = Trainer::new(UpdateConfig::default(), 8, AUTOGRAD);
+        let bound = tch::no_grad(|| free.next_values(&tensors)).abs().median().double_value(&[]);
+        let bounded = UpdateConfig { value_bound: Some(bound), ..UpdateConfig::default() };
+        let trainer = Trainer::new(bounded, 8, AUTOGRAD);
+        let (with, next) =
+            tch::no_grad(|| (trainer.targets(&tensors), trainer.next_values(&tensors)));
+        let mut clamped = 0;
+        for row in 0..48 {
+            let at = |t: &Tensor| t.double_value(&[row]);
+            let value = at(&next);
+            clamped += usize::from(value.abs() > bound);
+            let expected =
+                at(&tensors.rewards) + value.clamp(-bound, bound) * at(&tensors.discounts);
+            assert!((at(&with) - expected).abs() < 1e-6, "row {row}: {} vs {expected}", at(&with));
+        }
+        assert!((10..=38).contains(&clamped), "{clamped} of 48 next values beyond the bound");
+    }
+
+    #[test]
     fn the_online_gap_is_to_the_online_networks_choice_valued_by_the_target_network() {
         let config = UpdateConfig {
             advantage_learning: 0.5,
@@ -652,11 +679,18 @@ mod tests {
             (Algorithm::Dqn, 0.0, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
         ];
         // Every case at the paper's width, the strategy preset's (point inputs, advantage
-        // learning 0.9) also at 64 hidden units.
+        // learning 0.9) also at 64 hidden units and with its next values clamped to +-0.05.
         let paper = crate::network::PAPER_HIDDEN_UNITS;
-        let widths = cases.into_iter().map(|case| (case, paper)).chain([(cases[4], 64)]);
+        let widths = cases
+            .into_iter()
+            .map(|case| (case, paper, None))
+            .chain([(cases[4], 64, None), (cases[4], paper, Some(0.05))]);
         for (
-            ((algorithm, advantage_learning, advantage_gap, inputs, next_actions), hidden_units),
+            (
+                (algorithm, advantage_learning, advantage_gap, inputs, next_actions),
+                hidden_units,
+                value_bound,
+            ),
             threads,
         ) in widths.flat_map(|case| [(case, 1), (case, 5)])
         {
@@ -667,6 +701,7 @@ mod tests {
                 inputs,
                 next_actions,
                 hidden_units,
+                value_bound,
                 ..UpdateConfig::default()
             };
             let case = format!("{config:?} on {threads} threads");

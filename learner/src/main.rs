@@ -104,6 +104,11 @@ struct TrainArgs {
     /// Advantage-learning coefficient in [0, 1) (0: off).
     #[arg(long)]
     advantage_learning: Option<f64>,
+    /// Clamp each bootstrapped next value to [-B, B] before the target is formed: the range
+    /// every value lies in (1 with the points reward and --horizon point), so that values
+    /// bootstrapped from values cannot run away (`none`, the presets': unclamped).
+    #[arg(long, value_parser = value_bound)]
+    value_bound: Option<ValueBound>,
     /// The action advantage learning's gap is measured to, valued by the target network: max
     /// (the best by the target network, the presets') or online (the online network's choice,
     /// as Double DQN picks the next action).
@@ -282,16 +287,28 @@ fn prioritized(text: &str) -> Result<Replay, String> {
     }
 }
 
-fn lr_last(text: &str) -> Result<LastRate, String> {
+/// A positive number, or none.
+fn positive_or_none(text: &str, what: &str) -> Result<Option<f64>, String> {
     match text {
-        "none" => Ok(LastRate(None)),
+        "none" => Ok(None),
         _ => match text.parse::<f64>() {
-            Ok(last) if last > 0.0 && last.is_finite() => {
-                Ok(LastRate(Some(LearningRateDecay { last })))
-            }
-            _ => Err(format!("{text:?} is neither a positive learning rate nor none")),
+            Ok(value) if value > 0.0 && value.is_finite() => Ok(Some(value)),
+            _ => Err(format!("{text:?} is neither {what} nor none")),
         },
     }
+}
+
+fn lr_last(text: &str) -> Result<LastRate, String> {
+    let last = positive_or_none(text, "a positive learning rate")?;
+    Ok(LastRate(last.map(|last| LearningRateDecay { last })))
+}
+
+/// `--value-bound`: the bound, or none.
+#[derive(Clone, Copy)]
+struct ValueBound(Option<f64>);
+
+fn value_bound(text: &str) -> Result<ValueBound, String> {
+    positive_or_none(text, "a positive bound").map(ValueBound)
 }
 
 fn status_interval(text: &str) -> Result<f64, String> {
@@ -321,6 +338,9 @@ impl TrainArgs {
         set(&mut c.update.gamma, &self.gamma);
         set(&mut c.n_step, &self.n_step);
         set(&mut c.update.advantage_learning, &self.advantage_learning);
+        if let Some(ValueBound(bound)) = self.value_bound {
+            c.update.value_bound = bound;
+        }
         set(&mut c.update.advantage_gap, &self.advantage_gap);
         set(&mut c.update.huber_beta, &self.huber_beta);
         set(&mut c.update.adam.learning_rate, &self.lr);

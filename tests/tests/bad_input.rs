@@ -119,6 +119,8 @@ fn values_out_of_range_are_refused() {
             &["local", "--advantage-gap", "online"],
             &["local", "--huber-beta", "0"],
             &["local", "--hidden-units", "63"],
+            &["local", "--value-bound", "0"],
+            &["local", "--value-bound", "wide"],
             &["local", "--hidden-units", "0"],
             &["local", "--hidden-units", "4096"],
             &["local", "--phase-shares", "volley=0.5"],
