@@ -191,12 +191,15 @@ impl Preset {
             // A low replay ratio over a large buffer: each transition sampled about 10 times
             // (0.02 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000).
             // The network is shown the point's state, not the score, which no value depends on
-            // within the point; the learning rate falls to a fifth over the run, and the network
-            // that plays is the average of the online weights over the last 3,000 updates
-            // (docs/results/strategy.md; `--inputs raw --lr-last none --average-over none
-            // --matches 6000` is the preset before).
+            // within the point; its hidden layers are 64 wide, not 128, which makes an update
+            // about five times cheaper and so affords 18,000 matches in the time 4,500 took, with
+            // each bootstrapped value clamped to [-1, 1], the range every value lies in; the
+            // learning rate falls to a fifth over the run, and the network that plays is the
+            // average of the online weights over the last 12,000 updates
+            // (docs/results/strategy.md; `--hidden-units 128 --value-bound none --matches 4500
+            // --average-over 3000` is the preset before).
             Preset::Strategy => TrainConfig {
-                matches: 4500,
+                matches: 18_000,
                 curriculum: Curriculum::Fixed(0.9),
                 epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5, ..paper.epsilon },
                 replay_capacity: 5_000_000,
@@ -208,13 +211,15 @@ impl Preset {
                     gamma: 1.0,
                     advantage_learning: 0.9,
                     inputs: Inputs::Point,
+                    hidden_units: 64,
+                    value_bound: Some(1.0),
                     adam: AdamConfig { learning_rate: 2e-5, ..paper.update.adam },
                     ..paper.update
                 },
                 reward_mode: RewardMode::Points,
                 horizon: Horizon::Point,
                 lr_decay: Some(LearningRateDecay { last: 4e-6 }),
-                average_over: Some(3_000),
+                average_over: Some(12_000),
                 ..paper
             },
         }
