@@ -1,6 +1,7 @@
 //! Actor throughput on one core: steps per second of the lockstep (V matches side by side, one
-//! batched forward pass per step, transitions appended to a batch) at several widths V, at the
-//! strategy preset's epsilon (0.5) and greedy (0), beside the same loop with every action random
+//! batched forward pass per step, transitions appended to a batch) at several widths V, with the
+//! strategy preset's network (the point's state, 64 hidden units), at its epsilon (0.5) and
+//! greedy (0), beside the same loop with every action random
 //! (no forward pass: the simulator's own rate); then the forward pass alone at each width, by the
 //! host kernels (`tennis_dqn::q_values` on the CPU) against libtorch (`QNetwork::q_values`), as a
 //! ratio measured in the same run. Run with `cargo bench -p tennis-actor` (`-- <seconds>` per
@@ -65,7 +66,8 @@ fn main() {
     let seconds = std::env::args().skip(1).find_map(|a| a.parse::<f64>().ok()).unwrap_or(2.0);
     let budget = Duration::from_secs_f64(seconds);
     tch::set_num_threads(1);
-    let network = QNetwork::new(Shape::paper(Architecture::Dueling), 7, Device::Cpu);
+    let strategy = Shape { architecture: Architecture::PointDueling, hidden_units: 64 };
+    let network = QNetwork::new(strategy, 7, Device::Cpu);
     println!("| lockstep width | random actions (no network) | epsilon 0.5 | greedy |");
     println!("|---|---|---|---|");
     for width in WIDTHS {
