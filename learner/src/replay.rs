@@ -1,8 +1,9 @@
-//! The replay buffer: a ring of transitions held as the wire's columns (`TransitionBatch`), plus
-//! how many shots each spans (a k-step transition's reward is the discounted sum of k rewards);
-//! sampled uniformly into a reused host batch without per-sample allocation, each row with its
-//! discount (gamma^k, or 0 where it ends the horizon); saved into checkpoints as the same columns,
-//! oldest first. With prioritized replay (`priority`) the draw follows each slot's priority and
+//! The replay buffer: a ring of transitions, each held as one row (`Stored`: the state, action,
+//! reward, next state and its valid actions, the flags, and how many shots it spans; a k-step
+//! transition's reward is the discounted sum of k rewards), so that a draw reads three or four
+//! cache lines a transition where columns cost eleven; sampled uniformly into a reused host batch
+//! without per-sample allocation, each row with its discount (gamma^k, or 0 where it ends the
+//! horizon); saved into checkpoints as the wire's columns (`TransitionBatch`), oldest first. With prioritized replay (`priority`) the draw follows each slot's priority and
 //! the batch carries the importance weights.
 
 use crate::priority::{Priorities, Prioritized};
@@ -41,22 +42,32 @@ impl From<&str> for InvalidReplay {
     }
 }
 
+/// One transition as the buffer holds it (164 bytes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Stored {
+    observation: [f32; OBSERVATION_SIZE],
+    next_observation: [f32; OBSERVATION_SIZE],
+    reward: f32,
+    next_mask: [bool; ACTION_COUNT],
+    action: u8,
+    /// Shots the transition spans (1 for one-step transitions).
+    steps: u8,
+    terminated: bool,
+    point_over: bool,
+}
+
+const _: () = assert!(std::mem::size_of::<Stored>() == 164);
+
 #[derive(Debug)]
 pub struct ReplayBuffer {
     capacity: usize,
     horizon: Horizon,
     /// gamma^k for k = 0..=255.
     discount_by_steps: Vec<f32>,
-    len: usize,
+    /// Filled up to the capacity (allocated whole at the start, its pages touched as it fills),
+    /// then overwritten oldest first.
+    slots: Vec<Stored>,
     next: usize,
-    observations: Vec<f32>,
-    actions: Vec<u8>,
-    rewards: Vec<f32>,
-    next_observations: Vec<f32>,
-    next_masks: Vec<bool>,
-    terminated: Vec<bool>,
-    point_over: Vec<bool>,
-    steps: Vec<u8>,
     /// Prioritized replay's priorities (none: uniform draws).
     priorities: Option<Priorities>,
 }
@@ -75,16 +86,8 @@ impl ReplayBuffer {
             capacity,
             horizon,
             discount_by_steps: (0..=u8::MAX).map(|k| gamma.powi(i32::from(k)) as f32).collect(),
-            len: 0,
+            slots: Vec::with_capacity(capacity),
             next: 0,
-            observations: vec![0.0; capacity * OBSERVATION_SIZE],
-            actions: vec![0; capacity],
-            rewards: vec![0.0; capacity],
-            next_observations: vec![0.0; capacity * OBSERVATION_SIZE],
-            next_masks: vec![false; capacity * ACTION_COUNT],
-            terminated: vec![false; capacity],
-            point_over: vec![false; capacity],
-            steps: vec![1; capacity],
             priorities: None,
         }
     }
@@ -110,29 +113,19 @@ impl ReplayBuffer {
         }
     }
 
-    /// The memory its columns hold (allocated whole, filled or not).
+    /// The memory it holds once full (allocated whole, filled or not).
     pub fn memory_bytes(&self) -> usize {
-        fn bytes<T>(column: &[T]) -> usize {
-            std::mem::size_of_val(column)
-        }
-        bytes(&self.observations)
-            + bytes(&self.next_observations)
-            + bytes(&self.next_masks)
-            + bytes(&self.actions)
-            + bytes(&self.rewards)
-            + bytes(&self.terminated)
-            + bytes(&self.point_over)
-            + bytes(&self.steps)
-            + bytes(&self.discount_by_steps)
+        self.capacity * std::mem::size_of::<Stored>()
+            + std::mem::size_of_val(self.discount_by_steps.as_slice())
             + self.priorities.as_ref().map_or(0, Priorities::memory_bytes)
     }
 
     pub fn len(&self) -> usize {
-        self.len
+        self.slots.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.len == 0
+        self.slots.is_empty()
     }
 
     pub fn capacity(&self) -> usize {
@@ -154,46 +147,51 @@ impl ReplayBuffer {
         reward: f32,
         steps: u8,
     ) {
-        let at = self.next;
-        let (obs, act) = (OBSERVATION_SIZE, ACTION_COUNT);
-        self.observations[at * obs..(at + 1) * obs].copy_from_slice(rows(
-            &batch.observations.0,
-            obs,
-            first,
-        ));
-        self.next_observations[at * obs..(at + 1) * obs].copy_from_slice(rows(
-            &batch.next_observations.0,
-            obs,
-            last,
-        ));
-        self.next_masks[at * act..(at + 1) * act].copy_from_slice(&batch.next_mask(last));
-        self.actions[at] = batch.actions.0[first];
-        self.rewards[at] = reward;
-        self.terminated[at] = batch.terminated.0[last] == 1;
-        self.point_over[at] = batch.point_over.0[last] == 1;
-        self.steps[at] = steps;
+        let state = |column: &[f32], i: usize| -> [f32; OBSERVATION_SIZE] {
+            rows(column, OBSERVATION_SIZE, i).try_into().expect("a state's floats")
+        };
+        let stored = Stored {
+            observation: state(&batch.observations.0, first),
+            next_observation: state(&batch.next_observations.0, last),
+            reward,
+            next_mask: batch.next_mask(last),
+            action: batch.actions.0[first],
+            steps,
+            terminated: batch.terminated.0[last] == 1,
+            point_over: batch.point_over.0[last] == 1,
+        };
+        self.store(self.next, stored);
+        self.next = (self.next + 1) % self.capacity;
+    }
+
+    /// Writes `stored` into slot `at`: the next one while the buffer fills, any after.
+    fn store(&mut self, at: usize, stored: Stored) {
+        if at == self.slots.len() {
+            self.slots.push(stored);
+        } else {
+            self.slots[at] = stored;
+        }
         if let Some(priorities) = &mut self.priorities {
             priorities.inserted(at);
         }
-        self.next = (self.next + 1) % self.capacity;
-        self.len = (self.len + 1).min(self.capacity);
     }
 
     /// Fills `batch` with `count` transitions drawn with replacement, uniformly or by priority
     /// (then with their importance weights); a transition is done (not bootstrapped) when it
     /// ends the buffer's horizon.
     pub fn sample_into(&mut self, count: usize, rng: &mut impl Rng, batch: &mut HostBatch) {
-        assert!(self.len > 0, "sampling an empty replay buffer");
+        let len = self.slots.len();
+        assert!(len > 0, "sampling an empty replay buffer");
         batch.clear();
         // The slots are drawn first, in the order they are copied, so that each row's memory can
         // be asked for a few rows before it is read: at millions of transitions nearly every row
         // is a cache miss, and these overlap.
         let slots: Vec<usize> = match &mut self.priorities {
-            None => (0..count).map(|_| rng.random_range(0..self.len)).collect(),
+            None => (0..count).map(|_| rng.random_range(0..len)).collect(),
             Some(priorities) => {
                 let mut slots = Vec::with_capacity(count);
                 let mut weights = std::mem::take(&mut batch.weights);
-                priorities.draw(count, self.len, || rng.random(), &mut slots, &mut weights);
+                priorities.draw(count, len, || rng.random(), &mut slots, &mut weights);
                 batch.weights = weights;
                 slots
             }
@@ -202,42 +200,33 @@ impl ReplayBuffer {
             if let Some(&ahead) = slots.get(k + PREFETCH_ROWS) {
                 self.prefetch(ahead);
             }
-            let done = self.terminated[i] || (self.horizon == Horizon::Point && self.point_over[i]);
+            let row = &self.slots[i];
+            let done = row.terminated || (self.horizon == Horizon::Point && row.point_over);
             let discount =
-                if done { 0.0 } else { self.discount_by_steps[usize::from(self.steps[i])] };
+                if done { 0.0 } else { self.discount_by_steps[usize::from(row.steps)] };
             batch.push(
-                rows(&self.observations, OBSERVATION_SIZE, i),
-                usize::from(self.actions[i]),
-                self.rewards[i],
-                rows(&self.next_observations, OBSERVATION_SIZE, i),
-                rows(&self.next_masks, ACTION_COUNT, i).try_into().expect("ten flags"),
+                &row.observation,
+                usize::from(row.action),
+                row.reward,
+                &row.next_observation,
+                &row.next_mask,
                 discount,
             );
         }
     }
 
-    /// Asks the CPU to bring slot `i`'s rows into its cache (a hint; nothing on other CPUs).
+    /// Asks the CPU to bring slot `i`'s row into its cache (a hint; nothing on other CPUs).
     fn prefetch(&self, i: usize) {
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            let (obs, act) = (OBSERVATION_SIZE, ACTION_COUNT);
-            let lines = [
-                self.observations[i * obs..].as_ptr().cast::<i8>(),
-                self.observations[i * obs + obs - 1..].as_ptr().cast::<i8>(),
-                self.next_observations[i * obs..].as_ptr().cast::<i8>(),
-                self.next_observations[i * obs + obs - 1..].as_ptr().cast::<i8>(),
-                self.next_masks[i * act..].as_ptr().cast::<i8>(),
-                self.next_masks[i * act + act - 1..].as_ptr().cast::<i8>(),
-                self.actions[i..].as_ptr().cast::<i8>(),
-                self.rewards[i..].as_ptr().cast::<i8>(),
-                self.terminated[i..].as_ptr().cast::<i8>(),
-                self.point_over[i..].as_ptr().cast::<i8>(),
-                self.steps[i..].as_ptr().cast::<i8>(),
-            ];
-            for line in lines {
-                // SAFETY: a prefetch reads nothing and cannot fault; the address is in bounds.
-                unsafe { _mm_prefetch(line, _MM_HINT_T0) };
+            const LINE: usize = 64;
+            let start = std::ptr::from_ref(&self.slots[i]).cast::<i8>();
+            let size = std::mem::size_of::<Stored>();
+            // Every cache line the row touches: its first byte's, each 64 bytes on, and its last.
+            for offset in (0..size).step_by(LINE).chain([size - 1]) {
+                // SAFETY: a prefetch reads nothing and cannot fault; the address is in the row.
+                unsafe { _mm_prefetch(start.add(offset), _MM_HINT_T0) };
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
@@ -246,45 +235,38 @@ impl ReplayBuffer {
 
     /// Slot indices, oldest first.
     fn age_order(&self) -> impl Iterator<Item = usize> + '_ {
-        let start = if self.len < self.capacity { 0 } else { self.next };
-        (0..self.len).map(move |k| (start + k) % self.capacity)
+        let (len, capacity) = (self.slots.len(), self.capacity);
+        let start = if len < capacity { 0 } else { self.next };
+        (0..len).map(move |k| (start + k) % capacity)
     }
 
     /// The contents, oldest first, as named tensors (for checkpoints).
     pub fn to_tensors(&self) -> Vec<(String, Tensor)> {
-        let order: Vec<usize> = self.age_order().collect();
-        let n = self.len as i64;
-        let gather_rows = |column: &[f32]| -> Tensor {
-            let values: Vec<f32> = order
-                .iter()
-                .flat_map(|&i| rows(column, OBSERVATION_SIZE, i).iter().copied())
-                .collect();
+        let order: Vec<&Stored> = self.age_order().map(|i| &self.slots[i]).collect();
+        let n = order.len() as i64;
+        let states = |state: fn(&Stored) -> &[f32; OBSERVATION_SIZE]| -> Tensor {
+            let values: Vec<f32> = order.iter().flat_map(|row| *state(row)).collect();
             Tensor::from_slice(&values).view([n, OBSERVATION_SIZE as i64])
         };
-        let flags = |column: &[bool]| -> Tensor {
-            Tensor::from_slice(&order.iter().map(|&i| u8::from(column[i])).collect::<Vec<_>>())
+        let bytes = |byte: fn(&Stored) -> u8| -> Tensor {
+            Tensor::from_slice(&order.iter().map(|row| byte(row)).collect::<Vec<_>>())
         };
-        let masks: Vec<u8> = order
-            .iter()
-            .flat_map(|&i| rows(&self.next_masks, ACTION_COUNT, i).iter().map(|&m| u8::from(m)))
-            .collect();
-        let actions: Vec<i64> = order.iter().map(|&i| i64::from(self.actions[i])).collect();
-        let rewards: Vec<f32> = order.iter().map(|&i| self.rewards[i]).collect();
+        let masks: Vec<u8> =
+            order.iter().flat_map(|row| row.next_mask.map(u8::from)).collect();
+        let actions: Vec<i64> = order.iter().map(|row| i64::from(row.action)).collect();
+        let rewards: Vec<f32> = order.iter().map(|row| row.reward).collect();
         let mut tensors = vec![
-            ("replay.observations".into(), gather_rows(&self.observations)),
+            ("replay.observations".into(), states(|row| &row.observation)),
             ("replay.actions".into(), Tensor::from_slice(&actions)),
             ("replay.rewards".into(), Tensor::from_slice(&rewards)),
-            ("replay.next_observations".into(), gather_rows(&self.next_observations)),
+            ("replay.next_observations".into(), states(|row| &row.next_observation)),
             ("replay.next_masks".into(), Tensor::from_slice(&masks).view([n, ACTION_COUNT as i64])),
-            ("replay.terminated".into(), flags(&self.terminated)),
-            ("replay.point_over".into(), flags(&self.point_over)),
-            (
-                "replay.steps".into(),
-                Tensor::from_slice(&order.iter().map(|&i| self.steps[i]).collect::<Vec<_>>()),
-            ),
+            ("replay.terminated".into(), bytes(|row| u8::from(row.terminated))),
+            ("replay.point_over".into(), bytes(|row| u8::from(row.point_over))),
+            ("replay.steps".into(), bytes(|row| row.steps)),
         ];
         if let Some(priorities) = &self.priorities {
-            let values: Vec<f64> = order.iter().map(|&i| priorities.priority(i)).collect();
+            let values: Vec<f64> = self.age_order().map(|i| priorities.priority(i)).collect();
             tensors.push(("replay.priorities".into(), Tensor::from_slice(&values)));
         }
         tensors
@@ -328,21 +310,20 @@ impl ReplayBuffer {
         }
         let kept = n.min(self.capacity);
         let skip = n - kept;
-        self.len = 0;
-        self.next = 0;
-        let (obs, act) = (OBSERVATION_SIZE, ACTION_COUNT);
-        self.observations[..kept * obs].copy_from_slice(&observations[skip * obs..]);
-        self.next_observations[..kept * obs].copy_from_slice(&next_observations[skip * obs..]);
-        for (slot, &m) in self.next_masks.iter_mut().zip(&masks[skip * act..]) {
-            *slot = m != 0;
-        }
-        for k in 0..kept {
-            self.actions[k] = actions[skip + k] as u8;
-            self.rewards[k] = rewards[skip + k];
-            self.terminated[k] = terminated[skip + k] != 0;
-            self.point_over[k] = point_over[skip + k] != 0;
-            self.steps[k] = steps[skip + k];
-        }
+        let state = |column: &[f32], i: usize| -> [f32; OBSERVATION_SIZE] {
+            rows(column, OBSERVATION_SIZE, i).try_into().expect("lengths checked")
+        };
+        self.slots.clear();
+        self.slots.extend((skip..n).map(|i| Stored {
+            observation: state(&observations, i),
+            next_observation: state(&next_observations, i),
+            reward: rewards[i],
+            next_mask: std::array::from_fn(|a| masks[i * ACTION_COUNT + a] != 0),
+            action: actions[i] as u8,
+            steps: steps[i],
+            terminated: terminated[i] != 0,
+            point_over: point_over[i] != 0,
+        }));
         if let Some(priorities) = &mut self.priorities {
             let saved = match tensors.get("replay.priorities") {
                 Some(t) => Vec::<f64>::try_from(t).map_err(|e| format!("priorities: {e}"))?,
@@ -355,7 +336,6 @@ impl ReplayBuffer {
                 priorities.restore(k, saved[skip + k]);
             }
         }
-        self.len = kept;
         self.next = kept % self.capacity;
         Ok(())
     }
@@ -400,7 +380,7 @@ mod tests {
 
     /// The first observation value of every slot, in age order.
     fn held(buffer: &ReplayBuffer) -> Vec<f32> {
-        buffer.age_order().map(|i| buffer.observations[i * OBSERVATION_SIZE]).collect()
+        buffer.age_order().map(|i| buffer.slots[i].observation[0]).collect()
     }
 
     #[test]
@@ -408,7 +388,7 @@ mod tests {
         let mut buffer = ReplayBuffer::new(5, Horizon::Match, 0.99);
         fill(&mut buffer, 0..8);
         assert_eq!(buffer.len(), 5);
-        assert_eq!(buffer.observations[0], 5.0, "slot 0 was overwritten by transition 5");
+        assert_eq!(buffer.slots[0].observation[0], 5.0, "slot 0 was overwritten by transition 5");
         assert_eq!(held(&buffer), vec![3.0, 4.0, 5.0, 6.0, 7.0]);
     }
 
@@ -490,9 +470,7 @@ mod tests {
         assert_eq!(restored.len(), 6);
         assert_eq!(held(&restored), held(&buffer));
         for (a, b) in restored.age_order().zip(buffer.age_order()) {
-            assert_eq!(restored.actions[a], buffer.actions[b]);
-            assert_eq!(restored.point_over[a], buffer.point_over[b]);
-            assert_eq!(restored.terminated[a], buffer.terminated[b]);
+            assert_eq!(restored.slots[a], buffer.slots[b], "every field of the row");
         }
         fill(&mut restored, 100..101);
         assert_eq!(held(&restored)[5], 100.0, "the newest goes last");
