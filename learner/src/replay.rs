@@ -202,8 +202,7 @@ impl ReplayBuffer {
             }
             let row = &self.slots[i];
             let done = row.terminated || (self.horizon == Horizon::Point && row.point_over);
-            let discount =
-                if done { 0.0 } else { self.discount_by_steps[usize::from(row.steps)] };
+            let discount = if done { 0.0 } else { self.discount_by_steps[usize::from(row.steps)] };
             batch.push(
                 &row.observation,
                 usize::from(row.action),
@@ -251,8 +250,7 @@ impl ReplayBuffer {
         let bytes = |byte: fn(&Stored) -> u8| -> Tensor {
             Tensor::from_slice(&order.iter().map(|row| byte(row)).collect::<Vec<_>>())
         };
-        let masks: Vec<u8> =
-            order.iter().flat_map(|row| row.next_mask.map(u8::from)).collect();
+        let masks: Vec<u8> = order.iter().flat_map(|row| row.next_mask.map(u8::from)).collect();
         let actions: Vec<i64> = order.iter().map(|row| i64::from(row.action)).collect();
         let rewards: Vec<f32> = order.iter().map(|row| row.reward).collect();
         let mut tensors = vec![
