@@ -154,7 +154,8 @@ impl std::str::FromStr for AdvantageGap {
 
 /// What the network is shown of an observation: the observation itself, scaled feature by feature
 /// (`Architecture::ScaledDueling`), or the point's state, the score cleared
-/// (`Architecture::PointDueling`: for runs that bootstrap within the point only).
+/// (`Architecture::PointDueling`: for runs that bootstrap within the point only), or that with a
+/// flag for a rally shot (`Architecture::PointPhaseDueling`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Inputs {
@@ -162,6 +163,7 @@ pub enum Inputs {
     Raw,
     Scaled,
     Point,
+    PointPhase,
 }
 
 impl Inputs {
@@ -170,6 +172,7 @@ impl Inputs {
             Inputs::Raw => "raw",
             Inputs::Scaled => "scaled",
             Inputs::Point => "point",
+            Inputs::PointPhase => "point-phase",
         }
     }
 }
@@ -177,10 +180,10 @@ impl Inputs {
 impl std::str::FromStr for Inputs {
     type Err = String;
     fn from_str(s: &str) -> Result<Inputs, String> {
-        [Inputs::Raw, Inputs::Scaled, Inputs::Point]
+        [Inputs::Raw, Inputs::Scaled, Inputs::Point, Inputs::PointPhase]
             .into_iter()
             .find(|i| i.name() == s)
-            .ok_or_else(|| format!("unknown inputs {s:?} (raw, scaled, point)"))
+            .ok_or_else(|| format!("unknown inputs {s:?} (raw, scaled, point, point-phase)"))
     }
 }
 
@@ -190,6 +193,7 @@ impl UpdateConfig {
         match (self.algorithm.architecture(), self.inputs) {
             (Architecture::Dueling, Inputs::Scaled) => Architecture::ScaledDueling,
             (Architecture::Dueling, Inputs::Point) => Architecture::PointDueling,
+            (Architecture::Dueling, Inputs::PointPhase) => Architecture::PointPhaseDueling,
             (architecture, _) => architecture,
         }
     }

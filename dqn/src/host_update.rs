@@ -61,7 +61,10 @@ impl Layers {
         };
         let head = match shape.architecture {
             Architecture::Plain => Head::Plain(dense("out", hidden, ACTION_COUNT)),
-            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
+            Architecture::Dueling
+            | Architecture::ScaledDueling
+            | Architecture::PointDueling
+            | Architecture::PointPhaseDueling => {
                 let (value, advantage) =
                     (dense("value_fc", hidden, stream), dense("adv_fc", hidden, stream));
                 assert!(

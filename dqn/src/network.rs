@@ -18,6 +18,9 @@
 //! - `Architecture::PointDueling`: the dueling network on the point's state
 //!   (`tennis_sim::point_state`: the score cleared, pressure kept), for runs whose bootstrapping
 //!   stops at the end of every point, where no value depends on the score. Same parameters.
+//! - `Architecture::PointPhaseDueling`: the same on the point's state with a flag for a rally
+//!   shot (`tennis_sim::point_phase_state`), so that the first rally shot is not the serve's and
+//!   the return's neighbour in rally length alone. Same parameters.
 
 use crate::host::{flush_denormals_on_this_thread, host_floats};
 use rand::{Rng, SeedableRng};
@@ -26,8 +29,8 @@ use serde::{Deserialize, Serialize};
 use tch::{Device, Kind, Tensor};
 use tennis_sim::rules::PRESSURE_POINTS;
 use tennis_sim::{
-    point_state, Feature, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE, POINT_STATE_KEPT,
-    POINT_STATE_PRESSURE,
+    point_phase_state, point_state, Feature, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE,
+    POINT_STATE_KEPT, POINT_STATE_PRESSURE, POINT_STATE_RALLY,
 };
 use thiserror::Error;
 
@@ -45,6 +48,7 @@ pub enum Architecture {
     Plain,
     ScaledDueling,
     PointDueling,
+    PointPhaseDueling,
 }
 
 /// Parameters that do not fit a network: a wrong count, name or shape, or a non-finite value.
@@ -81,11 +85,12 @@ impl ParameterSlot {
 }
 
 impl Architecture {
-    pub const ALL: [Architecture; 4] = [
+    pub const ALL: [Architecture; 5] = [
         Architecture::Dueling,
         Architecture::Plain,
         Architecture::ScaledDueling,
         Architecture::PointDueling,
+        Architecture::PointPhaseDueling,
     ];
 
     /// The name a checkpoint sidecar or a weight snapshot gives it.
@@ -95,6 +100,7 @@ impl Architecture {
             Architecture::Plain => "plain",
             Architecture::ScaledDueling => "scaled_dueling",
             Architecture::PointDueling => "point_dueling",
+            Architecture::PointPhaseDueling => "point_phase_dueling",
         }
     }
 
@@ -114,15 +120,22 @@ impl Architecture {
         let row = |values: &[f32]| Tensor::from_slice(values).to_device(device);
         match self {
             Architecture::ScaledDueling => observations * row(&OBSERVATION_SCALE),
-            Architecture::PointDueling => {
-                let points = |f: Feature| observations.narrow(1, f.index() as i64, 1);
-                let pressure = points(Feature::AgentPoints)
-                    .minimum(&points(Feature::OpponentPoints))
-                    .ge(f64::from(PRESSURE_POINTS))
-                    .to_kind(Kind::Float);
-                let mut place = [0.0; OBSERVATION_SIZE];
-                place[POINT_STATE_PRESSURE.index()] = 1.0;
-                observations * row(&POINT_STATE_KEPT) + pressure * row(&place)
+            Architecture::PointDueling | Architecture::PointPhaseDueling => {
+                let feature = |f: Feature| observations.narrow(1, f.index() as i64, 1);
+                let flag = |on: Tensor, at: Feature| {
+                    let mut place = [0.0; OBSERVATION_SIZE];
+                    place[at.index()] = 1.0;
+                    on.to_kind(Kind::Float) * row(&place)
+                };
+                let pressure = feature(Feature::AgentPoints)
+                    .minimum(&feature(Feature::OpponentPoints))
+                    .ge(f64::from(PRESSURE_POINTS));
+                let point =
+                    observations * row(&POINT_STATE_KEPT) + flag(pressure, POINT_STATE_PRESSURE);
+                if self == Architecture::PointDueling {
+                    return point;
+                }
+                point + flag(feature(Feature::RallyLength).ge(1.0), POINT_STATE_RALLY)
             }
             Architecture::Dueling | Architecture::Plain => observations.shallow_clone(),
         }
@@ -138,6 +151,7 @@ impl Architecture {
                 }
             }
             Architecture::PointDueling => rows.for_each(point_state),
+            Architecture::PointPhaseDueling => rows.for_each(point_phase_state),
             Architecture::Dueling | Architecture::Plain => {}
         }
     }
@@ -178,7 +192,10 @@ impl Shape {
     pub fn layout(self) -> Vec<ParameterSlot> {
         let (hidden, stream) = (self.hidden_units, self.stream_units());
         let layers: Vec<(&'static str, Vec<i64>, i64)> = match self.architecture {
-            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
+            Architecture::Dueling
+            | Architecture::ScaledDueling
+            | Architecture::PointDueling
+            | Architecture::PointPhaseDueling => {
                 vec![
                     ("fc1.weight", vec![hidden, OBSERVATIONS], OBSERVATIONS),
                     ("fc1.bias", vec![hidden], OBSERVATIONS),
@@ -351,7 +368,10 @@ impl QNetwork {
         let hidden = layer(&layer(&observations, "fc1").relu(), "fc2").relu();
         match self.architecture() {
             Architecture::Plain => layer(&hidden, "out"),
-            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
+            Architecture::Dueling
+            | Architecture::ScaledDueling
+            | Architecture::PointDueling
+            | Architecture::PointPhaseDueling => {
                 // value_fc and adv_fc run as one layer as wide as the hidden ones: their
                 // weights, and their biases, are adjacent in the buffer.
                 let streams =
@@ -530,7 +550,10 @@ mod tests {
         let h = dense(&dense(&x, "fc1").relu(), "fc2").relu();
         match net.architecture() {
             Architecture::Plain => dense(&h, "out"),
-            Architecture::Dueling | Architecture::ScaledDueling | Architecture::PointDueling => {
+            Architecture::Dueling
+            | Architecture::ScaledDueling
+            | Architecture::PointDueling
+            | Architecture::PointPhaseDueling => {
                 let value = dense(&dense(&h, "value_fc").relu(), "value_out");
                 let advantage = dense(&dense(&h, "adv_fc").relu(), "adv_out");
                 &value + &advantage - advantage.mean_dim(1, true, Kind::Float)

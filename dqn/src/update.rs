@@ -677,6 +677,13 @@ mod tests {
             (Algorithm::Double, 0.3, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
             (Algorithm::Dueling, 0.5, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
             (Algorithm::Dqn, 0.0, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
+            (
+                Algorithm::DuelingDouble,
+                0.9,
+                AdvantageGap::Max,
+                Inputs::PointPhase,
+                NextActions::Valid,
+            ),
         ];
         // Every case at the paper's width, the strategy preset's (point inputs, advantage
         // learning 0.9) also at 64 hidden units and with its next values clamped to +-0.05.

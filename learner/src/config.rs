@@ -340,7 +340,7 @@ impl TrainConfig {
                 .into());
             }
         }
-        if self.update.inputs == Inputs::Point
+        if matches!(self.update.inputs, Inputs::Point | Inputs::PointPhase)
             && (self.horizon != Horizon::Point || self.reward_mode != RewardMode::Points)
         {
             return Err("point inputs clear the score, which values depend on unless the \

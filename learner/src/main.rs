@@ -168,8 +168,9 @@ struct TrainArgs {
     /// --n-step 1).
     #[arg(long)]
     phase_shares: Option<PhaseShares>,
-    /// What the network is shown: raw (the observation), scaled (each feature to about [0, 1]) or
-    /// point (the point's state: the score cleared, pressure kept; needs --horizon point).
+    /// What the network is shown: raw (the observation), scaled (each feature to about [0, 1]),
+    /// point (the point's state: the score cleared, pressure kept; needs --horizon point) or
+    /// point-phase (that and a flag for a rally shot).
     #[arg(long)]
     inputs: Option<Inputs>,
     /// The width of the network's hidden layers, each dueling stream half of it: an even number

@@ -46,8 +46,8 @@ pub mod tennis_match;
 pub use action::{greedy_action, Action, ActionMask, Phase, ACTION_COUNT, PHASE_COUNT};
 pub use decisions::{DecisionKind, DecisionState, DecisionTally};
 pub use observation::{
-    decision_of, point_state, Feature, Observation, OBSERVATION_SCALE, OBSERVATION_SIZE,
-    POINT_STATE_KEPT, POINT_STATE_PRESSURE,
+    decision_of, point_phase_state, point_state, Feature, Observation, OBSERVATION_SCALE,
+    OBSERVATION_SIZE, POINT_STATE_KEPT, POINT_STATE_PRESSURE, POINT_STATE_RALLY,
 };
 pub use opponent::Opponent;
 pub use oracle::{

@@ -196,6 +196,9 @@ pub const POINT_STATE_KEPT: Observation = {
 /// The place where the point state carries the pressure flag.
 pub const POINT_STATE_PRESSURE: Feature = Feature::Deuce;
 
+/// The place where the point-and-phase state carries the rally flag (`point_phase_state`).
+pub const POINT_STATE_RALLY: Feature = Feature::Tiebreak;
+
 /// An observation (a row of 18) reduced in place to the point's state: the score cleared, pressure
 /// in the `Deuce` place (`POINT_STATE_KEPT`). When bootstrapping stops at the end of every point
 /// (the points reward's `Horizon::Point`), every value the agent learns is a function of it alone:
@@ -206,6 +209,16 @@ pub fn point_state(observation: &mut [f32]) {
         *value *= kept;
     }
     observation[POINT_STATE_PRESSURE.index()] = f32::from(u8::from(pressure));
+}
+
+/// The point state with the phase shown as well: 1 in the `Tiebreak` place at a rally shot, 0 at
+/// the serve or the return (`POINT_STATE_RALLY`). In the point state only the rally length, 0
+/// against 1, tells the first rally shot from the serve and the return; with the flag the network
+/// can set the phases apart without bending its values along the rally length.
+pub fn point_phase_state(observation: &mut [f32]) {
+    let rally = Feature::RallyLength.of(observation) >= 1.0;
+    point_state(observation);
+    observation[POINT_STATE_RALLY.index()] = f32::from(u8::from(rally));
 }
 
 /// An observation the rules cannot make: the wrong size, or a rally length that is not a count.
@@ -255,6 +268,29 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), OBSERVATION_SIZE);
         assert_eq!(OBSERVATION_SCALE[Feature::RallyLength.index()], 0.125);
+    }
+
+    #[test]
+    fn the_point_phase_state_adds_the_rally_flag_to_the_point_state() {
+        use rand::{Rng, SeedableRng};
+        let mut game = crate::Match::new(crate::MatchConfig::evaluation(0.5), 11).unwrap();
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(5);
+        let mut seen = [0u32; 2];
+        while !game.is_over() {
+            let observation = game.observation();
+            let (mut point, mut phase) = (observation, observation);
+            point_state(&mut point);
+            point_phase_state(&mut phase);
+            let actions = game.valid_actions();
+            let rally = actions[0].phase() == crate::Phase::Rally;
+            assert_eq!(phase[POINT_STATE_RALLY.index()], f32::from(u8::from(rally)));
+            assert_eq!(POINT_STATE_KEPT[POINT_STATE_RALLY.index()], 0.0, "a cleared place");
+            point[POINT_STATE_RALLY.index()] = phase[POINT_STATE_RALLY.index()];
+            assert_eq!(point, phase, "the point state elsewhere");
+            seen[usize::from(rally)] += 1;
+            game.step(actions[rng.random_range(0..actions.len())]).unwrap();
+        }
+        assert!(seen[0] > 100 && seen[1] > 100, "{seen:?}");
     }
 
     #[test]

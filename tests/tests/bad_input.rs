@@ -127,6 +127,7 @@ fn values_out_of_range_are_refused() {
             &["local", "--phase-shares", "rally=0.25", "--n-step", "3"],
             &["local", "--inputs", "pixels"],
             &["local", "--inputs", "point"],
+            &["local", "--inputs", "point-phase"],
             &["local", "--preset", "strategy", "--horizon", "match"],
             &["local", "--algo", "double", "--inputs", "scaled"],
             &["local", "--reward", "goals"],
