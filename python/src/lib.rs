@@ -648,15 +648,19 @@ fn observation_masks<'py>(
 }
 
 /// Observations `[n, 18]` reduced to the point state (`tennis_sim::point_state`): what the
-/// `point_dueling` networks are shown.
+/// `point_dueling` networks are shown; with `phase`, also the flag for a rally shot
+/// (`tennis_sim::point_phase_state`): what the `point_phase_dueling` networks are shown.
 #[pyfunction]
+#[pyo3(signature = (observations, phase=false))]
 fn point_states<'py>(
     py: Python<'py>,
     observations: PyReadonlyArray2<'py, f32>,
+    phase: bool,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
     let rows = observation_rows(&observations)?;
     let mut states: Vec<f32> = rows.iter().copied().collect();
-    states.chunks_exact_mut(OBSERVATION_SIZE).for_each(tennis_sim::point_state);
+    let reduce = if phase { tennis_sim::point_phase_state } else { tennis_sim::point_state };
+    states.chunks_exact_mut(OBSERVATION_SIZE).for_each(reduce);
     PyArray1::from_vec(py, states).reshape([rows.nrows(), OBSERVATION_SIZE])
 }
 

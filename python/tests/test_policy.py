@@ -29,15 +29,19 @@ def binary(name):
     return path
 
 
-@pytest.fixture(scope="module")
-def checkpoint(tmp_path_factory):
-    runs = tmp_path_factory.mktemp("runs")
+def trained(runs, run_id, *flags):
+    """The last checkpoint of a 20-match run of the strategy preset with `flags`."""
     subprocess.run(
         [binary("tennis-learner"), "local", "--preset", "strategy", "--matches", "20", "--seed", "5",
-         "--runs-dir", str(runs), "--run-id", "python-policy"],
+         "--runs-dir", str(runs), "--run-id", run_id, *flags],
         check=True, capture_output=True,
     )
-    return str(runs / "python-policy" / "checkpoints" / "match-00020")
+    return str(runs / run_id / "checkpoints" / "match-00020")
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    return trained(tmp_path_factory.mktemp("runs"), "python-policy")
 
 
 def situation_of(observation, skill):
@@ -117,6 +121,24 @@ def test_load_policy_gives_the_rust_evaluators_values_and_actions(checkpoint, si
     assert not np.allclose(online.q_values(rows[:50]), q[:50], rtol=0, atol=1e-6)
     # The greedy choice is the binary's even where most actions differ: not a constant policy.
     assert len(set(actions.tolist())) >= 3
+
+
+def test_a_network_shown_the_phase_gives_the_rust_evaluators_values(tmp_path, situations):
+    rows, specs = situations
+    checkpoint = trained(tmp_path, "python-phase", "--inputs", "point-phase")
+    policy = tennis_rl.load_policy(checkpoint)
+    assert policy.architecture == "point_phase_dueling"
+    rust = rust_predictions(["--checkpoint", checkpoint], specs[:2000])
+    q = policy.q_values(rows[:2000])
+    ids = {name: i for i, name in enumerate(tennis_rl.ACTION_NAMES)}
+    gap = max(abs(q[i, ids[advice["action"]]] - advice["value"])
+              for i, answer in enumerate(rust) for advice in answer["actions"])
+    assert gap < Q_TOLERANCE, gap
+    # The flag is read: the same weights shown the point state without it answer otherwise.
+    rally = rows[:2000][:, FEATURES["rally_length"]] >= 1
+    assert rally.any()
+    blind = tennis_rl.Policy(checkpoint, "point_dueling", policy._layers)
+    assert not np.allclose(blind.q_values(rows[:2000][rally]), q[rally], rtol=0, atol=1e-6)
 
 
 def close(python, rust, path="answer"):

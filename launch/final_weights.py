@@ -1,0 +1,72 @@
+#!/usr/bin/env python3
+"""Which of a run's networks would make the better final weights: its last checkpoints (from
+match FROM on, every STEP matches) swept at skill 0.90 (100 matches, fatigue on, evaluation seed
+9001) once with the playing network (`policy.safetensors`: the average in a run with
+--average-over) and once with the online one (`online.safetensors`), each against the targets at
+0.90: exact gap at most 0.3 points (shown both fatigues at 1), regret at most 0.01 pp, agreement
+at least 80% at the baseline and 99.5% at the net. Prints one row per checkpoint and network and,
+per run, how many of its checkpoints each network passes.
+
+    launch/final_weights.py [--from M] [--step N] runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
+
+Defaults: --from 16000 --step 200 (11 checkpoints of an 18,000-match run; about 2 s a sweep).
+"""
+import json
+import pathlib
+import subprocess
+import sys
+import tempfile
+
+EVALUATOR = "target/release/tennis-evaluator"
+NETWORKS = ("policy", "online")
+
+
+def sweep(network: pathlib.Path) -> dict:
+    with tempfile.NamedTemporaryFile(suffix=".jsonl") as out:
+        subprocess.run(
+            [EVALUATOR, "sweep", "--checkpoint", str(network), "--skills", "0.9",
+             "--matches", "100", "--seed", "9001", "--json", out.name],
+            check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return json.loads(pathlib.Path(out.name).read_text().splitlines()[0])
+
+
+def scored(result: dict) -> tuple[float, float, float, float, bool]:
+    exact = result["policy_exact"]
+    match_win = next(r["match_win"] for r in exact["readings"] if r["fatigue"] == 1.0)
+    gap = 100 * (exact["optimum_match_win"] - match_win)
+    regret = result["regret"]
+    pp = 100 * regret["all"]["regret"]
+    baseline = 100 * regret["rally_baseline"]["agreement"]
+    net = 100 * regret["rally_net"]["agreement"]
+    return gap, pp, baseline, net, gap <= 0.3 and pp <= 0.01 and baseline >= 80 and net >= 99.5
+
+
+def main(argv: list[str]) -> None:
+    start, step = 16000, 200
+    while argv[:1] in (["--from"], ["--step"]):
+        if argv[0] == "--from":
+            start = int(argv[1])
+        else:
+            step = int(argv[1])
+        argv = argv[2:]
+    for run in map(pathlib.Path, argv):
+        print(f"\n{run.name}\n\n| matches | network | exact gap pp (0.90) | regret pp | agreement % baseline / net | meets the targets at 0.90 |")
+        print("|---|---|---|---|---|---|")
+        passed = {network: [0, 0] for network in NETWORKS}
+        for checkpoint in sorted((run / "checkpoints").glob("match-*")):
+            matches = json.loads((checkpoint / "checkpoint.json").read_text())["matches"]
+            if matches < start or (matches - start) % step:
+                continue
+            for network in NETWORKS:
+                gap, pp, baseline, net, ok = scored(sweep(checkpoint / f"{network}.safetensors"))
+                passed[network][0] += ok
+                passed[network][1] += 1
+                print(f"| {matches} | {network} | {max(gap, 0.0):.2f} | {pp:.4f} | {baseline:.1f} / {net:.1f} |"
+                      f" {'yes' if ok else 'no'} |", flush=True)
+        print()
+        for network, (ok, total) in passed.items():
+            print(f"{network}: meets the targets at 0.90 in {ok} of {total} checkpoints")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
