@@ -18,6 +18,7 @@ import sys
 import tempfile
 
 EVALUATOR = "target/release/tennis-evaluator"
+NAN = float("nan")
 NETWORKS = ("policy", "online")
 
 
@@ -30,15 +31,21 @@ def sweep(network: pathlib.Path) -> dict:
         return json.loads(pathlib.Path(out.name).read_text().splitlines()[0])
 
 
+def agreement(regret: dict, kind: str) -> float:
+    """The agreement in % at a kind of decision; nan where the 100 matches never met it (a
+    network that never comes to the net), which no target then asks of it."""
+    return 100 * regret[kind]["agreement"] if kind in regret else NAN
+
+
 def scored(result: dict) -> tuple[float, float, float, float, bool]:
     exact = result["policy_exact"]
     match_win = next(r["match_win"] for r in exact["readings"] if r["fatigue"] == 1.0)
     gap = 100 * (exact["optimum_match_win"] - match_win)
     regret = result["regret"]
     pp = 100 * regret["all"]["regret"]
-    baseline = 100 * regret["rally_baseline"]["agreement"]
-    net = 100 * regret["rally_net"]["agreement"]
-    return gap, pp, baseline, net, gap <= 0.3 and pp <= 0.01 and baseline >= 80 and net >= 99.5
+    baseline, net = agreement(regret, "rally_baseline"), agreement(regret, "rally_net")
+    ok = gap <= 0.3 and pp <= 0.01 and not baseline < 80 and not net < 99.5
+    return gap, pp, baseline, net, ok
 
 
 def main(argv: list[str]) -> None:
