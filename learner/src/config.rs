@@ -134,6 +134,10 @@ pub struct TrainConfig {
     /// (none: it stays `average_over`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub average_share: Option<f64>,
+    /// The weights the run ends with, in its last checkpoint's policy and its final snapshot:
+    /// the network that plays (the default) or the online network.
+    #[serde(default, skip_serializing_if = "FinalWeights::is_playing")]
+    pub final_weights: FinalWeights,
     /// The decisions at which actors also try every other action on a copy of the match
     /// (`tennis_protocol::Branching`; none: the paper's and the presets').
     #[serde(default, skip_serializing_if = "is_unbranched")]
@@ -142,6 +146,24 @@ pub struct TrainConfig {
     /// paper's).
     #[serde(default, skip_serializing_if = "PhaseShares::is_all")]
     pub phase_shares: PhaseShares,
+}
+
+/// The weights a run ends with. A playing average lags the online weights (by about `average_over`
+/// updates); where the run is still learning at its end, the online weights are the newer ones.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum FinalWeights {
+    /// The network that plays: the average of the online weights where there is one.
+    #[default]
+    Playing,
+    /// The online network, once the last match is played.
+    Online,
+}
+
+impl FinalWeights {
+    fn is_playing(&self) -> bool {
+        *self == FinalWeights::Playing
+    }
 }
 
 fn is_unbranched(branching: &Branching) -> bool {
@@ -183,6 +205,7 @@ impl Preset {
             prioritized: None,
             average_over: None,
             average_share: None,
+            final_weights: FinalWeights::Playing,
             branching: Branching::None,
             phase_shares: PhaseShares::default(),
         };
@@ -195,9 +218,11 @@ impl Preset {
             // about five times cheaper and so affords 18,000 matches in the time 4,500 took, with
             // each bootstrapped value clamped to [-1, 1], the range every value lies in; the
             // learning rate falls to a fifth over the run, and the network that plays is the
-            // average of the online weights over the last 12,000 updates
-            // (docs/results/strategy.md; `--hidden-units 128 --value-bound none --matches 4500
-            // --average-over 3000` is the preset before).
+            // average of the online weights over the last 12,000 updates; the run ends with the
+            // online weights, which the average lags by about 900 matches
+            // (docs/results/strategy.md; `--final-weights playing` is the preset before,
+            // `--hidden-units 128 --value-bound none --matches 4500 --average-over 3000
+            // --final-weights playing` the one before that).
             Preset::Strategy => TrainConfig {
                 matches: 18_000,
                 curriculum: Curriculum::Fixed(0.9),
@@ -220,6 +245,7 @@ impl Preset {
                 horizon: Horizon::Point,
                 lr_decay: Some(LearningRateDecay { last: 4e-6 }),
                 average_over: Some(12_000),
+                final_weights: FinalWeights::Online,
                 ..paper
             },
         }

@@ -4,7 +4,7 @@
 //! files. It is the one place where a finished match becomes its log line, its TensorBoard
 //! scalars and, when due, a checkpoint that saves and restores all of the above.
 
-use crate::config::{TargetSync, TrainConfig};
+use crate::config::{FinalWeights, TargetSync, TrainConfig};
 use crate::n_step::NStep;
 use crate::replay::ReplayBuffer;
 use crate::run_files::RunFiles;
@@ -337,9 +337,15 @@ impl Learner {
         &self.trainer
     }
 
-    /// The network that plays: the average of the online weights, or the online network.
+    /// The network that plays: the average of the online weights, or the online network; once
+    /// the last match is played, the online network where the run ends with it.
     pub fn policy(&self) -> &QNetwork {
-        self.average.as_ref().unwrap_or(self.trainer.online())
+        let ends_online = self.config.final_weights == FinalWeights::Online
+            && self.matches >= self.config.matches;
+        match &self.average {
+            Some(average) if !ends_online => average,
+            _ => self.trainer.online(),
+        }
     }
 
     pub fn replay(&self) -> &ReplayBuffer {
@@ -535,7 +541,7 @@ impl Learner {
         let contents = CheckpointContents {
             online: self.trainer.online(),
             target: self.trainer.target(),
-            policy: self.average.as_ref(),
+            policy: self.average.as_ref().map(|_| self.policy()),
             state,
             record: &progress,
         };

@@ -21,7 +21,7 @@ pub mod schedule;
 pub mod service;
 pub mod snapshot;
 
-pub use config::{Preset, TargetSync, TrainConfig};
+pub use config::{FinalWeights, Preset, TargetSync, TrainConfig};
 pub use learning::{Learner, MatchEnd, Progress};
 pub use local::LocalRun;
 pub use priority::Prioritized;

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::time::Duration;
 use tennis_dqn::{AdvantageGap, Algorithm, Compute, Inputs, NextActions, UpdateRoute};
 use tennis_learner::{
-    Curriculum, Horizon, Learner, LearnerService, LearningRateDecay, LocalRun, Preset, Prioritized,
-    ServiceOptions, TargetSync, TrainConfig,
+    Curriculum, FinalWeights, Horizon, Learner, LearnerService, LearningRateDecay, LocalRun,
+    Preset, Prioritized, ServiceOptions, TargetSync, TrainConfig,
 };
 use tennis_process::{exit_bad_input, init_logs, Shutdown};
 use tennis_protocol::{
@@ -215,6 +215,10 @@ struct TrainArgs {
     /// --average-over's (0.3: about the last 30% of the run at its end).
     #[arg(long)]
     average_share: Option<f64>,
+    /// The weights the run ends with (its last checkpoint's policy, its final snapshot): the
+    /// network that plays, or the online network.
+    #[arg(long, value_enum)]
+    final_weights: Option<FinalWeights>,
 }
 
 #[derive(clap::Args)]
@@ -403,6 +407,9 @@ impl TrainArgs {
         }
         if self.average_share.is_some() {
             c.average_share = self.average_share;
+        }
+        if let Some(final_weights) = self.final_weights {
+            c.final_weights = final_weights;
         }
         c
     }

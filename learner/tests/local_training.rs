@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use tennis_dqn::{checkpoint, Compute, UpdateRoute};
-use tennis_learner::{Curriculum, Learner, LocalRun, TrainConfig};
+use tennis_learner::{Curriculum, FinalWeights, Learner, LocalRun, TrainConfig};
 use tennis_runlog::{read_json_lines, MatchRecord, RunDirectory};
 
 const CHECKPOINT_EVERY: u64 = 3;
@@ -141,6 +141,26 @@ fn a_resumed_run_continues_exactly() {
         );
         std::fs::remove_dir_all(&root).unwrap();
     }
+}
+
+/// With `FinalWeights::Online` the average plays until the last match, and the run ends with the
+/// online weights: the last checkpoint's policy, where earlier ones hold the average.
+#[test]
+fn a_run_can_end_with_its_online_weights() {
+    let root = scratch("final-online");
+    let config =
+        TrainConfig { average_over: Some(50), final_weights: FinalWeights::Online, ..small(6) };
+    run(&root, config);
+    let run_directory = RunDirectory::new(&root);
+    let plays_online = |matches| {
+        let checkpoint = run_directory.checkpoint(matches);
+        let online = checkpoint::load_playing_network(&checkpoint.join(checkpoint::ONLINE_FILE));
+        let playing = checkpoint::load_playing_network(&checkpoint).unwrap();
+        playing.to_flat_vec() == online.unwrap().to_flat_vec()
+    };
+    assert!(!plays_online(3), "before the end the average plays");
+    assert!(plays_online(6), "the run ends with the online weights");
+    std::fs::remove_dir_all(&root).unwrap();
 }
 
 #[test]

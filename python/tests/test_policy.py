@@ -41,7 +41,8 @@ def trained(runs, run_id, *flags):
 
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory):
-    return trained(tmp_path_factory.mktemp("runs"), "python-policy")
+    # Ending with the network that plays, so that the last checkpoint's policy is the average.
+    return trained(tmp_path_factory.mktemp("runs"), "python-policy", "--final-weights", "playing")
 
 
 def situation_of(observation, skill):
