@@ -13,22 +13,12 @@ Defaults: --from 16000 --step 200 (11 checkpoints of an 18,000-match run; about 
 """
 import json
 import pathlib
-import subprocess
 import sys
-import tempfile
 
-EVALUATOR = "target/release/tennis-evaluator"
+from time_to_strategy import sweep
+
 NAN = float("nan")
 NETWORKS = ("policy", "online")
-
-
-def sweep(network: pathlib.Path) -> dict:
-    with tempfile.NamedTemporaryFile(suffix=".jsonl") as out:
-        subprocess.run(
-            [EVALUATOR, "sweep", "--checkpoint", str(network), "--skills", "0.9",
-             "--matches", "100", "--seed", "9001", "--json", out.name],
-            check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        return json.loads(pathlib.Path(out.name).read_text().splitlines()[0])
 
 
 def agreement(regret: dict, kind: str) -> float:
@@ -65,7 +55,7 @@ def main(argv: list[str]) -> None:
             if matches < start or (matches - start) % step:
                 continue
             for network in NETWORKS:
-                gap, pp, baseline, net, ok = scored(sweep(checkpoint / f"{network}.safetensors"))
+                gap, pp, baseline, net, ok = scored(sweep(checkpoint / f"{network}.safetensors", matches=100))
                 passed[network][0] += ok
                 passed[network][1] += 1
                 print(f"| {matches} | {network} | {max(gap, 0.0):.2f} | {pp:.4f} | {baseline:.1f} / {net:.1f} |"

@@ -18,11 +18,12 @@ import tempfile
 EVALUATOR = "target/release/tennis-evaluator"
 
 
-def sweep(checkpoint: pathlib.Path) -> dict:
+def sweep(checkpoint: pathlib.Path, matches: int = 400) -> dict:
+    """A checkpoint (or one of its network files) swept at 0.90: the sweep's JSON line."""
     with tempfile.NamedTemporaryFile(suffix=".jsonl") as out:
         subprocess.run(
             [EVALUATOR, "sweep", "--checkpoint", str(checkpoint), "--skills", "0.9",
-             "--matches", "400", "--seed", "9001", "--json", out.name],
+             "--matches", str(matches), "--seed", "9001", "--json", out.name],
             check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         return json.loads(pathlib.Path(out.name).read_text().splitlines()[0])
 
