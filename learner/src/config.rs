@@ -86,6 +86,9 @@ impl std::fmt::Display for TargetSync {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainConfig {
     pub seed: u64,
+    /// The seed the network's first weights are drawn from (none: `seed`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init_seed: Option<u64>,
     /// Training matches (episodes).
     pub matches: u64,
     /// Agent shots after which a training match is truncated.
@@ -205,6 +208,7 @@ impl Preset {
             prioritized: None,
             average_over: None,
             average_share: None,
+            init_seed: None,
             final_weights: FinalWeights::Playing,
             branching: Branching::None,
             phase_shares: PhaseShares::default(),

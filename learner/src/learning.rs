@@ -146,7 +146,7 @@ impl Learner {
     ) -> anyhow::Result<Learner> {
         config.validate()?;
         anyhow::ensure!(checkpoint_every > 0, "checkpoint interval must be at least one match");
-        let network_seed = Stream::Network.seed(config.seed, &[]);
+        let network_seed = Stream::Network.seed(config.init_seed.unwrap_or(config.seed), &[]);
         let trainer = Trainer::new(config.update, network_seed, compute);
         let average = config.average_over.map(|_| {
             let online = trainer.online();

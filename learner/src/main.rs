@@ -70,6 +70,10 @@ struct TrainArgs {
     /// The run's seed: networks, matches and exploration all derive from it.
     #[arg(long)]
     seed: Option<u64>,
+    /// The seed the network's first weights are drawn from instead (a run with --seed S draws
+    /// them from S): the same data with other first weights, or the reverse.
+    #[arg(long)]
+    init_seed: Option<u64>,
     /// Training matches (episodes).
     #[arg(long)]
     matches: Option<u64>,
@@ -333,6 +337,9 @@ impl TrainArgs {
             }
         }
         set(&mut c.seed, &self.seed);
+        if self.init_seed.is_some() {
+            c.init_seed = self.init_seed;
+        }
         set(&mut c.matches, &self.matches);
         set(&mut c.max_steps, &self.max_steps);
         set(&mut c.update.algorithm, &self.algo);

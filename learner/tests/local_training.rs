@@ -163,6 +163,24 @@ fn a_run_can_end_with_its_online_weights() {
     std::fs::remove_dir_all(&root).unwrap();
 }
 
+/// `init_seed` draws the first weights from another run's seed and nothing else from it.
+#[test]
+fn the_first_weights_can_come_from_another_seed() {
+    let root = scratch("init-seed");
+    let first_weights = |name: &str, config: TrainConfig| {
+        let learner =
+            Learner::create(&root.join(name), "test", config, CHECKPOINT_EVERY, Compute::default())
+                .unwrap();
+        learner.trainer().online().to_flat_vec()
+    };
+    let seed_one = first_weights("one", TrainConfig { seed: 1, ..small(3) });
+    let seed_two = first_weights("two", TrainConfig { seed: 2, ..small(3) });
+    let crossed = first_weights("crossed", TrainConfig { seed: 1, init_seed: Some(2), ..small(3) });
+    assert_ne!(seed_one, seed_two);
+    assert_eq!(crossed, seed_two, "seed 1's run with seed 2's first weights");
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
 #[test]
 fn a_checkpoint_from_other_settings_is_refused() {
     let root = scratch("mismatch");
