@@ -11,6 +11,7 @@
 //! - `adam`: Adam and the gradient-norm clip, on tensors and on host buffers;
 //! - `host_update`: the fast CPU route, the one hand-written backward pass;
 //! - `update`: `Trainer`, the update itself, by autograd (any device) or the host route;
+//! - `ensemble`: several networks playing as one, written as one wider network;
 //! - `snapshot`: a network as a weight snapshot carries it, and back;
 //! - `checkpoint`: checkpoint directories.
 
@@ -18,6 +19,7 @@ pub mod adam;
 pub mod batch;
 pub mod checkpoint;
 pub mod config;
+pub mod ensemble;
 mod host;
 mod host_update;
 pub mod network;
@@ -28,6 +30,7 @@ pub mod update;
 
 pub use batch::{Batch, HostBatch};
 pub use config::{AdvantageGap, Algorithm, Inputs, NextActions, UpdateConfig};
+pub use ensemble::{compose, compose_into, composed_shape};
 pub use host::{flush_denormals_on_this_thread, host_floats};
 pub use host_update::q_values;
 pub use network::{Architecture, QNetwork, Shape, PAPER_HIDDEN_UNITS};

@@ -1,11 +1,12 @@
-//! The learner's state, shared by both modes (`local` and `run`): the online and target networks
-//! and their optimiser, the replay buffer, the gradient steps owed per transition taken in, the
+//! The learner's state, shared by both modes (`local` and `run`): the networks it trains
+//! (`networks`), the replay buffer, the gradient steps owed per transition taken in, the
 //! global match count that drives the curriculum, epsilon and target schedules, and the run's
 //! files. It is the one place where a finished match becomes its log line, its TensorBoard
 //! scalars and, when due, a checkpoint that saves and restores all of the above.
 
 use crate::config::{FinalWeights, TargetSync, TrainConfig};
 use crate::n_step::NStep;
+use crate::networks::Networks;
 use crate::replay::ReplayBuffer;
 use crate::run_files::RunFiles;
 use anyhow::Context;
@@ -14,12 +15,11 @@ use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use tch::Tensor;
 use tennis_dqn::checkpoint::{self, CheckpointContents};
-use tennis_dqn::{Compute, HostBatch, QNetwork, Trainer};
+use tennis_dqn::{Compute, QNetwork};
 use tennis_protocol::TransitionBatch;
 use tennis_runlog::{MatchRecord, RunDirectory};
-use tennis_sim::{MatchStats, Stream};
+use tennis_sim::MatchStats;
 
 const WIN_RATE_WINDOW: usize = 100;
 /// Checkpoints that keep the training state, the newest first.
@@ -84,10 +84,9 @@ pub struct Learner {
     files: RunFiles,
     /// A checkpoint every this many matches (and at the end).
     checkpoint_every: u64,
-    trainer: Trainer,
+    networks: Networks,
     replay: ReplayBuffer,
     n_step: NStep,
-    batch: HostBatch,
     matches: u64,
     global_steps: u64,
     updates_owed: f64,
@@ -102,8 +101,6 @@ pub struct Learner {
     league_members: u64,
     /// The networks of the configuration's opponent checkpoints: the league's first members.
     opponent_networks: Vec<QNetwork>,
-    /// The average of the online weights that plays, in a run with `average_over`.
-    average: Option<QNetwork>,
     wall_seconds_before: f64,
     session_started: Instant,
     steps_at_session_start: u64,
@@ -121,20 +118,6 @@ fn opponent_networks(config: &TrainConfig) -> anyhow::Result<Vec<QNetwork>> {
         .collect()
 }
 
-/// The playing average after the online network's `updates`-th update: a running mean over the
-/// first `span` updates, then an exponential average with rate 1 / `span`; with a `share`, the
-/// span grows to that share of the updates so far once it is the longer.
-fn follow_average(
-    average: &mut QNetwork,
-    online: &QNetwork,
-    updates: u64,
-    span: u64,
-    share: Option<f64>,
-) {
-    let span = share.map_or(span, |share| span.max((share * updates as f64) as u64));
-    average.follow(online, 1.0 / updates.clamp(1, span) as f64);
-}
-
 impl Learner {
     fn fresh(
         run_id: &str,
@@ -146,17 +129,9 @@ impl Learner {
     ) -> anyhow::Result<Learner> {
         config.validate()?;
         anyhow::ensure!(checkpoint_every > 0, "checkpoint interval must be at least one match");
-        let network_seed = Stream::Network.seed(config.init_seed.unwrap_or(config.seed), &[]);
-        let trainer = Trainer::new(config.update, network_seed, compute);
-        let average = config.average_over.map(|_| {
-            let online = trainer.online();
-            let mut average = QNetwork::zeros(online.shape(), online.device());
-            average.copy_from(online);
-            average
-        });
         Ok(Learner {
             run_id: run_id.to_string(),
-            trainer,
+            networks: Networks::new(&config, compute),
             replay: {
                 let replay =
                     ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma);
@@ -166,7 +141,6 @@ impl Learner {
                 }
             },
             n_step: NStep::new(config.n_step, config.update.gamma, config.horizon),
-            batch: HostBatch::with_capacity(config.batch_size),
             config,
             files,
             checkpoint_every,
@@ -179,7 +153,6 @@ impl Learner {
             state_pacing: StatePacing::default(),
             league_members: 0,
             opponent_networks,
-            average,
             wall_seconds_before: 0.0,
             session_started: Instant::now(),
             steps_at_session_start: 0,
@@ -243,22 +216,21 @@ impl Learner {
         let files = RunFiles::reopen(directory, progress.matches)?;
         let mut learner =
             Learner::fresh(run_id, config, files, checkpoint_every, compute, opponents)?;
-        if shape != learner.trainer.online().shape() {
+        if shape != learner.networks.online().shape() {
             anyhow::bail!("checkpoint {} holds a {shape:?} network", checkpoint.display());
         }
         let state = checkpoint::load_state(&checkpoint)?;
         let tensor =
             |name: &str| state.get(name).with_context(|| format!("checkpoint lacks {name}"));
-        let (online, target, optimizer) = learner.trainer.parts_mut();
-        checkpoint::load_network(&checkpoint.join(checkpoint::ONLINE_FILE), online)?;
-        if let Some(target) = target {
-            checkpoint::load_network(&checkpoint.join(checkpoint::TARGET_FILE), target)?;
-        }
-        if let Some(average) = &mut learner.average {
-            checkpoint::load_network(&checkpoint.join(checkpoint::POLICY_FILE), average)?;
-        }
-        let steps = tensor("adam.steps")?.int64_value(&[0]) as u64;
-        optimizer.restore(tensor("adam.first_moment")?, tensor("adam.second_moment")?, steps);
+        let file = |name: &str| match name {
+            "online" => checkpoint::ONLINE_FILE,
+            "target" => checkpoint::TARGET_FILE,
+            _ => checkpoint::POLICY_FILE,
+        };
+        learner.networks.restore(
+            |name| tensor(name).map(|t| t.shallow_clone()),
+            |name, network| Ok(checkpoint::load_network(&checkpoint.join(file(name)), network)?),
+        )?;
         learner.replay.restore(&state)?;
         learner.matches = progress.matches;
         learner.global_steps = progress.global_steps;
@@ -277,7 +249,7 @@ impl Learner {
 
     /// The learning rate and prioritized replay's importance exponent of the next match.
     fn follow_schedules(&mut self) {
-        self.trainer.set_learning_rate(self.config.learning_rate(self.matches));
+        self.networks.set_learning_rate(self.config.learning_rate(self.matches));
         if let Some(prioritized) = self.config.prioritized {
             self.replay.set_priority_beta(prioritized.beta_at(self.matches, self.config.matches));
         }
@@ -330,11 +302,12 @@ impl Learner {
     }
 
     pub fn updates(&self) -> u64 {
-        self.trainer.updates()
+        self.networks.updates()
     }
 
-    pub fn trainer(&self) -> &Trainer {
-        &self.trainer
+    /// The online network (an ensemble's members' composed).
+    pub fn online(&self) -> &QNetwork {
+        self.networks.online()
     }
 
     /// The network that plays: the average of the online weights, or the online network; once
@@ -342,9 +315,9 @@ impl Learner {
     pub fn policy(&self) -> &QNetwork {
         let ends_online = self.config.final_weights == FinalWeights::Online
             && self.matches >= self.config.matches;
-        match &self.average {
+        match self.networks.average() {
             Some(average) if !ends_online => average,
-            _ => self.trainer.online(),
+            _ => self.networks.online(),
         }
     }
 
@@ -402,24 +375,12 @@ impl Learner {
         self.updates_owed >= 1.0
     }
 
-    /// One gradient step on a sample of the buffer (uniform, or by priority, whose priorities
-    /// then follow the step's TD errors), paying one owed step (if any); returns the TD loss.
+    /// One gradient step (for each network of an ensemble) on a sample of the buffer (uniform,
+    /// or by priority, whose priorities then follow the step's TD errors), paying one owed step
+    /// (if any); returns the TD loss.
     pub fn update(&mut self, sampling: &mut impl Rng) -> f64 {
         self.updates_owed = (self.updates_owed - 1.0).max(0.0);
-        self.replay.sample_into(self.config.batch_size, sampling, &mut self.batch);
-        let loss = self.trainer.update(&self.batch).loss;
-        if let (Some(average), Some(span)) = (&mut self.average, self.config.average_over) {
-            let (updates, share) = (self.trainer.updates(), self.config.average_share);
-            follow_average(average, self.trainer.online(), updates, span, share);
-        }
-        self.replay.update_priorities(self.trainer.td_errors());
-        match self.config.target_sync {
-            TargetSync::Polyak(tau) => self.trainer.soft_update_target(tau),
-            TargetSync::EveryUpdates(every) if self.updates().is_multiple_of(every) => {
-                self.trainer.sync_target()
-            }
-            _ => {}
-        }
+        let loss = self.networks.update(&mut self.replay, &self.config, sampling);
         self.loss_since_match.0 += loss;
         self.loss_since_match.1 += 1;
         loss
@@ -435,7 +396,7 @@ impl Learner {
         self.follow_schedules();
         if let TargetSync::EveryMatches(every) = self.config.target_sync {
             if self.matches.is_multiple_of(every) {
-                self.trainer.sync_target();
+                self.networks.sync_target();
             }
         }
         if self.recent_wins.len() == WIN_RATE_WINDOW {
@@ -513,7 +474,7 @@ impl Learner {
             run_id: self.run_id.clone(),
             config: self.config.clone(),
             matches: self.matches,
-            updates: self.trainer.updates(),
+            updates: self.networks.updates(),
             global_steps: self.global_steps,
             updates_owed: self.updates_owed,
             epsilon: self.epsilon(),
@@ -528,20 +489,16 @@ impl Learner {
     /// (optimiser and replay buffer) where `with_state`.
     fn save_checkpoint(&self, directory: &Path, with_state: bool) -> anyhow::Result<()> {
         let state = with_state.then(|| {
-            let (first, second, steps) = self.trainer.optimizer().state();
-            let mut state = vec![
-                ("adam.first_moment".to_string(), first.shallow_clone()),
-                ("adam.second_moment".to_string(), second.shallow_clone()),
-                ("adam.steps".to_string(), Tensor::from_slice(&[steps as i64])),
-            ];
+            let mut state = self.networks.state_tensors();
             state.extend(self.replay.to_tensors());
             state
         });
         let progress = self.progress();
+        let target = self.networks.target();
         let contents = CheckpointContents {
-            online: self.trainer.online(),
-            target: self.trainer.target(),
-            policy: self.average.as_ref().map(|_| self.policy()),
+            online: self.networks.online(),
+            target: target.as_ref(),
+            policy: self.networks.average().map(|_| self.policy()),
             state,
             record: &progress,
         };
@@ -554,53 +511,6 @@ impl Learner {
 mod tests {
     use super::*;
     use std::time::Duration;
-
-    #[test]
-    fn the_playing_average_is_a_running_mean_then_an_exponential_one() {
-        use tennis_dqn::{Architecture, Shape};
-        let networks: Vec<QNetwork> = (0..6)
-            .map(|seed| QNetwork::new(Shape::paper(Architecture::Dueling), seed, tch::Device::Cpu))
-            .collect();
-        let flat: Vec<Vec<f32>> = networks.iter().map(QNetwork::to_flat_vec).collect();
-        let mut average = QNetwork::zeros(Shape::paper(Architecture::Dueling), tch::Device::Cpu);
-        let span = 3;
-        let mut expected = vec![0.0f64; flat[0].len()];
-        for (update, online) in networks.iter().enumerate().map(|(i, n)| (i as u64 + 1, n)) {
-            follow_average(&mut average, online, update, span, None);
-            let rate = 1.0 / update.min(span) as f64;
-            for (e, &w) in expected.iter_mut().zip(&flat[update as usize - 1]) {
-                *e += rate * (f64::from(w) - *e);
-            }
-        }
-        // After 3 updates the mean of the first three; then each new one weighs a third.
-        let got = average.to_flat_vec();
-        let worst = got.iter().zip(&expected).map(|(&g, &e)| (f64::from(g) - e).abs());
-        assert!(worst.fold(0.0, f64::max) < 1e-6);
-        let mean3: Vec<f64> = (0..flat[0].len())
-            .map(|i| flat[..3].iter().map(|f| f64::from(f[i])).sum::<f64>() / 3.0)
-            .collect();
-        let mut again = QNetwork::zeros(Shape::paper(Architecture::Dueling), tch::Device::Cpu);
-        for (update, online) in networks[..3].iter().enumerate() {
-            follow_average(&mut again, online, update as u64 + 1, span, None);
-        }
-        let gap =
-            again.to_flat_vec().into_iter().zip(&mean3).map(|(g, &m)| (f64::from(g) - m).abs());
-        assert!(gap.fold(0.0, f64::max) < 1e-6, "the running mean of the first span");
-        // A span growing to the whole run (share 1) keeps the running mean of every update.
-        let mut growing = QNetwork::zeros(Shape::paper(Architecture::Dueling), tch::Device::Cpu);
-        for (update, online) in networks.iter().enumerate() {
-            follow_average(&mut growing, online, update as u64 + 1, span, Some(1.0));
-        }
-        let mean_all: Vec<f64> = (0..flat[0].len())
-            .map(|i| flat.iter().map(|f| f64::from(f[i])).sum::<f64>() / flat.len() as f64)
-            .collect();
-        let gap = growing
-            .to_flat_vec()
-            .into_iter()
-            .zip(&mean_all)
-            .map(|(g, &m)| (f64::from(g) - m).abs());
-        assert!(gap.fold(0.0, f64::max) < 1e-6, "the running mean of every update");
-    }
 
     #[test]
     fn the_training_state_takes_at_most_its_share_of_the_time() {

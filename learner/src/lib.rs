@@ -4,8 +4,8 @@
 //!
 //! A guided tour: `config` (every setting and the presets) and `schedule` (curriculum, epsilon);
 //! `replay` (the buffer), `priority` (prioritized replay's draw) and `n_step` (n-step returns);
-//! `run_files` (what the learner writes into its run directory); `learning` (`Learner`: networks,
-//! buffer, schedules, the bookkeeping of a finished match, checkpoints); `snapshot` (its weights
+//! `run_files` (what the learner writes into its run directory); `networks` (the networks a run
+//! trains: one, or an ensemble playing as one); `learning` (`Learner`: networks, buffer, schedules, the bookkeeping of a finished match, checkpoints); `snapshot` (its weights
 //! as a message); `local` (the loop in one process); `rate_limiter` and `service` (the learner
 //! over Zenoh).
 
@@ -13,6 +13,7 @@ pub mod config;
 pub mod learning;
 pub mod local;
 pub mod n_step;
+pub mod networks;
 pub mod priority;
 pub mod rate_limiter;
 pub mod replay;

@@ -81,7 +81,7 @@ impl LocalRun {
                 learner.update(&mut sampling);
             }
             if learner.league_member_due() {
-                let online = learner.trainer().online();
+                let online = learner.online();
                 let mut member = tennis_dqn::QNetwork::zeros(online.shape(), online.device());
                 member.copy_from(online);
                 self.actor.join_league(member);

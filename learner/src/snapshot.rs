@@ -59,7 +59,7 @@ mod tests {
         let Ok(Message::Weights(received)) = decode(&bytes) else { panic!("a snapshot") };
         validate(&Message::Weights(received.clone()), "run").unwrap();
         let network = network_from_snapshot(&received).unwrap();
-        assert_eq!(network.to_flat_vec(), learner.trainer().online().to_flat_vec());
+        assert_eq!(network.to_flat_vec(), learner.online().to_flat_vec());
         let mut unknown = received;
         unknown.architecture = "lstm".into();
         assert!(network_from_snapshot(&unknown).is_err());
