@@ -109,6 +109,16 @@ fn main() {
         "update of the strategy preset batch 512: 128 hidden units {wide_us:.1} us; 64 hidden units {narrow_us:.1} us; ratio {:.2}",
         wide_us / narrow_us
     );
+    // The narrower widths an ensemble's members may have (`--ensemble`), against 64.
+    for units in [32, 48] {
+        let mut member =
+            Trainer::new(UpdateConfig { hidden_units: units, ..strategy }, 0, host_route);
+        let (member_us, narrow_us) = interleaved(|| member.update(&host), || narrow.update(&host));
+        println!(
+            "update of the strategy preset batch 512: {units} hidden units {member_us:.1} us; 64 hidden units {narrow_us:.1} us; ratio {:.2}",
+            member_us / narrow_us
+        );
+    }
     let host = random_batch(128, 1);
     for algorithm in [Algorithm::Double, Algorithm::Dueling, Algorithm::Dqn] {
         let mut trainer =

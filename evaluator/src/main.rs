@@ -239,9 +239,10 @@ struct SweepArgs {
     #[arg(long, value_enum, required_unless_present = "checkpoint")]
     policy: Option<Baseline>,
     /// A trained network to evaluate greedily: a checkpoint directory (the network it plays
-    /// with) or one of its network files.
-    #[arg(long, conflicts_with = "policy")]
-    checkpoint: Option<PathBuf>,
+    /// with) or one of its network files; several (of one shape) are played as one, the mean
+    /// of their Q-values.
+    #[arg(long, conflicts_with = "policy", num_args = 1..)]
+    checkpoint: Vec<PathBuf>,
     /// Put both baselines (random and the oracle) in the same table.
     #[arg(long)]
     baselines: bool,
@@ -547,10 +548,8 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     }
     let started = std::time::Instant::now();
     let mut results = Vec::new();
-    if let Some(path) = &args.checkpoint {
-        let trained = TrainedPolicy::load(path)
-            .with_context(|| format!("loading {}", path.display()))
-            .unwrap_or_else(|e| usage_error(e));
+    if !args.checkpoint.is_empty() {
+        let trained = TrainedPolicy::ensemble(&args.checkpoint).unwrap_or_else(|e| usage_error(e));
         results.extend(trained.sweep(&args.skills, &config)?);
     }
     let mut baselines: Vec<Baseline> = args.policy.into_iter().collect();

@@ -2,7 +2,8 @@
 //! the same greedy choices valued exactly over every state of the fatigue-free model.
 
 use crate::sweep::{sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepConfig};
-use std::path::Path;
+use anyhow::Context;
+use std::path::{Path, PathBuf};
 use tch::Device;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_playing_network};
 use tennis_dqn::{play_greedy_lockstep, GreedyChoices, QNetwork, Shape};
@@ -41,6 +42,34 @@ impl TrainedPolicy {
         let network = load_playing_network(path)?;
         let name = format!("dqn:{}", checkpoint_directory(path).display());
         Ok(TrainedPolicy::from_network(&name, &network))
+    }
+
+    /// Several networks of one shape (checkpoint directories or network files) played as one:
+    /// the mean of their Q-values (`tennis_dqn::compose`); one is `load`.
+    pub fn ensemble(paths: &[PathBuf]) -> anyhow::Result<TrainedPolicy> {
+        if let [path] = paths {
+            return TrainedPolicy::load(path)
+                .with_context(|| format!("loading {}", path.display()));
+        }
+        let networks = paths
+            .iter()
+            .map(|path| {
+                load_playing_network(path).with_context(|| format!("loading {}", path.display()))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        if let Some(other) = networks.iter().position(|n| n.shape() != networks[0].shape()) {
+            anyhow::bail!(
+                "an ensemble of one shape: {} holds a {:?} network, {} a {:?} one",
+                paths[0].display(),
+                networks[0].shape(),
+                paths[other].display(),
+                networks[other].shape()
+            );
+        }
+        let names: Vec<String> =
+            paths.iter().map(|p| checkpoint_directory(p).display().to_string()).collect();
+        let composed = tennis_dqn::compose(&networks.iter().collect::<Vec<_>>());
+        Ok(TrainedPolicy::from_network(&format!("dqn:mean({})", names.join(", ")), &composed))
     }
 
     /// A network received some other way (a weight snapshot).
