@@ -110,6 +110,39 @@ pub struct UpdateConfig {
     /// The width of the network's hidden layers (each dueling stream half of it).
     #[serde(default = "paper_hidden_units")]
     pub hidden_units: i64,
+    /// How the output layers' first weights are drawn: PyTorch's uniform ones, as every other
+    /// layer's, or zeros, so that every Q-value starts at 0 and no action is preferred anywhere
+    /// before the data say so.
+    #[serde(default, skip_serializing_if = "OutputInit::is_uniform")]
+    pub output_init: OutputInit,
+}
+
+/// The first weights of a network's output layers (`UpdateConfig::output_init`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OutputInit {
+    /// PyTorch's `nn.Linear` initialisation, as the hidden layers'.
+    #[default]
+    Uniform,
+    /// Zeros: every Q-value 0 at the start.
+    Zero,
+}
+
+impl OutputInit {
+    fn is_uniform(&self) -> bool {
+        *self == OutputInit::Uniform
+    }
+}
+
+impl std::str::FromStr for OutputInit {
+    type Err = String;
+    fn from_str(s: &str) -> Result<OutputInit, String> {
+        match s {
+            "uniform" => Ok(OutputInit::Uniform),
+            "zero" => Ok(OutputInit::Zero),
+            _ => Err(format!("unknown output init {s:?} (uniform or zero)")),
+        }
+    }
 }
 
 fn paper_hidden_units() -> i64 {
@@ -259,6 +292,7 @@ impl Default for UpdateConfig {
             inputs: Inputs::Raw,
             value_bound: None,
             hidden_units: PAPER_HIDDEN_UNITS,
+            output_init: OutputInit::Uniform,
         }
     }
 }

@@ -29,7 +29,7 @@ pub mod snapshot;
 pub mod update;
 
 pub use batch::{Batch, HostBatch};
-pub use config::{AdvantageGap, Algorithm, Inputs, NextActions, UpdateConfig};
+pub use config::{AdvantageGap, Algorithm, Inputs, NextActions, OutputInit, UpdateConfig};
 pub use ensemble::{compose, compose_into, composed_shape};
 pub use host::{flush_denormals_on_this_thread, host_floats};
 pub use host_update::q_values;

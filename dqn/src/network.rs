@@ -157,6 +157,9 @@ impl Architecture {
     }
 }
 
+/// The layers whose outputs are the network's (their parameters' name prefixes).
+const OUTPUT_LAYERS: [&str; 3] = ["value_out.", "adv_out.", "out."];
+
 /// A network's shape: its architecture and the width of its hidden layers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Shape {
@@ -269,6 +272,18 @@ impl QNetwork {
             values.extend((0..slot.numel()).map(|_| rng.random_range(-bound..bound)));
         }
         QNetwork::from_flat(shape, &values, device).expect("finite values of the right count")
+    }
+
+    /// Sets the output layers' weights and biases (the dueling streams' value and advantage
+    /// outputs, or a plain network's last layer) to 0: every Q-value is then 0.
+    pub fn zero_output_layers(&mut self) {
+        let mut values = self.to_flat_vec();
+        for slot in
+            self.layout.iter().filter(|s| OUTPUT_LAYERS.iter().any(|l| s.name.starts_with(l)))
+        {
+            values[slot.offset as usize..(slot.offset + slot.numel()) as usize].fill(0.0);
+        }
+        self.load_flat(&values).expect("finite values of the right count");
     }
 
     /// A network with every parameter 0, to load weights into.

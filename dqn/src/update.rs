@@ -7,7 +7,7 @@
 
 use crate::adam::{clip_grad_norm, clip_grad_norm_host, Adam};
 use crate::batch::{Batch, HostBatch};
-use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig};
+use crate::config::{AdvantageGap, Algorithm, NextActions, OutputInit, UpdateConfig};
 use crate::host::host_slice;
 use crate::host_update::HostUpdate;
 use crate::network::QNetwork;
@@ -219,7 +219,10 @@ impl Trainer {
             compute.route == UpdateRoute::Autograd || device == Device::Cpu,
             "the host route runs on the CPU"
         );
-        let online = QNetwork::new(config.shape(), seed, device);
+        let mut online = QNetwork::new(config.shape(), seed, device);
+        if config.output_init == OutputInit::Zero {
+            online.zero_output_layers();
+        }
         let target = config.algorithm.uses_target_network().then(|| {
             let mut target = QNetwork::zeros(config.shape(), device);
             target.copy_from(&online);
@@ -768,6 +771,27 @@ mod tests {
             let (m, v, _) = host.optimizer.state();
             let (m_ref, v_ref, _) = reference.optimizer.state();
             assert!(max_difference(m, m_ref) < 1e-6 && max_difference(v, v_ref) < 1e-7, "{case}");
+        }
+    }
+
+    /// Zero output layers start every Q-value at 0 (the target network too); the first step
+    /// moves them, so the network learns from there.
+    #[test]
+    fn a_zero_output_init_starts_every_value_at_zero_and_learns() {
+        for algorithm in [Algorithm::DuelingDouble, Algorithm::Double] {
+            let config =
+                UpdateConfig { algorithm, output_init: OutputInit::Zero, ..Default::default() };
+            let mut trainer = Trainer::new(config, 3, HOST);
+            let host = batch(32);
+            let observations = host.observations.clone();
+            let zeros =
+                |network: &QNetwork| network.q_values(&observations).iter().all(|&q| q == 0.0);
+            assert!(zeros(trainer.online()), "{algorithm:?}");
+            assert!(zeros(trainer.target().unwrap()), "{algorithm:?}");
+            let uniform = Trainer::new(UpdateConfig { algorithm, ..Default::default() }, 3, HOST);
+            assert!(!zeros(uniform.online()), "{algorithm:?}: the default is not zero");
+            trainer.update(&host);
+            assert!(!zeros(trainer.online()), "{algorithm:?}: one step moves the values");
         }
     }
 

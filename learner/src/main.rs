@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::time::Duration;
-use tennis_dqn::{AdvantageGap, Algorithm, Compute, Inputs, NextActions, UpdateRoute};
+use tennis_dqn::{AdvantageGap, Algorithm, Compute, Inputs, NextActions, OutputInit, UpdateRoute};
 use tennis_learner::{
     Curriculum, FinalWeights, Horizon, Learner, LearnerService, LearningRateDecay, LocalRun,
     Preset, Prioritized, ServiceOptions, TargetSync, TrainConfig,
@@ -181,6 +181,10 @@ struct TrainArgs {
     /// point-phase (that and a flag for a rally shot).
     #[arg(long)]
     inputs: Option<Inputs>,
+    /// The output layers' first weights: uniform (PyTorch's, as the hidden layers') or zero
+    /// (every Q-value starts at 0, no action preferred anywhere before the data say so).
+    #[arg(long)]
+    output_init: Option<OutputInit>,
     /// The width of the network's hidden layers, each dueling stream half of it: an even number
     /// from 2 to 1024 (the paper's 128; the strategy preset's 64).
     #[arg(long)]
@@ -365,6 +369,7 @@ impl TrainArgs {
             c.lr_decay = decay;
         }
         set(&mut c.update.inputs, &self.inputs);
+        set(&mut c.update.output_init, &self.output_init);
         set(&mut c.update.hidden_units, &self.hidden_units);
         set(&mut c.batch_size, &self.batch_size);
         set(&mut c.replay_capacity, &self.replay_capacity);
