@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::network::validate_hidden_units;
-use tennis_dqn::{Inputs, OutputInit, UpdateConfig};
+use tennis_dqn::{Inputs, UpdateConfig};
 use tennis_protocol::{Branching, PhaseShares, Sparring, MAX_EPSILON_LADDER};
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
@@ -240,11 +240,10 @@ impl Preset {
             // each bootstrapped value clamped to [-1, 1], the range every value lies in; the
             // learning rate falls to a fifth over the run, and the network that plays is the
             // average of the online weights over the last 12,000 updates; the run ends with the
-            // online weights, which the average lags by about 900 matches; the output layers
-            // start at zero, so that no action is preferred anywhere before the data say so
-            // (the first weights' preferences were what the runs that missed kept)
-            // (docs/results/strategy.md; `--output-init uniform` is the preset before,
-            // `--output-init uniform --final-weights playing` the one before that).
+            // online weights, which the average lags by about 900 matches
+            // (docs/results/strategy.md; `--final-weights playing` is the preset before,
+            // `--hidden-units 128 --value-bound none --matches 4500 --average-over 3000
+            // --final-weights playing` the one before that).
             Preset::Strategy => TrainConfig {
                 matches: 18_000,
                 curriculum: Curriculum::Fixed(0.9),
@@ -260,7 +259,6 @@ impl Preset {
                     inputs: Inputs::Point,
                     hidden_units: 64,
                     value_bound: Some(1.0),
-                    output_init: OutputInit::Zero,
                     adam: AdamConfig { learning_rate: 2e-5, ..paper.update.adam },
                     ..paper.update
                 },
