@@ -111,14 +111,14 @@ pub struct UpdateConfig {
     #[serde(default = "paper_hidden_units")]
     pub hidden_units: i64,
     /// How the output layers' first weights are drawn: PyTorch's uniform ones, as every other
-    /// layer's, or zeros, so that every Q-value starts at 0 and no action is preferred anywhere
-    /// before the data say so.
+    /// layer's, those scaled down, or zeros, so that every Q-value starts at 0 and no action is
+    /// preferred anywhere before the data say so.
     #[serde(default, skip_serializing_if = "OutputInit::is_uniform")]
     pub output_init: OutputInit,
 }
 
 /// The first weights of a network's output layers (`UpdateConfig::output_init`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OutputInit {
     /// PyTorch's `nn.Linear` initialisation, as the hidden layers'.
@@ -126,21 +126,40 @@ pub enum OutputInit {
     Uniform,
     /// Zeros: every Q-value 0 at the start.
     Zero,
+    /// PyTorch's draw times this factor, in (0, 1): every preference small, none tied.
+    Scaled(f32),
 }
 
 impl OutputInit {
     fn is_uniform(&self) -> bool {
         *self == OutputInit::Uniform
     }
+
+    /// The factor the output layers' uniform draw is multiplied by (none: left as drawn).
+    pub fn factor(&self) -> Option<f32> {
+        match *self {
+            OutputInit::Uniform => None,
+            OutputInit::Zero => Some(0.0),
+            OutputInit::Scaled(factor) => Some(factor),
+        }
+    }
 }
 
 impl std::str::FromStr for OutputInit {
     type Err = String;
     fn from_str(s: &str) -> Result<OutputInit, String> {
+        let unknown =
+            || format!("unknown output init {s:?} (uniform, zero or scaled:F, 0 < F < 1)");
         match s {
             "uniform" => Ok(OutputInit::Uniform),
             "zero" => Ok(OutputInit::Zero),
-            _ => Err(format!("unknown output init {s:?} (uniform or zero)")),
+            _ => {
+                let factor: f32 =
+                    s.strip_prefix("scaled:").and_then(|f| f.parse().ok()).ok_or_else(unknown)?;
+                (factor > 0.0 && factor < 1.0)
+                    .then_some(OutputInit::Scaled(factor))
+                    .ok_or_else(unknown)
+            }
         }
     }
 }

@@ -274,14 +274,16 @@ impl QNetwork {
         QNetwork::from_flat(shape, &values, device).expect("finite values of the right count")
     }
 
-    /// Sets the output layers' weights and biases (the dueling streams' value and advantage
-    /// outputs, or a plain network's last layer) to 0: every Q-value is then 0.
-    pub fn zero_output_layers(&mut self) {
+    /// Multiplies the output layers' weights and biases (the dueling streams' value and
+    /// advantage outputs, or a plain network's last layer) by `factor`: at 0 every Q-value is 0.
+    pub fn scale_output_layers(&mut self, factor: f32) {
         let mut values = self.to_flat_vec();
         for slot in
             self.layout.iter().filter(|s| OUTPUT_LAYERS.iter().any(|l| s.name.starts_with(l)))
         {
-            values[slot.offset as usize..(slot.offset + slot.numel()) as usize].fill(0.0);
+            values[slot.offset as usize..(slot.offset + slot.numel()) as usize]
+                .iter_mut()
+                .for_each(|value| *value *= factor);
         }
         self.load_flat(&values).expect("finite values of the right count");
     }

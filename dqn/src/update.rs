@@ -7,7 +7,7 @@
 
 use crate::adam::{clip_grad_norm, clip_grad_norm_host, Adam};
 use crate::batch::{Batch, HostBatch};
-use crate::config::{AdvantageGap, Algorithm, NextActions, OutputInit, UpdateConfig};
+use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig};
 use crate::host::host_slice;
 use crate::host_update::HostUpdate;
 use crate::network::QNetwork;
@@ -220,8 +220,8 @@ impl Trainer {
             "the host route runs on the CPU"
         );
         let mut online = QNetwork::new(config.shape(), seed, device);
-        if config.output_init == OutputInit::Zero {
-            online.zero_output_layers();
+        if let Some(factor) = config.output_init.factor() {
+            online.scale_output_layers(factor);
         }
         let target = config.algorithm.uses_target_network().then(|| {
             let mut target = QNetwork::zeros(config.shape(), device);
@@ -445,7 +445,7 @@ impl Trainer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Inputs;
+    use crate::config::{Inputs, OutputInit};
     use tennis_sim::{Phase, OBSERVATION_SIZE};
 
     const AUTOGRAD: Compute =
@@ -775,23 +775,37 @@ mod tests {
     }
 
     /// Zero output layers start every Q-value at 0 (the target network too); the first step
-    /// moves them, so the network learns from there.
+    /// moves them, so the network learns from there. Scaled ones start every Q-value at the
+    /// factor times the uniform draw's (the output is linear in the output layers), and the
+    /// factor is parsed in (0, 1) only.
     #[test]
-    fn a_zero_output_init_starts_every_value_at_zero_and_learns() {
+    fn output_layers_start_at_zero_or_scaled_and_learn() {
         for algorithm in [Algorithm::DuelingDouble, Algorithm::Double] {
-            let config =
-                UpdateConfig { algorithm, output_init: OutputInit::Zero, ..Default::default() };
-            let mut trainer = Trainer::new(config, 3, HOST);
             let host = batch(32);
             let observations = host.observations.clone();
-            let zeros =
-                |network: &QNetwork| network.q_values(&observations).iter().all(|&q| q == 0.0);
-            assert!(zeros(trainer.online()), "{algorithm:?}");
-            assert!(zeros(trainer.target().unwrap()), "{algorithm:?}");
-            let uniform = Trainer::new(UpdateConfig { algorithm, ..Default::default() }, 3, HOST);
-            assert!(!zeros(uniform.online()), "{algorithm:?}: the default is not zero");
-            trainer.update(&host);
-            assert!(!zeros(trainer.online()), "{algorithm:?}: one step moves the values");
+            let trainer = |output_init| {
+                Trainer::new(UpdateConfig { algorithm, output_init, ..Default::default() }, 3, HOST)
+            };
+            let values = |trainer: &Trainer| trainer.online().q_values(&observations);
+            let uniform = values(&trainer(OutputInit::Uniform));
+            assert!(uniform.iter().any(|&q| q != 0.0), "{algorithm:?}: the default is not zero");
+            let mut zero = trainer(OutputInit::Zero);
+            assert!(values(&zero).iter().all(|&q| q == 0.0), "{algorithm:?}");
+            let target = zero.target().unwrap().q_values(&observations);
+            assert!(target.iter().all(|&q| q == 0.0), "{algorithm:?}");
+            zero.update(&host);
+            assert!(values(&zero).iter().any(|&q| q != 0.0), "{algorithm:?}: one step moves them");
+            let scaled = values(&trainer(OutputInit::Scaled(0.1)));
+            for (s, u) in scaled.iter().zip(&uniform) {
+                assert!((s - 0.1 * u).abs() < 1e-6, "{algorithm:?}: {s} against 0.1 x {u}");
+            }
+        }
+        assert_eq!("scaled:0.1".parse::<OutputInit>(), Ok(OutputInit::Scaled(0.1)));
+        for bad in ["scaled:0", "scaled:1", "scaled:-0.5", "scaled:x", "scaled", "small"] {
+            assert!(
+                bad.parse::<OutputInit>().unwrap_err().contains("unknown output init"),
+                "{bad}"
+            );
         }
     }
 

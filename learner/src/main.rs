@@ -181,8 +181,9 @@ struct TrainArgs {
     /// point-phase (that and a flag for a rally shot).
     #[arg(long)]
     inputs: Option<Inputs>,
-    /// The output layers' first weights: uniform (PyTorch's, as the hidden layers') or zero
-    /// (every Q-value starts at 0, no action preferred anywhere before the data say so).
+    /// The output layers' first weights: uniform (PyTorch's, as the hidden layers'), scaled:F
+    /// (that draw times F, 0 < F < 1: every preference small, none tied) or zero (every Q-value
+    /// starts at 0, no action preferred anywhere before the data say so).
     #[arg(long)]
     output_init: Option<OutputInit>,
     /// The width of the network's hidden layers, each dueling stream half of it: an even number
