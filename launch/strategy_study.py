@@ -13,12 +13,12 @@ under runs/study/ keeps the checkpoints' networks, not their training state. `--
 import argparse
 import concurrent.futures
 import json
-import math
 import pathlib
 import shutil
 import statistics
 import subprocess
 
+from strategy_summary import t_interval
 from time_to_strategy import sweep
 
 LEARNER = "target/release/tennis-learner"
@@ -112,12 +112,9 @@ def train_and_score(cell: str, seed: int) -> str:
 
 
 def interval(values: list[float]) -> str:
-    """Mean and the half-width of a 95% Student-t interval."""
-    t = {2: 12.71, 3: 4.30, 4: 3.18, 5: 2.78}
-    if len(values) < 2:
-        return f"{values[0]:.3f}"
-    half = t.get(len(values), 2.0) * statistics.stdev(values) / math.sqrt(len(values))
-    return f"{statistics.mean(values):.3f} ± {half:.3f}"
+    """Mean and the half-width of a 95% Student-t interval, as text."""
+    mean, half = t_interval(values)
+    return f"{mean:.3f} ± {half:.3f}" if len(values) > 1 else f"{mean:.3f}"
 
 
 def at(rows: list[dict], key: str, limit: float) -> dict | None:

@@ -7,13 +7,35 @@ agreement at least 99.5% at the net and 80% at the baseline, the optimum's win r
 interval).
 
     launch/strategy_summary.py DIR [DIR ...]
+    launch/strategy_summary.py --pair A[,A2...] B[,B2...]   # two recipes on the seeds both ran
+
+--pair compares two recipes seed by seed (each side one folder or several, comma separated):
+how many seeds each meets every target on, the seeds where only one does with the exact
+two-sided sign test on them, and the mean exact gap at 0.90 of each with the mean paired
+difference (95% Student-t intervals).
 """
+import math
 import re
+import statistics
 import sys
 from pathlib import Path
 
 SKILLS = ("0.70", "0.90", "1.00")
 NAN = float("nan")
+
+
+# The 97.5% quantile of Student's t, by degrees of freedom (1-30; beyond, the normal's).
+T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+        2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
+
+
+def t_interval(values):
+    """Mean and the half-width of a 95% Student-t interval (no width for one value)."""
+    if len(values) < 2:
+        return values[0], 0.0
+    t = T975[len(values) - 2] if len(values) - 1 <= len(T975) else 1.960
+    return statistics.mean(values), t * statistics.stdev(values) / math.sqrt(len(values))
 
 
 def cells(line):
@@ -24,7 +46,8 @@ def agreement(kind):
     return "–" if kind[1] != kind[1] else f"{kind[1]:.1f}"
 
 
-def seed_row(path):
+def seed_result(path):
+    """One seed's numbers from its seed-S.txt, or None while it is unfinished."""
     text = path.read_text()
     training = re.search(r"^training: (\d+) s", text, re.M)
     gaps, wins, oracle_wins, regret = {}, {}, {}, None
@@ -63,22 +86,84 @@ def seed_row(path):
         and baseline[1] >= 80.0
         and inside
     )
+    return {"seed": int(path.stem.removeprefix("seed-")),
+            "training": training.group(1) if training else "?", "gaps": gaps,
+            "regret": overall[0], "agreement": (serve, ret, baseline, net),
+            "win": wins["0.90"], "inside": inside, "meets": meets}
+
+
+def seed_row(path):
+    r = seed_result(path)
+    if r is None:
+        return None
+    gaps = " / ".join(f"{r['gaps'][s]:.2f}" for s in SKILLS)
     return (
-        f"| {path.stem.removeprefix('seed-')} | {training.group(1) if training else '?'} s "
-        f"| {' / '.join(f'{gaps[s]:.2f}' for s in SKILLS)} | {overall[0]:.3f} "
-        f"| {' / '.join(agreement(kind) for kind in (serve, ret, baseline, net))} "
-        f"| {wins['0.90'][0]:.2f} ({wins['0.90'][1]:.2f}–{wins['0.90'][2]:.2f}) "
-        f"| {'yes' if inside else 'no'} | {'yes' if meets else 'no'} |"
+        f"| {r['seed']} | {r['training']} s | {gaps} | {r['regret']:.3f} "
+        f"| {' / '.join(agreement(kind) for kind in r['agreement'])} "
+        f"| {r['win'][0]:.2f} ({r['win'][1]:.2f}–{r['win'][2]:.2f}) "
+        f"| {'yes' if r['inside'] else 'no'} | {'yes' if r['meets'] else 'no'} |"
     )
+
+
+def seed_files(directory):
+    seeds = sorted(directory.glob("seed-*.txt"), key=lambda p: int(p.stem.split("-")[1]))
+    if not seeds:
+        sys.exit(f"error: {directory} holds no seed-S.txt")
+    return seeds
+
+
+def finished(folders):
+    """Each finished seed's result over comma-separated folders (a later folder's wins)."""
+    results = {}
+    for directory in map(Path, folders.split(",")):
+        for path in seed_files(directory):
+            r = seed_result(path)
+            if r is not None:
+                results[r["seed"]] = r
+    return results
+
+
+def sign_test(wins, losses):
+    """The exact two-sided binomial p-value of `wins` against `losses` at even odds."""
+    n = wins + losses
+    tail = sum(math.comb(n, k) for k in range(min(wins, losses) + 1)) / 2**n
+    return min(1.0, 2 * tail) if n else 1.0
+
+
+def pair(a_folders, b_folders):
+    a, b = finished(a_folders), finished(b_folders)
+    seeds = sorted(a.keys() & b.keys())
+    if not seeds:
+        sys.exit("error: the two sides share no finished seed")
+    print(f"\nA = {a_folders}\nB = {b_folders}\n")
+    print("| seed | A: gap pp 0.90 | A meets every target | B: gap pp 0.90 | B meets every target |")
+    print("|---|---|---|---|---|")
+    for s in seeds:
+        print(f"| {s} | {a[s]['gaps']['0.90']:.2f} | {'yes' if a[s]['meets'] else 'no'} "
+              f"| {b[s]['gaps']['0.90']:.2f} | {'yes' if b[s]['meets'] else 'no'} |")
+    only_a = [s for s in seeds if a[s]["meets"] and not b[s]["meets"]]
+    only_b = [s for s in seeds if b[s]["meets"] and not a[s]["meets"]]
+    gap = {side: [r[s]["gaps"]["0.90"] for s in seeds] for side, r in (("A", a), ("B", b))}
+    diff = [x - y for x, y in zip(gap["A"], gap["B"])]
+    print(f"\n{len(seeds)} seeds: A meets every target on {sum(a[s]['meets'] for s in seeds)}, "
+          f"B on {sum(b[s]['meets'] for s in seeds)}; only A on {len(only_a)} {only_a}, "
+          f"only B on {len(only_b)} {only_b} (sign test p = {sign_test(len(only_a), len(only_b)):.3f})")
+    for side in ("A", "B"):
+        mean, half = t_interval(gap[side])
+        print(f"mean exact gap at 0.90, {side}: {mean:.3f} ± {half:.3f} pp")
+    mean, half = t_interval(diff)
+    print(f"mean paired difference A - B: {mean:+.3f} ± {half:.3f} pp")
 
 
 def main():
     if len(sys.argv) < 2:
-        sys.exit("usage: launch/strategy_summary.py DIR [DIR ...]")
+        sys.exit("usage: launch/strategy_summary.py DIR [DIR ...] | --pair A B")
+    if sys.argv[1] == "--pair":
+        if len(sys.argv) != 4:
+            sys.exit("usage: launch/strategy_summary.py --pair A[,A2...] B[,B2...]")
+        return pair(sys.argv[2], sys.argv[3])
     for directory in map(Path, sys.argv[1:]):
-        seeds = sorted(directory.glob("seed-*.txt"), key=lambda p: int(p.stem.split("-")[1]))
-        if not seeds:
-            sys.exit(f"error: {directory} holds no seed-S.txt")
+        seeds = seed_files(directory)
         print(f"\n{directory}\n")
         print(
             "| seed | training | exact gap pp 0.70 / 0.90 / 1.00 | regret pp 0.90 "
