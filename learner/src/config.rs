@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::network::validate_hidden_units;
-use tennis_dqn::{Inputs, UpdateConfig};
+use tennis_dqn::{Inputs, OutputInit, UpdateConfig};
 use tennis_protocol::{Branching, PhaseShares, Sparring, MAX_EPSILON_LADDER};
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
@@ -232,26 +232,28 @@ impl Preset {
         };
         match self {
             Preset::Paper => paper,
-            // A low replay ratio over a large buffer: each transition sampled about 10 times
-            // (0.02 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000).
+            // A low replay ratio over a large buffer: each transition sampled about 6 times
+            // (0.0122 updates per transition x 512 per batch) instead of 64 (0.125 over 500,000).
             // The network is shown the point's state, not the score, which no value depends on
             // within the point; its hidden layers are 64 wide, not 128, which makes an update
-            // about five times cheaper and so affords 18,000 matches in the time 4,500 took, with
-            // each bootstrapped value clamped to [-1, 1], the range every value lies in; the
+            // about five times cheaper, and the actors send every return but only half the
+            // serves and rally shots, so 54,000 matches give the return (the decision the data
+            // resolve least) twice the data of 27,000 at the same updates; each bootstrapped
+            // value is clamped to [-1, 1], the range every value lies in, and the output layers
+            // start at zero, so that no action is preferred anywhere before the data say so; the
             // learning rate falls to a fifth over the run, and the network that plays is the
             // average of the online weights over the last 12,000 updates; the run ends with the
-            // online weights, which the average lags by about 900 matches
-            // (docs/results/strategy.md; `--final-weights playing` is the preset before,
-            // `--hidden-units 128 --value-bound none --matches 4500 --average-over 3000
-            // --final-weights playing` the one before that).
+            // online weights, which the average lags (docs/results/strategy.md; `--output-init
+            // uniform --matches 18000 --phase-shares all --updates-per-transition 0.02` is the
+            // preset before, and that with `--final-weights playing` the one before it).
             Preset::Strategy => TrainConfig {
-                matches: 18_000,
+                matches: 54_000,
                 curriculum: Curriculum::Fixed(0.9),
                 epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5, ..paper.epsilon },
                 replay_capacity: 5_000_000,
                 batch_size: 512,
                 learning_starts: 10_000,
-                updates_per_transition: 0.02,
+                updates_per_transition: 0.0122,
                 target_sync: TargetSync::Polyak(0.005),
                 update: UpdateConfig {
                     gamma: 1.0,
@@ -259,6 +261,7 @@ impl Preset {
                     inputs: Inputs::Point,
                     hidden_units: 64,
                     value_bound: Some(1.0),
+                    output_init: OutputInit::Zero,
                     adam: AdamConfig { learning_rate: 2e-5, ..paper.update.adam },
                     ..paper.update
                 },
@@ -267,6 +270,8 @@ impl Preset {
                 lr_decay: Some(LearningRateDecay { last: 4e-6 }),
                 average_over: Some(12_000),
                 final_weights: FinalWeights::Online,
+                // serve, return, rally
+                phase_shares: PhaseShares([0.5, 1.0, 0.5]),
                 ..paper
             },
         }

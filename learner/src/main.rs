@@ -173,7 +173,7 @@ struct TrainArgs {
     /// The share of each phase's decisions actors send to the learner, by phase name:
     /// rally=0.25 sends one rally shot in four, chosen at random (unnamed phases: 1; `all`).
     /// With more --matches, the learner's intake and updates go to the scarce decisions (needs
-    /// --n-step 1).
+    /// --n-step 1; the strategy preset's: serve=0.5,rally=0.5).
     #[arg(long)]
     phase_shares: Option<PhaseShares>,
     /// What the network is shown: raw (the observation), scaled (each feature to about [0, 1]),
@@ -183,7 +183,7 @@ struct TrainArgs {
     inputs: Option<Inputs>,
     /// The output layers' first weights: uniform (PyTorch's, as the hidden layers'), scaled:F
     /// (that draw times F, 0 < F < 1: every preference small, none tied) or zero (every Q-value
-    /// starts at 0, no action preferred anywhere before the data say so).
+    /// starts at 0, no action preferred anywhere before the data say so; the strategy preset's).
     #[arg(long)]
     output_init: Option<OutputInit>,
     /// The width of the network's hidden layers, each dueling stream half of it: an even number

@@ -30,10 +30,12 @@ def binary(name):
 
 
 def trained(runs, run_id, *flags):
-    """The last checkpoint of a 20-match run of the strategy preset with `flags`."""
+    """The last checkpoint of a 20-match run of the strategy preset with `flags`, its updates
+    starting after 1000 transitions (the actors send half the rally shots: 20 matches send about
+    7000)."""
     subprocess.run(
         [binary("tennis-learner"), "local", "--preset", "strategy", "--matches", "20", "--seed", "5",
-         "--runs-dir", str(runs), "--run-id", run_id, *flags],
+         "--learning-starts", "1000", "--runs-dir", str(runs), "--run-id", run_id, *flags],
         check=True, capture_output=True,
     )
     return str(runs / run_id / "checkpoints" / "match-00020")
