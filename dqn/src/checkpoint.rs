@@ -116,6 +116,27 @@ pub fn save<T: Serialize>(
     Ok(())
 }
 
+/// Adds the training state to a checkpoint saved without it: written under a temporary name in
+/// the directory and renamed, so the checkpoint is resumable only once the whole state is there.
+/// The learner calls it from a thread of its own while training goes on.
+pub fn save_state(directory: &Path, state: &[(String, Tensor)]) -> Result<(), CheckpointError> {
+    let staging = directory.join(format!(".{STATE_FILE}.partial"));
+    if let Err(error) = write_state_file(state, &staging) {
+        let _ = std::fs::remove_file(&staging);
+        return Err(error);
+    }
+    let path = directory.join(STATE_FILE);
+    std::fs::rename(&staging, &path).map_err(io(&path))
+}
+
+fn write_state_file(state: &[(String, Tensor)], path: &Path) -> Result<(), CheckpointError> {
+    let state: Vec<(&str, Tensor)> = state
+        .iter()
+        .map(|(name, tensor)| (name.as_str(), tensor.to_device(tch::Device::Cpu)))
+        .collect();
+    Tensor::write_safetensors(&state, path).map_err(|e| invalid(path, e.to_string()))
+}
+
 /// Writes every file of a checkpoint into `staging`.
 fn write_staging<T: Serialize>(
     staging: &Path,
@@ -138,13 +159,7 @@ fn write_staging<T: Serialize>(
         write_network(policy, POLICY_FILE)?;
     }
     if let Some(state) = &contents.state {
-        let state_path = staging.join(STATE_FILE);
-        let state: Vec<(&str, Tensor)> = state
-            .iter()
-            .map(|(name, tensor)| (name.as_str(), tensor.to_device(tch::Device::Cpu)))
-            .collect();
-        Tensor::write_safetensors(&state, &state_path)
-            .map_err(|e| invalid(&state_path, e.to_string()))?;
+        write_state_file(state, &staging.join(STATE_FILE))?;
     }
     let sidecar = Sidecar {
         format: CHECKPOINT_FORMAT,

@@ -27,7 +27,8 @@ const RESUMABLE_CHECKPOINTS: usize = 2;
 /// A checkpoint holds the training state (what resuming needs: Adam's moments and the replay
 /// buffer, seconds to write at millions of transitions) only where writing it costs at most this
 /// share of the time since the last one that did, or took under `QUICK_STATE_WRITE` seconds; the
-/// run's last checkpoint always holds it.
+/// run's last checkpoint always holds it. A state that took longer is written on a thread of its
+/// own while training goes on (the learner pays only for a copy).
 const STATE_WRITE_SHARE: f64 = 0.1;
 const QUICK_STATE_WRITE: f64 = 0.05;
 
@@ -50,6 +51,18 @@ impl StatePacing {
     fn written(&mut self, started: Instant, ended: Instant) {
         self.last = Some((ended, ended.duration_since(started).as_secs_f64()));
     }
+
+    /// Whether the last write took long enough to go on a thread of its own.
+    fn slow(&self) -> bool {
+        self.last.is_some_and(|(_, seconds)| seconds >= QUICK_STATE_WRITE)
+    }
+}
+
+/// The training state being added to a saved checkpoint on a thread of its own; the thread
+/// returns when it finished.
+struct StateWrite {
+    started: Instant,
+    thread: std::thread::JoinHandle<Result<Instant, checkpoint::CheckpointError>>,
 }
 
 /// What a checkpoint records besides tensors.
@@ -97,6 +110,7 @@ pub struct Learner {
     /// the training state.
     last_checkpoint: Option<(u64, u64, bool)>,
     state_pacing: StatePacing,
+    state_write: Option<StateWrite>,
     /// League members taken so far (self-play): one each `league_every` updates.
     league_members: u64,
     /// The networks of the configuration's opponent checkpoints: the league's first members.
@@ -151,6 +165,7 @@ impl Learner {
             loss_since_match: (0.0, 0),
             last_checkpoint: None,
             state_pacing: StatePacing::default(),
+            state_write: None,
             league_members: 0,
             opponent_networks,
             wall_seconds_before: 0.0,
@@ -430,6 +445,7 @@ impl Learner {
 
     /// Saves a checkpoint of the current state, unless the last one holds it already.
     pub fn final_checkpoint(&mut self) -> anyhow::Result<()> {
+        self.finish_state_write(true)?;
         if self.last_checkpoint != Some((self.matches, self.updates(), true)) {
             self.checkpoint(true)?;
         }
@@ -439,22 +455,28 @@ impl Learner {
     /// Saves a checkpoint; with the training state where `last` or due.
     fn checkpoint(&mut self, last: bool) -> anyhow::Result<PathBuf> {
         let directory = self.files.checkpoint_directory(self.matches);
+        self.finish_state_write(last)?;
         let started = Instant::now();
-        let with_state = last || self.state_pacing.due(started);
-        self.save_checkpoint(&directory, with_state)?;
-        if with_state {
-            self.state_pacing.written(started, Instant::now());
+        let with_state = last || (self.state_write.is_none() && self.state_pacing.due(started));
+        let state = with_state.then(|| self.training_state());
+        match state {
+            Some(state) if !last && self.state_pacing.slow() => {
+                self.save_checkpoint(&directory, None)?;
+                let into = directory.clone();
+                let thread = std::thread::spawn(move || {
+                    checkpoint::save_state(&into, &state).map(|()| Instant::now())
+                });
+                self.state_write = Some(StateWrite { started, thread });
+            }
+            state => {
+                self.save_checkpoint(&directory, state)?;
+                if with_state {
+                    self.state_pacing.written(started, Instant::now());
+                }
+            }
         }
         self.last_checkpoint = Some((self.matches, self.updates(), with_state));
-        // Only the newest checkpoints keep the training state (a replay buffer of millions of
-        // transitions is most of a checkpoint): two, so that losing the newest still leaves one
-        // to resume from. The older ones keep their networks for evaluation.
-        let all = RunDirectory::new(self.files.directory()).all_checkpoints();
-        let resumable: Vec<&PathBuf> =
-            all.iter().filter(|c| checkpoint::has_training_state(c)).collect();
-        for older in resumable.iter().rev().skip(RESUMABLE_CHECKPOINTS) {
-            checkpoint::drop_training_state(older)?;
-        }
+        self.drop_older_training_states()?;
         tracing::info!(
             matches = self.matches,
             updates = self.updates(),
@@ -466,6 +488,41 @@ impl Learner {
             "checkpoint"
         );
         Ok(directory)
+    }
+
+    /// Collects the training state's write where it finished, or waits for it where `wait`.
+    fn finish_state_write(&mut self, wait: bool) -> anyhow::Result<()> {
+        if let Some(write) = self.state_write.take_if(|w| wait || w.thread.is_finished()) {
+            let ended = write
+                .thread
+                .join()
+                .map_err(|_| anyhow::anyhow!("the training state's writer panicked"))??;
+            self.state_pacing.written(write.started, ended);
+            self.drop_older_training_states()?;
+        }
+        Ok(())
+    }
+
+    /// Only the newest checkpoints keep the training state (a replay buffer of millions of
+    /// transitions is most of a checkpoint): two, so that losing the newest still leaves one to
+    /// resume from. The older ones keep their networks for evaluation.
+    fn drop_older_training_states(&self) -> anyhow::Result<()> {
+        let all = RunDirectory::new(self.files.directory()).all_checkpoints();
+        let resumable: Vec<&PathBuf> =
+            all.iter().filter(|c| checkpoint::has_training_state(c)).collect();
+        for older in resumable.iter().rev().skip(RESUMABLE_CHECKPOINTS) {
+            checkpoint::drop_training_state(older)?;
+        }
+        Ok(())
+    }
+
+    /// The training state's tensors (optimiser and replay buffer), each a copy of its own, so
+    /// that training can go on while they are written.
+    fn training_state(&self) -> Vec<(String, tch::Tensor)> {
+        let mut state: Vec<(String, tch::Tensor)> =
+            self.networks.state_tensors().into_iter().map(|(name, t)| (name, t.copy())).collect();
+        state.extend(self.replay.to_tensors());
+        state
     }
 
     fn progress(&self) -> Progress {
@@ -486,13 +543,12 @@ impl Learner {
     }
 
     /// Saves networks and progress into a checkpoint directory, with the training state
-    /// (optimiser and replay buffer) where `with_state`.
-    fn save_checkpoint(&self, directory: &Path, with_state: bool) -> anyhow::Result<()> {
-        let state = with_state.then(|| {
-            let mut state = self.networks.state_tensors();
-            state.extend(self.replay.to_tensors());
-            state
-        });
+    /// (optimiser and replay buffer) where it is given.
+    fn save_checkpoint(
+        &self,
+        directory: &Path,
+        state: Option<Vec<(String, tch::Tensor)>>,
+    ) -> anyhow::Result<()> {
         let progress = self.progress();
         let target = self.networks.target();
         let contents = CheckpointContents {
@@ -524,5 +580,48 @@ mod tests {
         assert!(pacing.due(at(20.0)), "2 s of 20 s is a tenth");
         pacing.written(at(30.0), at(30.001)); // a small buffer: always due
         assert!(pacing.due(at(30.001)));
+    }
+
+    /// A slow training state is written on a thread of its own while training goes on, and it
+    /// is the state of its checkpoint's moment: a run resumed from it continues exactly.
+    #[test]
+    fn a_slow_training_state_is_written_beside_training_and_resumes_exactly() {
+        let root = std::env::temp_dir()
+            .join(format!("tennis-learner-state-thread-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let config = TrainConfig { matches: 8, max_steps: 60, ..TrainConfig::default() };
+        // As if the last write had taken a second, long ago: the next is due, and slow.
+        let slow = |directory: &Path| {
+            let mut learner =
+                Learner::create(directory, "test", config.clone(), 4, Compute::default()).unwrap();
+            let ago = Instant::now().checked_sub(Duration::from_secs(100)).unwrap();
+            learner.state_pacing.written(ago, ago + Duration::from_secs(1));
+            learner
+        };
+        let mut learner = slow(&root.join("direct"));
+        let directory = learner.checkpoint(false).unwrap();
+        assert!(learner.state_write.is_some(), "the slow state went on a thread");
+        learner.final_checkpoint().unwrap();
+        assert!(learner.state_write.is_none(), "the run's end waits for it");
+        assert!(checkpoint::has_training_state(&directory));
+
+        let run = root.join("run");
+        crate::LocalRun::new(slow(&run)).unwrap().train().unwrap();
+        let log = || {
+            let records: Vec<MatchRecord> =
+                tennis_runlog::read_json_lines(&RunDirectory::new(&run).train_log()).unwrap();
+            let strip =
+                |r: MatchRecord| MatchRecord { steps_per_second: 0.0, wall_seconds: 0.0, ..r };
+            records.into_iter().map(strip).collect::<Vec<_>>()
+        };
+        let uninterrupted = log();
+        assert_eq!(uninterrupted.len(), 8);
+        // The last checkpoint's state dropped: the run goes back to match 4's, written on a thread.
+        checkpoint::drop_training_state(&RunDirectory::new(&run).checkpoint(8)).unwrap();
+        let learner = Learner::resume(&run, "test", config.clone(), 4, Compute::default()).unwrap();
+        assert_eq!(learner.matches(), 4);
+        crate::LocalRun::new(learner).unwrap().train().unwrap();
+        assert_eq!(log(), uninterrupted);
+        std::fs::remove_dir_all(&root).unwrap();
     }
 }
