@@ -458,21 +458,27 @@ impl Learner {
         self.finish_state_write(last)?;
         let started = Instant::now();
         let with_state = last || (self.state_write.is_none() && self.state_pacing.due(started));
-        let state = with_state.then(|| self.training_state());
-        match state {
-            Some(state) if !last && self.state_pacing.slow() => {
-                self.save_checkpoint(&directory, None)?;
-                let into = directory.clone();
-                let thread = std::thread::spawn(move || {
-                    checkpoint::save_state(&into, &state).map(|()| Instant::now())
-                });
-                self.state_write = Some(StateWrite { started, thread });
-            }
-            state => {
-                self.save_checkpoint(&directory, state)?;
-                if with_state {
-                    self.state_pacing.written(started, Instant::now());
-                }
+        if with_state && !last && self.state_pacing.slow() {
+            self.save_checkpoint(&directory, None)?;
+            // The learner waits only for a copy of the buffer (one pass over its memory); the
+            // writer makes the tensors and writes them while training goes on.
+            let (networks, replay) = (self.networks_state(), self.replay.clone());
+            let into = directory.clone();
+            let thread = std::thread::spawn(move || {
+                let mut state = networks;
+                state.extend(replay.to_tensors());
+                checkpoint::save_state(&into, &state).map(|()| Instant::now())
+            });
+            self.state_write = Some(StateWrite { started, thread });
+        } else {
+            let state = with_state.then(|| {
+                let mut state = self.networks_state();
+                state.extend(self.replay.to_tensors());
+                state
+            });
+            self.save_checkpoint(&directory, state)?;
+            if with_state {
+                self.state_pacing.written(started, Instant::now());
             }
         }
         self.last_checkpoint = Some((self.matches, self.updates(), with_state));
@@ -516,13 +522,10 @@ impl Learner {
         Ok(())
     }
 
-    /// The training state's tensors (optimiser and replay buffer), each a copy of its own, so
-    /// that training can go on while they are written.
-    fn training_state(&self) -> Vec<(String, tch::Tensor)> {
-        let mut state: Vec<(String, tch::Tensor)> =
-            self.networks.state_tensors().into_iter().map(|(name, t)| (name, t.copy())).collect();
-        state.extend(self.replay.to_tensors());
-        state
+    /// The networks' part of the training state (the optimiser's moments; an ensemble's
+    /// members), each tensor a copy of its own, so that training can go on while it is written.
+    fn networks_state(&self) -> Vec<(String, tch::Tensor)> {
+        self.networks.state_tensors().into_iter().map(|(name, t)| (name, t.copy())).collect()
     }
 
     fn progress(&self) -> Progress {

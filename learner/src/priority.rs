@@ -57,7 +57,7 @@ const ERROR_FLOOR: f64 = 1e-3;
 /// Sums over a power-of-two number of leaves: node 1 is the root, node k's children are 2k and
 /// 2k + 1, leaf i is node `leaves + i`. Each node is recomputed from its children on a change, so
 /// rounding does not accumulate.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 struct SumTree {
     leaves: usize,
     nodes: Vec<f64>,
@@ -103,7 +103,7 @@ impl SumTree {
 }
 
 /// The priorities of a replay buffer's slots and what the last batch drew.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 pub struct Priorities {
     settings: Prioritized,
     tree: SumTree,

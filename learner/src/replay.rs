@@ -58,7 +58,8 @@ struct Stored {
 
 const _: () = assert!(std::mem::size_of::<Stored>() == 164);
 
-#[derive(Debug)]
+/// Cloned (one pass over its memory) for a checkpoint written while training goes on.
+#[derive(Clone, Debug)]
 pub struct ReplayBuffer {
     capacity: usize,
     horizon: Horizon,
