@@ -9,7 +9,7 @@ per run, how many of its checkpoints each network passes.
 
     launch/final_weights.py [--from M] [--step N] runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
 
-Defaults: --from 16000 --step 200 (11 checkpoints of an 18,000-match run; about 2 s a sweep).
+Defaults: --from 52000 --step 200 (11 checkpoints of a 54,000-match run, the strategy preset's; about 2 s a sweep).
 """
 import json
 import pathlib
@@ -39,7 +39,7 @@ def scored(result: dict) -> tuple[float, float, float, float, bool]:
 
 
 def main(argv: list[str]) -> None:
-    start, step = 16000, 200
+    start, step = 52000, 200
     while argv[:1] in (["--from"], ["--step"]):
         if argv[0] == "--from":
             start = int(argv[1])
