@@ -466,6 +466,12 @@ impl<'a> LearnerService<'a> {
                 self.take_transitions(&sample);
             }
         }
+        self.report_status_when_due(clock)
+    }
+
+    /// The status, every `status_every`: while the last updates are paid for too, so that a
+    /// dashboard (or a test waiting for transitions) never sees the learner go quiet.
+    fn report_status_when_due(&self, clock: &mut Clock) -> anyhow::Result<()> {
         if clock.last_status.elapsed() >= self.options.status_every {
             self.report_status(&mut clock.window)?;
             clock.last_status = Instant::now();
@@ -494,6 +500,7 @@ impl<'a> LearnerService<'a> {
                 clock.last_flow = Instant::now();
                 newly_held = false;
             }
+            self.report_status_when_due(clock)?;
         }
         Ok(())
     }

@@ -16,6 +16,10 @@ use tennis_e2e::*;
 const LEASE: &str = "{ transport: { link: { tx: { lease: 3000, keep_alive: 3 } } } }";
 /// Enough that what the actor played while cut off does not end the run.
 const MATCHES: u64 = 400;
+/// Transitions per batch: small, so that what the actor plays while it does not hear the
+/// learner (at most its outbox, 256 batches: about 70 matches) cannot end the run before the
+/// link is back.
+const BATCH: &str = "32";
 
 /// Runs `tc` with arguments; true when it succeeded.
 fn tc(namespace: Option<&str>, args: &[&str]) -> bool {
@@ -84,7 +88,7 @@ fn training_goes_on_through_delay_loss_and_a_link_down_with_every_transition_tak
     learner.wait_for_log("serving");
     let observer = Observer::connect(&run.endpoint, &run.run_id);
     let mut args = run.actor_args("remote", &across);
-    args.extend(["--config".to_string(), lease.to_string()]);
+    args.extend(["--config", lease, "--batch", BATCH].map(String::from));
     let mut actor = Process::start_with(
         &run.dir,
         "actor-in-namespace",
