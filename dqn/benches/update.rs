@@ -2,7 +2,7 @@
 //! 128 and 512 by the host route beside the autograd route (the same step by libtorch's autograd,
 //! the route a GPU takes), measured in the same run, with their ratio; the other algorithms;
 //! inference per state at batch 1 and 64; the host route's batch of 512 split over two threads
-//! against one, and the strategy preset's update at 128 hidden units against its 64, interleaved. Run with `cargo bench -p tennis-dqn` (after `source
+//! against one, and the strategy preset's update at 128 hidden units against its 64, and with a fifth of its rows ending their point against none, interleaved. Run with `cargo bench -p tennis-dqn` (after `source
 //! launch/env.sh`), on an otherwise idle machine.
 
 use std::hint::black_box;
@@ -108,6 +108,21 @@ fn main() {
     println!(
         "update of the strategy preset batch 512: 128 hidden units {wide_us:.1} us; 64 hidden units {narrow_us:.1} us; ratio {:.2}",
         wide_us / narrow_us
+    );
+    // The rows that end their point (a fifth of the strategy preset's buffer: 21% measured in
+    // its run) skip their next states' forward passes; against a batch where every row
+    // bootstraps.
+    let mut ending = host.clone();
+    for (row, discount) in ending.discounts.iter_mut().enumerate() {
+        *discount = if row % 5 == 0 { 0.0 } else { 1.0 };
+    }
+    let mut bootstrapping = host.clone();
+    bootstrapping.discounts.iter_mut().for_each(|d| *d = 1.0);
+    let (ending_us, bootstrapping_us) =
+        interleaved(|| narrow.update(&ending), || narrow.update(&bootstrapping));
+    println!(
+        "update of the strategy preset batch 512: a fifth of the rows ending their point {ending_us:.1} us; none {bootstrapping_us:.1} us; ratio {:.2}",
+        bootstrapping_us / ending_us
     );
     // The narrower widths an ensemble's members may have (`--ensemble`), against 64.
     for units in [32, 48] {

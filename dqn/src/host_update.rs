@@ -242,9 +242,12 @@ impl Pass {
             self.input.extend_from_slice(part);
         }
         layers.architecture.host_inputs(&mut self.input);
+        resize(&mut self.q, rows * ACTION_COUNT);
+        if rows == 0 {
+            return;
+        }
         resize(&mut self.hidden1, rows * layers.hidden);
         resize(&mut self.hidden2, rows * layers.hidden);
-        resize(&mut self.q, rows * ACTION_COUNT);
         dense_forward(
             p,
             layers.first,
@@ -351,6 +354,10 @@ pub(crate) struct HostUpdate {
     layers: Layers,
     online: Pass,
     target: Pass,
+    /// The next states of the rows that bootstrap (a discount above 0), and each row's place
+    /// among them: the forward passes skip the next states whose value the target ignores.
+    bootstrapped: Vec<f32>,
+    bootstrap_row: Vec<Option<usize>>,
     targets: Vec<f32>,
     q_gradient: Vec<f32>,
     value_gradient: Vec<f32>,
@@ -368,6 +375,8 @@ impl HostUpdate {
             layers: Layers::of(shape, layout),
             online: Pass::default(),
             target: Pass::default(),
+            bootstrapped: Vec::new(),
+            bootstrap_row: Vec::new(),
             targets: Vec::new(),
             q_gradient: Vec::new(),
             value_gradient: Vec::new(),
@@ -380,7 +389,8 @@ impl HostUpdate {
     }
 
     /// The TD targets of the batch, into `self.targets`; runs the forward passes (the online
-    /// network's over the states and the next states, kept for the backward pass).
+    /// network's over the states and the next states that bootstrap, kept for the backward pass;
+    /// a row whose discount is 0 takes its reward alone, so its next state is not evaluated).
     fn compute_targets(
         &mut self,
         config: &UpdateConfig,
@@ -390,37 +400,50 @@ impl HostUpdate {
     ) {
         let rows = batch.len();
         let layers = self.layers;
-        self.online.forward(&layers, online, &[&batch.observations, &batch.next_observations]);
+        self.bootstrapped.clear();
+        self.bootstrap_row.clear();
+        for (row, next) in batch.next_observations.chunks_exact(OBSERVATION_SIZE).enumerate() {
+            let bootstraps = batch.discounts[row] != 0.0;
+            self.bootstrap_row.push(bootstraps.then(|| self.bootstrapped.len() / OBSERVATION_SIZE));
+            if bootstraps {
+                self.bootstrapped.extend_from_slice(next);
+            }
+        }
+        let live = self.bootstrapped.len() / OBSERVATION_SIZE;
+        self.online.forward(&layers, online, &[&batch.observations, &self.bootstrapped]);
         let alpha = config.advantage_learning as f32;
         if let Some(target) = target {
             let inputs: &[&[f32]] = if alpha > 0.0 {
-                &[&batch.next_observations, &batch.observations]
+                &[&self.bootstrapped, &batch.observations]
             } else {
-                &[&batch.next_observations]
+                &[&self.bootstrapped]
             };
             self.target.forward(&layers, target, inputs);
         }
         let valid = config.next_actions == NextActions::Valid;
         self.targets.clear();
         for row in 0..rows {
-            let mask =
-                valid.then(|| &batch.next_masks[row * ACTION_COUNT..(row + 1) * ACTION_COUNT]);
-            let next = match config.algorithm {
-                Algorithm::DuelingDouble | Algorithm::Double => {
-                    let (chosen, _) = best(self.online.q_row(rows + row), mask);
-                    self.target.q_row(row)[chosen]
-                }
-                Algorithm::Dueling => best(self.target.q_row(row), mask).1,
-                Algorithm::Dqn => best(self.online.q_row(rows + row), mask).1,
-            };
-            let next = match config.value_bound {
-                Some(bound) => next.clamp(-bound as f32, bound as f32),
-                None => next,
-            };
-            let mut value = batch.rewards[row] + next * batch.discounts[row];
+            let mut value = batch.rewards[row];
+            if let Some(next_row) = self.bootstrap_row[row] {
+                let mask =
+                    valid.then(|| &batch.next_masks[row * ACTION_COUNT..(row + 1) * ACTION_COUNT]);
+                let next = match config.algorithm {
+                    Algorithm::DuelingDouble | Algorithm::Double => {
+                        let (chosen, _) = best(self.online.q_row(rows + next_row), mask);
+                        self.target.q_row(next_row)[chosen]
+                    }
+                    Algorithm::Dueling => best(self.target.q_row(next_row), mask).1,
+                    Algorithm::Dqn => best(self.online.q_row(rows + next_row), mask).1,
+                };
+                let next = match config.value_bound {
+                    Some(bound) => next.clamp(-bound as f32, bound as f32),
+                    None => next,
+                };
+                value += next * batch.discounts[row];
+            }
             if alpha > 0.0 {
                 let action = batch.actions[row] as usize;
-                let q = self.target.q_row(rows + row);
+                let q = self.target.q_row(live + row);
                 let valid = Some(&self.phase_masks[action][..]);
                 let top = match config.advantage_gap {
                     AdvantageGap::Max => best(q, valid).1,

@@ -662,6 +662,30 @@ mod tests {
     /// clipped gradient element by element, Adam's moments and the parameters; on one thread, and
     /// with the batch split over five (shares of 19 and 20 rows).
     #[test]
+    fn the_host_route_skips_no_bootstrap_it_needs() {
+        // Batches in which every row, or none, ends its horizon (the host route evaluates only
+        // the next states of the rows that bootstrap), with and without advantage learning.
+        for advantage_learning in [0.0, 0.9] {
+            let config = UpdateConfig { advantage_learning, ..UpdateConfig::default() };
+            for discount in [0.0, 0.99] {
+                let mut batch = batch(40);
+                batch.discounts.iter_mut().for_each(|d| *d = discount);
+                let mut host = Trainer::new(config, 4, HOST);
+                let mut reference = Trainer::new(config, 4, AUTOGRAD);
+                let (a, b) = (host.update(&batch), reference.update(&batch));
+                let gap = host
+                    .td_errors()
+                    .iter()
+                    .zip(reference.td_errors())
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0f32, f32::max);
+                assert!(gap < 1e-5, "discount {discount}, alpha {advantage_learning}: {gap}");
+                assert!((a.loss - b.loss).abs() < 1e-6 * b.loss.max(1.0));
+            }
+        }
+    }
+
+    #[test]
     fn the_host_route_follows_the_autograd_reference() {
         let cases = [
             (Algorithm::DuelingDouble, 0.0, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
