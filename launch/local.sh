@@ -67,6 +67,12 @@ if [ -n "$hub" ]; then
 fi
 [ -z "$hosts" ] || [ -n "$hub" ] || { echo "error: --hosts goes with --hub" >&2; exit 2; }
 [ -n "$run_id" ] || run_id="distributed-$preset-seed$seed-$(date -u +%Y%m%dT%H%M%SZ)"
+# The strategy preset's learner splits each update over both cores (the actors, paced by it, leave
+# the second mostly idle: 1.24 times the updates a second, docs/results/strategy.md); the paper's
+# keeps one, so that its log stays the reference. `-- --threads N` chooses.
+if [ "$preset" = strategy ] && [[ " ${learner_flags[*]} " != *" --threads "* ]]; then
+  learner_flags=(--threads 2 "${learner_flags[@]}")
+fi
 if [ -n "$resume" ] && [ ! -d "runs/$run_id" ]; then
   echo "--resume needs the --run-id of an existing run under runs/" >&2
   exit 2

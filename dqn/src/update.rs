@@ -98,11 +98,13 @@ impl Default for Compute {
     }
 }
 
-/// The host route's batch split over threads: this thread's share of the rows, and the others.
+/// The host route's batch split over threads: this thread's share of the rows, and the others,
+/// each computed on a thread of the split's own pool (started once, asleep between steps).
 #[derive(Debug)]
 struct HostSplit {
     share: HostBatch,
     helpers: Vec<Helper>,
+    pool: rayon::ThreadPool,
 }
 
 /// One more thread of the host route: its update's buffers, its share of the batch, and what
@@ -142,7 +144,7 @@ impl HostSplit {
         gradient: &mut [f32],
         td_errors: &mut Vec<f32>,
     ) -> f64 {
-        let HostSplit { share: first, helpers } = self;
+        let HostSplit { share: first, helpers, pool } = self;
         let rows = batch.len();
         let parts = helpers.len() + 1;
         let bounds: Vec<usize> = (0..=parts).map(|i| i * rows / parts).collect();
@@ -151,9 +153,9 @@ impl HostSplit {
             batch.rows_into(bounds[i + 1]..bounds[i + 2], &mut helper.share);
             helper.gradient.resize(gradient.len(), 0.0);
         }
-        let loss = std::thread::scope(|scope| {
+        let loss = pool.in_place_scope(|scope| {
             for helper in helpers.iter_mut() {
-                scope.spawn(move || {
+                scope.spawn(move |_| {
                     helper.loss = helper.update.loss_and_gradient(
                         config,
                         online,
@@ -242,6 +244,11 @@ impl Trainer {
             helpers: (1..compute.host_threads)
                 .map(|_| Helper::new(HostUpdate::new(config.shape(), online.layout())))
                 .collect(),
+            pool: rayon::ThreadPoolBuilder::new()
+                .num_threads(compute.host_threads - 1)
+                .thread_name(|i| format!("update-helper-{i}"))
+                .build()
+                .expect("the update's helper threads start"),
         });
         Trainer {
             config,
