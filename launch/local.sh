@@ -10,7 +10,8 @@
 #                   [-- LEARNER FLAGS...]
 #
 # Everything after `--` goes to the learner as it is (`-- --lr 1e-5 --replay-capacity 5000000`:
-# any flag of `tennis-learner run`, docs/flags.md), so a setting can be tried in the main job.
+# any flag of `tennis-learner run`, docs/flags.md), so a setting can be tried in the main job;
+# the strategy preset's learner splits its updates over both cores (`--threads 2`) unless they say.
 # --quick: 60 matches and small sweeps, about half a minute. --secure: a throwaway CA and
 # certificates for the run (runs/<run-id>/secure/), a tennis-router in the middle with mutual TLS
 # and each role's access control (launch/zenoh/secure.sh), every process its client. --hub: a
@@ -67,9 +68,9 @@ if [ -n "$hub" ]; then
 fi
 [ -z "$hosts" ] || [ -n "$hub" ] || { echo "error: --hosts goes with --hub" >&2; exit 2; }
 [ -n "$run_id" ] || run_id="distributed-$preset-seed$seed-$(date -u +%Y%m%dT%H%M%SZ)"
-# The strategy preset's learner splits each update over both cores (the actors, paced by it, leave
-# the second mostly idle: 1.24 times the updates a second, docs/results/strategy.md); the paper's
-# keeps one, so that its log stays the reference. `-- --threads N` chooses.
+# The strategy preset's learner splits each update over both cores: the actors, paced by it,
+# leave the second mostly idle (docs/results/strategy.md, "The update on both cores"). The
+# paper's keeps one thread, so that its log stays the reference.
 if [ "$preset" = strategy ] && [[ " ${learner_flags[*]} " != *" --threads "* ]]; then
   learner_flags=(--threads 2 "${learner_flags[@]}")
 fi
