@@ -2,8 +2,9 @@
 //! 128 and 512 by the host route beside the autograd route (the same step by libtorch's autograd,
 //! the route a GPU takes), measured in the same run, with their ratio; the other algorithms;
 //! inference per state at batch 1 and 64; the host route's batch of 512 split over two threads
-//! against one, and the strategy preset's update at 128 hidden units against its 64, and with a fifth of its rows ending their point against none, interleaved. Run with `cargo bench -p tennis-dqn` (after `source
-//! launch/env.sh`), on an otherwise idle machine.
+//! against one; the strategy preset's update at 128 hidden units against its 64, on two threads
+//! against one, and with a fifth of its rows ending their point against none, interleaved. Run
+//! with `cargo bench -p tennis-dqn` (after `source launch/env.sh`), on an otherwise idle machine.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -109,6 +110,17 @@ fn main() {
         "update of the strategy preset batch 512: 128 hidden units {wide_us:.1} us; 64 hidden units {narrow_us:.1} us; ratio {:.2}",
         wide_us / narrow_us
     );
+    // The preset's update over both cores (`--threads 2`, what local.sh gives it), against one.
+    let mut split = Trainer::new(
+        UpdateConfig { hidden_units: 64, ..strategy },
+        0,
+        Compute { host_threads: 2, ..host_route },
+    );
+    let (split_us, narrow_us) = interleaved(|| split.update(&host), || narrow.update(&host));
+    println!(
+        "update of the strategy preset batch 512: two threads {split_us:.1} us; one thread {narrow_us:.1} us; ratio {:.2}",
+        narrow_us / split_us
+    );
     // The rows that end their point (a fifth of the strategy preset's buffer: 21% measured in
     // its run) skip their next states' forward passes; against a batch where every row
     // bootstraps.
@@ -118,8 +130,9 @@ fn main() {
     }
     let mut bootstrapping = host.clone();
     bootstrapping.discounts.iter_mut().for_each(|d| *d = 1.0);
+    let mut twin = Trainer::new(UpdateConfig { hidden_units: 64, ..strategy }, 0, host_route);
     let (ending_us, bootstrapping_us) =
-        interleaved(|| narrow.update(&ending), || narrow.update(&bootstrapping));
+        interleaved(|| narrow.update(&ending), || twin.update(&bootstrapping));
     println!(
         "update of the strategy preset batch 512: a fifth of the rows ending their point {ending_us:.1} us; none {bootstrapping_us:.1} us; ratio {:.2}",
         bootstrapping_us / ending_us

@@ -404,7 +404,8 @@ impl HostUpdate {
         self.bootstrap_row.clear();
         for (row, next) in batch.next_observations.chunks_exact(OBSERVATION_SIZE).enumerate() {
             let bootstraps = batch.discounts[row] != 0.0;
-            self.bootstrap_row.push(bootstraps.then(|| self.bootstrapped.len() / OBSERVATION_SIZE));
+            let place = self.bootstrapped.len() / OBSERVATION_SIZE;
+            self.bootstrap_row.push(bootstraps.then_some(place));
             if bootstraps {
                 self.bootstrapped.extend_from_slice(next);
             }

@@ -668,6 +668,11 @@ mod tests {
     /// moving and the target network synchronised now and then: the loss, the gradient norm, the
     /// clipped gradient element by element, Adam's moments and the parameters; on one thread, and
     /// with the batch split over five (shares of 19 and 20 rows).
+    /// The largest difference between two trainers' last TD errors, row by row.
+    fn td_error_gap(a: &Trainer, b: &Trainer) -> f32 {
+        a.td_errors().iter().zip(b.td_errors()).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
+    }
+
     #[test]
     fn the_host_route_skips_no_bootstrap_it_needs() {
         // Batches in which every row, or none, ends its horizon (the host route evaluates only
@@ -680,12 +685,7 @@ mod tests {
                 let mut host = Trainer::new(config, 4, HOST);
                 let mut reference = Trainer::new(config, 4, AUTOGRAD);
                 let (a, b) = (host.update(&batch), reference.update(&batch));
-                let gap = host
-                    .td_errors()
-                    .iter()
-                    .zip(reference.td_errors())
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0f32, f32::max);
+                let gap = td_error_gap(&host, &reference);
                 assert!(gap < 1e-5, "discount {discount}, alpha {advantage_learning}: {gap}");
                 assert!((a.loss - b.loss).abs() < 1e-6 * b.loss.max(1.0));
             }
@@ -760,12 +760,7 @@ mod tests {
                 }
                 let a = host.update(&batch);
                 let b = reference.update(&batch);
-                let td_gap = host
-                    .td_errors()
-                    .iter()
-                    .zip(reference.td_errors())
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0f32, f32::max);
+                let td_gap = td_error_gap(&host, &reference);
                 assert_eq!(host.td_errors().len(), 96, "{case}");
                 assert!(td_gap < 1e-4, "{case} step {step}: TD errors differ by {td_gap}");
                 assert!(
