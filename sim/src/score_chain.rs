@@ -99,6 +99,13 @@ impl ScoreChain {
         &self.links[i].score
     }
 
+    /// The scores after a point won and after a point lost from score `i` (`None` where the match
+    /// is over).
+    pub fn successors(&self, i: usize) -> Option<[usize; 2]> {
+        let link = &self.links[i];
+        (!link.score.is_over()).then_some([link.won, link.lost])
+    }
+
     /// The scores still being played, by index.
     pub fn playing(&self) -> Vec<usize> {
         (0..self.links.len()).filter(|&i| !self.links[i].score.is_over()).collect()

@@ -1,0 +1,414 @@
+//! The optimum of the game as played: the best policy against the paper's opponent with fatigue
+//! on, over the score, both fatigues and the point's state, and its match-win probability.
+//!
+//! The state at a point's start is (score, agent fatigue, opponent fatigue); a table per score
+//! holds the value at every agent fatigue of its lattice and every opponent fatigue of the grid.
+//! Inside a point the opponent's fatigue follows from its value at the point's start and the
+//! rally length alone, exactly; the agent's follows its shots on its lattice, exactly. Only at a
+//! point's end is the opponent's fatigue put back on the grid: rounded down (the lower bound),
+//! up (the upper bound) or interpolated (the estimate). The bounds hold because the value does
+//! not fall as the opponent tires (checked on every table, `Solution::monotone`). Scores are
+//! solved successors first (strongly connected components: deuces and long tiebreaks are
+//! iterated to a fixed point, from 0 for the lower bound and 1 for the upper, so that every
+//! iterate stays a bound).
+
+use crate::lattice::{FatigueRules, OpponentGrid, Rounding};
+use petgraph::algo::tarjan_scc;
+use petgraph::graph::DiGraph;
+use rayon::prelude::*;
+use tennis_sim::decisions::STATIONARY_RALLY;
+use tennis_sim::rules::RESCALED_OUTCOME_TOTAL;
+use tennis_sim::rules::{FATIGUE_LOSE_SLOPE, FATIGUE_WIN_SLOPE, MAX_OUTCOME_PROBABILITY};
+use tennis_sim::score_chain::ScoreChain;
+use tennis_sim::{shot_odds, Action, BestOf, Phase, Player, ShotContext, ShotOdds};
+
+/// What to solve: the opponent's skill, the match's length, the fatigue rules and the grid.
+#[derive(Clone, Debug)]
+pub struct GameSpec {
+    pub skill: f64,
+    pub best_of: BestOf,
+    pub rules: FatigueRules,
+    pub grid: OpponentGrid,
+    /// A cyclic component (a deuce, a long tiebreak) is iterated until no value moves by more.
+    pub tolerance: f64,
+}
+
+impl GameSpec {
+    /// The paper's game at `skill`, the opponent's fatigue on a grid of `spacing`.
+    pub fn paper(skill: f64, best_of: BestOf, spacing: f64) -> GameSpec {
+        let rules = FatigueRules::paper();
+        let grid = OpponentGrid::new(spacing, rules.opponent_cap);
+        GameSpec { skill, best_of, rules, grid, tolerance: 1e-9 }
+    }
+
+    /// The same game without fatigue (the point model's).
+    pub fn fatigue_free(skill: f64, best_of: BestOf) -> GameSpec {
+        let rules = FatigueRules::off();
+        let grid = OpponentGrid::new(1.0, rules.opponent_cap);
+        GameSpec { skill, best_of, rules, grid, tolerance: 1e-13 }
+    }
+}
+
+/// A value at every (opponent grid point, agent lattice point), opponent-major.
+#[derive(Clone, Debug)]
+pub enum Table {
+    Constant(f64),
+    Values(Vec<f64>),
+}
+
+impl Table {
+    #[inline]
+    fn at(&self, width: usize, j: usize, i: usize) -> f64 {
+        match self {
+            Table::Constant(v) => *v,
+            Table::Values(v) => v[j * width + i],
+        }
+    }
+}
+
+/// A solved game under one rounding: the value table of every score still kept.
+pub struct Solution {
+    pub spec: GameSpec,
+    pub rounding: Rounding,
+    pub chain: ScoreChain,
+    /// Indexed by the chain's score; `None` where the table was let go.
+    pub tables: Vec<Option<Table>>,
+}
+
+impl Solution {
+    fn width(&self) -> usize {
+        self.spec.rules.agent_cap + 1
+    }
+
+    /// The match-win probability from the start: both players fresh, 0-0, the agent serving.
+    pub fn match_win(&self) -> f64 {
+        self.tables[0].as_ref().expect("the start is kept").at(self.width(), 0, 0)
+    }
+
+    /// The value at score `s` at the grid's opponent fatigue `j` and agent lattice fatigue `i`.
+    pub fn value(&self, s: usize, j: usize, i: usize) -> Option<f64> {
+        self.tables[s].as_ref().map(|t| t.at(self.width(), j, i))
+    }
+
+    /// The largest breach of monotonicity in the kept tables: how far a value falls as the
+    /// opponent's fatigue rises, or rises as the agent's does (0 where the bounds' premise holds).
+    pub fn monotone_breach(&self) -> f64 {
+        let width = self.width();
+        let rows = self.spec.grid.count;
+        let mut breach: f64 = 0.0;
+        for table in self.tables.iter().flatten() {
+            if let Table::Values(v) = table {
+                for j in 0..rows {
+                    for i in 0..width {
+                        let here = v[j * width + i];
+                        if i + 1 < width {
+                            breach = breach.max(v[j * width + i + 1] - here);
+                        }
+                        if j + 1 < rows {
+                            breach = breach.max(here - v[(j + 1) * width + i]);
+                        }
+                    }
+                }
+            }
+        }
+        breach
+    }
+}
+
+/// A shot's odds as a function of the fatigue difference: the fatigue-free odds of the action in
+/// its state, the fatigue factors, the clamp and the rescale (`shot_odds`' order; the factors
+/// commute).
+#[derive(Clone, Copy, Debug)]
+struct ShotLine {
+    win: f64,
+    lose: f64,
+}
+
+impl ShotLine {
+    fn new(action: Action, skill: f64, pressure: bool, rally_length: u16, at_net: bool) -> Self {
+        let context = ShotContext {
+            skill,
+            fatigue_difference: 0.0,
+            pressure,
+            rally_length,
+            agent_at_net: at_net,
+            opponent_at_net: false,
+            facing_deep: false,
+        };
+        let ShotOdds { win, lose } = shot_odds(action, &context);
+        assert!(win + lose < 1.0 && win.max(lose) < MAX_OUTCOME_PROBABILITY, "no clamp at d = 0");
+        ShotLine { win, lose }
+    }
+
+    #[inline]
+    fn at(self, d: f64) -> (f64, f64) {
+        let mut w = (self.win * (1.0 - FATIGUE_WIN_SLOPE * d)).clamp(0.0, MAX_OUTCOME_PROBABILITY);
+        let mut l = (self.lose * (1.0 + FATIGUE_LOSE_SLOPE * d)).clamp(0.0, MAX_OUTCOME_PROBABILITY);
+        let total = w + l;
+        if total > 1.0 {
+            w *= RESCALED_OUTCOME_TOTAL / total;
+            l *= RESCALED_OUTCOME_TOTAL / total;
+        }
+        (w, l)
+    }
+}
+
+/// Whether the agent is at the net after a rally shot that keeps the point going.
+fn at_net_after(action: Action, at_net: bool) -> bool {
+    match action {
+        Action::ApproachNet => true,
+        Action::DefensiveLob => false,
+        _ => at_net,
+    }
+}
+
+/// Everything one point's solve reads: the score's facts and its two successors' tables.
+struct PointProblem<'a> {
+    spec: &'a GameSpec,
+    rounding: Rounding,
+    pressure: bool,
+    serving: bool,
+    won: &'a Table,
+    lost: &'a Table,
+    /// Rally lengths past which the state no longer changes (both players capped, the long-rally
+    /// factors all applied).
+    tail: u16,
+}
+
+/// The lowest agent fatigue (in units) reachable after `shots` shots of a point from 0.
+fn lowest_agent(rules: &FatigueRules, shots: u16) -> usize {
+    let first = [Phase::Serve, Phase::Return]
+        .iter()
+        .flat_map(|p| p.actions())
+        .map(|a| rules.agent_steps[a.id()])
+        .min()
+        .unwrap_or(0);
+    let rally = Phase::Rally.actions().iter().map(|a| rules.agent_steps[a.id()]).min().unwrap_or(0);
+    if shots == 0 {
+        0
+    } else {
+        (first + rally * usize::from(shots - 1)).min(rules.agent_cap)
+    }
+}
+
+/// The first rally length at which every point has reached its stationary state.
+fn tail_length(rules: &FatigueRules) -> u16 {
+    let mut o = 0.0;
+    let mut r: u16 = 0;
+    loop {
+        let next = rules.opponent_after(o, r + 1);
+        if r >= STATIONARY_RALLY && lowest_agent(rules, r) == rules.agent_cap && next == o {
+            return r;
+        }
+        o = next;
+        r += 1;
+    }
+}
+
+impl PointProblem<'_> {
+    /// A successor's value at the point's end, the opponent's fatigue `o_end` placed on the grid;
+    /// as a padded column over the agent's fatigue after the shot (before its recovery).
+    fn end_column(&self, table: &Table, o_end: f64, pad: usize, out: &mut [f64]) {
+        let rules = &self.spec.rules;
+        let width = rules.agent_cap + 1;
+        let (a, b, t) = self.spec.grid.place(o_end, self.rounding);
+        for (x, slot) in out.iter_mut().enumerate().take(width + pad) {
+            let (_, i) = rules.agent_after(x.min(rules.agent_cap), 0);
+            let low = table.at(width, a, i);
+            *slot = if t == 0.0 { low } else { low + t * (table.at(width, b, i) - low) };
+        }
+    }
+
+    /// The values at the point's start for opponent grid point `j`, over the agent's lattice.
+    fn solve_row(&self, j: usize, row: &mut [f64]) {
+        let spec = self.spec;
+        let rules = &spec.rules;
+        let cap = rules.agent_cap;
+        let width = cap + 1;
+        let unit = rules.agent_unit;
+        let pad = *rules.agent_steps.iter().max().expect("actions") + 1;
+        // The opponent's fatigue before the agent's shot at each rally length.
+        let mut opponent = Vec::with_capacity(usize::from(self.tail) + 1);
+        opponent.push(spec.grid.value(j));
+        for r in 1..=self.tail {
+            opponent.push(rules.opponent_after(opponent[usize::from(r - 1)], r));
+        }
+        let mut won_end = vec![0.0; width + pad];
+        let mut lost_end = vec![0.0; width + pad];
+        // next[net][x]: the value at the next rally length with the agent at fatigue min(x, cap).
+        let mut next = [vec![0.0; width + pad], vec![0.0; width + pad]];
+        let mut here = [vec![0.0; width], vec![0.0; width]];
+
+        // The stationary tail: both capped, d = cap * unit - opponent.
+        let o_tail = opponent[usize::from(self.tail)];
+        self.end_column(self.won, rules.opponent_point_end(o_tail), pad, &mut won_end);
+        self.end_column(self.lost, rules.opponent_point_end(o_tail), pad, &mut lost_end);
+        let d_tail = cap as f64 * unit - o_tail;
+        let (w_end, l_end) = (won_end[cap], lost_end[cap]);
+        let rally = Phase::Rally.actions();
+        let lines: [[ShotLine; 4]; 2] = std::array::from_fn(|net| {
+            std::array::from_fn(|k| {
+                ShotLine::new(rally[k], spec.skill, self.pressure, self.tail, net == 1)
+            })
+        });
+        let mut tail = [0.0f64; 2];
+        for _ in 0..100_000 {
+            let mut change: f64 = 0.0;
+            for net in 0..2 {
+                let mut best = f64::NEG_INFINITY;
+                for (k, &action) in rally.iter().enumerate() {
+                    let (w, l) = lines[net][k].at(d_tail);
+                    let cont = tail[usize::from(at_net_after(action, net == 1))];
+                    best = best.max(w * w_end + l * l_end + (1.0 - w - l) * cont);
+                }
+                change = change.max((best - tail[net]).abs());
+                tail[net] = best;
+            }
+            if change < 1e-15 {
+                break;
+            }
+        }
+        for net in 0..2 {
+            next[net].fill(tail[net]);
+        }
+
+        let mut d = vec![0.0; width];
+        for r in (0..self.tail).rev() {
+            let o = opponent[usize::from(r)];
+            let o_end = rules.opponent_point_end(o);
+            self.end_column(self.won, o_end, pad, &mut won_end);
+            self.end_column(self.lost, o_end, pad, &mut lost_end);
+            let low = lowest_agent(rules, r);
+            for (i, slot) in d.iter_mut().enumerate().skip(low) {
+                *slot = i as f64 * unit - o;
+            }
+            let phase = match (r, self.serving) {
+                (0, true) => Phase::Serve,
+                (0, false) => Phase::Return,
+                _ => Phase::Rally,
+            };
+            // After the serve or the return the agent stands at the baseline; the net is
+            // reachable from the second rally shot on.
+            let nets: &[bool] = if r <= 1 { &[false] } else { &[false, true] };
+            for &net in nets {
+                let out = &mut here[usize::from(net)];
+                out[low..].fill(f64::NEG_INFINITY);
+                for &action in phase.actions() {
+                    let line = ShotLine::new(action, spec.skill, self.pressure, r, net);
+                    let step = rules.agent_steps[action.id()];
+                    let cont = &next[usize::from(at_net_after(action, net))];
+                    for i in low..width {
+                        let (w, l) = line.at(d[i]);
+                        let x = i + step;
+                        let q = w * won_end[x] + l * lost_end[x] + (1.0 - w - l) * cont[x];
+                        if q > out[i] {
+                            out[i] = q;
+                        }
+                    }
+                }
+            }
+            for &net in nets {
+                let n = usize::from(net);
+                next[n][..width].copy_from_slice(&here[n]);
+                let capped = here[n][cap];
+                next[n][width..].fill(capped);
+            }
+        }
+        row.copy_from_slice(&next[0][..width]);
+    }
+}
+
+/// Solves the game of `spec` under `rounding`. `keep` says which scores' tables outlive the
+/// solve (the start's always does); the others are let go as soon as nothing reads them.
+pub fn solve(spec: &GameSpec, rounding: Rounding, keep: impl Fn(usize) -> bool) -> Solution {
+    let chain = ScoreChain::new(spec.best_of);
+    let n = chain.len();
+    let mut graph = DiGraph::<(), ()>::with_capacity(n, 2 * n);
+    let nodes: Vec<_> = (0..n).map(|_| graph.add_node(())).collect();
+    for s in 0..n {
+        if let Some(next) = chain.successors(s) {
+            for t in next {
+                graph.add_edge(nodes[s], nodes[t], ());
+            }
+        }
+    }
+    // Successors first.
+    let components = tarjan_scc(&graph);
+    let component_of = {
+        let mut of = vec![0; n];
+        for (c, members) in components.iter().enumerate() {
+            for node in members {
+                of[node.index()] = c;
+            }
+        }
+        of
+    };
+    // The last component that reads each score's table.
+    let mut last_reader = vec![0; n];
+    for s in 0..n {
+        for t in chain.successors(s).into_iter().flatten() {
+            last_reader[t] = last_reader[t].max(component_of[s]);
+        }
+    }
+    let width = spec.rules.agent_cap + 1;
+    let rows = spec.grid.count;
+    let tail = tail_length(&spec.rules);
+    let start = match rounding {
+        Rounding::Down => 0.0,
+        Rounding::Up => 1.0,
+        Rounding::Interpolate => 0.5,
+    };
+    let mut tables: Vec<Option<Table>> = (0..n)
+        .map(|s| {
+            chain.score(s).winner().map(|w| Table::Constant(f64::from(u8::from(w == Player::Agent))))
+        })
+        .collect();
+    for (c, members) in components.iter().enumerate() {
+        let members: Vec<usize> = members.iter().map(|m| m.index()).collect();
+        if chain.score(members[0]).is_over() {
+            continue;
+        }
+        let cyclic = members.len() > 1;
+        if cyclic {
+            for &s in &members {
+                tables[s] = Some(Table::Values(vec![start; width * rows]));
+            }
+        }
+        loop {
+            let mut change: f64 = 0.0;
+            for &s in &members {
+                let [won, lost] = chain.successors(s).expect("a score being played");
+                let score = chain.score(s);
+                let problem = PointProblem {
+                    spec,
+                    rounding,
+                    pressure: score.is_pressure_point(),
+                    serving: score.server() == Player::Agent,
+                    won: tables[won].as_ref().expect("successors are solved first"),
+                    lost: tables[lost].as_ref().expect("successors are solved first"),
+                    tail,
+                };
+                let mut values = vec![0.0; width * rows];
+                values
+                    .par_chunks_mut(width)
+                    .enumerate()
+                    .for_each(|(j, row)| problem.solve_row(j, row));
+                if let Some(Table::Values(old)) = &tables[s] {
+                    for (a, b) in old.iter().zip(&values) {
+                        change = change.max((a - b).abs());
+                    }
+                }
+                tables[s] = Some(Table::Values(values));
+            }
+            if !cyclic || change < spec.tolerance {
+                break;
+            }
+        }
+        for t in 0..n {
+            if last_reader[t] == c && t != 0 && !keep(t) && !chain.score(t).is_over() {
+                tables[t] = None;
+            }
+        }
+    }
+    Solution { spec: spec.clone(), rounding, chain, tables }
+}

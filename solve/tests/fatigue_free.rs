@@ -1,0 +1,42 @@
+//! With fatigue off the game's solve is the point model's: the same match-win at the start and
+//! at every score as the oracle's point probabilities carried through the scoring chain.
+
+use tennis_sim::score_chain::ScoreChain;
+use tennis_sim::{BestOf, Player, PointModel, PointObjective, ScoringProbabilities};
+use tennis_solve::{solve, GameSpec, Rounding};
+
+#[test]
+fn without_fatigue_the_game_is_the_point_model_at_every_score() {
+    for best_of in [BestOf::One, BestOf::Three] {
+        for skill in [0.5, 0.7, 0.9, 1.0] {
+            let points = PointModel::solve(skill, PointObjective::WinMaximising)
+                .point_win_probabilities();
+            let expected = ScoringProbabilities::compute(&points, best_of).match_win;
+            for rounding in [Rounding::Down, Rounding::Up, Rounding::Interpolate] {
+                let solution = solve(&GameSpec::fatigue_free(skill, best_of), rounding, |_| true);
+                assert!(
+                    (solution.match_win() - expected).abs() < 1e-12,
+                    "{best_of:?} {skill} {rounding:?}: {} against {expected}",
+                    solution.match_win()
+                );
+                // Every score, against the chain's sweeps over the same point probabilities.
+                let chain = ScoreChain::new(best_of);
+                let point: Vec<f64> = (0..chain.len())
+                    .map(|s| {
+                        let score = chain.score(s);
+                        let p = usize::from(score.is_pressure_point());
+                        match score.server() {
+                            Player::Agent => points.serve[p],
+                            Player::Opponent => points.ret[p],
+                        }
+                    })
+                    .collect();
+                let wins = chain.match_wins(&point);
+                for (s, win) in wins.iter().enumerate() {
+                    let value = solution.value(s, 0, 0).expect("kept");
+                    assert!((value - win).abs() < 1e-11, "score {s}: {value} against {win}");
+                }
+            }
+        }
+    }
+}
