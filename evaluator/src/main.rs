@@ -22,7 +22,7 @@ use tennis_evaluator::sweep::{
 };
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
-use tennis_process::{exit_bad_input, init_logs, parse_skill, Shutdown};
+use tennis_process::{exit_bad_input, init_logs, parse_best_of, parse_skill, Shutdown};
 use tennis_protocol::Branching;
 use tennis_runlog::{JsonLines, RunDirectory};
 use tennis_sim::predictor::{predict as predict_situation, prediction_text, SituationSpec};
@@ -304,14 +304,6 @@ fn parse_style(text: &str) -> Result<Opponent, String> {
             "{opponent}: a style with a fixed table ({})",
             Opponent::STYLES.iter().map(|s| s.name()).collect::<Vec<_>>().join(", ")
         )),
-    }
-}
-
-fn parse_best_of(s: &str) -> Result<BestOf, String> {
-    match s {
-        "1" => Ok(BestOf::One),
-        "3" => Ok(BestOf::Three),
-        other => Err(format!("best of {other:?}: use 1 or 3")),
     }
 }
 

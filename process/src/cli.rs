@@ -2,6 +2,7 @@
 //! exit code of a mistake of the user's.
 
 use tennis_protocol::{valid_id, InvalidId};
+use tennis_sim::BestOf;
 
 /// For a mistake of the user's (an argument, a file they named): prints `error: ...` on one line
 /// and exits with code 2, the convention of every binary here.
@@ -15,6 +16,15 @@ pub fn parse_skill(text: &str) -> Result<f64, String> {
     match text.parse::<f64>() {
         Ok(skill) if (0.0..=1.0).contains(&skill) => Ok(skill),
         _ => Err(format!("{text:?} is not an opponent skill: use a number in [0, 1]")),
+    }
+}
+
+/// The command-line parser of every `--best-of`: 1 or 3 sets.
+pub fn parse_best_of(text: &str) -> Result<BestOf, String> {
+    match text {
+        "1" => Ok(BestOf::One),
+        "3" => Ok(BestOf::Three),
+        other => Err(format!("best of {other:?}: use 1 or 3")),
     }
 }
 
@@ -39,6 +49,8 @@ mod tests {
             assert!(parse_id(bad).is_err(), "{bad:?}");
         }
         assert_eq!(parse_skill("0.9"), Ok(0.9));
+        assert_eq!(parse_best_of("1"), Ok(BestOf::One));
+        assert!(parse_best_of("5").is_err());
         for bad in ["1.5", "-0.1", "x", "NaN"] {
             assert!(parse_skill(bad).is_err(), "{bad:?}");
         }

@@ -38,7 +38,7 @@ impl GameSpec {
     pub fn paper(skill: f64, best_of: BestOf, spacing: f64) -> GameSpec {
         let rules = FatigueRules::paper();
         let grid = OpponentGrid::new(spacing, rules.opponent_cap);
-        GameSpec { skill, best_of, rules, grid, tolerance: 1e-9 }
+        GameSpec { skill, best_of, rules, grid, tolerance: 1e-8 }
     }
 
     /// The same game without fatigue (the point model's).
@@ -73,6 +73,11 @@ pub struct Solution {
     pub chain: ScoreChain,
     /// Indexed by the chain's score; `None` where the table was let go.
     pub tables: Vec<Option<Table>>,
+    /// How many point solves it took (a cyclic component's scores once per sweep).
+    pub point_solves: usize,
+    /// The largest breach of monotonicity over every table solved (`monotone_breach`): the
+    /// bounds hold where it is 0.
+    pub monotone_breach: f64,
 }
 
 impl Solution {
@@ -89,30 +94,23 @@ impl Solution {
     pub fn value(&self, s: usize, j: usize, i: usize) -> Option<f64> {
         self.tables[s].as_ref().map(|t| t.at(self.width(), j, i))
     }
+}
 
-    /// The largest breach of monotonicity in the kept tables: how far a value falls as the
-    /// opponent's fatigue rises, or rises as the agent's does (0 where the bounds' premise holds).
-    pub fn monotone_breach(&self) -> f64 {
-        let width = self.width();
-        let rows = self.spec.grid.count;
-        let mut breach: f64 = 0.0;
-        for table in self.tables.iter().flatten() {
-            if let Table::Values(v) = table {
-                for j in 0..rows {
-                    for i in 0..width {
-                        let here = v[j * width + i];
-                        if i + 1 < width {
-                            breach = breach.max(v[j * width + i + 1] - here);
-                        }
-                        if j + 1 < rows {
-                            breach = breach.max(here - v[(j + 1) * width + i]);
-                        }
-                    }
-                }
-            }
+/// How far a table breaks the bounds' premise: the most a value falls as the opponent's fatigue
+/// rises, or rises as the agent's does (0 where the premise holds).
+fn monotone_breach(values: &[f64], width: usize) -> f64 {
+    let mut breach: f64 = 0.0;
+    for (row, above) in values.chunks(width).zip(values.chunks(width).skip(1)) {
+        for (here, there) in row.iter().zip(above) {
+            breach = breach.max(here - there);
         }
-        breach
     }
+    for row in values.chunks(width) {
+        for pair in row.windows(2) {
+            breach = breach.max(pair[1] - pair[0]);
+        }
+    }
+    breach
 }
 
 /// A shot's odds as a function of the fatigue difference: the fatigue-free odds of the action in
@@ -142,14 +140,11 @@ impl ShotLine {
 
     #[inline]
     fn at(self, d: f64) -> (f64, f64) {
-        let mut w = (self.win * (1.0 - FATIGUE_WIN_SLOPE * d)).clamp(0.0, MAX_OUTCOME_PROBABILITY);
-        let mut l = (self.lose * (1.0 + FATIGUE_LOSE_SLOPE * d)).clamp(0.0, MAX_OUTCOME_PROBABILITY);
+        let w = (self.win * (1.0 - FATIGUE_WIN_SLOPE * d)).clamp(0.0, MAX_OUTCOME_PROBABILITY);
+        let l = (self.lose * (1.0 + FATIGUE_LOSE_SLOPE * d)).clamp(0.0, MAX_OUTCOME_PROBABILITY);
         let total = w + l;
-        if total > 1.0 {
-            w *= RESCALED_OUTCOME_TOTAL / total;
-            l *= RESCALED_OUTCOME_TOTAL / total;
-        }
-        (w, l)
+        let scale = if total > 1.0 { RESCALED_OUTCOME_TOTAL / total } else { 1.0 };
+        (w * scale, l * scale)
     }
 }
 
@@ -358,6 +353,8 @@ pub fn solve(spec: &GameSpec, rounding: Rounding, keep: impl Fn(usize) -> bool) 
         Rounding::Up => 1.0,
         Rounding::Interpolate => 0.5,
     };
+    let mut point_solves = 0;
+    let mut breach: f64 = 0.0;
     let mut tables: Vec<Option<Table>> = (0..n)
         .map(|s| {
             chain.score(s).winner().map(|w| Table::Constant(f64::from(u8::from(w == Player::Agent))))
@@ -377,6 +374,7 @@ pub fn solve(spec: &GameSpec, rounding: Rounding, keep: impl Fn(usize) -> bool) 
         loop {
             let mut change: f64 = 0.0;
             for &s in &members {
+                point_solves += 1;
                 let [won, lost] = chain.successors(s).expect("a score being played");
                 let score = chain.score(s);
                 let problem = PointProblem {
@@ -404,11 +402,16 @@ pub fn solve(spec: &GameSpec, rounding: Rounding, keep: impl Fn(usize) -> bool) 
                 break;
             }
         }
+        for &s in &members {
+            if let Some(Table::Values(values)) = &tables[s] {
+                breach = breach.max(monotone_breach(values, width));
+            }
+        }
         for t in 0..n {
             if last_reader[t] == c && t != 0 && !keep(t) && !chain.score(t).is_over() {
                 tables[t] = None;
             }
         }
     }
-    Solution { spec: spec.clone(), rounding, chain, tables }
+    Solution { spec: spec.clone(), rounding, chain, tables, point_solves, monotone_breach: breach }
 }
