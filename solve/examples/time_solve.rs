@@ -10,6 +10,6 @@ fn main() {
     for rounding in [Rounding::Down, Rounding::Up, Rounding::Interpolate] {
         let t = Instant::now();
         let s = solve(&spec, rounding, |_| false);
-        println!("{rounding:?} {:.6} in {:.1}s breach {:.2e} point solves {} scores {}", 100.0 * s.match_win(), t.elapsed().as_secs_f64(), s.monotone_breach, s.point_solves, s.chain.len());
+        println!("{rounding:?} {:.6} in {:.1}s breach {:?} point solves {} scores {}", 100.0 * s.match_win(), t.elapsed().as_secs_f64(), s.monotone_breach, s.point_solves, s.chain.len());
     }
 }

@@ -75,9 +75,9 @@ pub struct Solution {
     pub tables: Vec<Option<Table>>,
     /// How many point solves it took (a cyclic component's scores once per sweep).
     pub point_solves: usize,
-    /// The largest breach of monotonicity over every table solved (`monotone_breach`): the
-    /// bounds hold where it is 0.
-    pub monotone_breach: f64,
+    /// The largest breaches of monotonicity over every table solved (`monotone_breach`): the
+    /// bounds hold where the opponent's is 0.
+    pub monotone_breach: Breach,
 }
 
 impl Solution {
@@ -96,21 +96,35 @@ impl Solution {
     }
 }
 
-/// How far a table breaks the bounds' premise: the most a value falls as the opponent's fatigue
-/// rises, or rises as the agent's does (0 where the premise holds).
-fn monotone_breach(values: &[f64], width: usize) -> f64 {
-    let mut breach: f64 = 0.0;
+/// How far a table is from monotone: the most a value falls as the opponent's fatigue rises (the
+/// bounds' premise: they round only the opponent's fatigue), and the most it rises as the
+/// agent's does (not needed by the bounds, the agent's fatigue being exact; shown for the record).
+fn monotone_breach(values: &[f64], width: usize) -> Breach {
+    let mut breach = Breach::default();
     for (row, above) in values.chunks(width).zip(values.chunks(width).skip(1)) {
         for (here, there) in row.iter().zip(above) {
-            breach = breach.max(here - there);
+            breach.opponent = breach.opponent.max(here - there);
         }
     }
     for row in values.chunks(width) {
         for pair in row.windows(2) {
-            breach = breach.max(pair[1] - pair[0]);
+            breach.agent = breach.agent.max(pair[1] - pair[0]);
         }
     }
     breach
+}
+
+/// Breaches of monotonicity (`monotone_breach`), 0 where none.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Breach {
+    pub opponent: f64,
+    pub agent: f64,
+}
+
+impl Breach {
+    fn max(self, other: Breach) -> Breach {
+        Breach { opponent: self.opponent.max(other.opponent), agent: self.agent.max(other.agent) }
+    }
 }
 
 /// A shot's odds as a function of the fatigue difference: the fatigue-free odds of the action in
@@ -354,7 +368,7 @@ pub fn solve(spec: &GameSpec, rounding: Rounding, keep: impl Fn(usize) -> bool) 
         Rounding::Interpolate => 0.5,
     };
     let mut point_solves = 0;
-    let mut breach: f64 = 0.0;
+    let mut breach = Breach::default();
     let mut tables: Vec<Option<Table>> = (0..n)
         .map(|s| {
             chain.score(s).winner().map(|w| Table::Constant(f64::from(u8::from(w == Player::Agent))))

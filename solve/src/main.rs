@@ -67,7 +67,7 @@ struct Solved {
     seconds: f64,
     threads: usize,
     point_solves: usize,
-    monotone_breach: f64,
+    monotone_breach: tennis_solve::game::Breach,
 }
 
 fn bracket(args: &BracketArgs) -> std::io::Result<()> {
