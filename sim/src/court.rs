@@ -38,6 +38,13 @@ impl Court {
         depth: BallDepth::Neutral,
     };
 
+    /// Whether the agent is at the net after its shot `action` keeps the rally going, from the
+    /// net or from the baseline (the opponent at the baseline, as against the paper's opponent).
+    pub fn agent_at_net_after(action: Action, at_net: bool) -> bool {
+        let agent = if at_net { Position::Net } else { Position::Baseline };
+        Court { agent, ..Court::POINT_START }.after(action).agent == Position::Net
+    }
+
     /// The court after the agent's shot `action`, when the rally goes on.
     pub fn after(self, action: Action) -> Court {
         match action {

@@ -123,7 +123,7 @@ impl PointModel {
             for (net, slot) in next.iter_mut().enumerate() {
                 let context = self.context(pressure, STATIONARY_RALLY, net == 1);
                 *slot = self.choose(Phase::Rally, &context, |a| {
-                    tail[usize::from(at_net_after(a, net == 1))]
+                    tail[usize::from(Court::agent_at_net_after(a, net == 1))]
                 });
             }
             let change = (next[0].value - tail[0]).abs().max((next[1].value - tail[1]).abs());
@@ -138,7 +138,7 @@ impl PointModel {
                 let context = self.context(pressure, rally_length, net == 1);
                 let following = &self.rally[p][rally_length + 1];
                 let choice = self.choose(Phase::Rally, &context, |a| {
-                    following[usize::from(at_net_after(a, net == 1))].value
+                    following[usize::from(Court::agent_at_net_after(a, net == 1))].value
                 });
                 self.rally[p][rally_length][net] = choice;
             }
@@ -184,7 +184,7 @@ impl PointModel {
             Phase::Serve | Phase::Return => self.rally[p][1][0].value,
             Phase::Rally => {
                 let next = (r + 1).min(STATIONARY_RALLY);
-                self.rally[p][next][usize::from(at_net_after(action, state.agent_at_net))].value
+                self.rally[p][next][usize::from(Court::agent_at_net_after(action, state.agent_at_net))].value
             }
         };
         let context = self.context(state.pressure, r, state.agent_at_net);
@@ -222,12 +222,6 @@ impl PointModel {
             }
         }
     }
-}
-
-/// Whether the agent is at the net after a shot that keeps the rally going.
-fn at_net_after(action: Action, at_net: bool) -> bool {
-    let agent = if at_net { Position::Net } else { Position::Baseline };
-    Court { agent, ..Court::POINT_START }.after(action).agent == Position::Net
 }
 
 /// The win-maximising policy for a fixed opponent skill.

@@ -19,8 +19,9 @@ use rayon::prelude::*;
 use tennis_sim::decisions::STATIONARY_RALLY;
 use tennis_sim::rules::RESCALED_OUTCOME_TOTAL;
 use tennis_sim::rules::{FATIGUE_LOSE_SLOPE, FATIGUE_WIN_SLOPE, MAX_OUTCOME_PROBABILITY};
+use tennis_sim::court::Court;
 use tennis_sim::score_chain::ScoreChain;
-use tennis_sim::{shot_odds, Action, BestOf, Phase, Player, ShotContext, ShotOdds};
+use tennis_sim::{shot_odds, Action, BestOf, Phase, Player, PointModel, PointObjective, ShotContext, ShotOdds};
 
 /// What to solve: the opponent's skill, the match's length, the fatigue rules and the grid.
 #[derive(Clone, Debug)]
@@ -162,19 +163,42 @@ impl ShotLine {
     }
 }
 
-/// Whether the agent is at the net after a rally shot that keeps the point going.
-fn at_net_after(action: Action, at_net: bool) -> bool {
-    match action {
-        Action::ApproachNet => true,
-        Action::DefensiveLob => false,
-        _ => at_net,
+/// Who plays the agent's shots.
+#[derive(Clone, Copy)]
+pub enum Agent<'a> {
+    /// The best action in every state: the game's optimum.
+    Optimum,
+    /// A policy of the point's state alone (phase, pressure, rally length, at the net), whatever
+    /// the score and both fatigues: its value in the game as played (the point optimum's:
+    /// `point_optimum`).
+    PointPolicy(&'a (dyn Fn(Phase, bool, u16, bool) -> Action + Sync)),
+}
+
+impl Agent<'_> {
+    /// The actions weighed in a state: all of its phase's, or the policy's one.
+    fn choices(self, phase: Phase, pressure: bool, rally: u16, at_net: bool) -> &'static [Action] {
+        match self {
+            Agent::Optimum => phase.actions(),
+            Agent::PointPolicy(policy) => {
+                let action = policy(phase, pressure, rally, at_net);
+                std::slice::from_ref(&Action::ALL[action.id()])
+            }
+        }
     }
+}
+
+/// The point optimum (`tennis_sim::OraclePolicy`, the best policy of the fatigue-free point
+/// model) at `skill`, as a point policy.
+pub fn point_optimum(skill: f64) -> impl Fn(Phase, bool, u16, bool) -> Action + Sync {
+    let model = PointModel::solve(skill, PointObjective::WinMaximising);
+    move |phase, pressure, rally, at_net| model.best_action(phase, pressure, rally, at_net)
 }
 
 /// Everything one point's solve reads: the score's facts and its two successors' tables.
 struct PointProblem<'a> {
     spec: &'a GameSpec,
     rounding: Rounding,
+    agent: Agent<'a>,
     pressure: bool,
     serving: bool,
     won: &'a Table,
@@ -254,20 +278,19 @@ impl PointProblem<'_> {
         self.end_column(self.lost, rules.opponent_point_end(o_tail), pad, &mut lost_end);
         let d_tail = cap as f64 * unit - o_tail;
         let (w_end, l_end) = (won_end[cap], lost_end[cap]);
-        let rally = Phase::Rally.actions();
-        let lines: [[ShotLine; 4]; 2] = std::array::from_fn(|net| {
-            std::array::from_fn(|k| {
-                ShotLine::new(rally[k], spec.skill, self.pressure, self.tail, net == 1)
-            })
+        let shots: [Vec<(Action, (f64, f64))>; 2] = std::array::from_fn(|net| {
+            let at_net = net == 1;
+            let choices = self.agent.choices(Phase::Rally, self.pressure, self.tail, at_net);
+            let line = |a| ShotLine::new(a, spec.skill, self.pressure, self.tail, at_net);
+            choices.iter().map(|&a| (a, line(a).at(d_tail))).collect()
         });
         let mut tail = [0.0f64; 2];
         for _ in 0..100_000 {
             let mut change: f64 = 0.0;
             for net in 0..2 {
                 let mut best = f64::NEG_INFINITY;
-                for (k, &action) in rally.iter().enumerate() {
-                    let (w, l) = lines[net][k].at(d_tail);
-                    let cont = tail[usize::from(at_net_after(action, net == 1))];
+                for &(action, (w, l)) in &shots[net] {
+                    let cont = tail[usize::from(Court::agent_at_net_after(action, net == 1))];
                     best = best.max(w * w_end + l * l_end + (1.0 - w - l) * cont);
                 }
                 change = change.max((best - tail[net]).abs());
@@ -302,10 +325,10 @@ impl PointProblem<'_> {
             for &net in nets {
                 let out = &mut here[usize::from(net)];
                 out[low..].fill(f64::NEG_INFINITY);
-                for &action in phase.actions() {
+                for &action in self.agent.choices(phase, self.pressure, r, net) {
                     let line = ShotLine::new(action, spec.skill, self.pressure, r, net);
                     let step = rules.agent_steps[action.id()];
-                    let cont = &next[usize::from(at_net_after(action, net))];
+                    let cont = &next[usize::from(Court::agent_at_net_after(action, net))];
                     for i in low..width {
                         let (w, l) = line.at(d[i]);
                         let x = i + step;
@@ -327,9 +350,20 @@ impl PointProblem<'_> {
     }
 }
 
-/// Solves the game of `spec` under `rounding`. `keep` says which scores' tables outlive the
-/// solve (the start's always does); the others are let go as soon as nothing reads them.
+/// Solves the game of `spec` under `rounding` for the agent's best play. `keep` says which
+/// scores' tables outlive the solve (the start's always does); the others are let go as soon as
+/// nothing reads them.
 pub fn solve(spec: &GameSpec, rounding: Rounding, keep: impl Fn(usize) -> bool) -> Solution {
+    evaluate(spec, rounding, Agent::Optimum, keep)
+}
+
+/// The value of `agent`'s play in the game of `spec` under `rounding` (its best play: `solve`).
+pub fn evaluate(
+    spec: &GameSpec,
+    rounding: Rounding,
+    agent: Agent<'_>,
+    keep: impl Fn(usize) -> bool,
+) -> Solution {
     let chain = ScoreChain::new(spec.best_of);
     let n = chain.len();
     let mut graph = DiGraph::<(), ()>::with_capacity(n, 2 * n);
@@ -394,6 +428,7 @@ pub fn solve(spec: &GameSpec, rounding: Rounding, keep: impl Fn(usize) -> bool) 
                 let problem = PointProblem {
                     spec,
                     rounding,
+                    agent,
                     pressure: score.is_pressure_point(),
                     serving: score.server() == Player::Agent,
                     won: tables[won].as_ref().expect("successors are solved first"),

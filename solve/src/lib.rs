@@ -10,5 +10,5 @@
 pub mod game;
 pub mod lattice;
 
-pub use game::{solve, GameSpec, Solution, Table};
+pub use game::{evaluate, point_optimum, solve, Agent, GameSpec, Solution, Table};
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};

@@ -8,8 +8,10 @@
 use std::collections::HashMap;
 use tennis_sim::court::{Court, Position};
 use tennis_sim::score_chain::ScoreChain;
-use tennis_sim::{shot_odds, BestOf, Phase, Player, ShotContext};
-use tennis_solve::{solve, FatigueRules, GameSpec, OpponentGrid, Rounding};
+use tennis_sim::{shot_odds, Action, BestOf, Phase, Player, ShotContext};
+use tennis_solve::{evaluate, point_optimum, solve, Agent, FatigueRules, GameSpec, OpponentGrid, Rounding};
+
+type PointPolicy = dyn Fn(Phase, bool, u16, bool) -> Action + Sync;
 
 /// Agent fatigue in units of 0.05 (cap 0.2), opponent's in units of 0.01 (cap 0.2): a shot costs
 /// the opponent 0.05 + 0.01 * (the rally length after it), a point's end gives both back 0.05.
@@ -57,8 +59,9 @@ enum Next {
 
 struct Enumeration {
     nodes: Vec<Node>,
-    /// Per node, per action: (win, lose) odds and the three successors (won, lost, rally on).
-    moves: Vec<Vec<(f64, f64, [Next; 3])>>,
+    /// Per node, per action: the action, its (win, lose) odds and the three successors (won,
+    /// lost, rally on).
+    moves: Vec<Vec<(Action, f64, f64, [Next; 3])>>,
 }
 
 fn enumerate(chain: &ScoreChain, skill: f64) -> (Enumeration, HashMap<Node, usize>) {
@@ -124,7 +127,7 @@ fn enumerate(chain: &ScoreChain, skill: f64) -> (Enumeration, HashMap<Node, usiz
                 assert!(agent == AGENT_CAP && opponent == OPPONENT_CAP, "stationary only capped");
             }
             let on_next = Next::Node(visit(on, after, &mut nodes, &mut courts));
-            here.push((odds.win, odds.lose, [won_next, lost_next, on_next]));
+            here.push((action, odds.win, odds.lose, [won_next, lost_next, on_next]));
         }
         moves.push(here);
         k += 1;
@@ -132,8 +135,9 @@ fn enumerate(chain: &ScoreChain, skill: f64) -> (Enumeration, HashMap<Node, usiz
     (Enumeration { nodes, moves }, index)
 }
 
-/// Value iteration from 0, sweeping the nodes latest-found first, until nothing moves by 1e-14.
-fn values(enumeration: &Enumeration) -> Vec<f64> {
+/// Value iteration from 0, sweeping the nodes latest-found first, until nothing moves by 1e-14:
+/// the best action's value, or with `policy` (of the point's state) the policy's.
+fn values(enumeration: &Enumeration, chain: &ScoreChain, policy: Option<&PointPolicy>) -> Vec<f64> {
     let mut v = vec![0.0; enumeration.nodes.len()];
     let read = |v: &[f64], next: Next| match next {
         Next::Node(n) => v[n],
@@ -142,9 +146,17 @@ fn values(enumeration: &Enumeration) -> Vec<f64> {
     for _ in 0..100_000 {
         let mut change: f64 = 0.0;
         for n in (0..v.len()).rev() {
+            let node = enumeration.nodes[n];
+            let score = chain.score(node.score);
+            let phase = Phase::of(node.rally, score.server() == Player::Agent);
+            let chosen = policy.map(|p| {
+                let at_net = node.court.0 == Position::Net as u8;
+                p(phase, score.is_pressure_point(), node.rally, at_net)
+            });
             let best = enumeration.moves[n]
                 .iter()
-                .map(|&(w, l, [won, lost, on])| {
+                .filter(|m| chosen.is_none_or(|a| a == m.0))
+                .map(|&(_, w, l, [won, lost, on])| {
                     w * read(&v, won) + l * read(&v, lost) + (1.0 - w - l) * read(&v, on)
                 })
                 .fold(f64::NEG_INFINITY, f64::max);
@@ -158,12 +170,38 @@ fn values(enumeration: &Enumeration) -> Vec<f64> {
     panic!("value iteration did not converge");
 }
 
+/// The solution's value at every point start the enumeration reached equals the enumeration's.
+fn assert_equal(solution: &tennis_solve::Solution, index: &HashMap<Node, usize>, brute: &[f64]) {
+    assert_eq!(solution.monotone_breach.opponent, 0.0);
+    let mut compared = 0;
+    for (node, &n) in index {
+        if node.rally == 0 {
+            let solved = solution.value(node.score, node.opponent, node.agent).unwrap();
+            assert!(
+                (solved - brute[n]).abs() < 1e-10,
+                "{:?} score {} fatigue ({}, {}): {solved} vs {}",
+                solution.rounding,
+                node.score,
+                node.agent,
+                node.opponent,
+                brute[n]
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared > 1000, "{compared} point starts compared");
+    assert!((solution.match_win() - brute[0]).abs() < 1e-10);
+}
+
 #[test]
 fn the_solver_equals_brute_force_on_a_coarse_game() {
     let chain = ScoreChain::new(BestOf::One);
     for skill in [0.7, 1.0] {
         let (enumeration, index) = enumerate(&chain, skill);
-        let brute = values(&enumeration);
+        let best = values(&enumeration, &chain, None);
+        let point_optimum = point_optimum(skill);
+        let played = values(&enumeration, &chain, Some(&point_optimum));
+        assert!(best[0] > played[0], "the point optimum is not the best play of this game");
         let spec = GameSpec {
             skill,
             best_of: BestOf::One,
@@ -172,25 +210,9 @@ fn the_solver_equals_brute_force_on_a_coarse_game() {
             tolerance: 1e-13,
         };
         for rounding in [Rounding::Down, Rounding::Up, Rounding::Interpolate] {
-            let solution = solve(&spec, rounding, |_| true);
-            assert_eq!(solution.monotone_breach.opponent, 0.0);
-            let mut compared = 0;
-            for (node, &n) in &index {
-                if node.rally == 0 {
-                    let solved = solution.value(node.score, node.opponent, node.agent).unwrap();
-                    assert!(
-                        (solved - brute[n]).abs() < 1e-10,
-                        "skill {skill} {rounding:?} score {} fatigue ({}, {}): {solved} vs {}",
-                        node.score,
-                        node.agent,
-                        node.opponent,
-                        brute[n]
-                    );
-                    compared += 1;
-                }
-            }
-            assert!(compared > 1000, "{compared} point starts compared");
-            assert!((solution.match_win() - brute[0]).abs() < 1e-10);
+            assert_equal(&solve(&spec, rounding, |_| true), &index, &best);
+            let agent = Agent::PointPolicy(&point_optimum);
+            assert_equal(&evaluate(&spec, rounding, agent, |_| true), &index, &played);
         }
     }
 }

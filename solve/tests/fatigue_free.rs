@@ -1,9 +1,10 @@
 //! With fatigue off the game's solve is the point model's: the same match-win at the start and
-//! at every score as the oracle's point probabilities carried through the scoring chain.
+//! at every score as the oracle's point probabilities carried through the scoring chain, and the
+//! point optimum's play evaluated is worth exactly as much.
 
 use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{BestOf, Player, PointModel, PointObjective, ScoringProbabilities};
-use tennis_solve::{solve, GameSpec, Rounding};
+use tennis_solve::{evaluate, point_optimum, solve, Agent, GameSpec, Rounding};
 
 #[test]
 fn without_fatigue_the_game_is_the_point_model_at_every_score() {
@@ -12,6 +13,7 @@ fn without_fatigue_the_game_is_the_point_model_at_every_score() {
             let points = PointModel::solve(skill, PointObjective::WinMaximising)
                 .point_win_probabilities();
             let expected = ScoringProbabilities::compute(&points, best_of).match_win;
+            let point_optimum = point_optimum(skill);
             for rounding in [Rounding::Down, Rounding::Up, Rounding::Interpolate] {
                 let solution = solve(&GameSpec::fatigue_free(skill, best_of), rounding, |_| true);
                 assert!(
@@ -19,6 +21,10 @@ fn without_fatigue_the_game_is_the_point_model_at_every_score() {
                     "{best_of:?} {skill} {rounding:?}: {} against {expected}",
                     solution.match_win()
                 );
+                // The point optimum played is the optimum here.
+                let spec = GameSpec::fatigue_free(skill, best_of);
+                let played = evaluate(&spec, rounding, Agent::PointPolicy(&point_optimum), |_| false);
+                assert!((played.match_win() - expected).abs() < 1e-12);
                 // Every score, against the chain's sweeps over the same point probabilities.
                 let chain = ScoreChain::new(best_of);
                 let point: Vec<f64> = (0..chain.len())
