@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
-# The game's optimum (fatigue on) as a bracket at the three skills, refined over grids: builds the
-# solver and appends one JSON line per solve to docs/results/game-optimum/bracket.jsonl (a line
-# per skill, grid and rounding, with its time). On two cores, best of one: about 40 s a solve at
-# a spacing of 0.05, 75 s at 0.025, 6-7 min at 0.005; best of three about six times as long.
-# `--phase N` runs one phase (1: best of one at 0.05 and 0.025; 2: best of one at 0.005; 3: best
-# of three at 0.05, skill 0.90); all three by default (about 95 minutes).
+# The game's optimum (fatigue on) as a bracket at the three skills, refined over grids, and the
+# point optimum's play valued in the same game: builds the solver and appends one JSON line per
+# solve to docs/results/game-optimum/bracket.jsonl (policy, skill, grid, rounding, match-win,
+# time, the premise checked); `launch/game_optimum_summary.py` makes the tables. On two cores,
+# best of one: about 40 s a solve at a spacing of 0.05, 75 s at 0.025, 5-6 min at 0.005 (the
+# point optimum's valuation about a third of that); best of three about six times as long.
+#   launch/game_optimum.sh [--phase 1|2|3|4]   # one phase; all four by default (about 90 min)
+# 1: best of one at 0.05 and 0.025, three skills; 2: best of one at 0.005, three skills;
+# 3: best of three at 0.025, skill 0.90, the estimate of both plays; 4: the point optimum's
+# play at best of one, 0.005, three skills.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-phase=${2:-all}
-[[ "${1:-}" == "--phase" || -z "${1:-}" ]] || { echo "usage: $0 [--phase 1|2|3]" >&2; exit 2; }
+case "${1:-}" in
+    "") phase=all ;;
+    --phase) phase=${2:?"--phase needs 1, 2, 3 or 4"} ;;
+    *) echo "usage: $0 [--phase 1|2|3|4]" >&2; exit 2 ;;
+esac
 cargo build --release -q -p tennis-solve
 out=docs/results/game-optimum/bracket.jsonl
 solve=target/release/tennis-solve
@@ -19,5 +26,11 @@ if [[ $phase == all || $phase == 2 ]]; then
     $solve bracket --best-of 1 --spacings 0.005 --skills 0.9,0.7,1.0 --out "$out"
 fi
 if [[ $phase == all || $phase == 3 ]]; then
-    $solve bracket --best-of 3 --spacings 0.05 --skills 0.9 --out "$out"
+    for policy in optimum point-optimum; do
+        $solve bracket --best-of 3 --spacings 0.025 --skills 0.9 --roundings interpolate \
+            --policy $policy --out "$out"
+    done
+fi
+if [[ $phase == all || $phase == 4 ]]; then
+    $solve bracket --best-of 1 --spacings 0.005 --skills 0.9,0.7,1.0 --policy point-optimum --out "$out"
 fi

@@ -1,14 +1,16 @@
 //! tennis-solve: the optimum of the game as played. The simulator's exact tools (`tennis_sim::
 //! oracle` and the others) solve the point model, where fatigue is taken as 0; this crate solves
-//! the game with fatigue on, as the simulator plays it, over the score and both fatigues.
+//! the game with fatigue on, as the simulator plays it, over the score and both fatigues, and
+//! values a point policy (the point optimum's) in it. `docs/results/game-optimum.md` says what is
+//! exact, what is rounded and what the bracket measured.
 //!
 //! - `lattice`: the fatigue rules in lattice units and the opponent's grid, with the rounding a
 //!   bound asks for;
-//! - `game`: the solve itself (`solve`), one table per score, and the bracket's premise checked
-//!   (`Solution::monotone_breach`).
+//! - `game`: the solve (`solve`: the best play; `evaluate`: a given play), one table per score,
+//!   the bounds' premise checked on every table (`Solution::monotone_breach`).
 
 pub mod game;
 pub mod lattice;
 
-pub use game::{evaluate, point_optimum, solve, Agent, GameSpec, Solution, Table};
+pub use game::{evaluate, point_optimum, solve, Agent, Breach, GameSpec, Solution, Table};
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};

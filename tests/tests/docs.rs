@@ -7,7 +7,7 @@ use std::process::Command;
 use tennis_e2e::binary;
 
 /// Every command a user runs, as (binary, subcommand).
-const COMMANDS: [(&str, Option<&str>); 13] = [
+const COMMANDS: [(&str, Option<&str>); 14] = [
     ("tennis-learner", Some("local")),
     ("tennis-learner", Some("run")),
     ("tennis-actor", None),
@@ -21,6 +21,7 @@ const COMMANDS: [(&str, Option<&str>); 13] = [
     ("tennis-evaluator", Some("data-bound")),
     ("tennis-router", None),
     ("tennis-learner", None),
+    ("tennis-solve", Some("bracket")),
 ];
 
 fn help(name: &str, subcommand: Option<&str>) -> String {
