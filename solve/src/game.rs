@@ -194,6 +194,37 @@ pub fn point_optimum(skill: f64) -> impl Fn(Phase, bool, u16, bool) -> Action + 
     move |phase, pressure, rally, at_net| model.best_action(phase, pressure, rally, at_net)
 }
 
+/// A shot's value: won, lost or going on, with the odds (w, l).
+#[inline(always)]
+fn shot_value((w, l): (f64, f64), won: f64, lost: f64, on: f64) -> f64 {
+    w * won + l * lost + (1.0 - w - l) * on
+}
+
+/// The best action at every state of one point: by rally length, position (baseline, net) and the
+/// agent's fatigue on its lattice, for one opponent fatigue at the point's start (`decisions`).
+pub struct PointDecisions {
+    width: usize,
+    tail: u16,
+    /// `[r][net][i]`: the action's id, `u8::MAX` where the state cannot occur.
+    actions: Vec<u8>,
+}
+
+impl PointDecisions {
+    fn new(width: usize, tail: u16) -> PointDecisions {
+        PointDecisions { width, tail, actions: vec![u8::MAX; usize::from(tail) * 2 * width] }
+    }
+
+    fn slot(&self, rally: u16, at_net: bool, agent: usize) -> usize {
+        (usize::from(rally.min(self.tail - 1)) * 2 + usize::from(at_net)) * self.width + agent
+    }
+
+    /// The action at rally length `rally` (the long tail's first state past it), at the net or
+    /// not, the agent's fatigue `agent` lattice units; `None` where no point gets there.
+    pub fn action(&self, rally: u16, at_net: bool, agent: usize) -> Option<Action> {
+        Action::from_id(usize::from(self.actions[self.slot(rally, at_net, agent)]))
+    }
+}
+
 /// Everything one point's solve reads: the score's facts and its two successors' tables.
 struct PointProblem<'a> {
     spec: &'a GameSpec,
@@ -253,7 +284,7 @@ impl PointProblem<'_> {
     }
 
     /// The values at the point's start for opponent grid point `j`, over the agent's lattice.
-    fn solve_row(&self, j: usize, row: &mut [f64]) {
+    fn solve_row(&self, j: usize, row: &mut [f64], mut decisions: Option<&mut PointDecisions>) {
         let spec = self.spec;
         let rules = &spec.rules;
         let cap = rules.agent_cap;
@@ -291,7 +322,7 @@ impl PointProblem<'_> {
                 let mut best = f64::NEG_INFINITY;
                 for &(action, (w, l)) in &shots[net] {
                     let cont = tail[usize::from(Court::agent_at_net_after(action, net == 1))];
-                    best = best.max(w * w_end + l * l_end + (1.0 - w - l) * cont);
+                    best = best.max(shot_value((w, l), w_end, l_end, cont));
                 }
                 change = change.max((best - tail[net]).abs());
                 tail[net] = best;
@@ -330,11 +361,26 @@ impl PointProblem<'_> {
                     let step = rules.agent_steps[action.id()];
                     let cont = &next[usize::from(Court::agent_at_net_after(action, net))];
                     for i in low..width {
-                        let (w, l) = line.at(d[i]);
                         let x = i + step;
-                        let q = w * won_end[x] + l * lost_end[x] + (1.0 - w - l) * cont[x];
+                        let q = shot_value(line.at(d[i]), won_end[x], lost_end[x], cont[x]);
                         if q > out[i] {
                             out[i] = q;
+                        }
+                    }
+                }
+                if let Some(map) = decisions.as_deref_mut() {
+                    // The first action that reaches the best value, in each state.
+                    for &action in self.agent.choices(phase, self.pressure, r, net).iter().rev() {
+                        let line = ShotLine::new(action, spec.skill, self.pressure, r, net);
+                        let step = rules.agent_steps[action.id()];
+                        let cont = &next[usize::from(Court::agent_at_net_after(action, net))];
+                        for i in low..width {
+                            let x = i + step;
+                            let q = shot_value(line.at(d[i]), won_end[x], lost_end[x], cont[x]);
+                            if q == out[i] {
+                                let slot = map.slot(r, net, i);
+                                map.actions[slot] = action.id() as u8;
+                            }
                         }
                     }
                 }
@@ -348,6 +394,30 @@ impl PointProblem<'_> {
         }
         row.copy_from_slice(&next[0][..width]);
     }
+}
+
+/// `agent`'s decisions in every state of a point at score `s` from the opponent's grid fatigue `j`
+/// at its start, read from `solution`, which must have kept both successors' tables.
+pub fn decisions(solution: &Solution, agent: Agent<'_>, s: usize, j: usize) -> PointDecisions {
+    let chain = &solution.chain;
+    let [won, lost] = chain.successors(s).expect("a score being played");
+    let score = chain.score(s);
+    let kept = |t: usize| solution.tables[t].as_ref().expect("the successors' tables are kept");
+    let spec = &solution.spec;
+    let problem = PointProblem {
+        spec,
+        rounding: solution.rounding,
+        agent,
+        pressure: score.is_pressure_point(),
+        serving: score.server() == Player::Agent,
+        won: kept(won),
+        lost: kept(lost),
+        tail: tail_length(&spec.rules),
+    };
+    let width = spec.rules.agent_cap + 1;
+    let mut map = PointDecisions::new(width, problem.tail);
+    problem.solve_row(j, &mut vec![0.0; width], Some(&mut map));
+    map
 }
 
 /// Solves the game of `spec` under `rounding` for the agent's best play. `keep` says which
@@ -439,7 +509,7 @@ pub fn evaluate(
                 values
                     .par_chunks_mut(width)
                     .enumerate()
-                    .for_each(|(j, row)| problem.solve_row(j, row));
+                    .for_each(|(j, row)| problem.solve_row(j, row, None));
                 if let Some(Table::Values(old)) = &tables[s] {
                     for (a, b) in old.iter().zip(&values) {
                         change = change.max((a - b).abs());

@@ -12,5 +12,7 @@
 pub mod game;
 pub mod lattice;
 
-pub use game::{evaluate, point_optimum, solve, Agent, Breach, GameSpec, Solution, Table};
+pub use game::{
+    decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec, PointDecisions, Solution, Table,
+};
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};

@@ -7,8 +7,9 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 use tennis_process::{exit_bad_input, parse_best_of, parse_skill};
-use tennis_sim::BestOf;
-use tennis_solve::{evaluate, point_optimum, solve, Agent, Breach, GameSpec, Rounding};
+use tennis_sim::score_chain::ScoreChain;
+use tennis_sim::{Action, BestOf, Phase, Player};
+use tennis_solve::{decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec, Rounding};
 
 #[derive(Parser)]
 #[command(about = "The optimum of the game as played (fatigue on), as a bracket")]
@@ -22,6 +23,31 @@ enum Command {
     /// Solve at each skill and grid spacing, each rounding in turn (down: the lower bound; up:
     /// the upper; interpolate: the estimate).
     Bracket(BracketArgs),
+    /// The game's optimum's shot at one state of a point, by both fatigues (a map, rows the
+    /// agent's fatigue, columns the opponent's at the point's start), beside the point optimum's.
+    Map(MapArgs),
+}
+
+#[derive(clap::Args)]
+struct MapArgs {
+    #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
+    skill: f64,
+    /// Sets in the match: 1 or 3.
+    #[arg(long, default_value = "1", value_parser = parse_best_of)]
+    best_of: BestOf,
+    /// The opponent's grid spacing (the estimate's, interpolated).
+    #[arg(long, default_value_t = 0.025, value_parser = parse_spacing)]
+    spacing: f64,
+    /// The score, as the points from the start: W for one the agent won, L for one it lost
+    /// (`WWWW`: the second game, the opponent serving; `WWWLLL`: deuce in the first).
+    #[arg(long, default_value = "")]
+    after: String,
+    /// The agent's shots so far in the point (0: the serve or the return).
+    #[arg(long, default_value_t = 1)]
+    rally: u16,
+    /// The agent at the net (from the third shot on).
+    #[arg(long)]
+    net: bool,
 }
 
 #[derive(clap::Args)]
@@ -129,11 +155,99 @@ fn bracket(args: &BracketArgs) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Two letters per action, for the map.
+fn short(action: Option<Action>) -> &'static str {
+    match action {
+        Some(Action::ServeFlatWide) => "FW",
+        Some(Action::ServeFlatT) => "FT",
+        Some(Action::ServeKickBody) => "KB",
+        Some(Action::ReturnAggressive) => "RA",
+        Some(Action::ReturnNeutral) => "RN",
+        Some(Action::ReturnBlock) => "RB",
+        Some(Action::RallyAggressive) => "AG",
+        Some(Action::RallyNeutral) => "NE",
+        Some(Action::ApproachNet) => "AP",
+        Some(Action::DefensiveLob) => "LB",
+        None => "..",
+    }
+}
+
+/// The chain's score after the points of `after` (W won, L lost) from the start.
+fn score_after(chain: &ScoreChain, after: &str) -> Result<usize, String> {
+    after.chars().try_fold(0, |s, point| {
+        let [won, lost] = chain.successors(s).ok_or(format!("the match is over before {after:?} ends"))?;
+        match point {
+            'W' => Ok(won),
+            'L' => Ok(lost),
+            other => Err(format!("--after {after:?}: {other:?} is not W or L")),
+        }
+    })
+}
+
+fn map(args: &MapArgs) -> Result<(), String> {
+    if args.net && args.rally < 2 {
+        return Err(format!("--net at rally {}: the agent reaches the net from its third shot", args.rally));
+    }
+    let spec = GameSpec::paper(args.skill, args.best_of, args.spacing);
+    let chain = ScoreChain::new(args.best_of);
+    let s = score_after(&chain, &args.after)?;
+    let [won, lost] = chain.successors(s).ok_or("the match is over there")?;
+    let solution = solve(&spec, Rounding::Interpolate, |t| t == won || t == lost);
+    let score = chain.score(s);
+    let points = score.display_points();
+    println!(
+        "skill {:.2}, best of {}, after {:?}: points {}-{}, games {}-{}, sets {}-{}, the agent {}{}; \
+         shot {} of the point{}",
+        args.skill,
+        args.best_of.sets_to_win() * 2 - 1,
+        args.after,
+        points[0],
+        points[1],
+        score.games(Player::Agent),
+        score.games(Player::Opponent),
+        score.sets(Player::Agent),
+        score.sets(Player::Opponent),
+        if score.server() == Player::Agent { "serving" } else { "receiving" },
+        if score.is_pressure_point() { ", a pressure point" } else { "" },
+        args.rally + 1,
+        if args.net { ", the agent at the net" } else { "" },
+    );
+    let point_optimum = point_optimum(args.skill);
+    let phase = Phase::of(args.rally, score.server() == Player::Agent);
+    let fatigue_free = point_optimum(phase, score.is_pressure_point(), args.rally, args.net);
+    println!("the point optimum (any fatigue): {}", fatigue_free.name());
+    println!("the game's optimum, by the agent's fatigue at this shot (rows) and the opponent's at the point's start (columns):");
+    let tenth = (0.1 / args.spacing).round() as usize;
+    let units = spec.rules.agent_cap / 10;
+    let columns: Vec<usize> = (0..spec.grid.count).step_by(tenth.max(1)).collect();
+    print!("      ");
+    for &j in &columns {
+        print!(" {:>4.2}", spec.grid.value(j));
+    }
+    println!();
+    let maps: Vec<_> = columns.iter().map(|&j| decisions(&solution, Agent::Optimum, s, j)).collect();
+    for row in 0..=10 {
+        let i = row * units;
+        print!("  {:>4.2}", i as f64 * spec.rules.agent_unit);
+        for m in &maps {
+            print!("   {}", short(m.action(args.rally, args.net, i)));
+        }
+        println!();
+    }
+    println!("FW FT KB: serves (flat wide, flat T, kick body); RA RN RB: returns (aggressive, neutral, block); AG NE AP LB: rally (aggressive, neutral, approach the net, defensive lob); ..: no point reaches it");
+    Ok(())
+}
+
 fn main() {
     match Cli::parse().command {
         Command::Bracket(args) => {
             if let Err(error) = bracket(&args) {
                 exit_bad_input(format!("{}: {error}", args.out.display()));
+            }
+        }
+        Command::Map(args) => {
+            if let Err(error) = map(&args) {
+                exit_bad_input(error);
             }
         }
     }

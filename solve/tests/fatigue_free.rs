@@ -1,10 +1,11 @@
 //! With fatigue off the game's solve is the point model's: the same match-win at the start and
 //! at every score as the oracle's point probabilities carried through the scoring chain, and the
-//! point optimum's play evaluated is worth exactly as much.
+//! point optimum's play evaluated is worth exactly as much; its shot is the best in every state.
 
 use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{BestOf, Player, PointModel, PointObjective, ScoringProbabilities};
-use tennis_solve::{evaluate, point_optimum, solve, Agent, GameSpec, Rounding};
+use tennis_sim::Phase;
+use tennis_solve::{decisions, evaluate, point_optimum, solve, Agent, GameSpec, Rounding};
 
 #[test]
 fn without_fatigue_the_game_is_the_point_model_at_every_score() {
@@ -37,6 +38,21 @@ fn without_fatigue_the_game_is_the_point_model_at_every_score() {
                         }
                     })
                     .collect();
+                // The best shot in every state of the point is the point optimum's.
+                if best_of == BestOf::One && rounding == Rounding::Down {
+                    for s in [0, 1, chain.after_points_won(3)] {
+                        let score = chain.score(s);
+                        let map = decisions(&solution, Agent::Optimum, s, 0);
+                        for rally in 0..tennis_sim::decisions::STATIONARY_RALLY {
+                            for at_net in [false, true].into_iter().filter(|&n| !n || rally >= 2) {
+                                let phase = Phase::of(rally, score.server() == Player::Agent);
+                                let pressure = score.is_pressure_point();
+                                let expected = point_optimum(phase, pressure, rally, at_net);
+                                assert_eq!(map.action(rally, at_net, 0), Some(expected), "{s} {rally}");
+                            }
+                        }
+                    }
+                }
                 let wins = chain.match_wins(&point);
                 for (s, win) in wins.iter().enumerate() {
                     let value = solution.value(s, 0, 0).expect("kept");
