@@ -6,8 +6,9 @@
 //! Inside a point the opponent's fatigue follows from its value at the point's start and the
 //! rally length alone, exactly; the agent's follows its shots on its lattice, exactly. Only at a
 //! point's end is the opponent's fatigue put back on the grid: rounded down (the lower bound),
-//! up (the upper bound) or interpolated (the estimate). The bounds hold because the value does
-//! not fall as the opponent tires (checked on every table, `Solution::monotone`). Scores are
+//! up (the upper bound) or interpolated (the estimate). The bounds hold where the value does not
+//! fall as the opponent tires (checked on every table: `Solution::monotone_breach`; it falls a
+//! little in a few states, `docs/results/game-optimum.md`). Scores are
 //! solved successors first (strongly connected components: deuces and long tiebreaks are
 //! iterated to a fixed point, from 0 for the lower bound and 1 for the upper, so that every
 //! iterate stays a bound).

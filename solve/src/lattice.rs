@@ -91,10 +91,10 @@ impl FatigueRules {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Rounding {
-    /// Down: the opponent less tired than it is, which can only cost the agent (the lower
-    /// bound).
+    /// Down: the opponent less tired than it is, which costs the agent wherever its value rises
+    /// with the opponent's fatigue (the lower bound).
     Down,
-    /// Up: the opponent more tired, which can only help the agent (the upper bound).
+    /// Up: the opponent more tired, which helps the agent there (the upper bound).
     Up,
     /// Linear interpolation between the two grid points (the estimate).
     Interpolate,

@@ -30,6 +30,7 @@ enum Command {
 
 #[derive(clap::Args)]
 struct MapArgs {
+    /// The opponent's skill, in [0, 1].
     #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
     skill: f64,
     /// Sets in the match: 1 or 3.

@@ -7,7 +7,7 @@ use std::process::Command;
 use tennis_e2e::binary;
 
 /// Every command a user runs, as (binary, subcommand).
-const COMMANDS: [(&str, Option<&str>); 14] = [
+const COMMANDS: [(&str, Option<&str>); 15] = [
     ("tennis-learner", Some("local")),
     ("tennis-learner", Some("run")),
     ("tennis-actor", None),
@@ -22,6 +22,7 @@ const COMMANDS: [(&str, Option<&str>); 14] = [
     ("tennis-router", None),
     ("tennis-learner", None),
     ("tennis-solve", Some("bracket")),
+    ("tennis-solve", Some("map")),
 ];
 
 fn help(name: &str, subcommand: Option<&str>) -> String {
