@@ -20,7 +20,7 @@ for line in open(path):
     solves[(policy, r["best_of"], r["skill"], r["spacing"])][r["rounding"]] = r
 
 print("| play | best of | skill | spacing (grid points) | lower % | estimate % | upper % | width (points) "
-      "| seconds (3 solves, 2 threads) | premise breach |")
+      "| seconds (its solves, 2 threads) | premise breach |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for (policy, best_of, skill, spacing), by in sorted(
         solves.items(), key=lambda kv: (kv[0][0], kv[0][1], kv[0][2], -kv[0][3])):
