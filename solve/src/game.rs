@@ -216,12 +216,16 @@ impl PointDecisions {
     }
 
     fn slot(&self, rally: u16, at_net: bool, agent: usize) -> usize {
-        (usize::from(rally.min(self.tail - 1)) * 2 + usize::from(at_net)) * self.width + agent
+        (usize::from(rally) * 2 + usize::from(at_net)) * self.width + agent
     }
 
-    /// The action at rally length `rally` (the long tail's first state past it), at the net or
-    /// not, the agent's fatigue `agent` lattice units; `None` where no point gets there.
+    /// The action at rally length `rally`, at the net or not, the agent's fatigue `agent` lattice
+    /// units; `None` where no point gets there, and from the stationary tail's length on (where
+    /// the state stops changing, solved as a whole).
     pub fn action(&self, rally: u16, at_net: bool, agent: usize) -> Option<Action> {
+        if rally >= self.tail || agent >= self.width {
+            return None;
+        }
         Action::from_id(usize::from(self.actions[self.slot(rally, at_net, agent)]))
     }
 }
