@@ -5,16 +5,19 @@
 # time, the premise checked); `launch/game_optimum_summary.py` makes the tables. On two cores,
 # best of one: about 40 s a solve at a spacing of 0.05, 75 s at 0.025, 5-6 min at 0.005 (the
 # point optimum's valuation about a third of that); best of three about six times as long.
-#   launch/game_optimum.sh [--phase 1|2|3|4]   # one phase; all four by default (about 90 min)
+#   launch/game_optimum.sh [--phase 1|2|3|4|5|6]   # one phase; all six by default (about 3 h)
 # 1: best of one at 0.05 and 0.025, three skills; 2: best of one at 0.005, three skills;
 # 3: best of three at 0.025, skill 0.90, the estimate of both plays; 4: the point optimum's
-# play at best of one, 0.005, three skills.
+# play at best of one, 0.005, three skills. 5 and 6, the sampled check (`tennis-solve sample`,
+# to docs/results/game-optimum/sample.jsonl): the optimum as a player beside the point optimum,
+# 2 M matches each on the same seeds; 5: best of one at 0.005, three skills (about 10 min a
+# skill); 6: best of three at 0.025, skill 0.90 (about 20 min).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 case "${1:-}" in
     "") phase=all ;;
-    --phase) phase=${2:?"--phase needs 1, 2, 3 or 4"} ;;
-    *) echo "usage: $0 [--phase 1|2|3|4]" >&2; exit 2 ;;
+    --phase) phase=${2:?"--phase needs 1 to 6"} ;;
+    *) echo "usage: $0 [--phase 1|2|3|4|5|6]" >&2; exit 2 ;;
 esac
 cargo build --release -q -p tennis-solve
 out=docs/results/game-optimum/bracket.jsonl
@@ -33,4 +36,11 @@ if [[ $phase == all || $phase == 3 ]]; then
 fi
 if [[ $phase == all || $phase == 4 ]]; then
     $solve bracket --best-of 1 --spacings 0.005 --skills 0.9,0.7,1.0 --policy point-optimum --out "$out"
+fi
+sampled=docs/results/game-optimum/sample.jsonl
+if [[ $phase == all || $phase == 5 ]]; then
+    $solve sample --best-of 1 --spacing 0.005 --skills 0.9,0.7,1.0 --out "$sampled"
+fi
+if [[ $phase == all || $phase == 6 ]]; then
+    $solve sample --best-of 3 --spacing 0.025 --skills 0.9 --out "$sampled"
 fi

@@ -184,7 +184,9 @@ impl PointModel {
             Phase::Serve | Phase::Return => self.rally[p][1][0].value,
             Phase::Rally => {
                 let next = (r + 1).min(STATIONARY_RALLY);
-                self.rally[p][next][usize::from(Court::agent_at_net_after(action, state.agent_at_net))].value
+                self.rally[p][next]
+                    [usize::from(Court::agent_at_net_after(action, state.agent_at_net))]
+                .value
             }
         };
         let context = self.context(state.pressure, r, state.agent_at_net);

@@ -52,6 +52,7 @@ struct Link {
 pub struct ScoreChain {
     best_of: BestOf,
     links: Vec<Link>,
+    index: HashMap<ScoreKey, usize>,
 }
 
 impl ScoreChain {
@@ -80,7 +81,7 @@ impl ScoreChain {
             }
             next += 1;
         }
-        ScoreChain { best_of, links }
+        ScoreChain { best_of, links, index }
     }
 
     pub fn best_of(&self) -> BestOf {
@@ -97,6 +98,15 @@ impl ScoreChain {
 
     pub fn score(&self, i: usize) -> &Score {
         &self.links[i].score
+    }
+
+    /// The chain's index of a score of a match of its length (long deuces and tiebreaks folded);
+    /// `None` for a score of another length.
+    pub fn index_of(&self, score: &Score) -> Option<usize> {
+        if score.best_of() != self.best_of {
+            return None;
+        }
+        self.index.get(&key(&fold(score))).copied()
     }
 
     /// The scores after a point won and after a point lost from score `i` (`None` where the match

@@ -17,12 +17,14 @@ use crate::lattice::{FatigueRules, OpponentGrid, Rounding};
 use petgraph::algo::tarjan_scc;
 use petgraph::graph::DiGraph;
 use rayon::prelude::*;
+use tennis_sim::court::Court;
 use tennis_sim::decisions::STATIONARY_RALLY;
 use tennis_sim::rules::RESCALED_OUTCOME_TOTAL;
 use tennis_sim::rules::{FATIGUE_LOSE_SLOPE, FATIGUE_WIN_SLOPE, MAX_OUTCOME_PROBABILITY};
-use tennis_sim::court::Court;
 use tennis_sim::score_chain::ScoreChain;
-use tennis_sim::{shot_odds, Action, BestOf, Phase, Player, PointModel, PointObjective, ShotContext, ShotOdds};
+use tennis_sim::{
+    shot_odds, Action, BestOf, Phase, Player, PointModel, PointObjective, ShotContext, ShotOdds,
+};
 
 /// What to solve: the opponent's skill, the match's length, the fatigue rules and the grid.
 #[derive(Clone, Debug)]
@@ -208,11 +210,24 @@ pub struct PointDecisions {
     tail: u16,
     /// `[r][net][i]`: the action's id, `u8::MAX` where the state cannot occur.
     actions: Vec<u8>,
+    /// The action from the stationary tail's length on, by position (baseline, net).
+    tail_actions: [u8; 2],
 }
 
 impl PointDecisions {
     fn new(width: usize, tail: u16) -> PointDecisions {
-        PointDecisions { width, tail, actions: vec![u8::MAX; usize::from(tail) * 2 * width] }
+        let actions = vec![u8::MAX; usize::from(tail) * 2 * width];
+        PointDecisions { width, tail, actions, tail_actions: [u8::MAX; 2] }
+    }
+
+    /// The rally length from which the state stops changing (the stationary tail's).
+    pub fn tail(&self) -> u16 {
+        self.tail
+    }
+
+    /// The agent's lattice points: its cap in units, plus one.
+    pub fn width(&self) -> usize {
+        self.width
     }
 
     fn slot(&self, rally: u16, at_net: bool, agent: usize) -> usize {
@@ -220,13 +235,18 @@ impl PointDecisions {
     }
 
     /// The action at rally length `rally`, at the net or not, the agent's fatigue `agent` lattice
-    /// units; `None` where no point gets there, and from the stationary tail's length on (where
-    /// the state stops changing, solved as a whole).
+    /// units; `None` where no point gets there. From the stationary tail's length on the state
+    /// stops changing (both players capped), and so does the action.
     pub fn action(&self, rally: u16, at_net: bool, agent: usize) -> Option<Action> {
-        if rally >= self.tail || agent >= self.width {
+        if agent >= self.width {
             return None;
         }
-        Action::from_id(usize::from(self.actions[self.slot(rally, at_net, agent)]))
+        let id = if rally >= self.tail {
+            self.tail_actions[usize::from(at_net)]
+        } else {
+            self.actions[self.slot(rally, at_net, agent)]
+        };
+        Action::from_id(usize::from(id))
     }
 }
 
@@ -338,6 +358,20 @@ impl PointProblem<'_> {
         }
         for net in 0..2 {
             next[net].fill(tail[net]);
+        }
+        if let Some(map) = decisions.as_deref_mut() {
+            for net in 0..2 {
+                // The best action at the fixed point, the first of equals.
+                let mut best = (f64::NEG_INFINITY, u8::MAX);
+                for &(action, (w, l)) in &shots[net] {
+                    let cont = tail[usize::from(Court::agent_at_net_after(action, net == 1))];
+                    let q = shot_value((w, l), w_end, l_end, cont);
+                    if q > best.0 {
+                        best = (q, action.id() as u8);
+                    }
+                }
+                map.tail_actions[net] = best.1;
+            }
         }
 
         let mut d = vec![0.0; width];
@@ -480,7 +514,10 @@ pub fn evaluate(
     let mut breach = Breach::default();
     let mut tables: Vec<Option<Table>> = (0..n)
         .map(|s| {
-            chain.score(s).winner().map(|w| Table::Constant(f64::from(u8::from(w == Player::Agent))))
+            chain
+                .score(s)
+                .winner()
+                .map(|w| Table::Constant(f64::from(u8::from(w == Player::Agent))))
         })
         .collect();
     for (c, members) in components.iter().enumerate() {

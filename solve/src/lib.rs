@@ -7,12 +7,19 @@
 //! - `lattice`: the fatigue rules in lattice units and the opponent's grid, with the rounding a
 //!   bound asks for;
 //! - `game`: the solve (`solve`: the best play; `evaluate`: a given play), one table per score,
-//!   the bounds' premise checked on every table (`Solution::monotone_breach`).
+//!   the bounds' premise checked on every table (`Solution::monotone_breach`);
+//! - `player`: the game's optimum as a player of the simulator (`OptimumPolicy`);
+//! - `sample`: it and the point optimum played on the same match seeds (`paired`).
 
 pub mod game;
 pub mod lattice;
+pub mod player;
+pub mod sample;
 
 pub use game::{
-    decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec, PointDecisions, Solution, Table,
+    decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec, PointDecisions, Solution,
+    Table,
 };
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
+pub use player::OptimumPolicy;
+pub use sample::{paired, Paired, Played};

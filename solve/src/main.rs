@@ -9,7 +9,10 @@ use std::time::Instant;
 use tennis_process::{exit_bad_input, parse_best_of, parse_skill};
 use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{Action, BestOf, Phase, Player};
-use tennis_solve::{decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec, Rounding};
+use tennis_solve::{
+    decisions, evaluate, paired, point_optimum, solve, Agent, Breach, GameSpec, OptimumPolicy,
+    Paired, Rounding,
+};
 
 #[derive(Parser)]
 #[command(about = "The optimum of the game as played (fatigue on), as a bracket")]
@@ -26,6 +29,31 @@ enum Command {
     /// The game's optimum's shot at one state of a point, by both fatigues (a map, rows the
     /// agent's fatigue, columns the opponent's at the point's start), beside the point optimum's.
     Map(MapArgs),
+    /// The game's optimum as a player: solved (the estimate's grid), then played in the
+    /// simulator beside the point optimum on the same match seeds, at each skill.
+    Sample(SampleArgs),
+}
+
+#[derive(clap::Args)]
+struct SampleArgs {
+    /// The opponent skills, each in [0, 1].
+    #[arg(long, value_delimiter = ',', default_value = "0.7,0.9,1.0", value_parser = parse_skill)]
+    skills: Vec<f64>,
+    /// Sets in the match: 1 or 3.
+    #[arg(long, default_value = "1", value_parser = parse_best_of)]
+    best_of: BestOf,
+    /// The opponent's grid spacing of the solve the player reads.
+    #[arg(long, default_value_t = 0.005, value_parser = parse_spacing)]
+    spacing: f64,
+    /// Matches per skill for each of the two players.
+    #[arg(long, default_value_t = 2_000_000)]
+    matches: u64,
+    /// The seed of the match seeds (the same for both players).
+    #[arg(long, default_value_t = 39_001)]
+    seed: u64,
+    /// The JSON-lines file each skill's result is appended to.
+    #[arg(long)]
+    out: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -121,6 +149,58 @@ struct Solved {
     monotone_breach: Breach,
 }
 
+/// One skill's sampled check as the results file records it.
+#[derive(serde::Serialize)]
+struct Sampled {
+    best_of: BestOf,
+    skill: f64,
+    spacing: f64,
+    seed: u64,
+    /// The solve's estimate of the optimum's match-win (interpolated grid).
+    estimate: f64,
+    runs: usize,
+    solve_seconds: f64,
+    player_seconds: f64,
+    play_seconds: f64,
+    threads: usize,
+    #[serde(flatten)]
+    paired: Paired,
+}
+
+fn sample(args: &SampleArgs) -> std::io::Result<()> {
+    let mut out = std::fs::OpenOptions::new().create(true).append(true).open(&args.out)?;
+    for &skill in &args.skills {
+        let spec = GameSpec::paper(skill, args.best_of, args.spacing);
+        let start = Instant::now();
+        let solution = solve(&spec, Rounding::Interpolate, |_| true);
+        let solve_seconds = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let player = OptimumPolicy::new(&solution);
+        let estimate = solution.match_win();
+        drop(solution);
+        let player_seconds = start.elapsed().as_secs_f64();
+        let start = Instant::now();
+        let paired = paired(&player, args.matches, args.seed);
+        let sampled = Sampled {
+            best_of: args.best_of,
+            skill,
+            spacing: args.spacing,
+            seed: args.seed,
+            estimate,
+            runs: player.runs(),
+            solve_seconds,
+            player_seconds,
+            play_seconds: start.elapsed().as_secs_f64(),
+            threads: rayon::current_num_threads(),
+            paired,
+        };
+        let line = serde_json::to_string(&sampled).expect("a sample serializes");
+        println!("{line}");
+        writeln!(out, "{line}")?;
+    }
+    Ok(())
+}
+
 fn bracket(args: &BracketArgs) -> std::io::Result<()> {
     let mut out = std::fs::OpenOptions::new().create(true).append(true).open(&args.out)?;
     for &spacing in &args.spacings {
@@ -176,7 +256,8 @@ fn short(action: Option<Action>) -> &'static str {
 /// The chain's score after the points of `after` (W won, L lost) from the start.
 fn score_after(chain: &ScoreChain, after: &str) -> Result<usize, String> {
     after.chars().try_fold(0, |s, point| {
-        let [won, lost] = chain.successors(s).ok_or(format!("the match is over before {after:?} ends"))?;
+        let [won, lost] =
+            chain.successors(s).ok_or(format!("the match is over before {after:?} ends"))?;
         match point {
             'W' => Ok(won),
             'L' => Ok(lost),
@@ -187,7 +268,10 @@ fn score_after(chain: &ScoreChain, after: &str) -> Result<usize, String> {
 
 fn map(args: &MapArgs) -> Result<(), String> {
     if args.net && args.rally < 2 {
-        return Err(format!("--net at rally {}: the agent reaches the net from its third shot", args.rally));
+        return Err(format!(
+            "--net at rally {}: the agent reaches the net from its third shot",
+            args.rally
+        ));
     }
     let spec = GameSpec::paper(args.skill, args.best_of, args.spacing);
     let chain = ScoreChain::new(args.best_of);
@@ -226,7 +310,8 @@ fn map(args: &MapArgs) -> Result<(), String> {
         print!(" {:>4.2}", spec.grid.value(j));
     }
     println!();
-    let maps: Vec<_> = columns.iter().map(|&j| decisions(&solution, Agent::Optimum, s, j)).collect();
+    let maps: Vec<_> =
+        columns.iter().map(|&j| decisions(&solution, Agent::Optimum, s, j)).collect();
     for row in 0..=10 {
         let i = row * units;
         print!("  {:>4.2}", i as f64 * spec.rules.agent_unit);
@@ -243,6 +328,11 @@ fn main() {
     match Cli::parse().command {
         Command::Bracket(args) => {
             if let Err(error) = bracket(&args) {
+                exit_bad_input(format!("{}: {error}", args.out.display()));
+            }
+        }
+        Command::Sample(args) => {
+            if let Err(error) = sample(&args) {
                 exit_bad_input(format!("{}: {error}", args.out.display()));
             }
         }

@@ -9,7 +9,9 @@ use std::collections::HashMap;
 use tennis_sim::court::{Court, Position};
 use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{shot_odds, Action, BestOf, Phase, Player, ShotContext};
-use tennis_solve::{evaluate, point_optimum, solve, Agent, FatigueRules, GameSpec, OpponentGrid, Rounding};
+use tennis_solve::{
+    evaluate, point_optimum, solve, Agent, FatigueRules, GameSpec, OpponentGrid, Rounding,
+};
 
 type PointPolicy = dyn Fn(Phase, bool, u16, bool) -> Action + Sync;
 
@@ -65,7 +67,8 @@ struct Enumeration {
 }
 
 fn enumerate(chain: &ScoreChain, skill: f64) -> (Enumeration, HashMap<Node, usize>) {
-    let start = Node { score: 0, agent: 0, opponent: 0, rally: 0, court: court_key(Court::POINT_START) };
+    let start =
+        Node { score: 0, agent: 0, opponent: 0, rally: 0, court: court_key(Court::POINT_START) };
     let mut index = HashMap::from([(start, 0)]);
     let mut nodes = vec![start];
     let mut courts = vec![Court::POINT_START];
@@ -97,20 +100,21 @@ fn enumerate(chain: &ScoreChain, skill: f64) -> (Enumeration, HashMap<Node, usiz
         for &action in phase.actions() {
             let odds = shot_odds(action, &context);
             let agent = (node.agent + AGENT_STEPS[action.id()]).min(AGENT_CAP);
-            let mut point_end = |next_score: usize, nodes: &mut Vec<Node>, courts: &mut Vec<Court>| {
-                if let Some(winner) = chain.score(next_score).winner() {
-                    return Next::Over(f64::from(u8::from(winner == Player::Agent)));
-                }
-                let opponent = (node.opponent + 5).min(OPPONENT_CAP).saturating_sub(5);
-                let next = Node {
-                    score: next_score,
-                    agent: agent.saturating_sub(1),
-                    opponent,
-                    rally: 0,
-                    court: court_key(Court::POINT_START),
+            let mut point_end =
+                |next_score: usize, nodes: &mut Vec<Node>, courts: &mut Vec<Court>| {
+                    if let Some(winner) = chain.score(next_score).winner() {
+                        return Next::Over(f64::from(u8::from(winner == Player::Agent)));
+                    }
+                    let opponent = (node.opponent + 5).min(OPPONENT_CAP).saturating_sub(5);
+                    let next = Node {
+                        score: next_score,
+                        agent: agent.saturating_sub(1),
+                        opponent,
+                        rally: 0,
+                        court: court_key(Court::POINT_START),
+                    };
+                    Next::Node(visit(next, Court::POINT_START, nodes, courts))
                 };
-                Next::Node(visit(next, Court::POINT_START, nodes, courts))
-            };
             let won_next = point_end(won, &mut nodes, &mut courts);
             let lost_next = point_end(lost, &mut nodes, &mut courts);
             let rally = node.rally + 1;

@@ -3,16 +3,16 @@
 //! point optimum's play evaluated is worth exactly as much; its shot is the best in every state.
 
 use tennis_sim::score_chain::ScoreChain;
-use tennis_sim::{BestOf, Player, PointModel, PointObjective, ScoringProbabilities};
 use tennis_sim::Phase;
+use tennis_sim::{BestOf, Player, PointModel, PointObjective, ScoringProbabilities};
 use tennis_solve::{decisions, evaluate, point_optimum, solve, Agent, GameSpec, Rounding};
 
 #[test]
 fn without_fatigue_the_game_is_the_point_model_at_every_score() {
     for best_of in [BestOf::One, BestOf::Three] {
         for skill in [0.5, 0.7, 0.9, 1.0] {
-            let points = PointModel::solve(skill, PointObjective::WinMaximising)
-                .point_win_probabilities();
+            let points =
+                PointModel::solve(skill, PointObjective::WinMaximising).point_win_probabilities();
             let expected = ScoringProbabilities::compute(&points, best_of).match_win;
             let point_optimum = point_optimum(skill);
             for rounding in [Rounding::Down, Rounding::Up, Rounding::Interpolate] {
@@ -24,7 +24,8 @@ fn without_fatigue_the_game_is_the_point_model_at_every_score() {
                 );
                 // The point optimum played is the optimum here.
                 let spec = GameSpec::fatigue_free(skill, best_of);
-                let played = evaluate(&spec, rounding, Agent::PointPolicy(&point_optimum), |_| false);
+                let played =
+                    evaluate(&spec, rounding, Agent::PointPolicy(&point_optimum), |_| false);
                 assert!((played.match_win() - expected).abs() < 1e-12);
                 // Every score, against the chain's sweeps over the same point probabilities.
                 let chain = ScoreChain::new(best_of);
@@ -48,7 +49,11 @@ fn without_fatigue_the_game_is_the_point_model_at_every_score() {
                                 let phase = Phase::of(rally, score.server() == Player::Agent);
                                 let pressure = score.is_pressure_point();
                                 let expected = point_optimum(phase, pressure, rally, at_net);
-                                assert_eq!(map.action(rally, at_net, 0), Some(expected), "{s} {rally}");
+                                assert_eq!(
+                                    map.action(rally, at_net, 0),
+                                    Some(expected),
+                                    "{s} {rally}"
+                                );
                             }
                         }
                     }
