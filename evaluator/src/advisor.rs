@@ -1,15 +1,17 @@
 //! The policy a person asks or watches (`predict`, `demo`): a trained network played greedily, the
-//! exact optimum, or the random policy, each a `tennis_sim::predictor::Advice` (the values it
-//! gives the valid actions and the action it plays).
+//! point optimum (fatigue-free, exact), the game's optimum (fatigue on, solved), or the random
+//! policy, each a `tennis_sim::predictor::Advice` (the values it gives the valid actions and the
+//! action it plays).
 
 use crate::sweep::Baseline;
 use std::path::PathBuf;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_playing_network};
 use tennis_dqn::QNetwork;
 use tennis_sim::predictor::{Advice, Exact, OracleAdvice};
-use tennis_sim::{greedy_action, Action, Match, RandomPolicy, ACTION_COUNT};
+use tennis_sim::{greedy_action, Action, Match, MatchConfig, RandomPolicy, ACTION_COUNT};
+use tennis_solve::OptimumPolicy;
 
-/// Which policy: `--checkpoint C` or `--policy oracle|random`.
+/// Which policy: `--checkpoint C` or `--policy point-optimum|optimum|random`.
 #[derive(clap::Args, Clone, Debug)]
 pub struct AdvisorArgs {
     /// A baseline policy.
@@ -44,8 +46,37 @@ impl Advice for NetworkAdvice {
     }
 }
 
-/// The advisor the arguments name; `seed` seeds the random policy.
-pub fn advisor_from_args(args: &AdvisorArgs, seed: u64) -> anyhow::Result<Box<dyn Advice>> {
+/// The game's optimum (fatigue on) at the skills asked about, read from the per-user cache; it
+/// keeps the best shot of each state, not the shots' values.
+pub struct OptimumAdvice {
+    players: Vec<OptimumPolicy>,
+}
+
+impl Advice for OptimumAdvice {
+    fn name(&self) -> &str {
+        Baseline::Optimum.name()
+    }
+
+    fn values(&self, _: &Match, _: &Exact) -> Option<[f32; ACTION_COUNT]> {
+        None
+    }
+
+    fn choose(&mut self, state: &Match, _: &Exact) -> Action {
+        let config = state.config();
+        let player = (self.players.iter())
+            .find(|p| p.skill() == config.skill && p.best_of() == config.best_of)
+            .expect("the optimum was loaded at every skill asked about");
+        player.choose(state)
+    }
+}
+
+/// The advisor the arguments name; `seed` seeds the random policy; the game's optimum is loaded
+/// at `skills` (of the evaluation's matches, best of three).
+pub fn advisor_from_args(
+    args: &AdvisorArgs,
+    seed: u64,
+    skills: &[f64],
+) -> anyhow::Result<Box<dyn Advice>> {
     match (&args.checkpoint, args.policy) {
         (Some(path), _) => {
             let network = load_playing_network(path)
@@ -53,7 +84,14 @@ pub fn advisor_from_args(args: &AdvisorArgs, seed: u64) -> anyhow::Result<Box<dy
             let name = format!("dqn:{}", checkpoint_directory(path).display());
             Ok(Box::new(NetworkAdvice { name, network }))
         }
-        (None, Some(Baseline::Oracle)) => Ok(Box::new(OracleAdvice)),
+        (None, Some(Baseline::PointOptimum)) => Ok(Box::new(OracleAdvice)),
+        (None, Some(Baseline::Optimum)) => {
+            let best_of = MatchConfig::evaluation(0.0).best_of;
+            let players = (skills.iter())
+                .map(|&skill| OptimumPolicy::cached(skill, best_of).map_err(anyhow::Error::msg))
+                .collect::<anyhow::Result<_>>()?;
+            Ok(Box::new(OptimumAdvice { players }))
+        }
         (None, Some(Baseline::Random)) => Ok(Box::new(RandomPolicy::new(seed))),
         (None, None) => anyhow::bail!("give --checkpoint or --policy"),
     }

@@ -403,7 +403,6 @@ fn usage_error(error: anyhow::Error) -> ! {
 }
 
 fn predict(args: PredictArgs) -> anyhow::Result<()> {
-    let mut advisor = advisor_from_args(&args.advisor, 0).unwrap_or_else(|e| usage_error(e));
     let specs: Vec<SituationSpec> = if args.stdin {
         std::io::stdin()
             .lines()
@@ -432,6 +431,9 @@ fn predict(args: PredictArgs) -> anyhow::Result<()> {
         })
         .collect::<anyhow::Result<_>>()
         .unwrap_or_else(|e| usage_error(e));
+    let skills: Vec<f64> = situations.iter().map(|(_, skill)| *skill).collect();
+    let mut advisor =
+        advisor_from_args(&args.advisor, 0, &skills).unwrap_or_else(|e| usage_error(e));
     for (i, (situation, skill)) in situations.iter().enumerate() {
         let prediction = predict_situation(advisor.as_mut(), situation, *skill, args.opponent)
             .with_context(|| format!("situation {}", i + 1))
@@ -446,16 +448,18 @@ fn predict(args: PredictArgs) -> anyhow::Result<()> {
 }
 
 fn demo(args: DemoArgs) -> anyhow::Result<()> {
-    let mut advisor = advisor_from_args(&args.advisor, Stream::Exploration.seed(args.seed, &[]))
-        .unwrap_or_else(|e| usage_error(e));
     let opponent = demo_opponent(&args.opponent).unwrap_or_else(|e| usage_error(e));
-    if !matches!(opponent, DemoOpponent::Paper) && args.advisor.policy == Some(Baseline::Oracle) {
+    let optimum = matches!(args.advisor.policy, Some(Baseline::PointOptimum | Baseline::Optimum));
+    if !matches!(opponent, DemoOpponent::Paper) && optimum {
         usage_error(anyhow::anyhow!(
-            "--opponent {}: the oracle is the paper opponent's optimum (give --checkpoint or \
+            "--opponent {}: the optima are the paper opponent's (give --checkpoint or \
              --policy random)",
             args.opponent
         ));
     }
+    let seed = Stream::Exploration.seed(args.seed, &[]);
+    let mut advisor =
+        advisor_from_args(&args.advisor, seed, &[args.skill]).unwrap_or_else(|e| usage_error(e));
     let demo = play_demo(advisor.as_mut(), &opponent, args.skill, args.seed, args.points)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&demo)?);
@@ -531,10 +535,11 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
         fatigue: !args.no_fatigue,
         opponent: args.opponent,
     };
-    if !config.against_paper() && (args.baselines || args.policy == Some(Baseline::Oracle)) {
+    let optimum = matches!(args.policy, Some(Baseline::PointOptimum | Baseline::Optimum));
+    if !config.against_paper() && (args.baselines || optimum) {
         usage_error(anyhow::anyhow!(
-            "--opponent {}: the oracle is the paper opponent's optimum; against a style, \
-             `standing` gives the best response's exact value",
+            "--opponent {}: the optima are the paper opponent's; against a style, `standing` \
+             gives the best response's exact value",
             args.opponent
         ));
     }
@@ -547,11 +552,13 @@ fn sweep(args: SweepArgs) -> anyhow::Result<()> {
     let mut baselines: Vec<Baseline> = args.policy.into_iter().collect();
     if args.baselines {
         baselines.extend(
-            [Baseline::Random, Baseline::Oracle].iter().filter(|b| args.policy != Some(**b)),
+            [Baseline::Random, Baseline::PointOptimum].iter().filter(|b| args.policy != Some(**b)),
         );
     }
     for baseline in baselines {
-        results.extend(sweep_baseline(baseline, &args.skills, &config)?);
+        let rows =
+            sweep_baseline(baseline, &args.skills, &config).unwrap_or_else(|e| usage_error(e));
+        results.extend(rows);
     }
     // Policies side by side at each skill.
     results.sort_by(|a, b| a.skill.total_cmp(&b.skill));

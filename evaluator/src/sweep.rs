@@ -10,6 +10,7 @@ use tennis_sim::{
     PointObjective, PointWinProbabilities, Policy, PolicyTable, PolicyValue, RandomPolicy,
     RewardMode, ScoringProbabilities,
 };
+use tennis_solve::OptimumPolicy;
 
 /// The paper's sweep (0.35 to 0.55) and beyond it, where policies actually differ.
 pub const DEFAULT_SKILLS: [f64; 9] = [0.35, 0.40, 0.45, 0.50, 0.55, 0.70, 0.80, 0.90, 1.00];
@@ -20,26 +21,41 @@ pub const DEFAULT_SKILLS: [f64; 9] = [0.35, 0.40, 0.45, 0.50, 0.55, 0.70, 0.80, 
 pub enum Baseline {
     /// Uniform over the valid actions.
     Random,
-    /// The exact win-maximising policy for the skill played.
-    Oracle,
+    /// The point optimum: the exact win-maximising policy of the fatigue-free point model at the
+    /// skill played (`oracle`, its old name, still works).
+    #[value(name = "point-optimum", alias = "oracle")]
+    #[serde(alias = "oracle")]
+    PointOptimum,
+    /// The game's optimum: the best play of the game as played (fatigue on), solved once by
+    /// `tennis-solve player` into the per-user cache.
+    Optimum,
 }
 
 impl Baseline {
     pub fn name(self) -> &'static str {
         match self {
             Baseline::Random => "random",
-            Baseline::Oracle => "oracle",
+            Baseline::PointOptimum => "point-optimum",
+            Baseline::Optimum => "optimum",
         }
     }
 
-    /// The policy's exact point and match probabilities with fatigue off.
-    pub fn exact(self, skill: f64, best_of: BestOf) -> Exact {
+    /// Whether a result's policy name is this baseline's (results written before the point
+    /// optimum's rename call it `oracle`).
+    pub fn names(self, policy: &str) -> bool {
+        policy == self.name() || (self == Baseline::PointOptimum && policy == "oracle")
+    }
+
+    /// The policy's exact point and match probabilities with fatigue off; `None` for the game's
+    /// optimum, whose value is its solve's (with fatigue), not the point model's.
+    pub fn exact(self, skill: f64, best_of: BestOf) -> Option<Exact> {
         let objective = match self {
             Baseline::Random => PointObjective::UniformRandom,
-            Baseline::Oracle => PointObjective::WinMaximising,
+            Baseline::PointOptimum => PointObjective::WinMaximising,
+            Baseline::Optimum => return None,
         };
         let points = PointModel::solve(skill, objective).point_win_probabilities();
-        Exact { points, scoring: ScoringProbabilities::compute(&points, best_of) }
+        Some(Exact { points, scoring: ScoringProbabilities::compute(&points, best_of) })
     }
 }
 
@@ -240,7 +256,7 @@ pub fn sweep_policy<M: MatchPlayer>(
 /// shown beside.
 pub fn baselines(skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<SkillResult>> {
     let mut rows = sweep_baseline(Baseline::Random, skills, config)?;
-    rows.extend(sweep_baseline(Baseline::Oracle, skills, config)?);
+    rows.extend(sweep_baseline(Baseline::PointOptimum, skills, config)?);
     Ok(rows)
 }
 
@@ -250,13 +266,13 @@ pub fn sweep_baseline(
     skills: &[f64],
     config: &SweepConfig,
 ) -> anyhow::Result<Vec<SkillResult>> {
-    let exact = |skill| Some(baseline.exact(skill, config.best_of));
+    let exact = |skill| baseline.exact(skill, config.best_of);
     match baseline {
         Baseline::Random => {
             let player = |_, seed| OneAtATime(RandomPolicy::new(seed));
             sweep_policy(baseline.name(), skills, config, 1, player, exact)
         }
-        Baseline::Oracle => {
+        Baseline::PointOptimum => {
             // The oracle solves its point model once per skill, not once per match.
             let oracles: Vec<OraclePolicy> = skills.iter().map(|&s| OraclePolicy::new(s)).collect();
             let oracle_for = |skill: f64| {
@@ -278,6 +294,23 @@ pub fn sweep_baseline(
                 row.policy_exact = Some(PolicyExact::of(&[table], row.skill));
             }
             Ok(rows)
+        }
+        Baseline::Optimum => {
+            anyhow::ensure!(
+                config.against_paper() && config.fatigue,
+                "--policy optimum: the game's optimum is solved against the paper's opponent with \
+                 fatigue on"
+            );
+            let players = (skills.iter())
+                .map(|&skill| {
+                    OptimumPolicy::cached(skill, config.best_of).map_err(anyhow::Error::msg)
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let player_for = |skill: f64| {
+                let index = skills.iter().position(|&s| s == skill).expect("a skill of this sweep");
+                OneAtATime(&players[index])
+            };
+            sweep_policy(baseline.name(), skills, config, 1, |skill, _| player_for(skill), exact)
         }
     }
 }

@@ -15,7 +15,7 @@ use tennis_sim::{
 };
 
 fn advisor(policy: Baseline) -> Box<dyn Advice> {
-    advisor_from_args(&AdvisorArgs { policy: Some(policy), checkpoint: None }, 5).unwrap()
+    advisor_from_args(&AdvisorArgs { policy: Some(policy), checkpoint: None }, 5, &[]).unwrap()
 }
 
 /// Situations of every phase, pressure or not, at the net or not, tired or not.
@@ -48,7 +48,7 @@ fn situations() -> Vec<Situation> {
 
 #[test]
 fn the_oracle_recommends_its_own_action_at_zero_regret() {
-    let mut oracle = advisor(Baseline::Oracle);
+    let mut oracle = advisor(Baseline::PointOptimum);
     for skill in [0.5, 0.9] {
         for situation in situations() {
             let p = predict(oracle.as_mut(), &situation, skill, Opponent::Paper).unwrap();
@@ -73,7 +73,7 @@ fn the_oracle_recommends_its_own_action_at_zero_regret() {
 /// optimum against the paper's opponent somewhere.
 #[test]
 fn against_a_style_the_oracle_recommends_the_best_response() {
-    let mut oracle = advisor(Baseline::Oracle);
+    let mut oracle = advisor(Baseline::PointOptimum);
     let mut differs = 0;
     for style in Opponent::STYLES {
         let game = PointGame::solve(0.9, Side::Optimise, Side::Fixed(&style_side(style)));
@@ -145,9 +145,11 @@ fn situations_from_flags_and_json_agree_and_bad_ones_are_refused() {
 #[test]
 fn a_demo_is_the_same_match_for_a_seed_and_plays_as_the_oracle_policy() {
     let first =
-        play_demo(advisor(Baseline::Oracle).as_mut(), &DemoOpponent::Paper, 0.9, 4, None).unwrap();
+        play_demo(advisor(Baseline::PointOptimum).as_mut(), &DemoOpponent::Paper, 0.9, 4, None)
+            .unwrap();
     let again =
-        play_demo(advisor(Baseline::Oracle).as_mut(), &DemoOpponent::Paper, 0.9, 4, None).unwrap();
+        play_demo(advisor(Baseline::PointOptimum).as_mut(), &DemoOpponent::Paper, 0.9, 4, None)
+            .unwrap();
     assert_eq!(serde_json::to_string(&first).unwrap(), serde_json::to_string(&again).unwrap());
     assert!(first.finished && first.winner.is_some());
     // The same match played by the sweep's oracle policy.
@@ -193,7 +195,7 @@ fn the_command_line_refuses_a_bad_situation_in_one_line_with_exit_2() {
         &["--opponent", "adaptive"],
     ] {
         let output = Command::new(evaluator)
-            .args(["predict", "--policy", "oracle"])
+            .args(["predict", "--policy", "oracle"]) // the point optimum by its old name
             .args(args)
             .output()
             .unwrap();
@@ -203,7 +205,16 @@ fn the_command_line_refuses_a_bad_situation_in_one_line_with_exit_2() {
         assert!(output.stdout.is_empty());
     }
     let output = Command::new(evaluator)
-        .args(["predict", "--policy", "oracle", "--score", "30-30", "--skill", "0.9", "--json"])
+        .args([
+            "predict",
+            "--policy",
+            "point-optimum",
+            "--score",
+            "30-30",
+            "--skill",
+            "0.9",
+            "--json",
+        ])
         .output()
         .unwrap();
     assert!(output.status.success());

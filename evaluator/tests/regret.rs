@@ -19,7 +19,7 @@ fn the_optimum_has_no_regret_and_agrees_with_itself() {
         fatigue: true,
         opponent: tennis_sim::Opponent::Paper,
     };
-    let results = sweep_baseline(Baseline::Oracle, &[0.5, 0.9], &config).unwrap();
+    let results = sweep_baseline(Baseline::PointOptimum, &[0.5, 0.9], &config).unwrap();
     for result in results {
         assert_eq!(result.summary.regret.len(), 5, "four kinds and all");
         for (kind, d) in &result.summary.regret {

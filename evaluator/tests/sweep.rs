@@ -22,7 +22,7 @@ fn run_with_threads(threads: usize, baseline: Baseline) -> Vec<SkillResult> {
 
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
-    for baseline in [Baseline::Random, Baseline::Oracle] {
+    for baseline in [Baseline::Random, Baseline::PointOptimum] {
         let one = run_with_threads(1, baseline);
         let two = run_with_threads(2, baseline);
         for (a, b) in one.iter().zip(&two) {
@@ -49,7 +49,7 @@ fn a_different_seed_gives_different_matches() {
 fn the_oracle_beats_random_where_policies_differ() {
     // At skill 0.9 the exact match-win probabilities are 64.1% (oracle) and 34.1% (random), so
     // 1000 matches each separate them by far more than their 95% intervals.
-    let oracle = &sweep_baseline(Baseline::Oracle, &[0.9], &config(1000)).unwrap()[0];
+    let oracle = &sweep_baseline(Baseline::PointOptimum, &[0.9], &config(1000)).unwrap()[0];
     let random = &sweep_baseline(Baseline::Random, &[0.9], &config(1000)).unwrap()[0];
     assert!(
         oracle.summary.win_ci95.0 > random.summary.win_ci95.1,
@@ -67,11 +67,11 @@ fn the_oracle_beats_random_where_policies_differ() {
 
 #[test]
 fn tables_and_json_lines_cover_every_skill() {
-    let results = sweep_baseline(Baseline::Oracle, &[0.4, 0.6, 1.0], &config(50)).unwrap();
+    let results = sweep_baseline(Baseline::PointOptimum, &[0.4, 0.6, 1.0], &config(50)).unwrap();
     for table in [outcome_table(&results), action_usage_table(&results), exact_table(&results)] {
         assert_eq!(table.lines().count(), 2 + results.len(), "{table}");
     }
-    assert!(outcome_table(&results).contains("| oracle | 0.60 | 50 |"));
+    assert!(outcome_table(&results).contains("| point-optimum | 0.60 | 50 |"));
     for result in &results {
         let line = serde_json::to_string(result).unwrap();
         let back: SkillResult = serde_json::from_str(&line).unwrap();

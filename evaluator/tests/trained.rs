@@ -55,7 +55,7 @@ fn a_checkpoint_plays_greedily_and_reproducibly() {
         assert!(exact.gap() > 0.0 && exact.headline().match_win > 0.0, "{exact:?}");
         assert_eq!(exact.headline().fatigue, PolicyExact::READING);
     }
-    for oracle in sweep_baseline(Baseline::Oracle, &[0.5, 0.9], &config).unwrap() {
+    for oracle in sweep_baseline(Baseline::PointOptimum, &[0.5, 0.9], &config).unwrap() {
         let exact = oracle.policy_exact.expect("the optimum has its exact value");
         assert!(exact.gap().abs() < 1e-10, "{exact:?}");
         let chain = oracle.exact.unwrap().scoring.match_win;

@@ -502,18 +502,21 @@ fn action_regrets(observation: Vec<f32>, skill: f64) -> PyResult<Vec<f64>> {
         .collect())
 }
 
+/// The point optimum's name ("oracle", its old one, still works).
+const POINT_OPTIMUM: &str = "point-optimum";
+
 fn objective(policy: &str) -> PyResult<PointObjective> {
     match policy {
-        "oracle" => Ok(PointObjective::WinMaximising),
+        POINT_OPTIMUM | "oracle" => Ok(PointObjective::WinMaximising),
         "random" => Ok(PointObjective::UniformRandom),
-        other => Err(value_error(format!("policy {other:?}: use oracle or random"))),
+        other => Err(value_error(format!("policy {other:?}: use point-optimum or random"))),
     }
 }
 
 /// The exact point-win probabilities of the optimum (or the random policy): serve and return,
 /// each on normal and on pressure points.
 #[pyfunction]
-#[pyo3(signature = (skill, policy="oracle"))]
+#[pyo3(signature = (skill, policy=POINT_OPTIMUM))]
 fn exact_point_win(skill: f64, policy: &str) -> PyResult<([f64; 2], [f64; 2])> {
     model(skill)?;
     let points = PointModel::solve(skill, objective(policy)?).point_win_probabilities();
@@ -521,10 +524,10 @@ fn exact_point_win(skill: f64, policy: &str) -> PyResult<([f64; 2], [f64; 2])> {
 }
 
 /// The exact match-win probability, fatigue off, of the optimum (or the random policy) against
-/// `opponent`: the paper's, or a playing style, against which "oracle" is the best response to
+/// `opponent`: the paper's, or a playing style, against which "point-optimum" is the best response to
 /// it; "equilibrium" (playing mode, any opponent named) is both players optimising.
 #[pyfunction]
-#[pyo3(signature = (skill, best_of=3, policy="oracle", opponent="paper"))]
+#[pyo3(signature = (skill, best_of=3, policy=POINT_OPTIMUM, opponent="paper"))]
 fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyResult<f64> {
     let config = match_config(skill, "paper", false, best_of, None, opponent)?;
     if config.opponent == tennis_sim::Opponent::Paper {
@@ -543,7 +546,7 @@ fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyR
     }
     let style = tennis_sim::point_game::style_side(config.opponent);
     let game = match policy {
-        "oracle" => PointGame::solve(skill, Side::Optimise, Side::Fixed(&style)),
+        POINT_OPTIMUM | "oracle" => PointGame::solve(skill, Side::Optimise, Side::Fixed(&style)),
         "random" => PointGame::solve(
             skill,
             Side::Fixed(&tennis_sim::point_game::uniform_side),
@@ -551,7 +554,7 @@ fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyR
         ),
         other => {
             return Err(value_error(format!(
-                "policy {other:?}: use oracle, random or equilibrium against a playing style"
+                "policy {other:?}: use point-optimum, random or equilibrium against a playing style"
             )))
         }
     };
@@ -684,7 +687,7 @@ fn situation_observation(situation: &str, opponent: &str) -> PyResult<Vec<f32>> 
 }
 
 /// The predictor's answer for a situation (JSON, the predictor's names) as JSON, the same as
-/// `tennis-evaluator predict --json`'s line: for `policy` "oracle" or "random" (a generator
+/// `tennis-evaluator predict --json`'s line: for `policy` "point-optimum" or "random" (a generator
 /// seeded 0, as the binary's for its first situation), or with `values`, the ten Q-values of a
 /// network evaluated elsewhere, greedy over them and named `policy`; against `opponent` (paper,
 /// or a style with a table: the exact values are then the best response to it).
@@ -705,11 +708,11 @@ fn predict(
             })?;
             Box::new(ValuesAdvice { name: name.to_string(), values })
         }
-        ("oracle", None) => Box::new(OracleAdvice),
+        (POINT_OPTIMUM | "oracle", None) => Box::new(OracleAdvice),
         ("random", None) => Box::new(RandomPolicy::new(0)),
         (other, None) => {
             return Err(value_error(format!(
-                "policy {other:?}: use oracle, random, or a loaded policy"
+                "policy {other:?}: use point-optimum, random, or a loaded policy"
             )))
         }
     };

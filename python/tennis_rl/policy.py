@@ -150,10 +150,10 @@ def load_policy(path: str) -> Policy:
     return policy
 
 
-def predict(policy: str | Policy = "oracle", opponent: str = "paper", **situation) -> dict:
+def predict(policy: str | Policy = "point-optimum", opponent: str = "paper", **situation) -> dict:
     """The predictor's answer for a situation as a dict (the fields of ``tennis-evaluator predict
-    --json``): ``policy`` is ``"oracle"``, ``"random"`` (a generator seeded 0) or a loaded
-    ``Policy``; the situation by the flags' names (``returning=True``, ``score="30-40"``,
+    --json``): ``policy`` is ``"point-optimum"`` (``"oracle"``, its old name, still works),
+    ``"random"`` (a generator seeded 0) or a loaded ``Policy``; the situation by the flags' names (``returning=True``, ``score="30-40"``,
     ``games="5-4"``, ``rally=3``, ``at_net=True``, ``depth="deep"``, ``fatigue=0.8``,
     ``opponent_fatigue=0.9``, ``skill=0.9``, ``opponent_at_net=True``) against ``opponent``
     (``"paper"``, or a style with a table: ``"baseliner"``, ``"net-rusher"``, ...)."""

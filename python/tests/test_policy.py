@@ -1,6 +1,6 @@
 """Trained agents in Python: a checkpoint the Rust learner makes here, loaded by `load_policy`
 (NumPy), gives the Rust evaluator's Q-values and greedy actions on 10,000 observations from play,
-and the predictor's dicts are the binary's `predict --json` lines (the oracle's exactly; a
+and the predictor's dicts are the binary's `predict --json` lines (the point optimum's exactly; a
 network's up to float rounding in its values). Needs the workspace's release binaries:
 `TENNIS_RL_BINARIES` names their folder (launch/python_test.sh sets it)."""
 
@@ -168,8 +168,10 @@ def close(python, rust, path="answer"):
 def test_the_predictor_dict_is_the_binarys_json(checkpoint, situations):
     _, specs = situations
     asked = specs[:300]
-    for rust, spec in zip(rust_predictions(["--policy", "oracle"], asked), asked):
-        assert tennis_rl.predict("oracle", **spec) == rust
+    for rust, spec in zip(rust_predictions(["--policy", "point-optimum"], asked), asked):
+        assert tennis_rl.predict("point-optimum", **spec) == rust
+        # Its old name is an alias.
+        assert tennis_rl.predict("point-optimum", **spec) == rust
     policy = tennis_rl.load_policy(checkpoint)
     for rust, spec in zip(rust_predictions(["--checkpoint", checkpoint], asked), asked):
         close(policy.predict(**spec), rust)
@@ -179,15 +181,15 @@ def test_the_predictor_dict_is_the_binarys_json(checkpoint, situations):
     at_net = [dict(spec, opponent_at_net=True) for spec in asked[:100] if spec.get("rally", 0) > 0]
     for style in ["baseliner", "net-rusher"]:
         styled = asked[:100] + at_net
-        for rust, spec in zip(rust_predictions(["--policy", "oracle", "--opponent", style], styled), styled):
-            assert tennis_rl.predict("oracle", opponent=style, **spec) == rust
+        for rust, spec in zip(rust_predictions(["--policy", "point-optimum", "--opponent", style], styled), styled):
+            assert tennis_rl.predict("point-optimum", opponent=style, **spec) == rust
             assert rust["opponent"] == style
         for rust, spec in zip(rust_predictions(["--checkpoint", checkpoint, "--opponent", style], styled), styled):
             close(policy.predict(opponent=style, **spec), rust)
     with pytest.raises(ValueError, match="no exact best response"):
-        tennis_rl.predict("oracle", opponent="adaptive")
+        tennis_rl.predict("point-optimum", opponent="adaptive")
     with pytest.raises(ValueError, match="never moves"):
-        tennis_rl.predict("oracle", rally=3, opponent_at_net=True)
+        tennis_rl.predict("point-optimum", rally=3, opponent_at_net=True)
 
 
 def test_bad_checkpoints_and_situations_are_clear_errors(tmp_path, checkpoint):
@@ -196,9 +198,9 @@ def test_bad_checkpoints_and_situations_are_clear_errors(tmp_path, checkpoint):
     with pytest.raises(ValueError, match="checkpoint.json"):
         tennis_rl.load_policy(str(tmp_path))
     with pytest.raises(ValueError, match="opponent skill 1.5"):
-        tennis_rl.predict("oracle", skill=1.5)
+        tennis_rl.predict("point-optimum", skill=1.5)
     with pytest.raises(ValueError, match="unknown field"):
-        tennis_rl.predict("oracle", scor="40-30")
+        tennis_rl.predict("point-optimum", scor="40-30")
     with pytest.raises(ValueError, match="policy"):
         tennis_rl.predict("greedy")
     with pytest.raises(ValueError, match="observation 0: rally length -1"):

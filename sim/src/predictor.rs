@@ -120,7 +120,7 @@ pub struct OracleAdvice;
 
 impl Advice for OracleAdvice {
     fn name(&self) -> &str {
-        "oracle"
+        "point-optimum"
     }
 
     fn values(&self, state: &Match, exact: &Exact) -> Option<[f32; ACTION_COUNT]> {

@@ -9,7 +9,7 @@ use tennis_sim::rules::{
 use tennis_sim::ACTION_COUNT;
 
 /// The fatigue rules in lattice units: what a shot adds and a point's end takes away.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FatigueRules {
     /// The agent's fatigue unit (0.001 in the paper's game).
     pub agent_unit: f64,
@@ -101,7 +101,7 @@ pub enum Rounding {
 }
 
 /// The opponent's grid: `count` points `0, spacing, ..., cap`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OpponentGrid {
     pub spacing: f64,
     pub count: usize,

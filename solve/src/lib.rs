@@ -21,5 +21,5 @@ pub use game::{
     Table,
 };
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
-pub use player::OptimumPolicy;
+pub use player::{cache_path, OptimumPolicy, PLAYER_SPACING};
 pub use sample::{paired, Paired, Played};

@@ -10,8 +10,8 @@ use tennis_process::{exit_bad_input, parse_best_of, parse_skill};
 use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{Action, BestOf, Phase, Player};
 use tennis_solve::{
-    decisions, evaluate, paired, point_optimum, solve, Agent, Breach, GameSpec, OptimumPolicy,
-    Paired, Rounding,
+    cache_path, decisions, evaluate, paired, point_optimum, solve, Agent, Breach, GameSpec,
+    OptimumPolicy, Paired, Rounding, PLAYER_SPACING,
 };
 
 #[derive(Parser)]
@@ -32,6 +32,19 @@ enum Command {
     /// The game's optimum as a player: solved (the estimate's grid), then played in the
     /// simulator beside the point optimum on the same match seeds, at each skill.
     Sample(SampleArgs),
+    /// Solve the game's optimum at each skill and keep it as a player in the per-user cache, where
+    /// `--policy optimum` reads it (the evaluator's sweep, predict and demo).
+    Player(PlayerArgs),
+}
+
+#[derive(clap::Args)]
+struct PlayerArgs {
+    /// The opponent skills, each in [0, 1].
+    #[arg(long, value_delimiter = ',', required = true, value_parser = parse_skill)]
+    skills: Vec<f64>,
+    /// Sets in the match: 1 or 3.
+    #[arg(long, default_value = "3", value_parser = parse_best_of)]
+    best_of: BestOf,
 }
 
 #[derive(clap::Args)]
@@ -201,6 +214,27 @@ fn sample(args: &SampleArgs) -> std::io::Result<()> {
     Ok(())
 }
 
+fn player(args: &PlayerArgs) -> Result<(), String> {
+    for &skill in &args.skills {
+        let start = Instant::now();
+        let spec = GameSpec::paper(skill, args.best_of, PLAYER_SPACING);
+        let solution = solve(&spec, Rounding::Interpolate, |_| true);
+        let player = OptimumPolicy::new(&solution);
+        drop(solution);
+        let path = cache_path(skill, args.best_of, PLAYER_SPACING);
+        player.save(&path)?;
+        let bytes = std::fs::metadata(&path).map_err(|e| format!("{}: {e}", path.display()))?.len();
+        println!(
+            "{}: {:.0} MB, solved in {:.0} s on {} threads",
+            path.display(),
+            bytes as f64 / 1e6,
+            start.elapsed().as_secs_f64(),
+            rayon::current_num_threads()
+        );
+    }
+    Ok(())
+}
+
 fn bracket(args: &BracketArgs) -> std::io::Result<()> {
     let mut out = std::fs::OpenOptions::new().create(true).append(true).open(&args.out)?;
     for &spacing in &args.spacings {
@@ -334,6 +368,11 @@ fn main() {
         Command::Sample(args) => {
             if let Err(error) = sample(&args) {
                 exit_bad_input(format!("{}: {error}", args.out.display()));
+            }
+        }
+        Command::Player(args) => {
+            if let Err(error) = player(&args) {
+                exit_bad_input(error);
             }
         }
         Command::Map(args) => {

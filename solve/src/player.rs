@@ -12,63 +12,86 @@
 use crate::game::{decisions, Agent, PointDecisions, Solution};
 use crate::lattice::{FatigueRules, OpponentGrid};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
 use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::tennis_match::{Match, Position};
 use tennis_sim::{Action, BestOf, Policy, Score};
 
 /// One point's decisions as runs along the agent's fatigue.
+#[derive(Serialize, Deserialize)]
 struct PointRuns {
-    /// Where each (rally length, position)'s runs start in `runs`, and the end.
-    offsets: Vec<u32>,
-    /// (the first agent fatigue of the run in units, the action's id).
-    runs: Vec<(u16, u8)>,
+    /// How many runs each (rally length, position) has, in that order.
+    #[serde(with = "serde_bytes")]
+    counts: Vec<u8>,
+    /// The runs, three bytes each: the run's first agent fatigue in units (little-endian) and the
+    /// action's id.
+    #[serde(with = "serde_bytes")]
+    runs: Vec<u8>,
     /// The action from the stationary tail's length on, by position.
     tail: [u8; 2],
 }
 
 impl PointRuns {
     fn new(map: &PointDecisions) -> PointRuns {
-        let mut offsets = Vec::with_capacity(usize::from(map.tail()) * 2 + 1);
-        let mut runs: Vec<(u16, u8)> = Vec::new();
+        let mut counts = Vec::with_capacity(usize::from(map.tail()) * 2);
+        let mut runs: Vec<u8> = Vec::new();
         for rally in 0..map.tail() {
             for at_net in [false, true] {
-                offsets.push(runs.len() as u32);
-                let first = runs.len();
+                let mut count = 0u8;
+                let mut last = None;
                 for i in 0..map.width() {
                     // A state no point reaches takes its neighbour's action.
                     let Some(action) = map.action(rally, at_net, i) else { continue };
-                    let id = action.id() as u8;
-                    if runs.len() == first || runs.last().map(|r| r.1) != Some(id) {
-                        runs.push((if runs.len() == first { 0 } else { i as u16 }, id));
+                    if last != Some(action) {
+                        let start = if count == 0 { 0 } else { i as u16 };
+                        runs.extend(start.to_le_bytes());
+                        runs.push(action.id() as u8);
+                        count =
+                            count.checked_add(1).expect("fewer than 256 runs along the fatigue");
+                        last = Some(action);
                     }
                 }
+                counts.push(count);
             }
         }
-        offsets.push(runs.len() as u32);
         let tail = [false, true]
             .map(|net| map.action(map.tail(), net, 0).map_or(u8::MAX, |a| a.id() as u8));
-        PointRuns { offsets, runs, tail }
+        PointRuns { counts, runs, tail }
     }
 
     fn action(&self, rally: u16, at_net: bool, agent: usize) -> Option<Action> {
         let k = usize::from(rally) * 2 + usize::from(at_net);
-        if k + 1 >= self.offsets.len() {
+        if k >= self.counts.len() {
             return Action::from_id(usize::from(self.tail[usize::from(at_net)]));
         }
-        let runs = &self.runs[self.offsets[k] as usize..self.offsets[k + 1] as usize];
-        let after = runs.partition_point(|&(start, _)| usize::from(start) <= agent);
-        runs.get(after.checked_sub(1)?).and_then(|&(_, id)| Action::from_id(usize::from(id)))
+        let first: usize = self.counts[..k].iter().map(|&c| usize::from(c)).sum();
+        let runs = &self.runs[3 * first..3 * (first + usize::from(self.counts[k]))];
+        let start = |run: &[u8]| usize::from(u16::from_le_bytes([run[0], run[1]]));
+        let run = runs.chunks_exact(3).take_while(|run| start(run) <= agent).last()?;
+        Action::from_id(usize::from(run[2]))
     }
 }
 
-/// The game's optimum at one skill and match length, as a player.
-pub struct OptimumPolicy {
+/// What a player's file holds (`OptimumPolicy::save`).
+#[derive(Serialize, Deserialize)]
+struct Stored {
+    format: u32,
     skill: f64,
-    chain: ScoreChain,
+    best_of: BestOf,
     rules: FatigueRules,
     grid: OpponentGrid,
     /// By score, then the opponent's grid point; empty where the match is over.
     points: Vec<Vec<PointRuns>>,
+}
+
+/// The version of the player's file; a file of another is solved again.
+const FORMAT: u32 = 1;
+
+/// The game's optimum at one skill and match length, as a player.
+pub struct OptimumPolicy {
+    chain: ScoreChain,
+    stored: Stored,
 }
 
 impl OptimumPolicy {
@@ -85,32 +108,78 @@ impl OptimumPolicy {
                     .collect(),
             })
             .collect();
-        OptimumPolicy {
+        let stored = Stored {
+            format: FORMAT,
             skill: spec.skill,
-            chain: ScoreChain::new(spec.best_of),
+            best_of: spec.best_of,
             rules: spec.rules.clone(),
             grid: spec.grid,
             points,
+        };
+        OptimumPolicy { chain: ScoreChain::new(spec.best_of), stored }
+    }
+
+    /// Writes the player to `path` (MessagePack).
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        let bytes =
+            rmp_serde::to_vec(&self.stored).map_err(|e| format!("encoding the player: {e}"))?;
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
         }
+        // Written aside, then moved in place: a reader never sees half a file.
+        let partial = path.with_extension("partial");
+        std::fs::write(&partial, bytes).map_err(|e| format!("{}: {e}", partial.display()))?;
+        std::fs::rename(&partial, path).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Reads a player that `save` wrote.
+    pub fn load(path: &Path) -> Result<OptimumPolicy, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let stored: Stored = rmp_serde::from_slice(&bytes)
+            .map_err(|e| format!("{}: not a solved optimum ({e})", path.display()))?;
+        if stored.format != FORMAT {
+            return Err(format!(
+                "{}: a player of format {}, not {FORMAT}",
+                path.display(),
+                stored.format
+            ));
+        }
+        Ok(OptimumPolicy { chain: ScoreChain::new(stored.best_of), stored })
+    }
+
+    /// The solved optimum at `skill` and `best_of` from the per-user cache (`cache_path`), or a
+    /// one-line error that says how to solve it.
+    pub fn cached(skill: f64, best_of: BestOf) -> Result<OptimumPolicy, String> {
+        let path = cache_path(skill, best_of, PLAYER_SPACING);
+        if !path.exists() {
+            let sets = best_of.sets_to_win() * 2 - 1;
+            return Err(format!(
+                "no solved optimum at skill {skill} best of {sets} ({} is missing): solve it once with \
+                 `tennis-solve player --skills {skill} --best-of {sets}` (about {} minutes on two cores)",
+                path.display(),
+                if best_of == BestOf::One { 3 } else { 15 }
+            ));
+        }
+        OptimumPolicy::load(&path)
     }
 
     pub fn skill(&self) -> f64 {
-        self.skill
+        self.stored.skill
     }
 
     pub fn best_of(&self) -> BestOf {
-        self.chain.best_of()
+        self.stored.best_of
     }
 
-    /// How many runs it holds (its size: three bytes each, about).
+    /// How many runs it holds (three bytes each).
     pub fn runs(&self) -> usize {
-        self.points.iter().flatten().map(|p| p.runs.len()).sum()
+        self.stored.points.iter().flatten().map(|p| p.runs.len() / 3).sum()
     }
 
     /// The opponent's fatigue at the point's start, given it now, `rally` shots of the agent's
     /// into the point (each added the opponent's effort at the rally length after it).
     fn opponent_at_start(&self, now: f64, rally: u16) -> f64 {
-        let rules = &self.rules;
+        let rules = &self.stored.rules;
         (1..=rally).rev().fold(now, |o, r| {
             let effort =
                 rules.opponent_intensity * (1.0 + rules.opponent_rally_coefficient * f64::from(r));
@@ -130,9 +199,10 @@ impl OptimumPolicy {
     ) -> Option<Action> {
         let s = self.chain.index_of(score)?;
         let start = self.opponent_at_start(fatigue.1, rally);
-        let j = ((start / self.grid.spacing).round() as usize).min(self.grid.count - 1);
-        let agent = (fatigue.0 / self.rules.agent_unit).round() as usize;
-        self.points.get(s)?.get(j)?.action(rally, at_net, agent.min(self.rules.agent_cap))
+        let Stored { grid, rules, points, .. } = &self.stored;
+        let j = ((start / grid.spacing).round() as usize).min(grid.count - 1);
+        let agent = (fatigue.0 / rules.agent_unit).round() as usize;
+        points.get(s)?.get(j)?.action(rally, at_net, agent.min(rules.agent_cap))
     }
 
     /// The optimum's shot in a match of its own game (skill, length, fatigue on).
@@ -150,4 +220,23 @@ impl Policy for &OptimumPolicy {
     fn select_action(&mut self, state: &Match) -> Action {
         self.choose(state)
     }
+}
+
+/// The opponent grid's spacing of the players the cache holds (`docs/results/game-optimum.md`
+/// compares their play with a finer grid's).
+pub const PLAYER_SPACING: f64 = 0.025;
+
+/// Where the per-user cache keeps the player at `skill`, `best_of` and grid `spacing`:
+/// `$TENNIS_RL_CACHE` (default `$XDG_CACHE_HOME/tennis-rl`, or `~/.cache/tennis-rl`), as for
+/// libtorch, under `optimum/`.
+pub fn cache_path(skill: f64, best_of: BestOf, spacing: f64) -> PathBuf {
+    let root = std::env::var_os("TENNIS_RL_CACHE").map(PathBuf::from).unwrap_or_else(|| {
+        let base = std::env::var_os("XDG_CACHE_HOME").map(PathBuf::from).unwrap_or_else(|| {
+            PathBuf::from(std::env::var_os("HOME").unwrap_or_else(|| ".".into())).join(".cache")
+        });
+        base.join("tennis-rl")
+    });
+    let sets = best_of.sets_to_win() * 2 - 1;
+    root.join("optimum")
+        .join(format!("best-of-{sets}-skill-{skill:.4}-spacing-{spacing}-v{FORMAT}.msgpack"))
 }

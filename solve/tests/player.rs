@@ -1,7 +1,7 @@
 //! The game's optimum as a player of the simulator: with fatigue off it plays the point
 //! optimum's shot at every decision of real matches (the score, the point's state and the
-//! fatigues read from the match as the solve keys them); with fatigue on it beats the point
-//! optimum in paired matches, as the solve says it should.
+//! fatigues read from the match as the solve keys them), read back from its file; with fatigue on
+//! it beats the point optimum in paired matches, as the solve says it should.
 
 use tennis_sim::tennis_match::Match;
 use tennis_sim::{derive_seed, BestOf, MatchConfig, OraclePolicy, Policy, Score};
@@ -13,7 +13,14 @@ fn without_fatigue_it_plays_the_point_optimum_shot_for_shot() {
         for skill in [0.5, 0.9] {
             let solution =
                 solve(&GameSpec::fatigue_free(skill, best_of), Rounding::Interpolate, |_| true);
-            let optimum = OptimumPolicy::new(&solution);
+            let built = OptimumPolicy::new(&solution);
+            // Saved and read back, as the cache keeps it.
+            let path = std::env::temp_dir()
+                .join(format!("tennis-solve-player-{}.msgpack", std::process::id()));
+            built.save(&path).unwrap();
+            let optimum = OptimumPolicy::load(&path).unwrap();
+            std::fs::remove_file(&path).unwrap();
+            assert_eq!(optimum.runs(), built.runs());
             let mut point_optimum = OraclePolicy::new(skill);
             let config = MatchConfig { best_of, fatigue: false, ..MatchConfig::evaluation(skill) };
             let mut decisions = 0;

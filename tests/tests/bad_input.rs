@@ -23,6 +23,8 @@ fn refusal_problem(binary_name: &str, args: &[&str]) -> Option<String> {
         .args(args)
         .current_dir(&dir)
         .env("RUST_LOG", "warn")
+        // An empty cache: the game's optimum is not solved there.
+        .env("TENNIS_RL_CACHE", &dir)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -157,19 +159,24 @@ fn values_out_of_range_are_refused() {
     all_refused(
         "tennis-evaluator",
         &[
-            &["sweep", "--policy", "oracle", "--skills", "1.5"],
-            &["sweep", "--policy", "oracle", "--matches", "0"],
+            &["sweep", "--policy", "point-optimum", "--skills", "1.5"],
+            &["sweep", "--policy", "point-optimum", "--matches", "0"],
             &["sweep", "--checkpoint", "no/such/checkpoint"],
-            &["sweep", "--policy", "oracle", "--best-of", "5"],
+            &["sweep", "--policy", "point-optimum", "--best-of", "5"],
             &["figures", "--sweep", "no-such.jsonl", "--out", "figures"],
             &["report", "no-such-run"],
-            &["demo", "--policy", "oracle", "--skill", "-0.1"],
+            &["demo", "--policy", "point-optimum", "--skill", "-0.1"],
             &["demo", "--checkpoint", "no/such/checkpoint"],
             &["demo", "--policy", "random", "--opponent", "tiger"],
-            &["demo", "--policy", "oracle", "--opponent", "baseliner"],
-            &["predict", "--policy", "oracle", "--score", "50-30"],
-            &["sweep", "--policy", "oracle", "--opponent", "baseliner"],
+            &["demo", "--policy", "point-optimum", "--opponent", "baseliner"],
+            &["predict", "--policy", "point-optimum", "--score", "50-30"],
+            &["sweep", "--policy", "point-optimum", "--opponent", "baseliner"],
             &["sweep", "--policy", "random", "--opponent", "tiger"],
+            &["sweep", "--policy", "optimum", "--skills", "0.9"],
+            &["sweep", "--policy", "optimum", "--no-fatigue"],
+            &["predict", "--policy", "optimum", "--skill", "0.9"],
+            &["demo", "--policy", "optimum", "--skill", "0.9"],
+            &["demo", "--policy", "optimum", "--opponent", "baseliner"],
             &["standing", "--checkpoint", "no/such/checkpoint"],
             &["standing", "--skills", "2"],
             &["standing", "--fatigue", "-1"],
@@ -182,6 +189,19 @@ fn values_out_of_range_are_refused() {
             &["data-bound", "--probe-matches", "0"],
             &["data-bound", "--min-visits", "-1"],
             &["data-bound", "--skill", "nan"],
+        ],
+    );
+    all_refused(
+        "tennis-solve",
+        &[
+            &["bracket", "--skills", "1.5", "--out", "b.jsonl"],
+            &["bracket", "--spacings", "0.3", "--out", "b.jsonl"],
+            &["bracket", "--roundings", "sideways", "--out", "b.jsonl"],
+            &["map", "--after", "WX"],
+            &["map", "--rally", "1", "--net"],
+            &["sample", "--skills", "nan", "--out", "s.jsonl"],
+            &["sample", "--best-of", "2", "--out", "s.jsonl"],
+            &["player", "--skills", "-1"],
         ],
     );
 }

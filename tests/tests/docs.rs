@@ -7,7 +7,7 @@ use std::process::Command;
 use tennis_e2e::binary;
 
 /// Every command a user runs, as (binary, subcommand).
-const COMMANDS: [(&str, Option<&str>); 15] = [
+const COMMANDS: [(&str, Option<&str>); 17] = [
     ("tennis-learner", Some("local")),
     ("tennis-learner", Some("run")),
     ("tennis-actor", None),
@@ -23,6 +23,8 @@ const COMMANDS: [(&str, Option<&str>); 15] = [
     ("tennis-learner", None),
     ("tennis-solve", Some("bracket")),
     ("tennis-solve", Some("map")),
+    ("tennis-solve", Some("sample")),
+    ("tennis-solve", Some("player")),
 ];
 
 fn help(name: &str, subcommand: Option<&str>) -> String {

@@ -28,7 +28,9 @@ pub fn rolling_mean(values: &[f64], window: usize) -> Vec<f64> {
 
 pub(crate) const AGENT_COLOURS: [RGBColor; 4] =
     [RGBColor(31, 78, 156), RGBColor(214, 96, 39), RGBColor(44, 141, 60), RGBColor(148, 70, 160)];
-pub(crate) const ORACLE_COLOUR: RGBColor = RGBColor(20, 20, 20);
+pub(crate) const POINT_OPTIMUM_COLOUR: RGBColor = RGBColor(20, 20, 20);
+/// The game's optimum (fatigue on), beside the point optimum's black.
+pub(crate) const GAME_OPTIMUM_COLOUR: RGBColor = RGBColor(0, 128, 128);
 pub(crate) const RANDOM_COLOUR: RGBColor = RGBColor(150, 150, 150);
 /// The opponent's skill, where a figure shows it.
 pub(crate) const SKILL_COLOUR: RGBColor = RGBColor(192, 57, 43);
@@ -62,8 +64,9 @@ pub(crate) fn policies(results: &[SkillResult]) -> Vec<PolicyRows<'_>> {
         }
     }
     let rank = |name: &str| match name {
-        n if n == Baseline::Oracle.name() => 1,
-        n if n == Baseline::Random.name() => 2,
+        n if Baseline::PointOptimum.names(n) => 1,
+        n if Baseline::Random.names(n) => 2,
+        n if Baseline::Optimum.names(n) => 3,
         _ => 0,
     };
     names.sort_by_key(|n| rank(n));
@@ -74,8 +77,9 @@ pub(crate) fn policies(results: &[SkillResult]) -> Vec<PolicyRows<'_>> {
             let mut rows: Vec<&SkillResult> = results.iter().filter(|r| r.policy == name).collect();
             rows.sort_by(|a, b| a.skill.total_cmp(&b.skill));
             let colour = match rank(name) {
-                1 => ORACLE_COLOUR,
+                1 => POINT_OPTIMUM_COLOUR,
                 2 => RANDOM_COLOUR,
+                3 => GAME_OPTIMUM_COLOUR,
                 _ => {
                     agents += 1;
                     AGENT_COLOURS[(agents - 1) % AGENT_COLOURS.len()]

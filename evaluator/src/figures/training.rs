@@ -31,9 +31,8 @@ pub fn history_figure(
             })
             .collect();
         curves.push(Curve { name: format!("agent at {skill:.2}"), colour, dashed: false, points });
-        for (baseline, tint) in [(Baseline::Oracle, 0.8), (Baseline::Random, 0.35)] {
-            let Some(b) =
-                baselines.iter().find(|b| b.skill == skill && b.policy == baseline.name())
+        for (baseline, tint) in [(Baseline::PointOptimum, 0.8), (Baseline::Random, 0.35)] {
+            let Some(b) = baselines.iter().find(|b| b.skill == skill && baseline.names(&b.policy))
             else {
                 continue;
             };
@@ -93,8 +92,10 @@ fn baseline_curves(run: &TrainingRun) -> Vec<Curve> {
     let mut exact: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
     let mut of = |skill: f64| {
         *exact.entry(skill.to_bits()).or_insert_with(|| {
-            let at = |b: Baseline| b.exact(skill, run.best_of).scoring.match_win;
-            (at(Baseline::Oracle), at(Baseline::Random))
+            let at = |b: Baseline| {
+                b.exact(skill, run.best_of).expect("a point-model baseline").scoring.match_win
+            };
+            (at(Baseline::PointOptimum), at(Baseline::Random))
         })
     };
     let values: Vec<(f64, (f64, f64))> =
@@ -106,7 +107,7 @@ fn baseline_curves(run: &TrainingRun) -> Vec<Curve> {
         points: values.iter().map(|&(m, v)| (m, pick(v), None)).collect(),
     };
     vec![
-        curve(Baseline::Oracle, ORACLE_COLOUR, |v| v.0),
+        curve(Baseline::PointOptimum, POINT_OPTIMUM_COLOUR, |v| v.0),
         curve(Baseline::Random, RANDOM_COLOUR, |v| v.1),
         Curve {
             name: "opponent skill".into(),
