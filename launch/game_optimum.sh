@@ -10,8 +10,9 @@
 # 3: best of three at 0.025, skill 0.90, the estimate of both plays; 4: the point optimum's
 # play at best of one, 0.005, three skills. 5 and 6, the sampled check (`tennis-solve sample`,
 # to docs/results/game-optimum/sample.jsonl): the optimum as a player beside the point optimum,
-# 2 M matches each on the same seeds; 5: best of one at 0.005, three skills (about 10 min a
-# skill); 6: best of three at 0.025, skill 0.90 (about 20 min).
+# 2 M matches each on the same seeds; 5: best of one at 0.005, three skills (about 17 min a
+# skill); 6: best of three at 0.025, skill 0.90, the player kept in the per-user cache for
+# `--policy optimum` (about 30 min).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 case "${1:-}" in
@@ -42,5 +43,7 @@ if [[ $phase == all || $phase == 5 ]]; then
     $solve sample --best-of 1 --spacing 0.005 --skills 0.9,0.7,1.0 --out "$sampled"
 fi
 if [[ $phase == all || $phase == 6 ]]; then
+    # The player is kept in the per-user cache (where `--policy optimum` reads it), then played.
+    $solve player --best-of 3 --skills 0.9
     $solve sample --best-of 3 --spacing 0.025 --skills 0.9 --out "$sampled"
 fi

@@ -4,15 +4,19 @@ docs/results/game-optimum/bracket.jsonl: per play valued (the game's optimum, th
 play), match length, skill and grid spacing, the lower
 bound (opponent's fatigue rounded down), the estimate (interpolated), the upper bound (rounded
 up), the width, the solves' time, and the largest breach of the bounds' premise (the value falling
-as the opponent tires) over every table of the three solves.
+as the opponent tires) over every table of the three solves. Then the sampled check from
+docs/results/game-optimum/sample.jsonl (`tennis-solve sample`): each play's sampled match-win
+with its 95% interval beside its finest bracket (or estimate), the paired gain, and the shares of
+the approach and the lob among the agent's shots.
 
-    launch/game_optimum_summary.py [FILE]
+    launch/game_optimum_summary.py [BRACKET_FILE [SAMPLE_FILE]]
 """
 import json
 import sys
 from collections import defaultdict
 
 path = sys.argv[1] if len(sys.argv) > 1 else "docs/results/game-optimum/bracket.jsonl"
+sample_path = sys.argv[2] if len(sys.argv) > 2 else "docs/results/game-optimum/sample.jsonl"
 solves = defaultdict(dict)
 for line in open(path):
     r = json.loads(line)
@@ -32,3 +36,35 @@ for (policy, best_of, skill, spacing), by in sorted(
     points = round(1 / spacing) + 1
     print(f"| {policy} | {best_of} | {skill:.2f} | {spacing:g} ({points}) | {cell('down')} | {cell('interpolate')} "
           f"| {cell('up')} | {width} | {seconds:.0f} | {breach:.1e} |")
+
+
+def finest(policy, best_of, skill):
+    """The finest grid's bracket of a play as text: [lower, upper] or the estimate."""
+    grids = sorted((k[3], by) for k, by in solves.items() if k[:3] == (policy, best_of, skill))
+    if not grids:
+        return "-", None
+    spacing, by = grids[0]
+    if "down" in by and "up" in by:
+        low, high = by["down"]["match_win"], by["up"]["match_win"]
+        return f"[{100 * low:.3f}, {100 * high:.3f}] ({spacing:g})", (low, high)
+    return f"{100 * by['interpolate']['match_win']:.3f} est. ({spacing:g})", None
+
+
+APPROACH, LOB = 8, 9
+print()
+print("| best of | skill | player's grid | matches each | the optimum, sampled % | its bracket | inside "
+      "| the point optimum, sampled % | its bracket | inside | paired gain (points) "
+      "| approach / lob, optimum % | approach / lob, point optimum % |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+for line in open(sample_path):
+    r = json.loads(line)
+    cells = []
+    for play, key in (("optimum", "optimum"), ("point-optimum", "point_optimum")):
+        rate, half = r[key]["rate"], r[key]["half_width"]
+        text, bounds = finest(play, r["best_of"], r["skill"])
+        inside = "-" if bounds is None else ("yes" if bounds[0] <= rate <= bounds[1] else "no")
+        cells += [f"{100 * rate:.3f} ± {100 * half:.3f}", text, inside]
+    shares = [f"{100 * r[k]['action_shares'][APPROACH]:.1f} / {100 * r[k]['action_shares'][LOB]:.1f}"
+              for k in ("optimum", "point_optimum")]
+    print(f"| {r['best_of']} | {r['skill']:.2f} | {r['spacing']:g} | {r['matches']:,} | " + " | ".join(cells)
+          + f" | {100 * r['gain']:+.3f} ± {100 * r['gain_half_width']:.3f} | {shares[0]} | {shares[1]} |")

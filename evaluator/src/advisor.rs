@@ -62,11 +62,39 @@ impl Advice for OptimumAdvice {
     }
 
     fn choose(&mut self, state: &Match, _: &Exact) -> Action {
+        self.player(state).choose(state)
+    }
+
+    /// Whether fatigue decided the shot: the game's optimum against the point optimum's shot.
+    fn reason(&self, state: &Match, chosen: Action, exact: &Exact) -> Option<String> {
+        let point_optimum = exact.best_action(state);
+        let (agent, opponent) = state.fatigue();
+        Some(if chosen == point_optimum {
+            format!(
+                "the game's optimum (fatigue on, over the score and both fatigues) plays {chosen}, \
+                 the point optimum's shot: fatigue does not change it here"
+            )
+        } else {
+            format!(
+                "fatigue decided this shot: with the agent at {agent:.2} and the opponent at \
+                 {opponent:.2} the game's optimum plays {chosen}, where the point optimum (which \
+                 sees no fatigue) plays {point_optimum}"
+            )
+        })
+    }
+}
+
+impl OptimumAdvice {
+    /// The advisor of these players (one per skill and match length it is asked about).
+    pub fn new(players: Vec<OptimumPolicy>) -> OptimumAdvice {
+        OptimumAdvice { players }
+    }
+
+    fn player(&self, state: &Match) -> &OptimumPolicy {
         let config = state.config();
-        let player = (self.players.iter())
+        (self.players.iter())
             .find(|p| p.skill() == config.skill && p.best_of() == config.best_of)
-            .expect("the optimum was loaded at every skill asked about");
-        player.choose(state)
+            .expect("the optimum was loaded at every skill asked about")
     }
 }
 
@@ -90,7 +118,7 @@ pub fn advisor_from_args(
             let players = (skills.iter())
                 .map(|&skill| OptimumPolicy::cached(skill, best_of).map_err(anyhow::Error::msg))
                 .collect::<anyhow::Result<_>>()?;
-            Ok(Box::new(OptimumAdvice { players }))
+            Ok(Box::new(OptimumAdvice::new(players)))
         }
         (None, Some(Baseline::Random)) => Ok(Box::new(RandomPolicy::new(seed))),
         (None, None) => anyhow::bail!("give --checkpoint or --policy"),

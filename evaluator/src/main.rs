@@ -7,7 +7,8 @@ use std::time::Duration;
 use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs};
 use tennis_evaluator::demo::{demo_text, play_demo, DemoOpponent};
 use tennis_evaluator::figures::{
-    style_map_figure, sweep_figures, training_figure, write_figures, TrainingRun,
+    fatigue_figure, pacing_map_figure, style_map_figure, sweep_figures, training_figure,
+    write_figures, TrainingRun,
 };
 use tennis_evaluator::report::{
     action_usage_table, data_bound_table, exact_table, outcome_table, policy_exact_table,
@@ -24,10 +25,11 @@ use tennis_evaluator::trained::TrainedPolicy;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
 use tennis_process::{exit_bad_input, init_logs, parse_best_of, parse_skill, Shutdown};
 use tennis_protocol::Branching;
-use tennis_runlog::{JsonLines, RunDirectory};
+use tennis_runlog::{read_json_lines, JsonLines, RunDirectory};
 use tennis_sim::predictor::{predict as predict_situation, prediction_text, SituationSpec};
 use tennis_sim::sample_bound::decision_bounds;
-use tennis_sim::{BestOf, Opponent, RewardMode, Stream};
+use tennis_sim::{BestOf, MatchConfig, Opponent, RewardMode, Stream};
+use tennis_solve::{OptimumPolicy, Sampled};
 use tennis_transport::{open_session_blocking, ZenohArgs};
 
 #[derive(Parser)]
@@ -220,8 +222,16 @@ const WATCH_SKILLS: [f64; 4] = [0.50, 0.70, 0.90, 1.00];
 #[derive(clap::Args)]
 struct FiguresArgs {
     /// Sweep results as JSON lines (`sweep --json`): the agent, the random policy and the optimum.
-    #[arg(long, required_unless_present = "train")]
+    #[arg(long, required_unless_present_any = ["train", "game_sample", "game_map"])]
     sweep: Option<PathBuf>,
+    /// The game's optimum beside the point optimum in sampled matches (`tennis-solve sample`'s
+    /// JSON lines, up to four): both players' fatigue through a match.
+    #[arg(long)]
+    game_sample: Option<PathBuf>,
+    /// The game's optimum's shot by both fatigues at `--map-skill`, best of three, from the
+    /// per-user cache (`tennis-solve player`).
+    #[arg(long)]
+    game_map: bool,
     /// Training logs (`train.jsonl`), drawn on one figure.
     #[arg(long, num_args = 1..)]
     train: Vec<PathBuf>,
@@ -507,6 +517,16 @@ fn figures(args: FiguresArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.sweep {
         let results = read_sweep(path).unwrap_or_else(|e| usage_error(e));
         figures.extend(sweep_figures(&results, args.map_skill)?);
+    }
+    if let Some(path) = &args.game_sample {
+        let samples: Vec<Sampled> = read_json_lines(path).unwrap_or_else(|e| usage_error(e));
+        figures.push(fatigue_figure(&samples).unwrap_or_else(|e| usage_error(e)));
+    }
+    if args.game_map {
+        let best_of = MatchConfig::evaluation(args.map_skill).best_of;
+        let player = OptimumPolicy::cached(args.map_skill, best_of)
+            .unwrap_or_else(|e| usage_error(anyhow::anyhow!(e)));
+        figures.push(pacing_map_figure(&player)?);
     }
     if !args.train.is_empty() {
         let runs: Vec<TrainingRun> = args

@@ -1,9 +1,10 @@
-//! The predictor and the demo: the oracle recommends its own action at zero regret everywhere, the
-//! paper's confidence is a softmax at temperature 2, a demo is the same match for the same seed
-//! and plays as the sweep's oracle does, and bad situations are one-line errors with exit 2.
+//! The predictor and the demo: the point optimum recommends its own action at zero regret
+//! everywhere, the game's optimum says when fatigue decided its shot, the paper's confidence is a
+//! softmax at temperature 2, a demo is the same match for the same seed and plays as the sweep's
+//! point optimum does, and bad situations are one-line errors with exit 2.
 
 use std::process::Command;
-use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs};
+use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs, OptimumAdvice};
 use tennis_evaluator::demo::{demo_text, play_demo, DemoOpponent};
 use tennis_evaluator::sweep::Baseline;
 use tennis_sim::point_game::{style_side, PointGame, PointNode, Side};
@@ -66,6 +67,43 @@ fn the_oracle_recommends_its_own_action_at_zero_regret() {
             assert!((total - 1.0).abs() < 1e-12);
         }
     }
+}
+
+/// The game's optimum (here on a coarse grid of the opponent's fatigue, 0.5, to solve best of
+/// three in seconds) has no values; its reason says whether fatigue decided the shot, and at the
+/// first rally shot of the match, the agent fresher than the opponent or not, it does somewhere
+/// (the point optimum approaches whatever the fatigues).
+#[test]
+fn the_games_optimum_says_when_fatigue_decided_its_shot() {
+    use tennis_solve::{solve, GameSpec, OptimumPolicy, Rounding};
+    let skill = 0.9;
+    let best_of = MatchConfig::evaluation(skill).best_of;
+    let solution = solve(&GameSpec::paper(skill, best_of, 0.5), Rounding::Interpolate, |_| true);
+    let mut optimum = OptimumAdvice::new(vec![OptimumPolicy::new(&solution)]);
+    let (mut decided, mut same) = (0, 0);
+    for agent in [0.1, 0.3, 0.5, 0.7, 0.9] {
+        for opponent in [0.1, 0.3, 0.5, 0.7, 0.9] {
+            let situation = Situation {
+                agent_serving: true,
+                rally_length: 1,
+                fatigue: [agent, opponent],
+                ..Situation::default()
+            };
+            let p = predict(&mut optimum, &situation, skill, Opponent::Paper).unwrap();
+            assert_eq!(p.policy, "optimum");
+            assert!(p.actions.iter().all(|a| a.value.is_none()));
+            let reason = &p.reasons[0];
+            if p.recommended == p.optimum {
+                assert!(reason.contains("does not change it"), "{reason}");
+                same += 1;
+            } else {
+                assert!(reason.starts_with("fatigue decided this shot"), "{reason}");
+                assert!(reason.contains(&p.recommended.to_string()), "{reason}");
+                decided += 1;
+            }
+        }
+    }
+    assert!(decided > 0 && same > 0, "fatigue decided {decided} of 25 shots");
 }
 
 /// Against a style the optimum is the best response to it: its action is the point game's, its

@@ -111,6 +111,10 @@ pub trait Advice {
     /// `exact` is the optimum at the match's skill against its opponent.
     fn values(&self, state: &Match, exact: &Exact) -> Option<[f32; ACTION_COUNT]>;
     fn choose(&mut self, state: &Match, exact: &Exact) -> Action;
+    /// Why a policy without values plays `chosen` (none: it draws at random).
+    fn reason(&self, _state: &Match, _chosen: Action, _exact: &Exact) -> Option<String> {
+        None
+    }
 }
 
 /// The exact optimum: the win-maximising action of the fatigue-free point model at the
@@ -394,12 +398,13 @@ pub fn predict(
         .collect();
     let recommended = advisor.choose(&state, &exact);
     let optimum = exact.best_action(&state);
+    let own_reason = advisor.reason(&state, recommended, &exact);
     let reasons = reasons(
         &actions,
         (recommended, optimum, &exact.optimum_name()),
         situation,
         &context,
-        valued.is_some(),
+        (valued.is_some(), own_reason),
     );
     Ok(Prediction {
         policy: advisor.name().to_string(),
@@ -424,7 +429,7 @@ fn reasons(
     (recommended, optimum, optimum_name): (Action, Action, &str),
     situation: &Situation,
     context: &ShotContext,
-    has_values: bool,
+    (has_values, own_reason): (bool, Option<String>),
 ) -> Vec<String> {
     let of = |action: Action| actions.iter().find(|a| a.action == action).expect("a valid action");
     let chosen = of(recommended);
@@ -442,7 +447,9 @@ fn reasons(
             ));
         }
     } else {
-        reasons.push("the random policy draws uniformly among the valid actions".to_string());
+        reasons.push(own_reason.unwrap_or_else(|| {
+            "the random policy draws uniformly among the valid actions".to_string()
+        }));
     }
     reasons.push(format!(
         "{recommended} wins the point now {}, loses it now {}, keeps the rally going {}",

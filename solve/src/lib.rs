@@ -22,4 +22,4 @@ pub use game::{
 };
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
 pub use player::{cache_path, OptimumPolicy, PLAYER_SPACING};
-pub use sample::{paired, Paired, Played};
+pub use sample::{paired, Paired, Played, Sampled};

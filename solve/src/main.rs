@@ -11,7 +11,7 @@ use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{Action, BestOf, Phase, Player};
 use tennis_solve::{
     cache_path, decisions, evaluate, paired, point_optimum, solve, Agent, Breach, GameSpec,
-    OptimumPolicy, Paired, Rounding, PLAYER_SPACING,
+    OptimumPolicy, Rounding, Sampled, PLAYER_SPACING,
 };
 
 #[derive(Parser)]
@@ -29,8 +29,9 @@ enum Command {
     /// The game's optimum's shot at one state of a point, by both fatigues (a map, rows the
     /// agent's fatigue, columns the opponent's at the point's start), beside the point optimum's.
     Map(MapArgs),
-    /// The game's optimum as a player: solved (the estimate's grid), then played in the
-    /// simulator beside the point optimum on the same match seeds, at each skill.
+    /// The game's optimum as a player: solved (the estimate's grid; read from the cache where
+    /// `player` put it), then played in the simulator beside the point optimum on the same match
+    /// seeds, at each skill.
     Sample(SampleArgs),
     /// Solve the game's optimum at each skill and keep it as a player in the per-user cache, where
     /// `--policy optimum` reads it (the evaluator's sweep, predict and demo).
@@ -162,36 +163,27 @@ struct Solved {
     monotone_breach: Breach,
 }
 
-/// One skill's sampled check as the results file records it.
-#[derive(serde::Serialize)]
-struct Sampled {
-    best_of: BestOf,
-    skill: f64,
-    spacing: f64,
-    seed: u64,
-    /// The solve's estimate of the optimum's match-win (interpolated grid).
-    estimate: f64,
-    runs: usize,
-    solve_seconds: f64,
-    player_seconds: f64,
-    play_seconds: f64,
-    threads: usize,
-    #[serde(flatten)]
-    paired: Paired,
-}
-
-fn sample(args: &SampleArgs) -> std::io::Result<()> {
-    let mut out = std::fs::OpenOptions::new().create(true).append(true).open(&args.out)?;
+fn sample(args: &SampleArgs) -> Result<(), String> {
+    let mut out = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&args.out)
+        .map_err(|e| format!("{}: {e}", args.out.display()))?;
     for &skill in &args.skills {
-        let spec = GameSpec::paper(skill, args.best_of, args.spacing);
         let start = Instant::now();
-        let solution = solve(&spec, Rounding::Interpolate, |_| true);
+        // The cache's player where it is this grid's and there; solved otherwise.
+        let cached = (args.spacing == PLAYER_SPACING)
+            .then(|| OptimumPolicy::cached(skill, args.best_of).ok())
+            .flatten();
+        let player = match cached {
+            Some(player) => player,
+            None => OptimumPolicy::new(&solve(
+                &GameSpec::paper(skill, args.best_of, args.spacing),
+                Rounding::Interpolate,
+                |_| true,
+            )),
+        };
         let solve_seconds = start.elapsed().as_secs_f64();
-        let start = Instant::now();
-        let player = OptimumPolicy::new(&solution);
-        let estimate = solution.match_win();
-        drop(solution);
-        let player_seconds = start.elapsed().as_secs_f64();
         let start = Instant::now();
         let paired = paired(&player, args.matches, args.seed);
         let sampled = Sampled {
@@ -199,17 +191,16 @@ fn sample(args: &SampleArgs) -> std::io::Result<()> {
             skill,
             spacing: args.spacing,
             seed: args.seed,
-            estimate,
+            estimate: player.estimate(),
             runs: player.runs(),
             solve_seconds,
-            player_seconds,
             play_seconds: start.elapsed().as_secs_f64(),
             threads: rayon::current_num_threads(),
             paired,
         };
         let line = serde_json::to_string(&sampled).expect("a sample serializes");
         println!("{line}");
-        writeln!(out, "{line}")?;
+        writeln!(out, "{line}").map_err(|e| format!("{}: {e}", args.out.display()))?;
     }
     Ok(())
 }
@@ -367,7 +358,7 @@ fn main() {
         }
         Command::Sample(args) => {
             if let Err(error) = sample(&args) {
-                exit_bad_input(format!("{}: {error}", args.out.display()));
+                exit_bad_input(error);
             }
         }
         Command::Player(args) => {

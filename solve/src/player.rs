@@ -81,6 +81,8 @@ struct Stored {
     best_of: BestOf,
     rules: FatigueRules,
     grid: OpponentGrid,
+    /// The solve's match-win from the start (the estimate's grid, interpolated).
+    estimate: f64,
     /// By score, then the opponent's grid point; empty where the match is over.
     points: Vec<Vec<PointRuns>>,
 }
@@ -114,6 +116,7 @@ impl OptimumPolicy {
             best_of: spec.best_of,
             rules: spec.rules.clone(),
             grid: spec.grid,
+            estimate: solution.match_win(),
             points,
         };
         OptimumPolicy { chain: ScoreChain::new(spec.best_of), stored }
@@ -167,6 +170,11 @@ impl OptimumPolicy {
         self.stored.skill
     }
 
+    /// The solve's match-win of its best play from the start.
+    pub fn estimate(&self) -> f64 {
+        self.stored.estimate
+    }
+
     pub fn best_of(&self) -> BestOf {
         self.stored.best_of
     }
@@ -197,11 +205,23 @@ impl OptimumPolicy {
         at_net: bool,
         fatigue: (f64, f64),
     ) -> Option<Action> {
-        let s = self.chain.index_of(score)?;
         let start = self.opponent_at_start(fatigue.1, rally);
+        self.action_at_start(score, rally, at_net, fatigue.0, start)
+    }
+
+    /// `action_at` with the opponent's fatigue at the point's start (the solve's own key).
+    pub fn action_at_start(
+        &self,
+        score: &Score,
+        rally: u16,
+        at_net: bool,
+        agent_fatigue: f64,
+        opponent_at_start: f64,
+    ) -> Option<Action> {
+        let s = self.chain.index_of(score)?;
         let Stored { grid, rules, points, .. } = &self.stored;
-        let j = ((start / grid.spacing).round() as usize).min(grid.count - 1);
-        let agent = (fatigue.0 / rules.agent_unit).round() as usize;
+        let j = ((opponent_at_start / grid.spacing).round() as usize).min(grid.count - 1);
+        let agent = (agent_fatigue / rules.agent_unit).round() as usize;
         points.get(s)?.get(j)?.action(rally, at_net, agent.min(rules.agent_cap))
     }
 

@@ -4,15 +4,15 @@
 
 use crate::player::OptimumPolicy;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use tennis_sim::tennis_match::Match;
-use tennis_sim::{derive_seed, Action, MatchConfig, OraclePolicy, Policy, ACTION_COUNT};
+use tennis_sim::{derive_seed, Action, BestOf, MatchConfig, OraclePolicy, Policy, ACTION_COUNT};
 
 /// The points through a match that the fatigue profile follows.
 pub const PROFILE_POINTS: usize = 300;
 
 /// One policy's matches.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Played {
     pub wins: u64,
     /// The win rate and its 95% interval's half-width (normal approximation).
@@ -26,7 +26,7 @@ pub struct Played {
 }
 
 /// The paired check: both policies on the same seeds.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Paired {
     pub matches: u64,
     pub optimum: Played,
@@ -145,4 +145,22 @@ pub fn paired(optimum: &OptimumPolicy, matches: u64, seed: u64) -> Paired {
         gain,
         gain_half_width: 1.96 * (variance / n).sqrt(),
     }
+}
+
+/// One skill's sampled check as the results file records it.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Sampled {
+    pub best_of: BestOf,
+    pub skill: f64,
+    pub spacing: f64,
+    pub seed: u64,
+    /// The solve's estimate of the optimum's match-win (interpolated grid).
+    pub estimate: f64,
+    pub runs: usize,
+    /// Solving the game and keeping its player (or reading it from the cache).
+    pub solve_seconds: f64,
+    pub play_seconds: f64,
+    pub threads: usize,
+    #[serde(flatten)]
+    pub paired: Paired,
 }

@@ -7,14 +7,18 @@
 //!   names in legends);
 //! - `sweep`: the figures of a sweep (against skill, by phase and action, the strategy map);
 //! - `training`: the snapshot history and the training curves;
+//! - `game`: the game's optimum (fatigue on) beside the point optimum: fatigue through a match,
+//!   and its shot by both fatigues;
 //! - `raster`: PNG images and writing figures to a directory.
 
+mod game;
 mod kit;
 mod raster;
 mod runs;
 mod sweep;
 mod training;
 
+pub use game::{fatigue_figure, pacing_map_figure};
 pub use kit::{display_name, rolling_mean, short_name};
 pub use raster::{write_figures, Rasteriser};
 pub use runs::TrainingRun;
