@@ -114,7 +114,8 @@ struct TrainArgs {
     advantage_learning: Option<f64>,
     /// Clamp each bootstrapped next value to [-B, B] before the target is formed: the range
     /// every value lies in (1 with the points reward and --horizon point), so that values
-    /// bootstrapped from values cannot run away (`none`, the presets': unclamped).
+    /// bootstrapped from values cannot run away (`none`: unclamped, the paper preset's; the strategy
+    /// preset's is 1).
     #[arg(long, value_parser = value_bound)]
     value_bound: Option<ValueBound>,
     /// The action advantage learning's gap is measured to, valued by the target network: max
