@@ -124,7 +124,7 @@ pub fn pacing_map_figure(player: &OptimumPolicy) -> anyhow::Result<Figure> {
                 .x_label_area_size(40)
                 .y_label_area_size(50)
                 .build_cartesian_2d(0..MAP_STEPS + 1, 0..MAP_STEPS + 1)?;
-            let label = |v: &i32| format!("{:.1}", f64::from(*v) / f64::from(MAP_STEPS));
+            let label = |v: &i32| format!("{:.2}", f64::from(*v) / f64::from(MAP_STEPS));
             chart
                 .configure_mesh()
                 .disable_mesh()
@@ -132,8 +132,8 @@ pub fn pacing_map_figure(player: &OptimumPolicy) -> anyhow::Result<Figure> {
                 .y_desc("agent's fatigue")
                 .x_label_formatter(&label)
                 .y_label_formatter(&label)
-                .x_labels(6)
-                .y_labels(6)
+                .x_labels(5)
+                .y_labels(5)
                 .draw()?;
             let cells =
                 (0..=MAP_STEPS).flat_map(|row| (0..=MAP_STEPS).map(move |column| (row, column)));
