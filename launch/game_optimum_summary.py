@@ -7,10 +7,13 @@ up), the width, the solves' time, and the largest breach of the bounds' premise 
 as the opponent tires) over every table of the three solves. Then the sampled check from
 docs/results/game-optimum/sample.jsonl (`tennis-solve sample`): each play's sampled match-win
 with its 95% interval beside its finest bracket (or estimate), the paired gain, and the shares of
-the approach and the lob among the agent's shots.
+the approach and the lob among the agent's shots. Then the product's seeds
+(docs/results/game-optimum/product/seed-S.jsonl, `launch/game_optimum_product.sh`) beside both
+optima sampled on the same match seeds.
 
     launch/game_optimum_summary.py [BRACKET_FILE [SAMPLE_FILE]]
 """
+import glob
 import json
 import sys
 from collections import defaultdict
@@ -68,3 +71,22 @@ for line in open(sample_path):
               for k in ("optimum", "point_optimum")]
     print(f"| {r['best_of']} | {r['skill']:.2f} | {r['spacing']:g} | {r['matches']:,} | " + " | ".join(cells)
           + f" | {100 * r['gain']:+.3f} ± {100 * r['gain_half_width']:.3f} | {shares[0]} | {shares[1]} |")
+
+samples = {(r["best_of"], r["skill"]): r for r in map(json.loads, open(sample_path))}
+products = sorted(glob.glob("docs/results/game-optimum/product/seed-*.jsonl"))
+if products:
+    print()
+    print("| seed | sampled % (95%) | fatigue-free exact % (shown fatigue 1) | the game's optimum, sampled % "
+          "| the point optimum, sampled % | short of the game's optimum (points) | approach / lob % of rally shots |")
+    print("|---|---|---|---|---|---|---|")
+for path in products:
+    r = json.loads(open(path).readline())
+    seed = path.rsplit("seed-", 1)[1].removesuffix(".jsonl")
+    best = samples[(r["config"]["best_of"], r["skill"])]
+    exact = next(x["match_win"] for x in r["policy_exact"]["readings"] if x["fatigue"] == 1.0)
+    rally = r["action_usage"]["rally"]
+    low, high = r["win_ci95"]
+    print(f"| {seed} | {100 * r['win_rate']:.2f} ({100 * low:.2f}-{100 * high:.2f}) | {100 * exact:.2f} "
+          f"| {100 * best['optimum']['rate']:.2f} | {100 * best['point_optimum']['rate']:.2f} "
+          f"| {100 * (best['optimum']['rate'] - r['win_rate']):.2f} "
+          f"| {100 * rally['approach_net']:.1f} / {100 * rally['defensive_lob']:.1f} |")
