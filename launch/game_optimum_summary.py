@@ -57,7 +57,7 @@ APPROACH, LOB = 8, 9
 print()
 print("| best of | skill | player's grid | matches each | the optimum, sampled % | its bracket | inside "
       "| the point optimum, sampled % | its bracket | inside | paired gain (points) "
-      "| approach / lob, optimum % | approach / lob, point optimum % |")
+      "| approach / lob, % of the optimum's shots | approach / lob, % of the point optimum's shots |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for line in open(sample_path):
     r = json.loads(line)
