@@ -45,7 +45,7 @@ fn weights_flow_to_two_actors_and_the_evaluator_and_the_rate_limiter_holds() {
     assert!(evaluations.len() >= 2, "{} sweeps", evaluations.len());
     assert!(evaluations.last().unwrap().contains("\"training_over\":true"));
     let report = std::fs::read_to_string(run.run_dir().join("eval-report.md")).unwrap();
-    for row in ["| random | 0.50 |", "| oracle | 0.50 |", "(the final weights)"] {
+    for row in ["| random | 0.50 |", "| point-optimum | 0.50 |", "(the final weights)"] {
         assert!(report.contains(row), "the report lacks {row:?}:\n{report}");
     }
     let events = std::fs::read_dir(run.run_dir().join("eval-tensorboard")).unwrap().count();
