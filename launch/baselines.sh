@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The baseline study: the random policy and the exact win-maximising oracle over the paper's skill
-# sweep and beyond, with fatigue on (the paper's model) and off (the exactly solvable model), into
+# The baseline study: the random policy and the point optimum (the exact win-maximising policy
+# of the fatigue-free point model) over the paper's skill sweep and beyond, with fatigue on (the
+# paper's model) and off (the exactly solvable model), into
 # runs/<run-id>/.
 #
 #   launch/baselines.sh [--matches N] [--run-id ID] [--quick]
@@ -28,7 +29,7 @@ report="$run_dir/baselines.md"
 : > "$report"
 for fatigue in on off; do
   flag=""; [ "$fatigue" = off ] && flag="--no-fatigue"
-  for policy in random oracle; do
+  for policy in random point-optimum; do
     echo "== $policy, fatigue $fatigue, $matches matches per skill" | tee -a "$report"
     # Two worker threads: this machine's two cores.
     "$evaluator" sweep --policy "$policy" --matches "$matches" --threads 2 $flag \

@@ -55,7 +55,7 @@ def main() -> None:
         except ValueError:  # the adaptive opponent has no fixed policy, so no exact values
             return math.nan
 
-    best, rand, eq = exact("oracle"), exact("random"), exact("equilibrium")
+    best, rand, eq = exact("point-optimum"), exact("random"), exact("equilibrium")
     try:  # the agent's own greedy choices against the style, exactly (fatigue shown: 0)
         agent_exact = agent.exact_match_win(args.skill, args.opponent, fatigue=0.0)
     except ValueError:

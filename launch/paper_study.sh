@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The paper's study in one command: the full paper run (Dueling Double DQN, paper curriculum) and
 # the two ablations (--algo dqn; --curriculum fixed:0.50), two at a time on this machine's two
-# cores, then each final checkpoint evaluated greedily beside the random and oracle baselines:
+# cores, then each final checkpoint evaluated greedily beside the random and point-optimum baselines:
 # 500 matches at skill 0.50, and the sweep up to 1.00. Writes runs/<prefix>-report.md.
 #
 #   launch/paper_study.sh [--seed S] [--matches N] [--eval-matches N] [--prefix NAME]

@@ -73,7 +73,7 @@ def seed_result(path):
                 value = tuple(float(x) for x in match.groups())
                 if c[0].startswith("dqn:"):
                     wins[skill] = value
-                elif c[0] == "oracle":
+                elif c[0] in ("point-optimum", "oracle"):  # its name before the rename
                     oracle_wins[skill] = value[0]
     if regret is None or len(gaps) < 3:
         return None
