@@ -62,6 +62,10 @@ enum Command {
     /// each state against the standard error of an ideal learner that estimates each action's
     /// value from its samples (training matches, the optimum exploring as the actors do).
     DataBound(DataBoundArgs),
+    /// Judge a checkpoint against a protocol's targets: it, the game's optimum and the point
+    /// optimum on the same matches at each target's skill, its shortfall with a 95% interval and
+    /// the verdict; or (`--table`) the protocol's table from the verdicts so far.
+    Judge(tennis_evaluator::judge::JudgeArgs),
 }
 
 #[derive(clap::Args)]
@@ -329,6 +333,9 @@ fn main() -> anyhow::Result<()> {
         Command::Report(args) => report(args),
         Command::Standing(args) => standing(args),
         Command::DataBound(args) => data_bound(args),
+        Command::Judge(args) => {
+            Ok(tennis_evaluator::judge::run(args).unwrap_or_else(|e| usage_error(e)))
+        }
     }
 }
 

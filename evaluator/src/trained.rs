@@ -13,7 +13,7 @@ use tennis_sim::{Action, BestOf, Match, Observation, ObservationPolicy, PolicyTa
 const LOCKSTEP_MATCHES: u64 = 64;
 
 /// A network playing greedily, many matches in lockstep.
-struct GreedyPlayer(QNetwork);
+pub(crate) struct GreedyPlayer(QNetwork);
 
 impl MatchPlayer for GreedyPlayer {
     fn play(&mut self, matches: &mut [Match]) -> anyhow::Result<()> {
@@ -81,7 +81,8 @@ impl TrainedPolicy {
         }
     }
 
-    fn player(&self) -> GreedyPlayer {
+    /// A player of its greedy choices (a network of its own, for one worker thread).
+    pub(crate) fn player(&self) -> GreedyPlayer {
         let network = QNetwork::from_flat(self.shape, &self.weights, Device::Cpu)
             .expect("weights checked when they were loaded");
         GreedyPlayer(network)

@@ -1,0 +1,457 @@
+//! Judging a checkpoint against a protocol's targets. At each target's skill the network, the
+//! game's optimum (the solved player, fatigue on: `tennis_solve::OptimumPolicy`) and the point
+//! optimum play the same matches (the sweep's match seeds), and the network's shortfall is the
+//! paired mean of (the optimum won) - (the network won), with its 95% interval: on the same seeds
+//! the two share their luck, so the difference is resolved far better than either rate. A target
+//! is met where the shortfall is at most its tolerance; the verdict is met where every one is.
+//! `tennis-evaluator judge` prints the rows and the verdict and appends them as a JSON line;
+//! `tennis-evaluator judge --table` gathers such lines into a protocol's table, each tally with
+//! its Wilson interval.
+
+use crate::metrics::wilson_interval;
+use crate::sweep::{MatchPlayer, OneAtATime};
+use crate::trained::TrainedPolicy;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use tennis_sim::{derive_seed, BestOf, Match, MatchConfig, OraclePolicy};
+use tennis_solve::OptimumPolicy;
+
+/// Matches played together by the network (one forward pass per step for all of them).
+const GROUP: u64 = 64;
+
+/// One skill's target: the most points of match-win the network may fall short of the game's
+/// optimum there.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Target {
+    pub skill: f64,
+    pub tolerance_points: f64,
+}
+
+/// A protocol's targets and the evaluation seed its matches are drawn from (one constant, unlike
+/// every training seed of the protocol).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Targets {
+    pub name: &'static str,
+    pub targets: &'static [Target],
+    pub evaluation_seed: u64,
+    /// Paired matches per skill.
+    pub matches: u64,
+}
+
+/// Issue "Pacing a match": within 0.10 points of the game's optimum at 0.90, within 0.15 at 0.70
+/// and at 1.00, best of three (`docs/results/pacing-protocol.md`).
+pub const PACING: Targets = Targets {
+    name: "pacing",
+    targets: &[
+        Target { skill: 0.7, tolerance_points: 0.15 },
+        Target { skill: 0.9, tolerance_points: 0.10 },
+        Target { skill: 1.0, tolerance_points: 0.15 },
+    ],
+    evaluation_seed: 4141,
+    matches: 400_000,
+};
+
+impl Targets {
+    pub const ALL: [Targets; 1] = [PACING];
+
+    pub fn named(name: &str) -> Result<Targets, String> {
+        Targets::ALL.into_iter().find(|t| t.name == name).ok_or_else(|| {
+            let names: Vec<&str> = Targets::ALL.iter().map(|t| t.name).collect();
+            format!("no targets named {name:?}: {}", names.join(", "))
+        })
+    }
+}
+
+/// A rate over matches: wins, the rate and its 95% Wilson interval.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Rate {
+    pub wins: u64,
+    pub rate: f64,
+    pub ci95: (f64, f64),
+}
+
+impl Rate {
+    fn of(wins: u64, matches: u64) -> Rate {
+        Rate { wins, rate: wins as f64 / matches as f64, ci95: wilson_interval(wins, matches) }
+    }
+}
+
+/// A paired difference of wins over the same matches: its mean and 95% half-width.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Difference {
+    pub mean: f64,
+    pub half_width: f64,
+}
+
+/// One skill judged.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Judged {
+    pub skill: f64,
+    pub matches: u64,
+    pub network: Rate,
+    pub optimum: Rate,
+    pub point_optimum: Rate,
+    /// The solve's estimate of the game's optimum's match-win (its grid, interpolated).
+    pub optimum_estimate: f64,
+    /// The optimum's wins less the network's, per match (a rate; x100 for points).
+    pub shortfall: Difference,
+    /// The point optimum's wins less the network's.
+    pub point_shortfall: Difference,
+    pub tolerance_points: f64,
+    pub met: bool,
+}
+
+/// A checkpoint judged at every target of a protocol: what `judge --json` appends.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    pub targets: String,
+    pub policy: String,
+    pub seed: u64,
+    pub best_of: BestOf,
+    pub rows: Vec<Judged>,
+    pub met: bool,
+    /// Free labels the protocol's command adds (the training seed, the recipe, its training
+    /// seconds); the judge itself leaves them empty.
+    #[serde(default)]
+    pub labels: std::collections::BTreeMap<String, String>,
+}
+
+/// Running sums of one skill's paired matches.
+#[derive(Clone, Copy, Default)]
+struct Sums {
+    network: u64,
+    optimum: u64,
+    point_optimum: u64,
+    /// Sums and sums of squares of (optimum - network) and (point optimum - network).
+    shortfall: (i64, u64),
+    point_shortfall: (i64, u64),
+}
+
+impl Sums {
+    fn add(self, o: Sums) -> Sums {
+        Sums {
+            network: self.network + o.network,
+            optimum: self.optimum + o.optimum,
+            point_optimum: self.point_optimum + o.point_optimum,
+            shortfall: (self.shortfall.0 + o.shortfall.0, self.shortfall.1 + o.shortfall.1),
+            point_shortfall: (
+                self.point_shortfall.0 + o.point_shortfall.0,
+                self.point_shortfall.1 + o.point_shortfall.1,
+            ),
+        }
+    }
+}
+
+fn difference((sum, squares): (i64, u64), matches: u64) -> Difference {
+    let n = matches as f64;
+    let mean = sum as f64 / n;
+    let variance = (squares as f64 / n - mean * mean) * n / (n - 1.0).max(1.0);
+    Difference { mean, half_width: 1.959_963_984_540_054 * (variance.max(0.0) / n).sqrt() }
+}
+
+fn tally(wins: &mut (i64, u64), reference: bool, network: bool) {
+    let d = i64::from(reference) - i64::from(network);
+    wins.0 += d;
+    wins.1 += (d * d) as u64;
+}
+
+/// Plays `matches` matches at `target.skill` three times (the network, the game's optimum, the
+/// point optimum), each on the match seeds of evaluation seed `seed`.
+fn judge_skill(
+    network: &TrainedPolicy,
+    optimum: &OptimumPolicy,
+    target: Target,
+    matches: u64,
+    seed: u64,
+) -> anyhow::Result<Judged> {
+    let config =
+        MatchConfig { best_of: optimum.best_of(), ..MatchConfig::evaluation(target.skill) };
+    let point_optimum = OraclePolicy::new(target.skill);
+    let skill_key = target.skill.to_bits();
+    let sums = (0..matches.div_ceil(GROUP))
+        .into_par_iter()
+        .map(|group| -> anyhow::Result<Sums> {
+            let indices = group * GROUP..((group + 1) * GROUP).min(matches);
+            let fresh = || -> anyhow::Result<Vec<Match>> {
+                Ok(indices
+                    .clone()
+                    .map(|index| Match::new(config, derive_seed(&[seed, skill_key, index])))
+                    .collect::<Result<_, _>>()?)
+            };
+            let (mut by_network, mut by_optimum, mut by_point_optimum) =
+                (fresh()?, fresh()?, fresh()?);
+            network.player().play(&mut by_network)?;
+            OneAtATime(optimum).play(&mut by_optimum)?;
+            OneAtATime(point_optimum.clone()).play(&mut by_point_optimum)?;
+            let mut sums = Sums::default();
+            for ((n, o), p) in by_network.iter().zip(&by_optimum).zip(&by_point_optimum) {
+                let (n, o, p) =
+                    (n.stats().agent_won(), o.stats().agent_won(), p.stats().agent_won());
+                sums.network += u64::from(n);
+                sums.optimum += u64::from(o);
+                sums.point_optimum += u64::from(p);
+                tally(&mut sums.shortfall, o, n);
+                tally(&mut sums.point_shortfall, p, n);
+            }
+            Ok(sums)
+        })
+        .try_reduce(Sums::default, |a, b| Ok(a.add(b)))?;
+    let shortfall = difference(sums.shortfall, matches);
+    Ok(Judged {
+        skill: target.skill,
+        matches,
+        network: Rate::of(sums.network, matches),
+        optimum: Rate::of(sums.optimum, matches),
+        point_optimum: Rate::of(sums.point_optimum, matches),
+        optimum_estimate: optimum.estimate(),
+        shortfall,
+        point_shortfall: difference(sums.point_shortfall, matches),
+        tolerance_points: target.tolerance_points,
+        met: 100.0 * shortfall.mean <= target.tolerance_points,
+    })
+}
+
+/// Judges the checkpoint at `checkpoint` against `targets`, those of the protocol `name` (the
+/// game's optimum read from the per-user cache, where `tennis-solve player --skills S --best-of
+/// N` keeps it).
+pub fn judge(
+    checkpoint: &Path,
+    name: &str,
+    targets: &[Target],
+    best_of: BestOf,
+    matches: u64,
+    seed: u64,
+) -> anyhow::Result<Verdict> {
+    let network = TrainedPolicy::load(checkpoint)?;
+    let optima = (targets.iter())
+        .map(|t| OptimumPolicy::cached(t.skill, best_of).map_err(anyhow::Error::msg))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    judge_policy(&network, &optima, name, targets, matches, seed)
+}
+
+/// `network` judged against `targets`, the game's optimum at each target's skill given (one
+/// player per target, of one match length).
+pub fn judge_policy(
+    network: &TrainedPolicy,
+    optima: &[OptimumPolicy],
+    name: &str,
+    targets: &[Target],
+    matches: u64,
+    seed: u64,
+) -> anyhow::Result<Verdict> {
+    anyhow::ensure!(optima.len() == targets.len(), "one game's optimum per target");
+    for (optimum, target) in optima.iter().zip(targets) {
+        anyhow::ensure!(
+            optimum.skill() == target.skill && optimum.best_of() == optima[0].best_of(),
+            "the game's optimum at skill {:.2} for the target at {:.2}",
+            optimum.skill(),
+            target.skill
+        );
+    }
+    tch::set_num_threads(1);
+    let rows = (targets.iter().zip(optima))
+        .map(|(&target, optimum)| judge_skill(network, optimum, target, matches, seed))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    Ok(Verdict {
+        targets: name.to_string(),
+        policy: network.name.clone(),
+        seed,
+        best_of: optima.first().map_or(BestOf::Three, |o| o.best_of()),
+        met: rows.iter().all(|r| r.met),
+        rows,
+        labels: Default::default(),
+    })
+}
+
+fn points(x: f64) -> String {
+    format!("{:+.3}", 100.0 * x)
+}
+
+fn percent(rate: &Rate) -> String {
+    format!("{:.3} ({:.3}–{:.3})", 100.0 * rate.rate, 100.0 * rate.ci95.0, 100.0 * rate.ci95.1)
+}
+
+impl Verdict {
+    /// The rows as a markdown table and the verdict under it.
+    pub fn markdown(&self) -> String {
+        let mut text = format!(
+            "| {} | skill | matches | network % (95% CI) | game's optimum, sampled % | its estimate % \
+             | point optimum, sampled % | short of the game's optimum (points, 95%) | short of \
+             the point optimum (points, 95%) | tolerance | met |\n|---|---|---|---|---|---|---|---\
+             |---|---|---|\n",
+            self.policy
+        );
+        for r in &self.rows {
+            text.push_str(&format!(
+                "| | {:.2} | {} | {} | {} | {:.3} | {} | {} ± {:.3} | {} ± {:.3} | {:.2} | {} |\n",
+                r.skill,
+                r.matches,
+                percent(&r.network),
+                percent(&r.optimum),
+                100.0 * r.optimum_estimate,
+                percent(&r.point_optimum),
+                points(r.shortfall.mean),
+                100.0 * r.shortfall.half_width,
+                points(r.point_shortfall.mean),
+                100.0 * r.point_shortfall.half_width,
+                r.tolerance_points,
+                if r.met { "yes" } else { "no" }
+            ));
+        }
+        text.push_str(&format!(
+            "\nverdict ({} targets, evaluation seed {}, best of {}): {}\n",
+            self.targets,
+            self.seed,
+            2 * self.best_of.sets_to_win() - 1,
+            if self.met { "met" } else { "missed" }
+        ));
+        text
+    }
+}
+
+/// A protocol's table from its verdicts (JSON lines, one per run): per run its labels, the
+/// shortfall at each skill and its verdict; then, per recipe, how many runs met the targets,
+/// with its 95% Wilson interval.
+pub fn protocol_table(verdicts: &[Verdict]) -> String {
+    let skills: Vec<f64> =
+        verdicts.first().map(|v| v.rows.iter().map(|r| r.skill).collect()).unwrap_or_default();
+    let label_keys: Vec<String> = {
+        let mut keys: Vec<String> =
+            verdicts.iter().flat_map(|v| v.labels.keys().cloned()).collect();
+        keys.sort();
+        keys.dedup();
+        keys
+    };
+    let mut text = format!(
+        "| {} | {} | verdict |\n|{}{}---|\n",
+        label_keys.join(" | "),
+        skills
+            .iter()
+            .map(|s| format!(
+                "{s:.2}: network % / short of the game's optimum / of the point optimum (points)"
+            ))
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(label_keys.len()),
+        "---|".repeat(skills.len())
+    );
+    for v in verdicts {
+        let labels: Vec<&str> =
+            label_keys.iter().map(|k| v.labels.get(k).map_or("-", |s| s.as_str())).collect();
+        let cells: Vec<String> = (v.rows.iter())
+            .map(|r| {
+                format!(
+                    "{:.2} / {} ± {:.2} / {} ± {:.2}{}",
+                    100.0 * r.network.rate,
+                    points(r.shortfall.mean),
+                    100.0 * r.shortfall.half_width,
+                    points(r.point_shortfall.mean),
+                    100.0 * r.point_shortfall.half_width,
+                    if r.met { "" } else { " (missed)" }
+                )
+            })
+            .collect();
+        text.push_str(&format!(
+            "| {} | {} | {} |\n",
+            labels.join(" | "),
+            cells.join(" | "),
+            if v.met { "met" } else { "missed" }
+        ));
+    }
+    let mut recipes: Vec<&str> =
+        verdicts.iter().map(|v| v.labels.get("recipe").map_or("-", |s| s.as_str())).collect();
+    recipes.sort();
+    recipes.dedup();
+    text.push_str("\n| recipe | runs | met | share met (95% Wilson) |\n|---|---|---|---|\n");
+    for recipe in recipes {
+        let runs: Vec<&Verdict> = (verdicts.iter())
+            .filter(|v| v.labels.get("recipe").map_or("-", |s| s.as_str()) == recipe)
+            .collect();
+        let met = runs.iter().filter(|v| v.met).count() as u64;
+        let (low, high) = wilson_interval(met, runs.len() as u64);
+        text.push_str(&format!(
+            "| {recipe} | {} | {met} | {:.0}% ({:.0}–{:.0}%) |\n",
+            runs.len(),
+            100.0 * met as f64 / runs.len() as f64,
+            100.0 * low,
+            100.0 * high
+        ));
+    }
+    text
+}
+
+/// `tennis-evaluator judge`: a checkpoint against a protocol's targets, or (`--table`) the
+/// protocol's table from the verdicts judged so far.
+#[derive(clap::Args)]
+pub struct JudgeArgs {
+    /// The checkpoint judged: a checkpoint directory (the network it plays with) or one of its
+    /// network files.
+    #[arg(long, required_unless_present = "table", conflicts_with = "table")]
+    pub checkpoint: Option<std::path::PathBuf>,
+    /// The protocol whose targets it is judged by.
+    #[arg(long, default_value = "pacing", value_parser = Targets::named)]
+    pub targets: Targets,
+    /// Sets per match: 1 or 3 (the game's optimum solved at this length: `tennis-solve player`).
+    #[arg(long, default_value = "3", value_parser = tennis_process::parse_best_of)]
+    pub best_of: BestOf,
+    /// Paired matches per skill (default: the protocol's).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(2..))]
+    pub matches: Option<u64>,
+    /// The evaluation seed (default: the protocol's own).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Judge at these of the protocol's skills only, comma separated (a screen; default: all).
+    #[arg(long, value_delimiter = ',', value_parser = tennis_process::parse_skill)]
+    pub skills: Vec<f64>,
+    /// Labels kept in the verdict's JSON line and shown in the table (`recipe=pacing`).
+    #[arg(long = "label", value_parser = parse_label)]
+    pub labels: Vec<(String, String)>,
+    /// Append the verdict as one JSON line to this file.
+    #[arg(long)]
+    pub json: Option<std::path::PathBuf>,
+    /// Print the protocol's table from the verdicts in this file (`--json`'s lines) instead.
+    #[arg(long)]
+    pub table: Option<std::path::PathBuf>,
+}
+
+fn parse_label(text: &str) -> Result<(String, String), String> {
+    match text.split_once('=') {
+        Some((key, value)) if !key.is_empty() && !key.contains('|') && !value.contains('|') => {
+            Ok((key.to_string(), value.to_string()))
+        }
+        _ => Err(format!("{text:?} is not a label: use key=value (no `|`)")),
+    }
+}
+
+/// Runs `judge` as its arguments say; a bad checkpoint, an unsolved optimum or an unreadable
+/// table is the user's error (`Err` at once, before any match is played).
+pub fn run(args: JudgeArgs) -> anyhow::Result<()> {
+    if let Some(path) = &args.table {
+        let verdicts: Vec<Verdict> = tennis_runlog::read_json_lines(path)?;
+        anyhow::ensure!(!verdicts.is_empty(), "{} holds no verdicts", path.display());
+        print!("{}", protocol_table(&verdicts));
+        return Ok(());
+    }
+    let checkpoint = args.checkpoint.expect("clap requires --checkpoint without --table");
+    let matches = args.matches.unwrap_or(args.targets.matches);
+    let seed = args.seed.unwrap_or(args.targets.evaluation_seed);
+    let protocol = args.targets;
+    let targets: Vec<Target> = (protocol.targets.iter())
+        .filter(|t| args.skills.is_empty() || args.skills.contains(&t.skill))
+        .copied()
+        .collect();
+    anyhow::ensure!(
+        args.skills.is_empty() || targets.len() == args.skills.len(),
+        "--skills: the {} targets are at {}",
+        protocol.name,
+        (protocol.targets.iter()).map(|t| format!("{:.2}", t.skill)).collect::<Vec<_>>().join(", ")
+    );
+    let mut verdict = judge(&checkpoint, protocol.name, &targets, args.best_of, matches, seed)?;
+    verdict.labels = args.labels.into_iter().collect();
+    print!("{}", verdict.markdown());
+    if let Some(path) = &args.json {
+        tennis_runlog::JsonLines::append(path)?.write(&verdict)?;
+    }
+    Ok(())
+}
