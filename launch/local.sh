@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
 # The main job: a training run as the distributed system, on this machine. Bootstraps libtorch,
 # builds in release, then starts the learner (listening on 127.0.0.1), the evaluator and the
-# actors (connecting to it), trains the preset (the paper's 1500-match curriculum by default, or
-# the strategy recipe), and stops every process it started when training ends or on Ctrl-C.
+# actors (connecting to it), trains the preset (the paper's 1500-match curriculum by default, the
+# strategy recipe or the pacing recipe), and stops every process it started when training ends or on Ctrl-C.
 # Everything runs on two cores.
 #
-#   launch/local.sh [--preset paper|strategy] [--seed S] [--actors N] [--matches N] [--run-id ID]
-#                   [--resume] [--port P] [--quick] [--secure] [--hub ADDRESS [--hosts H1,H2...]]
-#                   [-- LEARNER FLAGS...]
+#   launch/local.sh [--preset paper|strategy|pacing] [--seed S] [--actors N] [--matches N]
+#                   [--run-id ID] [--resume] [--port P] [--quick] [--secure]
+#                   [--hub ADDRESS [--hosts H1,H2...]] [-- LEARNER FLAGS...]
 #
 # Everything after `--` goes to the learner as it is (`-- --lr 1e-5 --replay-capacity 5000000`:
 # any flag of `tennis-learner run`, docs/flags.md), so a setting can be tried in the main job;
-# the strategy preset's learner splits its updates over both cores (`--threads 2`) unless they say.
+# the strategy and pacing presets' learner splits its updates over both cores (the preset's
+# `--threads 2`) unless they say.
 # --quick: 60 matches and small sweeps, about half a minute. --secure: a throwaway CA and
 # certificates for the run (runs/<run-id>/secure/), a tennis-router in the middle with mutual TLS
 # and each role's access control (launch/zenoh/secure.sh), every process its client. --hub: a
@@ -53,7 +54,7 @@ while [ $# -gt 0 ]; do
     --hub) hub="$2"; shift 2 ;;
     --hosts) hosts="$2"; shift 2 ;;
     --) shift; learner_flags=("$@"); break ;;
-    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -68,12 +69,6 @@ if [ -n "$hub" ]; then
 fi
 [ -z "$hosts" ] || [ -n "$hub" ] || { echo "error: --hosts goes with --hub" >&2; exit 2; }
 [ -n "$run_id" ] || run_id="distributed-$preset-seed$seed-$(date -u +%Y%m%dT%H%M%SZ)"
-# The strategy preset's learner splits each update over both cores: the actors, paced by it,
-# leave the second mostly idle (docs/results/strategy.md, "The update on both cores"). The
-# paper's keeps one thread, so that its log stays the reference.
-if [ "$preset" = strategy ] && [[ " ${learner_flags[*]} " != *" --threads "* ]]; then
-  learner_flags=(--threads 2 "${learner_flags[@]}")
-fi
 if [ -n "$resume" ] && [ ! -d "runs/$run_id" ]; then
   echo "--resume needs the --run-id of an existing run under runs/" >&2
   exit 2

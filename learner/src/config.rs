@@ -115,6 +115,10 @@ pub struct TrainConfig {
     pub reward_mode: RewardMode,
     /// Where bootstrapping stops: the end of the match, or the end of every point.
     pub horizon: Horizon,
+    /// With the match as the horizon, the discount at each point's end (none: 1): pacing's
+    /// horizon, about 1 / (1 - d) points, without discounting the shots of a point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point_discount: Option<f64>,
     /// Shots per transition (n-step returns, cut at the horizon; the paper: 1).
     pub n_step: usize,
     pub best_of: BestOf,
@@ -194,11 +198,24 @@ fn is_unbranched(branching: &Branching) -> bool {
 pub enum Preset {
     /// The paper's settings (the reproduction).
     Paper,
-    /// The recipe that learns the optimum's strategy (`docs/results/strategy.md`).
+    /// The recipe that learns the point optimum's strategy (`docs/results/strategy.md`).
     Strategy,
+    /// The point recipe with pacing's horizon: bootstrapping across point ends, each point's end
+    /// discounted (`docs/results/pacing-protocol.md`).
+    Pacing,
 }
 
 impl Preset {
+    /// The update's threads unless `--threads` says: the paper's one, so that its log stays the
+    /// reference; the others' two, both cores of the main job (`docs/results/strategy.md`, "The
+    /// update on both cores").
+    pub fn threads(self) -> i32 {
+        match self {
+            Preset::Paper => 1,
+            Preset::Strategy | Preset::Pacing => 2,
+        }
+    }
+
     pub fn config(self) -> TrainConfig {
         let paper = TrainConfig {
             seed: 0,
@@ -214,6 +231,7 @@ impl Preset {
             update: UpdateConfig::default(),
             reward_mode: RewardMode::Paper,
             horizon: Horizon::Match,
+            point_discount: None,
             n_step: 1,
             best_of: BestOf::Three,
             fatigue: true,
@@ -274,6 +292,25 @@ impl Preset {
                 phase_shares: PhaseShares([0.5, 1.0, 0.5]),
                 ..paper
             },
+            // The strategy recipe whose values reach past the point: the match is the horizon,
+            // each point's end discounted by 0.95 (about twenty points ahead, about as long as
+            // the fatigues take to reach their cap), each bootstrapped value clamped to the
+            // range 1 / (1 - 0.95) that every discounted sum of points lies in, and a learning
+            // rate five times the strategy preset's for values of that size.
+            Preset::Pacing => {
+                let strategy = Preset::Strategy.config();
+                TrainConfig {
+                    horizon: Horizon::Match,
+                    point_discount: Some(0.95),
+                    update: UpdateConfig {
+                        value_bound: Some(20.0),
+                        adam: AdamConfig { learning_rate: 1e-4, ..strategy.update.adam },
+                        ..strategy.update
+                    },
+                    lr_decay: Some(LearningRateDecay { last: 2e-5 }),
+                    ..strategy
+                }
+            }
         }
     }
 }
@@ -408,12 +445,24 @@ impl TrainConfig {
                 .into());
             }
         }
+        if let Some(d) = self.point_discount {
+            if !(0.0..1.0).contains(&d) || self.horizon != Horizon::Match || self.n_step != 1 {
+                return Err(format!(
+                    "a point discount of {d}: a number in [0, 1), with --horizon match and \
+                     --n-step 1"
+                )
+                .into());
+            }
+        }
+        // With a point discount the score reaches a value only through the match's end, which
+        // the discount makes small: the point's state is then allowed too.
         if matches!(self.update.inputs, Inputs::Point | Inputs::PointPhase)
-            && (self.horizon != Horizon::Point || self.reward_mode != RewardMode::Points)
+            && (self.reward_mode != RewardMode::Points
+                || (self.horizon != Horizon::Point && self.point_discount.is_none()))
         {
             return Err("point inputs clear the score, which values depend on unless the \
                         reward is points and the horizon the point (--reward points --horizon \
-                        point)"
+                        point) or discounted at each point's end (--point-discount)"
                 .into());
         }
         self.update.validate()?;
@@ -427,11 +476,28 @@ mod tests {
 
     #[test]
     fn presets_are_valid_and_the_paper_is_the_default() {
-        for preset in [Preset::Paper, Preset::Strategy] {
+        for preset in [Preset::Paper, Preset::Strategy, Preset::Pacing] {
             preset.config().validate().unwrap();
         }
         assert_eq!(TrainConfig::default(), Preset::Paper.config());
         assert_eq!(TrainConfig::default().target_sync, TargetSync::EveryMatches(5));
+    }
+
+    #[test]
+    fn a_point_discount_goes_with_the_match_as_the_horizon_and_one_shot_transitions() {
+        let pacing = Preset::Pacing.config();
+        let refused = |config: TrainConfig| config.validate().unwrap_err().to_string();
+        for d in [1.0, -0.1, f64::NAN] {
+            assert!(refused(TrainConfig { point_discount: Some(d), ..pacing.clone() })
+                .contains("a number in [0, 1)"));
+        }
+        let point = TrainConfig { horizon: Horizon::Point, ..pacing.clone() };
+        assert!(refused(point).contains("--horizon match"));
+        let n_step = TrainConfig { n_step: 3, phase_shares: PhaseShares::default(), ..pacing.clone() };
+        assert!(refused(n_step).contains("--n-step 1"));
+        // Without it, the point's state (the score cleared) needs the point as the horizon.
+        let undiscounted = TrainConfig { point_discount: None, ..pacing };
+        assert!(refused(undiscounted).contains("point inputs clear the score"));
     }
 
     #[test]

@@ -148,7 +148,8 @@ impl Learner {
             networks: Networks::new(&config, compute),
             replay: {
                 let replay =
-                    ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma);
+                    ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma)
+                        .point_discounted(config.point_discount.unwrap_or(1.0));
                 match config.prioritized {
                     Some(settings) => replay.prioritized(settings),
                     None => replay,

@@ -51,9 +51,11 @@ struct TrainArgs {
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
     checkpoint_every: u64,
     /// Threads of the update: the host route splits each batch over this many (each a share of
-    /// the rows; the same step up to rounding), libtorch's autograd uses them as its own.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(i32).range(1..=256))]
-    threads: i32,
+    /// the rows; the same step up to rounding), libtorch's autograd uses them as its own (default:
+    /// the preset's: the paper's 1, so that its log stays the reference; the strategy and pacing
+    /// presets' 2, both cores, which the actors paced by the learner leave mostly idle).
+    #[arg(long, value_parser = clap::value_parser!(i32).range(1..=256))]
+    threads: Option<i32>,
     /// Where the networks live and train: cpu, cuda or cuda:N.
     #[arg(long, default_value = "cpu")]
     device: String,
@@ -106,6 +108,11 @@ struct TrainArgs {
     /// Discount factor.
     #[arg(long)]
     gamma: Option<f64>,
+    /// With --horizon match, the discount at each point's end on top of --gamma's, in [0, 1):
+    /// the points a shot's fatigue reaches count, about 1 / (1 - D) of them, and a point's own
+    /// shots are not discounted by it (needs --n-step 1).
+    #[arg(long)]
+    point_discount: Option<f64>,
     /// Shots per transition: n-step returns, cut at the horizon (1 to 255).
     #[arg(long)]
     n_step: Option<usize>,
@@ -359,6 +366,9 @@ impl TrainArgs {
         set(&mut c.reward_mode, &self.reward);
         set(&mut c.horizon, &self.horizon);
         set(&mut c.update.gamma, &self.gamma);
+        if self.point_discount.is_some() {
+            c.point_discount = self.point_discount;
+        }
         set(&mut c.n_step, &self.n_step);
         set(&mut c.update.advantage_learning, &self.advantage_learning);
         if let Some(ValueBound(bound)) = self.value_bound {
@@ -457,10 +467,11 @@ impl TrainArgs {
         if let Err(problem) = Keys::new(&run_id) {
             exit_bad_input(format!("--run-id {run_id:?}: {problem}"));
         }
+        let threads = self.threads.unwrap_or(self.preset.threads());
         let compute = Compute::parse(&self.device, self.update)
-            .map(|compute| Compute { host_threads: self.threads as usize, ..compute })
+            .map(|compute| Compute { host_threads: threads as usize, ..compute })
             .unwrap_or_else(|e| exit_bad_input(format!("--device {}: {e}", self.device)));
-        tch::set_num_threads(self.threads);
+        tch::set_num_threads(threads);
         let directory = self.runs_dir.join(&run_id);
         // A run that cannot be resumed or created (no checkpoint, another configuration, a runs
         // directory that cannot be written) is the user's to fix.

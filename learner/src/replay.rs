@@ -63,6 +63,9 @@ const _: () = assert!(std::mem::size_of::<Stored>() == 164);
 pub struct ReplayBuffer {
     capacity: usize,
     horizon: Horizon,
+    /// The discount a transition that ends a point carries on top of gamma's, with the match as
+    /// the horizon (1: none; `Horizon::Point` is its 0).
+    point_discount: f32,
     /// gamma^k for k = 0..=255.
     discount_by_steps: Vec<f32>,
     /// Filled up to the capacity (allocated whole at the start, its pages touched as it fills),
@@ -86,11 +89,19 @@ impl ReplayBuffer {
         ReplayBuffer {
             capacity,
             horizon,
+            point_discount: 1.0,
             discount_by_steps: (0..=u8::MAX).map(|k| gamma.powi(i32::from(k)) as f32).collect(),
             slots: Vec::with_capacity(capacity),
             next: 0,
             priorities: None,
         }
+    }
+
+    /// The same buffer discounting each point's end by `discount` (a horizon of about
+    /// 1 / (1 - discount) points, each point's own shots undiscounted by it).
+    pub fn point_discounted(mut self, discount: f64) -> ReplayBuffer {
+        self.point_discount = discount as f32;
+        self
     }
 
     /// The same buffer drawing by priority.
@@ -203,7 +214,13 @@ impl ReplayBuffer {
             }
             let row = &self.slots[i];
             let done = row.terminated || (self.horizon == Horizon::Point && row.point_over);
-            let discount = if done { 0.0 } else { self.discount_by_steps[usize::from(row.steps)] };
+            let discount = if done {
+                0.0
+            } else if row.point_over {
+                self.point_discount * self.discount_by_steps[usize::from(row.steps)]
+            } else {
+                self.discount_by_steps[usize::from(row.steps)]
+            };
             batch.push(
                 &row.observation,
                 usize::from(row.action),
@@ -396,8 +413,11 @@ mod tests {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
         let mut host = HostBatch::with_capacity(128);
         let mut counts = [0u32; 50];
-        for horizon in [Horizon::Match, Horizon::Point] {
-            let mut buffer = ReplayBuffer::new(100, horizon, 0.5);
+        // The match, the point, and the match discounted by 0.25 at each point's end.
+        let horizons = [(Horizon::Match, 1.0), (Horizon::Point, 1.0), (Horizon::Match, 0.25)];
+        for (horizon, point_discount) in horizons {
+            let mut buffer =
+                ReplayBuffer::new(100, horizon, 0.5).point_discounted(f64::from(point_discount));
             fill(&mut buffer, 0..50);
             for _ in 0..100 {
                 buffer.sample_into(128, &mut rng, &mut host);
@@ -411,17 +431,21 @@ mod tests {
                         &host.next_masks[row * 10..row * 10 + 10],
                         &Phase::ALL[k as usize % 3].mask()
                     );
-                    let done =
-                        k.is_multiple_of(7) || (horizon == Horizon::Point && k.is_multiple_of(3));
-                    let discount = if done { 0.0 } else { 0.5 };
+                    let point_over = k.is_multiple_of(3);
+                    let done = k.is_multiple_of(7) || (horizon == Horizon::Point && point_over);
+                    let discount = match (done, point_over) {
+                        (true, _) => 0.0,
+                        (false, true) => point_discount * 0.5,
+                        (false, false) => 0.5,
+                    };
                     assert_eq!(host.discounts[row], discount, "transition {k}, {horizon:?}");
                     counts[k as usize] += 1;
                 }
             }
         }
-        // 25,600 draws over 50 slots: 512 expected each, standard error about 22.4.
+        // 38,400 draws over 50 slots: 768 expected each, standard error about 27.4.
         for &c in &counts {
-            assert!((c as f64 - 512.0).abs() < 4.5 * 22.4, "{counts:?}");
+            assert!((c as f64 - 768.0).abs() < 4.5 * 27.4, "{counts:?}");
         }
     }
 

@@ -46,6 +46,9 @@ struct PlayerArgs {
     /// Sets in the match: 1 or 3.
     #[arg(long, default_value = "3", value_parser = parse_best_of)]
     best_of: BestOf,
+    /// Solve again where the cache already holds a player that loads.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(clap::Args)]
@@ -207,12 +210,16 @@ fn sample(args: &SampleArgs) -> Result<(), String> {
 
 fn player(args: &PlayerArgs) -> Result<(), String> {
     for &skill in &args.skills {
+        let path = cache_path(skill, args.best_of, PLAYER_SPACING);
+        if !args.force && OptimumPolicy::cached(skill, args.best_of).is_ok() {
+            println!("{}: kept (--force solves it again)", path.display());
+            continue;
+        }
         let start = Instant::now();
         let spec = GameSpec::paper(skill, args.best_of, PLAYER_SPACING);
         let solution = solve(&spec, Rounding::Interpolate, |_| true);
         let player = OptimumPolicy::new(&solution);
         drop(solution);
-        let path = cache_path(skill, args.best_of, PLAYER_SPACING);
         player.save(&path)?;
         let bytes = std::fs::metadata(&path).map_err(|e| format!("{}: {e}", path.display()))?.len();
         println!(
