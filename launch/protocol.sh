@@ -3,7 +3,7 @@
 # job on each protocol seed (`launch/local.sh --preset RECIPE --seed S`), its final checkpoint
 # judged against the protocol's targets (`tennis-evaluator judge`: it, the game's optimum and the
 # point optimum on the same matches at each target's skill), the verdict appended to
-# OUT/verdicts.jsonl with the recipe, the seed and the training seconds as labels, and the table
+# OUT/verdicts.jsonl with the recipe and the seed as labels and its training seconds, and the table
 # (`judge --table`: per run, then per recipe with its Wilson interval) rewritten to OUT/table.md
 # after each run. A run already in verdicts.jsonl is skipped, so the command resumes where it
 # stopped; each run's directory is deleted once judged (its summary and the judge's tables stay
@@ -55,7 +55,7 @@ for seed in $(seq "$first" "$last"); do
       grep -E "^training:|learner stopped" "$summary.log"
       echo
       "$bin/tennis-evaluator" judge --checkpoint "$checkpoint" --label recipe="$recipe" \
-        --label seed="$seed" --label training_s="$seconds" --json "$verdicts"
+        --label seed="$seed" --training-seconds "$seconds" --json "$verdicts"
     } > "$summary"
     rm -f "$summary.log"
     rm -rf "runs/$run_id"

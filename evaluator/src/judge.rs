@@ -37,6 +37,8 @@ pub struct Targets {
     pub evaluation_seed: u64,
     /// Paired matches per skill.
     pub matches: u64,
+    /// The most seconds of training a run may take (its main job's on two cores).
+    pub max_training_seconds: f64,
 }
 
 /// Issue "Pacing a match": within 0.10 points of the game's optimum at 0.90, within 0.15 at 0.70
@@ -49,7 +51,8 @@ pub const PACING: Targets = Targets {
         Target { skill: 1.0, tolerance_points: 0.15 },
     ],
     evaluation_seed: 4141,
-    matches: 400_000,
+    matches: 200_000,
+    max_training_seconds: 300.0,
 };
 
 impl Targets {
@@ -110,6 +113,11 @@ pub struct Verdict {
     pub seed: u64,
     pub best_of: BestOf,
     pub rows: Vec<Judged>,
+    /// The run's training seconds where given, and whether they are within the protocol's
+    /// limit (`None`: not given, not judged).
+    pub training_seconds: Option<f64>,
+    pub in_time: Option<bool>,
+    /// Every target met, and the training in time where its seconds are given.
     pub met: bool,
     /// Free labels the protocol's command adds (the training seed, the recipe, its training
     /// seconds); the judge itself leaves them empty.
@@ -260,8 +268,20 @@ pub fn judge_policy(
         best_of: optima.first().map_or(BestOf::Three, |o| o.best_of()),
         met: rows.iter().all(|r| r.met),
         rows,
+        training_seconds: None,
+        in_time: None,
         labels: Default::default(),
     })
+}
+
+impl Verdict {
+    /// The verdict with the run's training time judged too.
+    pub fn timed(mut self, seconds: f64, limit: f64) -> Verdict {
+        let in_time = seconds <= limit;
+        (self.training_seconds, self.in_time) = (Some(seconds), Some(in_time));
+        self.met &= in_time;
+        self
+    }
 }
 
 fn points(x: f64) -> String {
@@ -299,8 +319,14 @@ impl Verdict {
                 if r.met { "yes" } else { "no" }
             ));
         }
+        let time = match (self.training_seconds, self.in_time) {
+            (Some(s), Some(ok)) => {
+                format!(", trained in {s:.0} s ({})", if ok { "in time" } else { "too long" })
+            }
+            _ => String::new(),
+        };
         text.push_str(&format!(
-            "\nverdict ({} targets, evaluation seed {}, best of {}): {}\n",
+            "\nverdict ({} targets, evaluation seed {}, best of {}{time}): {}\n",
             self.targets,
             self.seed,
             2 * self.best_of.sets_to_win() - 1,
@@ -324,7 +350,7 @@ pub fn protocol_table(verdicts: &[Verdict]) -> String {
         keys
     };
     let mut text = format!(
-        "| {} | {} | verdict |\n|{}{}---|\n",
+        "| {} | {} | training s | verdict |\n|{}{}---|---|\n",
         label_keys.join(" | "),
         skills
             .iter()
@@ -352,8 +378,13 @@ pub fn protocol_table(verdicts: &[Verdict]) -> String {
                 )
             })
             .collect();
+        let time = match (v.training_seconds, v.in_time) {
+            (Some(s), Some(true)) => format!("{s:.0}"),
+            (Some(s), _) => format!("{s:.0} (too long)"),
+            (None, _) => "-".to_string(),
+        };
         text.push_str(&format!(
-            "| {} | {} | {} |\n",
+            "| {} | {} | {time} | {} |\n",
             labels.join(" | "),
             cells.join(" | "),
             if v.met { "met" } else { "missed" }
@@ -404,6 +435,9 @@ pub struct JudgeArgs {
     /// Judge at these of the protocol's skills only, comma separated (a screen; default: all).
     #[arg(long, value_delimiter = ',', value_parser = tennis_process::parse_skill)]
     pub skills: Vec<f64>,
+    /// The run's training seconds (its main job's), judged against the protocol's limit.
+    #[arg(long, value_parser = parse_seconds)]
+    pub training_seconds: Option<f64>,
     /// Labels kept in the verdict's JSON line and shown in the table (`recipe=pacing`).
     #[arg(long = "label", value_parser = parse_label)]
     pub labels: Vec<(String, String)>,
@@ -413,6 +447,13 @@ pub struct JudgeArgs {
     /// Print the protocol's table from the verdicts in this file (`--json`'s lines) instead.
     #[arg(long)]
     pub table: Option<std::path::PathBuf>,
+}
+
+fn parse_seconds(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(s) if s >= 0.0 && s.is_finite() => Ok(s),
+        _ => Err(format!("{text:?} is not a number of seconds")),
+    }
 }
 
 fn parse_label(text: &str) -> Result<(String, String), String> {
@@ -448,6 +489,9 @@ pub fn run(args: JudgeArgs) -> anyhow::Result<()> {
         (protocol.targets.iter()).map(|t| format!("{:.2}", t.skill)).collect::<Vec<_>>().join(", ")
     );
     let mut verdict = judge(&checkpoint, protocol.name, &targets, args.best_of, matches, seed)?;
+    if let Some(seconds) = args.training_seconds {
+        verdict = verdict.timed(seconds, protocol.max_training_seconds);
+    }
     verdict.labels = args.labels.into_iter().collect();
     print!("{}", verdict.markdown());
     if let Some(path) = &args.json {

@@ -65,6 +65,9 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
     let lenient = [Target { skill, tolerance_points: 100.0 }];
     let met = judge_policy(&network, &optima, "pacing", &lenient, matches, seed).unwrap();
     assert!(met.met && met.rows[0].shortfall == row.shortfall);
+    // Training too long misses whatever the play; within the limit it changes nothing.
+    assert!(!met.clone().timed(301.0, 300.0).met && met.clone().timed(300.0, 300.0).met);
+    let met = met.timed(250.0, 300.0);
     // A player of another skill is refused.
     let elsewhere = [Target { skill: 0.7, tolerance_points: 0.1 }];
     assert!(judge_policy(&network, &optima, "pacing", &elsewhere, matches, seed).is_err());
@@ -93,8 +96,12 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
             .unwrap_or_else(|| panic!("{table}"))
             .to_string()
     };
-    assert!(row_of("1").ends_with("(missed) | missed |"), "{table}");
-    assert!(row_of("2").ends_with(" | met |") && !row_of("2").contains("(missed)"), "{table}");
+    assert!(row_of("1").contains("(missed) | - |"), "{table}");
+    assert!(
+        row_of("2").ends_with(" | 250 | met |") && !row_of("2").contains("(missed)"),
+        "{table}"
+    );
+    assert!(row_of("1").ends_with(" | - | missed |"), "{table}");
     assert!(table.contains("| untrained | 2 | 1 | 50% (9–91%) |"), "{table}");
     let _ = std::fs::remove_dir_all(&dir);
 }

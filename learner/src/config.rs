@@ -493,7 +493,8 @@ mod tests {
         }
         let point = TrainConfig { horizon: Horizon::Point, ..pacing.clone() };
         assert!(refused(point).contains("--horizon match"));
-        let n_step = TrainConfig { n_step: 3, phase_shares: PhaseShares::default(), ..pacing.clone() };
+        let n_step =
+            TrainConfig { n_step: 3, phase_shares: PhaseShares::default(), ..pacing.clone() };
         assert!(refused(n_step).contains("--n-step 1"));
         // Without it, the point's state (the score cleared) needs the point as the horizon.
         let undiscounted = TrainConfig { point_discount: None, ..pacing };

@@ -34,8 +34,27 @@ fn offline_commands_open_no_zenoh_session() {
     let sweep = dir.join("sweep.jsonl");
     let (sweep, figures, run) = (sweep.to_str().unwrap(), dir.join("figures"), runs.join("tiny"));
     let commands: [Vec<&str>; 5] = [
-        vec!["sweep", "--policy", "point-optimum", "--skills", "0.9", "--matches", "20", "--json", sweep],
-        vec!["predict", "--policy", "point-optimum", "--serving", "--score", "30-30", "--skill", "0.9"],
+        vec![
+            "sweep",
+            "--policy",
+            "point-optimum",
+            "--skills",
+            "0.9",
+            "--matches",
+            "20",
+            "--json",
+            sweep,
+        ],
+        vec![
+            "predict",
+            "--policy",
+            "point-optimum",
+            "--serving",
+            "--score",
+            "30-30",
+            "--skill",
+            "0.9",
+        ],
         vec!["demo", "--policy", "point-optimum", "--skill", "0.9", "--seed", "1", "--points", "2"],
         vec!["figures", "--sweep", sweep, "--out", figures.to_str().unwrap()],
         vec!["report", run.to_str().unwrap(), "--matches", "20", "--skills", "0.9"],
