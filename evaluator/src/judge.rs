@@ -14,11 +14,14 @@ use crate::trained::TrainedPolicy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use tennis_sim::{derive_seed, BestOf, Match, MatchConfig, OraclePolicy};
+use tennis_sim::{derive_seed, BestOf, Match, MatchConfig, OraclePolicy, RandomPolicy};
 use tennis_solve::OptimumPolicy;
 
 /// Matches played together by the network (one forward pass per step for all of them).
 const GROUP: u64 = 64;
+
+/// The last part of the seed of random play's shots in a group of matches.
+const RANDOM_STREAM: u64 = 0x72616e64;
 
 /// One skill's target: the most points of match-win the network may fall short of the game's
 /// optimum there.
@@ -95,6 +98,8 @@ pub struct Judged {
     pub network: Rate,
     pub optimum: Rate,
     pub point_optimum: Rate,
+    /// Random play on the same matches (uniform over the valid shots).
+    pub random: Rate,
     /// The solve's estimate of the game's optimum's match-win (its grid, interpolated).
     pub optimum_estimate: f64,
     /// The optimum's wins less the network's, per match (a rate; x100 for points).
@@ -131,6 +136,7 @@ struct Sums {
     network: u64,
     optimum: u64,
     point_optimum: u64,
+    random: u64,
     /// Sums and sums of squares of (optimum - network) and (point optimum - network).
     shortfall: (i64, u64),
     point_shortfall: (i64, u64),
@@ -142,6 +148,7 @@ impl Sums {
             network: self.network + o.network,
             optimum: self.optimum + o.optimum,
             point_optimum: self.point_optimum + o.point_optimum,
+            random: self.random + o.random,
             shortfall: (self.shortfall.0 + o.shortfall.0, self.shortfall.1 + o.shortfall.1),
             point_shortfall: (
                 self.point_shortfall.0 + o.point_shortfall.0,
@@ -164,8 +171,8 @@ fn tally(wins: &mut (i64, u64), reference: bool, network: bool) {
     wins.1 += (d * d) as u64;
 }
 
-/// Plays `matches` matches at `target.skill` three times (the network, the game's optimum, the
-/// point optimum), each on the match seeds of evaluation seed `seed`.
+/// Plays `matches` matches at `target.skill` four times (the network, the game's optimum, the
+/// point optimum, random play), each on the match seeds of evaluation seed `seed`.
 fn judge_skill(
     network: &TrainedPolicy,
     optimum: &OptimumPolicy,
@@ -187,12 +194,17 @@ fn judge_skill(
                     .map(|index| Match::new(config, derive_seed(&[seed, skill_key, index])))
                     .collect::<Result<_, _>>()?)
             };
-            let (mut by_network, mut by_optimum, mut by_point_optimum) =
-                (fresh()?, fresh()?, fresh()?);
+            let (mut by_network, mut by_optimum, mut by_point_optimum, mut by_random) =
+                (fresh()?, fresh()?, fresh()?, fresh()?);
             network.player().play(&mut by_network)?;
             OneAtATime(optimum).play(&mut by_optimum)?;
             OneAtATime(point_optimum.clone()).play(&mut by_point_optimum)?;
-            let mut sums = Sums::default();
+            let random_seed = derive_seed(&[seed, skill_key, group, RANDOM_STREAM]);
+            OneAtATime(RandomPolicy::new(random_seed)).play(&mut by_random)?;
+            let mut sums = Sums {
+                random: by_random.iter().filter(|m| m.stats().agent_won()).count() as u64,
+                ..Sums::default()
+            };
             for ((n, o), p) in by_network.iter().zip(&by_optimum).zip(&by_point_optimum) {
                 let (n, o, p) =
                     (n.stats().agent_won(), o.stats().agent_won(), p.stats().agent_won());
@@ -212,6 +224,7 @@ fn judge_skill(
         network: Rate::of(sums.network, matches),
         optimum: Rate::of(sums.optimum, matches),
         point_optimum: Rate::of(sums.point_optimum, matches),
+        random: Rate::of(sums.random, matches),
         optimum_estimate: optimum.estimate(),
         shortfall,
         point_shortfall: difference(sums.point_shortfall, matches),
@@ -297,20 +310,21 @@ impl Verdict {
     pub fn markdown(&self) -> String {
         let mut text = format!(
             "| {} | skill | matches | network % (95% CI) | game's optimum, sampled % | its estimate % \
-             | point optimum, sampled % | short of the game's optimum (points, 95%) | short of \
+             | point optimum, sampled % | random play % | short of the game's optimum (points, 95%) | short of \
              the point optimum (points, 95%) | tolerance | met |\n|---|---|---|---|---|---|---|---\
-             |---|---|---|\n",
+             |---|---|---|---|\n",
             self.policy
         );
         for r in &self.rows {
             text.push_str(&format!(
-                "| | {:.2} | {} | {} | {} | {:.3} | {} | {} ± {:.3} | {} ± {:.3} | {:.2} | {} |\n",
+                "| | {:.2} | {} | {} | {} | {:.3} | {} | {} | {} ± {:.3} | {} ± {:.3} | {:.2} | {} |\n",
                 r.skill,
                 r.matches,
                 percent(&r.network),
                 percent(&r.optimum),
                 100.0 * r.optimum_estimate,
                 percent(&r.point_optimum),
+                percent(&r.random),
                 points(r.shortfall.mean),
                 100.0 * r.shortfall.half_width,
                 points(r.point_shortfall.mean),

@@ -58,6 +58,8 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
     assert!((row.point_shortfall.mean - point_difference).abs() < 1e-12);
     assert!(row.shortfall.half_width > 0.0 && row.shortfall.half_width < 0.05);
     assert!((row.optimum_estimate - solution.match_win()).abs() < 1e-12);
+    // Random play beside, far below the optimum (3,000 matches: each rate within 2 points).
+    assert!(row.random.rate < row.optimum.rate - 0.1, "{:?} {:?}", row.random, row.optimum);
 
     // An untrained network is far short of the game's optimum (more than 10 points here): missed
     // at 0.10, met only where the tolerance is wider than its shortfall.
