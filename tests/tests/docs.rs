@@ -7,7 +7,7 @@ use std::process::Command;
 use tennis_e2e::binary;
 
 /// Every command a user runs, as (binary, subcommand).
-const COMMANDS: [(&str, Option<&str>); 17] = [
+const COMMANDS: [(&str, Option<&str>); 18] = [
     ("tennis-learner", Some("local")),
     ("tennis-learner", Some("run")),
     ("tennis-actor", None),
@@ -19,6 +19,7 @@ const COMMANDS: [(&str, Option<&str>); 17] = [
     ("tennis-evaluator", Some("demo")),
     ("tennis-evaluator", Some("standing")),
     ("tennis-evaluator", Some("data-bound")),
+    ("tennis-evaluator", Some("judge")),
     ("tennis-router", None),
     ("tennis-learner", None),
     ("tennis-solve", Some("bracket")),
