@@ -334,7 +334,8 @@ fn main() -> anyhow::Result<()> {
         Command::Standing(args) => standing(args),
         Command::DataBound(args) => data_bound(args),
         Command::Judge(args) => {
-            Ok(tennis_evaluator::judge::run(args).unwrap_or_else(|e| usage_error(e)))
+            tennis_evaluator::judge::run(args).unwrap_or_else(|e| usage_error(e));
+            Ok(())
         }
     }
 }

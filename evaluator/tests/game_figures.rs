@@ -27,7 +27,7 @@ fn the_games_figures_draw_what_they_are_given() {
     // The same play on the same seeds: no gain, and both profiles start fresh.
     assert_eq!(sampled.paired.gain, 0.0);
     assert_eq!(sampled.paired.optimum.fatigue_profile[0], (0.0, 0.0, 200));
-    let figure = fatigue_figure(&[sampled.clone()]).unwrap();
+    let figure = fatigue_figure(std::slice::from_ref(&sampled)).unwrap();
     assert!(figure.svg.contains("skill 0.90, best of 3"), "{}", &figure.svg[..400]);
     // (The SVG escapes apostrophes.)
     for name in ["agent, the game", "agent, the point optimum", "opponent against it (dashed)"] {

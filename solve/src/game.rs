@@ -497,9 +497,9 @@ pub fn evaluate(
     };
     // The last component that reads each score's table.
     let mut last_reader = vec![0; n];
-    for s in 0..n {
+    for (s, &component) in component_of.iter().enumerate() {
         for t in chain.successors(s).into_iter().flatten() {
-            last_reader[t] = last_reader[t].max(component_of[s]);
+            last_reader[t] = last_reader[t].max(component);
         }
     }
     let width = spec.rules.agent_cap + 1;

@@ -119,8 +119,7 @@ pub fn paired(optimum: &OptimumPolicy, matches: u64, seed: u64) -> Paired {
             let mut play_point_optimum = point_optimum.clone();
             for index in c * chunk..((c + 1) * chunk).min(matches) {
                 let match_seed = derive_seed(&[seed, skill_key, index]);
-                let fresh =
-                    || Match::new(config.clone(), match_seed).expect("the evaluation's config");
+                let fresh = || Match::new(config, match_seed).expect("the evaluation's config");
                 let x = play(fresh(), &mut &*optimum, &mut a);
                 let y = play(fresh(), &mut play_point_optimum, &mut b);
                 a.wins += u64::from(x);

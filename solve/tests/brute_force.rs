@@ -59,11 +59,13 @@ enum Next {
     Over(f64),
 }
 
+/// An action, its (win, lose) odds and the three successors (won, lost, rally on).
+type Move = (Action, f64, f64, [Next; 3]);
+
 struct Enumeration {
     nodes: Vec<Node>,
-    /// Per node, per action: the action, its (win, lose) odds and the three successors (won,
-    /// lost, rally on).
-    moves: Vec<Vec<(Action, f64, f64, [Next; 3])>>,
+    /// Per node, per action, its move.
+    moves: Vec<Vec<Move>>,
 }
 
 fn enumerate(chain: &ScoreChain, skill: f64) -> (Enumeration, HashMap<Node, usize>) {

@@ -25,8 +25,7 @@ fn without_fatigue_it_plays_the_point_optimum_shot_for_shot() {
             let config = MatchConfig { best_of, fatigue: false, ..MatchConfig::evaluation(skill) };
             let mut decisions = 0;
             for index in 0..300 {
-                let mut state =
-                    Match::new(config.clone(), derive_seed(&[17, index])).expect("a config");
+                let mut state = Match::new(config, derive_seed(&[17, index])).expect("a config");
                 while !state.is_over() {
                     let expected = point_optimum.select_action(&state);
                     assert_eq!(
