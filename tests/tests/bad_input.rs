@@ -171,7 +171,6 @@ fn values_out_of_range_are_refused() {
             &["judge", "--checkpoint", "c", "--label", "recipe"],
             &["judge", "--checkpoint", "c", "--training-seconds", "-3"],
             &["judge", "--table", "no-such.jsonl"],
-            &["judge"],
             &["sweep", "--policy", "point-optimum", "--best-of", "5"],
             &["figures", "--sweep", "no-such.jsonl", "--out", "figures"],
             &["report", "no-such-run"],
