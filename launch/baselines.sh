@@ -32,7 +32,7 @@ for fatigue in on off; do
   for policy in random point-optimum; do
     echo "== $policy, fatigue $fatigue, $matches matches per skill" | tee -a "$report"
     # Two worker threads: this machine's two cores.
-    "$evaluator" sweep --policy "$policy" --matches "$matches" --threads 2 $flag \
+    "$evaluator" sweep --policy "$policy" --matches "$matches" --threads 2 --seed 0 $flag \
       --json "$run_dir/baselines.jsonl" | tee -a "$report"
   done
 done

@@ -2,7 +2,7 @@
 """What an ensemble could buy, read off runs already trained: the final online networks of runs
 from different seeds (other first weights, other data), swept as ensembles (the mean of their
 Q-values: `tennis-evaluator sweep --checkpoint A B ...`) at skill 0.90 (100 matches, fatigue on,
-evaluation seed 9001) against the targets at 0.90 (exact gap at most 0.3 points, regret at most
+the sweeps' evaluation seed) against the targets at 0.90 (exact gap at most 0.3 points, regret at most
 0.01 pp, agreement at least 80% at the baseline and 99.5% at the net): each run alone, every pair,
 and a sample of triples (drawn with a fixed seed). Prints one row per ensemble and the share
 that meets the targets at each size.

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The figures of docs/results/: each run's final checkpoint swept greedily beside the random policy
-# and the optimum (the paper's nine skills, fatigue on, evaluation seed 9001), drawn with its
+# and the optimum (the paper's nine skills, fatigue on, the sweeps' evaluation seed), drawn with its
 # training logs by `tennis-evaluator figures`; and a screenshot of the first run's report page
 # (headless Chromium).
 #
@@ -42,11 +42,11 @@ sweep="$out/sweep.jsonl"
 train=()
 for run in "${runs[@]}"; do
   checkpoint="$run/checkpoints/$(ls "$run/checkpoints" | sort | tail -1)"
-  "$evaluator" sweep --checkpoint "$checkpoint" --matches "$matches" --seed 9001 \
+  "$evaluator" sweep --checkpoint "$checkpoint" --matches "$matches" \
     --reward "$reward" --json "$sweep" > /dev/null
   train+=("$run/train.jsonl")
 done
-"$evaluator" sweep --policy random --baselines --matches "$matches" --seed 9001 \
+"$evaluator" sweep --policy random --baselines --matches "$matches" \
   --reward "$reward" --json "$sweep" > /dev/null
 "$evaluator" figures --sweep "$sweep" --train "${train[@]}" --out "$out"
 

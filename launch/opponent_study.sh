@@ -3,7 +3,7 @@
 # skill, one training seed of the strategy preset against it (`tennis-learner local --preset
 # strategy --opponent STYLE --curriculum fixed:SKILL --no-fatigue`, one core, two runs at a time),
 # then its final weights against the style over 4000 matches (launch/opponent_eval.py: fatigue
-# off, evaluation seed 9001) beside the exact best response. Writes
+# off, the sweeps' evaluation seed) beside the exact best response. Writes
 # docs/results/opponents/trained-STYLE-SKILL-mMATCHES.txt as each finishes.
 #
 #   launch/opponent_study.sh [--matches N]     (default 4000 training matches)

@@ -2,7 +2,7 @@
 # The strategy preset as the product: three training seeds, each trained by the main job
 # (`launch/local.sh --preset strategy --seed S`: the distributed system on two cores), then its
 # final weights swept with the baselines at 0.70, 0.90 and 1.00 (4000 matches per skill, fatigue
-# on, evaluation seed 9001, unlike any training seed), with the exact match-win of its greedy
+# on, the sweeps' evaluation seed, unlike any training seed), with the exact match-win of its greedy
 # choices. Writes docs/results/strategy/product/seed-S.txt (the main job's summary and the sweep's
 # tables) as each seed finishes. Run it on an otherwise idle machine: about 20 minutes.
 #
@@ -23,6 +23,6 @@ for seed in ${SEEDS:-1 2 3}; do
     echo "# seed $seed: run $run_id, final checkpoint $checkpoint"
     grep -E "^training:|learner stopped" "$out/seed-$seed.main.log"
     target/release/tennis-evaluator sweep --checkpoint "$checkpoint" --baselines \
-      --skills 0.7,0.9,1.0 --matches 4000 --seed 9001 2> /dev/null
+      --skills 0.7,0.9,1.0 --matches 4000 2> /dev/null
   } > "$out/seed-$seed.txt"
 done

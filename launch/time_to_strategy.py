@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Time to strategy: every checkpoint of each run given (its wall-clock seconds and matches from
-the sidecar) swept at skill 0.90 (400 matches, fatigue on, evaluation seed 9001) for its exact
+the sidecar) swept at skill 0.90 (400 matches, fatigue on, the sweeps' evaluation seed) for its exact
 regret per decision and the exact match-win of its greedy choices (shown both fatigues at 1);
 prints one table per run and the minutes until the regret falls below 0.02 and 0.01 pp.
 
@@ -25,7 +25,7 @@ def sweep(checkpoint: pathlib.Path | list[pathlib.Path], matches: int = 400) -> 
     with tempfile.NamedTemporaryFile(suffix=".jsonl") as out:
         subprocess.run(
             [EVALUATOR, "sweep", "--checkpoint", *map(str, paths), "--skills", "0.9",
-             "--matches", str(matches), "--seed", "9001", "--json", out.name],
+             "--matches", str(matches), "--json", out.name],
             check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         return json.loads(pathlib.Path(out.name).read_text().splitlines()[0])
 

@@ -143,10 +143,6 @@ impl Lockstep {
         self.league.drain(..excess);
     }
 
-    pub fn league_len(&self) -> usize {
-        self.league.len()
-    }
-
     /// Match `index`'s rules and rival: the schedule's, or drawn from its sparring by the
     /// match's own stream (the league with its share, else one of the styles, uniformly).
     fn opponent_of(&self, index: u64) -> (MatchConfig, Rival) {
@@ -553,7 +549,7 @@ mod tests {
                 Device::Cpu,
             ));
         }
-        assert_eq!(actor.league_len(), 2, "the oldest went");
+        assert_eq!(actor.league.len(), 2, "the oldest went");
         assert!(matches!(actor.opponent_of(1).1, Rival::Member(_) | Rival::Rules));
         // A match against the league plays whole, with the league member's shots.
         let mut batch = TransitionBatch::new("run", "a", 0, 0, 64);

@@ -131,7 +131,7 @@ struct ReportArgs {
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
     matches: u64,
     /// The evaluation seed (each match's own derives from it, the skill and the match's index).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = tennis_evaluator::sweep::EVALUATION_SEED)]
     seed: u64,
     /// The skill of the action distribution and the strategy map.
     #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
@@ -201,7 +201,7 @@ struct WatchArgs {
     #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
     matches: u64,
     /// The evaluation seed (each match's own derives from it, the skill and the match's index).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = tennis_evaluator::sweep::EVALUATION_SEED)]
     seed: u64,
     /// Sweep once the newest snapshot is this many updates past the last one swept...
     #[arg(long, default_value_t = 50_000)]
@@ -267,7 +267,7 @@ struct SweepArgs {
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
     matches: u64,
     /// The evaluation seed (each match's own derives from it, the skill and the match's index).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = tennis_evaluator::sweep::EVALUATION_SEED)]
     seed: u64,
     /// Turn fatigue off (the exactly solvable model).
     #[arg(long)]

@@ -13,6 +13,10 @@ use tennis_sim::{
 use tennis_solve::OptimumPolicy;
 
 /// The paper's sweep (0.35 to 0.55) and beyond it, where policies actually differ.
+/// The evaluation seed of the sweeps (`sweep --seed`'s default): unlike every training seed, so
+/// that a policy is measured on matches it was not trained on.
+pub const EVALUATION_SEED: u64 = 9001;
+
 pub const DEFAULT_SKILLS: [f64; 9] = [0.35, 0.40, 0.45, 0.50, 0.55, 0.70, 0.80, 0.90, 1.00];
 
 /// The baseline policies.

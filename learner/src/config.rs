@@ -119,6 +119,11 @@ pub struct TrainConfig {
     /// horizon, about 1 / (1 - d) points, without discounting the shots of a point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point_discount: Option<f64>,
+    /// The price of the fatigue difference (the opponent's fatigue less the agent's) in the
+    /// reward's units (none: 0): a potential where values bootstrap, the point's last reward
+    /// where the point ends the horizon (`ReplayBuffer::fatigue_priced`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fatigue_price: Option<f64>,
     /// Shots per transition (n-step returns, cut at the horizon; the paper: 1).
     pub n_step: usize,
     pub best_of: BestOf,
@@ -232,6 +237,7 @@ impl Preset {
             reward_mode: RewardMode::Paper,
             horizon: Horizon::Match,
             point_discount: None,
+            fatigue_price: None,
             n_step: 1,
             best_of: BestOf::Three,
             fatigue: true,
@@ -452,6 +458,11 @@ impl TrainConfig {
                      --n-step 1"
                 )
                 .into());
+            }
+        }
+        if let Some(price) = self.fatigue_price {
+            if !price.is_finite() {
+                return Err(format!("a fatigue price of {price}: a finite number").into());
             }
         }
         // With a point discount the score reaches a value only through the match's end, which

@@ -149,7 +149,8 @@ impl Learner {
             replay: {
                 let replay =
                     ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma)
-                        .point_discounted(config.point_discount.unwrap_or(1.0));
+                        .point_discounted(config.point_discount.unwrap_or(1.0))
+                        .fatigue_priced(config.fatigue_price.unwrap_or(0.0));
                 match config.prioritized {
                     Some(settings) => replay.prioritized(settings),
                     None => replay,

@@ -113,6 +113,11 @@ struct TrainArgs {
     /// shots are not discounted by it (needs --n-step 1).
     #[arg(long)]
     point_discount: Option<f64>,
+    /// The fatigue difference (the opponent's fatigue less the agent's) priced at P in the
+    /// reward's units: a shaping potential where values bootstrap, and what the point's end
+    /// leaves of it counted at P a unit where the point ends the horizon.
+    #[arg(long)]
+    fatigue_price: Option<f64>,
     /// Shots per transition: n-step returns, cut at the horizon (1 to 255).
     #[arg(long)]
     n_step: Option<usize>,
@@ -368,6 +373,9 @@ impl TrainArgs {
         set(&mut c.update.gamma, &self.gamma);
         if self.point_discount.is_some() {
             c.point_discount = self.point_discount;
+        }
+        if self.fatigue_price.is_some() {
+            c.fatigue_price = self.fatigue_price;
         }
         set(&mut c.n_step, &self.n_step);
         set(&mut c.update.advantage_learning, &self.advantage_learning);

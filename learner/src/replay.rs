@@ -13,7 +13,7 @@ use std::collections::HashMap;
 use tch::{Kind, Tensor};
 use tennis_dqn::HostBatch;
 use tennis_protocol::TransitionBatch;
-use tennis_sim::{ACTION_COUNT, OBSERVATION_SIZE};
+use tennis_sim::{Feature, ACTION_COUNT, OBSERVATION_SIZE};
 
 /// Which transitions end the return that the target bootstraps from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -66,6 +66,9 @@ pub struct ReplayBuffer {
     /// The discount a transition that ends a point carries on top of gamma's, with the match as
     /// the horizon (1: none; `Horizon::Point` is its 0).
     point_discount: f32,
+    /// The price of the fatigue difference (the opponent's fatigue less the agent's) added to
+    /// each transition's reward (0: none; `fatigue_priced`).
+    fatigue_price: f32,
     /// gamma^k for k = 0..=255.
     discount_by_steps: Vec<f32>,
     /// Filled up to the capacity (allocated whole at the start, its pages touched as it fills),
@@ -79,6 +82,11 @@ pub struct ReplayBuffer {
 /// How many rows ahead of the copy `sample_into` asks for a row's memory.
 const PREFETCH_ROWS: usize = 8;
 
+/// The opponent's fatigue less the agent's.
+fn fatigue_difference(observation: &[f32]) -> f32 {
+    Feature::OpponentFatigue.of(observation) - Feature::AgentFatigue.of(observation)
+}
+
 fn rows<T>(column: &[T], width: usize, i: usize) -> &[T] {
     &column[i * width..(i + 1) * width]
 }
@@ -90,6 +98,7 @@ impl ReplayBuffer {
             capacity,
             horizon,
             point_discount: 1.0,
+            fatigue_price: 0.0,
             discount_by_steps: (0..=u8::MAX).map(|k| gamma.powi(i32::from(k)) as f32).collect(),
             slots: Vec::with_capacity(capacity),
             next: 0,
@@ -101,6 +110,16 @@ impl ReplayBuffer {
     /// 1 / (1 - discount) points, each point's own shots undiscounted by it).
     pub fn point_discounted(mut self, discount: f64) -> ReplayBuffer {
         self.point_discount = discount as f32;
+        self
+    }
+
+    /// The same buffer adding `price` times the fatigue difference `F` (the opponent's fatigue
+    /// less the agent's) to each reward as `price (c F(next) - F(state))`, `c` the transition's
+    /// discount where it bootstraps (a potential: the best policy unchanged, the values left to
+    /// learn flatter in the fatigues), 1 where the point ends the horizon (the point's value then
+    /// counts the difference it leaves at `price` a unit) and 0 where the match ends.
+    pub fn fatigue_priced(mut self, price: f64) -> ReplayBuffer {
+        self.fatigue_price = price as f32;
         self
     }
 
@@ -221,10 +240,21 @@ impl ReplayBuffer {
             } else {
                 self.discount_by_steps[usize::from(row.steps)]
             };
+            let carried = if row.terminated {
+                0.0
+            } else if done {
+                1.0
+            } else {
+                discount
+            };
+            let reward = row.reward
+                + self.fatigue_price
+                    * (carried * fatigue_difference(&row.next_observation)
+                        - fatigue_difference(&row.observation));
             batch.push(
                 &row.observation,
                 usize::from(row.action),
-                row.reward,
+                reward,
                 &row.next_observation,
                 &row.next_mask,
                 discount,
@@ -397,6 +427,44 @@ mod tests {
     /// The first observation value of every slot, in age order.
     fn held(buffer: &ReplayBuffer) -> Vec<f32> {
         buffer.age_order().map(|i| buffer.slots[i].observation[0]).collect()
+    }
+
+    #[test]
+    fn a_fatigue_price_is_a_potential_where_values_bootstrap_and_a_last_reward_where_not() {
+        // Transition k (reward 10 k) is mid-point, a point's end, the match's end; the agent's
+        // fatigue 0.2 -> 0.23, the opponent's 0.3 -> 0.32: F = 0.1 before and 0.09 after.
+        let mut batch = TransitionBatch::new("run", "a", 0, 0, 3);
+        let with_fatigues = |agent: f32, opponent: f32| {
+            let mut o = [0.0; OBSERVATION_SIZE];
+            o[Feature::AgentFatigue.index()] = agent;
+            o[Feature::OpponentFatigue.index()] = opponent;
+            o
+        };
+        let ends = [(None, false), (Some(Player::Agent), false), (Some(Player::Opponent), true)];
+        for (k, (point_winner, terminated)) in ends.into_iter().enumerate() {
+            let outcome = StepOutcome { reward: 0.0, point_winner, terminated, truncated: false };
+            let (here, next) = (with_fatigues(0.2, 0.3), with_fatigues(0.23, 0.32));
+            let reward = 10.0 * k as f32;
+            batch.push(0, &here, Action::ALL[0], reward, &next, &Phase::Rally.mask(), &outcome);
+        }
+        let (before, after, price) = (0.1f32, 0.32f32 - 0.23, 2.0f32);
+        // gamma 0.5: a bootstrapped transition carries half the difference it leaves.
+        for (horizon, priced) in [
+            (Horizon::Match, [0.5 * after - before, 0.5 * after - before, -before]),
+            (Horizon::Point, [0.5 * after - before, after - before, -before]),
+        ] {
+            let mut buffer = ReplayBuffer::new(3, horizon, 0.5).fatigue_priced(f64::from(price));
+            for i in 0..3 {
+                buffer.push(&batch, i);
+            }
+            let mut host = HostBatch::with_capacity(64);
+            buffer.sample_into(64, &mut Xoshiro256PlusPlus::seed_from_u64(3), &mut host);
+            for row in 0..64 {
+                let k = (host.rewards[row] / 10.0).round() as usize;
+                let expected = 10.0 * k as f32 + price * priced[k];
+                assert!((host.rewards[row] - expected).abs() < 1e-6, "{horizon:?}, transition {k}");
+            }
+        }
     }
 
     #[test]

@@ -134,6 +134,7 @@ fn values_out_of_range_are_refused() {
             &["local", "--preset", "pacing", "--point-discount", "1"],
             &["local", "--preset", "pacing", "--point-discount", "0.9", "--horizon", "point"],
             &["local", "--point-discount", "0.9", "--n-step", "3"],
+            &["local", "--fatigue-price", "inf"],
             &["local", "--algo", "double", "--inputs", "scaled"],
             &["local", "--reward", "goals"],
             &["local", "--resume", "--run-id", "never-made"],

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# A screen for a pacing recipe (docs/results/pacing-protocol.md, "Screens"): free, on its own
+# training seeds, apart from the protocol's table. The main job trains PRESET with the learner
+# flags after `--` on seed S; its final checkpoint, the game's optimum and the point optimum play
+# the same 100,000 matches at 0.90 (the screens' evaluation seed 801801), and the verdict is
+# appended to docs/results/pacing-protocol/screens.jsonl labelled with NAME, the seed and the
+# flags. The run's directory is deleted once judged.
+#
+#   launch/screen.sh --name NAME --seed S [--preset P] [-- LEARNER FLAGS...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+name=""
+seed=""
+preset=strategy
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --name) name="$2"; shift 2 ;;
+    --seed) seed="$2"; shift 2 ;;
+    --preset) preset="$2"; shift 2 ;;
+    --) shift; break ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    *) echo "error: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+[ -n "$name" ] || { echo "error: --name NAME (the screen's label)" >&2; exit 2; }
+[[ "$seed" =~ ^[0-9]+$ ]] || { echo "error: --seed $seed is not a whole number" >&2; exit 2; }
+
+source launch/env.sh
+out=docs/results/pacing-protocol
+run_id="screen-$name-seed$seed"
+rm -rf "runs/$run_id"
+log="runs/$run_id.log"
+mkdir -p runs
+launch/local.sh --preset "$preset" --seed "$seed" --run-id "$run_id" -- "$@" > "$log" 2>&1
+seconds=$(sed -n 's/^training: \([0-9]*\) s.*/\1/p' "$log")
+checkpoint=$(ls -d "runs/$run_id"/checkpoints/match-* | sort | tail -1)
+target/release/tennis-evaluator judge --checkpoint "$checkpoint" --skills 0.9 --matches 100000 \
+  --seed 801801 --label screen="$name" --label seed="$seed" --label preset="$preset" \
+  --label flags="$*" --training-seconds "$seconds" --json "$out/screens.jsonl"
+rm -rf "runs/$run_id"
