@@ -4,7 +4,9 @@
 # flags after `--` on seed S; its final checkpoint, the game's optimum and the point optimum play
 # the same 100,000 matches at 0.90 (the screens' evaluation seed 801801), and the verdict is
 # appended to docs/results/pacing-protocol/screens.jsonl labelled with NAME, the seed and the
-# flags. The run's directory is deleted once judged.
+# flags; the judge's table, the run's training line and a 4,000-match sweep of its final weights
+# at 0.90 (what it plays: the action usage by phase) go to screens/NAME-seed-S.md beside it. The
+# run's directory is deleted once judged.
 #
 #   launch/screen.sh --name NAME --seed S [--preset P] [-- LEARNER FLAGS...]
 set -euo pipefail
@@ -19,7 +21,7 @@ while [ $# -gt 0 ]; do
     --seed) seed="$2"; shift 2 ;;
     --preset) preset="$2"; shift 2 ;;
     --) shift; break ;;
-    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "error: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -35,7 +37,18 @@ mkdir -p runs
 launch/local.sh --preset "$preset" --seed "$seed" --run-id "$run_id" -- "$@" > "$log" 2>&1
 seconds=$(sed -n 's/^training: \([0-9]*\) s.*/\1/p' "$log")
 checkpoint=$(ls -d "runs/$run_id"/checkpoints/match-* | sort | tail -1)
-target/release/tennis-evaluator judge --checkpoint "$checkpoint" --skills 0.9 --matches 100000 \
-  --seed 801801 --label screen="$name" --label seed="$seed" --label preset="$preset" \
-  --label flags="$*" --training-seconds "$seconds" --json "$out/screens.jsonl"
+mkdir -p "$out/screens"
+{
+  echo "# Screen $name, seed $seed: --preset $preset $*"
+  echo
+  grep -E "^training:" "$log"
+  echo
+  target/release/tennis-evaluator judge --checkpoint "$checkpoint" --skills 0.9 --matches 100000 \
+    --seed 801801 --label screen="$name" --label seed="$seed" --label preset="$preset" \
+    --label flags="$*" --training-seconds "$seconds" --json "$out/screens.jsonl"
+  echo
+  target/release/tennis-evaluator sweep --checkpoint "$checkpoint" --skills 0.9 --matches 4000 \
+    --threads 2 2> /dev/null
+} > "$out/screens/$name-seed-$seed.md"
+tail -1 "$out/screens/$name-seed-$seed.md"
 rm -rf "runs/$run_id"

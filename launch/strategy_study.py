@@ -106,7 +106,7 @@ def train_and_score(cell: str, seed: int) -> str:
                      "gap_pp": 100 * (exact["optimum_match_win"] - match_win)})
     record = {"cell": cell, "seed": seed, "flags": flags_of(cell), "checkpoints": rows}
     result_path(cell, seed).write_text(json.dumps(record, indent=1) + "\n")
-    for state in run.glob("checkpoints/*/optimizer.safetensors"):
+    for state in run.glob("checkpoints/*/optimizer.safetensors*"):
         state.unlink()  # the replay buffer; the networks stay for launch/value_gaps.py
     return f"{cell} seed {seed}: final regret {rows[-1]['regret_pp']:.4f} pp, gap {rows[-1]['gap_pp']:.2f}"
 

@@ -2,8 +2,9 @@
 //! (tensors named as PyTorch names them, so `load_state_dict` takes them as they are),
 //! `policy.safetensors` in runs whose playing network is an average of the online weights (what
 //! evaluation then loads),
-//! `optimizer.safetensors` (the training state: Adam's moments and the replay buffer's contents,
-//! in the checkpoints that a run can resume from), and
+//! `optimizer.safetensors.zst` (the training state: Adam's moments and the replay buffer's
+//! contents, in the checkpoints that a run can resume from; safetensors compressed by zstd, about
+//! an eighth of its size, since most of a transition's floats are small whole numbers), and
 //! `checkpoint.json`, the sidecar with the architecture, the progress and whatever the trainer
 //! stores. The directory is written under a temporary name and renamed, so a reader never sees
 //! half of one.
@@ -17,7 +18,11 @@ use thiserror::Error;
 pub const ONLINE_FILE: &str = "online.safetensors";
 pub const TARGET_FILE: &str = "target.safetensors";
 pub const POLICY_FILE: &str = "policy.safetensors";
-pub const STATE_FILE: &str = "optimizer.safetensors";
+pub const STATE_FILE: &str = "optimizer.safetensors.zst";
+/// The training state as checkpoints before compression held it (read, not written).
+const UNCOMPRESSED_STATE_FILE: &str = "optimizer.safetensors";
+/// zstd's level for the training state: its fastest, already an eighth of the size.
+const STATE_COMPRESSION_LEVEL: i32 = 1;
 pub const SIDECAR_FILE: &str = "checkpoint.json";
 /// Bumped whenever the files change meaning.
 pub const CHECKPOINT_FORMAT: u32 = 1;
@@ -76,18 +81,21 @@ pub struct CheckpointContents<'a, T> {
 
 /// Whether a checkpoint holds the training state, which resuming needs.
 pub fn has_training_state(directory: &Path) -> bool {
-    directory.join(STATE_FILE).is_file()
+    [STATE_FILE, UNCOMPRESSED_STATE_FILE].iter().any(|file| directory.join(file).is_file())
 }
 
-/// Removes a checkpoint's training state (`optimizer.safetensors`: Adam's moments and the replay
-/// buffer), keeping its networks and sidecar, which is all that evaluation reads. A checkpoint
-/// without it can be evaluated but not resumed from.
+/// Removes a checkpoint's training state (Adam's moments and the replay buffer), keeping its
+/// networks and sidecar, which is all that evaluation reads. A checkpoint without it can be
+/// evaluated but not resumed from.
 pub fn drop_training_state(directory: &Path) -> Result<(), CheckpointError> {
-    let path = directory.join(STATE_FILE);
-    match std::fs::remove_file(&path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io(&path)(e)),
-        _ => Ok(()),
+    for file in [STATE_FILE, UNCOMPRESSED_STATE_FILE] {
+        let path = directory.join(file);
+        match std::fs::remove_file(&path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&path)(e)),
+            _ => {}
+        }
     }
+    Ok(())
 }
 
 /// Writes a checkpoint directory atomically (temporary directory, then rename).
@@ -129,12 +137,25 @@ pub fn save_state(directory: &Path, state: &[(String, Tensor)]) -> Result<(), Ch
     std::fs::rename(&staging, &path).map_err(io(&path))
 }
 
+/// Writes the training state to `path` compressed: the safetensors file beside it first, then
+/// compressed into `path` and removed.
 fn write_state_file(state: &[(String, Tensor)], path: &Path) -> Result<(), CheckpointError> {
     let state: Vec<(&str, Tensor)> = state
         .iter()
         .map(|(name, tensor)| (name.as_str(), tensor.to_device(tch::Device::Cpu)))
         .collect();
-    Tensor::write_safetensors(&state, path).map_err(|e| invalid(path, e.to_string()))
+    let plain = path.with_extension("plain");
+    let written = Tensor::write_safetensors(&state, &plain)
+        .map_err(|e| invalid(&plain, e.to_string()))
+        .and_then(|()| {
+            let mut from = std::fs::File::open(&plain).map_err(io(&plain))?;
+            let mut into = std::io::BufWriter::new(std::fs::File::create(path).map_err(io(path))?);
+            zstd::stream::copy_encode(&mut from, &mut into, STATE_COMPRESSION_LEVEL)
+                .map_err(io(path))?;
+            std::io::Write::flush(&mut into).map_err(io(path))
+        });
+    let _ = std::fs::remove_file(&plain);
+    written
 }
 
 /// Writes every file of a checkpoint into `staging`.
@@ -225,13 +246,34 @@ pub fn load_network(path: &Path, network: &mut QNetwork) -> Result<(), Checkpoin
     network.load_flat(&flat).map_err(|problem| invalid(path, problem.0))
 }
 
-/// Loads the further named tensors of a checkpoint.
+/// Loads the further named tensors of a checkpoint (its training state, compressed or, in a
+/// checkpoint from before compression, not).
 pub fn load_state(
     directory: &Path,
 ) -> Result<std::collections::HashMap<String, Tensor>, CheckpointError> {
-    let path = directory.join(STATE_FILE);
-    let tensors = Tensor::read_safetensors(&path)
-        .map_err(|e| invalid(&path, format!("not a safetensors file: {e}")))?;
+    let uncompressed = directory.join(UNCOMPRESSED_STATE_FILE);
+    let (path, plain) = match uncompressed.is_file() {
+        true => (uncompressed.clone(), None),
+        false => {
+            let path = directory.join(STATE_FILE);
+            let plain = directory.join(format!(".{UNCOMPRESSED_STATE_FILE}.reading"));
+            let decoded = std::fs::File::open(&path).map_err(io(&path)).and_then(|compressed| {
+                let mut into = std::fs::File::create(&plain).map_err(io(&plain))?;
+                zstd::stream::copy_decode(compressed, &mut into)
+                    .map_err(|e| invalid(&path, format!("not a zstd stream: {e}")))
+            });
+            if let Err(error) = decoded {
+                let _ = std::fs::remove_file(&plain);
+                return Err(error);
+            }
+            (path, Some(plain))
+        }
+    };
+    let tensors = Tensor::read_safetensors(plain.as_ref().unwrap_or(&path));
+    if let Some(plain) = &plain {
+        let _ = std::fs::remove_file(plain);
+    }
+    let tensors = tensors.map_err(|e| invalid(&path, format!("not a safetensors file: {e}")))?;
     Ok(tensors.into_iter().collect())
 }
 

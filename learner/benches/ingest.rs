@@ -7,7 +7,7 @@
 
 use std::net::TcpListener;
 use std::time::{Duration, Instant};
-use tennis_learner::{Learner, TrainConfig};
+use tennis_learner::{Keeping, Learner, TrainConfig};
 use tennis_protocol::*;
 use tennis_transport::{open_session_blocking, ZenohArgs};
 use zenoh::qos::CongestionControl;
@@ -27,8 +27,14 @@ fn ingest(publishers: usize) -> f64 {
     let subscriber = receiver.declare_subscriber(keys.all_transitions()).wait().unwrap();
     let directory = std::env::temp_dir().join(format!("tennis-ingest-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&directory);
-    let mut learner =
-        Learner::create(&directory, RUN, TrainConfig::default(), 100, Default::default()).unwrap();
+    let mut learner = Learner::create(
+        &directory,
+        RUN,
+        TrainConfig::default(),
+        Keeping::every(100),
+        Default::default(),
+    )
+    .unwrap();
     let senders: Vec<_> = (0..publishers)
         .map(|_| open_session_blocking(&ZenohArgs::connecting(&endpoint)).unwrap())
         .collect();

@@ -119,9 +119,10 @@ pub struct TrainConfig {
     /// horizon, about 1 / (1 - d) points, without discounting the shots of a point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point_discount: Option<f64>,
-    /// The price of the fatigue difference (the opponent's fatigue less the agent's) in the
-    /// reward's units (none: 0): a potential where values bootstrap, the point's last reward
-    /// where the point ends the horizon (`ReplayBuffer::fatigue_priced`).
+    /// The price of fatigue in the reward's units (none: 0): a unit of a player's fatigue `f` is
+    /// worth `1 - f^2` of it, to the agent where it is the opponent's and against it where it is
+    /// its own; a potential where values bootstrap, the point's last reward where the point ends
+    /// the horizon (`ReplayBuffer::fatigue_priced`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fatigue_price: Option<f64>,
     /// Shots per transition (n-step returns, cut at the horizon; the paper: 1).

@@ -4,6 +4,7 @@
 //! files. It is the one place where a finished match becomes its log line, its TensorBoard
 //! scalars and, when due, a checkpoint that saves and restores all of the above.
 
+use crate::checkpoints::Keeping;
 use crate::config::{FinalWeights, TargetSync, TrainConfig};
 use crate::n_step::NStep;
 use crate::networks::Networks;
@@ -22,8 +23,6 @@ use tennis_runlog::{MatchRecord, RunDirectory};
 use tennis_sim::MatchStats;
 
 const WIN_RATE_WINDOW: usize = 100;
-/// Checkpoints that keep the training state, the newest first.
-const RESUMABLE_CHECKPOINTS: usize = 2;
 /// A checkpoint holds the training state (what resuming needs: Adam's moments and the replay
 /// buffer, seconds to write at millions of transitions) only where writing it costs at most this
 /// share of the time since the last one that did, or took under `QUICK_STATE_WRITE` seconds; the
@@ -95,8 +94,8 @@ pub struct Learner {
     run_id: String,
     config: TrainConfig,
     files: RunFiles,
-    /// A checkpoint every this many matches (and at the end).
-    checkpoint_every: u64,
+    /// How often it checkpoints and what it keeps.
+    keeping: Keeping,
     networks: Networks,
     replay: ReplayBuffer,
     n_step: NStep,
@@ -137,12 +136,13 @@ impl Learner {
         run_id: &str,
         config: TrainConfig,
         files: RunFiles,
-        checkpoint_every: u64,
+        keeping: Keeping,
         compute: Compute,
         opponent_networks: Vec<QNetwork>,
     ) -> anyhow::Result<Learner> {
         config.validate()?;
-        anyhow::ensure!(checkpoint_every > 0, "checkpoint interval must be at least one match");
+        anyhow::ensure!(keeping.every > 0, "checkpoint interval must be at least one match");
+        anyhow::ensure!(keeping.training_states > 0, "a run keeps at least one training state");
         Ok(Learner {
             run_id: run_id.to_string(),
             networks: Networks::new(&config, compute),
@@ -159,7 +159,7 @@ impl Learner {
             n_step: NStep::new(config.n_step, config.update.gamma, config.horizon),
             config,
             files,
-            checkpoint_every,
+            keeping,
             matches: 0,
             global_steps: 0,
             updates_owed: 0.0,
@@ -181,13 +181,13 @@ impl Learner {
         directory: &Path,
         run_id: &str,
         config: TrainConfig,
-        checkpoint_every: u64,
+        keeping: Keeping,
         compute: Compute,
     ) -> anyhow::Result<Learner> {
         config.validate()?;
         let opponents = opponent_networks(&config)?;
         let files = RunFiles::create(directory, &config)?;
-        Learner::fresh(run_id, config, files, checkpoint_every, compute, opponents)
+        Learner::fresh(run_id, config, files, keeping, compute, opponents)
     }
 
     /// Continues the run in `directory` from its latest checkpoint that holds the training state
@@ -197,7 +197,7 @@ impl Learner {
         directory: &Path,
         run_id: &str,
         config: TrainConfig,
-        checkpoint_every: u64,
+        keeping: Keeping,
         compute: Compute,
     ) -> anyhow::Result<Learner> {
         let all = RunDirectory::new(directory).all_checkpoints();
@@ -231,8 +231,7 @@ impl Learner {
                 .with_context(|| format!("removing {}", newer.display()))?;
         }
         let files = RunFiles::reopen(directory, progress.matches)?;
-        let mut learner =
-            Learner::fresh(run_id, config, files, checkpoint_every, compute, opponents)?;
+        let mut learner = Learner::fresh(run_id, config, files, keeping, compute, opponents)?;
         if shape != learner.networks.online().shape() {
             anyhow::bail!("checkpoint {} holds a {shape:?} network", checkpoint.display());
         }
@@ -405,7 +404,7 @@ impl Learner {
 
     /// Counts a finished match: the schedules advance, the target network is synced when due,
     /// its line goes into `train.jsonl` and TensorBoard, and a checkpoint is saved every
-    /// `checkpoint_every` matches.
+    /// `keeping.every` matches.
     pub fn finish_match(&mut self, end: MatchEnd) -> anyhow::Result<MatchRecord> {
         let index = self.matches;
         let won = end.stats.agent_won();
@@ -439,7 +438,7 @@ impl Learner {
             wall_seconds: self.wall_seconds(),
         };
         self.files.record_match(&record)?;
-        if self.matches.is_multiple_of(self.checkpoint_every) {
+        if self.matches.is_multiple_of(self.keeping.every) {
             self.checkpoint(false)?;
         }
         Ok(record)
@@ -484,7 +483,7 @@ impl Learner {
             }
         }
         self.last_checkpoint = Some((self.matches, self.updates(), with_state));
-        self.drop_older_training_states()?;
+        self.keeping.prune(self.files.directory())?;
         tracing::info!(
             matches = self.matches,
             updates = self.updates(),
@@ -506,20 +505,7 @@ impl Learner {
                 .join()
                 .map_err(|_| anyhow::anyhow!("the training state's writer panicked"))??;
             self.state_pacing.written(write.started, ended);
-            self.drop_older_training_states()?;
-        }
-        Ok(())
-    }
-
-    /// Only the newest checkpoints keep the training state (a replay buffer of millions of
-    /// transitions is most of a checkpoint): two, so that losing the newest still leaves one to
-    /// resume from. The older ones keep their networks for evaluation.
-    fn drop_older_training_states(&self) -> anyhow::Result<()> {
-        let all = RunDirectory::new(self.files.directory()).all_checkpoints();
-        let resumable: Vec<&PathBuf> =
-            all.iter().filter(|c| checkpoint::has_training_state(c)).collect();
-        for older in resumable.iter().rev().skip(RESUMABLE_CHECKPOINTS) {
-            checkpoint::drop_training_state(older)?;
+            self.keeping.prune(self.files.directory())?;
         }
         Ok(())
     }
@@ -597,8 +583,14 @@ mod tests {
         let config = TrainConfig { matches: 8, max_steps: 60, ..TrainConfig::default() };
         // As if the last write had taken a second, long ago: the next is due, and slow.
         let slow = |directory: &Path| {
-            let mut learner =
-                Learner::create(directory, "test", config.clone(), 4, Compute::default()).unwrap();
+            let mut learner = Learner::create(
+                directory,
+                "test",
+                config.clone(),
+                Keeping::every(4),
+                Compute::default(),
+            )
+            .unwrap();
             let ago = Instant::now().checked_sub(Duration::from_secs(100)).unwrap();
             learner.state_pacing.written(ago, ago + Duration::from_secs(1));
             learner
@@ -623,7 +615,9 @@ mod tests {
         assert_eq!(uninterrupted.len(), 8);
         // The last checkpoint's state dropped: the run goes back to match 4's, written on a thread.
         checkpoint::drop_training_state(&RunDirectory::new(&run).checkpoint(8)).unwrap();
-        let learner = Learner::resume(&run, "test", config.clone(), 4, Compute::default()).unwrap();
+        let learner =
+            Learner::resume(&run, "test", config.clone(), Keeping::every(4), Compute::default())
+                .unwrap();
         assert_eq!(learner.matches(), 4);
         crate::LocalRun::new(learner).unwrap().train().unwrap();
         assert_eq!(log(), uninterrupted);

@@ -4,11 +4,13 @@
 //!
 //! A guided tour: `config` (every setting and the presets) and `schedule` (curriculum, epsilon);
 //! `replay` (the buffer), `priority` (prioritized replay's draw) and `n_step` (n-step returns);
-//! `run_files` (what the learner writes into its run directory); `networks` (the networks a run
+//! `run_files` (what the learner writes into its run directory); `checkpoints` (which
+//! checkpoints and training states a run keeps); `networks` (the networks a run
 //! trains: one, or an ensemble playing as one); `learning` (`Learner`: networks, buffer, schedules, the bookkeeping of a finished match, checkpoints); `snapshot` (its weights
 //! as a message); `local` (the loop in one process); `rate_limiter` and `service` (the learner
 //! over Zenoh).
 
+pub mod checkpoints;
 pub mod config;
 pub mod learning;
 pub mod local;
@@ -22,6 +24,7 @@ pub mod schedule;
 pub mod service;
 pub mod snapshot;
 
+pub use checkpoints::Keeping;
 pub use config::{FinalWeights, Preset, TargetSync, TrainConfig};
 pub use learning::{Learner, MatchEnd, Progress};
 pub use local::LocalRun;

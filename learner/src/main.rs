@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use std::time::Duration;
 use tennis_dqn::{AdvantageGap, Algorithm, Compute, Inputs, NextActions, OutputInit, UpdateRoute};
 use tennis_learner::{
-    Curriculum, FinalWeights, Horizon, Learner, LearnerService, LearningRateDecay, LocalRun,
-    Preset, Prioritized, ServiceOptions, TargetSync, TrainConfig,
+    Curriculum, FinalWeights, Horizon, Keeping, Learner, LearnerService, LearningRateDecay,
+    LocalRun, Preset, Prioritized, ServiceOptions, TargetSync, TrainConfig,
 };
 use tennis_process::{exit_bad_input, init_logs, Shutdown};
 use tennis_protocol::{
@@ -50,6 +50,14 @@ struct TrainArgs {
     /// A checkpoint every this many matches (and at the end).
     #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
     checkpoint_every: u64,
+    /// Older than the newest ten, keep only the checkpoints whose matches are a multiple of this
+    /// (0: keep every checkpoint).
+    #[arg(long, default_value_t = 1000)]
+    keep_every: u64,
+    /// How many of the newest checkpoints keep the training state that resuming needs (its
+    /// replay buffer is most of a checkpoint's bytes).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    training_states: u64,
     /// Threads of the update: the host route splits each batch over this many (each a share of
     /// the rows; the same step up to rounding), libtorch's autograd uses them as its own (default:
     /// the preset's: the paper's 1, so that its log stays the reference; the strategy and pacing
@@ -113,9 +121,10 @@ struct TrainArgs {
     /// shots are not discounted by it (needs --n-step 1).
     #[arg(long)]
     point_discount: Option<f64>,
-    /// The fatigue difference (the opponent's fatigue less the agent's) priced at P in the
-    /// reward's units: a shaping potential where values bootstrap, and what the point's end
-    /// leaves of it counted at P a unit where the point ends the horizon.
+    /// Fatigue priced at P in the reward's units, a unit of a player's fatigue f worth (1 - f^2)
+    /// P (the opponent's to the agent, its own against it): a shaping potential where values
+    /// bootstrap, and what the point's end leaves counted at that price where the point ends the
+    /// horizon.
     #[arg(long)]
     fatigue_price: Option<f64>,
     /// Shots per transition: n-step returns, cut at the horizon (1 to 255).
@@ -481,12 +490,17 @@ impl TrainArgs {
             .unwrap_or_else(|e| exit_bad_input(format!("--device {}: {e}", self.device)));
         tch::set_num_threads(threads);
         let directory = self.runs_dir.join(&run_id);
+        let keeping = Keeping {
+            every: self.checkpoint_every,
+            spacing: self.keep_every,
+            training_states: self.training_states as usize,
+        };
         // A run that cannot be resumed or created (no checkpoint, another configuration, a runs
         // directory that cannot be written) is the user's to fix.
         let learner = if self.resume {
-            Learner::resume(&directory, &run_id, config.clone(), self.checkpoint_every, compute)
+            Learner::resume(&directory, &run_id, config.clone(), keeping, compute)
         } else {
-            Learner::create(&directory, &run_id, config.clone(), self.checkpoint_every, compute)
+            Learner::create(&directory, &run_id, config.clone(), keeping, compute)
         }
         .unwrap_or_else(|e| exit_bad_input(format!("{e:#}")));
         tracing::info!(

@@ -66,8 +66,7 @@ pub struct ReplayBuffer {
     /// The discount a transition that ends a point carries on top of gamma's, with the match as
     /// the horizon (1: none; `Horizon::Point` is its 0).
     point_discount: f32,
-    /// The price of the fatigue difference (the opponent's fatigue less the agent's) added to
-    /// each transition's reward (0: none; `fatigue_priced`).
+    /// The price of fatigue added to each transition's reward (0: none; `fatigue_priced`).
     fatigue_price: f32,
     /// gamma^k for k = 0..=255.
     discount_by_steps: Vec<f32>,
@@ -82,9 +81,13 @@ pub struct ReplayBuffer {
 /// How many rows ahead of the copy `sample_into` asks for a row's memory.
 const PREFETCH_ROWS: usize = 8;
 
-/// The opponent's fatigue less the agent's.
-fn fatigue_difference(observation: &[f32]) -> f32 {
-    Feature::OpponentFatigue.of(observation) - Feature::AgentFatigue.of(observation)
+/// What the fatigues are worth to the agent, in units of the price: `g(opponent's) - g(agent's)`,
+/// `g(f) = f - f^3 / 3`, so that a unit of fatigue costs `1 - f^2` of the price at fatigue `f` (a
+/// fresh player's fatigue costs most; a nearly capped one's, which the cap soon erases, least):
+/// the shape of the game's values (`docs/results/pacing-protocol.md`, "The price of fatigue").
+fn fatigue_potential(observation: &[f32]) -> f32 {
+    let g = |f: f32| f - f * f * f / 3.0;
+    g(Feature::OpponentFatigue.of(observation)) - g(Feature::AgentFatigue.of(observation))
 }
 
 fn rows<T>(column: &[T], width: usize, i: usize) -> &[T] {
@@ -113,8 +116,8 @@ impl ReplayBuffer {
         self
     }
 
-    /// The same buffer adding `price` times the fatigue difference `F` (the opponent's fatigue
-    /// less the agent's) to each reward as `price (c F(next) - F(state))`, `c` the transition's
+    /// The same buffer adding `price` times the fatigues' potential `F` (`fatigue_potential`) to
+    /// each reward as `price (c F(next) - F(state))`, `c` the transition's
     /// discount where it bootstraps (a potential: the best policy unchanged, the values left to
     /// learn flatter in the fatigues), 1 where the point ends the horizon (the point's value then
     /// counts the difference it leaves at `price` a unit) and 0 where the match ends.
@@ -249,8 +252,8 @@ impl ReplayBuffer {
             };
             let reward = row.reward
                 + self.fatigue_price
-                    * (carried * fatigue_difference(&row.next_observation)
-                        - fatigue_difference(&row.observation));
+                    * (carried * fatigue_potential(&row.next_observation)
+                        - fatigue_potential(&row.observation));
             batch.push(
                 &row.observation,
                 usize::from(row.action),
@@ -432,7 +435,7 @@ mod tests {
     #[test]
     fn a_fatigue_price_is_a_potential_where_values_bootstrap_and_a_last_reward_where_not() {
         // Transition k (reward 10 k) is mid-point, a point's end, the match's end; the agent's
-        // fatigue 0.2 -> 0.23, the opponent's 0.3 -> 0.32: F = 0.1 before and 0.09 after.
+        // fatigue 0.2 -> 0.23, the opponent's 0.3 -> 0.32, each worth g(f) = f - f^3 / 3.
         let mut batch = TransitionBatch::new("run", "a", 0, 0, 3);
         let with_fatigues = |agent: f32, opponent: f32| {
             let mut o = [0.0; OBSERVATION_SIZE];
@@ -447,7 +450,8 @@ mod tests {
             let reward = 10.0 * k as f32;
             batch.push(0, &here, Action::ALL[0], reward, &next, &Phase::Rally.mask(), &outcome);
         }
-        let (before, after, price) = (0.1f32, 0.32f32 - 0.23, 2.0f32);
+        let g = |f: f32| f - f.powi(3) / 3.0;
+        let (before, after, price) = (g(0.3) - g(0.2), g(0.32) - g(0.23), 2.0f32);
         // gamma 0.5: a bootstrapped transition carries half the difference it leaves.
         for (horizon, priced) in [
             (Horizon::Match, [0.5 * after - before, 0.5 * after - before, -before]),

@@ -39,7 +39,7 @@ pub fn network_snapshot(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::TrainConfig;
+    use crate::{Keeping, TrainConfig};
     use tennis_dqn::network_from_snapshot;
     use tennis_protocol::{decode, encode, validate, Message};
 
@@ -48,9 +48,14 @@ mod tests {
         let directory =
             std::env::temp_dir().join(format!("tennis-snapshot-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&directory);
-        let learner =
-            Learner::create(&directory, "run", TrainConfig::default(), 100, Default::default())
-                .unwrap();
+        let learner = Learner::create(
+            &directory,
+            "run",
+            TrainConfig::default(),
+            Keeping::every(100),
+            Default::default(),
+        )
+        .unwrap();
         let snapshot = weight_snapshot(&learner, "run", false);
         assert_eq!(snapshot.tensors.len(), 12);
         assert_eq!(snapshot.match_config.skill, 0.40);

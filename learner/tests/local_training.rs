@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use tennis_dqn::{checkpoint, compose, host_floats, Compute, QNetwork, UpdateRoute};
-use tennis_learner::{Curriculum, FinalWeights, Learner, LocalRun, TrainConfig};
+use tennis_learner::{Curriculum, FinalWeights, Keeping, Learner, LocalRun, TrainConfig};
 use tennis_runlog::{read_json_lines, MatchRecord, RunDirectory};
 
 const CHECKPOINT_EVERY: u64 = 3;
@@ -28,7 +28,9 @@ fn run(directory: &Path, config: TrainConfig) -> Vec<MatchRecord> {
 }
 
 fn run_on(directory: &Path, config: TrainConfig, compute: Compute) -> Vec<MatchRecord> {
-    let learner = Learner::create(directory, "test", config, CHECKPOINT_EVERY, compute).unwrap();
+    let learner =
+        Learner::create(directory, "test", config, Keeping::every(CHECKPOINT_EVERY), compute)
+            .unwrap();
     LocalRun::new(learner).unwrap().train().unwrap();
     read_log(directory)
 }
@@ -122,9 +124,14 @@ fn a_resumed_run_continues_exactly() {
         // The newest checkpoint holds its networks only (as when the state was not due): the
         // run goes back to the one before, and the newer one is remade.
         checkpoint::drop_training_state(&run_directory.checkpoint(4)).unwrap();
-        let learner =
-            Learner::resume(&split, "test", config(9), CHECKPOINT_EVERY, Default::default())
-                .unwrap();
+        let learner = Learner::resume(
+            &split,
+            "test",
+            config(9),
+            Keeping::every(CHECKPOINT_EVERY),
+            Default::default(),
+        )
+        .unwrap();
         assert_eq!(learner.matches(), 3);
         assert_eq!(run_directory.latest_checkpoint(), Some(run_directory.checkpoint(3)));
         LocalRun::new(learner).unwrap().train().unwrap();
@@ -169,9 +176,14 @@ fn a_run_can_end_with_its_online_weights() {
 fn the_first_weights_can_come_from_another_seed() {
     let root = scratch("init-seed");
     let first_weights = |name: &str, config: TrainConfig| {
-        let learner =
-            Learner::create(&root.join(name), "test", config, CHECKPOINT_EVERY, Compute::default())
-                .unwrap();
+        let learner = Learner::create(
+            &root.join(name),
+            "test",
+            config,
+            Keeping::every(CHECKPOINT_EVERY),
+            Compute::default(),
+        )
+        .unwrap();
         learner.online().to_flat_vec()
     };
     let seed_one = first_weights("one", TrainConfig { seed: 1, ..small(3) });
@@ -213,13 +225,21 @@ fn a_checkpoint_from_other_settings_is_refused() {
     let checkpoint = RunDirectory::new(&root).latest_checkpoint().unwrap();
     assert!(checkpoint.ends_with("match-00003"));
     let other = TrainConfig { updates_per_transition: 0.5, ..small(6) };
-    let message = Learner::resume(&root, "test", other, CHECKPOINT_EVERY, Default::default())
-        .err()
-        .unwrap()
-        .to_string();
+    let message =
+        Learner::resume(&root, "test", other, Keeping::every(CHECKPOINT_EVERY), Default::default())
+            .err()
+            .unwrap()
+            .to_string();
     assert!(message.contains("another configuration"), "{message}");
     assert!(
-        Learner::create(&root, "test", small(3), CHECKPOINT_EVERY, Default::default()).is_err(),
+        Learner::create(
+            &root,
+            "test",
+            small(3),
+            Keeping::every(CHECKPOINT_EVERY),
+            Default::default()
+        )
+        .is_err(),
         "a new run never overwrites an old one"
     );
     std::fs::remove_dir_all(&root).unwrap();

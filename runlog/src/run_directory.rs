@@ -78,6 +78,11 @@ impl RunDirectory {
         found
     }
 
+    /// The matches a checkpoint directory of a run was made after (`match-NNNNN`).
+    pub fn matches_of(checkpoint: &Path) -> Option<u64> {
+        checkpoint.file_name()?.to_str()?.strip_prefix(CHECKPOINT_PREFIX)?.parse().ok()
+    }
+
     /// The checkpoint with the most matches, if any.
     pub fn latest_checkpoint(&self) -> Option<PathBuf> {
         self.all_checkpoints().pop()

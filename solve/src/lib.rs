@@ -9,11 +9,13 @@
 //! - `game`: the solve (`solve`: the best play; `evaluate`: a given play), one table per score,
 //!   the bounds' premise checked on every table (`Solution::monotone_breach`);
 //! - `player`: the game's optimum as a player of the simulator (`OptimumPolicy`);
+//! - `price`: the price of fatigue the game's values imply (`fatigue_price`);
 //! - `sample`: it and the point optimum played on the same match seeds (`paired`).
 
 pub mod game;
 pub mod lattice;
 pub mod player;
+pub mod price;
 pub mod sample;
 
 pub use game::{
@@ -22,4 +24,5 @@ pub use game::{
 };
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
 pub use player::{cache_path, OptimumPolicy, PLAYER_SPACING};
+pub use price::{fatigue_price, FatiguePrice};
 pub use sample::{paired, Paired, Played, Sampled};

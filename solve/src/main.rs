@@ -10,8 +10,8 @@ use tennis_process::{exit_bad_input, parse_best_of, parse_skill};
 use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{Action, BestOf, Phase, Player};
 use tennis_solve::{
-    cache_path, decisions, evaluate, paired, point_optimum, solve, Agent, Breach, GameSpec,
-    OptimumPolicy, Rounding, Sampled, PLAYER_SPACING,
+    cache_path, decisions, evaluate, fatigue_price, paired, point_optimum, solve, Agent, Breach,
+    GameSpec, OptimumPolicy, Rounding, Sampled, PLAYER_SPACING,
 };
 
 #[derive(Parser)]
@@ -36,6 +36,25 @@ enum Command {
     /// Solve the game's optimum at each skill and keep it as a player in the per-user cache, where
     /// `--policy optimum` reads it (the evaluator's sweep, predict and demo).
     Player(PlayerArgs),
+    /// The price of fatigue the game's values imply at a point's start, by the score and both
+    /// fatigues: what a unit of each player's fatigue is worth in the points reward's units.
+    Price(PriceArgs),
+}
+
+#[derive(clap::Args)]
+struct PriceArgs {
+    /// The opponent's skill, in [0, 1].
+    #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
+    skill: f64,
+    /// Sets in the match: 1 or 3.
+    #[arg(long, default_value = "1", value_parser = parse_best_of)]
+    best_of: BestOf,
+    /// The opponent's grid spacing (the estimate's, interpolated).
+    #[arg(long, default_value_t = 0.025, value_parser = parse_spacing)]
+    spacing: f64,
+    /// The scores, as the points won in a row from the start.
+    #[arg(long, value_delimiter = ',', default_value = "0,4,8,12,20")]
+    points_won: Vec<usize>,
 }
 
 #[derive(clap::Args)]
@@ -356,6 +375,55 @@ fn map(args: &MapArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn price(args: &PriceArgs) -> Result<(), String> {
+    let spec = GameSpec::paper(args.skill, args.best_of, args.spacing);
+    let chain = ScoreChain::new(args.best_of);
+    let scores: Vec<usize> = args.points_won.iter().map(|&n| chain.after_points_won(n)).collect();
+    if let Some(n) =
+        args.points_won.iter().zip(&scores).find(|(_, &s)| chain.successors(s).is_none())
+    {
+        return Err(format!("--points-won {}: the match is over by then", n.0));
+    }
+    let needed = |t: usize| {
+        scores.iter().any(|&s| s == t || chain.successors(s).is_some_and(|n| n.contains(&t)))
+    };
+    let solution = solve(&spec, Rounding::Interpolate, needed);
+    println!(
+        "skill {:.2}, best of {}, grid {}: the price of a unit of fatigue in the points reward's units",
+        args.skill,
+        args.best_of.sets_to_win() * 2 - 1,
+        args.spacing
+    );
+    println!();
+    println!("| points won | agent fatigue | opponent fatigue | match-win % | the point's worth (points) | opponent's fatigue, to the agent | the agent's, against it |");
+    println!("|---|---|---|---|---|---|---|");
+    let pairs = [
+        (0.0, 0.0),
+        (0.2, 0.2),
+        (0.4, 0.4),
+        (0.6, 0.6),
+        (0.8, 0.8),
+        (0.9, 0.9),
+        (0.5, 0.8),
+        (0.8, 0.5),
+    ];
+    for (&n, &s) in args.points_won.iter().zip(&scores) {
+        for (agent, opponent) in pairs {
+            let i = (agent / spec.rules.agent_unit).round() as usize;
+            let j = (opponent / spec.grid.spacing).round() as usize;
+            let p = fatigue_price(&solution, s, j, i).ok_or("a table was let go")?;
+            println!(
+                "| {n} | {agent:.1} | {opponent:.1} | {:.3} | {:.3} | {:.2} | {:.2} |",
+                100.0 * p.value,
+                100.0 * p.point,
+                p.opponent(),
+                p.agent()
+            );
+        }
+    }
+    Ok(())
+}
+
 fn main() {
     match Cli::parse().command {
         Command::Bracket(args) => {
@@ -375,6 +443,11 @@ fn main() {
         }
         Command::Map(args) => {
             if let Err(error) = map(&args) {
+                exit_bad_input(error);
+            }
+        }
+        Command::Price(args) => {
+            if let Err(error) = price(&args) {
                 exit_bad_input(error);
             }
         }

@@ -73,11 +73,11 @@ fn the_learner_sigkilled_at_random_moments_resumes_losing_at_most_one_checkpoint
         learner.kill();
         let logged = run.train_log().len() as u64;
         // The run resumes from the newest checkpoint with the training state (with buffers this
-        // small, every checkpoint takes it).
+        // small, every checkpoint takes it; `tennis_dqn::checkpoint::STATE_FILE`).
         let resumable = checkpoint_dirs(&checkpoints)
             .into_iter()
             .rev()
-            .find(|c| c.join("optimizer.safetensors").is_file());
+            .find(|c| c.join("optimizer.safetensors.zst").is_file());
         let resumed_from = checkpoint_matches(&resumable.unwrap());
         assert!(
             resumed_from <= logged && logged - resumed_from <= every,

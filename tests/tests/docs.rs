@@ -7,7 +7,7 @@ use std::process::Command;
 use tennis_e2e::binary;
 
 /// Every command a user runs, as (binary, subcommand).
-const COMMANDS: [(&str, Option<&str>); 18] = [
+const COMMANDS: [(&str, Option<&str>); 19] = [
     ("tennis-learner", Some("local")),
     ("tennis-learner", Some("run")),
     ("tennis-actor", None),
@@ -26,6 +26,7 @@ const COMMANDS: [(&str, Option<&str>); 18] = [
     ("tennis-solve", Some("map")),
     ("tennis-solve", Some("sample")),
     ("tennis-solve", Some("player")),
+    ("tennis-solve", Some("price")),
 ];
 
 fn help(name: &str, subcommand: Option<&str>) -> String {
