@@ -1,4 +1,4 @@
-//! `docs/flags.md` is every binary's `--help`, generated from clap: this test fails when the file
+//! The docs checked against what they describe. `docs/flags.md` is every binary's `--help`, generated from clap: this test fails when the file
 //! differs from what the binaries print, so the flags documented are the flags there are. After
 //! changing a flag: `UPDATE_FLAGS_DOC=1 cargo test --release -p tennis-e2e --test docs`.
 
@@ -76,4 +76,72 @@ fn the_flags_doc_is_what_the_binaries_print() {
             expected.lines().nth(differing).unwrap_or("")
         );
     }
+}
+
+fn repository() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+}
+
+/// The result tables the pages quote, each with the command that makes it from the result files:
+/// every table row the command prints must be in the page, so that a figure changed in the files
+/// or in the page (and not by the command) fails here. After new results: rerun the command and
+/// paste its tables.
+#[test]
+fn the_results_pages_quote_what_their_files_give() {
+    let quoted: [(&str, Command); 2] = [
+        ("docs/results/game-optimum.md", {
+            let mut c = Command::new("python3");
+            c.arg("launch/game_optimum_summary.py");
+            c
+        }),
+        ("docs/results/pacing-protocol/table.md", {
+            let mut c = Command::new(binary("tennis-evaluator"));
+            c.args(["judge", "--table", "docs/results/pacing-protocol/verdicts.jsonl"]);
+            c
+        }),
+    ];
+    for (page, mut command) in quoted {
+        let output = command.current_dir(repository()).output().expect("the command runs");
+        assert!(output.status.success(), "{page}: {}", String::from_utf8_lossy(&output.stderr));
+        let printed = String::from_utf8(output.stdout).expect("tables are text");
+        let text = std::fs::read_to_string(repository().join(page)).expect("the page is there");
+        let rows: Vec<&str> = printed.lines().filter(|l| l.starts_with("| ")).collect();
+        assert!(!rows.is_empty(), "{page}: the command printed no table");
+        for row in rows {
+            assert!(text.lines().any(|l| l == row), "{page} does not quote {row:?}");
+        }
+    }
+}
+
+/// Every relative link of the README and the docs names a file or folder that is there.
+#[test]
+fn every_link_of_the_docs_resolves() {
+    let mut pages = vec![repository().join("README.md")];
+    let mut folders = vec![repository().join("docs")];
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).unwrap().map(Result::unwrap) {
+            let path = entry.path();
+            if path.is_dir() {
+                folders.push(path);
+            } else if path.extension().is_some_and(|e| e == "md") {
+                pages.push(path);
+            }
+        }
+    }
+    let mut broken = Vec::new();
+    for page in &pages {
+        let text = std::fs::read_to_string(page).unwrap();
+        for (at, _) in text.match_indices("](") {
+            let rest = &text[at + 2..];
+            let Some(end) = rest.find(')') else { continue };
+            let target = rest[..end].split('#').next().unwrap_or("");
+            if target.is_empty() || target.contains("://") || target.contains(' ') {
+                continue;
+            }
+            if !page.parent().unwrap().join(target).exists() {
+                broken.push(format!("{}: {target}", page.display()));
+            }
+        }
+    }
+    assert!(broken.is_empty(), "broken links: {broken:#?}");
 }
