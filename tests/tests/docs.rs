@@ -1,6 +1,8 @@
-//! The docs checked against what they describe. `docs/flags.md` is every binary's `--help`, generated from clap: this test fails when the file
-//! differs from what the binaries print, so the flags documented are the flags there are. After
-//! changing a flag: `UPDATE_FLAGS_DOC=1 cargo test --release -p tennis-e2e --test docs`.
+//! The docs checked against what they describe. `docs/flags.md` is every binary's `--help`,
+//! generated from clap: this test fails when the file differs from what the binaries print, so
+//! the flags documented are the flags there are (after changing a flag: `UPDATE_FLAGS_DOC=1
+//! cargo test --release -p tennis-e2e --test docs`); the results pages quote the tables their
+//! files give; every link resolves.
 
 use std::path::Path;
 use std::process::Command;
