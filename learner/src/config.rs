@@ -177,7 +177,9 @@ pub enum FinalWeights {
     /// The network that plays: the average of the online weights where there is one.
     #[default]
     Playing,
-    /// The online network, once the last match is played.
+    /// The online network, once the last match is played, unless its greedy choices on the
+    /// newest states the run reached differ from the average's at more than 2% of them (the
+    /// last updates tipped it): then the average, and the log says so.
     Online,
 }
 

@@ -20,9 +20,13 @@ use tennis_dqn::checkpoint::{self, CheckpointContents};
 use tennis_dqn::{Compute, QNetwork};
 use tennis_protocol::TransitionBatch;
 use tennis_runlog::{MatchRecord, RunDirectory};
-use tennis_sim::MatchStats;
+use tennis_sim::{MatchStats, ACTION_COUNT};
 
 const WIN_RATE_WINDOW: usize = 100;
+/// A run that ends with its online weights keeps them only where their greedy choices are the
+/// playing average's on at least this share of the `END_STATES` newest states it reached.
+const END_AGREEMENT: f64 = 0.98;
+const END_STATES: usize = 20_000;
 /// A checkpoint holds the training state (what resuming needs: Adam's moments and the replay
 /// buffer, seconds to write at millions of transitions) only where writing it costs at most this
 /// share of the time since the last one that did, or took under `QUICK_STATE_WRITE` seconds; the
@@ -108,6 +112,9 @@ pub struct Learner {
     /// The (matches, updates) of the last checkpoint saved or resumed from, and whether it holds
     /// the training state.
     last_checkpoint: Option<(u64, u64, bool)>,
+    /// With `FinalWeights::Online`, the share of the newest states on which the online network's
+    /// greedy choice is the playing average's, measured when the last match is counted.
+    end_agreement: Option<f64>,
     state_pacing: StatePacing,
     state_write: Option<StateWrite>,
     /// League members taken so far (self-play): one each `league_every` updates.
@@ -117,6 +124,29 @@ pub struct Learner {
     wall_seconds_before: f64,
     session_started: Instant,
     steps_at_session_start: u64,
+}
+
+/// The share of `states` (rows of floats, each with its valid actions) on which two networks'
+/// greedy choices are the same.
+fn greedy_agreement(
+    a: &QNetwork,
+    b: &QNetwork,
+    states: &[f32],
+    masks: &[[bool; ACTION_COUNT]],
+) -> f64 {
+    let greedy = |network: &QNetwork| -> Vec<usize> {
+        let q = network.q_values(states);
+        (q.chunks(ACTION_COUNT).zip(masks))
+            .map(|(values, mask)| {
+                (0..ACTION_COUNT)
+                    .filter(|&action| mask[action])
+                    .max_by(|&x, &y| values[x].total_cmp(&values[y]))
+                    .unwrap_or(0)
+            })
+            .collect()
+    };
+    let agreeing = greedy(a).iter().zip(greedy(b)).filter(|(x, y)| **x == *y).count();
+    agreeing as f64 / masks.len().max(1) as f64
 }
 
 /// The networks of a configuration's opponent checkpoints (loaded before anything is written).
@@ -166,6 +196,7 @@ impl Learner {
             recent_wins: VecDeque::with_capacity(WIN_RATE_WINDOW),
             loss_since_match: (0.0, 0),
             last_checkpoint: None,
+            end_agreement: None,
             state_pacing: StatePacing::default(),
             state_write: None,
             league_members: 0,
@@ -327,14 +358,22 @@ impl Learner {
     }
 
     /// The network that plays: the average of the online weights, or the online network; once
-    /// the last match is played, the online network where the run ends with it.
+    /// the last match is played, the online network where the run ends with it, unless the last
+    /// updates tipped it (`END_AGREEMENT`).
     pub fn policy(&self) -> &QNetwork {
         let ends_online = self.config.final_weights == FinalWeights::Online
-            && self.matches >= self.config.matches;
+            && self.matches >= self.config.matches
+            && self.end_agreement.is_none_or(|agreement| agreement >= END_AGREEMENT);
         match self.networks.average() {
             Some(average) if !ends_online => average,
             _ => self.networks.online(),
         }
+    }
+
+    /// With `FinalWeights::Online`, once the last match is counted: the share of the newest
+    /// states on which the online weights' greedy choice is the playing average's.
+    pub fn end_agreement(&self) -> Option<f64> {
+        self.end_agreement
     }
 
     pub fn replay(&self) -> &ReplayBuffer {
@@ -438,10 +477,43 @@ impl Learner {
             wall_seconds: self.wall_seconds(),
         };
         self.files.record_match(&record)?;
+        if self.matches == self.config.matches {
+            self.judge_the_end();
+        }
         if self.matches.is_multiple_of(self.keeping.every) {
             self.checkpoint(false)?;
         }
         Ok(record)
+    }
+
+    /// With the online weights to end with and an average beside them, measures how often their
+    /// greedy choices agree on the states the latest play reached, and logs it: the run ends with
+    /// the average instead where they agree on fewer than `END_AGREEMENT` of them (the online
+    /// weights have drifted in the last updates, which the average over many does not follow).
+    fn judge_the_end(&mut self) {
+        let Some(average) = self.networks.average() else { return };
+        if self.config.final_weights != FinalWeights::Online {
+            return;
+        }
+        let (states, masks) = self.replay.newest_states(END_STATES);
+        if masks.is_empty() {
+            return;
+        }
+        let agreement = greedy_agreement(self.networks.online(), average, &states, &masks);
+        self.end_agreement = Some(agreement);
+        if agreement >= END_AGREEMENT {
+            tracing::info!(
+                agreement,
+                states = masks.len(),
+                "final weights: online, as the average plays"
+            );
+        } else {
+            tracing::warn!(
+                agreement,
+                states = masks.len(),
+                "final weights: the average, the online weights having drifted from it in the last updates"
+            );
+        }
     }
 
     /// Saves a checkpoint of the current state, unless the last one holds it already.
@@ -558,6 +630,28 @@ impl Learner {
 mod tests {
     use super::*;
     use std::time::Duration;
+    use tennis_dqn::{Architecture, Shape};
+
+    #[test]
+    fn greedy_choices_agree_with_themselves_and_not_with_another_network() {
+        let network =
+            |seed| QNetwork::new(Shape::paper(Architecture::Dueling), seed, tch::Device::Cpu);
+        let (a, b) = (network(1), network(2));
+        // 400 states of random floats in [0, 1), each with every action valid but the last.
+        let mut next = 0.5f32;
+        let states: Vec<f32> = (0..400 * tennis_sim::OBSERVATION_SIZE)
+            .map(|_| {
+                next = (next * 9.73 + 0.31).fract();
+                next
+            })
+            .collect();
+        let mut mask = [true; ACTION_COUNT];
+        mask[ACTION_COUNT - 1] = false;
+        let masks = vec![mask; 400];
+        assert_eq!(greedy_agreement(&a, &a, &states, &masks), 1.0);
+        let across = greedy_agreement(&a, &b, &states, &masks);
+        assert!(across < 0.9, "two networks of other first weights agree on {across}");
+    }
 
     #[test]
     fn the_training_state_takes_at_most_its_share_of_the_time() {

@@ -283,6 +283,21 @@ impl ReplayBuffer {
         let _ = i;
     }
 
+    /// The next states of the newest `count` transitions that have one (not the match's end), with
+    /// their valid actions: the states the run's latest play reached, as rows of floats.
+    pub fn newest_states(&self, count: usize) -> (Vec<f32>, Vec<[bool; ACTION_COUNT]>) {
+        let newest: Vec<usize> = self.age_order().collect();
+        let rows = newest.iter().rev().map(|&i| &self.slots[i]).filter(|row| !row.terminated);
+        rows.take(count).map(|row| (row.next_observation, row.next_mask)).fold(
+            (Vec::new(), Vec::new()),
+            |(mut states, mut masks), (state, mask)| {
+                states.extend_from_slice(&state);
+                masks.push(mask);
+                (states, masks)
+            },
+        )
+    }
+
     /// Slot indices, oldest first.
     fn age_order(&self) -> impl Iterator<Item = usize> + '_ {
         let (len, capacity) = (self.slots.len(), self.capacity);

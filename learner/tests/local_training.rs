@@ -152,22 +152,45 @@ fn a_resumed_run_continues_exactly() {
 }
 
 /// With `FinalWeights::Online` the average plays until the last match, and the run ends with the
-/// online weights: the last checkpoint's policy, where earlier ones hold the average.
+/// online weights (the last checkpoint's policy, where earlier ones hold the average) where their
+/// greedy choices are the average's on the newest states, and with the average where not.
 #[test]
-fn a_run_can_end_with_its_online_weights() {
+fn a_run_ends_with_its_online_weights_unless_they_drifted_from_the_average() {
     let root = scratch("final-online");
-    let config =
-        TrainConfig { average_over: Some(50), final_weights: FinalWeights::Online, ..small(6) };
-    run(&root, config);
-    let run_directory = RunDirectory::new(&root);
-    let plays_online = |matches| {
-        let checkpoint = run_directory.checkpoint(matches);
-        let online = checkpoint::load_playing_network(&checkpoint.join(checkpoint::ONLINE_FILE));
-        let playing = checkpoint::load_playing_network(&checkpoint).unwrap();
-        playing.to_flat_vec() == online.unwrap().to_flat_vec()
-    };
-    assert!(!plays_online(3), "before the end the average plays");
-    assert!(plays_online(6), "the run ends with the online weights");
+    // An average of the last update is the online weights; one of the last 50 lags them.
+    for average_over in [1, 50] {
+        let directory = root.join(format!("average-{average_over}"));
+        let config = TrainConfig {
+            average_over: Some(average_over),
+            final_weights: FinalWeights::Online,
+            ..small(6)
+        };
+        let learner = Learner::create(
+            &directory,
+            "test",
+            config,
+            Keeping::every(CHECKPOINT_EVERY),
+            Compute::default(),
+        )
+        .unwrap();
+        let mut local = LocalRun::new(learner).unwrap();
+        local.train().unwrap();
+        let agreement = local.learner().end_agreement().expect("measured at the last match");
+        let run_directory = RunDirectory::new(&directory);
+        let plays_online = |matches| {
+            let checkpoint = run_directory.checkpoint(matches);
+            let online =
+                checkpoint::load_playing_network(&checkpoint.join(checkpoint::ONLINE_FILE));
+            let playing = checkpoint::load_playing_network(&checkpoint).unwrap();
+            playing.to_flat_vec() == online.unwrap().to_flat_vec()
+        };
+        if average_over == 50 {
+            assert!(!plays_online(3), "before the end the average plays");
+        } else {
+            assert_eq!(agreement, 1.0, "the average of one update is the online weights");
+        }
+        assert_eq!(plays_online(6), agreement >= 0.98, "average over {average_over}: {agreement}");
+    }
     std::fs::remove_dir_all(&root).unwrap();
 }
 
