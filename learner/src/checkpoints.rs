@@ -30,8 +30,13 @@ impl Keeping {
 
     /// Drops what the run no longer keeps in `directory`: the training state of all but the
     /// newest `training_states` checkpoints holding one, then the checkpoints off the spacing
-    /// older than the newest `RECENT` (never one holding the training state).
-    pub fn prune(&self, directory: &Path) -> Result<(), checkpoint::CheckpointError> {
+    /// older than the newest `RECENT` (never one holding the training state, nor `writing`, the
+    /// one whose training state is being written).
+    pub fn prune(
+        &self,
+        directory: &Path,
+        writing: Option<&Path>,
+    ) -> Result<(), checkpoint::CheckpointError> {
         let all = RunDirectory::new(directory).all_checkpoints();
         let resumable: Vec<&PathBuf> =
             all.iter().filter(|c| checkpoint::has_training_state(c)).collect();
@@ -43,7 +48,8 @@ impl Keeping {
         }
         for older in all.iter().rev().skip(RECENT) {
             let on_spacing = RunDirectory::matches_of(older).is_some_and(|m| m % self.spacing == 0);
-            if !on_spacing && !checkpoint::has_training_state(older) {
+            let kept = on_spacing || checkpoint::has_training_state(older);
+            if !kept && writing != Some(older.as_path()) {
                 std::fs::remove_dir_all(older).map_err(|source| {
                     checkpoint::CheckpointError::Io { path: older.clone(), source }
                 })?;
@@ -66,10 +72,15 @@ mod tests {
             std::fs::create_dir_all(&directory).unwrap();
             std::fs::write(directory.join(checkpoint::STATE_FILE), b"state").unwrap();
         }
-        Keeping { every: 100, spacing: 1000, training_states: 1 }.prune(&root).unwrap();
+        // The state of 1500 is being written: the directory stays.
+        std::fs::remove_file(run.checkpoint(1500).join(checkpoint::STATE_FILE)).unwrap();
+        let writing = run.checkpoint(1500);
+        Keeping { every: 100, spacing: 1000, training_states: 1 }
+            .prune(&root, Some(&writing))
+            .unwrap();
         let kept: Vec<u64> =
             run.all_checkpoints().iter().map(|c| RunDirectory::matches_of(c).unwrap()).collect();
-        let mut expected = vec![1000, 2000];
+        let mut expected = vec![1000, 1500, 2000];
         expected.extend((2100..=3000).step_by(100));
         assert_eq!(kept, expected);
         let resumable: Vec<u64> = (run.all_checkpoints().iter())

@@ -65,6 +65,8 @@ impl StatePacing {
 /// returns when it finished.
 struct StateWrite {
     started: Instant,
+    /// The checkpoint it is written into.
+    directory: PathBuf,
     thread: std::thread::JoinHandle<Result<Instant, checkpoint::CheckpointError>>,
 }
 
@@ -542,7 +544,7 @@ impl Learner {
                 state.extend(replay.to_tensors());
                 checkpoint::save_state(&into, &state).map(|()| Instant::now())
             });
-            self.state_write = Some(StateWrite { started, thread });
+            self.state_write = Some(StateWrite { started, directory: directory.clone(), thread });
         } else {
             let state = with_state.then(|| {
                 let mut state = self.networks_state();
@@ -555,7 +557,10 @@ impl Learner {
             }
         }
         self.last_checkpoint = Some((self.matches, self.updates(), with_state));
-        self.keeping.prune(self.files.directory())?;
+        self.keeping.prune(
+            self.files.directory(),
+            self.state_write.as_ref().map(|w| w.directory.as_path()),
+        )?;
         tracing::info!(
             matches = self.matches,
             updates = self.updates(),
@@ -577,7 +582,10 @@ impl Learner {
                 .join()
                 .map_err(|_| anyhow::anyhow!("the training state's writer panicked"))??;
             self.state_pacing.written(write.started, ended);
-            self.keeping.prune(self.files.directory())?;
+            self.keeping.prune(
+                self.files.directory(),
+                self.state_write.as_ref().map(|w| w.directory.as_path()),
+            )?;
         }
         Ok(())
     }
