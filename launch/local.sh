@@ -2,16 +2,16 @@
 # The main job: a training run as the distributed system, on this machine. Bootstraps libtorch,
 # builds in release, then starts the learner (listening on 127.0.0.1), the evaluator and the
 # actors (connecting to it), trains the preset (the paper's 1500-match curriculum by default, the
-# strategy recipe or the pacing recipe), and stops every process it started when training ends or on Ctrl-C.
-# Everything runs on two cores.
+# strategy recipe, or the pacing recipes: pacing, priced), and stops every process it started
+# when training ends or on Ctrl-C. Everything runs on two cores.
 #
-#   launch/local.sh [--preset paper|strategy|pacing] [--seed S] [--actors N] [--matches N]
+#   launch/local.sh [--preset paper|strategy|pacing|priced] [--seed S] [--actors N] [--matches N]
 #                   [--run-id ID] [--resume] [--port P] [--quick] [--secure]
 #                   [--hub ADDRESS [--hosts H1,H2...]] [-- LEARNER FLAGS...]
 #
 # Everything after `--` goes to the learner as it is (`-- --lr 1e-5 --replay-capacity 5000000`:
 # any flag of `tennis-learner run`, docs/flags.md), so a setting can be tried in the main job;
-# the strategy and pacing presets' learner splits its updates over both cores (the preset's
+# every preset's learner but the paper's splits its updates over both cores (the preset's
 # `--threads 2`) unless they say.
 # --quick: 60 matches and small sweeps, about half a minute. --secure: a throwaway CA and
 # certificates for the run (runs/<run-id>/secure/), a tennis-router in the middle with mutual TLS
