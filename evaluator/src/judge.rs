@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tennis_sim::{derive_seed, BestOf, Match, MatchConfig, OraclePolicy, RandomPolicy};
-use tennis_solve::OptimumPolicy;
+use tennis_solve::{cache_root, OptimumPolicy, PLAYER_SPACING};
 
 /// Matches played together by the network (one forward pass per step for all of them).
 const GROUP: u64 = 64;
@@ -130,104 +130,181 @@ pub struct Verdict {
     pub labels: std::collections::BTreeMap<String, String>,
 }
 
-/// Running sums of one skill's paired matches.
-#[derive(Clone, Copy, Default)]
-struct Sums {
-    network: u64,
-    optimum: u64,
-    point_optimum: u64,
-    random: u64,
-    /// Sums and sums of squares of (optimum - network) and (point optimum - network).
-    shortfall: (i64, u64),
-    point_shortfall: (i64, u64),
+/// Which of one skill's matches the references won (the game's optimum, the point optimum, random
+/// play), a bit a match in words of 64: the same for every network judged on those matches, so
+/// kept in the per-user cache once played (`References::cached`).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+struct References {
+    format: u32,
+    matches: u64,
+    optimum: Vec<u64>,
+    point_optimum: Vec<u64>,
+    random: Vec<u64>,
 }
 
-impl Sums {
-    fn add(self, o: Sums) -> Sums {
-        Sums {
-            network: self.network + o.network,
-            optimum: self.optimum + o.optimum,
-            point_optimum: self.point_optimum + o.point_optimum,
-            random: self.random + o.random,
-            shortfall: (self.shortfall.0 + o.shortfall.0, self.shortfall.1 + o.shortfall.1),
-            point_shortfall: (
-                self.point_shortfall.0 + o.point_shortfall.0,
-                self.point_shortfall.1 + o.point_shortfall.1,
-            ),
+/// Bumped whenever the references' file changes meaning.
+const REFERENCES_FORMAT: u32 = 1;
+
+fn won(bits: &[u64], index: u64) -> bool {
+    bits[(index / 64) as usize] >> (index % 64) & 1 == 1
+}
+
+fn set_bits(wins: impl Iterator<Item = bool>, bits: &mut Vec<u64>) {
+    for (k, won) in wins.enumerate() {
+        if k % 64 == 0 {
+            bits.push(0);
         }
+        *bits.last_mut().expect("a word") |= u64::from(won) << (k % 64);
     }
 }
 
-fn difference((sum, squares): (i64, u64), matches: u64) -> Difference {
+/// The matches of `indices` at `config`, each on its seed from the evaluation seed.
+fn fresh_matches(
+    config: MatchConfig,
+    seed: u64,
+    skill_key: u64,
+    indices: std::ops::Range<u64>,
+) -> anyhow::Result<Vec<Match>> {
+    Ok(indices
+        .map(|index| Match::new(config, derive_seed(&[seed, skill_key, index])))
+        .collect::<Result<_, _>>()?)
+}
+
+fn outcomes(matches: &[Match]) -> impl Iterator<Item = bool> + '_ {
+    matches.iter().map(|m| m.stats().agent_won())
+}
+
+impl References {
+    /// Plays them: each reference on the match seeds of evaluation seed `seed`, in groups of
+    /// `GROUP` (random play's shots seeded by the group).
+    fn play(
+        optimum: &OptimumPolicy,
+        config: MatchConfig,
+        matches: u64,
+        seed: u64,
+    ) -> anyhow::Result<References> {
+        let point_optimum = OraclePolicy::new(config.skill);
+        let skill_key = config.skill.to_bits();
+        let groups = (0..matches.div_ceil(GROUP))
+            .into_par_iter()
+            .map(|group| -> anyhow::Result<[Vec<bool>; 3]> {
+                let indices = group * GROUP..((group + 1) * GROUP).min(matches);
+                let fresh = || fresh_matches(config, seed, skill_key, indices.clone());
+                let (mut by_optimum, mut by_point_optimum, mut by_random) =
+                    (fresh()?, fresh()?, fresh()?);
+                OneAtATime(optimum).play(&mut by_optimum)?;
+                OneAtATime(point_optimum.clone()).play(&mut by_point_optimum)?;
+                let random_seed = derive_seed(&[seed, skill_key, group, RANDOM_STREAM]);
+                OneAtATime(RandomPolicy::new(random_seed)).play(&mut by_random)?;
+                Ok([&by_optimum, &by_point_optimum, &by_random].map(|m| outcomes(m).collect()))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let mut references = References {
+            format: REFERENCES_FORMAT,
+            matches,
+            optimum: Vec::new(),
+            point_optimum: Vec::new(),
+            random: Vec::new(),
+        };
+        let column = |k: usize| groups.iter().flat_map(move |g| g[k].iter().copied());
+        set_bits(column(0), &mut references.optimum);
+        set_bits(column(1), &mut references.point_optimum);
+        set_bits(column(2), &mut references.random);
+        Ok(references)
+    }
+
+    /// Read from `cache` where an earlier judging left them for these matches, else played and
+    /// left there (nothing is kept where `cache` is `None` or cannot be written).
+    fn cached(
+        cache: Option<&Path>,
+        optimum: &OptimumPolicy,
+        config: MatchConfig,
+        matches: u64,
+        seed: u64,
+    ) -> anyhow::Result<References> {
+        let sets = config.best_of.sets_to_win() * 2 - 1;
+        let file = cache.map(|dir| {
+            dir.join(format!(
+                "best-of-{sets}-skill-{:.4}-spacing-{PLAYER_SPACING}-seed-{seed}-matches-{matches}-v{REFERENCES_FORMAT}.json",
+                config.skill
+            ))
+        });
+        let kept = file.as_ref().and_then(|f| std::fs::read(f).ok()).and_then(|bytes| {
+            serde_json::from_slice::<References>(&bytes).ok().filter(|r| {
+                r.format == REFERENCES_FORMAT
+                    && r.matches == matches
+                    && r.optimum.len() as u64 == matches.div_ceil(64)
+            })
+        });
+        if let Some(references) = kept {
+            return Ok(references);
+        }
+        let references = References::play(optimum, config, matches, seed)?;
+        if let Some(file) = file {
+            let staging = file.with_extension("partial");
+            let written =
+                file.parent().map(std::fs::create_dir_all).transpose().ok().and_then(|_| {
+                    std::fs::write(&staging, serde_json::to_vec(&references).ok()?).ok()?;
+                    std::fs::rename(&staging, &file).ok()
+                });
+            if written.is_none() {
+                tracing::warn!(file = %file.display(), "the references could not be kept");
+            }
+        }
+        Ok(references)
+    }
+}
+
+fn difference(differences: impl Iterator<Item = i64>, matches: u64) -> Difference {
+    let (sum, squares) = differences.fold((0i64, 0u64), |(s, q), d| (s + d, q + (d * d) as u64));
     let n = matches as f64;
     let mean = sum as f64 / n;
     let variance = (squares as f64 / n - mean * mean) * n / (n - 1.0).max(1.0);
     Difference { mean, half_width: 1.959_963_984_540_054 * (variance.max(0.0) / n).sqrt() }
 }
 
-fn tally(wins: &mut (i64, u64), reference: bool, network: bool) {
-    let d = i64::from(reference) - i64::from(network);
-    wins.0 += d;
-    wins.1 += (d * d) as u64;
-}
-
-/// Plays `matches` matches at `target.skill` four times (the network, the game's optimum, the
-/// point optimum, random play), each on the match seeds of evaluation seed `seed`.
+/// Plays `matches` matches at `target.skill` with the network and sets them beside the
+/// references' (the game's optimum, the point optimum, random play), each on the match seeds of
+/// evaluation seed `seed`; the references are read from `cache` where they were played before.
 fn judge_skill(
     network: &TrainedPolicy,
     optimum: &OptimumPolicy,
     target: Target,
     matches: u64,
     seed: u64,
+    cache: Option<&Path>,
 ) -> anyhow::Result<Judged> {
     let config =
         MatchConfig { best_of: optimum.best_of(), ..MatchConfig::evaluation(target.skill) };
-    let point_optimum = OraclePolicy::new(target.skill);
+    let references = References::cached(cache, optimum, config, matches, seed)?;
     let skill_key = target.skill.to_bits();
-    let sums = (0..matches.div_ceil(GROUP))
+    let by_network: Vec<bool> = (0..matches.div_ceil(GROUP))
         .into_par_iter()
-        .map(|group| -> anyhow::Result<Sums> {
+        .map(|group| -> anyhow::Result<Vec<bool>> {
             let indices = group * GROUP..((group + 1) * GROUP).min(matches);
-            let fresh = || -> anyhow::Result<Vec<Match>> {
-                Ok(indices
-                    .clone()
-                    .map(|index| Match::new(config, derive_seed(&[seed, skill_key, index])))
-                    .collect::<Result<_, _>>()?)
-            };
-            let (mut by_network, mut by_optimum, mut by_point_optimum, mut by_random) =
-                (fresh()?, fresh()?, fresh()?, fresh()?);
-            network.player().play(&mut by_network)?;
-            OneAtATime(optimum).play(&mut by_optimum)?;
-            OneAtATime(point_optimum.clone()).play(&mut by_point_optimum)?;
-            let random_seed = derive_seed(&[seed, skill_key, group, RANDOM_STREAM]);
-            OneAtATime(RandomPolicy::new(random_seed)).play(&mut by_random)?;
-            let mut sums = Sums {
-                random: by_random.iter().filter(|m| m.stats().agent_won()).count() as u64,
-                ..Sums::default()
-            };
-            for ((n, o), p) in by_network.iter().zip(&by_optimum).zip(&by_point_optimum) {
-                let (n, o, p) =
-                    (n.stats().agent_won(), o.stats().agent_won(), p.stats().agent_won());
-                sums.network += u64::from(n);
-                sums.optimum += u64::from(o);
-                sums.point_optimum += u64::from(p);
-                tally(&mut sums.shortfall, o, n);
-                tally(&mut sums.point_shortfall, p, n);
-            }
-            Ok(sums)
+            let mut played = fresh_matches(config, seed, skill_key, indices)?;
+            network.player().play(&mut played)?;
+            Ok(outcomes(&played).collect())
         })
-        .try_reduce(Sums::default, |a, b| Ok(a.add(b)))?;
-    let shortfall = difference(sums.shortfall, matches);
+        .collect::<anyhow::Result<Vec<_>>>()?
+        .concat();
+    let count = |bits: &[u64]| (0..matches).filter(|&i| won(bits, i)).count() as u64;
+    let against = |bits: &[u64]| -> Difference {
+        let differences =
+            (0..matches).map(|i| i64::from(won(bits, i)) - i64::from(by_network[i as usize]));
+        difference(differences, matches)
+    };
+    let shortfall = against(&references.optimum);
     Ok(Judged {
         skill: target.skill,
         matches,
-        network: Rate::of(sums.network, matches),
-        optimum: Rate::of(sums.optimum, matches),
-        point_optimum: Rate::of(sums.point_optimum, matches),
-        random: Rate::of(sums.random, matches),
+        network: Rate::of(by_network.iter().filter(|&&w| w).count() as u64, matches),
+        optimum: Rate::of(count(&references.optimum), matches),
+        point_optimum: Rate::of(count(&references.point_optimum), matches),
+        random: Rate::of(count(&references.random), matches),
         optimum_estimate: optimum.estimate(),
         shortfall,
-        point_shortfall: difference(sums.point_shortfall, matches),
+        point_shortfall: against(&references.point_optimum),
         tolerance_points: target.tolerance_points,
         met: 100.0 * shortfall.mean <= target.tolerance_points,
     })
@@ -248,11 +325,14 @@ pub fn judge(
     let optima = (targets.iter())
         .map(|t| OptimumPolicy::cached(t.skill, best_of).map_err(anyhow::Error::msg))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    judge_policy(&network, &optima, name, targets, matches, seed)
+    let references = cache_root().join("judge");
+    judge_policy(&network, &optima, name, targets, matches, seed, Some(&references))
 }
 
 /// `network` judged against `targets`, the game's optimum at each target's skill given (one
-/// player per target, of one match length).
+/// player per target, of one match length); the references' outcomes kept in and read from
+/// `references` where given (the per-user cache's `judge/` for the cached players: they must be
+/// the players the files were played by).
 pub fn judge_policy(
     network: &TrainedPolicy,
     optima: &[OptimumPolicy],
@@ -260,6 +340,7 @@ pub fn judge_policy(
     targets: &[Target],
     matches: u64,
     seed: u64,
+    references: Option<&Path>,
 ) -> anyhow::Result<Verdict> {
     anyhow::ensure!(optima.len() == targets.len(), "one game's optimum per target");
     for (optimum, target) in optima.iter().zip(targets) {
@@ -272,7 +353,7 @@ pub fn judge_policy(
     }
     tch::set_num_threads(1);
     let rows = (targets.iter().zip(optima))
-        .map(|(&target, optimum)| judge_skill(network, optimum, target, matches, seed))
+        .map(|(&target, optimum)| judge_skill(network, optimum, target, matches, seed, references))
         .collect::<anyhow::Result<Vec<_>>>()?;
     Ok(Verdict {
         targets: name.to_string(),

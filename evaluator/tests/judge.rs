@@ -32,8 +32,17 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
         solve(&GameSpec::paper(skill, BestOf::One, 0.5), Rounding::Interpolate, |_| true);
     let optima = [OptimumPolicy::new(&solution)];
     let strict = [Target { skill, tolerance_points: 0.10 }];
-    let verdict = judge_policy(&network, &optima, "pacing", &strict, matches, seed).unwrap();
+    let verdict = judge_policy(&network, &optima, "pacing", &strict, matches, seed, None).unwrap();
     let row = &verdict.rows[0];
+    // The references' outcomes kept in a cache and read back from it give the same verdict.
+    let cache = dir.join("references");
+    for pass in ["played and kept", "read back"] {
+        let cached =
+            judge_policy(&network, &optima, "pacing", &strict, matches, seed, Some(&cache))
+                .unwrap();
+        assert_eq!(cached.rows, verdict.rows, "{pass}");
+        assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 1, "{pass}: one file a skill");
+    }
 
     // The network's matches are the sweep's, the optima's the sampled check's: the same wins.
     let config = SweepConfig {
@@ -65,14 +74,14 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
     // at 0.10, met only where the tolerance is wider than its shortfall.
     assert!(row.shortfall.mean > 0.10 && !row.met && !verdict.met, "{row:?}");
     let lenient = [Target { skill, tolerance_points: 100.0 }];
-    let met = judge_policy(&network, &optima, "pacing", &lenient, matches, seed).unwrap();
+    let met = judge_policy(&network, &optima, "pacing", &lenient, matches, seed, None).unwrap();
     assert!(met.met && met.rows[0].shortfall == row.shortfall);
     // Training too long misses whatever the play; within the limit it changes nothing.
     assert!(!met.clone().timed(301.0, 300.0).met && met.clone().timed(300.0, 300.0).met);
     let met = met.timed(250.0, 300.0);
     // A player of another skill is refused.
     let elsewhere = [Target { skill: 0.7, tolerance_points: 0.1 }];
-    assert!(judge_policy(&network, &optima, "pacing", &elsewhere, matches, seed).is_err());
+    assert!(judge_policy(&network, &optima, "pacing", &elsewhere, matches, seed, None).is_err());
 
     // The verdict's JSON line reads back, and the protocol's table tallies the runs per recipe.
     let mut lines = Vec::new();

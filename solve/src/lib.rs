@@ -23,6 +23,6 @@ pub use game::{
     Table,
 };
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
-pub use player::{cache_path, OptimumPolicy, PLAYER_SPACING};
+pub use player::{cache_path, cache_root, OptimumPolicy, PLAYER_SPACING};
 pub use price::{fatigue_price, FatiguePrice};
 pub use sample::{paired, Paired, Played, Sampled};

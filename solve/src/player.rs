@@ -246,17 +246,22 @@ impl Policy for &OptimumPolicy {
 /// compares their play with a finer grid's).
 pub const PLAYER_SPACING: f64 = 0.025;
 
-/// Where the per-user cache keeps the player at `skill`, `best_of` and grid `spacing`:
-/// `$TENNIS_RL_CACHE` (default `$XDG_CACHE_HOME/tennis-rl`, or `~/.cache/tennis-rl`), as for
-/// libtorch, under `optimum/`.
-pub fn cache_path(skill: f64, best_of: BestOf, spacing: f64) -> PathBuf {
-    let root = std::env::var_os("TENNIS_RL_CACHE").map(PathBuf::from).unwrap_or_else(|| {
+/// The per-user cache: `$TENNIS_RL_CACHE` (default `$XDG_CACHE_HOME/tennis-rl`, or
+/// `~/.cache/tennis-rl`), as for libtorch.
+pub fn cache_root() -> PathBuf {
+    std::env::var_os("TENNIS_RL_CACHE").map(PathBuf::from).unwrap_or_else(|| {
         let base = std::env::var_os("XDG_CACHE_HOME").map(PathBuf::from).unwrap_or_else(|| {
             PathBuf::from(std::env::var_os("HOME").unwrap_or_else(|| ".".into())).join(".cache")
         });
         base.join("tennis-rl")
-    });
+    })
+}
+
+/// Where the per-user cache keeps the player at `skill`, `best_of` and grid `spacing`: under
+/// `optimum/`.
+pub fn cache_path(skill: f64, best_of: BestOf, spacing: f64) -> PathBuf {
     let sets = best_of.sets_to_win() * 2 - 1;
-    root.join("optimum")
+    cache_root()
+        .join("optimum")
         .join(format!("best-of-{sets}-skill-{skill:.4}-spacing-{spacing}-v{FORMAT}.msgpack"))
 }
