@@ -41,8 +41,9 @@ enum Command {
     Price(PriceArgs),
 }
 
+/// The game a map or a price is read from: one skill and match length, the estimate's rounding.
 #[derive(clap::Args)]
-struct PriceArgs {
+struct GameArgs {
     /// The opponent's skill, in [0, 1].
     #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
     skill: f64,
@@ -52,6 +53,18 @@ struct PriceArgs {
     /// The opponent's grid spacing (the estimate's, interpolated).
     #[arg(long, default_value_t = 0.025, value_parser = parse_spacing)]
     spacing: f64,
+}
+
+impl GameArgs {
+    fn spec(&self) -> GameSpec {
+        GameSpec::paper(self.skill, self.best_of, self.spacing)
+    }
+}
+
+#[derive(clap::Args)]
+struct PriceArgs {
+    #[command(flatten)]
+    game: GameArgs,
     /// The scores, as the points won in a row from the start.
     #[arg(long, value_delimiter = ',', default_value = "0,4,8,12,20")]
     points_won: Vec<usize>,
@@ -94,15 +107,8 @@ struct SampleArgs {
 
 #[derive(clap::Args)]
 struct MapArgs {
-    /// The opponent's skill, in [0, 1].
-    #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
-    skill: f64,
-    /// Sets in the match: 1 or 3.
-    #[arg(long, default_value = "1", value_parser = parse_best_of)]
-    best_of: BestOf,
-    /// The opponent's grid spacing (the estimate's, interpolated).
-    #[arg(long, default_value_t = 0.025, value_parser = parse_spacing)]
-    spacing: f64,
+    #[command(flatten)]
+    game: GameArgs,
     /// The score, as the points from the start: W for one the agent won, L for one it lost
     /// (`WWWW`: the second game, the opponent serving; `WWWLLL`: deuce in the first).
     #[arg(long, default_value = "")]
@@ -324,8 +330,8 @@ fn map(args: &MapArgs) -> Result<(), String> {
             args.rally
         ));
     }
-    let spec = GameSpec::paper(args.skill, args.best_of, args.spacing);
-    let chain = ScoreChain::new(args.best_of);
+    let (spec, game) = (args.game.spec(), &args.game);
+    let chain = ScoreChain::new(game.best_of);
     let s = score_after(&chain, &args.after)?;
     let [won, lost] = chain.successors(s).ok_or("the match is over there")?;
     let solution = solve(&spec, Rounding::Interpolate, |t| t == won || t == lost);
@@ -334,8 +340,8 @@ fn map(args: &MapArgs) -> Result<(), String> {
     println!(
         "skill {:.2}, best of {}, after {:?}: points {}-{}, games {}-{}, sets {}-{}, the agent {}{}; \
          shot {} of the point{}",
-        args.skill,
-        args.best_of.sets_to_win() * 2 - 1,
+        game.skill,
+        game.best_of.sets_to_win() * 2 - 1,
         args.after,
         points[0],
         points[1],
@@ -348,12 +354,12 @@ fn map(args: &MapArgs) -> Result<(), String> {
         args.rally + 1,
         if args.net { ", the agent at the net" } else { "" },
     );
-    let point_optimum = point_optimum(args.skill);
+    let point_optimum = point_optimum(game.skill);
     let phase = Phase::of(args.rally, score.server() == Player::Agent);
     let fatigue_free = point_optimum(phase, score.is_pressure_point(), args.rally, args.net);
     println!("the point optimum (any fatigue): {}", fatigue_free.name());
     println!("the game's optimum, by the agent's fatigue at this shot (rows) and the opponent's at the point's start (columns):");
-    let tenth = (0.1 / args.spacing).round() as usize;
+    let tenth = (0.1 / game.spacing).round() as usize;
     let units = spec.rules.agent_cap / 10;
     let columns: Vec<usize> = (0..spec.grid.count).step_by(tenth.max(1)).collect();
     print!("      ");
@@ -376,8 +382,8 @@ fn map(args: &MapArgs) -> Result<(), String> {
 }
 
 fn price(args: &PriceArgs) -> Result<(), String> {
-    let spec = GameSpec::paper(args.skill, args.best_of, args.spacing);
-    let chain = ScoreChain::new(args.best_of);
+    let (spec, game) = (args.game.spec(), &args.game);
+    let chain = ScoreChain::new(game.best_of);
     let scores: Vec<usize> = args.points_won.iter().map(|&n| chain.after_points_won(n)).collect();
     if let Some(n) =
         args.points_won.iter().zip(&scores).find(|(_, &s)| chain.successors(s).is_none())
@@ -390,9 +396,9 @@ fn price(args: &PriceArgs) -> Result<(), String> {
     let solution = solve(&spec, Rounding::Interpolate, needed);
     println!(
         "skill {:.2}, best of {}, grid {}: the price of a unit of fatigue in the points reward's units",
-        args.skill,
-        args.best_of.sets_to_win() * 2 - 1,
-        args.spacing
+        game.skill,
+        game.best_of.sets_to_win() * 2 - 1,
+        game.spacing
     );
     println!();
     println!("| points won | agent fatigue | opponent fatigue | match-win % | the point's worth (points) | opponent's fatigue, to the agent | the agent's, against it |");
