@@ -2,7 +2,8 @@
 # A screen for a pacing recipe (docs/results/pacing-protocol.md, "Screens"): free, on its own
 # training seeds, apart from the protocol's table. The main job trains PRESET with the learner
 # flags after `--` on seed S; its final checkpoint, the game's optimum and the point optimum play
-# the same 100,000 matches at 0.90 (the screens' evaluation seed 801801), and the verdict is
+# the same 100,000 matches at 0.90 (the screens' evaluation seed 801801; the training time is not
+# judged: screens run beside other work), and the verdict is
 # appended to docs/results/pacing-protocol/screens.jsonl labelled with NAME, the seed and the
 # flags; the judge's table, the run's training line and a 4,000-match sweep of its final weights
 # at 0.90 (what it plays: the action usage by phase) go to screens/NAME-seed-S.md beside it. The
@@ -21,7 +22,7 @@ while [ $# -gt 0 ]; do
     --seed) seed="$2"; shift 2 ;;
     --preset) preset="$2"; shift 2 ;;
     --) shift; break ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) echo "error: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -35,7 +36,6 @@ rm -rf "runs/$run_id"
 log="runs/$run_id.log"
 mkdir -p runs
 launch/local.sh --preset "$preset" --seed "$seed" --run-id "$run_id" -- "$@" > "$log" 2>&1
-seconds=$(sed -n 's/^training: \([0-9]*\) s.*/\1/p' "$log")
 checkpoint=$(ls -d "runs/$run_id"/checkpoints/match-* | sort | tail -1)
 mkdir -p "$out/screens"
 {
@@ -45,7 +45,7 @@ mkdir -p "$out/screens"
   echo
   target/release/tennis-evaluator judge --checkpoint "$checkpoint" --skills 0.9 --matches 100000 \
     --seed 801801 --label screen="$name" --label seed="$seed" --label preset="$preset" \
-    --label flags="$*" --training-seconds "$seconds" --json "$out/screens.jsonl"
+    --label flags="$*" --json "$out/screens.jsonl"
   echo
   target/release/tennis-evaluator sweep --checkpoint "$checkpoint" --skills 0.9 --matches 4000 \
     --threads 2 2> /dev/null

@@ -90,7 +90,7 @@ fn repository() -> &'static Path {
 /// paste its tables.
 #[test]
 fn the_results_pages_quote_what_their_files_give() {
-    let quoted: [(&str, Command); 2] = [
+    let quoted: [(&str, Command); 3] = [
         ("docs/results/game-optimum.md", {
             let mut c = Command::new("python3");
             c.arg("launch/game_optimum_summary.py");
@@ -99,6 +99,11 @@ fn the_results_pages_quote_what_their_files_give() {
         ("docs/results/pacing-protocol/table.md", {
             let mut c = Command::new(binary("tennis-evaluator"));
             c.args(["judge", "--table", "docs/results/pacing-protocol/verdicts.jsonl"]);
+            c
+        }),
+        ("docs/results/pacing-protocol/screens.md", {
+            let mut c = Command::new(binary("tennis-evaluator"));
+            c.args(["judge", "--table", "docs/results/pacing-protocol/screens.jsonl"]);
             c
         }),
     ];
