@@ -1,0 +1,40 @@
+//! The binary's subcommands, one module each: its arguments and its run. `judge` lives in the
+//! library (`tennis_evaluator::judge`), whose tests use it; what several share is here.
+
+pub mod data_bound;
+pub mod demo;
+pub mod figures;
+pub mod predict;
+pub mod report;
+pub mod standing;
+pub mod sweep;
+pub mod watch;
+
+use tennis_process::exit_bad_input;
+use tennis_sim::Opponent;
+
+/// The skills a watched run is swept at: the curriculum's last phase and beyond, where policies
+/// differ.
+pub const WATCH_SKILLS: [f64; 4] = [0.50, 0.70, 0.90, 1.00];
+
+/// A playing style with a fixed table (what an exact best response is taken against).
+pub fn parse_style(text: &str) -> Result<Opponent, String> {
+    let opponent: Opponent = text.parse()?;
+    match opponent.table() {
+        Some(_) => Ok(opponent),
+        None => Err(format!(
+            "{opponent}: a style with a fixed table ({})",
+            Opponent::STYLES.iter().map(|s| s.name()).collect::<Vec<_>>().join(", ")
+        )),
+    }
+}
+
+/// A bad situation, policy, file or run is the user's error: one line, exit 2.
+pub fn usage_error(error: anyhow::Error) -> ! {
+    exit_bad_input(format!("{error:#}"))
+}
+
+/// An opponent by name: the paper's, or a style.
+pub fn parse_opponent(text: &str) -> Result<Opponent, String> {
+    text.parse()
+}

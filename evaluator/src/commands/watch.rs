@@ -1,0 +1,61 @@
+//! `watch`: a distributed run's weight snapshots followed over Zenoh and swept as they come.
+
+use super::WATCH_SKILLS;
+use std::path::PathBuf;
+use std::time::Duration;
+use tennis_evaluator::watch::{WatchOptions, Watcher};
+use tennis_process::{parse_skill, Shutdown};
+use tennis_runlog::RunDirectory;
+use tennis_transport::{open_session_blocking, ZenohArgs};
+
+#[derive(clap::Args)]
+pub struct WatchArgs {
+    /// The run to follow (the learner's --run-id).
+    #[arg(long, value_parser = tennis_process::parse_id)]
+    run_id: String,
+    /// Logs and the report go to <runs-dir>/<run-id>/.
+    #[arg(long, default_value = "runs")]
+    runs_dir: PathBuf,
+    /// Opponent skills, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS, value_parser = parse_skill)]
+    skills: Vec<f64>,
+    /// Matches per skill and snapshot.
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
+    matches: u64,
+    /// The evaluation seed (each match's own derives from it, the skill and the match's index).
+    #[arg(long, default_value_t = tennis_evaluator::sweep::EVALUATION_SEED)]
+    seed: u64,
+    /// Sweep once the newest snapshot is this many updates past the last one swept...
+    #[arg(long, default_value_t = 50_000)]
+    every_updates: u64,
+    /// ...or this many seconds after the last sweep, if a newer snapshot has arrived.
+    #[arg(long, default_value_t = 120.0)]
+    every_seconds: f64,
+    /// Worker threads for the sweeps.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    #[command(flatten)]
+    zenoh: ZenohArgs,
+    /// Log as JSON lines.
+    #[arg(long)]
+    pub log_json: bool,
+}
+
+pub fn run(args: WatchArgs) -> anyhow::Result<()> {
+    let shutdown = Shutdown::on_signals()?;
+    rayon::ThreadPoolBuilder::new().num_threads(args.threads.max(1)).build_global()?;
+    let options = WatchOptions {
+        directory: RunDirectory::of_run(&args.runs_dir, &args.run_id),
+        run_id: args.run_id,
+        skills: args.skills,
+        matches: args.matches,
+        seed: args.seed,
+        every_updates: args.every_updates,
+        every: Duration::from_secs_f64(args.every_seconds),
+    };
+    let session = open_session_blocking(&args.zenoh)?;
+    if let Some(report) = Watcher::new(&session, options)?.watch(&shutdown)? {
+        println!("{}", report.display());
+    }
+    Ok(())
+}
