@@ -2,10 +2,10 @@
 # The main job: a training run as the distributed system, on this machine. Bootstraps libtorch,
 # builds in release, then starts the learner (listening on 127.0.0.1), the evaluator and the
 # actors (connecting to it), trains the preset (the paper's 1500-match curriculum by default, the
-# strategy recipe, or the pacing recipes: pacing, priced), and stops every process it started
+# strategy recipe or the pacing recipe), and stops every process it started
 # when training ends or on Ctrl-C. Everything runs on two cores.
 #
-#   launch/local.sh [--preset paper|strategy|pacing|priced] [--seed S] [--actors N] [--matches N]
+#   launch/local.sh [--preset paper|strategy|pacing] [--seed S] [--actors N] [--matches N]
 #                   [--run-id ID] [--resume] [--port P] [--quick] [--secure]
 #                   [--hub ADDRESS [--hosts H1,H2...]] [-- LEARNER FLAGS...]
 #

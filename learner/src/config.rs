@@ -211,9 +211,6 @@ pub enum Preset {
     /// The point recipe with pacing's horizon: bootstrapping across point ends, each point's end
     /// discounted (`docs/results/pacing-protocol.md`).
     Pacing,
-    /// The pacing recipe with fatigue priced as the game's values price it, a shaping potential
-    /// (`docs/results/pacing-protocol.md`, version 2).
-    Priced,
 }
 
 impl Preset {
@@ -223,7 +220,7 @@ impl Preset {
     pub fn threads(self) -> i32 {
         match self {
             Preset::Paper => 1,
-            Preset::Strategy | Preset::Pacing | Preset::Priced => 2,
+            Preset::Strategy | Preset::Pacing => 2,
         }
     }
 
@@ -323,11 +320,6 @@ impl Preset {
                     ..strategy
                 }
             }
-            // Fatigue at 4 a unit where the player is fresh (falling as 1 - f^2): what the
-            // game's values at 0.90 give in the points reward's units (`tennis-solve price`). A
-            // potential, so the best policy is the pacing recipe's; the values it leaves to
-            // learn are nearly flat in the fatigues.
-            Preset::Priced => TrainConfig { fatigue_price: Some(4.0), ..Preset::Pacing.config() },
         }
     }
 }
@@ -498,7 +490,7 @@ mod tests {
 
     #[test]
     fn presets_are_valid_and_the_paper_is_the_default() {
-        for preset in [Preset::Paper, Preset::Strategy, Preset::Pacing, Preset::Priced] {
+        for preset in [Preset::Paper, Preset::Strategy, Preset::Pacing] {
             preset.config().validate().unwrap();
         }
         assert_eq!(TrainConfig::default(), Preset::Paper.config());

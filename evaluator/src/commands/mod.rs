@@ -10,12 +10,26 @@ pub mod standing;
 pub mod sweep;
 pub mod watch;
 
-use tennis_process::exit_bad_input;
+use tennis_process::{exit_bad_input, parse_skill};
 use tennis_sim::Opponent;
 
 /// The skills a watched run is swept at: the curriculum's last phase and beyond, where policies
 /// differ.
-pub const WATCH_SKILLS: [f64; 4] = [0.50, 0.70, 0.90, 1.00];
+const WATCH_SKILLS: [f64; 4] = [0.50, 0.70, 0.90, 1.00];
+
+/// How a run's snapshots (`watch`) or its newest checkpoint (`report`) are swept.
+#[derive(clap::Args)]
+pub struct RunSweepArgs {
+    /// Opponent skills, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS, value_parser = parse_skill)]
+    pub skills: Vec<f64>,
+    /// Matches per skill (and snapshot).
+    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
+    pub matches: u64,
+    /// The evaluation seed (each match's own derives from it, the skill and the match's index).
+    #[arg(long, default_value_t = tennis_evaluator::sweep::EVALUATION_SEED)]
+    pub seed: u64,
+}
 
 /// A playing style with a fixed table (what an exact best response is taken against).
 pub fn parse_style(text: &str) -> Result<Opponent, String> {

@@ -1,6 +1,6 @@
 //! `report`: a run's report page (report.html, figures inline) and eval-report.md.
 
-use super::{parse_style, usage_error, WATCH_SKILLS};
+use super::{parse_style, usage_error, RunSweepArgs};
 use std::path::PathBuf;
 use tennis_evaluator::run_report::{RunEvaluation, StyleOptions};
 use tennis_process::parse_skill;
@@ -11,15 +11,9 @@ use tennis_sim::Opponent;
 pub struct ReportArgs {
     /// The run directory (runs/<run-id>), local or distributed.
     run_dir: PathBuf,
-    /// For a run without eval.jsonl, its newest checkpoint is swept at these skills...
-    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS, value_parser = parse_skill)]
-    skills: Vec<f64>,
-    /// ...with this many matches per skill.
-    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
-    matches: u64,
-    /// The evaluation seed (each match's own derives from it, the skill and the match's index).
-    #[arg(long, default_value_t = tennis_evaluator::sweep::EVALUATION_SEED)]
-    seed: u64,
+    /// For a run without eval.jsonl, its newest checkpoint is swept so.
+    #[command(flatten)]
+    sweep: RunSweepArgs,
     /// The skill of the action distribution and the strategy map.
     #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
     map_skill: f64,
@@ -35,9 +29,9 @@ pub struct ReportArgs {
 pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     let evaluation = RunEvaluation::from_run_directory(
         &args.run_dir,
-        &args.skills,
-        args.matches,
-        args.seed,
+        &args.sweep.skills,
+        args.sweep.matches,
+        args.sweep.seed,
         StyleOptions { skill: args.styles_skill, map_style: args.map_opponent },
     )
     .unwrap_or_else(|e| usage_error(e));

@@ -1,10 +1,10 @@
 //! `watch`: a distributed run's weight snapshots followed over Zenoh and swept as they come.
 
-use super::WATCH_SKILLS;
+use super::RunSweepArgs;
 use std::path::PathBuf;
 use std::time::Duration;
 use tennis_evaluator::watch::{WatchOptions, Watcher};
-use tennis_process::{parse_skill, Shutdown};
+use tennis_process::Shutdown;
 use tennis_runlog::RunDirectory;
 use tennis_transport::{open_session_blocking, ZenohArgs};
 
@@ -16,15 +16,9 @@ pub struct WatchArgs {
     /// Logs and the report go to <runs-dir>/<run-id>/.
     #[arg(long, default_value = "runs")]
     runs_dir: PathBuf,
-    /// Opponent skills, comma separated.
-    #[arg(long, value_delimiter = ',', default_values_t = WATCH_SKILLS, value_parser = parse_skill)]
-    skills: Vec<f64>,
-    /// Matches per skill and snapshot.
-    #[arg(long, default_value_t = 200, value_parser = clap::value_parser!(u64).range(1..))]
-    matches: u64,
-    /// The evaluation seed (each match's own derives from it, the skill and the match's index).
-    #[arg(long, default_value_t = tennis_evaluator::sweep::EVALUATION_SEED)]
-    seed: u64,
+    /// Each snapshot is swept so.
+    #[command(flatten)]
+    sweep: RunSweepArgs,
     /// Sweep once the newest snapshot is this many updates past the last one swept...
     #[arg(long, default_value_t = 50_000)]
     every_updates: u64,
@@ -47,9 +41,9 @@ pub fn run(args: WatchArgs) -> anyhow::Result<()> {
     let options = WatchOptions {
         directory: RunDirectory::of_run(&args.runs_dir, &args.run_id),
         run_id: args.run_id,
-        skills: args.skills,
-        matches: args.matches,
-        seed: args.seed,
+        skills: args.sweep.skills,
+        matches: args.sweep.matches,
+        seed: args.sweep.seed,
         every_updates: args.every_updates,
         every: Duration::from_secs_f64(args.every_seconds),
     };
