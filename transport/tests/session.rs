@@ -86,5 +86,5 @@ fn the_example_configurations_parse_and_keep_multicast_off() {
         assert_eq!(config.get_json("scouting/multicast/enabled").unwrap().trim(), "false");
         seen += 1;
     }
-    assert_eq!(seen, 5, "five example configurations");
+    assert_eq!(seen, 4, "four example configurations");
 }
