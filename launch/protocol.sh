@@ -53,6 +53,7 @@ for seed in $(seq "$first" "$last"); do
       echo "# $recipe, seed $seed: run $run_id, final checkpoint $checkpoint"
       echo
       grep -E "^training:|learner stopped" "$summary.log"
+      grep -ho "final weights: .*" "runs/$run_id/logs/learner.log" || true
       echo
       "$bin/tennis-evaluator" judge --checkpoint "$checkpoint" --label recipe="$recipe" \
         --label seed="$seed" --training-seconds "$seconds" --json "$verdicts"

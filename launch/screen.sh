@@ -42,6 +42,7 @@ mkdir -p "$out/screens"
   echo "# Screen $name, seed $seed: --preset $preset $*"
   echo
   grep -E "^training:" "$log"
+  grep -ho "final weights: .*" "runs/$run_id/logs/learner.log" || true
   echo
   target/release/tennis-evaluator judge --checkpoint "$checkpoint" --skills 0.9 --matches 100000 \
     --seed 801801 --label screen="$name" --label seed="$seed" --label preset="$preset" \
