@@ -1,8 +1,12 @@
 //! Judging a checkpoint against a protocol's targets. At each target's skill the network, the
 //! game's optimum (the solved player, fatigue on: `tennis_solve::OptimumPolicy`) and the point
 //! optimum play the same matches (the sweep's match seeds), and the network's shortfall is the
-//! paired mean of (the optimum won) - (the network won), with its 95% interval: on the same seeds
-//! the two share their luck, so the difference is resolved far better than either rate. A target
+//! paired mean of the optimum's match-win less the network's, with its 95% interval. A protocol
+//! reads each match one of two ways (`ReadBy`): by counting wins (on the same seeds the players
+//! share their luck, so the difference is resolved better than either rate, to about +-0.2
+//! points in 200,000 matches), or by the game's values as a control variate
+//! (`tennis_solve::game_value`: every point's outcomes weighed exactly, to a few hundredths of a
+//! point in a few thousand matches). A target
 //! is met where the shortfall is at most its tolerance; the verdict is met where every one is.
 //! `tennis-evaluator judge` prints the rows and the verdict and appends them as a JSON line;
 //! `tennis-evaluator judge --table` gathers such lines into a protocol's table, each tally with
@@ -14,8 +18,15 @@ use crate::trained::TrainedPolicy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use tennis_sim::{derive_seed, BestOf, Match, MatchConfig, OraclePolicy, RandomPolicy};
-use tennis_solve::{cache_root, OptimumPolicy, PLAYER_SPACING};
+use tennis_sim::{
+    derive_seed, Action, BestOf, Match, MatchConfig, ObservationPolicy, OraclePolicy, Policy,
+    RandomPolicy,
+};
+pub use tennis_solve::Mean as Difference;
+use tennis_solve::{
+    cache_root, match_seed, paired_difference, read_matches, GameValue, GameValues, Mean,
+    OptimumPolicy, Reading, PLAYER_SPACING, VALUES_SPACING,
+};
 
 /// Matches played together by the network (one forward pass per step for all of them).
 const GROUP: u64 = 64;
@@ -42,6 +53,19 @@ pub struct Targets {
     pub matches: u64,
     /// The most seconds of training a run may take (its main job's on two cores).
     pub max_training_seconds: f64,
+    /// How each match is read.
+    pub read_by: ReadBy,
+}
+
+/// How a protocol reads a player's match-win from its matches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReadBy {
+    /// Counting the matches won.
+    Count,
+    /// The game's values as a control variate (`tennis_solve::read_matches`), read from the
+    /// per-user cache (`tennis-solve values`).
+    ControlVariate,
 }
 
 /// Issue "Pacing a match": within 0.10 points of the game's optimum at 0.90, within 0.15 at 0.70
@@ -56,10 +80,21 @@ pub const PACING: Targets = Targets {
     evaluation_seed: 4141,
     matches: 200_000,
     max_training_seconds: 300.0,
+    read_by: ReadBy::Count,
+};
+
+/// Version 2 of the pacing protocol: its targets, each match read by the game's values, on an
+/// evaluation seed of its own (`docs/results/pacing-protocol-2.md`).
+pub const PACING_2: Targets = Targets {
+    name: "pacing-2",
+    evaluation_seed: 5151,
+    matches: 4_000,
+    read_by: ReadBy::ControlVariate,
+    ..PACING
 };
 
 impl Targets {
-    pub const ALL: [Targets; 1] = [PACING];
+    pub const ALL: [Targets; 2] = [PACING, PACING_2];
 
     pub fn named(name: &str) -> Result<Targets, String> {
         Targets::ALL.into_iter().find(|t| t.name == name).ok_or_else(|| {
@@ -83,13 +118,6 @@ impl Rate {
     }
 }
 
-/// A paired difference of wins over the same matches: its mean and 95% half-width.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Difference {
-    pub mean: f64,
-    pub half_width: f64,
-}
-
 /// One skill judged.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Judged {
@@ -102,12 +130,34 @@ pub struct Judged {
     pub random: Rate,
     /// The solve's estimate of the game's optimum's match-win (its grid, interpolated).
     pub optimum_estimate: f64,
-    /// The optimum's wins less the network's, per match (a rate; x100 for points).
+    /// The optimum's match-win less the network's, per match (a rate; x100 for points): wins
+    /// counted, or read (`read`).
     pub shortfall: Difference,
-    /// The point optimum's wins less the network's.
+    /// The point optimum's less the network's.
     pub point_shortfall: Difference,
     pub tolerance_points: f64,
     pub met: bool,
+    /// The match-wins read by control variate, where the protocol reads them so (the rates above
+    /// are then the same matches' counted wins).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub read: Option<Read>,
+}
+
+/// One skill's match-wins read by control variate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Read {
+    pub network: Mean,
+    pub optimum: Mean,
+    pub point_optimum: Mean,
+    /// The most the readings' dropped continuations can move the network's (a rate).
+    pub dropped: f64,
+}
+
+impl Judged {
+    /// The network's match-win: read where it was, else counted.
+    pub fn network_rate(&self) -> f64 {
+        self.read.map_or(self.network.rate, |r| r.network.mean)
+    }
 }
 
 /// A checkpoint judged at every target of a protocol: what `judge --json` appends.
@@ -162,16 +212,28 @@ fn set_bits(wins: impl Iterator<Item = bool>, bits: &mut Vec<u64>) {
 fn fresh_matches(
     config: MatchConfig,
     seed: u64,
-    skill_key: u64,
     indices: std::ops::Range<u64>,
 ) -> anyhow::Result<Vec<Match>> {
     Ok(indices
-        .map(|index| Match::new(config, derive_seed(&[seed, skill_key, index])))
+        .map(|index| Match::new(config, match_seed(seed, config.skill, index)))
         .collect::<Result<_, _>>()?)
 }
 
 fn outcomes(matches: &[Match]) -> impl Iterator<Item = bool> + '_ {
     matches.iter().map(|m| m.stats().agent_won())
+}
+
+/// Random play's wins on the matches of `indices`, its shots seeded by `group`.
+fn random_wins(
+    config: MatchConfig,
+    seed: u64,
+    group: u64,
+    indices: std::ops::Range<u64>,
+) -> anyhow::Result<Vec<bool>> {
+    let mut matches = fresh_matches(config, seed, indices)?;
+    let random_seed = derive_seed(&[seed, config.skill.to_bits(), group, RANDOM_STREAM]);
+    OneAtATime(RandomPolicy::new(random_seed)).play(&mut matches)?;
+    Ok(outcomes(&matches).collect())
 }
 
 impl References {
@@ -184,19 +246,20 @@ impl References {
         seed: u64,
     ) -> anyhow::Result<References> {
         let point_optimum = OraclePolicy::new(config.skill);
-        let skill_key = config.skill.to_bits();
         let groups = (0..matches.div_ceil(GROUP))
             .into_par_iter()
             .map(|group| -> anyhow::Result<[Vec<bool>; 3]> {
                 let indices = group * GROUP..((group + 1) * GROUP).min(matches);
-                let fresh = || fresh_matches(config, seed, skill_key, indices.clone());
-                let (mut by_optimum, mut by_point_optimum, mut by_random) =
-                    (fresh()?, fresh()?, fresh()?);
+                let fresh = || fresh_matches(config, seed, indices.clone());
+                let (mut by_optimum, mut by_point_optimum) = (fresh()?, fresh()?);
                 OneAtATime(optimum).play(&mut by_optimum)?;
                 OneAtATime(point_optimum.clone()).play(&mut by_point_optimum)?;
-                let random_seed = derive_seed(&[seed, skill_key, group, RANDOM_STREAM]);
-                OneAtATime(RandomPolicy::new(random_seed)).play(&mut by_random)?;
-                Ok([&by_optimum, &by_point_optimum, &by_random].map(|m| outcomes(m).collect()))
+                let by_random = random_wins(config, seed, group, indices)?;
+                Ok([
+                    outcomes(&by_optimum).collect(),
+                    outcomes(&by_point_optimum).collect(),
+                    by_random,
+                ])
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
         let mut references = References {
@@ -212,34 +275,74 @@ impl References {
         set_bits(column(2), &mut references.random);
         Ok(references)
     }
+}
 
-    /// Read from `cache` where an earlier judging left them for these matches, else played and
-    /// left there (nothing is kept where `cache` is `None` or cannot be written).
-    fn cached(
-        cache: Option<&Path>,
+/// The references read by control variate on one skill's matches: the game's optimum's and the
+/// point optimum's readings, random play's wins counted (a bit a match).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct ReadReferences {
+    format: u32,
+    matches: u64,
+    optimum: Vec<Reading>,
+    point_optimum: Vec<Reading>,
+    random: Vec<u64>,
+}
+
+impl ReadReferences {
+    fn play(
         optimum: &OptimumPolicy,
+        values: &GameValues,
         config: MatchConfig,
         matches: u64,
         seed: u64,
-    ) -> anyhow::Result<References> {
-        let sets = config.best_of.sets_to_win() * 2 - 1;
-        let file = cache.map(|dir| {
-            dir.join(format!(
-                "best-of-{sets}-skill-{:.4}-spacing-{PLAYER_SPACING}-seed-{seed}-matches-{matches}-v{REFERENCES_FORMAT}.json",
-                config.skill
-            ))
-        });
-        let kept = file.as_ref().and_then(|f| std::fs::read(f).ok()).and_then(|bytes| {
-            serde_json::from_slice::<References>(&bytes).ok().filter(|r| {
-                r.format == REFERENCES_FORMAT
-                    && r.matches == matches
-                    && r.optimum.len() as u64 == matches.div_ceil(64)
+    ) -> anyhow::Result<ReadReferences> {
+        let point_optimum = OraclePolicy::new(config.skill);
+        let by_optimum = read_by_states(values, config, matches, seed, || {
+            |states: &[&Match]| states.iter().map(|m| optimum.choose(m)).collect()
+        })?;
+        let by_point_optimum = read_by_states(values, config, matches, seed, || {
+            let mut player = point_optimum.clone();
+            move |states: &[&Match]| states.iter().map(|m| player.select_action(m)).collect()
+        })?;
+        let random = (0..matches.div_ceil(GROUP))
+            .into_par_iter()
+            .map(|group| {
+                random_wins(config, seed, group, group * GROUP..((group + 1) * GROUP).min(matches))
             })
+            .collect::<anyhow::Result<Vec<_>>>()?
+            .concat();
+        let mut references = ReadReferences {
+            format: REFERENCES_FORMAT,
+            matches,
+            optimum: by_optimum,
+            point_optimum: by_point_optimum,
+            random: Vec::new(),
+        };
+        set_bits(random.into_iter(), &mut references.random);
+        Ok(references)
+    }
+}
+
+/// A skill's references, kept in the per-user cache once played: the same for every network
+/// judged on those matches.
+trait Kept: Sized + Serialize + serde::de::DeserializeOwned {
+    /// Whether a file read back holds `matches` matches of this format.
+    fn fits(&self, matches: u64) -> bool;
+
+    /// Read from `file` where an earlier judging left it, else made by `make` and left there
+    /// (nothing is kept where `file` is `None` or cannot be written).
+    fn cached(
+        file: Option<std::path::PathBuf>,
+        matches: u64,
+        make: impl FnOnce() -> anyhow::Result<Self>,
+    ) -> anyhow::Result<Self> {
+        let kept = file.as_ref().and_then(|f| std::fs::read(f).ok()).and_then(|bytes| {
+            serde_json::from_slice::<Self>(&bytes).ok().filter(|r| r.fits(matches))
         });
         if let Some(references) = kept {
             return Ok(references);
         }
-        let references = References::play(optimum, config, matches, seed)?;
+        let references = make()?;
         if let Some(file) = file {
             let staging = file.with_extension("partial");
             let written =
@@ -255,12 +358,76 @@ impl References {
     }
 }
 
-fn difference(differences: impl Iterator<Item = i64>, matches: u64) -> Difference {
-    let (sum, squares) = differences.fold((0i64, 0u64), |(s, q), d| (s + d, q + (d * d) as u64));
-    let n = matches as f64;
-    let mean = sum as f64 / n;
-    let variance = (squares as f64 / n - mean * mean) * n / (n - 1.0).max(1.0);
-    Difference { mean, half_width: 1.959_963_984_540_054 * (variance.max(0.0) / n).sqrt() }
+impl Kept for References {
+    fn fits(&self, matches: u64) -> bool {
+        self.format == REFERENCES_FORMAT
+            && self.matches == matches
+            && self.optimum.len() as u64 == matches.div_ceil(64)
+    }
+}
+
+impl Kept for ReadReferences {
+    fn fits(&self, matches: u64) -> bool {
+        self.format == REFERENCES_FORMAT
+            && self.matches == matches
+            && self.optimum.len() as u64 == matches
+            && self.point_optimum.len() as u64 == matches
+    }
+}
+
+/// The references' file for one skill's matches in the cache directory `cache`.
+fn references_file(
+    cache: Option<&Path>,
+    config: MatchConfig,
+    matches: u64,
+    seed: u64,
+    read_by: ReadBy,
+) -> Option<std::path::PathBuf> {
+    let sets = config.best_of.sets_to_win() * 2 - 1;
+    let read = match read_by {
+        ReadBy::Count => String::new(),
+        ReadBy::ControlVariate => format!("-read-values-{VALUES_SPACING}"),
+    };
+    cache.map(|dir| {
+        dir.join(format!(
+            "best-of-{sets}-skill-{:.4}-spacing-{PLAYER_SPACING}{read}-seed-{seed}-matches-{matches}-v{REFERENCES_FORMAT}.json",
+            config.skill
+        ))
+    })
+}
+
+/// The readings of `matches` matches of evaluation seed `seed`, split across the worker threads,
+/// each reading its share in lockstep with a chooser of its own (`chooser`).
+fn read_by_states<C: FnMut(&[&Match]) -> Vec<Action>>(
+    values: &GameValues,
+    config: MatchConfig,
+    matches: u64,
+    seed: u64,
+    chooser: impl Fn() -> C + Sync,
+) -> anyhow::Result<Vec<Reading>> {
+    let threads = rayon::current_num_threads() as u64;
+    let shares = (0..threads)
+        .into_par_iter()
+        .map(|t| {
+            let mut choose = chooser();
+            let seeds =
+                (t..matches).step_by(threads as usize).map(|i| match_seed(seed, config.skill, i));
+            read_matches(values, config, seeds, &mut choose).map_err(anyhow::Error::msg)
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    // Back in the matches' order: match i is share i % threads's (i / threads)th.
+    Ok((0..matches as usize).map(|i| shares[i % threads as usize][i / threads as usize]).collect())
+}
+
+fn difference(differences: impl Iterator<Item = i64> + Clone) -> Difference {
+    Mean::of(differences.map(|d| d as f64))
+}
+
+/// What one skill is judged against: the game's optimum's player and, where the protocol reads
+/// by control variate, the game's values.
+pub struct Yardstick {
+    pub optimum: OptimumPolicy,
+    pub values: Option<GameValues>,
 }
 
 /// Plays `matches` matches at `target.skill` with the network and sets them beside the
@@ -268,98 +435,167 @@ fn difference(differences: impl Iterator<Item = i64>, matches: u64) -> Differenc
 /// evaluation seed `seed`; the references are read from `cache` where they were played before.
 fn judge_skill(
     network: &TrainedPolicy,
-    optimum: &OptimumPolicy,
+    yardstick: &Yardstick,
     target: Target,
     matches: u64,
     seed: u64,
     cache: Option<&Path>,
 ) -> anyhow::Result<Judged> {
+    let optimum = &yardstick.optimum;
     let config =
         MatchConfig { best_of: optimum.best_of(), ..MatchConfig::evaluation(target.skill) };
-    let references = References::cached(cache, optimum, config, matches, seed)?;
-    let skill_key = target.skill.to_bits();
-    let by_network: Vec<bool> = (0..matches.div_ceil(GROUP))
-        .into_par_iter()
-        .map(|group| -> anyhow::Result<Vec<bool>> {
-            let indices = group * GROUP..((group + 1) * GROUP).min(matches);
-            let mut played = fresh_matches(config, seed, skill_key, indices)?;
-            network.player().play(&mut played)?;
-            Ok(outcomes(&played).collect())
-        })
-        .collect::<anyhow::Result<Vec<_>>>()?
-        .concat();
-    let count = |bits: &[u64]| (0..matches).filter(|&i| won(bits, i)).count() as u64;
-    let against = |bits: &[u64]| -> Difference {
-        let differences =
-            (0..matches).map(|i| i64::from(won(bits, i)) - i64::from(by_network[i as usize]));
-        difference(differences, matches)
+    let count = |wins: &mut dyn Iterator<Item = bool>| {
+        Rate::of(wins.filter(|&w| w).count() as u64, matches)
     };
-    let shortfall = against(&references.optimum);
-    Ok(Judged {
-        skill: target.skill,
-        matches,
-        network: Rate::of(by_network.iter().filter(|&&w| w).count() as u64, matches),
-        optimum: Rate::of(count(&references.optimum), matches),
-        point_optimum: Rate::of(count(&references.point_optimum), matches),
-        random: Rate::of(count(&references.random), matches),
-        optimum_estimate: optimum.estimate(),
-        shortfall,
-        point_shortfall: against(&references.point_optimum),
-        tolerance_points: target.tolerance_points,
-        met: 100.0 * shortfall.mean <= target.tolerance_points,
-    })
+    let bits =
+        |bits: &[u64]| Rate::of((0..matches).filter(|&i| won(bits, i)).count() as u64, matches);
+    let mut judged = match &yardstick.values {
+        None => {
+            let file = references_file(cache, config, matches, seed, ReadBy::Count);
+            let references = References::cached(file, matches, || {
+                References::play(optimum, config, matches, seed)
+            })?;
+            let by_network: Vec<bool> = (0..matches.div_ceil(GROUP))
+                .into_par_iter()
+                .map(|group| -> anyhow::Result<Vec<bool>> {
+                    let indices = group * GROUP..((group + 1) * GROUP).min(matches);
+                    let mut played = fresh_matches(config, seed, indices)?;
+                    network.player().play(&mut played)?;
+                    Ok(outcomes(&played).collect())
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?
+                .concat();
+            let against = |bits: &[u64]| -> Difference {
+                difference(
+                    (0..matches)
+                        .map(|i| i64::from(won(bits, i)) - i64::from(by_network[i as usize])),
+                )
+            };
+            Judged {
+                skill: target.skill,
+                matches,
+                network: count(&mut by_network.iter().copied()),
+                optimum: bits(&references.optimum),
+                point_optimum: bits(&references.point_optimum),
+                random: bits(&references.random),
+                optimum_estimate: optimum.estimate(),
+                shortfall: against(&references.optimum),
+                point_shortfall: against(&references.point_optimum),
+                tolerance_points: target.tolerance_points,
+                met: false,
+                read: None,
+            }
+        }
+        Some(values) => {
+            let file = references_file(cache, config, matches, seed, ReadBy::ControlVariate);
+            let references = ReadReferences::cached(file, matches, || {
+                ReadReferences::play(optimum, values, config, matches, seed)
+            })?;
+            let by_network = read_by_states(values, config, matches, seed, || {
+                let mut player = network.player();
+                move |states: &[&Match]| {
+                    let observations: Vec<_> = states.iter().map(|m| m.observation()).collect();
+                    player.choose(&observations)
+                }
+            })?;
+            let value = |r: &[Reading]| GameValue::of(r).value;
+            Judged {
+                skill: target.skill,
+                matches,
+                network: count(&mut by_network.iter().map(|r| r.won)),
+                optimum: count(&mut references.optimum.iter().map(|r| r.won)),
+                point_optimum: count(&mut references.point_optimum.iter().map(|r| r.won)),
+                random: bits(&references.random),
+                optimum_estimate: optimum.estimate(),
+                shortfall: paired_difference(&references.optimum, &by_network),
+                point_shortfall: paired_difference(&references.point_optimum, &by_network),
+                tolerance_points: target.tolerance_points,
+                met: false,
+                read: Some(Read {
+                    network: value(&by_network),
+                    optimum: value(&references.optimum),
+                    point_optimum: value(&references.point_optimum),
+                    dropped: GameValue::of(&by_network).dropped,
+                }),
+            }
+        }
+    };
+    judged.met = 100.0 * judged.shortfall.mean <= target.tolerance_points;
+    Ok(judged)
 }
 
-/// Judges the checkpoint at `checkpoint` against `targets`, those of the protocol `name` (the
-/// game's optimum read from the per-user cache, where `tennis-solve player --skills S --best-of
-/// N` keeps it).
+/// Judges the checkpoint at `checkpoint` against `targets`, those of the protocol `name`, read
+/// as `read_by` says (the game's optimum and its values read from the per-user cache, where
+/// `tennis-solve player` and `tennis-solve values` keep them).
 pub fn judge(
     checkpoint: &Path,
     name: &str,
     targets: &[Target],
     best_of: BestOf,
+    read_by: ReadBy,
     matches: u64,
     seed: u64,
 ) -> anyhow::Result<Verdict> {
     let network = TrainedPolicy::load(checkpoint)?;
-    let optima = (targets.iter())
-        .map(|t| OptimumPolicy::cached(t.skill, best_of).map_err(anyhow::Error::msg))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+    let yardsticks = (targets.iter())
+        .map(|t| -> Result<Yardstick, String> {
+            Ok(Yardstick {
+                optimum: OptimumPolicy::cached(t.skill, best_of)?,
+                values: match read_by {
+                    ReadBy::Count => None,
+                    ReadBy::ControlVariate => Some(GameValues::cached(t.skill, best_of)?),
+                },
+            })
+        })
+        .collect::<Result<Vec<_>, String>>()
+        .map_err(anyhow::Error::msg)?;
     let references = cache_root().join("judge");
-    judge_policy(&network, &optima, name, targets, matches, seed, Some(&references))
+    judge_policy(&network, &yardsticks, name, targets, matches, seed, Some(&references))
 }
 
-/// `network` judged against `targets`, the game's optimum at each target's skill given (one
-/// player per target, of one match length); the references' outcomes kept in and read from
-/// `references` where given (the per-user cache's `judge/` for the cached players: they must be
-/// the players the files were played by).
+/// `network` judged against `targets`, one yardstick per target (of one match length; read by
+/// control variate where it holds the game's values); the references' readings kept in and read
+/// from `references` where given (the per-user cache's `judge/` for the cached players: they
+/// must be the players the files were played by).
 pub fn judge_policy(
     network: &TrainedPolicy,
-    optima: &[OptimumPolicy],
+    yardsticks: &[Yardstick],
     name: &str,
     targets: &[Target],
     matches: u64,
     seed: u64,
     references: Option<&Path>,
 ) -> anyhow::Result<Verdict> {
-    anyhow::ensure!(optima.len() == targets.len(), "one game's optimum per target");
-    for (optimum, target) in optima.iter().zip(targets) {
+    anyhow::ensure!(yardsticks.len() == targets.len(), "one yardstick per target");
+    let best_of = yardsticks.first().map_or(BestOf::Three, |y| y.optimum.best_of());
+    for (yardstick, target) in yardsticks.iter().zip(targets) {
+        let optimum = &yardstick.optimum;
         anyhow::ensure!(
-            optimum.skill() == target.skill && optimum.best_of() == optima[0].best_of(),
+            optimum.skill() == target.skill && optimum.best_of() == best_of,
             "the game's optimum at skill {:.2} for the target at {:.2}",
             optimum.skill(),
             target.skill
         );
+        if let Some(values) = &yardstick.values {
+            anyhow::ensure!(
+                values.skill() == target.skill && values.best_of() == best_of,
+                "the game's values at skill {:.2} for the target at {:.2}",
+                values.skill(),
+                target.skill
+            );
+        }
     }
     tch::set_num_threads(1);
-    let rows = (targets.iter().zip(optima))
-        .map(|(&target, optimum)| judge_skill(network, optimum, target, matches, seed, references))
+    let rows = (targets.iter().zip(yardsticks))
+        .map(|(&target, yardstick)| {
+            judge_skill(network, yardstick, target, matches, seed, references)
+        })
         .collect::<anyhow::Result<Vec<_>>>()?;
     Ok(Verdict {
         targets: name.to_string(),
         policy: network.name.clone(),
         seed,
-        best_of: optima.first().map_or(BestOf::Three, |o| o.best_of()),
+        best_of,
         met: rows.iter().all(|r| r.met),
         rows,
         training_seconds: None,
@@ -386,6 +622,19 @@ fn percent(rate: &Rate) -> String {
     format!("{:.3} ({:.3}–{:.3})", 100.0 * rate.rate, 100.0 * rate.ci95.0, 100.0 * rate.ci95.1)
 }
 
+/// A player's match-win: read (with the wins counted on the same matches beside it) or counted.
+fn match_win(rate: &Rate, read: Option<Mean>) -> String {
+    match read {
+        Some(m) => format!(
+            "{:.3} ± {:.3} read ({:.2} won)",
+            100.0 * m.mean,
+            100.0 * m.half_width,
+            100.0 * rate.rate
+        ),
+        None => percent(rate),
+    }
+}
+
 impl Verdict {
     /// The rows as a markdown table and the verdict under it.
     pub fn markdown(&self) -> String {
@@ -401,10 +650,10 @@ impl Verdict {
                 "| | {:.2} | {} | {} | {} | {:.3} | {} | {} | {} ± {:.3} | {} ± {:.3} | {:.2} | {} |\n",
                 r.skill,
                 r.matches,
-                percent(&r.network),
-                percent(&r.optimum),
+                match_win(&r.network, r.read.map(|x| x.network)),
+                match_win(&r.optimum, r.read.map(|x| x.optimum)),
                 100.0 * r.optimum_estimate,
-                percent(&r.point_optimum),
+                match_win(&r.point_optimum, r.read.map(|x| x.point_optimum)),
                 percent(&r.random),
                 points(r.shortfall.mean),
                 100.0 * r.shortfall.half_width,
@@ -464,7 +713,7 @@ pub fn protocol_table(verdicts: &[Verdict]) -> String {
             .map(|r| {
                 format!(
                     "{:.2} / {} ± {:.2} / {} ± {:.2}{}",
-                    100.0 * r.network.rate,
+                    100.0 * r.network_rate(),
                     points(r.shortfall.mean),
                     100.0 * r.shortfall.half_width,
                     points(r.point_shortfall.mean),
@@ -583,7 +832,8 @@ pub fn run(args: JudgeArgs) -> anyhow::Result<()> {
         protocol.name,
         (protocol.targets.iter()).map(|t| format!("{:.2}", t.skill)).collect::<Vec<_>>().join(", ")
     );
-    let mut verdict = judge(&checkpoint, protocol.name, &targets, args.best_of, matches, seed)?;
+    let mut verdict =
+        judge(&checkpoint, protocol.name, &targets, args.best_of, protocol.read_by, matches, seed)?;
     if let Some(seconds) = args.training_seconds {
         verdict = verdict.timed(seconds, protocol.max_training_seconds);
     }

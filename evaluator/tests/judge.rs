@@ -5,11 +5,11 @@
 use tch::Device;
 use tennis_dqn::checkpoint::{save, CheckpointContents};
 use tennis_dqn::{Architecture, QNetwork, Shape};
-use tennis_evaluator::judge::{judge_policy, protocol_table, Target, Verdict};
+use tennis_evaluator::judge::{judge_policy, protocol_table, Target, Verdict, Yardstick};
 use tennis_evaluator::sweep::SweepConfig;
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_sim::{BestOf, Opponent, RewardMode};
-use tennis_solve::{paired, solve, GameSpec, OptimumPolicy, Rounding};
+use tennis_solve::{paired, solve, GameSpec, GameValues, OptimumPolicy, Rounding};
 
 #[test]
 fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
@@ -30,7 +30,7 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
     let (skill, matches, seed) = (0.9, 3000, 17);
     let solution =
         solve(&GameSpec::paper(skill, BestOf::One, 0.5), Rounding::Interpolate, |_| true);
-    let optima = [OptimumPolicy::new(&solution)];
+    let optima = [Yardstick { optimum: OptimumPolicy::new(&solution), values: None }];
     let strict = [Target { skill, tolerance_points: 0.10 }];
     let verdict = judge_policy(&network, &optima, "pacing", &strict, matches, seed, None).unwrap();
     let row = &verdict.rows[0];
@@ -55,7 +55,7 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
     };
     let swept = network.sweep(&[skill], &config).unwrap().remove(0).summary;
     assert_eq!(row.network.wins, (swept.win_rate * matches as f64).round() as u64);
-    let check = paired(&optima[0], matches, seed);
+    let check = paired(&optima[0].optimum, matches, seed);
     assert_eq!(row.optimum.wins, check.optimum.wins);
     assert_eq!(row.point_optimum.wins, check.point_optimum.wins);
     // The paired shortfall's mean is the difference of the rates; its interval is narrower
@@ -114,5 +114,40 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
     );
     assert!(row_of("1").ends_with(" | - | missed |"), "{table}");
     assert!(table.contains("| untrained | 2 | 1 | 50% (9–91%) |"), "{table}");
+
+    // Read by the game's values (a control variate) on the first 600 of those matches: the
+    // same wins counted, the match-wins read within their intervals of the counts, the
+    // shortfall resolved about ten times finer, and the readings kept and read back too.
+    let (read_matches, values) = (600, GameValues::new(&solution));
+    let read_by = [Yardstick { optimum: OptimumPolicy::new(&solution), values: Some(values) }];
+    let read =
+        judge_policy(&network, &read_by, "pacing-2", &strict, read_matches, seed, None).unwrap();
+    let r = &read.rows[0];
+    let counted =
+        judge_policy(&network, &optima, "pacing", &strict, read_matches, seed, None).unwrap();
+    let c = &counted.rows[0];
+    assert_eq!((r.network.wins, r.optimum.wins), (c.network.wins, c.optimum.wins));
+    let x = r.read.expect("read by the values");
+    for (read, rate) in [(x.network, r.network.rate), (x.optimum, r.optimum.rate)] {
+        let counted_half_width = 1.96 * (rate * (1.0 - rate) / read_matches as f64).sqrt();
+        assert!(
+            (read.mean - rate).abs() < 4.5 / 1.96 * (counted_half_width + read.half_width),
+            "{x:?}"
+        );
+    }
+    assert!(r.shortfall.half_width < c.shortfall.half_width / 5.0, "{r:?} {c:?}");
+    assert!(r.shortfall.mean > 0.10 && !r.met, "{r:?}");
+    assert!(verdict.markdown().contains("won)") == false && read.markdown().contains(" read ("));
+    for pass in ["played and kept", "read back"] {
+        let cached =
+            judge_policy(&network, &read_by, "pacing-2", &strict, read_matches, seed, Some(&cache))
+                .unwrap();
+        assert_eq!(cached.rows, read.rows, "{pass}");
+        assert_eq!(
+            std::fs::read_dir(&cache).unwrap().count(),
+            2,
+            "{pass}: one file a skill and reading"
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

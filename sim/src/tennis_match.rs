@@ -30,6 +30,8 @@ pub enum StepError {
     InvalidOpponentAction { action: Action, phase: Phase },
     #[error("this match's opponent is given by the caller: step it with Match::step_against")]
     NoOpponentPolicy,
+    #[error("a shot's outcome can be given only against the paper's opponent, whose shots are the odds' own")]
+    OutcomeAgainstPlayingOpponent,
 }
 
 /// Chooses a playing opponent's shots (`Match::step_against`): `state` is the match with the
@@ -302,7 +304,32 @@ impl Match {
         }
         let odds = self.agent_shot_odds(action);
         let point_winner = self.draw_point_winner(odds);
+        Ok(self.play_shot(action, point_winner))
+    }
 
+    /// Plays one agent shot against the paper's opponent with the point's outcome given rather
+    /// than drawn (`None`: the rally goes on): what each outcome leads to, for valuing a shot by
+    /// all of them (`tennis_solve::game_value`).
+    pub fn step_with_outcome(
+        &mut self,
+        action: Action,
+        point_winner: Option<Player>,
+    ) -> Result<StepOutcome, StepError> {
+        if self.is_over() {
+            return Err(StepError::MatchOver);
+        }
+        let phase = self.phase();
+        if action.phase() != phase {
+            return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
+        }
+        if self.config.opponent != Opponent::Paper {
+            return Err(StepError::OutcomeAgainstPlayingOpponent);
+        }
+        Ok(self.play_shot(action, point_winner))
+    }
+
+    /// The paper's mode's shot with its outcome known: statistics, score, court and fatigue.
+    fn play_shot(&mut self, action: Action, point_winner: Option<Player>) -> StepOutcome {
         let agent_serving = self.agent_serving();
         let mut shot = ShotResult {
             action,
@@ -329,7 +356,7 @@ impl Match {
         }
         shot.match_winner = self.score.winner();
         let reward = step_reward(self.config.reward_mode, &shot);
-        Ok(self.finish_step(reward, point_winner, terminated))
+        self.finish_step(reward, point_winner, terminated)
     }
 
     /// The step's bookkeeping once its shots are played: steps, return, truncation, the winner.

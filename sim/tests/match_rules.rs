@@ -57,6 +57,35 @@ fn invalid_actions_are_errors_never_replaced() {
 }
 
 #[test]
+fn a_shot_with_its_outcome_given_is_the_drawn_shot_with_that_outcome() {
+    // Step a match by its own draws and a copy by the outcomes those draws gave: the two stay the
+    // same match (score, court, fatigue, observation) shot by shot.
+    let mut drawn = Match::new(MatchConfig::evaluation(0.9), 11).unwrap();
+    let mut given = drawn.clone();
+    for _ in 0..400 {
+        let action =
+            drawn.valid_actions()[drawn.rally_length() as usize % drawn.valid_actions().len()];
+        let outcome = drawn.step(action).unwrap();
+        let same = given.step_with_outcome(action, outcome.point_winner).unwrap();
+        assert_eq!(
+            (same.point_winner, same.reward, same.terminated),
+            (outcome.point_winner, outcome.reward, outcome.terminated)
+        );
+        assert_eq!(given.observation(), drawn.observation());
+        assert_eq!(given.fatigue(), drawn.fatigue());
+        if drawn.is_over() {
+            break;
+        }
+    }
+    let mut playing =
+        Match::new(MatchConfig { opponent: Opponent::Baseliner, ..training(0.5) }, 1).unwrap();
+    assert_eq!(
+        playing.step_with_outcome(Action::ServeFlatWide, None).unwrap_err(),
+        StepError::OutcomeAgainstPlayingOpponent
+    );
+}
+
+#[test]
 fn a_finished_match_refuses_more_steps() {
     let mut state = Match::new(MatchConfig::evaluation(0.5), 5).unwrap();
     play_out(&mut state, &mut RandomPolicy::new(5)).unwrap();

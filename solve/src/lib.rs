@@ -10,19 +10,26 @@
 //!   the bounds' premise checked on every table (`Solution::monotone_breach`);
 //! - `player`: the game's optimum as a player of the simulator (`OptimumPolicy`);
 //! - `price`: the price of fatigue the game's values imply (`fatigue_price`);
-//! - `sample`: it and the point optimum played on the same match seeds (`paired`).
+//! - `sample`: it and the point optimum played on the same match seeds (`paired`);
+//! - `values`: the game's values at every point's start, kept from a solve (`GameValues`);
+//! - `game_value`: any policy's match-win in the game as played, from sampled matches with those
+//!   values as a control variate (`read_matches`).
 
 pub mod game;
+pub mod game_value;
 pub mod lattice;
 pub mod player;
 pub mod price;
 pub mod sample;
+pub mod values;
 
 pub use game::{
     decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec, PointDecisions, Solution,
     Table,
 };
+pub use game_value::{match_seed, paired_difference, read_matches, GameValue, Mean, Reading};
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
 pub use player::{cache_path, cache_root, OptimumPolicy, PLAYER_SPACING};
 pub use price::{fatigue_price, FatiguePrice};
 pub use sample::{paired, Paired, Played, Sampled};
+pub use values::{values_path, GameValues, VALUES_SPACING};

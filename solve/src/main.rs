@@ -3,15 +3,17 @@
 //! match-win, the time, the bounds' premise checked) to a results file as it goes.
 
 use clap::{Parser, Subcommand};
+use rayon::prelude::*;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 use tennis_process::{exit_bad_input, parse_best_of, parse_skill};
 use tennis_sim::score_chain::ScoreChain;
-use tennis_sim::{Action, BestOf, Phase, Player};
+use tennis_sim::{Action, BestOf, Match, MatchConfig, OraclePolicy, Phase, Player, Policy as _};
 use tennis_solve::{
-    cache_path, decisions, evaluate, fatigue_price, paired, point_optimum, solve, Agent, Breach,
-    GameSpec, OptimumPolicy, Rounding, Sampled, PLAYER_SPACING,
+    cache_path, decisions, evaluate, fatigue_price, match_seed, paired, point_optimum,
+    read_matches, solve, values_path, Agent, Breach, GameSpec, GameValue, GameValues,
+    OptimumPolicy, Rounding, Sampled, PLAYER_SPACING, VALUES_SPACING,
 };
 
 #[derive(Parser)]
@@ -39,6 +41,48 @@ enum Command {
     /// The price of fatigue the game's values imply at a point's start, by the score and both
     /// fatigues: what a unit of each player's fatigue is worth in the points reward's units.
     Price(PriceArgs),
+    /// Solve the game's values at every point's start at each skill and keep them in the per-user
+    /// cache, where the reading of a policy in the game as played (`read`, the evaluator's
+    /// `judge`) takes them as its control variate.
+    Values(ValuesArgs),
+    /// The game's optimum's player or the point optimum read in the game as played: its match-win
+    /// from sampled matches, the game's values as a control variate (and by counting wins).
+    Read(ReadArgs),
+}
+
+#[derive(clap::Args)]
+struct ValuesArgs {
+    /// The opponent skills, each in [0, 1].
+    #[arg(long, value_delimiter = ',', required = true, value_parser = parse_skill)]
+    skills: Vec<f64>,
+    /// Sets in the match: 1 or 3.
+    #[arg(long, default_value = "3", value_parser = parse_best_of)]
+    best_of: BestOf,
+    /// Solve again where the cache already holds values that load.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(clap::Args)]
+struct ReadArgs {
+    /// The opponent's skill, in [0, 1].
+    #[arg(long, default_value_t = 0.9, value_parser = parse_skill)]
+    skill: f64,
+    /// Sets in the match: 1 or 3.
+    #[arg(long, default_value = "3", value_parser = parse_best_of)]
+    best_of: BestOf,
+    /// Who plays: `optimum` (the cache's player of the game's optimum) or `point-optimum`.
+    #[arg(long, default_value = "optimum", value_parser = parse_policy)]
+    policy: Policy,
+    /// The control variate's grid: the cache's values where it is theirs, else solved.
+    #[arg(long, default_value_t = VALUES_SPACING, value_parser = parse_spacing)]
+    spacing: f64,
+    /// Matches read.
+    #[arg(long, default_value_t = 4000)]
+    matches: u64,
+    /// The seed of the match seeds.
+    #[arg(long, default_value_t = 39_001)]
+    seed: u64,
 }
 
 /// The game a map or a price is read from: one skill and match length, the estimate's rounding.
@@ -430,6 +474,92 @@ fn price(args: &PriceArgs) -> Result<(), String> {
     Ok(())
 }
 
+fn values(args: &ValuesArgs) -> Result<(), String> {
+    for &skill in &args.skills {
+        let path = values_path(skill, args.best_of, VALUES_SPACING);
+        if !args.force && GameValues::cached(skill, args.best_of).is_ok() {
+            println!("{}: kept (--force solves them again)", path.display());
+            continue;
+        }
+        let start = Instant::now();
+        GameValues::solved(skill, args.best_of, VALUES_SPACING).save(&path)?;
+        let bytes = std::fs::metadata(&path).map_err(|e| format!("{}: {e}", path.display()))?.len();
+        println!(
+            "{}: {:.0} MB, solved in {:.0} s on {} threads",
+            path.display(),
+            bytes as f64 / 1e6,
+            start.elapsed().as_secs_f64(),
+            rayon::current_num_threads()
+        );
+    }
+    Ok(())
+}
+
+/// One reading as `read` prints it.
+#[derive(serde::Serialize)]
+struct Read {
+    policy: Policy,
+    best_of: BestOf,
+    skill: f64,
+    spacing: f64,
+    seed: u64,
+    /// The values' match-win from the start.
+    values_start: f64,
+    read: GameValue,
+    values_seconds: f64,
+    read_seconds: f64,
+    threads: usize,
+}
+
+fn read(args: &ReadArgs) -> Result<(), String> {
+    let start = Instant::now();
+    let values = if args.spacing == VALUES_SPACING {
+        GameValues::cached(args.skill, args.best_of)?
+    } else {
+        GameValues::solved(args.skill, args.best_of, args.spacing)
+    };
+    let values_seconds = start.elapsed().as_secs_f64();
+    let optimum = match args.policy {
+        Policy::Optimum => Some(OptimumPolicy::cached(args.skill, args.best_of)?),
+        Policy::PointOptimum => None,
+    };
+    let point_optimum = OraclePolicy::new(args.skill);
+    let config = MatchConfig { best_of: args.best_of, ..MatchConfig::evaluation(args.skill) };
+    let start = Instant::now();
+    let groups = rayon::current_num_threads() as u64;
+    let readings = (0..groups)
+        .into_par_iter()
+        .map(|g| {
+            let mut player = point_optimum.clone();
+            let mut choose = |states: &[&Match]| -> Vec<Action> {
+                match &optimum {
+                    Some(o) => states.iter().map(|m| o.choose(m)).collect(),
+                    None => states.iter().map(|m| player.select_action(m)).collect(),
+                }
+            };
+            let seeds = (g..args.matches)
+                .step_by(groups as usize)
+                .map(|index| match_seed(args.seed, args.skill, index));
+            read_matches(&values, config, seeds, &mut choose)
+        })
+        .collect::<Result<Vec<_>, String>>()?
+        .concat();
+    let read = Read {
+        policy: args.policy,
+        best_of: args.best_of,
+        skill: args.skill,
+        spacing: args.spacing,
+        seed: args.seed,
+        values_start: values.start(),
+        read: GameValue::of(&readings),
+        values_seconds,
+        read_seconds: start.elapsed().as_secs_f64(),
+        threads: rayon::current_num_threads(),
+    };
+    println!("{}", serde_json::to_string(&read).expect("a reading serializes"));
+    Ok(())
+}
+
 fn main() {
     match Cli::parse().command {
         Command::Bracket(args) => {
@@ -454,6 +584,16 @@ fn main() {
         }
         Command::Price(args) => {
             if let Err(error) = price(&args) {
+                exit_bad_input(error);
+            }
+        }
+        Command::Values(args) => {
+            if let Err(error) = values(&args) {
+                exit_bad_input(error);
+            }
+        }
+        Command::Read(args) => {
+            if let Err(error) = read(&args) {
                 exit_bad_input(error);
             }
         }

@@ -1,0 +1,182 @@
+//! The game's values at every point's start, kept from a solve (`GameValues`): the match-win
+//! probability of the game's optimum by score, the agent's fatigue on its lattice and the
+//! opponent's, interpolated between the grid's points (the estimate's rounding). Read at any
+//! match's point start, exact or not, they are the control variate of `game_value`, which needs
+//! only that they be one fixed function of the state: a coarse grid costs variance, not bias.
+//!
+//! Stored as f32 (MessagePack, the tables as little-endian bytes) in the per-user cache beside
+//! the players: `tennis-solve values` solves them once per skill and match length.
+
+use crate::game::{solve, GameSpec, Solution};
+use crate::lattice::{FatigueRules, OpponentGrid, Rounding};
+use crate::player::cache_root;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use tennis_sim::score_chain::ScoreChain;
+use tennis_sim::{BestOf, Match, Player};
+
+/// The opponent grid's spacing of the values the cache holds: coarse, since the values only
+/// steer the variance (`docs/results/game-optimum.md` measures what a finer one buys).
+pub const VALUES_SPACING: f64 = 0.1;
+
+/// The version of the values' file; a file of another is solved again.
+const FORMAT: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+struct Stored {
+    format: u32,
+    skill: f64,
+    best_of: BestOf,
+    rules: FatigueRules,
+    grid: OpponentGrid,
+    /// The start's value (0-0, both fresh, the agent serving).
+    start: f64,
+    /// By score: opponent-major f32 tables (little-endian), empty where the match is over.
+    #[serde(with = "serde_bytes")]
+    tables: Vec<u8>,
+    /// Where each score's table starts in `tables`, in f32s; one past the last at the end.
+    offsets: Vec<u64>,
+}
+
+/// The game's optimum's values at every point's start of one skill and match length.
+pub struct GameValues {
+    chain: ScoreChain,
+    stored: Stored,
+}
+
+impl GameValues {
+    /// The values of `solution`, which must have kept every score's table.
+    pub fn new(solution: &Solution) -> GameValues {
+        let spec = &solution.spec;
+        let width = spec.rules.agent_cap + 1;
+        let mut tables = Vec::new();
+        let mut offsets = vec![0u64];
+        for s in 0..solution.chain.len() {
+            if solution.chain.successors(s).is_some() {
+                for j in 0..spec.grid.count {
+                    for i in 0..width {
+                        let v = solution.value(s, j, i).expect("every table kept");
+                        tables.extend((v as f32).to_le_bytes());
+                    }
+                }
+            }
+            offsets.push(tables.len() as u64 / 4);
+        }
+        let stored = Stored {
+            format: FORMAT,
+            skill: spec.skill,
+            best_of: spec.best_of,
+            rules: spec.rules.clone(),
+            grid: spec.grid,
+            start: solution.match_win(),
+            tables,
+            offsets,
+        };
+        GameValues { chain: ScoreChain::new(spec.best_of), stored }
+    }
+
+    /// Solves the paper's game at `skill` and `best_of` on a grid of `spacing` and keeps its values.
+    pub fn solved(skill: f64, best_of: BestOf, spacing: f64) -> GameValues {
+        let spec = GameSpec::paper(skill, best_of, spacing);
+        GameValues::new(&solve(&spec, Rounding::Interpolate, |_| true))
+    }
+
+    pub fn skill(&self) -> f64 {
+        self.stored.skill
+    }
+
+    pub fn best_of(&self) -> BestOf {
+        self.stored.best_of
+    }
+
+    /// The solve's match-win from the start.
+    pub fn start(&self) -> f64 {
+        self.stored.start
+    }
+
+    /// The value at a point's start of `state` (a match of this length; 1 or 0 once it is over):
+    /// the score's table at the agent's fatigue (the nearest lattice point, clamped to the cap)
+    /// and the opponent's, interpolated between its grid points.
+    pub fn at(&self, state: &Match) -> f64 {
+        if let Some(winner) = state.score().winner() {
+            return f64::from(u8::from(winner == Player::Agent));
+        }
+        let s = self.chain.index_of(state.score()).expect("a score of the values' match length");
+        let Stored { rules, grid, offsets, tables, .. } = &self.stored;
+        let first = offsets[s] as usize;
+        let read = |k: usize| {
+            let b = &tables[4 * (first + k)..4 * (first + k) + 4];
+            f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        };
+        let width = rules.agent_cap + 1;
+        let (agent, opponent) = state.fatigue();
+        let i = ((agent / rules.agent_unit).round() as usize).min(rules.agent_cap);
+        let (a, b, t) = grid.place(opponent, Rounding::Interpolate);
+        let low = read(a * width + i);
+        if t == 0.0 {
+            low
+        } else {
+            low + t * (read(b * width + i) - low)
+        }
+    }
+
+    /// Writes the values to `path` (MessagePack), aside first so a reader never sees half a file.
+    pub fn save(&self, path: &Path) -> Result<(), String> {
+        let bytes =
+            rmp_serde::to_vec(&self.stored).map_err(|e| format!("encoding the values: {e}"))?;
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        }
+        let partial = path.with_extension("partial");
+        std::fs::write(&partial, bytes).map_err(|e| format!("{}: {e}", partial.display()))?;
+        std::fs::rename(&partial, path).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Reads values that `save` wrote.
+    pub fn load(path: &Path) -> Result<GameValues, String> {
+        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let stored: Stored = rmp_serde::from_slice(&bytes)
+            .map_err(|e| format!("{}: not the game's values ({e})", path.display()))?;
+        if stored.format != FORMAT {
+            return Err(format!(
+                "{}: values of format {}, not {FORMAT}",
+                path.display(),
+                stored.format
+            ));
+        }
+        let chain = ScoreChain::new(stored.best_of);
+        let whole = stored.offsets.len() == chain.len() + 1
+            && stored.offsets.last().copied() == Some(stored.tables.len() as u64 / 4);
+        if !whole {
+            return Err(format!(
+                "{}: the values' tables do not fit the score chain",
+                path.display()
+            ));
+        }
+        Ok(GameValues { chain, stored })
+    }
+
+    /// The values at `skill` and `best_of` from the per-user cache, or a one-line error that says
+    /// how to solve them.
+    pub fn cached(skill: f64, best_of: BestOf) -> Result<GameValues, String> {
+        let path = values_path(skill, best_of, VALUES_SPACING);
+        if !path.exists() {
+            let sets = best_of.sets_to_win() * 2 - 1;
+            return Err(format!(
+                "no game values at skill {skill} best of {sets} ({} is missing): solve them once with \
+                 `tennis-solve values --skills {skill} --best-of {sets}` (about {} minutes on two cores)",
+                path.display(),
+                if best_of == BestOf::One { 1 } else { 4 }
+            ));
+        }
+        GameValues::load(&path)
+    }
+}
+
+/// Where the cache keeps the values at `skill`, `best_of` and the grid's `spacing`.
+pub fn values_path(skill: f64, best_of: BestOf, spacing: f64) -> PathBuf {
+    let sets = best_of.sets_to_win() * 2 - 1;
+    cache_root()
+        .join("values")
+        .join(format!("best-of-{sets}-skill-{skill:.4}-spacing-{spacing}.msgpack"))
+}

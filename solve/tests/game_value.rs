@@ -1,0 +1,100 @@
+//! The reading of a policy in the game as played (`read_matches`): exact where the control
+//! variate is the policy's own value, unbiased whatever the values, and narrow where they are
+//! the game's.
+
+use tennis_sim::{Action, BestOf, Match, MatchConfig, OraclePolicy, Policy};
+use tennis_solve::{
+    evaluate, match_seed, point_optimum, read_matches, solve, Agent, GameSpec, GameValue,
+    GameValues, Mean, Rounding, VALUES_SPACING,
+};
+
+const SKILL: f64 = 0.9;
+
+fn best_of_one(fatigue: bool) -> MatchConfig {
+    MatchConfig { best_of: BestOf::One, fatigue, ..MatchConfig::evaluation(SKILL) }
+}
+
+fn point_optimum_reads(values: &GameValues, config: MatchConfig, matches: u64) -> GameValue {
+    let mut player = OraclePolicy::new(SKILL);
+    let mut choose = |states: &[&Match]| -> Vec<Action> {
+        states.iter().map(|m| player.select_action(m)).collect()
+    };
+    let seeds = (0..matches).map(|i| match_seed(77, SKILL, i));
+    GameValue::of(&read_matches(values, config, seeds, &mut choose).expect("the policy plays"))
+}
+
+#[test]
+fn a_policy_read_with_its_own_values_reads_its_value_in_every_match() {
+    // Fatigue off, the point optimum's own exact values: every point's d is 0, so every match
+    // reads the start's value, whoever won it.
+    let played = point_optimum(SKILL);
+    let spec = GameSpec::fatigue_free(SKILL, BestOf::One);
+    let values = GameValues::new(&evaluate(
+        &spec,
+        Rounding::Interpolate,
+        Agent::PointPolicy(&played),
+        |_| true,
+    ));
+    let read = point_optimum_reads(&values, best_of_one(false), 300);
+    assert!(read.sampled.half_width > 0.03, "the matches' winners differ: {read:?}");
+    assert!((read.value.mean - values.start()).abs() < 2e-6, "{read:?} against {}", values.start());
+    assert!(read.value.half_width < 1e-6, "{read:?}");
+    assert!(read.dropped < 1e-5);
+}
+
+#[test]
+fn the_reading_is_the_match_win_whatever_the_values() {
+    // Fatigue on, values that ignore it (the fatigue-free solve, which reads each point as if
+    // both players were fresh): still unbiased, the mean of (reading - won) within 4.5 standard
+    // errors of 0 over 3,000 matches (if not as narrow as the game's values make it, below).
+    let values = GameValues::new(&solve(
+        &GameSpec::fatigue_free(SKILL, BestOf::One),
+        Rounding::Interpolate,
+        |_| true,
+    ));
+    let config = best_of_one(true);
+    let mut player = OraclePolicy::new(SKILL);
+    let mut choose = |states: &[&Match]| -> Vec<Action> {
+        states.iter().map(|m| player.select_action(m)).collect()
+    };
+    let readings =
+        read_matches(&values, config, (0..3000).map(|i| match_seed(78, SKILL, i)), &mut choose)
+            .unwrap();
+    let gap = Mean::of(readings.iter().map(|r| r.value - f64::from(u8::from(r.won))));
+    assert!(gap.mean.abs() < 4.5 / 1.96 * gap.half_width, "{gap:?}");
+    assert!(gap.half_width > 0.0 && gap.half_width < 0.02, "{gap:?}");
+}
+
+#[test]
+fn the_games_values_read_a_policy_to_a_tenth_of_a_point_in_a_thousand_matches() {
+    // The game's own values (the cache's grid, 0.1): the point optimum's match-win in the game as
+    // played to within +-0.1 points of match-win (95%) from 1,000 matches of best of one, where
+    // counting wins gives +-3 points.
+    let values = GameValues::solved(SKILL, BestOf::One, VALUES_SPACING);
+    let read = point_optimum_reads(&values, best_of_one(true), 1000);
+    assert!(read.value.half_width < 0.001 && read.sampled.half_width > 0.02, "{read:?}");
+    // The sampled check's 2,000,000 matches (docs/results/game-optimum.md): 58.548 +- 0.068%.
+    assert!((read.value.mean - 0.58548).abs() < read.value.half_width + 0.00068, "{read:?}");
+}
+
+#[test]
+fn values_of_another_game_are_refused() {
+    let values = GameValues::new(&solve(
+        &GameSpec::fatigue_free(0.5, BestOf::One),
+        Rounding::Interpolate,
+        |_| true,
+    ));
+    let mut choose =
+        |states: &[&Match]| -> Vec<Action> { vec![Action::ServeFlatWide; states.len()] };
+    let error = read_matches(&values, best_of_one(true), [1], &mut choose).unwrap_err();
+    assert!(error.contains("skill 0.5"), "{error}");
+    let values = GameValues::new(&solve(
+        &GameSpec::fatigue_free(SKILL, BestOf::One),
+        Rounding::Interpolate,
+        |_| true,
+    ));
+    let mut wrong =
+        |states: &[&Match]| -> Vec<Action> { vec![Action::ServeFlatWide; states.len() + 1] };
+    let error = read_matches(&values, best_of_one(true), [1], &mut wrong).unwrap_err();
+    assert!(error.contains("2 actions for 1 states"), "{error}");
+}
