@@ -2,8 +2,9 @@
 # A screen for a pacing recipe (docs/results/pacing-protocol.md, "Screens"): free, on its own
 # training seeds, apart from the protocol's table. The main job trains PRESET with the learner
 # flags after `--` on seed S; its final checkpoint, the game's optimum and the point optimum play
-# the same 100,000 matches at 0.90 (the screens' evaluation seed 801801; the training time is not
-# judged: screens run beside other work), and the verdict is
+# the same 4,000 matches at 0.90, each read by the game's values (the pacing protocol's second
+# version's judging, `--targets pacing-2`, on the screens' evaluation seed 801801; the training
+# time is not judged: screens run beside other work), and the verdict is
 # appended to docs/results/pacing-protocol/screens.jsonl labelled with NAME, the seed and the
 # flags; the judge's table, the run's training line and a 4,000-match sweep of its final weights
 # at 0.90 (what it plays: the action usage by phase) go to screens/NAME-seed-S.md beside it. The
@@ -44,7 +45,7 @@ mkdir -p "$out/screens"
   grep -E "^training:" "$log"
   grep -ho "final weights: .*" "runs/$run_id/logs/learner.log" || true
   echo
-  target/release/tennis-evaluator judge --checkpoint "$checkpoint" --skills 0.9 --matches 100000 \
+  target/release/tennis-evaluator judge --targets pacing-2 --checkpoint "$checkpoint" --skills 0.9 \
     --seed 801801 --label screen="$name" --label seed="$seed" --label preset="$preset" \
     --label flags="$*" --json "$out/screens.jsonl"
   echo

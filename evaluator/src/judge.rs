@@ -18,13 +18,10 @@ use crate::trained::TrainedPolicy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use tennis_sim::{
-    derive_seed, Action, BestOf, Match, MatchConfig, ObservationPolicy, OraclePolicy, Policy,
-    RandomPolicy,
-};
+use tennis_sim::{derive_seed, BestOf, Match, MatchConfig, OraclePolicy, Policy, RandomPolicy};
 pub use tennis_solve::Mean as Difference;
 use tennis_solve::{
-    cache_root, match_seed, paired_difference, read_matches, GameValue, GameValues, Mean,
+    cache_root, match_seed, paired_difference, read_policy, GameValue, GameValues, Mean,
     OptimumPolicy, Reading, PLAYER_SPACING, VALUES_SPACING,
 };
 
@@ -297,13 +294,15 @@ impl ReadReferences {
         seed: u64,
     ) -> anyhow::Result<ReadReferences> {
         let point_optimum = OraclePolicy::new(config.skill);
-        let by_optimum = read_by_states(values, config, matches, seed, || {
+        let by_optimum = read_policy(values, config, matches, seed, || {
             |states: &[&Match]| states.iter().map(|m| optimum.choose(m)).collect()
-        })?;
-        let by_point_optimum = read_by_states(values, config, matches, seed, || {
+        })
+        .map_err(anyhow::Error::msg)?;
+        let by_point_optimum = read_policy(values, config, matches, seed, || {
             let mut player = point_optimum.clone();
             move |states: &[&Match]| states.iter().map(|m| player.select_action(m)).collect()
-        })?;
+        })
+        .map_err(anyhow::Error::msg)?;
         let random = (0..matches.div_ceil(GROUP))
             .into_par_iter()
             .map(|group| {
@@ -396,29 +395,6 @@ fn references_file(
     })
 }
 
-/// The readings of `matches` matches of evaluation seed `seed`, split across the worker threads,
-/// each reading its share in lockstep with a chooser of its own (`chooser`).
-fn read_by_states<C: FnMut(&[&Match]) -> Vec<Action>>(
-    values: &GameValues,
-    config: MatchConfig,
-    matches: u64,
-    seed: u64,
-    chooser: impl Fn() -> C + Sync,
-) -> anyhow::Result<Vec<Reading>> {
-    let threads = rayon::current_num_threads() as u64;
-    let shares = (0..threads)
-        .into_par_iter()
-        .map(|t| {
-            let mut choose = chooser();
-            let seeds =
-                (t..matches).step_by(threads as usize).map(|i| match_seed(seed, config.skill, i));
-            read_matches(values, config, seeds, &mut choose).map_err(anyhow::Error::msg)
-        })
-        .collect::<anyhow::Result<Vec<_>>>()?;
-    // Back in the matches' order: match i is share i % threads's (i / threads)th.
-    Ok((0..matches as usize).map(|i| shares[i % threads as usize][i / threads as usize]).collect())
-}
-
 fn difference(differences: impl Iterator<Item = i64> + Clone) -> Difference {
     Mean::of(differences.map(|d| d as f64))
 }
@@ -491,13 +467,8 @@ fn judge_skill(
             let references = ReadReferences::cached(file, matches, || {
                 ReadReferences::play(optimum, values, config, matches, seed)
             })?;
-            let by_network = read_by_states(values, config, matches, seed, || {
-                let mut player = network.player();
-                move |states: &[&Match]| {
-                    let observations: Vec<_> = states.iter().map(|m| m.observation()).collect();
-                    player.choose(&observations)
-                }
-            })?;
+            let by_network = read_policy(values, config, matches, seed, || network.chooser())
+                .map_err(anyhow::Error::msg)?;
             let value = |r: &[Reading]| GameValue::of(r).value;
             Judged {
                 skill: target.skill,

@@ -135,6 +135,32 @@ pub fn policy_exact_table(results: &[SkillResult]) -> String {
     out
 }
 
+/// Each deterministic policy's match-win in the game as played read by the game's values
+/// (`sweep --read`), with its 95% interval, beside the same matches' wins counted and the most the
+/// reading's dropped continuations can move it.
+pub fn game_read_table(results: &[SkillResult]) -> String {
+    let mut out = String::from(
+        "| policy | skill | matches | read % (95%) | counted % (95%) | dropped, at most (points) |\n\
+         |---|---|---|---|---|---|\n",
+    );
+    for r in results {
+        let Some(read) = &r.game_read else { continue };
+        let _ = writeln!(
+            out,
+            "| {} | {:.2} | {} | {:.3} ± {:.3} | {:.2} ± {:.2} | {:.4} |",
+            r.policy,
+            r.skill,
+            read.matches,
+            100.0 * read.value.mean,
+            100.0 * read.value.half_width,
+            100.0 * read.sampled.mean,
+            100.0 * read.sampled.half_width,
+            100.0 * read.dropped,
+        );
+    }
+    out
+}
+
 /// The exact regret (point-win probability given up per decision against the optimum's best
 /// action, in percentage points) and the agreement with the optimum's action (%), by kind of
 /// decision.

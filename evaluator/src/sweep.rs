@@ -6,11 +6,11 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tennis_sim::{
-    derive_seed, play_out, BestOf, Match, MatchConfig, Opponent, OraclePolicy, PointModel,
+    derive_seed, play_out, Action, BestOf, Match, MatchConfig, Opponent, OraclePolicy, PointModel,
     PointObjective, PointWinProbabilities, Policy, PolicyTable, PolicyValue, RandomPolicy,
     RewardMode, ScoringProbabilities,
 };
-use tennis_solve::OptimumPolicy;
+use tennis_solve::{read_policy, GameValue, GameValues, OptimumPolicy};
 
 /// The paper's sweep (0.35 to 0.55) and beyond it, where policies actually differ.
 /// The evaluation seed of the sweeps (`sweep --seed`'s default): unlike every training seed, so
@@ -48,6 +48,33 @@ impl Baseline {
     /// optimum's rename call it `oracle`).
     pub fn names(self, policy: &str) -> bool {
         policy == self.name() || (self == Baseline::PointOptimum && policy == "oracle")
+    }
+
+    /// Reads the baseline's row in the game as played (`read_in_game`); random play, which is
+    /// not deterministic, is counted only.
+    pub fn read_in_game(self, row: &mut SkillResult, matches: u64) -> anyhow::Result<()> {
+        match self {
+            Baseline::Random => anyhow::bail!(
+                "random play chooses at random: it is counted, not read (the reading needs a \
+                 deterministic policy)"
+            ),
+            Baseline::PointOptimum => {
+                let oracle = OraclePolicy::new(row.skill);
+                read_in_game(row, matches, || {
+                    let mut player = oracle.clone();
+                    move |states: &[&Match]| {
+                        states.iter().map(|m| player.select_action(m)).collect()
+                    }
+                })
+            }
+            Baseline::Optimum => {
+                let optimum = OptimumPolicy::cached(row.skill, row.config.best_of)
+                    .map_err(anyhow::Error::msg)?;
+                read_in_game(row, matches, || {
+                    |states: &[&Match]| states.iter().map(|m| optimum.choose(m)).collect()
+                })
+            }
+        }
     }
 
     /// The policy's exact point and match probabilities with fatigue off; `None` for the game's
@@ -150,6 +177,33 @@ pub struct SkillResult {
     /// A deterministic policy's exact match-win over every score and rally state.
     #[serde(default)]
     pub policy_exact: Option<PolicyExact>,
+    /// Its match-win in the game as played (fatigue on), read by the game's values as a control
+    /// variate (`read_in_game`), where it was asked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub game_read: Option<GameValue>,
+}
+
+/// Reads `row`'s policy in the game as played, `matches` matches of the sweep's seed read by the
+/// game's values at its skill (the per-user cache's: `tennis-solve values`), each worker thread
+/// choosing with a chooser of its own (`chooser`). A one-line error where the values are not
+/// solved or the sweep's game is not theirs (a style, fatigue off).
+pub fn read_in_game<C: FnMut(&[&Match]) -> Vec<Action>>(
+    row: &mut SkillResult,
+    matches: u64,
+    chooser: impl Fn() -> C + Sync,
+) -> anyhow::Result<()> {
+    let config = row.config;
+    anyhow::ensure!(
+        config.against_paper() && config.fatigue,
+        "reading in the game as played: the game's values are solved against the paper's opponent \
+         with fatigue on"
+    );
+    let values = GameValues::cached(row.skill, config.best_of).map_err(anyhow::Error::msg)?;
+    let readings =
+        read_policy(&values, config.match_config(row.skill), matches, config.seed, chooser)
+            .map_err(anyhow::Error::msg)?;
+    row.game_read = Some(GameValue::of(&readings));
+    Ok(())
 }
 
 /// Reads sweep results written as JSON lines (`sweep --json`, or `eval.jsonl`, whose lines carry
@@ -250,6 +304,7 @@ pub fn sweep_policy<M: MatchPlayer>(
             summary,
             exact: exact(skill).filter(|_| config.against_paper()),
             policy_exact: None,
+            game_read: None,
         });
     }
     progress.finish_and_clear();

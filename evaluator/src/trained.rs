@@ -1,7 +1,9 @@
 //! Evaluating a trained network: its checkpoint's online weights played greedily (epsilon 0), and
 //! the same greedy choices valued exactly over every state of the fatigue-free model.
 
-use crate::sweep::{sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepConfig};
+use crate::sweep::{
+    read_in_game, sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepConfig,
+};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tch::Device;
@@ -107,6 +109,23 @@ impl TrainedPolicy {
             }
         }
         Ok(results)
+    }
+
+    /// Reads the network's row of a sweep in the game as played (`sweep::read_in_game`), one
+    /// network per worker thread asked for all of its matches at once.
+    pub fn read_in_game(&self, row: &mut SkillResult, matches: u64) -> anyhow::Result<()> {
+        tch::set_num_threads(1);
+        read_in_game(row, matches, || self.chooser())
+    }
+
+    /// A network of its own choosing greedily for many matches at once, one forward pass for
+    /// all (`tennis_solve::read_policy`'s chooser).
+    pub fn chooser(&self) -> impl FnMut(&[&Match]) -> Vec<Action> {
+        let mut player = self.player();
+        move |states: &[&Match]| {
+            let observations: Vec<Observation> = states.iter().map(|m| m.observation()).collect();
+            player.choose(&observations)
+        }
     }
 
     /// The network's greedy choices in every state of a match, once per fatigue reading.

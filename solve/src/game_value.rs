@@ -16,6 +16,7 @@
 //! point from a few thousand matches, where counting wins needs millions.
 
 use crate::values::GameValues;
+use rayon::prelude::*;
 use tennis_sim::tennis_match::StepError;
 use tennis_sim::{derive_seed, Action, Match, MatchConfig, Player};
 
@@ -166,6 +167,30 @@ pub fn read_matches(
         }
     }
     Ok(lanes.iter().map(Lane::reading).collect())
+}
+
+/// Reads `matches` matches of evaluation seed `seed` (`match_seed`), split across the worker
+/// threads, each reading its share in lockstep with a chooser of its own (`chooser`); the readings
+/// in the matches' order, whatever the threads.
+pub fn read_policy<C: FnMut(&[&Match]) -> Vec<Action>>(
+    values: &GameValues,
+    config: MatchConfig,
+    matches: u64,
+    seed: u64,
+    chooser: impl Fn() -> C + Sync,
+) -> Result<Vec<Reading>, String> {
+    let threads = rayon::current_num_threads();
+    let shares = (0..threads)
+        .into_par_iter()
+        .map(|t| {
+            let mut choose = chooser();
+            let seeds =
+                (t as u64..matches).step_by(threads).map(|i| match_seed(seed, config.skill, i));
+            read_matches(values, config, seeds, &mut choose)
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    // Match i is share (i mod threads)'s (i / threads)th.
+    Ok((0..matches as usize).map(|i| shares[i % threads][i / threads]).collect())
 }
 
 /// A mean with its 95% interval's half-width.

@@ -27,7 +27,9 @@ pub use game::{
     decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec, PointDecisions, Solution,
     Table,
 };
-pub use game_value::{match_seed, paired_difference, read_matches, GameValue, Mean, Reading};
+pub use game_value::{
+    match_seed, paired_difference, read_matches, read_policy, GameValue, Mean, Reading,
+};
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
 pub use player::{cache_path, cache_root, OptimumPolicy, PLAYER_SPACING};
 pub use price::{fatigue_price, FatiguePrice};

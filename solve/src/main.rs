@@ -1,9 +1,11 @@
 //! tennis-solve: the command line of the game's solver. `bracket` solves the paper's game with
-//! fatigue at each skill and grid under each rounding (or values the point optimum's play in it), and appends one JSON line per solve (the
-//! match-win, the time, the bounds' premise checked) to a results file as it goes.
+//! fatigue at each skill and grid under each rounding (or values the point optimum's play in it),
+//! and appends one JSON line per solve (the match-win, the time, the bounds' premise checked) to
+//! a results file as it goes; `player` and `values` keep a solve's player and values in the
+//! per-user cache; `sample` and `read` measure players in the simulator (counted, or read by the
+//! game's values); `map` and `price` show what a solve's optimum does and what fatigue costs.
 
 use clap::{Parser, Subcommand};
-use rayon::prelude::*;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -11,9 +13,9 @@ use tennis_process::{exit_bad_input, parse_best_of, parse_skill};
 use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{Action, BestOf, Match, MatchConfig, OraclePolicy, Phase, Player, Policy as _};
 use tennis_solve::{
-    cache_path, decisions, evaluate, fatigue_price, match_seed, paired, point_optimum,
-    read_matches, solve, values_path, Agent, Breach, GameSpec, GameValue, GameValues,
-    OptimumPolicy, Rounding, Sampled, PLAYER_SPACING, VALUES_SPACING,
+    cache_path, decisions, evaluate, fatigue_price, paired, point_optimum, read_policy, solve,
+    values_path, Agent, Breach, GameSpec, GameValue, GameValues, OptimumPolicy, Rounding, Sampled,
+    PLAYER_SPACING, VALUES_SPACING,
 };
 
 #[derive(Parser)]
@@ -526,24 +528,16 @@ fn read(args: &ReadArgs) -> Result<(), String> {
     let point_optimum = OraclePolicy::new(args.skill);
     let config = MatchConfig { best_of: args.best_of, ..MatchConfig::evaluation(args.skill) };
     let start = Instant::now();
-    let groups = rayon::current_num_threads() as u64;
-    let readings = (0..groups)
-        .into_par_iter()
-        .map(|g| {
-            let mut player = point_optimum.clone();
-            let mut choose = |states: &[&Match]| -> Vec<Action> {
-                match &optimum {
-                    Some(o) => states.iter().map(|m| o.choose(m)).collect(),
-                    None => states.iter().map(|m| player.select_action(m)).collect(),
-                }
-            };
-            let seeds = (g..args.matches)
-                .step_by(groups as usize)
-                .map(|index| match_seed(args.seed, args.skill, index));
-            read_matches(&values, config, seeds, &mut choose)
-        })
-        .collect::<Result<Vec<_>, String>>()?
-        .concat();
+    let optimum = optimum.as_ref();
+    let readings = read_policy(&values, config, args.matches, args.seed, || {
+        let mut player = point_optimum.clone();
+        move |states: &[&Match]| -> Vec<Action> {
+            match optimum {
+                Some(o) => states.iter().map(|m| o.choose(m)).collect(),
+                None => states.iter().map(|m| player.select_action(m)).collect(),
+            }
+        }
+    })?;
     let read = Read {
         policy: args.policy,
         best_of: args.best_of,

@@ -3,7 +3,8 @@
 use super::{parse_opponent, usage_error};
 use std::path::PathBuf;
 use tennis_evaluator::report::{
-    action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
+    action_usage_table, exact_table, game_read_table, outcome_table, policy_exact_table,
+    regret_table,
 };
 use tennis_evaluator::sweep::{sweep_baseline, Baseline, SkillResult, SweepConfig, DEFAULT_SKILLS};
 use tennis_evaluator::trained::TrainedPolicy;
@@ -48,6 +49,11 @@ pub struct SweepArgs {
     /// Append one JSON line per skill to this file.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Also read each deterministic policy's match-win in the game as played on the first N of
+    /// these matches by the game's values as a control variate (a few hundredths of a point from
+    /// a few thousand matches; the values solved once by `tennis-solve values`).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
+    read: Option<u64>,
     /// The opponent: paper (the default) or a playing style (baseliner, net-rusher,
     /// counterpuncher, big-server, adaptive): a checkpoint or random play against it, sampled
     /// (its exact values: `standing`).
@@ -75,11 +81,22 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             args.opponent
         ));
     }
+    if args.read.is_some() && !(config.against_paper() && config.fatigue) {
+        usage_error(anyhow::anyhow!(
+            "--read: the game's values are solved against the paper's opponent with fatigue on"
+        ));
+    }
     let started = std::time::Instant::now();
     let mut results = Vec::new();
     if !args.checkpoint.is_empty() {
         let trained = TrainedPolicy::ensemble(&args.checkpoint).unwrap_or_else(|e| usage_error(e));
-        results.extend(trained.sweep(&args.skills, &config)?);
+        let mut rows = trained.sweep(&args.skills, &config)?;
+        if let Some(matches) = args.read {
+            for row in &mut rows {
+                trained.read_in_game(row, matches).unwrap_or_else(|e| usage_error(e));
+            }
+        }
+        results.extend(rows);
     }
     let mut baselines: Vec<Baseline> = args.policy.into_iter().collect();
     if args.baselines {
@@ -88,8 +105,13 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         );
     }
     for baseline in baselines {
-        let rows =
+        let mut rows =
             sweep_baseline(baseline, &args.skills, &config).unwrap_or_else(|e| usage_error(e));
+        if let Some(matches) = args.read.filter(|_| baseline != Baseline::Random) {
+            for row in &mut rows {
+                baseline.read_in_game(row, matches).unwrap_or_else(|e| usage_error(e));
+            }
+        }
         results.extend(rows);
     }
     // Policies side by side at each skill.
@@ -119,6 +141,13 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         "Simulated against exact (the exact values are for the fatigue-free model; %):\n\n{}",
         exact_table(&results)
     );
+    if let Some(matches) = args.read {
+        println!(
+            "Match-win in the game as played (fatigue on), read by the game's values on the first \
+             {matches} matches (%):\n\n{}",
+            game_read_table(&results)
+        );
+    }
     write_sweep_json(args.json.as_deref(), &results)
 }
 
