@@ -8,10 +8,11 @@ use crate::figures::{
     history_figure, standings_figure, sweep_figures, training_figure, Figure, TrainingRun,
 };
 use crate::report::{
-    action_usage_table, exact_table, outcome_table, policy_exact_table, regret_table,
+    action_usage_table, exact_table, game_read_table, outcome_table, policy_exact_table,
+    regret_table,
 };
 use crate::standing::AgainstStyles;
-use crate::sweep::{baselines, SkillResult, SweepConfig};
+use crate::sweep::{baselines_read, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
 use std::fmt::Write as _;
@@ -58,12 +59,14 @@ fn trains_against_players(training_config: Option<&str>) -> bool {
 
 impl RunEvaluation {
     /// Reads a run directory. Its snapshots come from `eval.jsonl`; a run without one (a local
-    /// run) has its newest checkpoint swept now, `matches` per skill at `skills`.
+    /// run) has its newest checkpoint swept now, `matches` per skill at `skills` (and, where
+    /// `read` asks, read in the game as played on that many, the optima beside it).
     pub fn from_run_directory(
         directory: &Path,
         skills: &[f64],
         matches: u64,
         seed: u64,
+        read: Option<u64>,
         styles: StyleOptions,
     ) -> anyhow::Result<RunEvaluation> {
         anyhow::ensure!(directory.is_dir(), "{} is not a run directory", directory.display());
@@ -95,11 +98,17 @@ impl RunEvaluation {
             let trained = TrainedPolicy::load(&checkpoint)
                 .with_context(|| format!("loading {}", checkpoint.display()))?;
             let progress: Sidecar<CheckpointProgress> = read_sidecar(&checkpoint)?;
+            let mut results = trained.sweep(skills, &config)?;
+            if let Some(matches) = read {
+                for row in &mut results {
+                    trained.read_in_game(row, matches)?;
+                }
+            }
             let snapshot = Snapshot {
                 version: progress.record.updates,
                 matches_trained: progress.record.matches,
                 training_over: true,
-                results: trained.sweep(skills, &config)?,
+                results,
                 standings: Vec::new(),
             };
             (config, vec![snapshot])
@@ -120,7 +129,7 @@ impl RunEvaluation {
         };
         Ok(RunEvaluation {
             against_styles,
-            baselines: baselines(&skills, &config)?,
+            baselines: baselines_read(&skills, &config, read)?,
             run_id: run.name(),
             config,
             history,
@@ -178,6 +187,13 @@ impl RunEvaluation {
                 let _ = write!(text, " {:.1} |", 100.0 * r.summary.win_rate);
             }
             text.push('\n');
+        }
+        if rows.iter().any(|r| r.game_read.is_some()) {
+            let _ = write!(
+                text,
+                "\n## Match-win in the game as played (fatigue on), read by the game's values (%)\n\n{}",
+                game_read_table(&rows)
+            );
         }
         text.push_str(&standings_by_snapshot(&self.history));
         if let Some(against) = &self.against_styles {

@@ -319,6 +319,34 @@ pub fn baselines(skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<Ski
     Ok(rows)
 }
 
+/// The baselines (`baselines`) and, where `read` asks (matches per skill), the game's optimum
+/// beside them, every deterministic one read in the game as played (`read_in_game`). Where the
+/// game's optimum or its values are not solved, the rows go unread and the log says so once.
+pub fn baselines_read(
+    skills: &[f64],
+    config: &SweepConfig,
+    read: Option<u64>,
+) -> anyhow::Result<Vec<SkillResult>> {
+    let mut rows = baselines(skills, config)?;
+    let Some(matches) = read else { return Ok(rows) };
+    let read_all = |rows: &mut Vec<SkillResult>, baseline: Baseline| -> anyhow::Result<()> {
+        for row in rows.iter_mut().filter(|r| baseline.names(&r.policy)) {
+            baseline.read_in_game(row, matches)?;
+        }
+        Ok(())
+    };
+    let optimum = sweep_baseline(Baseline::Optimum, skills, config).and_then(|mut optimum| {
+        read_all(&mut optimum, Baseline::Optimum)?;
+        read_all(&mut rows, Baseline::PointOptimum)?;
+        Ok(optimum)
+    });
+    match optimum {
+        Ok(optimum) => rows.extend(optimum),
+        Err(error) => tracing::warn!(%error, "the baselines are not read in the game as played"),
+    }
+    Ok(rows)
+}
+
 /// Runs a baseline over every skill, with its exact values beside.
 pub fn sweep_baseline(
     baseline: Baseline,

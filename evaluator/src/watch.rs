@@ -11,7 +11,7 @@ use crate::eval_log::{EvalRecord, Snapshot};
 use crate::figures::TrainingRun;
 use crate::report::outcome_table;
 use crate::run_report::RunEvaluation;
-use crate::sweep::{baselines, PolicyExact, SkillResult, SweepConfig};
+use crate::sweep::{baselines_read, PolicyExact, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
 use std::path::PathBuf;
@@ -39,6 +39,8 @@ pub struct WatchOptions {
     pub skills: Vec<f64>,
     pub matches: u64,
     pub seed: u64,
+    /// Matches per skill read in the game as played (`sweep --read`), if any.
+    pub read: Option<u64>,
     /// A sweep once the newest snapshot is this many updates past the last one swept...
     pub every_updates: u64,
     /// ...or this long after the last sweep, if a newer snapshot has arrived.
@@ -108,8 +110,15 @@ impl<'a> Watcher<'a> {
         let name = format!("dqn@{}", snapshot.version);
         let config = self.sweep_config(snapshot);
         let started = Instant::now();
-        let results =
-            TrainedPolicy::from_network(&name, &network).sweep(&self.options.skills, &config)?;
+        let trained = TrainedPolicy::from_network(&name, &network);
+        let mut results = trained.sweep(&self.options.skills, &config)?;
+        if let Some(matches) = self.options.read {
+            for row in &mut results {
+                if let Err(error) = trained.read_in_game(row, matches) {
+                    tracing::warn!(%error, skill = row.skill, "not read in the game as played");
+                }
+            }
+        }
         let wall_seconds = self.started.elapsed().as_secs_f64();
         let rules = &snapshot.match_config;
         let playing = snapshot.sparring.is_some() || rules.opponent.is_playing();
@@ -154,7 +163,7 @@ impl<'a> Watcher<'a> {
     /// Rewrites `eval-report.md` and `report.html` with every sweep so far.
     fn write_reports(&mut self, config: &SweepConfig) -> anyhow::Result<PathBuf> {
         if self.baselines.is_none() {
-            self.baselines = Some(baselines(&self.options.skills, config)?);
+            self.baselines = Some(baselines_read(&self.options.skills, config, self.options.read)?);
         }
         let directory = &self.options.directory;
         // The learner may be writing its log on another machine, or not yet.
@@ -198,6 +207,9 @@ impl<'a> Watcher<'a> {
                 let match_win = exact.headline().match_win;
                 events.scalar(&format!("eval/exact_match_win/{skill}"), step, match_win)?;
                 events.scalar(&format!("eval/exact_gap/{skill}"), step, exact.gap())?;
+            }
+            if let Some(read) = &r.game_read {
+                events.scalar(&format!("eval/game_match_win/{skill}"), step, read.value.mean)?;
             }
         }
         events.scalar("eval/serve_win", step, mean(results.iter().map(|r| r.summary.serve_win)))?;

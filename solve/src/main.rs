@@ -80,7 +80,7 @@ struct ReadArgs {
     #[arg(long, default_value_t = VALUES_SPACING, value_parser = parse_spacing)]
     spacing: f64,
     /// Matches read.
-    #[arg(long, default_value_t = 4000)]
+    #[arg(long, default_value_t = 4000, value_parser = clap::value_parser!(u64).range(2..))]
     matches: u64,
     /// The seed of the match seeds.
     #[arg(long, default_value_t = 39_001)]

@@ -184,6 +184,9 @@ fn values_out_of_range_are_refused() {
             &["sweep", "--policy", "random", "--opponent", "tiger"],
             &["sweep", "--policy", "optimum", "--skills", "0.9"],
             &["sweep", "--policy", "optimum", "--no-fatigue"],
+            &["sweep", "--policy", "point-optimum", "--skills", "0.9", "--matches", "10", "--read", "10"],
+            &["sweep", "--policy", "point-optimum", "--read", "10", "--no-fatigue"],
+            &["sweep", "--policy", "point-optimum", "--read", "1"],
             &["predict", "--policy", "optimum", "--skill", "0.9"],
             &["demo", "--policy", "optimum", "--skill", "0.9"],
             &["demo", "--policy", "optimum", "--opponent", "baseliner"],
@@ -212,6 +215,11 @@ fn values_out_of_range_are_refused() {
             &["sample", "--skills", "nan", "--out", "s.jsonl"],
             &["sample", "--best-of", "2", "--out", "s.jsonl"],
             &["player", "--skills", "-1"],
+            &["values", "--skills", "2"],
+            &["values", "--skills", "0.9", "--best-of", "4"],
+            &["read", "--policy", "random"],
+            &["read", "--skill", "0.9"],
+            &["read", "--matches", "1"],
         ],
     );
 }

@@ -29,6 +29,10 @@ pub struct RunSweepArgs {
     /// The evaluation seed (each match's own derives from it, the skill and the match's index).
     #[arg(long, default_value_t = tennis_evaluator::sweep::EVALUATION_SEED)]
     pub seed: u64,
+    /// Also read the network and the optima in the game as played, on the first N matches of
+    /// each skill, by the game's values (`sweep --read`; solved once by `tennis-solve values`).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
+    pub read: Option<u64>,
 }
 
 /// A playing style with a fixed table (what an exact best response is taken against).

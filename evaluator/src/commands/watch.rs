@@ -44,6 +44,7 @@ pub fn run(args: WatchArgs) -> anyhow::Result<()> {
         skills: args.sweep.skills,
         matches: args.sweep.matches,
         seed: args.sweep.seed,
+        read: args.sweep.read,
         every_updates: args.every_updates,
         every: Duration::from_secs_f64(args.every_seconds),
     };
