@@ -259,3 +259,27 @@ fn the_command_line_refuses_a_bad_situation_in_one_line_with_exit_2() {
     let answer: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(answer["recommended"], answer["optimum"]);
 }
+
+#[test]
+fn a_prediction_priced_by_the_game_shows_each_actions_match_win_and_regret() {
+    let situation = Situation { rally_length: 1, ..Situation::default() };
+    let mut prediction =
+        predict(advisor(Baseline::PointOptimum).as_mut(), &situation, 0.9, Opponent::Paper)
+            .unwrap();
+    assert!(prediction.actions.iter().all(|a| a.game.is_none()));
+    assert!(!prediction_text(&prediction).contains("Priced by the game's values"));
+    // Each action's match-win given (the last the best), one left out.
+    let n = prediction.actions.len();
+    let values: Vec<(Action, f64)> = (prediction.actions.iter().enumerate())
+        .skip(1)
+        .map(|(i, a)| (a.action, 0.6 + 0.01 * i as f64))
+        .collect();
+    prediction.price_by_the_game(&values);
+    assert!(prediction.actions[0].game.is_none());
+    let last = prediction.actions[n - 1].game.unwrap();
+    assert_eq!((last.match_win, last.regret), (0.6 + 0.01 * (n - 1) as f64, 0.0));
+    let second = prediction.actions[1].game.unwrap();
+    assert!((second.regret - 0.01 * (n - 2) as f64).abs() < 1e-12);
+    let text = prediction_text(&prediction);
+    assert!(text.contains("Priced by the game's values") && text.contains("| 0.000 |"), "{text}");
+}

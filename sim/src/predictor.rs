@@ -326,6 +326,33 @@ pub struct ActionAdvice {
     /// This shot's own odds in this situation (fatigue included): point won now, lost now.
     pub wins_now: f64,
     pub loses_now: f64,
+    /// Priced by the game's values (fatigue on, the score and both fatigues; filled by the
+    /// evaluator where they are solved: `tennis_solve::GameValues::action_values`): the
+    /// match-win of playing this action now and the game's optimum afterwards, and what it gives
+    /// up against the best action there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub game: Option<GamePrice>,
+}
+
+/// An action priced by the game's values: match-win probabilities.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GamePrice {
+    pub match_win: f64,
+    pub regret: f64,
+}
+
+impl Prediction {
+    /// Prices every action by the game's values (`values`: each action's match-win, in any
+    /// order; an action they leave out keeps no price).
+    pub fn price_by_the_game(&mut self, values: &[(Action, f64)]) {
+        let best = values.iter().map(|v| v.1).fold(f64::NEG_INFINITY, f64::max);
+        for advice in &mut self.actions {
+            advice.game = values
+                .iter()
+                .find(|v| v.0 == advice.action)
+                .map(|&(_, match_win)| GamePrice { match_win, regret: best - match_win });
+        }
+    }
 }
 
 /// The predictor's answer for one situation.
@@ -393,6 +420,7 @@ pub fn predict(
                 regret: exact.regret(&state, action),
                 wins_now: odds.win,
                 loses_now: odds.lose,
+                game: None,
             }
         })
         .collect();
@@ -554,6 +582,24 @@ pub fn prediction_text(p: &Prediction) -> String {
             100.0 * a.wins_now,
             100.0 * a.loses_now
         );
+    }
+    if p.actions.iter().any(|a| a.game.is_some()) {
+        out.push_str(
+            "\nPriced by the game's values (fatigue on, over the score and both fatigues):\n\n\
+             | action | match-win % (this shot, then the game's optimum) | regret (points of match-win) |\n\
+             |---|---|---|\n",
+        );
+        for a in &p.actions {
+            if let Some(g) = a.game {
+                let _ = writeln!(
+                    out,
+                    "| {} | {:.3} | {:.3} |",
+                    a.action,
+                    100.0 * g.match_win,
+                    100.0 * g.regret
+                );
+            }
+        }
     }
     let _ = writeln!(out, "\nrecommended: {}; optimum: {}", p.recommended, p.optimum);
     for reason in &p.reasons {

@@ -308,8 +308,16 @@ impl PointProblem<'_> {
         }
     }
 
-    /// The values at the point's start for opponent grid point `j`, over the agent's lattice.
-    fn solve_row(&self, j: usize, row: &mut [f64], mut decisions: Option<&mut PointDecisions>) {
+    /// The values at the point's start for opponent grid point `j`, over the agent's lattice;
+    /// the best actions kept in `decisions` and every action's value at one state in `probe`,
+    /// where given.
+    fn solve_row(
+        &self,
+        j: usize,
+        row: &mut [f64],
+        mut decisions: Option<&mut PointDecisions>,
+        mut probe: Option<&mut Probe>,
+    ) {
         let spec = self.spec;
         let rules = &spec.rules;
         let cap = rules.agent_cap;
@@ -359,6 +367,12 @@ impl PointProblem<'_> {
         for net in 0..2 {
             next[net].fill(tail[net]);
         }
+        if let Some(probe) = probe.as_deref_mut().filter(|p| p.rally >= self.tail) {
+            for &(action, (w, l)) in &shots[usize::from(probe.net)] {
+                let cont = tail[usize::from(Court::agent_at_net_after(action, probe.net))];
+                probe.values.push((action, shot_value((w, l), w_end, l_end, cont)));
+            }
+        }
         if let Some(map) = decisions.as_deref_mut() {
             for net in 0..2 {
                 // The best action at the fixed point, the first of equals.
@@ -405,6 +419,19 @@ impl PointProblem<'_> {
                         if q > out[i] {
                             out[i] = q;
                         }
+                    }
+                }
+                if let Some(probe) = probe
+                    .as_deref_mut()
+                    .filter(|p| p.rally == r && p.net == net && p.agent >= low && p.agent < width)
+                {
+                    let i = probe.agent;
+                    for &action in self.agent.choices(phase, self.pressure, r, net) {
+                        let line = ShotLine::new(action, spec.skill, self.pressure, r, net);
+                        let x = i + rules.agent_steps[action.id()];
+                        let cont = next[usize::from(Court::agent_at_net_after(action, net))][x];
+                        let q = shot_value(line.at(d[i]), won_end[x], lost_end[x], cont);
+                        probe.values.push((action, q));
                     }
                 }
                 if let Some(map) = decisions.as_deref_mut() {
@@ -455,8 +482,47 @@ pub fn decisions(solution: &Solution, agent: Agent<'_>, s: usize, j: usize) -> P
     };
     let width = spec.rules.agent_cap + 1;
     let mut map = PointDecisions::new(width, problem.tail);
-    problem.solve_row(j, &mut vec![0.0; width], Some(&mut map));
+    problem.solve_row(j, &mut vec![0.0; width], Some(&mut map), None);
     map
+}
+
+/// One state of a point whose every action is valued (`action_values`): the rally length, the
+/// agent at the net or not, its fatigue in lattice units.
+#[derive(Clone, Debug, Default)]
+pub struct Probe {
+    pub rally: u16,
+    pub net: bool,
+    pub agent: usize,
+    /// Each action of the state's phase with its value (match-win), once solved; empty where no
+    /// point reaches the state.
+    pub values: Vec<(Action, f64)>,
+}
+
+/// Every action's value at `probe`'s state of a point played from score `s` (its successors'
+/// tables `won` and `lost`) with the opponent at grid point `j` at the point's start: the game's
+/// action values, the best play after the shot.
+pub fn action_values(
+    spec: &GameSpec,
+    rounding: Rounding,
+    chain: &ScoreChain,
+    s: usize,
+    [won, lost]: [&Table; 2],
+    j: usize,
+    probe: &mut Probe,
+) {
+    let score = chain.score(s);
+    let problem = PointProblem {
+        spec,
+        rounding,
+        agent: Agent::Optimum,
+        pressure: score.is_pressure_point(),
+        serving: score.server() == Player::Agent,
+        won,
+        lost,
+        tail: tail_length(&spec.rules),
+    };
+    let width = spec.rules.agent_cap + 1;
+    problem.solve_row(j, &mut vec![0.0; width], None, Some(probe));
 }
 
 /// Solves the game of `spec` under `rounding` for the agent's best play. `keep` says which
@@ -551,7 +617,7 @@ pub fn evaluate(
                 values
                     .par_chunks_mut(width)
                     .enumerate()
-                    .for_each(|(j, row)| problem.solve_row(j, row, None));
+                    .for_each(|(j, row)| problem.solve_row(j, row, None, None));
                 if let Some(Table::Values(old)) = &tables[s] {
                     for (a, b) in old.iter().zip(&values) {
                         change = change.max((a - b).abs());

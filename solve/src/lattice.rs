@@ -81,6 +81,16 @@ impl FatigueRules {
         (o + effort).min(self.opponent_cap)
     }
 
+    /// The opponent's fatigue at the point's start, given it now, `rally` shots of the agent's
+    /// into the point (each added the opponent's effort at the rally length after it).
+    pub fn opponent_at_start(&self, now: f64, rally: u16) -> f64 {
+        (1..=rally).rev().fold(now, |o, r| {
+            let effort =
+                self.opponent_intensity * (1.0 + self.opponent_rally_coefficient * f64::from(r));
+            (o - effort).max(0.0)
+        })
+    }
+
     #[inline]
     pub fn opponent_point_end(&self, o: f64) -> f64 {
         (self.opponent_after(o, 0) - self.opponent_recovery).max(0.0)

@@ -24,8 +24,8 @@ pub mod sample;
 pub mod values;
 
 pub use game::{
-    decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec, PointDecisions, Solution,
-    Table,
+    action_values, decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec,
+    PointDecisions, Probe, Solution, Table,
 };
 pub use game_value::{
     match_seed, paired_difference, read_matches, read_policy, GameValue, Mean, Reading,

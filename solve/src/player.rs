@@ -184,17 +184,6 @@ impl OptimumPolicy {
         self.stored.points.iter().flatten().map(|p| p.runs.len() / 3).sum()
     }
 
-    /// The opponent's fatigue at the point's start, given it now, `rally` shots of the agent's
-    /// into the point (each added the opponent's effort at the rally length after it).
-    fn opponent_at_start(&self, now: f64, rally: u16) -> f64 {
-        let rules = &self.stored.rules;
-        (1..=rally).rev().fold(now, |o, r| {
-            let effort =
-                rules.opponent_intensity * (1.0 + rules.opponent_rally_coefficient * f64::from(r));
-            (o - effort).max(0.0)
-        })
-    }
-
     /// The optimum's shot at `score`, `rally` shots into the point, at the net or not, at both
     /// players' fatigues now; `None` for a score of another match length, one that is over, or a
     /// state no point reaches.
@@ -205,7 +194,7 @@ impl OptimumPolicy {
         at_net: bool,
         fatigue: (f64, f64),
     ) -> Option<Action> {
-        let start = self.opponent_at_start(fatigue.1, rally);
+        let start = self.stored.rules.opponent_at_start(fatigue.1, rally);
         self.action_at_start(score, rally, at_net, fatigue.0, start)
     }
 

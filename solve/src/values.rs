@@ -7,13 +7,14 @@
 //! Stored as f32 (MessagePack, the tables as little-endian bytes) in the per-user cache beside
 //! the players: `tennis-solve values` solves them once per skill and match length.
 
-use crate::game::{solve, GameSpec, Solution};
+use crate::game::{action_values, solve, GameSpec, Probe, Solution, Table};
 use crate::lattice::{FatigueRules, OpponentGrid, Rounding};
 use crate::player::cache_root;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use tennis_sim::score_chain::ScoreChain;
-use tennis_sim::{BestOf, Match, Player};
+use tennis_sim::tennis_match::Position;
+use tennis_sim::{Action, BestOf, Match, Player};
 
 /// The opponent grid's spacing of the values the cache holds: coarse, since the values only
 /// steer the variance (`docs/results/game-optimum.md` measures what a finer one buys).
@@ -118,6 +119,74 @@ impl GameValues {
         } else {
             low + t * (read(b * width + i) - low)
         }
+    }
+
+    /// The table of score `s` as the solver reads it (1 or 0 where the match is over).
+    fn table(&self, s: usize) -> Table {
+        if let Some(winner) = self.chain.score(s).winner() {
+            return Table::Constant(f64::from(u8::from(winner == Player::Agent)));
+        }
+        let Stored { offsets, tables, .. } = &self.stored;
+        let bytes = &tables[4 * offsets[s] as usize..4 * offsets[s + 1] as usize];
+        Table::Values(
+            bytes
+                .chunks_exact(4)
+                .map(|b| f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+                .collect(),
+        )
+    }
+
+    /// The game's value of every action of `state`'s phase (a match of this length, against the
+    /// paper's opponent, fatigue on): its match-win with the best play after the shot, the point
+    /// solved from the two successors' values, interpolated between the grid's rows as `at` is.
+    /// `None` where the match is over or no point reaches the state.
+    pub fn action_values(&self, state: &Match) -> Option<Vec<(Action, f64)>> {
+        let s = self.chain.index_of(state.score())?;
+        let [won, lost] = self.chain.successors(s)?;
+        let Stored { skill, best_of, rules, grid, .. } = &self.stored;
+        let spec = GameSpec {
+            skill: *skill,
+            best_of: *best_of,
+            rules: rules.clone(),
+            grid: *grid,
+            tolerance: 0.0,
+        };
+        let (agent, opponent) = state.fatigue();
+        let start = rules.opponent_at_start(opponent, state.rally_length());
+        let (a, b, t) = grid.place(start, Rounding::Interpolate);
+        let tables = [self.table(won), self.table(lost)];
+        let row = |j: usize| {
+            let mut probe = Probe {
+                rally: state.rally_length(),
+                net: state.agent_position() == Position::Net,
+                agent: (agent / rules.agent_unit).round() as usize,
+                values: Vec::new(),
+            };
+            action_values(
+                &spec,
+                Rounding::Interpolate,
+                &self.chain,
+                s,
+                [&tables[0], &tables[1]],
+                j,
+                &mut probe,
+            );
+            probe.values
+        };
+        let low = row(a);
+        if low.is_empty() {
+            return None;
+        }
+        if t == 0.0 {
+            return Some(low);
+        }
+        let high = row(b);
+        Some(
+            low.iter()
+                .zip(&high)
+                .map(|(&(action, x), &(_, y))| (action, x + t * (y - x)))
+                .collect(),
+        )
     }
 
     /// Writes the values to `path` (MessagePack), aside first so a reader never sees half a file.

@@ -5,7 +5,7 @@
 use tennis_sim::{Action, BestOf, Match, MatchConfig, OraclePolicy, Policy};
 use tennis_solve::{
     evaluate, match_seed, point_optimum, read_matches, solve, Agent, GameSpec, GameValue,
-    GameValues, Mean, Rounding, VALUES_SPACING,
+    GameValues, Mean, OptimumPolicy, Rounding, VALUES_SPACING,
 };
 
 const SKILL: f64 = 0.9;
@@ -97,4 +97,41 @@ fn values_of_another_game_are_refused() {
         |states: &[&Match]| -> Vec<Action> { vec![Action::ServeFlatWide; states.len() + 1] };
     let error = read_matches(&values, best_of_one(true), [1], &mut wrong).unwrap_err();
     assert!(error.contains("2 actions for 1 states"), "{error}");
+}
+
+#[test]
+fn the_games_action_values_are_its_solve_and_its_players() {
+    // A coarse best-of-one solve (grid 0.5): at the match's start the best action's value is the
+    // start's value; one shot into the point (the opponent's fatigue at the point's start on the
+    // grid) the best action is the solved player's, and no action is worth more.
+    let solution =
+        solve(&GameSpec::paper(SKILL, BestOf::One, 0.5), Rounding::Interpolate, |_| true);
+    let (values, player) = (GameValues::new(&solution), OptimumPolicy::new(&solution));
+    let mut state = Match::new(best_of_one(true), 5).unwrap();
+    let best = |state: &Match| {
+        let q = values.action_values(state).expect("a state a point reaches");
+        q.iter().copied().fold((Action::ServeFlatWide, f64::NEG_INFINITY), |b, x| {
+            if x.1 > b.1 {
+                x
+            } else {
+                b
+            }
+        })
+    };
+    assert!(
+        (best(&state).1 - values.start()).abs() < 1e-6,
+        "{:?} {}",
+        best(&state),
+        values.start()
+    );
+    assert_eq!(best(&state).0, player.choose(&state));
+    state.step_with_outcome(player.choose(&state), None).unwrap();
+    let q = values.action_values(&state).unwrap();
+    assert_eq!(q.len(), state.valid_actions().len());
+    assert_eq!(best(&state).0, player.choose(&state), "{q:?}");
+    // Over: no values.
+    let mut over = Match::new(best_of_one(true), 6).unwrap();
+    let mut player_ref = &player;
+    tennis_sim::play_out(&mut over, &mut player_ref).unwrap();
+    assert!(values.action_values(&over).is_none());
 }
