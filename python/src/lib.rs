@@ -561,6 +561,72 @@ fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyR
     Ok(game.match_win(config.best_of))
 }
 
+/// Solves the game's values at `skill` (fatigue on, the paper's opponent) and keeps them in the
+/// per-user cache, as `tennis-solve values` does, unless they are there; the file's path.
+#[pyfunction]
+#[pyo3(signature = (skill, best_of=3))]
+fn solve_game_values(py: Python<'_>, skill: f64, best_of: u8) -> PyResult<String> {
+    let config = match_config(skill, "paper", true, best_of, None, "paper")?;
+    let path = tennis_solve::values_path(skill, config.best_of, tennis_solve::VALUES_SPACING);
+    if tennis_solve::GameValues::cached(skill, config.best_of).is_err() {
+        py.detach(|| {
+            tennis_solve::GameValues::solved(skill, config.best_of, tennis_solve::VALUES_SPACING)
+                .save(&path)
+        })
+        .map_err(value_error)?;
+    }
+    Ok(path.display().to_string())
+}
+
+/// A deterministic policy's match-win in the game as played (fatigue on, the paper's opponent),
+/// read on `matches` matches by the game's values as a control variate
+/// (`tennis_solve::read_matches`; the values solved once by `solve_game_values`): `choose` is
+/// asked for many matches at once, an `[n, 18]` array of observations in, `n` action ids out.
+/// Returns (match-win, its 95% half-width, the same matches' wins counted).
+#[pyfunction]
+#[pyo3(signature = (skill, choose, matches=4000, seed=9001, best_of=3))]
+fn game_match_win(
+    py: Python<'_>,
+    skill: f64,
+    choose: Bound<'_, PyAny>,
+    matches: u64,
+    seed: u64,
+    best_of: u8,
+) -> PyResult<(f64, f64, f64)> {
+    if matches < 2 {
+        return Err(value_error(format!("matches {matches}: read at least 2")));
+    }
+    let config = match_config(skill, "paper", true, best_of, None, "paper")?;
+    let values = tennis_solve::GameValues::cached(skill, config.best_of).map_err(value_error)?;
+    let mut failure: Option<PyErr> = None;
+    let mut ask = |states: &[&tennis_sim::Match]| -> Vec<Action> {
+        let mut flat = Vec::with_capacity(states.len() * 18);
+        for state in states {
+            flat.extend(state.observation());
+        }
+        let answer = PyArray1::from_vec(py, flat)
+            .reshape([states.len(), 18])
+            .and_then(|observations| choose.call1((observations,)))
+            .and_then(|ids| ids.extract::<Vec<usize>>())
+            .and_then(|ids| {
+                ids.into_iter()
+                    .map(|id| Action::from_id(id).ok_or_else(|| value_error(format!("action id {id}"))))
+                    .collect::<PyResult<Vec<Action>>>()
+            });
+        answer.unwrap_or_else(|error| {
+            failure.get_or_insert(error);
+            Vec::new()
+        })
+    };
+    let seeds = (0..matches).map(|i| tennis_solve::match_seed(seed, skill, i));
+    let readings = tennis_solve::read_matches(&values, config, seeds, &mut ask);
+    if let Some(error) = failure {
+        return Err(error);
+    }
+    let read = tennis_solve::GameValue::of(&readings.map_err(value_error)?);
+    Ok((read.value.mean, read.value.half_width, read.sampled.mean))
+}
+
 /// Every observation of the playing mode's exact standing, `[n, 18]`: each of the agent's nodes of
 /// the point game at every score of a match of `best_of` sets (its server's and its pressure's),
 /// both fatigues at `fatigue` (`PlayingTable::observations`); `playing_match_win` reads a policy's
@@ -777,6 +843,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(action_regrets, m)?)?;
     m.add_function(wrap_pyfunction!(exact_point_win, m)?)?;
     m.add_function(wrap_pyfunction!(exact_match_win, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_game_values, m)?)?;
+    m.add_function(wrap_pyfunction!(game_match_win, m)?)?;
     m.add_function(wrap_pyfunction!(playing_observations, m)?)?;
     m.add_function(wrap_pyfunction!(playing_match_win, m)?)?;
     m.add_function(wrap_pyfunction!(observation_masks, m)?)?;

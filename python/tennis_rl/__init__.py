@@ -15,7 +15,13 @@ import numpy as np
 from gymnasium import spaces
 
 from . import _core
-from ._core import action_regrets, exact_match_win, exact_point_win, oracle_action
+from ._core import (
+    action_regrets,
+    exact_match_win,
+    exact_point_win,
+    oracle_action,
+    solve_game_values,
+)
 from .policy import Policy, load_policy, predict
 
 __all__ = [
@@ -30,6 +36,7 @@ __all__ = [
     "load_policy",
     "oracle_action",
     "predict",
+    "solve_game_values",
 ]
 
 ACTION_NAMES: list[str] = list(_core.ACTION_NAMES)

@@ -104,6 +104,16 @@ class Policy:
             skill, self._playing_actions(fatigue, best_of), opponent, best_of)
         return value
 
+    def game_match_win(self, skill: float, matches: int = 4000, seed: int = 9001,
+                       best_of: int = 3) -> dict:
+        """This network's match-win in the game as played (fatigue on, the paper's opponent), read
+        on ``matches`` matches by the game's values as a control variate (the fatigue-free
+        ``exact_match_win``'s counterpart for the game with fatigue; the values solved once by
+        ``tennis_rl.solve_game_values``): ``{"match_win", "half_width", "counted"}``."""
+        match_win, half_width, counted = _core.game_match_win(
+            skill, self.act, matches=matches, seed=seed, best_of=best_of)
+        return {"match_win": match_win, "half_width": half_width, "counted": counted}
+
     def predict(self, opponent: str = "paper", **situation) -> dict:
         """The predictor's answer for a situation, given by the names of ``tennis-evaluator
         predict``'s flags (``score="40-30"``, ``rally=2``, ``at_net=True``, ``skill=0.9``...),

@@ -261,3 +261,27 @@ def test_a_checkpoint_in_the_opponents_seat(checkpoint):
         trajectories.append(np.array(trajectory))
     # The loaded policy plays greedily from the opponent's seat, as its own act() does.
     assert chosen and np.array_equal(trajectories[0], trajectories[1])
+
+
+def test_a_loaded_agent_read_in_the_game_as_played_is_the_evaluators_reading(checkpoint, tmp_path):
+    # The game's values solved into a cache of the test's own (best of one: seconds), then the
+    # network read by them in Python and by `tennis-evaluator sweep --read` on the same matches.
+    env = dict(os.environ, TENNIS_RL_CACHE=str(tmp_path))
+    os.environ["TENNIS_RL_CACHE"] = str(tmp_path)
+    try:
+        with pytest.raises(ValueError, match="tennis-solve values"):
+            tennis_rl.load_policy(checkpoint).game_match_win(0.9, matches=10, best_of=1)
+        tennis_rl.solve_game_values(0.9, best_of=1)
+        read = tennis_rl.load_policy(checkpoint).game_match_win(0.9, matches=200, seed=4, best_of=1)
+    finally:
+        del os.environ["TENNIS_RL_CACHE"]
+    assert 0.0 < read["half_width"] < 0.05 and 0.0 <= read["counted"] <= 1.0
+    out = subprocess.run(
+        [binary("tennis-evaluator"), "sweep", "--checkpoint", checkpoint, "--skills", "0.9",
+         "--matches", "2", "--read", "200", "--seed", "4", "--best-of", "1"],
+        check=True, capture_output=True, text=True, env=env,
+    ).stdout
+    row = next(line for line in out.splitlines() if "| 200 |" in line)
+    rust, rust_half = (float(x) for x in re.search(r"\| ([\d.]+) ± ([\d.]+) \|", row).groups())
+    assert 100 * read["match_win"] == pytest.approx(rust, abs=1e-3)
+    assert 100 * read["half_width"] == pytest.approx(rust_half, abs=1e-3)

@@ -9,7 +9,7 @@ use std::process::Command;
 use tennis_e2e::binary;
 
 /// Every command a user runs, as (binary, subcommand).
-const COMMANDS: [(&str, Option<&str>); 19] = [
+const COMMANDS: [(&str, Option<&str>); 21] = [
     ("tennis-learner", Some("local")),
     ("tennis-learner", Some("run")),
     ("tennis-actor", None),
@@ -29,6 +29,8 @@ const COMMANDS: [(&str, Option<&str>); 19] = [
     ("tennis-solve", Some("sample")),
     ("tennis-solve", Some("player")),
     ("tennis-solve", Some("price")),
+    ("tennis-solve", Some("values")),
+    ("tennis-solve", Some("read")),
 ];
 
 fn help(name: &str, subcommand: Option<&str>) -> String {
