@@ -3,7 +3,7 @@ PPO (no action masks) on the permissive rule `invalid_action="neutral"`, sb3-con
 MaskablePPO on the strict rule with the env's `action_masks()`, and the strict rule raising
 under plain DQN as documented. Each trained agent then plays greedy matches against the random
 policy's and the optimum's exact match-win for scale (learning over a few thousand steps is not the claim: the run
-is). Usage: python sb3_algorithms.py [--steps N] [--matches M]; run by launch/python_sb3.sh."""
+is). Usage: python sb3_algorithms.py [--steps N] [--matches M]; run by studies/python_sb3.sh."""
 
 import argparse
 import time

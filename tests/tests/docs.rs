@@ -95,7 +95,7 @@ fn the_results_pages_quote_what_their_files_give() {
     let quoted: [(&str, Command); 3] = [
         ("docs/results/game-optimum.md", {
             let mut c = Command::new("python3");
-            c.arg("launch/game_optimum_summary.py");
+            c.arg("studies/game_optimum_summary.py");
             c
         }),
         ("docs/results/pacing-protocol/table.md", {

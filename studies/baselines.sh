@@ -4,7 +4,7 @@
 # paper's model) and off (the exactly solvable model), into
 # runs/<run-id>/.
 #
-#   launch/baselines.sh [--matches N] [--run-id ID] [--quick]
+#   studies/baselines.sh [--matches N] [--run-id ID] [--quick]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

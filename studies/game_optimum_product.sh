@@ -8,7 +8,7 @@
 # docs/results/game-optimum/product/seed-S.txt (the main job's summary and the sweep's tables) and
 # seed-S.jsonl (the sweep's JSON line) as each seed finishes; the run's directory is deleted after
 # (about 1.7 GB each). About 6 minutes a seed on an otherwise idle machine.
-#   launch/game_optimum_product.sh            SEEDS="3901" launch/game_optimum_product.sh
+#   studies/game_optimum_product.sh            SEEDS="3901" studies/game_optimum_product.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh

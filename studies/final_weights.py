@@ -7,7 +7,7 @@ evaluation seed) once with the playing network (`policy.safetensors`: the averag
 at least 80% at the baseline and 99.5% at the net. Prints one row per checkpoint and network and,
 per run, how many of its checkpoints each network passes.
 
-    launch/final_weights.py [--from M] [--step N] runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
+    studies/final_weights.py [--from M] [--step N] runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
 
 Defaults: --from 52000 --step 200 (11 checkpoints of a 54,000-match run, the strategy preset's; about 2 s a sweep).
 """

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Self-play's exploitability over training (docs/results/opponents.md#self-play): for each seed of
-launch/selfplay_study.sh, every checkpoint's exact exploitability (from
+studies/selfplay_study.sh, every checkpoint's exact exploitability (from
 docs/results/opponents/selfplay-seedS.txt) against the minutes of training at which the learner
 wrote it (from the run's log), as a percentage of random play's; and the first checkpoint below 10%
 and 2% of it. Prints markdown.
 
-    launch/selfplay_summary.py [--name NAME] [SEED...]        (default 1 2 3)
+    studies/selfplay_summary.py [--name NAME] [SEED...]        (default 1 2 3)
 """
 import datetime
 import re

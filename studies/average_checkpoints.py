@@ -3,7 +3,7 @@
 last one with its online.safetensors replaced): a first look at whether averaged weights play
 better than the final ones (`docs/results/strategy.md`). Standard library only.
 
-    launch/average_checkpoints.py OUT_DIR CHECKPOINT_DIR...
+    studies/average_checkpoints.py OUT_DIR CHECKPOINT_DIR...
     target/release/tennis-evaluator sweep --checkpoint OUT_DIR --skills 0.9
 """
 import array

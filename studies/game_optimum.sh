@@ -2,10 +2,10 @@
 # The game's optimum (fatigue on) as a bracket at the three skills, refined over grids, and the
 # point optimum's play valued in the same game: builds the solver and appends one JSON line per
 # solve to docs/results/game-optimum/bracket.jsonl (policy, skill, grid, rounding, match-win,
-# time, the premise checked); `launch/game_optimum_summary.py` makes the tables. On two cores,
+# time, the premise checked); `studies/game_optimum_summary.py` makes the tables. On two cores,
 # best of one: about 40 s a solve at a spacing of 0.05, 75 s at 0.025, 5-6 min at 0.005 (the
 # point optimum's valuation about a third of that); best of three about six times as long.
-#   launch/game_optimum.sh [--phase 1|2|3|4|5|6]   # one phase; all six by default (about 3 h)
+#   studies/game_optimum.sh [--phase 1|2|3|4|5|6]   # one phase; all six by default (about 3 h)
 # 1: best of one at 0.05 and 0.025, three skills; 2: best of one at 0.005, three skills;
 # 3: best of three at 0.025, skill 0.90, the estimate of both plays; 4: the point optimum's
 # play at best of one, 0.005, three skills. 5 and 6, the sampled check (`tennis-solve sample`,

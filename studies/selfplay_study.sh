@@ -8,7 +8,7 @@
 # play and the equilibrium). Writes docs/results/opponents/selfplay[-NAME]-seedS.txt as each
 # finishes; flags after -- go to the learner (a variant, given a --name of its own).
 #
-#   launch/selfplay_study.sh [--matches N] [--seeds "1 2 3"] [--league SHARE] [--name NAME]
+#   studies/selfplay_study.sh [--matches N] [--seeds "1 2 3"] [--league SHARE] [--name NAME]
 #                            [-- LEARNER FLAGS]          (default 12000 matches, league share 0.95)
 set -euo pipefail
 cd "$(dirname "$0")/.."

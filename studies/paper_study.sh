@@ -4,7 +4,7 @@
 # cores, then each final checkpoint evaluated greedily beside the random and point-optimum baselines:
 # 500 matches at skill 0.50, and the sweep up to 1.00. Writes runs/<prefix>-report.md.
 #
-#   launch/paper_study.sh [--seed S] [--matches N] [--eval-matches N] [--prefix NAME]
+#   studies/paper_study.sh [--seed S] [--matches N] [--eval-matches N] [--prefix NAME]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -4,13 +4,13 @@
 # run's weight snapshots and flow signals a second from the learner's last line (what it
 # published, before any fan-out). Writes docs/results/scale/publish-every.md. About two minutes.
 #
-#   launch/publish_bytes.sh
+#   studies/publish_bytes.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=docs/results/scale/publish-every.md
 mkdir -p "$(dirname "$out")"
 {
-  echo "# The learner's outgoing bytes against --publish-every (launch/publish_bytes.sh)"
+  echo "# The learner's outgoing bytes against --publish-every (studies/publish_bytes.sh)"
   echo
   echo "The main job, \`launch/local.sh --quick -- --publish-every K\` (60 matches, two actors, the"
   echo "paper preset); what the learner published, before any fan-out."

@@ -7,7 +7,7 @@ the sweeps' evaluation seed) against the targets at 0.90 (exact gap at most 0.3 
 and a sample of triples (drawn with a fixed seed). Prints one row per ensemble and the share
 that meets the targets at each size.
 
-    launch/ensemble_of_runs.py [--triples N] runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
+    studies/ensemble_of_runs.py [--triples N] runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
 
 Default: --triples 120 (about 3 s a sweep).
 """

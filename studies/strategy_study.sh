@@ -4,10 +4,10 @@
 # checkpoint scored by its exact regret and exact match-win; results go to
 # docs/results/strategy/study/ as each run ends, and a run already there is skipped.
 #
-#   launch/strategy_study.sh [--cells A,B] [--seeds 1,2,3] [--jobs 2]
-#   launch/strategy_study.sh --summary        # the tables, from the results on disk
+#   studies/strategy_study.sh [--cells A,B] [--seeds 1,2,3] [--jobs 2]
+#   studies/strategy_study.sh --summary        # the tables, from the results on disk
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh
 cargo build --release --workspace --bins
-exec python3 launch/strategy_study.py "$@"
+exec python3 studies/strategy_study.py "$@"

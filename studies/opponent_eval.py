@@ -5,7 +5,7 @@ with a 95% Wilson interval, and the exact match-win of its greedy choices asked 
 of the point game (shown fatigue 0, as it trained), beside the exact best response to the style,
 random play against it and the equilibrium. Needs the Python package (`pip install ./python`).
 
-    python launch/opponent_eval.py CHECKPOINT --opponent baseliner --skill 0.5 [--matches 4000]
+    python studies/opponent_eval.py CHECKPOINT --opponent baseliner --skill 0.5 [--matches 4000]
 """
 import argparse
 import math

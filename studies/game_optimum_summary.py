@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The game's bracket as a table, from the JSON lines `launch/game_optimum.sh` appends to
+"""The game's bracket as a table, from the JSON lines `studies/game_optimum.sh` appends to
 docs/results/game-optimum/bracket.jsonl: per play valued (the game's optimum, the point optimum's
 play), match length, skill and grid spacing, the lower
 bound (opponent's fatigue rounded down), the estimate (interpolated), the upper bound (rounded
@@ -8,10 +8,10 @@ as the opponent tires) over every table of the three solves. Then the sampled ch
 docs/results/game-optimum/sample.jsonl (`tennis-solve sample`): each play's sampled match-win
 with its 95% interval beside its finest bracket (or estimate), the paired gain, and the shares of
 the approach and the lob among the agent's shots. Then the product's seeds
-(docs/results/game-optimum/product/seed-S.jsonl, `launch/game_optimum_product.sh`) beside both
+(docs/results/game-optimum/product/seed-S.jsonl, `studies/game_optimum_product.sh`) beside both
 optima sampled on the same match seeds.
 
-    launch/game_optimum_summary.py [BRACKET_FILE [SAMPLE_FILE]]
+    studies/game_optimum_summary.py [BRACKET_FILE [SAMPLE_FILE]]
 """
 import glob
 import json

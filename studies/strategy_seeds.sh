@@ -6,8 +6,8 @@
 # choices. Writes docs/results/strategy/product/seed-S.txt (the main job's summary and the sweep's
 # tables) as each seed finishes. Run it on an otherwise idle machine: about 20 minutes.
 #
-#   launch/strategy_seeds.sh [-- LEARNER FLAGS]   # flags on top of the preset, passed to local.sh
-#   OUT=DIR SEEDS="1 2" launch/strategy_seeds.sh   # another results folder, other seeds
+#   studies/strategy_seeds.sh [-- LEARNER FLAGS]   # flags on top of the preset, passed to local.sh
+#   OUT=DIR SEEDS="1 2" studies/strategy_seeds.sh   # another results folder, other seeds
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh

@@ -2,11 +2,11 @@
 # Agents trained against each playing style (docs/results/opponents.md): for each style and
 # skill, one training seed of the strategy preset against it (`tennis-learner local --preset
 # strategy --opponent STYLE --curriculum fixed:SKILL --no-fatigue`, one core, two runs at a time),
-# then its final weights against the style over 4000 matches (launch/opponent_eval.py: fatigue
+# then its final weights against the style over 4000 matches (studies/opponent_eval.py: fatigue
 # off, the sweeps' evaluation seed) beside the exact best response. Writes
 # docs/results/opponents/trained-STYLE-SKILL-mMATCHES.txt as each finishes.
 #
-#   launch/opponent_study.sh [--matches N]     (default 4000 training matches)
+#   studies/opponent_study.sh [--matches N]     (default 4000 training matches)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh
@@ -26,7 +26,7 @@ one() {
     --runs-dir runs/opponents --run-id "$run" > "runs/opponents/$run.log" 2>&1
   {
     grep "training finished" "runs/opponents/$run.log" | sed 's/.*INFO //'
-    OPENBLAS_NUM_THREADS=1 "$venv/bin/python" launch/opponent_eval.py \
+    OPENBLAS_NUM_THREADS=1 "$venv/bin/python" studies/opponent_eval.py \
       "runs/opponents/$run/checkpoints/match-$(printf %05d "$matches")" \
       --opponent "$style" --skill "$skill"
   } > "$out/trained-$style-$skill-m$matches.txt"

@@ -7,8 +7,8 @@ transitions taken and the wall time. Each run's rows go to docs/results/strategy
 as it finishes (a run already there is skipped, so the study resumes); its run directory
 under runs/study/ keeps the checkpoints' networks, not their training state. `--summary` prints the tables of docs/results/strategy.md from those files.
 
-    launch/strategy_study.sh [--cells A,B] [--seeds 1,2,3] [--jobs 2]   (builds, then runs this)
-    launch/strategy_study.sh --summary
+    studies/strategy_study.sh [--cells A,B] [--seeds 1,2,3] [--jobs 2]   (builds, then runs this)
+    studies/strategy_study.sh --summary
 """
 import argparse
 import concurrent.futures
@@ -107,7 +107,7 @@ def train_and_score(cell: str, seed: int) -> str:
     record = {"cell": cell, "seed": seed, "flags": flags_of(cell), "checkpoints": rows}
     result_path(cell, seed).write_text(json.dumps(record, indent=1) + "\n")
     for state in run.glob("checkpoints/*/optimizer.safetensors*"):
-        state.unlink()  # the replay buffer; the networks stay for launch/value_gaps.py
+        state.unlink()  # the replay buffer; the networks stay for studies/value_gaps.py
     return f"{cell} seed {seed}: final regret {rows[-1]['regret_pp']:.4f} pp, gap {rows[-1]['gap_pp']:.2f}"
 
 

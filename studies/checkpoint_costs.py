@@ -4,7 +4,7 @@ took the training state (Adam's moments and the replay buffer), the seconds from
 before each to its log line (which follows its save), their sum less as many typical intervals,
 and the longest; beside the typical interval of the others (their median).
 
-    launch/checkpoint_costs.py runs/RUN_A runs/RUN_B ...
+    studies/checkpoint_costs.py runs/RUN_A runs/RUN_B ...
 """
 import datetime
 import pathlib

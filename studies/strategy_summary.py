@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """The targets of the strategy preset, one row per training seed, from the seed-S.txt files that
-launch/strategy_seeds.sh writes: training seconds, the exact gap at 0.70 / 0.90 / 1.00, regret and
+studies/strategy_seeds.sh writes: training seconds, the exact gap at 0.70 / 0.90 / 1.00, regret and
 agreement by decision at 0.90, the sampled win rate's interval against the optimum's, and whether
 the seed meets every target (gap at most 0.3 points at each skill, regret at most 0.01 pp,
 agreement at least 99.5% at the net and 80% at the baseline, the optimum's win rate inside each
 interval).
 
-    launch/strategy_summary.py DIR [DIR ...]
-    launch/strategy_summary.py --pair A[,A2...] B[,B2...]   # two recipes on the seeds both ran
+    studies/strategy_summary.py DIR [DIR ...]
+    studies/strategy_summary.py --pair A[,A2...] B[,B2...]   # two recipes on the seeds both ran
 
 --pair compares two recipes seed by seed (each side one folder or several, comma separated):
 how many seeds each meets every target on, the seeds where only one does with the exact
@@ -157,10 +157,10 @@ def pair(a_folders, b_folders):
 
 def main():
     if len(sys.argv) < 2:
-        sys.exit("usage: launch/strategy_summary.py DIR [DIR ...] | --pair A B")
+        sys.exit("usage: studies/strategy_summary.py DIR [DIR ...] | --pair A B")
     if sys.argv[1] == "--pair":
         if len(sys.argv) != 4:
-            sys.exit("usage: launch/strategy_summary.py --pair A[,A2...] B[,B2...]")
+            sys.exit("usage: studies/strategy_summary.py --pair A[,A2...] B[,B2...]")
         return pair(sys.argv[2], sys.argv[3])
     for directory in map(Path, sys.argv[1:]):
         seeds = seed_files(directory)

@@ -8,7 +8,7 @@ with alpha widens a gap between the best action and another to 1 / (1 - alpha) t
 one at its fixed point, so the column `exact x 1/(1-alpha)` is where a converged network sits.
 Also the mean absolute error of the best action's value, max_a Q, against 2 max_a p - 1.
 
-    launch/value_gaps.py RUN_DIR... [--alpha 0.9]   (after `source launch/env.sh`)
+    studies/value_gaps.py RUN_DIR... [--alpha 0.9]   (after `source launch/env.sh`)
 """
 import argparse
 import json

@@ -4,7 +4,7 @@ the sidecar) swept at skill 0.90 (400 matches, fatigue on, the sweeps' evaluatio
 regret per decision and the exact match-win of its greedy choices (shown both fatigues at 1);
 prints one table per run and the minutes until the regret falls below 0.02 and 0.01 pp.
 
-    launch/time_to_strategy.py [--every N] runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
+    studies/time_to_strategy.py [--every N] runs/RUN_A runs/RUN_B ...   (after `source launch/env.sh`)
 
 --every N takes only the checkpoints whose match count is a multiple of N (each sweep takes
 about 20 s on one core).

@@ -11,7 +11,7 @@
 # deleted after, its final checkpoint kept in runs/game-value-product/seed-S. Needs the cache's
 # players and values (`tennis-solve player --skills 0.7,0.9,1.0`, `tennis-solve values --skills
 # 0.7,0.9,1.0`). About 8 minutes a seed on an otherwise idle machine.
-#   launch/game_value_product.sh            SEEDS="3901" launch/game_value_product.sh
+#   studies/game_value_product.sh            SEEDS="3901" studies/game_value_product.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh
