@@ -3,8 +3,9 @@
 # played", items 4 and 6): each trained by the main job (`launch/local.sh --preset strategy
 # --seed S`, seeds 3901-3903, declared for item 6 before their first runs), its final checkpoint
 # judged by the pacing protocol's second version (`tennis-evaluator judge --targets pacing-2`:
-# 4,000 matches at 0.70, 0.90 and 1.00, best of three, fatigue on, each read by the game's values
-# as a control variate beside the game's optimum and the point optimum on the same matches), the
+# 4,000 matches at 0.70, 0.90 and 1.00, best of three, fatigue on, evaluation seed 5151, each read
+# by the game's values as a control variate beside the game's optimum and the point optimum on
+# the same matches), the
 # seconds the judging took, and a 1,000-match sweep at the same skills for the fatigue-free exact
 # reading beside. Writes docs/results/game-optimum/read/seed-S.md as each seed finishes and
 # appends its verdict to docs/results/game-optimum/read/verdicts.jsonl; the run's directory is
@@ -32,7 +33,7 @@ for seed in ${SEEDS:-3901 3902 3903}; do
     grep -ho "final weights: .*" "runs/$run_id/logs/learner.log" || true
     echo
     start=$(date +%s.%N)
-    target/release/tennis-evaluator judge --targets pacing-2 --checkpoint "$kept" \
+    target/release/tennis-evaluator judge --targets pacing-2 --checkpoint "$kept" --seed 5151 \
       --label seed="$seed" --label recipe=strategy --json "$out/verdicts.jsonl"
     echo
     echo "judged in $(echo "$(date +%s.%N) - $start" | bc) s on $(nproc) cores"

@@ -84,7 +84,7 @@ pub const PACING: Targets = Targets {
 /// evaluation seed of its own (`docs/results/pacing-protocol-2.md`).
 pub const PACING_2: Targets = Targets {
     name: "pacing-2",
-    evaluation_seed: 5151,
+    evaluation_seed: 6262,
     matches: 4_000,
     read_by: ReadBy::ControlVariate,
     ..PACING
