@@ -8,6 +8,7 @@ import json
 import os
 import re
 import subprocess
+import tempfile
 
 import numpy as np
 import pytest
@@ -82,11 +83,17 @@ def situations():
     return rows, specs
 
 
+# The binary prices each action by the game's values where they are solved (the per-user cache),
+# which the Python predictor does not: it is asked with an empty cache of the tests' own.
+_EMPTY_CACHE = tempfile.TemporaryDirectory(prefix="tennis-rl-empty-cache-")
+
+
 def rust_predictions(advisor, specs):
+    env = dict(os.environ, TENNIS_RL_CACHE=_EMPTY_CACHE.name)
     lines = "\n".join(json.dumps(spec) for spec in specs)
     out = subprocess.run(
         [binary("tennis-evaluator"), "predict", *advisor, "--stdin", "--json"],
-        input=lines, check=True, capture_output=True, text=True,
+        input=lines, check=True, capture_output=True, text=True, env=env,
     ).stdout
     return [json.loads(line) for line in out.splitlines()]
 
