@@ -8,22 +8,25 @@
 # appended to docs/results/pacing-protocol/screens.jsonl labelled with NAME, the seed and the
 # flags; the judge's table, the run's training line and a 4,000-match sweep of its final weights
 # at 0.90 (what it plays: the action usage by phase) go to screens/NAME-seed-S.md beside it. The
-# run's directory is deleted once judged.
+# run's directory is deleted once judged (its final checkpoint copied to DIR first with `--keep
+# DIR`).
 #
-#   launch/screen.sh --name NAME --seed S [--preset P] [-- LEARNER FLAGS...]
+#   launch/screen.sh --name NAME --seed S [--preset P] [--keep DIR] [-- LEARNER FLAGS...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 name=""
 seed=""
 preset=strategy
+keep=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --name) name="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
     --preset) preset="$2"; shift 2 ;;
+    --keep) keep="$2"; shift 2 ;;
     --) shift; break ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) echo "error: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -53,4 +56,7 @@ mkdir -p "$out/screens"
     --threads 2 2> /dev/null
 } > "$out/screens/$name-seed-$seed.md"
 tail -1 "$out/screens/$name-seed-$seed.md"
+if [ -n "$keep" ]; then
+  rm -rf "$keep" && mkdir -p "$(dirname "$keep")" && cp -r "$checkpoint" "$keep"
+fi
 rm -rf "runs/$run_id"
