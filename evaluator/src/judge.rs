@@ -80,8 +80,10 @@ pub const PACING: Targets = Targets {
     read_by: ReadBy::Count,
 };
 
-/// Version 2 of the pacing protocol: its targets, each match read by the game's values, on an
-/// evaluation seed of its own (`docs/results/pacing-protocol-2.md`).
+/// The pacing protocol's targets with each match read by the game's values, on an evaluation
+/// seed no run has used (6262): the judging of a second version of the protocol, which
+/// `docs/results/pacing-protocol.md` declares before its runs where a recipe earns one, and of the
+/// screens from seed 813 on (on their own seed, 801801).
 pub const PACING_2: Targets = Targets {
     name: "pacing-2",
     evaluation_seed: 6262,
