@@ -278,6 +278,12 @@ impl Match {
         action: Action,
         opponent: &mut dyn OpponentPolicy,
     ) -> Result<StepOutcome, StepError> {
+        self.check_shot(action)?;
+        self.step_playing(action, Chooser::Given(opponent))
+    }
+
+    /// A shot may be played: the match goes on and the action is of its phase.
+    fn check_shot(&self, action: Action) -> Result<(), StepError> {
         if self.is_over() {
             return Err(StepError::MatchOver);
         }
@@ -285,18 +291,12 @@ impl Match {
         if action.phase() != phase {
             return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
         }
-        self.step_playing(action, Chooser::Given(opponent))
+        Ok(())
     }
 
     /// Plays one agent shot.
     pub fn step(&mut self, action: Action) -> Result<StepOutcome, StepError> {
-        if self.is_over() {
-            return Err(StepError::MatchOver);
-        }
-        let phase = self.phase();
-        if action.phase() != phase {
-            return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
-        }
+        self.check_shot(action)?;
         match self.config.opponent {
             Opponent::Paper => {}
             Opponent::External => return Err(StepError::NoOpponentPolicy),
@@ -315,13 +315,7 @@ impl Match {
         action: Action,
         point_winner: Option<Player>,
     ) -> Result<StepOutcome, StepError> {
-        if self.is_over() {
-            return Err(StepError::MatchOver);
-        }
-        let phase = self.phase();
-        if action.phase() != phase {
-            return Err(StepError::InvalidAction { action, phase, valid: phase.actions() });
-        }
+        self.check_shot(action)?;
         if self.config.opponent != Opponent::Paper {
             return Err(StepError::OutcomeAgainstPlayingOpponent);
         }

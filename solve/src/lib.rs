@@ -4,6 +4,7 @@
 //! values a point policy (the point optimum's) in it. `docs/results/game-optimum.md` says what is
 //! exact, what is rounded and what the bracket measured.
 //!
+//! - `cache`: the per-user cache the solves are kept in;
 //! - `lattice`: the fatigue rules in lattice units and the opponent's grid, with the rounding a
 //!   bound asks for;
 //! - `game`: the solve (`solve`: the best play; `evaluate`: a given play), one table per score,
@@ -15,6 +16,7 @@
 //! - `game_value`: any policy's match-win in the game as played, from sampled matches with those
 //!   values as a control variate (`read_matches`).
 
+pub mod cache;
 pub mod game;
 pub mod game_value;
 pub mod lattice;
@@ -23,6 +25,7 @@ pub mod price;
 pub mod sample;
 pub mod values;
 
+pub use cache::cache_root;
 pub use game::{
     action_values, decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec,
     PointDecisions, Probe, Solution, Table,
@@ -31,7 +34,7 @@ pub use game_value::{
     match_seed, paired_difference, read_matches, read_policy, GameValue, Mean, Reading,
 };
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
-pub use player::{cache_path, cache_root, OptimumPolicy, PLAYER_SPACING};
+pub use player::{cache_path, OptimumPolicy, PLAYER_SPACING};
 pub use price::{fatigue_price, FatiguePrice};
 pub use sample::{paired, Paired, Played, Sampled};
 pub use values::{values_path, GameValues, VALUES_SPACING};

@@ -39,30 +39,17 @@ enum Command {
     Sample(SampleArgs),
     /// Solve the game's optimum at each skill and keep it as a player in the per-user cache, where
     /// `--policy optimum` reads it (the evaluator's sweep, predict and demo).
-    Player(PlayerArgs),
+    Player(CachedArgs),
     /// The price of fatigue the game's values imply at a point's start, by the score and both
     /// fatigues: what a unit of each player's fatigue is worth in the points reward's units.
     Price(PriceArgs),
     /// Solve the game's values at every point's start at each skill and keep them in the per-user
     /// cache, where the reading of a policy in the game as played (`read`, the evaluator's
     /// `judge`) takes them as its control variate.
-    Values(ValuesArgs),
+    Values(CachedArgs),
     /// The game's optimum's player or the point optimum read in the game as played: its match-win
     /// from sampled matches, the game's values as a control variate (and by counting wins).
     Read(ReadArgs),
-}
-
-#[derive(clap::Args)]
-struct ValuesArgs {
-    /// The opponent skills, each in [0, 1].
-    #[arg(long, value_delimiter = ',', required = true, value_parser = parse_skill)]
-    skills: Vec<f64>,
-    /// Sets in the match: 1 or 3.
-    #[arg(long, default_value = "3", value_parser = parse_best_of)]
-    best_of: BestOf,
-    /// Solve again where the cache already holds values that load.
-    #[arg(long)]
-    force: bool,
 }
 
 #[derive(clap::Args)]
@@ -116,15 +103,16 @@ struct PriceArgs {
     points_won: Vec<usize>,
 }
 
+/// What `player` and `values` keep in the per-user cache.
 #[derive(clap::Args)]
-struct PlayerArgs {
+struct CachedArgs {
     /// The opponent skills, each in [0, 1].
     #[arg(long, value_delimiter = ',', required = true, value_parser = parse_skill)]
     skills: Vec<f64>,
     /// Sets in the match: 1 or 3.
     #[arg(long, default_value = "3", value_parser = parse_best_of)]
     best_of: BestOf,
-    /// Solve again where the cache already holds a player that loads.
+    /// Solve again where the cache already holds a solve that loads.
     #[arg(long)]
     force: bool,
 }
@@ -279,7 +267,7 @@ fn sample(args: &SampleArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn player(args: &PlayerArgs) -> Result<(), String> {
+fn player(args: &CachedArgs) -> Result<(), String> {
     for &skill in &args.skills {
         let path = cache_path(skill, args.best_of, PLAYER_SPACING);
         if !args.force && OptimumPolicy::cached(skill, args.best_of).is_ok() {
@@ -476,7 +464,7 @@ fn price(args: &PriceArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn values(args: &ValuesArgs) -> Result<(), String> {
+fn values(args: &CachedArgs) -> Result<(), String> {
     for &skill in &args.skills {
         let path = values_path(skill, args.best_of, VALUES_SPACING);
         if !args.force && GameValues::cached(skill, args.best_of).is_ok() {

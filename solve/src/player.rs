@@ -9,6 +9,7 @@
 //! only). The opponent's fatigue at the point's start is read back from its fatigue now and the
 //! rally length (its effort per shot is known), so that the player needs no memory of the point.
 
+use crate::cache::{self, cache_root};
 use crate::game::{decisions, Agent, PointDecisions, Solution};
 use crate::lattice::{FatigueRules, OpponentGrid};
 use rayon::prelude::*;
@@ -124,22 +125,12 @@ impl OptimumPolicy {
 
     /// Writes the player to `path` (MessagePack).
     pub fn save(&self, path: &Path) -> Result<(), String> {
-        let bytes =
-            rmp_serde::to_vec(&self.stored).map_err(|e| format!("encoding the player: {e}"))?;
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
-        }
-        // Written aside, then moved in place: a reader never sees half a file.
-        let partial = path.with_extension("partial");
-        std::fs::write(&partial, bytes).map_err(|e| format!("{}: {e}", partial.display()))?;
-        std::fs::rename(&partial, path).map_err(|e| format!("{}: {e}", path.display()))
+        cache::save(path, &self.stored, "the player")
     }
 
     /// Reads a player that `save` wrote.
     pub fn load(path: &Path) -> Result<OptimumPolicy, String> {
-        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let stored: Stored = rmp_serde::from_slice(&bytes)
-            .map_err(|e| format!("{}: not a solved optimum ({e})", path.display()))?;
+        let stored: Stored = cache::load(path, "a solved optimum")?;
         if stored.format != FORMAT {
             return Err(format!(
                 "{}: a player of format {}, not {FORMAT}",
@@ -234,17 +225,6 @@ impl Policy for &OptimumPolicy {
 /// The opponent grid's spacing of the players the cache holds (`docs/results/game-optimum.md`
 /// compares their play with a finer grid's).
 pub const PLAYER_SPACING: f64 = 0.025;
-
-/// The per-user cache: `$TENNIS_RL_CACHE` (default `$XDG_CACHE_HOME/tennis-rl`, or
-/// `~/.cache/tennis-rl`), as for libtorch.
-pub fn cache_root() -> PathBuf {
-    std::env::var_os("TENNIS_RL_CACHE").map(PathBuf::from).unwrap_or_else(|| {
-        let base = std::env::var_os("XDG_CACHE_HOME").map(PathBuf::from).unwrap_or_else(|| {
-            PathBuf::from(std::env::var_os("HOME").unwrap_or_else(|| ".".into())).join(".cache")
-        });
-        base.join("tennis-rl")
-    })
-}
 
 /// Where the per-user cache keeps the player at `skill`, `best_of` and grid `spacing`: under
 /// `optimum/`.

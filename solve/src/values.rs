@@ -7,9 +7,9 @@
 //! Stored as f32 (MessagePack, the tables as little-endian bytes) in the per-user cache beside
 //! the players: `tennis-solve values` solves them once per skill and match length.
 
+use crate::cache::{self, cache_root};
 use crate::game::{action_values, solve, GameSpec, Probe, Solution, Table};
 use crate::lattice::{FatigueRules, OpponentGrid, Rounding};
-use crate::player::cache_root;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use tennis_sim::score_chain::ScoreChain;
@@ -189,23 +189,14 @@ impl GameValues {
         )
     }
 
-    /// Writes the values to `path` (MessagePack), aside first so a reader never sees half a file.
+    /// Writes the values to `path` (MessagePack).
     pub fn save(&self, path: &Path) -> Result<(), String> {
-        let bytes =
-            rmp_serde::to_vec(&self.stored).map_err(|e| format!("encoding the values: {e}"))?;
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
-        }
-        let partial = path.with_extension("partial");
-        std::fs::write(&partial, bytes).map_err(|e| format!("{}: {e}", partial.display()))?;
-        std::fs::rename(&partial, path).map_err(|e| format!("{}: {e}", path.display()))
+        cache::save(path, &self.stored, "the values")
     }
 
     /// Reads values that `save` wrote.
     pub fn load(path: &Path) -> Result<GameValues, String> {
-        let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let stored: Stored = rmp_serde::from_slice(&bytes)
-            .map_err(|e| format!("{}: not the game's values ({e})", path.display()))?;
+        let stored: Stored = cache::load(path, "the game's values")?;
         if stored.format != FORMAT {
             return Err(format!(
                 "{}: values of format {}, not {FORMAT}",
