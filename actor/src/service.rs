@@ -249,14 +249,14 @@ impl<'a> ActorService<'a> {
     }
 
     /// Numbers on from the last batch and summary the learner took from an actor of this id (one
-    /// restarted), if its flow signal lists one; otherwise from zero.
-    fn number_on(&mut self, flow: &FlowSubscriber) {
+    /// restarted), if it sends this id a signal of its own; otherwise (two signals to everyone
+    /// and none of its own: a whole round of the learner's signals without it) from zero.
+    fn number_on(&mut self, flow: &FlowInbox) {
         let until = Instant::now() + NUMBERING_WAIT;
-        while Instant::now() < until {
-            if let Ok(Some(sample)) = flow.recv_timeout(PAUSED_POLL * 50) {
-                if let Ok(Message::Flow(signal)) =
-                    receive(&sample.payload().to_bytes(), &self.options.run_id)
-                {
+        let mut rounds = 0;
+        while Instant::now() < until && rounds < 2 {
+            match flow.try_next(&self.options.run_id) {
+                Some((FlowFrom::Own, signal)) => {
                     let id = &self.options.actor_id;
                     self.sequence = signal.received.get(id).map_or(0, |last| last + 1);
                     self.summary_sequence =
@@ -264,6 +264,8 @@ impl<'a> ActorService<'a> {
                     self.batch.sequence = self.sequence;
                     return;
                 }
+                Some((FlowFrom::Everyone, _)) => rounds += 1,
+                None => std::thread::sleep(PAUSED_POLL),
             }
         }
     }
@@ -297,12 +299,7 @@ impl<'a> ActorService<'a> {
             summaries: blocking(keys.summaries(&self.options.actor_id)?)?,
         };
         let weights = WeightClient::new(self.session, &self.options.run_id)?;
-        let flow = self
-            .session
-            .declare_subscriber(keys.flow())
-            .with(RingChannel::new(1))
-            .wait()
-            .map_err(transport_error("subscribing to the flow signal"))?;
+        let flow = FlowInbox::open(self.session, keys, &self.options.actor_id)?;
         let Some(snapshot) = self.first_snapshot(&weights, shutdown)? else {
             return Ok(self.report(0, false));
         };
@@ -341,20 +338,16 @@ impl<'a> ActorService<'a> {
                 lockstep.join_league(network_from_snapshot(&member)?);
                 self.league_members += 1;
             }
-            if let Ok(Some(sample)) = flow.try_recv() {
-                match receive(&sample.payload().to_bytes(), &self.options.run_id) {
-                    Ok(Message::Flow(signal)) => {
-                        self.acknowledged(&signal);
-                        lease.observe(
-                            signal,
-                            &self.options.actor_id,
-                            self.sequence,
-                            Instant::now(),
-                        );
-                    }
-                    Ok(_) => {}
-                    Err(rejection) => log_rejection(&rejection),
+            match flow.try_next(&self.options.run_id) {
+                Some((FlowFrom::Own, signal)) => {
+                    self.acknowledged(&signal);
+                    let id = &self.options.actor_id;
+                    lease.observe_own(signal, id, self.sequence, Instant::now());
                 }
+                Some((FlowFrom::Everyone, signal)) => {
+                    lease.observe_everyone(signal, self.sequence, Instant::now())
+                }
+                None => {}
             }
             let now = Instant::now();
             // Only while the learner is heard from: before, nothing has a route to it.
@@ -384,10 +377,8 @@ impl<'a> ActorService<'a> {
         }
         self.publish_batch(&publishers, lockstep.policy_version())?;
         // The learner's last flow signal goes out before its last snapshot.
-        if let Ok(Some(sample)) = flow.try_recv() {
-            if let Ok(Message::Flow(signal)) =
-                receive(&sample.payload().to_bytes(), &self.options.run_id)
-            {
+        while let Some((from, signal)) = flow.try_next(&self.options.run_id) {
+            if from == FlowFrom::Own {
                 self.acknowledged(&signal);
             }
         }
@@ -415,6 +406,53 @@ impl<'a> ActorService<'a> {
 
 type FlowSubscriber =
     zenoh::pubsub::Subscriber<zenoh::handlers::RingChannelHandler<zenoh::sample::Sample>>;
+
+/// Which way a flow signal came.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FlowFrom {
+    /// On this actor's own key: its acknowledgements with the pause and the window.
+    Own,
+    /// On everyone's: the pause and the window, after a round of own signals.
+    Everyone,
+}
+
+/// The two subscriptions the learner's flow signal comes by, each keeping only the newest.
+struct FlowInbox {
+    own: FlowSubscriber,
+    everyone: FlowSubscriber,
+}
+
+impl FlowInbox {
+    fn open(session: &Session, keys: &Keys, actor_id: &str) -> anyhow::Result<FlowInbox> {
+        let subscribe = |key: String| {
+            session
+                .declare_subscriber(key)
+                .with(RingChannel::new(1))
+                .wait()
+                .map_err(transport_error("subscribing to the flow signal"))
+        };
+        Ok(FlowInbox {
+            own: subscribe(keys.acknowledgements(actor_id)?)?,
+            everyone: subscribe(keys.flow())?,
+        })
+    }
+
+    /// The next signal, own first (the learner sends a round's own signals before the one to
+    /// everyone), if one has come; one that is rejected is logged and skipped.
+    fn try_next(&self, run_id: &str) -> Option<(FlowFrom, FlowControl)> {
+        for (from, subscriber) in [(FlowFrom::Own, &self.own), (FlowFrom::Everyone, &self.everyone)]
+        {
+            if let Ok(Some(sample)) = subscriber.try_recv() {
+                match receive(&sample.payload().to_bytes(), run_id) {
+                    Ok(Message::Flow(signal)) => return Some((from, signal)),
+                    Ok(_) => {}
+                    Err(rejection) => log_rejection(&rejection),
+                }
+            }
+        }
+        None
+    }
+}
 
 fn log_rejection(rejection: &Rejection) {
     tracing::warn!(reason = rejection.reason(), "ignored a message: {rejection}");

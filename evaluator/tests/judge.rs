@@ -137,7 +137,7 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
     }
     assert!(r.shortfall.half_width < c.shortfall.half_width / 5.0, "{r:?} {c:?}");
     assert!(r.shortfall.mean > 0.10 && !r.met, "{r:?}");
-    assert!(verdict.markdown().contains("won)") == false && read.markdown().contains(" read ("));
+    assert!(!verdict.markdown().contains("won)") && read.markdown().contains(" read ("));
     for pass in ["played and kept", "read back"] {
         let cached =
             judge_policy(&network, &read_by, "pacing-2", &strict, read_matches, seed, Some(&cache))

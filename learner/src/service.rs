@@ -1,8 +1,8 @@
 //! `tennis-learner run`: the learner as a service over Zenoh. It subscribes to every actor's
 //! transition batches and match summaries, validates them (what fails is counted by reason and
 //! never reaches the buffer), takes each batch and summary once and in order (what an actor sent
-//! again is dropped; its flow signal acknowledges what was taken), inserts transitions into the replay buffer and trains under the rate
-//! limiter; it publishes weight snapshots every K updates (and whenever the schedule moves), keeps
+//! again is dropped; each actor's own flow signal acknowledges what was taken from it), inserts
+//! transitions into the replay buffer and trains under the rate limiter; it publishes weight snapshots every K updates (and whenever the schedule moves), keeps
 //! the newest one for late joiners' queries, runs the curriculum, epsilon and target schedules on
 //! the global match count, logs each match and checkpoints as `local` mode does, and reports its
 //! status every few seconds. On a shutdown request it saves a final checkpoint and final weights.
@@ -13,7 +13,7 @@ use crate::snapshot::{network_snapshot, weight_snapshot};
 use anyhow::Context;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tennis_process::Shutdown;
@@ -78,19 +78,31 @@ struct Counters {
     last_sequence: BTreeMap<String, u64>,
     /// Per actor: the last match summary sequence number taken in.
     last_summary: BTreeMap<String, u64>,
-    /// New batches since the last flow signal.
-    news: bool,
+    /// The actors with a batch or summary taken since their last flow signal.
+    news: BTreeSet<String>,
     /// Batches and summaries dropped because they were taken already (sent again), and because
     /// they overtook a lost one (to be sent again).
     duplicates: u64,
     early: u64,
     rejected: BTreeMap<String, u64>,
     /// Weight snapshots published (queries answered aside) and their encoded bytes; flow signals
-    /// the same.
+    /// the same, of which what went to every actor, and what went to each actor alone.
     snapshots: u64,
     snapshot_bytes: u64,
     flows: u64,
     flow_bytes: u64,
+    flow_bytes_to_everyone: u64,
+    flow_bytes_to: BTreeMap<String, u64>,
+}
+
+/// Whom a flow signal goes to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Recipients {
+    /// Every actor taken from, each its acknowledgements, then every actor the signal without
+    /// any (the pause changed, a heartbeat, the last signal).
+    Everyone,
+    /// The actors with something taken since their last signal.
+    WithNews,
 }
 
 /// The two kinds of message an actor numbers, each in its own sequence.
@@ -119,7 +131,7 @@ impl Counters {
         match Admission::of(taken.get(actor_id).copied(), sequence) {
             Admission::Take => {
                 taken.insert(actor_id.to_string(), sequence);
-                self.news = true;
+                self.news.insert(actor_id.to_string());
                 true
             }
             Admission::Duplicate => {
@@ -275,31 +287,80 @@ impl<'a> LearnerService<'a> {
         }
     }
 
-    /// The flow signal. It is repeated (news at most every `FLOW_NEWS`, a heartbeat every
-    /// `FLOW_HEARTBEAT`), so one dropped under congestion is soon corrected, and the learner is
-    /// never held up by a link that went dead; only the last one, the acknowledgement of the last
-    /// batches taken, waits for room.
-    fn publish_flow(&mut self, last: bool) -> anyhow::Result<()> {
-        let flow = FlowControl {
+    /// Whom a flow signal is due to: everyone on a change of the pause (`changed`) or a
+    /// heartbeat, the actors with news at most every `FLOW_NEWS`.
+    fn flow_due(&self, clock: &Clock, changed: bool) -> Option<Recipients> {
+        if changed || clock.last_heartbeat.elapsed() >= FLOW_HEARTBEAT {
+            Some(Recipients::Everyone)
+        } else if !self.counters.news.is_empty() && clock.last_news.elapsed() >= FLOW_NEWS {
+            Some(Recipients::WithNews)
+        } else {
+            None
+        }
+    }
+
+    /// The flow signal: to each recipient on its own key, the pause, the window and that actor's
+    /// acknowledgements only; to everyone, after a round to every actor, the pause and the
+    /// window alone (an actor that heard that without its own knows the learner has taken
+    /// nothing from it). So what a host receives grows with its own actors, not with all of
+    /// them. It is repeated (news at most every `FLOW_NEWS`, a heartbeat every `FLOW_HEARTBEAT`),
+    /// so one dropped under congestion is soon corrected, and the learner is never held up by a
+    /// link that went dead; only the last one, the acknowledgement of the last batches taken,
+    /// waits for room.
+    fn publish_flow(
+        &mut self,
+        recipients: Recipients,
+        last: bool,
+        clock: &mut Clock,
+    ) -> anyhow::Result<()> {
+        let actors: BTreeSet<String> = match recipients {
+            Recipients::Everyone => {
+                let counters = &self.counters;
+                counters.last_sequence.keys().chain(counters.last_summary.keys()).cloned().collect()
+            }
+            Recipients::WithNews => self.counters.news.clone(),
+        };
+        self.counters.news.clear();
+        let congestion = if last { CongestionControl::Block } else { CongestionControl::Drop };
+        let signal = |received, summaries_received| FlowControl {
             header: Header::new(&self.run_id),
             paused: self.limiter.paused(),
-            received: self.counters.last_sequence.clone(),
-            summaries_received: self.counters.last_summary.clone(),
+            received,
+            summaries_received,
             window_batches: self.options.window_batches,
         };
-        self.counters.news = false;
-        let bytes = encode(&Message::Flow(flow));
-        self.counters.flows += 1;
-        self.counters.flow_bytes += bytes.len() as u64;
-        self.session
-            .put(self.keys.flow(), bytes)
-            .congestion_control(if last {
-                CongestionControl::Block
-            } else {
-                CongestionControl::Drop
-            })
-            .wait()
-            .map_err(transport_error("publishing the flow signal"))?;
+        let mut messages = Vec::with_capacity(actors.len() + 1);
+        for actor in actors {
+            let acknowledged = |taken: &BTreeMap<String, u64>| {
+                taken.get(&actor).map(|&last| (actor.clone(), last)).into_iter().collect()
+            };
+            let flow = signal(
+                acknowledged(&self.counters.last_sequence),
+                acknowledged(&self.counters.last_summary),
+            );
+            messages.push((self.keys.acknowledgements(&actor)?, Some(actor), flow));
+        }
+        if recipients == Recipients::Everyone {
+            messages.push((self.keys.flow(), None, signal(BTreeMap::new(), BTreeMap::new())));
+            clock.last_heartbeat = Instant::now();
+        }
+        clock.last_news = Instant::now();
+        for (key, actor, flow) in messages {
+            let bytes = encode(&Message::Flow(flow));
+            self.counters.flows += 1;
+            self.counters.flow_bytes += bytes.len() as u64;
+            match actor {
+                Some(actor) => {
+                    *self.counters.flow_bytes_to.entry(actor).or_default() += bytes.len() as u64
+                }
+                None => self.counters.flow_bytes_to_everyone += bytes.len() as u64,
+            }
+            self.session
+                .put(key, bytes)
+                .congestion_control(congestion)
+                .wait()
+                .map_err(transport_error("publishing the flow signal"))?;
+        }
         Ok(())
     }
 
@@ -442,12 +503,10 @@ impl<'a> LearnerService<'a> {
     /// (at most every `FLOW_NEWS`), and as a heartbeat.
     fn pace(&mut self, clock: &mut Clock) -> anyhow::Result<()> {
         let changed = !self.free_running() && self.limiter.observe(self.learner.updates_owed());
-        let since = clock.last_flow.elapsed();
-        if changed || (self.counters.news && since >= FLOW_NEWS) || since >= FLOW_HEARTBEAT {
-            self.publish_flow(false)?;
-            clock.last_flow = Instant::now();
+        match self.flow_due(clock, changed) {
+            Some(recipients) => self.publish_flow(recipients, false, clock),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// One round of the service loop: ingest, pace, train, publish, report.
@@ -493,11 +552,8 @@ impl<'a> LearnerService<'a> {
         while !shutdown.requested() && self.learner.owes_update() {
             self.ingest(inbox)?;
             self.train_round();
-            let since = clock.last_flow.elapsed();
-            let news = self.counters.news && since >= FLOW_NEWS;
-            if newly_held || news || since >= FLOW_HEARTBEAT {
-                self.publish_flow(false)?;
-                clock.last_flow = Instant::now();
+            if let Some(recipients) = self.flow_due(clock, newly_held) {
+                self.publish_flow(recipients, false, clock)?;
                 newly_held = false;
             }
             self.report_status_when_due(clock)?;
@@ -528,7 +584,8 @@ impl<'a> LearnerService<'a> {
         );
         let updates_at_start = self.learner.updates();
         let mut clock = Clock {
-            last_flow: Instant::now(),
+            last_heartbeat: Instant::now(),
+            last_news: Instant::now(),
             last_status: Instant::now(),
             window: StatusWindow {
                 since: Instant::now(),
@@ -548,7 +605,7 @@ impl<'a> LearnerService<'a> {
         }
         self.learner.final_checkpoint().context("final checkpoint")?;
         // The acknowledgement of the last batches taken, before the snapshot that ends the run.
-        self.publish_flow(true)?;
+        self.publish_flow(Recipients::Everyone, true, &mut clock)?;
         self.publish_weights(true)?;
         self.report_status(&mut clock.window)?;
         // Late queries for the final weights are still answered for a moment, and actors that
@@ -586,6 +643,9 @@ impl<'a> LearnerService<'a> {
             snapshot_bytes = self.counters.snapshot_bytes,
             flows = self.counters.flows,
             flow_bytes = self.counters.flow_bytes,
+            flow_bytes_to_everyone = self.counters.flow_bytes_to_everyone,
+            flow_bytes_to_one_actor_at_most =
+                self.counters.flow_bytes_to.values().max().copied().unwrap_or(0),
             "learner stopped"
         );
         Ok(report)
@@ -602,7 +662,8 @@ struct Inbox {
 
 /// When the service last signalled and reported.
 struct Clock {
-    last_flow: Instant,
+    last_heartbeat: Instant,
+    last_news: Instant,
     last_status: Instant,
     window: StatusWindow,
 }

@@ -72,8 +72,20 @@ impl Keys {
         format!("{}/league/*", self.prefix)
     }
 
+    /// The flow signal every actor gets: the pause and the window, no acknowledgements, so that
+    /// its size does not grow with the actors.
     pub fn flow(&self) -> String {
         format!("{}/flow", self.prefix)
+    }
+
+    /// The flow signal with one actor's acknowledgements, which only its host receives.
+    pub fn acknowledgements(&self, actor_id: &str) -> Result<String, InvalidId> {
+        self.actor_key("flow", actor_id)
+    }
+
+    /// Every actor's acknowledgements (for followers: the evaluator, a dashboard, a test).
+    pub fn all_acknowledgements(&self) -> String {
+        format!("{}/flow/*", self.prefix)
     }
 }
 
@@ -89,6 +101,8 @@ mod tests {
         assert_eq!(keys.summaries("a").unwrap(), "tennis/paper-seed0/summaries/a");
         assert_eq!(keys.weights(), "tennis/paper-seed0/weights");
         assert_eq!(keys.flow(), "tennis/paper-seed0/flow");
+        assert_eq!(keys.acknowledgements("h1-2").unwrap(), "tennis/paper-seed0/flow/h1-2");
+        assert_eq!(keys.all_acknowledgements(), "tennis/paper-seed0/flow/*");
         assert_eq!(keys.learner_status(), "tennis/paper-seed0/status/learner");
     }
 

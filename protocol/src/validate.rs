@@ -1,9 +1,9 @@
-//! What a receiver checks before anything reaches the replay buffer or a schedule: the protocol
-//! version, the run, the shapes of every block, action ids (in range and valid for the phase of
-//! their observation), flags, masks and that every number is finite.
+//! What a receiver checks before anything reaches the replay buffer or a schedule: the checksum,
+//! the protocol version, the run, the shapes of every block, action ids (in range and valid for
+//! the phase of their observation), flags, masks and that every number is finite.
 
 use crate::blocks::ByteBlock;
-use crate::codec::decode;
+use crate::codec::{decode, DecodeError};
 use crate::keys::valid_id;
 use crate::messages::*;
 use tennis_sim::{decision_of, Action, ACTION_COUNT, OBSERVATION_SIZE};
@@ -11,6 +11,8 @@ use thiserror::Error;
 
 #[derive(Debug, Error, PartialEq)]
 pub enum Rejection {
+    #[error("corrupt message: {0}")]
+    Corrupt(String),
     #[error("undecodable message: {0}")]
     Undecodable(String),
     #[error("protocol version {0} (this build speaks {PROTOCOL_VERSION})")]
@@ -29,6 +31,7 @@ impl Rejection {
     /// A short name for counting rejections by kind.
     pub fn reason(&self) -> &'static str {
         match self {
+            Rejection::Corrupt(_) => "corrupt",
             Rejection::Undecodable(_) => "undecodable",
             Rejection::Version(_) => "version",
             Rejection::ForeignRun { .. } => "foreign_run",
@@ -196,7 +199,10 @@ pub fn validate(message: &Message, run_id: &str) -> Result<(), Rejection> {
 
 /// Decodes and validates bytes from the wire.
 pub fn receive(bytes: &[u8], run_id: &str) -> Result<Message, Rejection> {
-    let message = decode(bytes).map_err(|e| Rejection::Undecodable(e.to_string()))?;
+    let message = decode(bytes).map_err(|e| match e {
+        DecodeError::Corrupt(why) => Rejection::Corrupt(why),
+        DecodeError::Undecodable(why) => Rejection::Undecodable(why),
+    })?;
     validate(&message, run_id)?;
     Ok(message)
 }

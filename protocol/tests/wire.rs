@@ -144,8 +144,32 @@ fn foreign_runs_other_versions_and_garbage_are_rejected() {
     let mut other_version = snapshot();
     other_version.header.protocol_version = PROTOCOL_VERSION + 1;
     assert_eq!(rejected(&Message::Weights(other_version)).reason(), "version");
-    assert_eq!(receive(b"\xc1 not msgpack", RUN).unwrap_err().reason(), "undecodable");
-    assert_eq!(receive(&[], RUN).unwrap_err().reason(), "undecodable");
+    assert_eq!(receive(b"\xc1 not msgpack", RUN).unwrap_err().reason(), "corrupt");
+    assert_eq!(receive(&[], RUN).unwrap_err().reason(), "corrupt");
+    let garbage = b"\xc1 not msgpack";
+    let framed = [&crc32fast::hash(garbage).to_le_bytes()[..], garbage].concat();
+    assert_eq!(receive(&framed, RUN).unwrap_err().reason(), "undecodable");
+}
+
+/// What a cut link once delivered (docs/reliability.md): bytes that were not the message sent. Two
+/// such damages that still decode to a valid message are caught by the checksum.
+#[test]
+fn damaged_bytes_that_would_still_decode_are_caught_by_the_checksum() {
+    let mut batch = real_batch(8, 1);
+    batch.rewards.0[3] = 0.123_456;
+    let sent = encode(&Message::Transitions(batch));
+    let reward = 0.123_456f32.to_le_bytes();
+    let at = sent.windows(4).position(|w| w == reward).expect("the reward's bytes");
+    let mut changed = sent.clone();
+    changed[at..at + 4].copy_from_slice(&0.5f32.to_le_bytes());
+    let body: Message = rmp_serde::from_slice(&changed[4..]).expect("the body still decodes");
+    assert!(validate(&body, RUN).is_ok(), "and validates: only the checksum can tell");
+    assert_eq!(receive(&changed, RUN).unwrap_err().reason(), "corrupt");
+    // The head of one message and the tail of another of the same shape.
+    let other = encode(&Message::Transitions(real_batch(8, 2)));
+    let spliced = [&sent[..sent.len() / 2], &other[other.len() / 2..]].concat();
+    assert_eq!(spliced.len(), sent.len());
+    assert_eq!(receive(&spliced, RUN).unwrap_err().reason(), "corrupt");
 }
 
 #[test]

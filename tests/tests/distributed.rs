@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use tennis_e2e::*;
-use tennis_protocol::{Header, Message, TransitionBatch};
+use tennis_protocol::{encode, Header, Message, TransitionBatch};
 
 #[test]
 fn weights_flow_to_two_actors_and_the_evaluator_and_the_rate_limiter_holds() {
@@ -135,13 +135,19 @@ fn foreign_corrupt_and_non_finite_messages_are_rejected_and_counted_while_traini
     foreign.header = Header::new("another-run");
     let mut poisoned = TransitionBatch::first_serves(&run.run_id, "intruder", 8);
     poisoned.rewards.0[3] = f32::NAN;
+    // A valid batch with one bit changed on the way: its checksum fails.
+    let mut damaged =
+        encode(&Message::Transitions(TransitionBatch::first_serves(&run.run_id, "intruder", 8)));
+    let last = damaged.len() - 1;
+    damaged[last] ^= 1;
     let status = wait_until("every rejection counted", || {
         observer.put_bytes(&key, b"\x93\xc1 not a message".to_vec());
+        observer.put_bytes(&key, damaged.clone());
         observer.put(&key, &Message::Transitions(foreign.clone()));
         observer.put(&key, &Message::Transitions(poisoned.clone()));
         std::thread::sleep(std::time::Duration::from_millis(200));
         let status = observer.learner_status(|_| true);
-        let counted = ["undecodable", "foreign_run", "non_finite"]
+        let counted = ["corrupt", "foreign_run", "non_finite"]
             .iter()
             .all(|reason| status.rejected.get(*reason).is_some_and(|&n| n >= 1));
         counted.then_some(status)

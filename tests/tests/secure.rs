@@ -112,7 +112,7 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     evaluator.learner_status(|_| true);
     let keys = evaluator.keys().clone();
     let weights = evaluator.session().declare_subscriber(keys.weights()).wait().unwrap();
-    let flow = evaluator.session().declare_subscriber(keys.flow()).wait().unwrap();
+    let flow = evaluator.session().declare_subscriber(keys.all_acknowledgements()).wait().unwrap();
 
     // No certificate, a certificate of another CA, a client that trusts another CA: the TLS
     // handshake fails, so they cannot even open a session (nothing to get, nowhere to put), and
@@ -202,7 +202,7 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     assert!(!actor_log.contains(&format!("policy_version={FORGED_VERSION}")), "{actor_log}");
     // The learner took in exactly the batches it acknowledged to the real actor (all it sent but
     // its last ones, sent once the run was over), from no one else (it counts the actors it took
-    // a batch from, and lists them in its flow signal), and rejected nothing.
+    // a batch from, and acknowledges each on its own key), and rejected nothing.
     let learner_log = learner.log();
     let received = field(&learner_log, "transitions").expect("the learner's transitions") as u64;
     let acknowledged = reported(&actor_log, "transitions_acknowledged");
@@ -217,7 +217,7 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
             listed.extend(signal.received.into_keys());
         }
     }
-    assert_eq!(listed.into_iter().collect::<Vec<_>>(), ["actor-1"], "actors in the flow signal");
+    assert_eq!(listed.into_iter().collect::<Vec<_>>(), ["actor-1"], "actors acknowledged");
 
     // Each denial is in the router's log, with the certificate it was made to.
     let run_keys = format!("tennis/{}", run.run_id);
