@@ -2,8 +2,8 @@
 # The host topology under abuse for a while (root: network namespaces as hosts; not in the test
 # command): a hub router, the learner and the evaluator on this side, HOSTS hosts of ACTORS
 # actors, each host a network namespace with its own router started by launch/actors.sh. For
-# MINUTES minutes an actor on a random host is killed (SIGKILL) every 20-40 s (actors.sh starts it
-# again under its id), and a random host's link is cut for 4-10 s every 2-3 minutes; the resident memory of
+# MINUTES minutes an actor on a random host is killed (SIGKILL) every 15-30 s (actors.sh starts it
+# again under its id), and a random host's link is cut for 4-10 s every 25-40 s; the resident memory of
 # the learner, the hub and every host router is sampled every 15 s. Then the learner is stopped
 # (SIGTERM: final checkpoint and weights) and the run checked: every match logged once, nothing
 # rejected, each actor that ended with its report has sent = acknowledged + waiting (a killed
@@ -109,8 +109,8 @@ log() { echo "$(( $(date +%s) - started )) s: $*" | tee -a "$events"; }
 
 started=$(date +%s)
 end=$((started + minutes * 60))
-next_kill=$((started + 20 + RANDOM % 20))
-next_cut=$((started + 120 + RANDOM % 60))
+next_kill=$((started + 15 + RANDOM % 15))
+next_cut=$((started + 60 + RANDOM % 15))
 next_sample=$started
 kills=0
 cuts=0
@@ -132,7 +132,7 @@ while [ "$(date +%s)" -lt "$end" ]; do
       kills=$((kills + 1))
       log "killed actor h$h-$a (pid $victim)"
     fi
-    next_kill=$((now + 20 + RANDOM % 20))
+    next_kill=$((now + 15 + RANDOM % 15))
   fi
   if [ "$now" -ge "$next_cut" ]; then
     h=$((1 + RANDOM % hosts))
@@ -142,7 +142,7 @@ while [ "$(date +%s)" -lt "$end" ]; do
     sleep "$down"
     ip link set "${tag}h$h" up
     cuts=$((cuts + 1))
-    next_cut=$((now + 120 + RANDOM % 60))
+    next_cut=$((now + 25 + RANDOM % 15))
   fi
   sleep 1
 done
@@ -164,6 +164,11 @@ learner = open(f"{run_dir}/logs/learner.log").read()
 stopped = [l for l in learner.splitlines() if "learner stopped" in l][-1]
 taken = int(re.search(r"transitions=(\d+)", stopped).group(1))
 rejected = sorted(set(re.findall(r'rejected a message: ([^\n]*?) reason', learner)))
+counted = (re.findall(r"rejected=(\{[^}]*\})", learner) or ["{}"])[-1]
+ignored = {}
+for path in glob.glob(f"{run_dir}/host-*/h*-*.log"):
+    for reason in re.findall(r'ignored a message: [^\n]*? reason="?([a-z_]+)', open(path).read()):
+        ignored[reason] = ignored.get(reason, 0) + 1
 balanced, alive = 0, 0
 for path in glob.glob(f"{run_dir}/host-*/h*-*.log"):
     text = open(path).read()
@@ -186,7 +191,8 @@ with open(f"{out}/summary.md", "w") as f:
     f.write(f"- run {run_dir.split('/')[-1]}: {len(matches)} matches logged, each once: {once}\n")
     restarts = sum(open(p).read().count("starting it again") for p in glob.glob(f"{run_dir}/logs/host-*.out"))
     f.write(f"- actors killed (SIGKILL): {kills}, started again under their ids by launch/actors.sh: {restarts}; host links cut: {cuts}\n")
-    f.write(f"- the learner took {taken} transitions; messages rejected: {'; '.join(rejected) if rejected else 'none'}\n")
+    f.write(f"- the learner took {taken} transitions; messages rejected, by reason: {counted} ({'; '.join(rejected) if rejected else 'none'}); "
+            f"messages the actors ignored, by reason: {ignored or 'none'}\n")
     f.write(f"- actors that ended with a report: {alive}, with sent = acknowledged + waiting: {balanced}\n")
     f.write(f"- resident memory after two minutes, mean of the first quarter of samples -> the last: learner {drift('learner_mib')}, hub {drift('hub_mib')}")
     for h in range(1, int(hosts) + 1):

@@ -122,24 +122,4 @@ for file in "$work"/*.jsonl; do
   side=$(basename "$file" .jsonl)
   sed "s/^{/{\"file\": \"$side\", /" "$file"
 done > "$out/lines.jsonl"
-python3 - "$out" "$cuts" "$publishers" "$bytes" "$every_ms" "$down_bytes" << 'EOF'
-import json, sys
-out, cuts, publishers, sizes, every_ms, down_bytes = sys.argv[1:]
-lines = [json.loads(l) for l in open(f"{out}/lines.jsonl")]
-sent = sum(l["sent"] for l in lines if l.get("role") == "publish")
-subs = [l for l in lines if l.get("role") == "subscribe"]
-shown = [l for l in lines if "not_as_sent" in l and "pieces" in l]
-total = lambda k: sum(l[k] for l in subs)
-with open(f"{out}/summary.md", "w") as f:
-    f.write(f"# Cut links, Zenoh alone (studies/wire_cuts.sh)\n\n")
-    f.write(f"- {publishers} publishers in a namespace behind a host router, payloads of {sizes} bytes every {every_ms} ms each; "
-            f"the host's link cut {cuts} times (4-10 s each)\n")
-    if int(down_bytes):
-        f.write(f"- and the other way, one publisher beside the hub, {down_bytes} bytes every 50 ms, to a subscriber in the namespace\n")
-    f.write(f"- sent {sent}; received intact {total('intact')}, not as sent {total('not_as_sent')}, "
-            f"skipped (lost while cut) {total('skipped')}, repeated or late {total('repeated_or_late')} "
-            f"(summed over the subscribers, each of which also receives its own side's messages)\n")
-    for l in shown:
-        f.write(f"- not as sent on {l['not_as_sent']}: {l['bytes']} bytes after message {l['after_message']}: {'; '.join(l['pieces'])}\n")
-print(open(f"{out}/summary.md").read())
-EOF
+python3 studies/wire_cuts_summary.py "$out" "$cuts" "$publishers" "$bytes" "$every_ms" "$down_bytes"

@@ -78,7 +78,7 @@ struct Counters {
     last_sequence: BTreeMap<String, u64>,
     /// Per actor: the last match summary sequence number taken in.
     last_summary: BTreeMap<String, u64>,
-    /// The actors with a batch or summary taken since their last flow signal.
+    /// The actors with a batch or summary taken (or sent again) since their last flow signal.
     news: BTreeSet<String>,
     /// Batches and summaries dropped because they were taken already (sent again), and because
     /// they overtook a lost one (to be sent again).
@@ -135,7 +135,9 @@ impl Counters {
                 true
             }
             Admission::Duplicate => {
+                // Sent again: its acknowledgement was lost or late, so it goes out again soon.
                 self.duplicates += 1;
+                self.news.insert(actor_id.to_string());
                 false
             }
             Admission::Early => {

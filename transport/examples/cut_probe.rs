@@ -178,10 +178,10 @@ fn subscribe(cli: &Cli, show: usize) {
                             )
                         })
                         .collect();
+                    let after = tally.last.map_or("null".to_string(), |last| last.to_string());
                     println!(
-                        "{{\"not_as_sent\": {key:?}, \"bytes\": {}, \"after_message\": {:?}, \"pieces\": {:?}}}",
+                        "{{\"not_as_sent\": {key:?}, \"bytes\": {}, \"after_message\": {after}, \"pieces\": {:?}}}",
                         bytes.len(),
-                        tally.last,
                         described
                     );
                 }
