@@ -13,7 +13,7 @@
 # the short hostname). --port: the host router's port on 127.0.0.1 (7447; another per "host" when
 # several run on one machine). --secure DIR: the hub is secure (launch/local.sh --hub A --secure
 # --hosts ..., or launch/zenoh/secure.sh --hosts): DIR holds ca.pem and this host's
-# host-<host>.json5, host-<host>.pem and host-<host>-key.pem, and ENDPOINT is tls/<hub>:<port>.
+# host-<host>.json5, host-<host>.pem and host-<host>-key.pem, and ENDPOINT is quic/<hub>:<port>.
 # Everything after `--` goes to every actor (`-- --lockstep 32`).
 # Logs: runs/<run-id>/host-<host>/ (router.log, <host>-<i>.log).
 set -euo pipefail
@@ -51,7 +51,7 @@ done
 router_config=(--config launch/zenoh/host-router.json5)
 if [ -n "$secure" ]; then
   [ -f "$secure/host-$host.json5" ] || { echo "error: $secure/host-$host.json5 is missing (made by launch/zenoh/secure.sh --hosts for host $host)" >&2; exit 2; }
-  [[ "$hub" == tls/* ]] || { echo "error: with --secure, --connect takes the hub's tls/ endpoint" >&2; exit 2; }
+  [[ "$hub" == quic/* ]] || { echo "error: with --secure, --connect takes the hub's quic/ endpoint" >&2; exit 2; }
   router_config=(--config "$secure/host-$host.json5")
 fi
 

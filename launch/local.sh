@@ -86,11 +86,11 @@ for i in $(seq 1 "$actors"); do actor_ids+=("actor-$i"); done
 if [ -n "$secure" ]; then
   debian_package openssl openssl || { echo "error: --secure needs openssl" >&2; exit 2; }
   if [ -n "$hub" ]; then
-    endpoint="tls/$hub:$port"
+    endpoint="quic/$hub:$port"
     IFS=, read -r -a host_names <<< "$hosts"
     launch/zenoh/secure.sh --hosts "$run_dir/secure" "$endpoint" "${host_names[@]}"
   else
-    endpoint="tls/127.0.0.1:$port"
+    endpoint="quic/127.0.0.1:$port"
     launch/zenoh/secure.sh "$run_dir/secure" "$endpoint" "${actor_ids[@]}"
   fi
   # Each process a client of the router, with its certificate and nothing else.
@@ -156,7 +156,9 @@ echo "training: $((trained - started)) s; with the final evaluation: $((finished
 grep -h "learner stopped" "$logs/learner.log" | tail -1 | sed 's/.*INFO //'
 grep -h "actor stopped" "$logs"/actor-*.log 2> /dev/null | sed 's/.*INFO //' || true
 if [ -n "$secure" ]; then
-  echo "router: connections admitted by certificate: $(grep -o 'Common Name: [^.]*' "$logs/router.log" | cut -d' ' -f3 | sort | uniq -c | xargs)"
+  # One session per Zenoh id; the router's access control names each by its certificate.
+  sessions=$(grep -o '[0-9a-f]* on [^ ]*CertCommonName([^)]*)' "$logs/router.log" | sort -u)
+  echo "router: sessions admitted by certificate: $(grep -o 'CertCommonName([^)]*)' <<< "$sessions" | sed 's/CertCommonName(\(.*\))/\1/' | sort | uniq -c | xargs)"
 fi
 echo
 echo "report: $run_dir/report.html (figures and tables beside the baselines; open it in a browser)"

@@ -8,7 +8,8 @@
 # namespace too. The host's link is cut CUTS times (down 4-10 s, up 10 s), then everything stops
 # by itself. Results:
 # docs/results/scale/wire-cuts/<label>/ (lines.jsonl: every summary and every payload not as
-# sent, its pieces named; summary.md).
+# sent, its pieces named; memory.csv: both routers' resident memory after each cut's link came
+# back; summary.md).
 #
 #   sudo studies/wire_cuts.sh [--cuts 30] [--publishers 4] [--bytes 40000] [--every-ms 10]
 #                             [--down-bytes 0] [--label NAME]
@@ -80,10 +81,14 @@ ip -n "$tag" link set lo up
 seconds=$((cuts * 20 + 30))
 "$bin/tennis-router" --config "$work/router.json5" --listen "tcp/127.0.0.1:$port" \
   --listen "tcp/10.215.1.1:$port" 2> "$work/hub.log" &
-pids+=("$!")
+hub=$!
+pids+=("$hub")
 ip netns exec "$tag" "$bin/tennis-router" --config "$work/host-router.json5" \
   --listen "tcp/127.0.0.1:$((port + 1))" --connect "tcp/10.215.1.1:$port" 2> "$work/host.log" &
-pids+=("$!")
+host_router=$!
+pids+=("$host_router")
+rss() { awk '/VmRSS/ {printf "%.1f", $2 / 1024}' "/proc/$1/status"; }
+echo "cut,hub_mib,host_router_mib" > "$out/memory.csv"
 sleep 2
 "$probe" subscribe --connect "tcp/127.0.0.1:$port" --seconds "$((seconds + 5))" > "$work/subscribe-up.jsonl" &
 subscribers=("$!")
@@ -108,6 +113,7 @@ for id in $(seq 0 $((publishers - 1))); do
 done
 
 sleep 10
+echo "0,$(rss "$hub"),$(rss "$host_router")" >> "$out/memory.csv"
 for cut in $(seq 1 "$cuts"); do
   down=$((4 + RANDOM % 7))
   echo "cut $cut of $cuts: down $down s"
@@ -115,6 +121,7 @@ for cut in $(seq 1 "$cuts"); do
   sleep "$down"
   ip link set "${tag}h" up
   sleep 10
+  echo "$cut,$(rss "$hub"),$(rss "$host_router")" >> "$out/memory.csv"
 done
 for pid in "${publisher_pids[@]}" "${subscribers[@]}"; do wait "$pid"; done
 

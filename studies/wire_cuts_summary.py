@@ -3,6 +3,7 @@ that was not as sent (once, however many subscribers got it), its pieces named.
 
     python3 studies/wire_cuts_summary.py OUT CUTS PUBLISHERS BYTES EVERY_MS DOWN_BYTES
 """
+import csv
 import json
 import sys
 
@@ -38,4 +39,14 @@ with open(f"{out}/summary.md", "w") as f:
         got = ", ".join(sorted({c.get("file", "subscribe-up") for c in copies}))
         f.write(f"- {key}, {size} bytes, received by {got}: {pieces[0]} as sent, then {len(pieces) - 1} runs of "
                 f"words that are no word of it (first: {'; '.join(pieces[1:4])}; ...)\n")
+    try:
+        memory = list(csv.DictReader(open(f"{out}/memory.csv")))
+    except FileNotFoundError:
+        memory = []
+    if memory:
+        f.write("\nResident memory (MiB) before the first cut and after each cut's link came back (memory.csv):\n\n")
+        f.write("| after cut | hub | host router |\n|---|---|---|\n")
+        step = max(1, len(memory) // 10)
+        for row in memory[::step] + ([memory[-1]] if (len(memory) - 1) % step else []):
+            f.write(f"| {row['cut']} | {row['hub_mib']} | {row['host_router_mib']} |\n")
 print(open(f"{out}/summary.md").read())

@@ -12,9 +12,9 @@
 # connect at all.
 #
 #   launch/zenoh/secure.sh DIR ROUTER_ENDPOINT ACTOR_ID...
-#   e.g. launch/zenoh/secure.sh certs tls/127.0.0.1:7448 actor-1 actor-2
+#   e.g. launch/zenoh/secure.sh certs quic/127.0.0.1:7448 actor-1 actor-2
 #   launch/zenoh/secure.sh --hosts DIR HUB_ENDPOINT HOST...
-#   e.g. launch/zenoh/secure.sh --hosts certs tls/192.0.2.10:7448 h1 h2
+#   e.g. launch/zenoh/secure.sh --hosts certs quic/192.0.2.10:7448 h1 h2
 #
 # --hosts: the host topology (docs/scale.md). The router is the hub; each host's router is its
 # client with a certificate of its own (CN host-<HOST>), and the hub lets it put only the keys of
@@ -39,11 +39,13 @@ dir=$1
 endpoint=$2
 shift 2
 actors=("$@")
-host=${endpoint#tls/}
+host=${endpoint#quic/}
 host=${host%:*}
 host=${host#[}
 host=${host%]}
-[[ "$endpoint" == tls/*:* ]] || { echo "error: $endpoint is not a tls/<host>:<port> endpoint" >&2; exit 2; }
+# QUIC (TLS 1.3 over UDP) and not Zenoh's TLS link, which reads and writes one rustls connection
+# from two tasks at once (docs/reliability.md); QUIC keeps a stream for each direction.
+[[ "$endpoint" == quic/*:* ]] || { echo "error: $endpoint is not a quic/<host>:<port> endpoint" >&2; exit 2; }
 for name in "${actors[@]}"; do
   # The actor ids tennis_process::parse_id accepts, and not a role's name (a host's name leaves
   # room for its actors' -<i>, as launch/actors.sh checks it).

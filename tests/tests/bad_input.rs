@@ -158,6 +158,7 @@ fn values_out_of_range_are_refused() {
             &["--config", "no-such.json5"],
             &["--config", "/etc/hostname"],
             &["--listen", "not-an-endpoint"],
+            &["--listen", "tls/127.0.0.1:7447"],
         ],
     );
     all_refused(

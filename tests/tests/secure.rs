@@ -1,4 +1,4 @@
-//! Roles bound to certificates, with real processes: a `tennis-router` with mutual TLS and access
+//! Roles bound to certificates, with real processes: a `tennis-router` with mutual TLS (over QUIC) and access
 //! control (the configuration `launch/zenoh/secure.sh` writes), a learner and an actor as its
 //! clients, and intruders: a client without a certificate, one with a certificate of another CA,
 //! an actor's certificate that publishes a weight snapshot, offers it to weight queries and puts
@@ -89,7 +89,7 @@ fn denials(router: &Process, session: &zenoh::Session, common_name: &str, key: &
 #[test]
 fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     let run = Run::new("secure");
-    let endpoint = run.endpoint.replacen("tcp/", "tls/", 1);
+    let endpoint = run.endpoint.replacen("tcp/", "quic/", 1);
     let certs = secure_configs(&run.dir.join("certs"), &endpoint, &["actor-1", "actor-2"]);
     let other_ca = secure_configs(&run.dir.join("other-ca"), &endpoint, &["actor-1"]);
 
@@ -114,17 +114,22 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
     let weights = evaluator.session().declare_subscriber(keys.weights()).wait().unwrap();
     let flow = evaluator.session().declare_subscriber(keys.all_acknowledgements()).wait().unwrap();
 
-    // No certificate, a certificate of another CA, a client that trusts another CA: the TLS
-    // handshake fails, so they cannot even open a session (nothing to get, nowhere to put), and
-    // the router logs why (Zenoh writes it as a warning with a hint about open files that does
-    // not apply here).
+    // No certificate, a certificate of another CA, a client that trusts another CA: the QUIC
+    // link's TLS handshake fails, so they cannot even open a session (nothing to get, nowhere to
+    // put), and the router logs why: its own refusal, or the client's closing the connection
+    // (Zenoh writes it as a warning with a hint about open files that does not apply here).
     let (ca, foreign_ca) = (certs.join("ca.pem"), other_ca.join("ca.pem"));
     let foreign = (other_ca.join("actor-1.pem"), other_ca.join("actor-1-key.pem"));
     let foreign = Some((foreign.0.as_path(), foreign.1.as_path()));
     for (name, trusted, identity, logged) in [
-        ("no-certificate", &ca, None, "peer sent no certificates"),
-        ("another-ca", &ca, foreign, "invalid peer certificate: UnknownIssuer"),
-        ("trusting-another-ca", &foreign_ca, foreign, "received fatal alert: UnknownCA"),
+        ("no-certificate", &ca, None, "reason: \"peer sent no certificates\""),
+        ("another-ca", &ca, foreign, "reason: \"invalid peer certificate: UnknownIssuer\""),
+        (
+            "trusting-another-ca",
+            &foreign_ca,
+            foreign,
+            "reason: b\"invalid peer certificate: UnknownIssuer\"",
+        ),
     ] {
         let intruder = client_config(&run.dir, name, &endpoint, trusted, identity);
         assert!(
@@ -230,7 +235,7 @@ fn roles_are_bound_to_certificates_and_intruders_get_nothing_in_or_through() {
         assert!(count >= 10, "{count} denials of {subject}'s 20 puts on {key} in the router's log");
     }
     let queryable = format!(
-        "{} on Interface(lo)+CertCommonName(actor-1)+Transport(Tls)+{} is unauthorized to Declare/Undeclare Queryable (ingress) on {run_keys}/weights",
+        "{} on Interface(lo)+CertCommonName(actor-1)+Transport(Quic)+{} is unauthorized to Declare/Undeclare Queryable (ingress) on {run_keys}/weights",
         actor_cert.session().zid(),
         actor_cert.session().zid()
     );
@@ -246,7 +251,7 @@ fn an_actor_in_another_network_namespace_trains_through_the_secure_router() {
     let run = Run::new("secure-netns");
     let port = run.endpoint.rsplit(':').next().unwrap().to_string();
     // The router's certificate names the address the other host reaches it at.
-    let endpoint = format!("tls/{}:{port}", namespace.host_address);
+    let endpoint = format!("quic/{}:{port}", namespace.host_address);
     let certs = secure_configs(&run.dir.join("certs"), &endpoint, &["remote"]);
     let router = Process::start(
         &run.dir,
@@ -280,7 +285,7 @@ fn an_actor_in_another_network_namespace_trains_through_the_secure_router() {
 #[test]
 fn the_league_reaches_its_actors_through_the_secure_router() {
     let run = Run::new("secure-league");
-    let endpoint = run.endpoint.replacen("tcp/", "tls/", 1);
+    let endpoint = run.endpoint.replacen("tcp/", "quic/", 1);
     let certs = secure_configs(&run.dir.join("certs"), &endpoint, &["a1", "a2"]);
     let router = Process::start(
         &run.dir,
@@ -327,7 +332,7 @@ fn the_league_reaches_its_actors_through_the_secure_router() {
 fn the_secure_hub_lets_each_host_put_only_its_own_actors_keys() {
     const MATCHES: u64 = 40;
     let run = Run::new("secure-hub");
-    let endpoint = run.endpoint.replacen("tcp/", "tls/", 1);
+    let endpoint = run.endpoint.replacen("tcp/", "quic/", 1);
     let certs = secure_configs_of(&["--hosts"], &run.dir.join("certs"), &endpoint, &["h1", "h2"]);
     let hub = Process::start_with(
         &run.dir,

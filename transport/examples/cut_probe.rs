@@ -1,11 +1,14 @@
 //! A minimal reproduction of what a cut link does to the bytes Zenoh delivers, with Zenoh alone
 //! (none of this project's framing): `publish` sends payloads whose every 8-byte word says which
 //! publisher, which message and which word it is; `subscribe` checks every word of every payload
-//! it receives and says, for one that is not as sent, which messages its pieces came from.
-//! `studies/wire_cuts.sh` runs them through two routers and cuts the link between them in a loop.
+//! it receives and says, for one that is not as sent, which messages its pieces came from; `both`
+//! does both on one session, so that its link is read and written at once.
+//! `studies/wire_cuts.sh` runs them through two routers and cuts the link between them in a loop;
+//! `studies/tls_race.sh` loads a secure router's links both ways, over TLS and over QUIC.
 //!
 //!   cargo run --release -p tennis-transport --example cut_probe -- publish --connect E --id 0
 //!   cargo run --release -p tennis-transport --example cut_probe -- subscribe --connect E
+//!   cargo run --release -p tennis-transport --example cut_probe -- both --config CLIENT.json5 --id 0
 
 use clap::{Parser, Subcommand};
 use std::collections::HashMap;
@@ -20,6 +23,10 @@ struct Cli {
     /// The router to connect to.
     #[arg(long, global = true, default_value = "tcp/127.0.0.1:7447")]
     connect: String,
+    /// A Zenoh configuration file to open the session with instead (a secure client's: its
+    /// endpoint and certificates).
+    #[arg(long, global = true)]
+    config: Option<std::path::PathBuf>,
     /// Seconds to run (then a summary line, and exit).
     #[arg(long, global = true, default_value_t = 60)]
     seconds: u64,
@@ -28,22 +35,35 @@ struct Cli {
 #[derive(Subcommand)]
 enum Role {
     /// Publish on `probe/ID` with blocking congestion control, as the actors publish transitions.
-    Publish {
-        #[arg(long)]
-        id: u8,
-        /// Payload sizes in bytes, taken in turn (a batch of 256 transitions is about 40,000).
-        #[arg(long, value_delimiter = ',', default_value = "40000")]
-        bytes: Vec<usize>,
-        /// Milliseconds between messages.
-        #[arg(long, default_value_t = 10)]
-        every_ms: u64,
-    },
+    Publish(Publishing),
     /// Subscribe to `probe/**` and check every payload.
-    Subscribe {
-        /// Print the pieces of at most this many payloads that are not as sent.
-        #[arg(long, default_value_t = 20)]
-        show: usize,
+    Subscribe(Checking),
+    /// Publish and subscribe on one session (everyone else's payloads and its own).
+    Both {
+        #[command(flatten)]
+        publishing: Publishing,
+        #[command(flatten)]
+        checking: Checking,
     },
+}
+
+#[derive(clap::Args)]
+struct Publishing {
+    #[arg(long)]
+    id: u8,
+    /// Payload sizes in bytes, taken in turn (a batch of 256 transitions is about 40,000).
+    #[arg(long, value_delimiter = ',', default_value = "40000")]
+    bytes: Vec<usize>,
+    /// Milliseconds between messages.
+    #[arg(long, default_value_t = 10)]
+    every_ms: u64,
+}
+
+#[derive(clap::Args)]
+struct Checking {
+    /// Print the pieces of at most this many payloads that are not as sent.
+    #[arg(long, default_value_t = 20)]
+    show: usize,
 }
 
 /// Word `i` of message `sequence` from publisher `id`; word 1 holds the payload's length instead.
@@ -101,7 +121,12 @@ fn pieces(bytes: &[u8]) -> Option<Vec<Piece>> {
     Some(runs)
 }
 
-fn session(connect: &str) -> zenoh::Session {
+fn session(cli: &Cli) -> zenoh::Session {
+    if let Some(path) = &cli.config {
+        let config = zenoh::Config::from_file(path).expect("a readable Zenoh configuration");
+        return zenoh::open(config).wait().expect("a session");
+    }
+    let connect = &cli.connect;
     let config = format!(
         r#"{{ mode: "client", connect: {{ endpoints: ["{connect}"], timeout_ms: {{ client: 60000 }} }},
              listen: {{ endpoints: [] }}, scouting: {{ multicast: {{ enabled: false }} }},
@@ -111,8 +136,9 @@ fn session(connect: &str) -> zenoh::Session {
     zenoh::open(config).wait().expect("a session")
 }
 
-fn publish(cli: &Cli, id: u8, sizes: &[usize], every: Duration) {
-    let session = session(&cli.connect);
+fn publish(cli: &Cli, session: &zenoh::Session, publishing: &Publishing) {
+    let Publishing { id, bytes: sizes, every_ms } = publishing;
+    let (id, every) = (*id, Duration::from_millis(*every_ms));
     let publisher = session
         .declare_publisher(format!("probe/{id}"))
         .congestion_control(CongestionControl::Block)
@@ -140,8 +166,8 @@ struct Tally {
     last: Option<u32>,
 }
 
-fn subscribe(cli: &Cli, show: usize) {
-    let session = session(&cli.connect);
+fn subscribe(cli: &Cli, session: &zenoh::Session, Checking { show }: &Checking) {
+    let show = *show;
     let subscriber = session.declare_subscriber("probe/**").wait().expect("a subscriber");
     let end = Instant::now() + Duration::from_secs(cli.seconds);
     let mut tallies: HashMap<String, Tally> = HashMap::new();
@@ -201,10 +227,13 @@ fn subscribe(cli: &Cli, show: usize) {
 
 fn main() {
     let cli = Cli::parse();
+    let session = session(&cli);
     match &cli.role {
-        Role::Publish { id, bytes, every_ms } => {
-            publish(&cli, *id, bytes, Duration::from_millis(*every_ms))
-        }
-        Role::Subscribe { show } => subscribe(&cli, *show),
+        Role::Publish(publishing) => publish(&cli, &session, publishing),
+        Role::Subscribe(checking) => subscribe(&cli, &session, checking),
+        Role::Both { publishing, checking } => std::thread::scope(|scope| {
+            scope.spawn(|| publish(&cli, &session, publishing));
+            subscribe(&cli, &session, checking);
+        }),
     }
 }

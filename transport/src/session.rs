@@ -21,10 +21,21 @@ pub struct ZenohArgs {
 }
 
 /// An endpoint as Zenoh reads it, checked when the command line is parsed.
+/// The links this build carries: plain TCP, and QUIC for mutual TLS (Zenoh's TLS link reads and
+/// writes one TLS connection from two tasks at once: docs/reliability.md).
+const LINKS: [&str; 2] = ["tcp", "quic"];
+
 fn parse_endpoint(text: &str) -> Result<String, String> {
-    text.parse::<zenoh::config::EndPoint>().map(|_| text.to_string()).map_err(|_| {
+    let endpoint = text.parse::<zenoh::config::EndPoint>().map_err(|_| {
         format!("{text:?} is not an endpoint: use <protocol>/<address>, such as tcp/127.0.0.1:7447")
-    })
+    })?;
+    let protocol = endpoint.protocol();
+    if !LINKS.contains(&protocol.as_str()) {
+        return Err(format!(
+            "{text:?}: this build carries tcp/ and quic/ links, not {protocol}/ (mutual TLS goes over quic/)"
+        ));
+    }
+    Ok(text.to_string())
 }
 
 fn parse_config_file(text: &str) -> Result<PathBuf, String> {
