@@ -5,7 +5,7 @@
 //! scalars and, when due, a checkpoint that saves and restores all of the above.
 
 use crate::checkpoints::Keeping;
-use crate::config::{FinalWeights, TargetSync, TrainConfig};
+use crate::config::{FinalWeights, TrainConfig};
 use crate::n_step::NStep;
 use crate::networks::Networks;
 use crate::replay::ReplayBuffer;
@@ -451,11 +451,7 @@ impl Learner {
         let won = end.stats.agent_won();
         self.matches += 1;
         self.follow_schedules();
-        if let TargetSync::EveryMatches(every) = self.config.target_sync {
-            if self.matches.is_multiple_of(every) {
-                self.networks.sync_target();
-            }
-        }
+        self.networks.finish_match(self.matches, &self.config);
         if self.recent_wins.len() == WIN_RATE_WINDOW {
             self.recent_wins.pop_front();
         }

@@ -97,8 +97,14 @@ impl Networks {
         self.members.iter_mut().for_each(|m| m.trainer.set_learning_rate(rate));
     }
 
-    pub fn sync_target(&mut self) {
-        self.members.iter_mut().for_each(|m| m.trainer.sync_target());
+    /// After the run's `matches`-th match: the target networks synced where the rule counts
+    /// matches (the rules that count updates follow each update: `Member::update`).
+    pub fn finish_match(&mut self, matches: u64, config: &TrainConfig) {
+        if let TargetSync::EveryMatches(every) = config.target_sync {
+            if matches.is_multiple_of(every) {
+                self.members.iter_mut().for_each(|m| m.trainer.sync_target());
+            }
+        }
     }
 
     /// One gradient step for every member, each on its own draw from `replay` (uniform, or by

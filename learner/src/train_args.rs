@@ -257,14 +257,24 @@ fn styles(text: &str) -> Result<Styles, String> {
 #[derive(Clone, Copy)]
 struct Average(Option<u64>);
 
-fn average_over(text: &str) -> Result<Average, String> {
-    match text {
-        "none" => Ok(Average(None)),
-        _ => match text.parse::<u64>() {
-            Ok(updates) if updates >= 1 => Ok(Average(Some(updates))),
-            _ => Err(format!("{text:?} is neither a number of updates (1 or more) nor none")),
-        },
+/// A value of a flag that also takes `none`: `None` for `none`, else the value `parse` reads.
+fn or_none<T>(
+    text: &str,
+    parse: impl FnOnce(&str) -> Result<T, String>,
+) -> Result<Option<T>, String> {
+    if text == "none" {
+        Ok(None)
+    } else {
+        parse(text).map(Some)
     }
+}
+
+fn average_over(text: &str) -> Result<Average, String> {
+    let updates = or_none(text, |text| match text.parse::<u64>() {
+        Ok(updates) if updates >= 1 => Ok(updates),
+        _ => Err(format!("{text:?} is neither a number of updates (1 or more) nor none")),
+    })?;
+    Ok(Average(updates))
 }
 
 /// `--prioritized`: its settings, or none (uniform draws).
@@ -272,21 +282,15 @@ fn average_over(text: &str) -> Result<Average, String> {
 struct Replay(Option<Prioritized>);
 
 fn prioritized(text: &str) -> Result<Replay, String> {
-    match text {
-        "none" => Ok(Replay(None)),
-        _ => Ok(Replay(Some(text.parse()?))),
-    }
+    or_none(text, str::parse).map(Replay)
 }
 
 /// A positive number, or none.
 fn positive_or_none(text: &str, what: &str) -> Result<Option<f64>, String> {
-    match text {
-        "none" => Ok(None),
-        _ => match text.parse::<f64>() {
-            Ok(value) if value > 0.0 && value.is_finite() => Ok(Some(value)),
-            _ => Err(format!("{text:?} is neither {what} nor none")),
-        },
-    }
+    or_none(text, |text| match text.parse::<f64>() {
+        Ok(value) if value > 0.0 && value.is_finite() => Ok(value),
+        _ => Err(format!("{text:?} is neither {what} nor none")),
+    })
 }
 
 fn lr_last(text: &str) -> Result<LastRate, String> {
