@@ -9,9 +9,9 @@
 
 use std::time::{Duration, Instant};
 use tch::Device;
-use tennis_actor::{Lockstep, PlaySchedule};
+use tennis_actor::Lockstep;
 use tennis_dqn::{q_values, Architecture, QNetwork, Shape};
-use tennis_protocol::TransitionBatch;
+use tennis_protocol::{PlaySchedule, TransitionBatch};
 use tennis_sim::{MatchConfig, OBSERVATION_SIZE};
 
 const WIDTHS: [usize; 4] = [1, 16, 64, 256];
@@ -19,7 +19,6 @@ const WIDTHS: [usize; 4] = [1, 16, 64, 256];
 /// Steps per second of a lockstep of `width` at `epsilon` for about `budget`.
 fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duration) -> f64 {
     let schedule = PlaySchedule {
-        version: 0,
         match_config: MatchConfig::training(0.9),
         epsilon,
         epsilon_ladder: 0.0,
@@ -28,7 +27,7 @@ fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duratio
         phase_shares: Default::default(),
         sparring: None,
     };
-    let mut lockstep = Lockstep::new(schedule, width, 1, 0).expect("a valid width");
+    let mut lockstep = Lockstep::new(0, schedule, width, 1, 0).expect("a valid width");
     let mut batch = TransitionBatch::new("bench", "bench", 0, 0, 8192);
     let mut finished = Vec::new();
     let started = Instant::now();

@@ -10,7 +10,7 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::rc::Rc;
 use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, NetworkOpponent, QNetwork};
-use tennis_protocol::{Branching, ExplorationWeights, PhaseShares, Sparring, TransitionBatch};
+use tennis_protocol::{PlaySchedule, TransitionBatch};
 use tennis_sim::{
     Action, ActionMask, Match, MatchConfig, MatchStats, Observation, Opponent, StepOutcome, Stream,
     OBSERVATION_SIZE,
@@ -19,30 +19,9 @@ use tennis_sim::{
 /// The most matches an actor plays side by side (each in a lockstep slot of its own).
 pub const MAX_LOCKSTEP: usize = 256;
 
-/// What to play next: the matches to start (the curriculum's skill and the run's rules), the
-/// exploration rate and its ladder over matches (`tennis_dqn::laddered_epsilon`) and the odds of
-/// each action when a match explores, whom each match
-/// is drawn to be played against (`Sparring`; none: the rules' opponent), and the version of the
-/// weights it came with.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PlaySchedule {
-    pub version: u64,
-    pub match_config: MatchConfig,
-    pub epsilon: f64,
-    pub epsilon_ladder: f64,
-    pub exploration_weights: ExplorationWeights,
-    /// The decisions also tried with every other action, on copies of the match.
-    pub branching: Branching,
-    /// The share of each phase's decisions sent (the others are played and not sent).
-    pub phase_shares: PhaseShares,
-    pub sparring: Option<Sparring>,
-}
-
-impl PlaySchedule {
-    /// The exploration rate of match `index`.
-    fn epsilon_of(&self, index: u64) -> f64 {
-        laddered_epsilon(self.epsilon, self.epsilon_ladder, index)
-    }
+/// The exploration rate of match `index` under `schedule`, on its ladder.
+fn epsilon_of(schedule: &PlaySchedule, index: u64) -> f64 {
+    laddered_epsilon(schedule.epsilon, schedule.epsilon_ladder, index)
 }
 
 /// A finished match, with the skill, epsilon and weights version it ended with.
@@ -90,7 +69,9 @@ fn play_shot(
 }
 
 pub struct Lockstep {
+    /// What to play (a weight snapshot's), and the version of the weights it came with.
     schedule: PlaySchedule,
+    version: u64,
     seed: u64,
     slots: Vec<Option<Slot>>,
     /// Each slot's exploration stream (its match's).
@@ -107,8 +88,10 @@ pub struct Lockstep {
 }
 
 impl Lockstep {
-    /// `matches` side by side, the first of them match number `first_match`.
+    /// `matches` side by side, the first of them match number `first_match`, as `schedule`
+    /// says, with the weights of `version`.
     pub fn new(
+        version: u64,
         schedule: PlaySchedule,
         matches: usize,
         seed: u64,
@@ -121,6 +104,7 @@ impl Lockstep {
         schedule.match_config.validate()?;
         Ok(Lockstep {
             schedule,
+            version,
             seed,
             slots: (0..matches).map(|_| None).collect(),
             explore: (0..matches).map(|_| Xoshiro256PlusPlus::seed_from_u64(0)).collect(),
@@ -161,13 +145,15 @@ impl Lockstep {
         (MatchConfig { opponent: style, ..config }, Rival::Rules)
     }
 
-    /// Takes a new schedule: matches already going keep their skill; epsilon applies at once.
-    pub fn apply(&mut self, schedule: PlaySchedule) {
+    /// Takes a new schedule, with the weights of `version`: matches already going keep their
+    /// skill; epsilon applies at once.
+    pub fn apply(&mut self, version: u64, schedule: PlaySchedule) {
         self.schedule = schedule;
+        self.version = version;
     }
 
     pub fn policy_version(&self) -> u64 {
-        self.schedule.version
+        self.version
     }
 
     pub fn steps(&self) -> u64 {
@@ -208,7 +194,7 @@ impl Lockstep {
         for slot in self.slots.iter().flatten() {
             self.observations.extend_from_slice(&slot.observation);
             self.masks.push(slot.state.action_mask());
-            self.epsilons.push(self.schedule.epsilon_of(slot.index));
+            self.epsilons.push(epsilon_of(&self.schedule, slot.index));
         }
         let actions = epsilon_greedy_rows(
             network,
@@ -266,7 +252,7 @@ impl Lockstep {
                     skill: done.state.config().skill,
                     stats: done.state.into_stats(),
                     epsilon,
-                    policy_version: self.schedule.version,
+                    policy_version: self.version,
                 });
             }
         }
@@ -279,12 +265,16 @@ mod tests {
     use super::*;
     use tch::Device;
     use tennis_dqn::{Architecture, Shape};
-    use tennis_protocol::{validate, Message};
+    use tennis_protocol::{
+        validate, Branching, ExplorationWeights, Message, PhaseShares, Sparring,
+    };
     use tennis_sim::{Phase, RewardMode};
+
+    /// The weights' version every test's schedule comes with.
+    const VERSION: u64 = 3;
 
     fn schedule(skill: f64, epsilon: f64) -> PlaySchedule {
         PlaySchedule {
-            version: 3,
             match_config: MatchConfig::training(skill),
             epsilon,
             epsilon_ladder: 0.0,
@@ -310,7 +300,7 @@ mod tests {
             },
             ..schedule(0.5, 1.0)
         };
-        let mut actor = Lockstep::new(schedule, 1, 3, 0).unwrap();
+        let mut actor = Lockstep::new(VERSION, schedule, 1, 3, 0).unwrap();
         let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
         let mut finished = Vec::new();
         while finished.len() < 6 {
@@ -359,9 +349,14 @@ mod tests {
     fn phase_shares_send_that_share_of_a_phase_and_leave_play_as_it_was() {
         let network = network();
         let play = |phase_shares: PhaseShares| {
-            let mut actor =
-                Lockstep::new(PlaySchedule { phase_shares, ..schedule(0.5, 0.5) }, 4, 5, 0)
-                    .unwrap();
+            let mut actor = Lockstep::new(
+                VERSION,
+                PlaySchedule { phase_shares, ..schedule(0.5, 0.5) },
+                4,
+                5,
+                0,
+            )
+            .unwrap();
             let mut batch = TransitionBatch::new("run", "a", 0, 3, 1 << 16);
             let mut finished = Vec::new();
             while finished.len() < 8 {
@@ -400,7 +395,7 @@ mod tests {
     #[test]
     fn lockstep_play_yields_valid_transitions_and_whole_matches() {
         let network = network();
-        let mut actor = Lockstep::new(schedule(0.5, 0.3), 4, 11, 0).unwrap();
+        let mut actor = Lockstep::new(VERSION, schedule(0.5, 0.3), 4, 11, 0).unwrap();
         let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
         let mut finished = Vec::new();
         while finished.len() < 6 {
@@ -421,7 +416,7 @@ mod tests {
     fn each_match_explores_at_its_rung_of_the_ladder() {
         let network = network();
         let laddered = PlaySchedule { epsilon_ladder: 7.0, ..schedule(0.5, 0.6) };
-        let mut actor = Lockstep::new(laddered, 4, 11, 0).unwrap();
+        let mut actor = Lockstep::new(VERSION, laddered, 4, 11, 0).unwrap();
         let mut batch = TransitionBatch::new("run", "a", 0, 3, 1 << 16);
         let mut finished = Vec::new();
         while finished.len() < 10 {
@@ -440,7 +435,7 @@ mod tests {
         let network = network();
         let weights = "approach_net=9".parse().unwrap();
         let biased = PlaySchedule { exploration_weights: weights, ..schedule(0.5, 1.0) };
-        let mut actor = Lockstep::new(biased, 4, 3, 0).unwrap();
+        let mut actor = Lockstep::new(VERSION, biased, 4, 3, 0).unwrap();
         let mut batch = TransitionBatch::new("run", "a", 0, 3, 1 << 16);
         let mut finished = Vec::new();
         while finished.len() < 8 {
@@ -461,7 +456,7 @@ mod tests {
     fn play(lockstep: usize, first_match: u64, matches: usize) -> Vec<(u64, u32, u64)> {
         let network = network();
         let laddered = PlaySchedule { epsilon_ladder: 7.0, ..schedule(0.4, 0.5) };
-        let mut actor = Lockstep::new(laddered, lockstep, 5, first_match).unwrap();
+        let mut actor = Lockstep::new(VERSION, laddered, lockstep, 5, first_match).unwrap();
         let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
         let mut finished = Vec::new();
         while finished.len() < matches {
@@ -489,13 +484,13 @@ mod tests {
     #[test]
     fn new_matches_take_the_newest_schedule() {
         let network = network();
-        let mut actor = Lockstep::new(schedule(0.4, 1.0), 2, 5, 0).unwrap();
+        let mut actor = Lockstep::new(VERSION, schedule(0.4, 1.0), 2, 5, 0).unwrap();
         let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
         let mut finished = Vec::new();
         while finished.is_empty() {
             actor.step(&network, &mut batch, &mut finished).unwrap();
         }
-        actor.apply(schedule(0.9, 1.0));
+        actor.apply(VERSION, schedule(0.9, 1.0));
         while finished.len() < 4 {
             actor.step(&network, &mut batch, &mut finished).unwrap();
         }
@@ -519,7 +514,7 @@ mod tests {
             },
             ..schedule(0.5, 0.0)
         };
-        let mut actor = Lockstep::new(schedule, 1, 5, 0).unwrap();
+        let mut actor = Lockstep::new(VERSION, schedule, 1, 5, 0).unwrap();
         let mut counts = std::collections::HashMap::new();
         let draws = 4000;
         for index in 0..draws {

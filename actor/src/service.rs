@@ -13,14 +13,14 @@
 //! It stops on the learner's last snapshot or on a shutdown request.
 
 use crate::flow_lease::FlowLease;
-use crate::lockstep::{FinishedMatch, Lockstep, PlaySchedule};
+use crate::lockstep::{FinishedMatch, Lockstep};
 use crate::outbox::Outbox;
 use std::time::{Duration, Instant};
 use tennis_dqn::{network_from_snapshot, QNetwork};
 use tennis_process::Shutdown;
 use tennis_protocol::{
-    encode, receive, FlowControl, Header, Keys, MatchSummary, Message, Rejection, TransitionBatch,
-    WeightSnapshot,
+    encode, receive, FlowControl, Header, Keys, MatchSummary, Message, PlaySchedule, Rejection,
+    TransitionBatch, WeightSnapshot,
 };
 use tennis_transport::{transport_error, LeagueClient, WeightClient};
 use zenoh::handlers::RingChannel;
@@ -131,20 +131,10 @@ impl<'a> ActorService<'a> {
     /// is fixed).
     fn take(&self, snapshot: &WeightSnapshot) -> anyhow::Result<(QNetwork, PlaySchedule)> {
         let network = network_from_snapshot(snapshot)?;
-        let mut match_config = snapshot.match_config;
+        let mut schedule = snapshot.schedule.clone();
         if let Some(skill) = self.options.fixed_skill {
-            match_config.skill = skill;
+            schedule.match_config.skill = skill;
         }
-        let schedule = PlaySchedule {
-            version: snapshot.version,
-            match_config,
-            epsilon: snapshot.epsilon,
-            epsilon_ladder: snapshot.epsilon_ladder,
-            exploration_weights: snapshot.exploration_weights,
-            branching: snapshot.branching,
-            phase_shares: snapshot.phase_shares,
-            sparring: snapshot.sparring.clone(),
-        };
         Ok((network, schedule))
     }
 
@@ -312,14 +302,15 @@ impl<'a> ActorService<'a> {
             "first weights"
         );
         let mut training_over = snapshot.training_over;
-        let mut league = match &snapshot.sparring {
+        let mut league = match &snapshot.schedule.sparring {
             Some(sparring) if sparring.league_share > 0.0 => {
                 Some(LeagueClient::new(self.session, &self.options.run_id)?)
             }
             _ => None,
         };
         let (mut network, schedule) = self.take(&snapshot)?;
-        let mut lockstep = Lockstep::new(schedule, self.options.lockstep, self.options.seed, 0)?;
+        let (lockstep_width, seed) = (self.options.lockstep, self.options.seed);
+        let mut lockstep = Lockstep::new(snapshot.version, schedule, lockstep_width, seed, 0)?;
         self.snapshots_applied = 1;
         self.batch.policy_version = snapshot.version;
         let mut finished = Vec::new();
@@ -331,7 +322,7 @@ impl<'a> ActorService<'a> {
                 training_over = snapshot.training_over;
                 let schedule;
                 (network, schedule) = self.take(&snapshot)?;
-                lockstep.apply(schedule);
+                lockstep.apply(snapshot.version, schedule);
                 self.snapshots_applied += 1;
             }
             while let Some(member) = league.as_mut().and_then(LeagueClient::try_next) {

@@ -85,7 +85,7 @@ impl<'a> Watcher<'a> {
     }
 
     fn sweep_config(&self, snapshot: &WeightSnapshot) -> SweepConfig {
-        let rules = &snapshot.match_config;
+        let rules = &snapshot.schedule.match_config;
         SweepConfig {
             matches: self.options.matches,
             seed: self.options.seed,
@@ -120,8 +120,8 @@ impl<'a> Watcher<'a> {
             }
         }
         let wall_seconds = self.started.elapsed().as_secs_f64();
-        let rules = &snapshot.match_config;
-        let playing = snapshot.sparring.is_some() || rules.opponent.is_playing();
+        let rules = &snapshot.schedule.match_config;
+        let playing = snapshot.schedule.sparring.is_some() || rules.opponent.is_playing();
         let reading = if rules.fatigue { PolicyExact::READING } else { 0.0 };
         let table = playing.then(|| playing_table(&network, reading, rules.best_of));
         let mut standings = Vec::new();

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tennis_dqn::checkpoint::{self, CheckpointContents};
 use tennis_dqn::{Compute, QNetwork};
-use tennis_protocol::TransitionBatch;
+use tennis_protocol::{PlaySchedule, TransitionBatch};
 use tennis_runlog::{MatchRecord, RunDirectory};
 use tennis_sim::{MatchStats, ACTION_COUNT};
 
@@ -393,6 +393,22 @@ impl Learner {
     }
 
     /// The opponent skill of the next match to start.
+    /// What actors are to play next, from the schedules: the curriculum's skill and the run's
+    /// rules, the exploration rate, and the configuration's exploration, branching, shares and
+    /// sparring (the one place a weight snapshot's schedule and the local actor's are made).
+    pub fn play_schedule(&self) -> PlaySchedule {
+        let config = &self.config;
+        PlaySchedule {
+            match_config: config.match_config(self.skill()),
+            epsilon: self.epsilon(),
+            epsilon_ladder: config.epsilon.ladder,
+            exploration_weights: config.epsilon.weights,
+            branching: config.branching,
+            phase_shares: config.phase_shares,
+            sparring: config.sparring.clone(),
+        }
+    }
+
     pub fn skill(&self) -> f64 {
         self.config.curriculum.skill(self.matches)
     }

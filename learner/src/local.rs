@@ -15,7 +15,7 @@ use crate::learning::{Learner, MatchEnd};
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use tennis_actor::{Lockstep, PlaySchedule};
+use tennis_actor::Lockstep;
 use tennis_protocol::TransitionBatch;
 use tennis_runlog::MatchRecord;
 use tennis_sim::Stream;
@@ -30,25 +30,12 @@ pub struct LocalRun {
     batch: TransitionBatch,
 }
 
-/// What the actor is to play next, from the learner's schedules.
-fn schedule(learner: &Learner) -> PlaySchedule {
-    PlaySchedule {
-        version: learner.updates(),
-        match_config: learner.config().match_config(learner.skill()),
-        epsilon: learner.epsilon(),
-        epsilon_ladder: learner.config().epsilon.ladder,
-        exploration_weights: learner.config().epsilon.weights,
-        branching: learner.config().branching,
-        phase_shares: learner.config().phase_shares,
-        sparring: learner.config().sparring.clone(),
-    }
-}
-
 impl LocalRun {
     /// The actor starts at the learner's next match, so a resumed run plays on as it would have.
     pub fn new(learner: Learner) -> anyhow::Result<LocalRun> {
         let seed = learner.config().seed;
-        let mut actor = Lockstep::new(schedule(&learner), 1, seed, learner.matches())?;
+        let schedule = learner.play_schedule();
+        let mut actor = Lockstep::new(learner.updates(), schedule, 1, seed, learner.matches())?;
         for network in learner.opponent_networks() {
             let mut member = tennis_dqn::QNetwork::zeros(network.shape(), network.device());
             member.copy_from(network);
@@ -70,7 +57,7 @@ impl LocalRun {
         let mut sampling = Xoshiro256PlusPlus::seed_from_u64(
             Stream::LocalSampling.seed(seed, &[learner.matches()]),
         );
-        self.actor.apply(schedule(learner));
+        self.actor.apply(learner.updates(), learner.play_schedule());
         let mut finished = Vec::with_capacity(1);
         while finished.is_empty() {
             self.batch.clear();

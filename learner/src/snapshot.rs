@@ -23,13 +23,7 @@ pub fn network_snapshot(
         header: Header::new(run_id),
         version,
         matches: learner.matches(),
-        match_config: learner.config().match_config(learner.skill()),
-        epsilon: learner.epsilon(),
-        epsilon_ladder: learner.config().epsilon.ladder,
-        exploration_weights: learner.config().epsilon.weights,
-        branching: learner.config().branching,
-        phase_shares: learner.config().phase_shares,
-        sparring: learner.config().sparring.clone(),
+        schedule: learner.play_schedule(),
         training_over,
         architecture: online.architecture().name().to_string(),
         tensors: named_tensors(online),
@@ -58,8 +52,8 @@ mod tests {
         .unwrap();
         let snapshot = weight_snapshot(&learner, "run", false);
         assert_eq!(snapshot.tensors.len(), 12);
-        assert_eq!(snapshot.match_config.skill, 0.40);
-        assert_eq!(snapshot.epsilon, 1.0);
+        assert_eq!(snapshot.schedule.match_config.skill, 0.40);
+        assert_eq!(snapshot.schedule.epsilon, 1.0);
         let bytes = encode(&Message::Weights(snapshot));
         let Ok(Message::Weights(received)) = decode(&bytes) else { panic!("a snapshot") };
         validate(&Message::Weights(received.clone()), "run").unwrap();

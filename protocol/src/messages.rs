@@ -12,7 +12,7 @@ use tennis_sim::{
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 9;
+pub const PROTOCOL_VERSION: u16 = 10;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -481,6 +481,28 @@ pub struct NamedTensor {
     pub values: FloatBlock,
 }
 
+/// What actors are to play next, as the learner's schedules have it: built once by the learner
+/// (`Learner::play_schedule`), carried in each weight snapshot, played by the actors as it came
+/// (but the skill, where an actor's is fixed).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlaySchedule {
+    /// The matches to start next: the curriculum's skill and the run's rules.
+    pub match_config: MatchConfig,
+    /// The exploration rate to act with now.
+    pub epsilon: f64,
+    /// How far each match's rate falls below `epsilon` by its rung (`tennis_dqn::laddered_epsilon`;
+    /// 0: every match at `epsilon`), at most `MAX_EPSILON_LADDER`.
+    pub epsilon_ladder: f64,
+    /// The odds of each action when a match explores.
+    pub exploration_weights: ExplorationWeights,
+    /// The decisions also tried with every other action, on copies of the match.
+    pub branching: Branching,
+    /// The share of each phase's decisions sent (the others are played and not sent).
+    pub phase_shares: PhaseShares,
+    /// Whom matches are played against, where not only the match rules' opponent.
+    pub sparring: Option<Sparring>,
+}
+
 /// The learner's weights and schedule position; "latest wins".
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct WeightSnapshot {
@@ -489,24 +511,8 @@ pub struct WeightSnapshot {
     pub version: u64,
     /// Matches finished by all actors so far.
     pub matches: u64,
-    /// The matches actors are to start next: the curriculum's skill and the run's rules.
-    pub match_config: MatchConfig,
-    /// The exploration rate actors are to act with now.
-    pub epsilon: f64,
-    /// How far each match's rate falls below `epsilon` by its rung (`tennis_dqn::laddered_epsilon`;
-    /// 0: every match at `epsilon`), at most `MAX_EPSILON_LADDER`.
-    pub epsilon_ladder: f64,
-    /// The odds of each action when a match explores.
-    pub exploration_weights: ExplorationWeights,
-    /// The decisions actors also try every other action at.
-    #[serde(default)]
-    pub branching: Branching,
-    /// The share of each phase's decisions actors send.
-    #[serde(default)]
-    pub phase_shares: PhaseShares,
-    /// Whom matches are played against, where not only the match rules' opponent.
-    #[serde(default)]
-    pub sparring: Option<Sparring>,
+    /// What actors are to play with these weights.
+    pub schedule: PlaySchedule,
     /// Set on the learner's last snapshot: training is over and actors may stop.
     pub training_over: bool,
     /// The network's architecture, as the checkpoint sidecar names it.

@@ -135,20 +135,25 @@ pub fn validate_transitions(batch: &TransitionBatch) -> Result<(), Rejection> {
     Ok(())
 }
 
-pub fn validate_weights(snapshot: &WeightSnapshot) -> Result<(), Rejection> {
-    snapshot.match_config.validate().map_err(|e| malformed(format!("match configuration: {e}")))?;
-    unit_interval(snapshot.epsilon, "epsilon")?;
-    if !(0.0..=MAX_EPSILON_LADDER).contains(&snapshot.epsilon_ladder) {
+fn validate_schedule(schedule: &PlaySchedule) -> Result<(), Rejection> {
+    schedule.match_config.validate().map_err(|e| malformed(format!("match configuration: {e}")))?;
+    unit_interval(schedule.epsilon, "epsilon")?;
+    if !(0.0..=MAX_EPSILON_LADDER).contains(&schedule.epsilon_ladder) {
         return Err(malformed(format!(
             "epsilon ladder {} is outside [0, {MAX_EPSILON_LADDER}]",
-            snapshot.epsilon_ladder
+            schedule.epsilon_ladder
         )));
     }
-    snapshot.exploration_weights.validate().map_err(malformed)?;
-    snapshot.phase_shares.validate().map_err(malformed)?;
-    if let Some(sparring) = &snapshot.sparring {
+    schedule.exploration_weights.validate().map_err(malformed)?;
+    schedule.phase_shares.validate().map_err(malformed)?;
+    if let Some(sparring) = &schedule.sparring {
         sparring.validate().map_err(|e| malformed(format!("sparring: {e}")))?;
     }
+    Ok(())
+}
+
+pub fn validate_weights(snapshot: &WeightSnapshot) -> Result<(), Rejection> {
+    validate_schedule(&snapshot.schedule)?;
     let mut names = std::collections::HashSet::new();
     for tensor in &snapshot.tensors {
         if !names.insert(tensor.name.as_str()) {

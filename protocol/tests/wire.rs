@@ -40,18 +40,20 @@ fn snapshot() -> WeightSnapshot {
         header: Header::new(RUN),
         version: 1200,
         matches: 40,
-        match_config: MatchConfig::training(0.44),
-        epsilon: 0.9,
-        epsilon_ladder: 7.0,
-        exploration_weights: "approach_net=3,defensive_lob=0.5".parse().unwrap(),
-        branching: Branching::FirstShot,
-        phase_shares: PhaseShares([0.25, 1.0, 0.5]),
-        sparring: Some(Sparring {
-            styles: vec![Opponent::Baseliner, Opponent::Adaptive],
-            league_share: 0.8,
-            league_every: 500,
-            league_size: 8,
-        }),
+        schedule: PlaySchedule {
+            match_config: MatchConfig::training(0.44),
+            epsilon: 0.9,
+            epsilon_ladder: 7.0,
+            exploration_weights: "approach_net=3,defensive_lob=0.5".parse().unwrap(),
+            branching: Branching::FirstShot,
+            phase_shares: PhaseShares([0.25, 1.0, 0.5]),
+            sparring: Some(Sparring {
+                styles: vec![Opponent::Baseliner, Opponent::Adaptive],
+                league_share: 0.8,
+                league_every: 500,
+                league_size: 8,
+            }),
+        },
         training_over: false,
         architecture: "dueling".into(),
         tensors: vec![
@@ -247,23 +249,23 @@ fn bad_snapshots_are_rejected() {
     twice.tensors[1].values = FloatBlock(vec![0.0; 6]);
     assert_eq!(rejected(&Message::Weights(twice)).reason(), "malformed");
     let mut skill = snapshot();
-    skill.match_config.skill = 1.5;
+    skill.schedule.match_config.skill = 1.5;
     assert_eq!(rejected(&Message::Weights(skill)).reason(), "malformed");
     for ladder in [-1.0, 17.0, f64::NAN] {
         let mut steep = snapshot();
-        steep.epsilon_ladder = ladder;
+        steep.schedule.epsilon_ladder = ladder;
         assert_eq!(rejected(&Message::Weights(steep)).reason(), "malformed", "ladder {ladder}");
     }
     for weight in [0.0, -1.0, 1001.0, f64::NAN] {
         let mut odd = snapshot();
-        odd.exploration_weights.0[8] = weight;
+        odd.schedule.exploration_weights.0[8] = weight;
         let rejection = rejected(&Message::Weights(odd));
         assert_eq!(rejection.reason(), "malformed", "weight {weight}");
         assert!(rejection.to_string().contains("approach_net"), "{rejection}");
     }
     let spar = |edit: fn(&mut Sparring)| {
         let mut s = snapshot();
-        edit(s.sparring.as_mut().unwrap());
+        edit(s.schedule.sparring.as_mut().unwrap());
         rejected(&Message::Weights(s)).to_string()
     };
     assert!(spar(|s| s.styles.push(Opponent::Paper)).contains("not a playing style"));
