@@ -12,5 +12,5 @@ pub mod lockstep;
 pub mod outbox;
 pub mod service;
 
-pub use lockstep::{FinishedMatch, Lockstep, MAX_LOCKSTEP};
+pub use lockstep::{Lockstep, MAX_LOCKSTEP};
 pub use service::{ActorOptions, ActorReport, ActorService};

@@ -10,9 +10,9 @@ use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::rc::Rc;
 use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, NetworkOpponent, QNetwork};
-use tennis_protocol::{PlaySchedule, TransitionBatch};
+use tennis_protocol::{FinishedMatch, PlaySchedule, TransitionBatch};
 use tennis_sim::{
-    Action, ActionMask, Match, MatchConfig, MatchStats, Observation, Opponent, StepOutcome, Stream,
+    Action, ActionMask, Match, MatchConfig, Observation, Opponent, StepOutcome, Stream,
     OBSERVATION_SIZE,
 };
 
@@ -22,17 +22,6 @@ pub const MAX_LOCKSTEP: usize = 256;
 /// The exploration rate of match `index` under `schedule`, on its ladder.
 fn epsilon_of(schedule: &PlaySchedule, index: u64) -> f64 {
     laddered_epsilon(schedule.epsilon, schedule.epsilon_ladder, index)
-}
-
-/// A finished match, with the skill, epsilon and weights version it ended with.
-#[derive(Clone, Debug)]
-pub struct FinishedMatch {
-    /// Counting this actor's matches from its first.
-    pub index: u64,
-    pub stats: MatchStats,
-    pub skill: f64,
-    pub epsilon: f64,
-    pub policy_version: u64,
 }
 
 /// Who plays a match's opponent.

@@ -13,14 +13,14 @@
 //! It stops on the learner's last snapshot or on a shutdown request.
 
 use crate::flow_lease::FlowLease;
-use crate::lockstep::{FinishedMatch, Lockstep};
+use crate::lockstep::Lockstep;
 use crate::outbox::Outbox;
 use std::time::{Duration, Instant};
 use tennis_dqn::{network_from_snapshot, QNetwork};
 use tennis_process::Shutdown;
 use tennis_protocol::{
-    encode, receive, FlowControl, Header, Keys, MatchSummary, Message, PlaySchedule, Rejection,
-    TransitionBatch, WeightSnapshot,
+    encode, receive, FinishedMatch, FlowControl, Header, Keys, MatchSummary, Message, PlaySchedule,
+    Rejection, TransitionBatch, WeightSnapshot,
 };
 use tennis_transport::{transport_error, LeagueClient, WeightClient};
 use zenoh::handlers::RingChannel;
@@ -197,10 +197,7 @@ impl<'a> ActorService<'a> {
             header: Header::new(&self.options.run_id),
             actor_id: self.options.actor_id.clone(),
             sequence: self.summary_sequence,
-            policy_version: done.policy_version,
-            skill: done.skill,
-            epsilon: done.epsilon,
-            stats: done.stats,
+            finished: done,
         };
         self.summary_sequence += 1;
         self.matches += 1;

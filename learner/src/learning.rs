@@ -18,9 +18,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tennis_dqn::checkpoint::{self, CheckpointContents};
 use tennis_dqn::{Compute, QNetwork};
-use tennis_protocol::{PlaySchedule, TransitionBatch};
+use tennis_protocol::{FinishedMatch, PlaySchedule, TransitionBatch};
 use tennis_runlog::{MatchRecord, RunDirectory};
-use tennis_sim::{MatchStats, ACTION_COUNT};
+use tennis_sim::ACTION_COUNT;
 
 const WIN_RATE_WINDOW: usize = 100;
 /// A run that ends with its online weights keeps them only where their greedy choices are the
@@ -86,14 +86,6 @@ pub struct Progress {
     pub skill: f64,
     pub recent_wins: Vec<bool>,
     pub wall_seconds: f64,
-}
-
-/// How a match that an actor finished is reported to the learner.
-#[derive(Clone, Copy, Debug)]
-pub struct MatchEnd<'a> {
-    pub skill: f64,
-    pub epsilon: f64,
-    pub stats: &'a MatchStats,
 }
 
 pub struct Learner {
@@ -462,7 +454,7 @@ impl Learner {
     /// Counts a finished match: the schedules advance, the target network is synced when due,
     /// its line goes into `train.jsonl` and TensorBoard, and a checkpoint is saved every
     /// `keeping.every` matches.
-    pub fn finish_match(&mut self, end: MatchEnd) -> anyhow::Result<MatchRecord> {
+    pub fn finish_match(&mut self, end: &FinishedMatch) -> anyhow::Result<MatchRecord> {
         let index = self.matches;
         let won = end.stats.agent_won();
         self.matches += 1;

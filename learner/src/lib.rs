@@ -26,7 +26,7 @@ pub mod snapshot;
 
 pub use checkpoints::Keeping;
 pub use config::{FinalWeights, Preset, TargetSync, TrainConfig};
-pub use learning::{Learner, MatchEnd, Progress};
+pub use learning::{Learner, Progress};
 pub use local::LocalRun;
 pub use priority::Prioritized;
 pub use rate_limiter::RateLimiter;

@@ -11,7 +11,7 @@
 //! a checkpoint holds networks, optimiser and replay buffer, so a resumed run continues exactly as
 //! the uninterrupted one.
 
-use crate::learning::{Learner, MatchEnd};
+use crate::learning::Learner;
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -75,11 +75,7 @@ impl LocalRun {
             }
         }
         let done = finished.pop().expect("a finished match");
-        learner.finish_match(MatchEnd {
-            skill: done.skill,
-            epsilon: done.epsilon,
-            stats: &done.stats,
-        })
+        learner.finish_match(&done)
     }
 
     /// Plays (or resumes) the whole run, then saves the final checkpoint.

@@ -7,7 +7,7 @@
 //! the global match count, logs each match and checkpoints as `local` mode does, and reports its
 //! status every few seconds. On a shutdown request it saves a final checkpoint and final weights.
 
-use crate::learning::{Learner, MatchEnd};
+use crate::learning::Learner;
 use crate::rate_limiter::RateLimiter;
 use crate::snapshot::{network_snapshot, weight_snapshot};
 use anyhow::Context;
@@ -401,9 +401,7 @@ impl<'a> LearnerService<'a> {
             return Ok(());
         }
         if !self.learner.training_over() {
-            let end =
-                MatchEnd { skill: summary.skill, epsilon: summary.epsilon, stats: &summary.stats };
-            self.learner.finish_match(end)?;
+            self.learner.finish_match(&summary.finished)?;
         }
         Ok(())
     }

@@ -12,7 +12,7 @@ use tennis_sim::{
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 10;
+pub const PROTOCOL_VERSION: u16 = 11;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -206,16 +206,27 @@ impl TransitionBatch {
     }
 }
 
-/// One finished match, for the learner's schedules and the training curve.
+/// A match an actor finished, with the skill, epsilon and weights version it ended with: the one
+/// record of it from the actor's lockstep (`tennis_actor::Lockstep::step`) to the learner's
+/// schedules and `train.jsonl` (`Learner::finish_match`), over the wire in a `MatchSummary`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FinishedMatch {
+    /// Counting the actor's matches from its first.
+    pub index: u64,
+    pub policy_version: u64,
+    pub skill: f64,
+    pub epsilon: f64,
+    pub stats: MatchStats,
+}
+
+/// One finished match, for the learner's schedules and the training curve: the actor's `sequence`
+/// of its summaries (what the learner acknowledges) and the match.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MatchSummary {
     pub header: Header,
     pub actor_id: String,
     pub sequence: u64,
-    pub policy_version: u64,
-    pub skill: f64,
-    pub epsilon: f64,
-    pub stats: MatchStats,
+    pub finished: FinishedMatch,
 }
 
 /// The steepest exploration ladder: its last rung explores at `epsilon^(1 + 16)`.

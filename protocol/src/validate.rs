@@ -172,9 +172,10 @@ fn validate_body(message: &Message) -> Result<(), Rejection> {
         Message::Weights(snapshot) => validate_weights(snapshot),
         Message::Summary(summary) => {
             id(&summary.actor_id, "actor id")?;
-            unit_interval(summary.skill, "skill")?;
-            unit_interval(summary.epsilon, "epsilon")?;
-            finite64(&[summary.stats.episode_return], "episode return")
+            let finished = &summary.finished;
+            unit_interval(finished.skill, "skill")?;
+            unit_interval(finished.epsilon, "epsilon")?;
+            finite64(&[finished.stats.episode_return], "episode return")
         }
         Message::Flow(flow) => flow
             .received

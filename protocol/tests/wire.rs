@@ -80,10 +80,13 @@ fn every_kind() -> Vec<Message> {
             header: Header::new(RUN),
             actor_id: "actor-0".into(),
             sequence: 7,
-            policy_version: 3,
-            skill: 0.6,
-            epsilon: 0.5,
-            stats: state.into_stats(),
+            finished: FinishedMatch {
+                index: 7,
+                policy_version: 3,
+                skill: 0.6,
+                epsilon: 0.5,
+                stats: state.into_stats(),
+            },
         }),
         Message::Weights(snapshot()),
         Message::Flow(FlowControl {
