@@ -4,7 +4,7 @@
 //! files. It is the one place where a finished match becomes its log line, its TensorBoard
 //! scalars and, when due, a checkpoint that saves and restores all of the above.
 
-use crate::checkpoints::Keeping;
+use crate::checkpoints::{Checkpoints, Keeping, Write};
 use crate::config::{FinalWeights, TrainConfig};
 use crate::n_step::NStep;
 use crate::networks::Networks;
@@ -27,49 +27,6 @@ const WIN_RATE_WINDOW: usize = 100;
 /// playing average's on at least this share of the `END_STATES` newest states it reached.
 const END_AGREEMENT: f64 = 0.98;
 const END_STATES: usize = 20_000;
-/// A checkpoint holds the training state (what resuming needs: Adam's moments and the replay
-/// buffer, seconds to write at millions of transitions) only where writing it costs at most this
-/// share of the time since the last one that did, or took under `QUICK_STATE_WRITE` seconds; the
-/// run's last checkpoint always holds it. A state that took longer is written on a thread of its
-/// own while training goes on (the learner pays only for a copy).
-const STATE_WRITE_SHARE: f64 = 0.1;
-const QUICK_STATE_WRITE: f64 = 0.05;
-
-/// When the training state is due again: the last write's end and length bound its share of time.
-#[derive(Clone, Copy, Debug, Default)]
-struct StatePacing {
-    /// When the last write ended, and how long it took (seconds).
-    last: Option<(Instant, f64)>,
-}
-
-impl StatePacing {
-    fn due(&self, now: Instant) -> bool {
-        self.last.is_none_or(|(ended, seconds)| {
-            seconds < QUICK_STATE_WRITE
-                || STATE_WRITE_SHARE * (now.duration_since(ended).as_secs_f64() + seconds)
-                    >= seconds
-        })
-    }
-
-    fn written(&mut self, started: Instant, ended: Instant) {
-        self.last = Some((ended, ended.duration_since(started).as_secs_f64()));
-    }
-
-    /// Whether the last write took long enough to go on a thread of its own.
-    fn slow(&self) -> bool {
-        self.last.is_some_and(|(_, seconds)| seconds >= QUICK_STATE_WRITE)
-    }
-}
-
-/// The training state being added to a saved checkpoint on a thread of its own; the thread
-/// returns when it finished.
-struct StateWrite {
-    started: Instant,
-    /// The checkpoint it is written into.
-    directory: PathBuf,
-    thread: std::thread::JoinHandle<Result<Instant, checkpoint::CheckpointError>>,
-}
-
 /// What a checkpoint records besides tensors.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Progress {
@@ -92,8 +49,8 @@ pub struct Learner {
     run_id: String,
     config: TrainConfig,
     files: RunFiles,
-    /// How often it checkpoints and what it keeps.
-    keeping: Keeping,
+    /// How often it checkpoints, what it keeps, and the training state's writes.
+    checkpoints: Checkpoints,
     networks: Networks,
     replay: ReplayBuffer,
     n_step: NStep,
@@ -103,14 +60,9 @@ pub struct Learner {
     recent_wins: VecDeque<bool>,
     /// TD loss summed over the updates since the last finished match, and their number.
     loss_since_match: (f64, u64),
-    /// The (matches, updates) of the last checkpoint saved or resumed from, and whether it holds
-    /// the training state.
-    last_checkpoint: Option<(u64, u64, bool)>,
     /// With `FinalWeights::Online`, the share of the newest states on which the online network's
     /// greedy choice is the playing average's, measured when the last match is counted.
     end_agreement: Option<f64>,
-    state_pacing: StatePacing,
-    state_write: Option<StateWrite>,
     /// League members taken so far (self-play): one each `league_every` updates.
     league_members: u64,
     /// The networks of the configuration's opponent checkpoints: the league's first members.
@@ -183,16 +135,13 @@ impl Learner {
             n_step: NStep::new(config.n_step, config.update.gamma, config.horizon),
             config,
             files,
-            keeping,
+            checkpoints: Checkpoints::new(keeping),
             matches: 0,
             global_steps: 0,
             updates_owed: 0.0,
             recent_wins: VecDeque::with_capacity(WIN_RATE_WINDOW),
             loss_since_match: (0.0, 0),
-            last_checkpoint: None,
             end_agreement: None,
-            state_pacing: StatePacing::default(),
-            state_write: None,
             league_members: 0,
             opponent_networks,
             wall_seconds_before: 0.0,
@@ -279,7 +228,7 @@ impl Learner {
         learner.updates_owed = progress.updates_owed;
         learner.recent_wins = progress.recent_wins.into_iter().collect();
         learner.wall_seconds_before = progress.wall_seconds;
-        learner.last_checkpoint = Some((progress.matches, progress.updates, true));
+        learner.checkpoints.resumed(progress.matches, progress.updates);
         learner.follow_schedules();
         // The league is not in checkpoints: a resumed run's starts again from its next member.
         learner.league_members =
@@ -486,7 +435,7 @@ impl Learner {
         if self.matches == self.config.matches {
             self.judge_the_end();
         }
-        if self.matches.is_multiple_of(self.keeping.every) {
+        if self.matches.is_multiple_of(self.checkpoints.keeping.every) {
             self.checkpoint(false)?;
         }
         Ok(record)
@@ -524,47 +473,36 @@ impl Learner {
 
     /// Saves a checkpoint of the current state, unless the last one holds it already.
     pub fn final_checkpoint(&mut self) -> anyhow::Result<()> {
-        self.finish_state_write(true)?;
-        if self.last_checkpoint != Some((self.matches, self.updates(), true)) {
+        self.checkpoints.finish_write(self.files.directory(), true)?;
+        if !self.checkpoints.holds_state_at(self.matches, self.updates()) {
             self.checkpoint(true)?;
         }
         Ok(())
     }
 
-    /// Saves a checkpoint; with the training state where `last` or due.
+    /// Saves a checkpoint; with the training state where `last` or due (`Checkpoints::plan`).
     fn checkpoint(&mut self, last: bool) -> anyhow::Result<PathBuf> {
         let directory = self.files.checkpoint_directory(self.matches);
-        self.finish_state_write(last)?;
-        let started = Instant::now();
-        let with_state = last || (self.state_write.is_none() && self.state_pacing.due(started));
-        if with_state && !last && self.state_pacing.slow() {
-            self.save_checkpoint(&directory, None)?;
-            // The learner waits only for a copy of the buffer (one pass over its memory); the
-            // writer makes the tensors and writes them while training goes on.
-            let (networks, replay) = (self.networks_state(), self.replay.clone());
-            let into = directory.clone();
-            let thread = std::thread::spawn(move || {
-                let mut state = networks;
-                state.extend(replay.to_tensors());
-                checkpoint::save_state(&into, &state).map(|()| Instant::now())
-            });
-            self.state_write = Some(StateWrite { started, directory: directory.clone(), thread });
-        } else {
-            let state = with_state.then(|| {
-                let mut state = self.networks_state();
-                state.extend(self.replay.to_tensors());
-                state
-            });
-            self.save_checkpoint(&directory, state)?;
-            if with_state {
-                self.state_pacing.written(started, Instant::now());
+        let (write, started) = self.checkpoints.plan(self.files.directory(), last)?;
+        match write {
+            Write::StateOnThread => {
+                self.save_checkpoint(&directory, None)?;
+                // The learner waits only for a copy of the buffer (one pass over its memory); the
+                // writer makes the tensors and writes them while training goes on.
+                let (networks, replay) = (self.networks_state(), self.replay.clone());
+                self.checkpoints.write_state_beside(started, directory.clone(), networks, replay);
+            }
+            Write::WithState | Write::NetworksOnly => {
+                let state = (write == Write::WithState).then(|| {
+                    let mut state = self.networks_state();
+                    state.extend(self.replay.to_tensors());
+                    state
+                });
+                self.save_checkpoint(&directory, state)?;
             }
         }
-        self.last_checkpoint = Some((self.matches, self.updates(), with_state));
-        self.keeping.prune(
-            self.files.directory(),
-            self.state_write.as_ref().map(|w| w.directory.as_path()),
-        )?;
+        let at = (self.matches, self.updates());
+        self.checkpoints.saved(self.files.directory(), at, write, started)?;
         tracing::info!(
             matches = self.matches,
             updates = self.updates(),
@@ -572,26 +510,10 @@ impl Learner {
             epsilon = self.epsilon(),
             skill = self.skill(),
             directory = %directory.display(),
-            training_state = with_state,
+            training_state = write != Write::NetworksOnly,
             "checkpoint"
         );
         Ok(directory)
-    }
-
-    /// Collects the training state's write where it finished, or waits for it where `wait`.
-    fn finish_state_write(&mut self, wait: bool) -> anyhow::Result<()> {
-        if let Some(write) = self.state_write.take_if(|w| wait || w.thread.is_finished()) {
-            let ended = write
-                .thread
-                .join()
-                .map_err(|_| anyhow::anyhow!("the training state's writer panicked"))??;
-            self.state_pacing.written(write.started, ended);
-            self.keeping.prune(
-                self.files.directory(),
-                self.state_write.as_ref().map(|w| w.directory.as_path()),
-            )?;
-        }
-        Ok(())
     }
 
     /// The networks' part of the training state (the optimiser's moments; an ensemble's
@@ -665,20 +587,6 @@ mod tests {
         assert!(across < 0.9, "two networks of other first weights agree on {across}");
     }
 
-    #[test]
-    fn the_training_state_takes_at_most_its_share_of_the_time() {
-        let mut pacing = StatePacing::default();
-        let start = Instant::now();
-        assert!(pacing.due(start), "the first checkpoint holds it");
-        let at = |seconds: f64| start + Duration::from_secs_f64(seconds);
-        pacing.written(start, at(2.0)); // a two-second write
-        assert!(!pacing.due(at(2.0)));
-        assert!(!pacing.due(at(19.9)), "2 s of the 19.9 s since it began is over a tenth");
-        assert!(pacing.due(at(20.0)), "2 s of 20 s is a tenth");
-        pacing.written(at(30.0), at(30.001)); // a small buffer: always due
-        assert!(pacing.due(at(30.001)));
-    }
-
     /// A slow training state is written on a thread of its own while training goes on, and it
     /// is the state of its checkpoint's moment: a run resumed from it continues exactly.
     #[test]
@@ -698,14 +606,14 @@ mod tests {
             )
             .unwrap();
             let ago = Instant::now().checked_sub(Duration::from_secs(100)).unwrap();
-            learner.state_pacing.written(ago, ago + Duration::from_secs(1));
+            learner.checkpoints.pacing.written(ago, ago + Duration::from_secs(1));
             learner
         };
         let mut learner = slow(&root.join("direct"));
         let directory = learner.checkpoint(false).unwrap();
-        assert!(learner.state_write.is_some(), "the slow state went on a thread");
+        assert!(learner.checkpoints.writing.is_some(), "the slow state went on a thread");
         learner.final_checkpoint().unwrap();
-        assert!(learner.state_write.is_none(), "the run's end waits for it");
+        assert!(learner.checkpoints.writing.is_none(), "the run's end waits for it");
         assert!(checkpoint::has_training_state(&directory));
 
         let run = root.join("run");
