@@ -5,20 +5,21 @@
 # time, the premise checked); `studies/game_optimum_summary.py` makes the tables. On two cores,
 # best of one: about 40 s a solve at a spacing of 0.05, 75 s at 0.025, 5-6 min at 0.005 (the
 # point optimum's valuation about a third of that); best of three about six times as long.
-#   studies/game_optimum.sh [--phase 1|2|3|4|5|6]   # one phase; all six by default (about 3 h)
+#   studies/game_optimum.sh [--phase 1|2|3|4|5|6|7]   # one phase; all seven by default (about 4 h)
 # 1: best of one at 0.05 and 0.025, three skills; 2: best of one at 0.005, three skills;
 # 3: best of three at 0.025, skill 0.90, the estimate of both plays; 4: the point optimum's
 # play at best of one, 0.005, three skills. 5 and 6, the sampled check (`tennis-solve sample`,
 # to docs/results/game-optimum/sample.jsonl): the optimum as a player beside the point optimum,
 # 2 M matches each on the same seeds; 5: best of one at 0.005, three skills (about 17 min a
 # skill); 6: best of three at 0.025, skill 0.90, the player kept in the per-user cache for
-# `--policy optimum` (about 30 min).
+# `--policy optimum` (about 30 min). 7: the bracket at best of three, spacings 0.1 and 0.05, three
+# skills, the lower and the upper bounds (about 50 min).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 case "${1:-}" in
     "") phase=all ;;
-    --phase) phase=${2:?"--phase needs 1 to 6"} ;;
-    *) echo "usage: $0 [--phase 1|2|3|4|5|6]" >&2; exit 2 ;;
+    --phase) phase=${2:?"--phase needs 1 to 7"} ;;
+    *) echo "usage: $0 [--phase 1|2|3|4|5|6|7]" >&2; exit 2 ;;
 esac
 cargo build --release -q -p tennis-solve
 out=docs/results/game-optimum/bracket.jsonl
@@ -46,4 +47,7 @@ if [[ $phase == all || $phase == 6 ]]; then
     # The player is kept in the per-user cache (where `--policy optimum` reads it), then played.
     $solve player --best-of 3 --skills 0.9
     $solve sample --best-of 3 --spacing 0.025 --skills 0.9 --out "$sampled"
+fi
+if [[ $phase == all || $phase == 7 ]]; then
+    $solve bracket --best-of 3 --spacings 0.1,0.05 --roundings down,up --out "$out"
 fi

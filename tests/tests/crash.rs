@@ -43,14 +43,16 @@ fn caught_writing(checkpoints: &Path, deadline: std::time::Duration) -> bool {
 #[test]
 fn the_learner_sigkilled_at_random_moments_resumes_losing_at_most_one_checkpoint_interval() {
     let run = Run::new("crash");
-    let (matches, every) = (40u64, 4u64);
+    let (matches, every) = (60u64, 4u64);
     let extra = ["--checkpoint-every", "4"];
     let resume = [&extra[..], &["--resume"]].concat();
     let checkpoints = run.run_dir().join("checkpoints");
     let mut learner = run.learner("learner-0", matches, &extra);
     let mut actors = [run.actor("actor-1", "a1"), run.actor("actor-2", "a2")];
     // The kill moments: a fixed-seed draw of how many more matches to wait for, and of a delay
-    // within the match; the second crash instead waits for a checkpoint being written.
+    // within the match; the second crash instead waits for a checkpoint being written. A target
+    // stays inside the run: a resumed learner takes at once what its actors played meanwhile (a
+    // burst of 10-16 matches), so a target past the end would never be logged.
     let mut state = 0x9E37_79B9_7F4A_7C15u64;
     let mut draw = |n: u64| {
         state ^= state << 13;
@@ -58,10 +60,10 @@ fn the_learner_sigkilled_at_random_moments_resumes_losing_at_most_one_checkpoint
         state ^= state << 17;
         state % n
     };
-    let (mut lost, mut during_write) = (Vec::new(), 0);
+    let (mut lost, mut during_write, mut mid_run) = (Vec::new(), 0, 0);
     for crash in 0..3 {
         let logged = run.train_log().len() as u64;
-        let target = logged.max(every) + 1 + draw(5);
+        let target = (logged.max(every) + 1 + draw(5)).min(matches - 1);
         wait_until("matches before the crash", || {
             (run.train_log().len() as u64 >= target).then_some(())
         });
@@ -70,6 +72,7 @@ fn the_learner_sigkilled_at_random_moments_resumes_losing_at_most_one_checkpoint
         } else {
             std::thread::sleep(std::time::Duration::from_millis(draw(300)));
         }
+        mid_run += usize::from(!learner.exited());
         learner.kill();
         let logged = run.train_log().len() as u64;
         // The run resumes from the newest checkpoint with the training state (with buffers this
@@ -106,6 +109,6 @@ fn the_learner_sigkilled_at_random_moments_resumes_losing_at_most_one_checkpoint
     }
     assert!(!caught_writing(&checkpoints, std::time::Duration::ZERO));
     eprintln!(
-        "matches lost per crash (checkpoint every {every}): {lost:?}; kills during a checkpoint write: {during_write}"
+        "matches lost per crash (checkpoint every {every}): {lost:?}; kills during a checkpoint write: {during_write}; kills of a running learner: {mid_run} of 3"
     );
 }
