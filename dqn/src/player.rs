@@ -2,15 +2,13 @@
 //! phase's actions, shown the match from its own seat: a network trained in the agent's seat
 //! plays the other one), and its greedy choices at every score in each of the agent's states of
 //! the exact point game, against which a best response, a style's exact value and its
-//! exploitability follow (`tennis_sim::PlayingTable`).
+//! exploitability follow (`tennis_solve::PlayingTable`).
 
 use crate::host_update::q_values;
 use crate::network::QNetwork;
 use tennis_sim::tennis_match::OpponentPolicy;
-use tennis_sim::{
-    decision_of, greedy_action, Action, BestOf, Match, Observation, ObservationPolicy,
-    PlayingTable, PointNode, ACTION_COUNT,
-};
+use tennis_sim::{decision_of, greedy_action, Action, BestOf, Match, Observation, ACTION_COUNT};
+use tennis_solve::{ObservationPolicy, PlayingTable, PointNode};
 
 /// A network choosing the playing opponent's shots (`Match::step_against`).
 pub struct NetworkOpponent<'a> {

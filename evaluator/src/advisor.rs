@@ -1,14 +1,14 @@
 //! The policy a person asks or watches (`predict`, `demo`): a trained network played greedily, the
 //! point optimum (fatigue-free, exact), the game's optimum (fatigue on, solved), or the random
-//! policy, each a `tennis_sim::predictor::Advice` (the values it gives the valid actions and the
+//! policy, each a `tennis_solve::predictor::Advice` (the values it gives the valid actions and the
 //! action it plays).
 
 use crate::sweep::Baseline;
 use std::path::PathBuf;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_playing_network};
 use tennis_dqn::QNetwork;
-use tennis_sim::predictor::{Advice, Exact, OracleAdvice};
 use tennis_sim::{greedy_action, Action, Match, MatchConfig, RandomPolicy, ACTION_COUNT};
+use tennis_solve::predictor::{Advice, Exact, OracleAdvice};
 use tennis_solve::OptimumPolicy;
 
 /// Which policy: `--checkpoint C` or `--policy point-optimum|optimum|random`.

@@ -10,12 +10,10 @@ use serde::Serialize;
 use std::fmt::Write;
 use tennis_dqn::{NetworkOpponent, QNetwork};
 use tennis_sim::opponent::adaptive_table;
-use tennis_sim::predictor::{Advice, Exact};
 use tennis_sim::tennis_match::OpponentPolicy;
-use tennis_sim::{
-    Action, Match, MatchConfig, Opponent, Player, PointModel, PointObjective, Position, Score,
-    Stream,
-};
+use tennis_sim::{Action, Match, MatchConfig, Opponent, Player, Position, Score, Stream};
+use tennis_solve::predictor::{Advice, Exact};
+use tennis_solve::{PointModel, PointObjective};
 
 /// Who plays the other side of the demo: the paper's opponent, a style (its table drawn with a
 /// generator of its own), or a trained network in the opponent's seat.

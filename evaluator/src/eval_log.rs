@@ -5,7 +5,7 @@ use crate::sweep::SkillResult;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tennis_runlog::read_json_lines;
-use tennis_sim::point_game::Standing;
+use tennis_solve::point_game::Standing;
 
 /// One line of `eval.jsonl`.
 #[derive(Clone, Debug, Serialize, Deserialize)]

@@ -18,8 +18,9 @@ use crate::trained::TrainedPolicy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use tennis_sim::{derive_seed, BestOf, Match, MatchConfig, OraclePolicy, Policy, RandomPolicy};
+use tennis_sim::{derive_seed, BestOf, Match, MatchConfig, Policy, RandomPolicy};
 pub use tennis_solve::Mean as Difference;
+use tennis_solve::OraclePolicy;
 use tennis_solve::{
     cache_root, match_seed, paired_difference, read_policy, GameValue, GameValues, Mean,
     OptimumPolicy, Reading, PLAYER_SPACING, VALUES_SPACING,

@@ -11,7 +11,7 @@
 //! optimum on the same matches, and the protocol's table);
 //! `run_report` (a run's report page); `watch` (following a run over Zenoh, the only module that
 //! opens a session); `advisor` and `demo` (asking a policy about situations; the predictor itself is
-//! `tennis_sim::predictor`).
+//! `tennis_solve::predictor`).
 
 pub mod advisor;
 pub mod demo;

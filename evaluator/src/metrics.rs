@@ -5,9 +5,10 @@
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use tennis_sim::{
-    Action, DecisionKind, DecisionState, DecisionTally, Match, MatchStats, Phase, PointModel,
-    PointSplit, PointTally, ACTION_COUNT,
+    Action, DecisionKind, DecisionState, DecisionTally, Match, MatchStats, Phase, PointSplit,
+    PointTally, ACTION_COUNT,
 };
+use tennis_solve::PointModel;
 
 /// The 97.5% quantile of the standard normal distribution.
 const Z_95: f64 = 1.959_963_984_540_054;
@@ -312,7 +313,7 @@ mod tests {
         let all = Aggregate::of(&a).merge(Aggregate::of(&b)).merge(Aggregate::of(&c));
         let first = Aggregate::default().merge(Aggregate::of(&a));
         let second = Aggregate::of(&b).merge(Aggregate::of(&c).merge(Aggregate::default()));
-        let model = PointModel::solve(0.5, tennis_sim::PointObjective::WinMaximising);
+        let model = PointModel::solve(0.5, tennis_solve::PointObjective::WinMaximising);
         let summary = all.summary(&model);
         // Debug formatting compares the NaN rates of these point-less matches as equal.
         let merged = first.merge(second).summary(&model);

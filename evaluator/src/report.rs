@@ -3,8 +3,8 @@
 
 use crate::sweep::{PolicyExact, SkillResult};
 use std::fmt::Write;
-use tennis_sim::sample_bound::{expected_regret, pooled, DecisionBound};
 use tennis_sim::{DecisionKind, Phase, PointTally};
+use tennis_solve::sample_bound::{expected_regret, pooled, DecisionBound};
 
 fn percent(x: f64) -> String {
     format!("{:.1}", 100.0 * x)
@@ -186,7 +186,7 @@ pub fn regret_table(results: &[SkillResult]) -> String {
     out
 }
 
-/// How much data each decision needs (`tennis_sim::sample_bound`): a row per decision state
+/// How much data each decision needs (`tennis_solve::sample_bound`): a row per decision state
 /// reached at least `min_visits` times a training match, then for each count of training
 /// matches the expected regret per decision of the ideal learner that values each state
 /// separately, and the pooled bound of each decision kind.

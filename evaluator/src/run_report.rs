@@ -19,8 +19,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use tennis_dqn::checkpoint::{read_sidecar, Sidecar};
 use tennis_runlog::{CheckpointProgress, MatchRules, RunDirectory};
-use tennis_sim::point_game::Standing;
 use tennis_sim::Opponent;
+use tennis_solve::point_game::Standing;
 
 /// Everything a run's reports show.
 #[derive(Clone, Debug)]

@@ -1,4 +1,4 @@
-//! Exact standings in the playing mode (`tennis_sim::point_game::Standing`): for each policy, its
+//! Exact standings in the playing mode (`tennis_solve::point_game::Standing`): for each policy, its
 //! match-win against its own best response (and so its exploitability) and against each style,
 //! beside the equilibrium; random play and the equilibrium's own policy are always shown beside a
 //! network. `tennis-evaluator standing` prints them; `watch` logs a snapshot's for runs against
@@ -12,9 +12,10 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use tennis_dqn::checkpoint::load_playing_network;
 use tennis_dqn::{playing_table, point_game_actions};
-use tennis_sim::point_game::{style_side, table_side, uniform_side, Side, Standing, Visits};
 use tennis_sim::RewardMode;
-use tennis_sim::{Action, BestOf, Opponent, Phase, PointGame, PointNode, ACTION_COUNT};
+use tennis_sim::{Action, BestOf, Opponent, Phase, ACTION_COUNT};
+use tennis_solve::point_game::{style_side, table_side, uniform_side, Side, Standing, Visits};
+use tennis_solve::{PointGame, PointNode};
 
 /// A named policy's standing at one skill.
 pub struct StandingRow {

@@ -6,11 +6,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tennis_sim::{
-    derive_seed, play_out, Action, BestOf, Match, MatchConfig, Opponent, OraclePolicy, PointModel,
-    PointObjective, PointWinProbabilities, Policy, PolicyTable, PolicyValue, RandomPolicy,
-    RewardMode, ScoringProbabilities,
+    derive_seed, play_out, Action, BestOf, Match, MatchConfig, Opponent, Policy, RandomPolicy,
+    RewardMode,
 };
 use tennis_solve::{read_policy, GameValue, GameValues, OptimumPolicy};
+use tennis_solve::{
+    OraclePolicy, PointModel, PointObjective, PointWinProbabilities, PolicyTable, PolicyValue,
+    ScoringProbabilities,
+};
 
 /// The paper's sweep (0.35 to 0.55) and beyond it, where policies actually differ.
 /// The evaluation seed of the sweeps (`sweep --seed`'s default): unlike every training seed, so
@@ -97,7 +100,7 @@ pub struct Exact {
     pub scoring: ScoringProbabilities,
 }
 
-/// A deterministic policy's exact match-win in the fatigue-free model (`tennis_sim::PolicyTable`),
+/// A deterministic policy's exact match-win in the fatigue-free model (`tennis_solve::PolicyTable`),
 /// beside the optimum's, for each fatigue the policy was shown (both players alike).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PolicyExact {

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use tch::Device;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_playing_network};
 use tennis_dqn::{play_greedy_lockstep, GreedyChoices, QNetwork, Shape};
-use tennis_sim::{Action, BestOf, Match, Observation, ObservationPolicy, PolicyTable};
+use tennis_sim::{Action, BestOf, Match, Observation};
+use tennis_solve::{ObservationPolicy, PolicyTable};
 
 /// Matches played together, one forward pass per step for all of them.
 const LOCKSTEP_MATCHES: u64 = 64;

@@ -20,8 +20,8 @@ use tennis_dqn::{network_from_snapshot, playing_table};
 use tennis_process::Shutdown;
 use tennis_protocol::WeightSnapshot;
 use tennis_runlog::{EventWriter, JsonLines, RunDirectory};
-use tennis_sim::point_game::Standing;
 use tennis_sim::{DecisionKind, Opponent, Phase};
+use tennis_solve::point_game::Standing;
 use tennis_transport::WeightClient;
 use zenoh::Session;
 

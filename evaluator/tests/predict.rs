@@ -7,13 +7,13 @@ use std::process::Command;
 use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs, OptimumAdvice};
 use tennis_evaluator::demo::{demo_text, play_demo, DemoOpponent};
 use tennis_evaluator::sweep::Baseline;
-use tennis_sim::point_game::{style_side, PointGame, PointNode, Side};
-use tennis_sim::predictor::Advice;
-use tennis_sim::predictor::{predict, prediction_text, situation_state, softmax, SituationSpec};
 use tennis_sim::{
-    play_out, Action, BallDepth, Match, MatchConfig, Opponent, OraclePolicy, Phase, Position,
-    Situation, Stream,
+    play_out, Action, BallDepth, Match, MatchConfig, Opponent, Phase, Position, Situation, Stream,
 };
+use tennis_solve::point_game::{style_side, PointGame, PointNode, Side};
+use tennis_solve::predictor::Advice;
+use tennis_solve::predictor::{predict, prediction_text, situation_state, softmax, SituationSpec};
+use tennis_solve::OraclePolicy;
 
 fn advisor(policy: Baseline) -> Box<dyn Advice> {
     advisor_from_args(&AdvisorArgs { policy: Some(policy), checkpoint: None }, 5, &[]).unwrap()

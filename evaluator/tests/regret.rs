@@ -5,9 +5,9 @@ use std::collections::BTreeMap;
 use tennis_evaluator::metrics::decision_regret;
 use tennis_evaluator::sweep::{sweep_baseline, Baseline, SweepConfig};
 use tennis_sim::{
-    play_out, BestOf, DecisionKind, DecisionTally, Match, MatchConfig, PointModel, PointObjective,
-    RandomPolicy, RewardMode,
+    play_out, BestOf, DecisionKind, DecisionTally, Match, MatchConfig, RandomPolicy, RewardMode,
 };
+use tennis_solve::{PointModel, PointObjective};
 
 #[test]
 fn the_optimum_has_no_regret_and_agrees_with_itself() {

@@ -2,19 +2,21 @@
 //! (`Core`, under `tennis_rl.TennisEnv`), many matches stepped together in Rust with NumPy arrays
 //! in and out (`VecCore`, under `tennis_rl.TennisVecEnv`), and the exact tools: the optimum's
 //! action and every action's exact regret for an observation, the exact point and match win
-//! probabilities; the predictor (`tennis_sim::predictor`) for a situation given as JSON, with the
+//! probabilities; the predictor (`tennis_solve::predictor`) for a situation given as JSON, with the
 //! values of a network Python evaluated or a baseline's. Seeds: match `k` after `reset(seed)`
 //! plays with `derive_seed([seed, k])`.
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use tennis_sim::predictor::{situation_state, Advice, OracleAdvice, SituationSpec, ValuesAdvice};
 use tennis_sim::rules::EVALUATION_SAFETY_CAP_STEPS;
 use tennis_sim::{
     decision_of, derive_seed, play_out, Action, BestOf, DecisionState, Feature, Match, MatchConfig,
-    Phase, PlayingTable, PointGame, PointModel, PointObjective, RandomPolicy, RewardMode,
-    ScoringProbabilities, Side, ACTION_COUNT, OBSERVATION_SIZE,
+    Phase, RandomPolicy, RewardMode, ACTION_COUNT, OBSERVATION_SIZE,
+};
+use tennis_solve::predictor::{situation_state, Advice, OracleAdvice, SituationSpec, ValuesAdvice};
+use tennis_solve::{
+    PlayingTable, PointGame, PointModel, PointObjective, ScoringProbabilities, Side,
 };
 
 fn value_error(message: impl std::fmt::Display) -> PyErr {
@@ -211,7 +213,9 @@ impl Core {
             return Err(value_error("the match is over: call reset() first"));
         }
         if self.broken {
-            return Err(value_error("the opponent failed during the last step: call reset() first"));
+            return Err(value_error(
+                "the opponent failed during the last step: call reset() first",
+            ));
         }
         let (action, replaced) =
             checked_action(self.state.phase(), action, self.rule).map_err(value_error)?;
@@ -544,12 +548,12 @@ fn exact_match_win(skill: f64, best_of: u8, policy: &str, opponent: &str) -> PyR
             config.opponent
         )));
     }
-    let style = tennis_sim::point_game::style_side(config.opponent);
+    let style = tennis_solve::point_game::style_side(config.opponent);
     let game = match policy {
         POINT_OPTIMUM | "oracle" => PointGame::solve(skill, Side::Optimise, Side::Fixed(&style)),
         "random" => PointGame::solve(
             skill,
-            Side::Fixed(&tennis_sim::point_game::uniform_side),
+            Side::Fixed(&tennis_solve::point_game::uniform_side),
             Side::Fixed(&style),
         ),
         other => {
@@ -610,7 +614,9 @@ fn game_match_win(
             .and_then(|ids| ids.extract::<Vec<usize>>())
             .and_then(|ids| {
                 ids.into_iter()
-                    .map(|id| Action::from_id(id).ok_or_else(|| value_error(format!("action id {id}"))))
+                    .map(|id| {
+                        Action::from_id(id).ok_or_else(|| value_error(format!("action id {id}")))
+                    })
                     .collect::<PyResult<Vec<Action>>>()
             });
         answer.unwrap_or_else(|error| {
@@ -673,7 +679,7 @@ fn playing_match_win(
     let value = match against {
         "best-response" => table.match_win(skill, Side::Optimise),
         _ if config.opponent.table().is_some() => {
-            let style = tennis_sim::point_game::style_side(config.opponent);
+            let style = tennis_solve::point_game::style_side(config.opponent);
             table.match_win(skill, Side::Fixed(&style))
         }
         _ => {
@@ -682,7 +688,7 @@ fn playing_match_win(
             )))
         }
     };
-    Ok((value, tennis_sim::point_game::equilibrium_match_win(skill, config.best_of)))
+    Ok((value, tennis_solve::point_game::equilibrium_match_win(skill, config.best_of)))
 }
 
 /// Observations `[n, 18]` as rows; another width is an error.
@@ -782,7 +788,7 @@ fn predict(
             )))
         }
     };
-    let prediction = tennis_sim::predictor::predict(advice.as_mut(), &situation, skill, opponent)
+    let prediction = tennis_solve::predictor::predict(advice.as_mut(), &situation, skill, opponent)
         .map_err(value_error)?;
     serde_json::to_string(&prediction).map_err(value_error)
 }

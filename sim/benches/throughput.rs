@@ -3,7 +3,7 @@
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
-use tennis_sim::{play_out, Match, MatchConfig, OraclePolicy, Policy, RandomPolicy};
+use tennis_sim::{play_out, Match, MatchConfig, Opponent, Policy, RandomPolicy, StylePolicy};
 
 fn measure(name: &str, budget: Duration, mut policy: impl Policy) {
     let config = MatchConfig::evaluation(0.5);
@@ -20,7 +20,7 @@ fn measure(name: &str, budget: Duration, mut policy: impl Policy) {
     }
     let seconds = started.elapsed().as_secs_f64();
     println!(
-        "{name:<7} skill 0.50, fatigue on: {:>6.1} M steps/s ({matches} matches, {steps} steps, {:.1} ns/step)",
+        "{name:<9} skill 0.50, fatigue on: {:>6.1} M steps/s ({matches} matches, {steps} steps, {:.1} ns/step)",
         steps as f64 / seconds / 1e6,
         seconds * 1e9 / steps as f64
     );
@@ -30,5 +30,5 @@ fn main() {
     let seconds = std::env::args().skip(1).find_map(|a| a.parse::<f64>().ok()).unwrap_or(3.0);
     let budget = Duration::from_secs_f64(seconds);
     measure("random", budget, RandomPolicy::new(7));
-    measure("oracle", budget, OraclePolicy::new(0.5));
+    measure("baseliner", budget, StylePolicy::new(Opponent::Baseliner, 7).expect("a style"));
 }

@@ -59,7 +59,7 @@ pub fn striker_factors(striker_skill: f64, receiver_skill: f64) -> (f64, f64) {
 
 /// `shot_odds` with the opponent factors precomputed (the match computes them once).
 #[inline]
-pub(crate) fn shot_odds_with_opponent(
+pub fn shot_odds_with_opponent(
     action: Action,
     context: &ShotContext,
     opponent_win: f64,

@@ -245,15 +245,15 @@ mod tests {
 
     #[test]
     fn a_match_placed_in_a_situation_observes_it_and_plays_on() {
-        use crate::{Match, MatchConfig, OraclePolicy, Policy};
+        use crate::{Match, MatchConfig, Policy, RandomPolicy};
         let config = MatchConfig::evaluation(0.9);
         // Placed at the start, a match plays exactly as a new one.
         let mut fresh = Match::new(config, 3).unwrap();
         let mut placed = Match::at(config, &Situation::default(), 3).unwrap();
-        let mut oracle = OraclePolicy::new(0.9);
+        let mut policy = RandomPolicy::new(5);
         while !fresh.is_over() {
             assert_eq!(fresh.observation(), placed.observation());
-            let action = oracle.select_action(&fresh);
+            let action = policy.select_action(&fresh);
             assert_eq!(fresh.step(action), placed.step(action));
         }
         assert!(placed.is_over());

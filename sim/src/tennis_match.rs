@@ -146,7 +146,7 @@ impl Match {
 
     /// A match placed at `score`, `rally_length` shots into the point on `court`, both fatigues
     /// as given (the exact evaluation of a policy asks it in every state this way).
-    pub(crate) fn placed(
+    pub fn placed(
         config: MatchConfig,
         score: Score,
         rally_length: u16,
@@ -615,7 +615,7 @@ impl Match {
 }
 
 /// The observation's score features for `score`, every other feature zero.
-pub(crate) fn score_view(score: &Score) -> Observation {
+pub fn score_view(score: &Score) -> Observation {
     let flag = |b: bool| if b { 1.0 } else { 0.0 };
     let [agent_points, opponent_points] = score.display_points();
     let [deuce, agent_advantage, opponent_advantage] = score.deuce_flags();

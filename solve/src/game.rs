@@ -14,6 +14,8 @@
 //! iterate stays a bound).
 
 use crate::lattice::{FatigueRules, OpponentGrid, Rounding};
+use crate::score_chain::ScoreChain;
+use crate::{PointModel, PointObjective};
 use petgraph::algo::tarjan_scc;
 use petgraph::graph::DiGraph;
 use rayon::prelude::*;
@@ -21,10 +23,7 @@ use tennis_sim::court::Court;
 use tennis_sim::decisions::STATIONARY_RALLY;
 use tennis_sim::rules::RESCALED_OUTCOME_TOTAL;
 use tennis_sim::rules::{FATIGUE_LOSE_SLOPE, FATIGUE_WIN_SLOPE, MAX_OUTCOME_PROBABILITY};
-use tennis_sim::score_chain::ScoreChain;
-use tennis_sim::{
-    shot_odds, Action, BestOf, Phase, Player, PointModel, PointObjective, ShotContext, ShotOdds,
-};
+use tennis_sim::{shot_odds, Action, BestOf, Phase, Player, ShotContext, ShotOdds};
 
 /// What to solve: the opponent's skill, the match's length, the fatigue rules and the grid.
 #[derive(Clone, Debug)]
@@ -190,7 +189,7 @@ impl Agent<'_> {
     }
 }
 
-/// The point optimum (`tennis_sim::OraclePolicy`, the best policy of the fatigue-free point
+/// The point optimum (`crate::OraclePolicy`, the best policy of the fatigue-free point
 /// model) at `skill`, as a point policy.
 pub fn point_optimum(skill: f64) -> impl Fn(Phase, bool, u16, bool) -> Action + Sync {
     let model = PointModel::solve(skill, PointObjective::WinMaximising);

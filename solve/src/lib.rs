@@ -1,9 +1,21 @@
-//! tennis-solve: the optimum of the game as played. The simulator's exact tools (`tennis_sim::
-//! oracle` and the others) solve the point model, where fatigue is taken as 0; this crate solves
-//! the game with fatigue on, as the simulator plays it, over the score and both fatigues, and
-//! values a point policy (the point optimum's) in it. `docs/results/game-optimum.md` says what is
-//! exact, what is rounded and what the bracket measured.
+//! tennis-solve: the exact tools over the simulator's rules (`tennis-sim`, below this crate): the
+//! point model and the scoring chain, where fatigue is taken as 0; the optimum of the game as
+//! played, with fatigue on, over the score and both fatigues; and what is measured against them.
+//! `docs/results/game-optimum.md` says what is exact, what is rounded and what the bracket
+//! measured.
 //!
+//! A guided tour, the fatigue-free tools first:
+//! - `oracle`: the point optimum (the point model, action values, regret, the scoring
+//!   probabilities) and its policy (`OraclePolicy`); `score_chain`: every score as a Markov chain;
+//! - `policy_value`: the exact match-win of any deterministic policy that reads observations;
+//! - `point_game`: the playing mode's point game solved exactly (best responses, the
+//!   equilibrium, exploitability); `playing_value`: a policy's exact standing there at every
+//!   score;
+//! - `sample_bound`: the data bound (an ideal per-state learner on a run's data);
+//! - `predictor`: the paper's strategy predictor (any policy's values beside the exact ones, for
+//!   a situation a person writes);
+//!
+//! then the game as played:
 //! - `cache`: the per-user cache the solves are kept in;
 //! - `lattice`: the fatigue rules in lattice units and the opponent's grid, with the rounding a
 //!   bound asks for;
@@ -20,9 +32,16 @@ pub mod cache;
 pub mod game;
 pub mod game_value;
 pub mod lattice;
+pub mod oracle;
 pub mod player;
+pub mod playing_value;
+pub mod point_game;
+pub mod policy_value;
+pub mod predictor;
 pub mod price;
 pub mod sample;
+pub mod sample_bound;
+pub mod score_chain;
 pub mod values;
 
 pub use cache::cache_root;
@@ -34,7 +53,13 @@ pub use game_value::{
     match_seed, paired_difference, read_matches, read_policy, GameValue, Mean, Reading,
 };
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
+pub use oracle::{
+    OraclePolicy, PointModel, PointObjective, PointWinProbabilities, ScoringProbabilities,
+};
 pub use player::{cache_path, OptimumPolicy, PLAYER_SPACING};
+pub use playing_value::PlayingTable;
+pub use point_game::{PointGame, PointNode, Side};
+pub use policy_value::{ObservationPolicy, PolicyTable, PolicyValue, PolicyValueError};
 pub use price::{fatigue_price, FatiguePrice};
 pub use sample::{paired, Paired, Played, Sampled};
 pub use values::{values_path, GameValues, VALUES_SPACING};

@@ -10,8 +10,9 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 use tennis_process::{exit_bad_input, parse_best_of, parse_skill};
-use tennis_sim::score_chain::ScoreChain;
-use tennis_sim::{Action, BestOf, Match, MatchConfig, OraclePolicy, Phase, Player, Policy as _};
+use tennis_sim::{Action, BestOf, Match, MatchConfig, Phase, Player, Policy as _};
+use tennis_solve::score_chain::ScoreChain;
+use tennis_solve::OraclePolicy;
 use tennis_solve::{
     cache_path, decisions, evaluate, fatigue_price, paired, point_optimum, read_policy, solve,
     values_path, Agent, Breach, GameSpec, GameValue, GameValues, OptimumPolicy, Rounding, Sampled,

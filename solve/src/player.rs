@@ -12,10 +12,10 @@
 use crate::cache::{self, cache_root};
 use crate::game::{decisions, Agent, PointDecisions, Solution};
 use crate::lattice::{FatigueRules, OpponentGrid};
+use crate::score_chain::ScoreChain;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::tennis_match::{Match, Position};
 use tennis_sim::{Action, BestOf, Policy, Score};
 

@@ -3,10 +3,11 @@
 //! pacing, with the fatigue of both players through the match under each.
 
 use crate::player::OptimumPolicy;
+use crate::OraclePolicy;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tennis_sim::tennis_match::Match;
-use tennis_sim::{derive_seed, Action, BestOf, MatchConfig, OraclePolicy, Policy, ACTION_COUNT};
+use tennis_sim::{derive_seed, Action, BestOf, MatchConfig, Policy, ACTION_COUNT};
 
 /// The points through a match that the fatigue profile follows.
 pub const PROFILE_POINTS: usize = 300;

@@ -10,9 +10,9 @@
 use crate::cache::{self, cache_root};
 use crate::game::{action_values, solve, GameSpec, Probe, Solution, Table};
 use crate::lattice::{FatigueRules, OpponentGrid, Rounding};
+use crate::score_chain::ScoreChain;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::tennis_match::Position;
 use tennis_sim::{Action, BestOf, Match, Player};
 

@@ -7,8 +7,8 @@
 
 use std::collections::HashMap;
 use tennis_sim::court::{Court, Position};
-use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{shot_odds, Action, BestOf, Phase, Player, ShotContext};
+use tennis_solve::score_chain::ScoreChain;
 use tennis_solve::{
     evaluate, point_optimum, solve, Agent, FatigueRules, GameSpec, OpponentGrid, Rounding,
 };

@@ -2,10 +2,11 @@
 //! at every score as the oracle's point probabilities carried through the scoring chain, and the
 //! point optimum's play evaluated is worth exactly as much; its shot is the best in every state.
 
-use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::Phase;
-use tennis_sim::{BestOf, Player, PointModel, PointObjective, ScoringProbabilities};
+use tennis_sim::{BestOf, Player};
+use tennis_solve::score_chain::ScoreChain;
 use tennis_solve::{decisions, evaluate, point_optimum, solve, Agent, GameSpec, Rounding};
+use tennis_solve::{PointModel, PointObjective, ScoringProbabilities};
 
 #[test]
 fn without_fatigue_the_game_is_the_point_model_at_every_score() {

@@ -2,7 +2,8 @@
 //! variate is the policy's own value, unbiased whatever the values, and narrow where they are
 //! the game's.
 
-use tennis_sim::{Action, BestOf, Match, MatchConfig, OraclePolicy, Policy};
+use tennis_sim::{Action, BestOf, Match, MatchConfig, Policy};
+use tennis_solve::OraclePolicy;
 use tennis_solve::{
     evaluate, match_seed, point_optimum, read_matches, solve, Agent, GameSpec, GameValue,
     GameValues, Mean, OptimumPolicy, Rounding, VALUES_SPACING,

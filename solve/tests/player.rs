@@ -4,7 +4,8 @@
 //! it beats the point optimum in paired matches, as the solve says it should.
 
 use tennis_sim::tennis_match::Match;
-use tennis_sim::{derive_seed, BestOf, MatchConfig, OraclePolicy, Policy, Score};
+use tennis_sim::{derive_seed, BestOf, MatchConfig, Policy, Score};
+use tennis_solve::OraclePolicy;
 use tennis_solve::{paired, solve, GameSpec, OptimumPolicy, Rounding};
 
 #[test]

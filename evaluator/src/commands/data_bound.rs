@@ -3,7 +3,7 @@
 use tennis_evaluator::report::data_bound_table;
 use tennis_process::parse_skill;
 use tennis_protocol::Branching;
-use tennis_sim::sample_bound::decision_bounds;
+use tennis_solve::sample_bound::decision_bounds;
 
 #[derive(clap::Args)]
 pub struct DataBoundArgs {

@@ -4,10 +4,10 @@
 use super::{parse_opponent, usage_error};
 use anyhow::Context;
 use tennis_evaluator::advisor::{advisor_from_args, AdvisorArgs};
-use tennis_sim::predictor::{
+use tennis_sim::{BestOf, Opponent};
+use tennis_solve::predictor::{
     predict as predict_situation, prediction_text, situation_state, SituationSpec,
 };
-use tennis_sim::{BestOf, Opponent};
 use tennis_solve::GameValues;
 
 #[derive(clap::Args)]

@@ -6,8 +6,8 @@ use super::kit::*;
 use super::Figure;
 use plotters::coord::types::RangedCoordi32;
 use plotters::prelude::*;
-use tennis_sim::score_chain::ScoreChain;
 use tennis_sim::{Action, ACTION_COUNT};
+use tennis_solve::score_chain::ScoreChain;
 use tennis_solve::{OptimumPolicy, Sampled};
 
 /// The points of a match the fatigue figure shows (both players near their ceiling after).

@@ -9,8 +9,9 @@ use crate::sweep::{Baseline, SkillResult};
 use plotters::prelude::*;
 use std::collections::BTreeMap;
 use tennis_runlog::MatchRecord;
-use tennis_sim::point_game::{style_side, uniform_side, Side, Standing};
-use tennis_sim::{BestOf, Opponent, PointGame};
+use tennis_sim::{BestOf, Opponent};
+use tennis_solve::point_game::{style_side, uniform_side, Side, Standing};
+use tennis_solve::PointGame;
 
 /// The win rate of each snapshot against the matches it had trained on, one line per skill, with
 /// the random policy's and the optimum's win rate at the same skills (dashed, swept the same way).

@@ -4,20 +4,21 @@
 //! the shot odds behind the recommendation, against the paper's opponent or a playing style (whose
 //! exact answers are the best response to it). The policy is anything that is an `Advice` (the
 //! evaluator's networks and baselines, the Python package's NumPy networks), so the answer is the
-//! same wherever it is asked. With the `cli` feature a `SituationSpec` is also a set of clap flags.
+//! same wherever it is asked. A `SituationSpec` is also a set of clap flags.
 
+use crate::oracle::{PointModel, PointObjective};
 use crate::point_game::{style_side, PointGame, PointNode, Side};
-use crate::rules::{
+use serde::{Deserialize, Serialize};
+use tennis_sim::rules::{
     DEEP_BALL_LOSE_FACTOR, DEEP_BALL_WIN_FACTOR, LONG_RALLY, LONG_RALLY_LOSE_FACTOR,
     LONG_RALLY_WIN_FACTOR, NET_APPROACH_WIN_FACTOR, NET_RALLY_WIN_FACTOR,
     OPPONENT_NET_AGGRESSIVE_FACTOR, PRESSURE_LOSE_FACTOR, PRESSURE_WIN_FACTOR, VERY_LONG_RALLY,
     VERY_LONG_RALLY_LOSE_FACTOR, VERY_LONG_RALLY_WIN_FACTOR,
 };
-use crate::{
-    game_points, greedy_action, Action, BallDepth, Match, MatchConfig, Opponent, Phase, PointModel,
-    PointObjective, Policy, RandomPolicy, ShotContext, Situation, SituationError, ACTION_COUNT,
+use tennis_sim::{
+    game_points, greedy_action, Action, BallDepth, Match, MatchConfig, Opponent, Phase, Policy,
+    RandomPolicy, ShotContext, Situation, SituationError, ACTION_COUNT,
 };
-use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// A situation or a question about one that cannot be answered, in one line.
@@ -185,56 +186,55 @@ pub const CONFIDENCE_TEMPERATURE: f64 = 2.0;
 
 /// A situation as a person writes it: the same names as flags (`--score 40-30`) and as JSON keys
 /// (`{"score": "40-30"}`).
-#[cfg_attr(feature = "cli", derive(clap::Args))]
-#[derive(Clone, Debug, Default, Deserialize)]
+#[derive(clap::Args, Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SituationSpec {
     /// The agent serves this point (the default).
-    #[cfg_attr(feature = "cli", arg(long, conflicts_with = "returning"))]
+    #[arg(long, conflicts_with = "returning")]
     #[serde(default)]
     pub serving: bool,
     /// The opponent serves this point.
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[arg(long)]
     #[serde(default)]
     pub returning: bool,
     /// The game score as shown, agent first: 0, 15, 30, 40 or AD (such as 40-30).
-    #[cfg_attr(feature = "cli", arg(long, conflicts_with = "points"))]
+    #[arg(long, conflicts_with = "points")]
     pub score: Option<String>,
     /// Points of the game or tiebreak as counted, agent first (such as 5-4; for tiebreaks).
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[arg(long)]
     pub points: Option<String>,
     /// Games of the current set, agent first (6-6 is a tiebreak).
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[arg(long)]
     pub games: Option<String>,
     /// Sets, agent first.
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[arg(long)]
     pub sets: Option<String>,
     /// Agent shots of this point that kept the rally going (0: the serve or the return).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0))]
+    #[arg(long, default_value_t = 0)]
     #[serde(default)]
     pub rally: u16,
     /// The agent stands at the net.
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[arg(long)]
     #[serde(default)]
     pub at_net: bool,
     /// The opponent stands at the net (a playing opponent only).
-    #[cfg_attr(feature = "cli", arg(long))]
+    #[arg(long)]
     #[serde(default)]
     pub opponent_at_net: bool,
     /// The depth of the ball: neutral or deep.
-    #[cfg_attr(feature = "cli", arg(long, value_parser = parse_depth))]
+    #[arg(long, value_parser = parse_depth)]
     #[serde(default, deserialize_with = "depth_from_name")]
     pub depth: Option<BallDepth>,
     /// Agent fatigue in [0, 1].
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.0))]
+    #[arg(long, default_value_t = 0.0)]
     #[serde(default)]
     pub fatigue: f64,
     /// Opponent fatigue in [0, 1].
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.0))]
+    #[arg(long, default_value_t = 0.0)]
     #[serde(default)]
     pub opponent_fatigue: f64,
     /// Opponent skill in [0, 1].
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = DEFAULT_SKILL))]
+    #[arg(long, default_value_t = DEFAULT_SKILL)]
     #[serde(default = "default_skill")]
     pub skill: f64,
 }

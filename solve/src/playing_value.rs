@@ -6,13 +6,13 @@
 //! so the match), and the match-win follows by the chain. `point_game::Standing::of` is the same
 //! for a policy asked at one score per point state.
 
-use crate::action::{Action, Phase};
-use crate::observation::Observation;
 use crate::point_game::{table_side, PointGame, PointNode, Side, Standing};
 use crate::policy_value::{check_choices, ObservationPolicy, PolicyValueError};
-use crate::score::{BestOf, Player};
 use crate::score_chain::ScoreChain;
 use std::collections::HashMap;
+use tennis_sim::action::{Action, Phase};
+use tennis_sim::observation::Observation;
+use tennis_sim::score::{BestOf, Player};
 
 /// A policy's choices at every score of a match of `best_of` sets, asked once; valued at any
 /// skill and against any opponent afterwards (the observation shows neither).

@@ -5,10 +5,9 @@
 
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
-use tennis_sim::sample_bound::decision_bounds;
-use tennis_sim::{
-    Action, DecisionState, Match, MatchConfig, OraclePolicy, Phase, Player, Policy, RandomPolicy,
-};
+use tennis_sim::{Action, DecisionState, Match, MatchConfig, Phase, Player, Policy, RandomPolicy};
+use tennis_solve::sample_bound::decision_bounds;
+use tennis_solve::OraclePolicy;
 
 const SKILL: f64 = 0.9;
 const EPSILON: f64 = 0.5;

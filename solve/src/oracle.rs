@@ -5,17 +5,17 @@
 //! probability of winning a game, a tiebreak, a set and the match. Since an action affects the
 //! match only through the point's outcome, point-by-point maximisation maximises the match win.
 
-use crate::action::{Action, Phase};
-use crate::court::Court;
-use crate::decisions::{self, DecisionState};
-use crate::observation::{decision_of, Observation};
-use crate::policy::Policy;
 use crate::policy_value::ObservationPolicy;
-use crate::rules::{PRESSURE_POINTS, SET_GAMES, TIEBREAK_POINTS, WIN_MARGIN};
-use crate::score::BestOf;
-use crate::shot::{shot_odds, ShotContext, ShotOdds};
-use crate::tennis_match::{Match, Position};
 use serde::{Deserialize, Serialize};
+use tennis_sim::action::{Action, Phase};
+use tennis_sim::court::Court;
+use tennis_sim::decisions::{self, DecisionState};
+use tennis_sim::observation::{decision_of, Observation};
+use tennis_sim::policy::Policy;
+use tennis_sim::rules::{PRESSURE_POINTS, SET_GAMES, TIEBREAK_POINTS, WIN_MARGIN};
+use tennis_sim::score::BestOf;
+use tennis_sim::shot::{shot_odds, ShotContext, ShotOdds};
+use tennis_sim::tennis_match::{Match, Position};
 
 const STATIONARY_RALLY: usize = decisions::STATIONARY_RALLY as usize;
 const RALLY_STATES: usize = STATIONARY_RALLY + 1;

@@ -3,6 +3,7 @@
 //! false alarm about once in 150,000 runs if the code were right but the seeds unlucky).
 
 use tennis_sim::*;
+use tennis_solve::*;
 
 const Z_TOLERANCE: f64 = 4.5;
 

@@ -8,20 +8,20 @@
 //! the point's states (the rally's stationary tail makes the states a cycle); the match follows by
 //! the scoring chain, as for the oracle.
 
-use crate::action::{Action, Phase, ACTION_COUNT};
-use crate::court::{BallDepth, Court, Position};
-use crate::decisions::STATIONARY_RALLY;
-use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
-use crate::opponent::Opponent;
 use crate::oracle::{PointWinProbabilities, ScoringProbabilities};
-use crate::policy::Policy;
-use crate::rules::AGENT_SKILL;
-use crate::rules::PRESSURE_POINTS;
-use crate::score::{BestOf, Player, Score};
-use crate::shot::{shot_odds_with_opponent, striker_factors, ShotContext, ShotOdds};
-use crate::tennis_match::{score_view, Match, OpponentPolicy};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+use tennis_sim::action::{Action, Phase, ACTION_COUNT};
+use tennis_sim::court::{BallDepth, Court, Position};
+use tennis_sim::decisions::STATIONARY_RALLY;
+use tennis_sim::observation::{Feature, Observation, OBSERVATION_SIZE};
+use tennis_sim::opponent::Opponent;
+use tennis_sim::policy::Policy;
+use tennis_sim::rules::AGENT_SKILL;
+use tennis_sim::rules::PRESSURE_POINTS;
+use tennis_sim::score::{BestOf, Player, Score};
+use tennis_sim::shot::{shot_odds_with_opponent, striker_factors, ShotContext, ShotOdds};
+use tennis_sim::tennis_match::{score_view, Match, OpponentPolicy};
 
 /// A state of the point where `striker` is about to play: who serves the point, the striker's
 /// own shots so far (capped where the odds stop changing), both positions, the depth the striker

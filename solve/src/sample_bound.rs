@@ -12,17 +12,17 @@
 //! same number), each visit samples both actions, and their difference has the spread of one
 //! shared draw.
 
-use crate::action::{Action, Phase};
-use crate::config::MatchConfig;
-use crate::decisions::{DecisionKind, DecisionState, DecisionTally};
 use crate::oracle::{OraclePolicy, PointModel};
-use crate::policy::{play_out, Policy, RandomPolicy};
-use crate::seed::Stream;
-use crate::shot::ShotOdds;
-use crate::tennis_match::Match;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::collections::BTreeMap;
+use tennis_sim::action::{Action, Phase};
+use tennis_sim::config::MatchConfig;
+use tennis_sim::decisions::{DecisionKind, DecisionState, DecisionTally};
+use tennis_sim::policy::{play_out, Policy, RandomPolicy};
+use tennis_sim::seed::Stream;
+use tennis_sim::shot::ShotOdds;
+use tennis_sim::tennis_match::Match;
 
 /// One action's samples at a decision state: how many a training match gives, and the spread of
 /// their targets.

@@ -4,10 +4,11 @@
 //! of the random policy and of the paper-optimum's strategy (the oracle of the paper's rules
 //! played from the agent's seat); then, sampled (4000 matches, fatigue off), what the adaptive
 //! opponent takes from the paper-optimum's strategy against what the baseliner, whose table it
-//! starts from, concedes. `cargo run --release -p tennis-sim --example point_game`.
+//! starts from, concedes. `cargo run --release -p tennis-solve --example point_game`.
 
-use tennis_sim::point_game::{style_side, uniform_side};
 use tennis_sim::*;
+use tennis_solve::point_game::{style_side, uniform_side};
+use tennis_solve::*;
 
 /// The action an optimised side plays at the first rally shot from the baseline against a
 /// baseline player, neutral ball, not a pressure point; and at the net.

@@ -3,8 +3,9 @@
 //! many sampled matches against each style as its exact value says (fatigue off, within 4.5
 //! standard errors); and its best response takes at least what any style does.
 
-use tennis_sim::point_game::{style_side, table_side, Standing};
 use tennis_sim::*;
+use tennis_solve::point_game::{style_side, table_side, Standing};
+use tennis_solve::*;
 
 const MATCHES: u64 = 3000;
 

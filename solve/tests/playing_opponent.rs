@@ -5,6 +5,7 @@
 
 use tennis_sim::observation::seat_swapped;
 use tennis_sim::*;
+use tennis_solve::*;
 
 fn playing(opponent: Opponent, skill: f64, reward_mode: RewardMode) -> MatchConfig {
     MatchConfig { opponent, reward_mode, ..MatchConfig::evaluation(skill) }

@@ -3,6 +3,7 @@
 //! its exact value says, within 4.5 standard errors.
 
 use tennis_sim::*;
+use tennis_solve::*;
 
 /// The optimum, reading the decision off the observation.
 struct Optimum(PointModel);

@@ -9,15 +9,15 @@
 //! tail are asked at its first length (16), and tiebreak points past 7-7 at the equivalent score
 //! two points lower (same server and court side): the only approximations.
 
-use crate::action::{Action, Phase};
-use crate::config::MatchConfig;
-use crate::court::{BallDepth, Court, Position};
-use crate::decisions::STATIONARY_RALLY;
-use crate::observation::Observation;
-use crate::score::BestOf;
 use crate::score_chain::ScoreChain;
-use crate::shot::{shot_odds, ShotContext};
-use crate::tennis_match::Match;
+use tennis_sim::action::{Action, Phase};
+use tennis_sim::config::MatchConfig;
+use tennis_sim::court::{BallDepth, Court, Position};
+use tennis_sim::decisions::STATIONARY_RALLY;
+use tennis_sim::observation::Observation;
+use tennis_sim::score::BestOf;
+use tennis_sim::shot::{shot_odds, ShotContext};
+use tennis_sim::tennis_match::Match;
 use thiserror::Error;
 
 /// A deterministic policy asked in batches: one action per observation.

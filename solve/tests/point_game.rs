@@ -4,8 +4,9 @@
 //! response to a style is worth at least the equilibrium, the equilibrium's own policy cannot be
 //! exploited, random play can).
 
-use tennis_sim::point_game::{style_side, uniform_side};
 use tennis_sim::*;
+use tennis_solve::point_game::{style_side, uniform_side};
+use tennis_solve::*;
 
 const MATCHES: u64 = 3000;
 

@@ -2,6 +2,7 @@
 //! implies for the others, and consistent with a point won or lost by one shot's odds.
 
 use tennis_sim::*;
+use tennis_solve::*;
 
 fn model(skill: f64) -> PointModel {
     PointModel::solve(skill, PointObjective::WinMaximising)
