@@ -297,11 +297,11 @@ impl ReadReferences {
         seed: u64,
     ) -> anyhow::Result<ReadReferences> {
         let point_optimum = OraclePolicy::new(config.skill);
-        let by_optimum = read_policy(values, config, matches, seed, || {
+        let by_optimum = read_policy(values, config, matches, 0, seed, || {
             |states: &[&Match]| states.iter().map(|m| optimum.choose(m)).collect()
         })
         .map_err(anyhow::Error::msg)?;
-        let by_point_optimum = read_policy(values, config, matches, seed, || {
+        let by_point_optimum = read_policy(values, config, matches, 0, seed, || {
             let mut player = point_optimum.clone();
             move |states: &[&Match]| states.iter().map(|m| player.select_action(m)).collect()
         })
@@ -470,7 +470,7 @@ fn judge_skill(
             let references = ReadReferences::cached(file, matches, || {
                 ReadReferences::play(optimum, values, config, matches, seed)
             })?;
-            let by_network = read_policy(values, config, matches, seed, || network.chooser())
+            let by_network = read_policy(values, config, matches, 0, seed, || network.chooser())
                 .map_err(anyhow::Error::msg)?;
             let value = |r: &[Reading]| GameValue::of(r).value;
             Judged {

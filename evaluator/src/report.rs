@@ -161,6 +161,35 @@ pub fn game_read_table(results: &[SkillResult]) -> String {
     out
 }
 
+/// Each priced policy's regret by the game's action values (`--price`): per match, by phase and
+/// in all (points of match-win), and the share of decisions that took a best action.
+pub fn game_regret_table(results: &[SkillResult]) -> String {
+    let mut out = String::from(
+        "| policy | skill | matches | serve | return | rally | total (95%) | best action: serve / return / rally % |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    for r in results {
+        let Some(regret) = r.game_read.as_ref().and_then(|read| read.regret.as_ref()) else {
+            continue;
+        };
+        let [serve, ret, rally] = regret.per_match.map(|m| 100.0 * m.mean);
+        let [best_serve, best_return, best_rally] = regret.best_share;
+        let _ = writeln!(
+            out,
+            "| {} | {:.2} | {} | {serve:.3} | {ret:.3} | {rally:.3} | {:.3} ± {:.3} | {} / {} / {} |",
+            r.policy,
+            r.skill,
+            regret.matches,
+            100.0 * regret.total.mean,
+            100.0 * regret.total.half_width,
+            percent(best_serve),
+            percent(best_return),
+            percent(best_rally),
+        );
+    }
+    out
+}
+
 /// The exact regret (point-win probability given up per decision against the optimum's best
 /// action, in percentage points) and the agreement with the optimum's action (%), by kind of
 /// decision.

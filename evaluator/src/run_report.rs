@@ -8,11 +8,11 @@ use crate::figures::{
     history_figure, standings_figure, sweep_figures, training_figure, Figure, TrainingRun,
 };
 use crate::report::{
-    action_usage_table, exact_table, game_read_table, outcome_table, policy_exact_table,
-    regret_table,
+    action_usage_table, exact_table, game_read_table, game_regret_table, outcome_table,
+    policy_exact_table, regret_table,
 };
 use crate::standing::AgainstStyles;
-use crate::sweep::{baselines_read, SkillResult, SweepConfig};
+use crate::sweep::{baselines_read, GameReading, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
 use std::fmt::Write as _;
@@ -60,13 +60,13 @@ fn trains_against_players(training_config: Option<&str>) -> bool {
 impl RunEvaluation {
     /// Reads a run directory. Its snapshots come from `eval.jsonl`; a run without one (a local
     /// run) has its newest checkpoint swept now, `matches` per skill at `skills` (and, where
-    /// `read` asks, read in the game as played on that many, the optima beside it).
+    /// `read` asks, read and priced in the game as played, the optima beside it).
     pub fn from_run_directory(
         directory: &Path,
         skills: &[f64],
         matches: u64,
         seed: u64,
-        read: Option<u64>,
+        read: Option<GameReading>,
         styles: StyleOptions,
     ) -> anyhow::Result<RunEvaluation> {
         anyhow::ensure!(directory.is_dir(), "{} is not a run directory", directory.display());
@@ -99,9 +99,9 @@ impl RunEvaluation {
                 .with_context(|| format!("loading {}", checkpoint.display()))?;
             let progress: Sidecar<CheckpointProgress> = read_sidecar(&checkpoint)?;
             let mut results = trained.sweep(skills, &config)?;
-            if let Some(matches) = read {
+            if let Some(reading) = read {
                 for row in &mut results {
-                    trained.read_in_game(row, matches)?;
+                    trained.read_in_game(row, reading)?;
                 }
             }
             let snapshot = Snapshot {
@@ -193,6 +193,15 @@ impl RunEvaluation {
                 text,
                 "\n## Match-win in the game as played (fatigue on), read by the game's values (%)\n\n{}",
                 game_read_table(&rows)
+            );
+        }
+        if rows.iter().any(|r| r.game_read.as_ref().is_some_and(|read| read.regret.is_some())) {
+            let _ = write!(
+                text,
+                "\n## Regret priced by the game's action values: per match, by phase (points of \
+                 match-win; the total's mean is the shortfall from the game's optimum), and the \
+                 share of decisions that took a best action (%)\n\n{}",
+                game_regret_table(&rows)
             );
         }
         text.push_str(&standings_by_snapshot(&self.history));

@@ -55,7 +55,7 @@ impl Baseline {
 
     /// Reads the baseline's row in the game as played (`read_in_game`); random play, which is
     /// not deterministic, is counted only.
-    pub fn read_in_game(self, row: &mut SkillResult, matches: u64) -> anyhow::Result<()> {
+    pub fn read_in_game(self, row: &mut SkillResult, reading: GameReading) -> anyhow::Result<()> {
         match self {
             Baseline::Random => anyhow::bail!(
                 "random play chooses at random: it is counted, not read (the reading needs a \
@@ -63,7 +63,7 @@ impl Baseline {
             ),
             Baseline::PointOptimum => {
                 let oracle = OraclePolicy::new(row.skill);
-                read_in_game(row, matches, || {
+                read_in_game(row, reading, || {
                     let mut player = oracle.clone();
                     move |states: &[&Match]| {
                         states.iter().map(|m| player.select_action(m)).collect()
@@ -73,7 +73,7 @@ impl Baseline {
             Baseline::Optimum => {
                 let optimum = OptimumPolicy::cached(row.skill, row.config.best_of)
                     .map_err(anyhow::Error::msg)?;
-                read_in_game(row, matches, || {
+                read_in_game(row, reading, || {
                     |states: &[&Match]| states.iter().map(|m| optimum.choose(m)).collect()
                 })
             }
@@ -186,13 +186,44 @@ pub struct SkillResult {
     pub game_read: Option<GameValue>,
 }
 
-/// Reads `row`'s policy in the game as played, `matches` matches of the sweep's seed read by the
-/// game's values at its skill (the per-user cache's: `tennis-solve values`), each worker thread
+/// What reading a policy in the game as played asks (`sweep --read N --price M`): the matches
+/// read by the game's values, and how many of the first of them have every decision priced by
+/// the game's action values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GameReading {
+    pub matches: u64,
+    pub priced: u64,
+}
+
+impl GameReading {
+    /// `read` matches read, the first `price` of them priced; a one-line error where `price` asks
+    /// for more than is read, or for pricing without reading.
+    pub fn of(read: Option<u64>, price: Option<u64>) -> anyhow::Result<Option<GameReading>> {
+        match (read, price) {
+            (None, None) => Ok(None),
+            (None, Some(_)) => {
+                anyhow::bail!("--price: the priced matches are read ones: add --read")
+            }
+            (Some(matches), price) => {
+                let priced = price.unwrap_or(0);
+                anyhow::ensure!(
+                    priced <= matches,
+                    "--price {priced}: at most the {matches} matches --read reads"
+                );
+                Ok(Some(GameReading { matches, priced }))
+            }
+        }
+    }
+}
+
+/// Reads `row`'s policy in the game as played, `reading.matches` matches of the sweep's seed read
+/// by the game's values at its skill (the per-user cache's: `tennis-solve values`), the decisions
+/// of the first `reading.priced` of them priced by the game's action values, each worker thread
 /// choosing with a chooser of its own (`chooser`). A one-line error where the values are not
 /// solved or the sweep's game is not theirs (a style, fatigue off).
 pub fn read_in_game<C: FnMut(&[&Match]) -> Vec<Action>>(
     row: &mut SkillResult,
-    matches: u64,
+    reading: GameReading,
     chooser: impl Fn() -> C + Sync,
 ) -> anyhow::Result<()> {
     let config = row.config;
@@ -202,8 +233,9 @@ pub fn read_in_game<C: FnMut(&[&Match]) -> Vec<Action>>(
          with fatigue on"
     );
     let values = GameValues::cached(row.skill, config.best_of).map_err(anyhow::Error::msg)?;
+    let GameReading { matches, priced } = reading;
     let readings =
-        read_policy(&values, config.match_config(row.skill), matches, config.seed, chooser)
+        read_policy(&values, config.match_config(row.skill), matches, priced, config.seed, chooser)
             .map_err(anyhow::Error::msg)?;
     row.game_read = Some(GameValue::of(&readings));
     Ok(())
@@ -322,19 +354,19 @@ pub fn baselines(skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<Ski
     Ok(rows)
 }
 
-/// The baselines (`baselines`) and, where `read` asks (matches per skill), the game's optimum
-/// beside them, every deterministic one read in the game as played (`read_in_game`). Where the
-/// game's optimum or its values are not solved, the rows go unread and the log says so once.
+/// The baselines (`baselines`) and, where `read` asks, the game's optimum beside them, every
+/// deterministic one read in the game as played (`read_in_game`). Where the game's optimum or its
+/// values are not solved, the rows go unread and the log says so once.
 pub fn baselines_read(
     skills: &[f64],
     config: &SweepConfig,
-    read: Option<u64>,
+    read: Option<GameReading>,
 ) -> anyhow::Result<Vec<SkillResult>> {
     let mut rows = baselines(skills, config)?;
-    let Some(matches) = read else { return Ok(rows) };
+    let Some(reading) = read else { return Ok(rows) };
     let read_all = |rows: &mut Vec<SkillResult>, baseline: Baseline| -> anyhow::Result<()> {
         for row in rows.iter_mut().filter(|r| baseline.names(&r.policy)) {
-            baseline.read_in_game(row, matches)?;
+            baseline.read_in_game(row, reading)?;
         }
         Ok(())
     };

@@ -2,7 +2,7 @@
 //! the same greedy choices valued exactly over every state of the fatigue-free model.
 
 use crate::sweep::{
-    read_in_game, sweep_policy, MatchPlayer, PolicyExact, SkillResult, SweepConfig,
+    read_in_game, sweep_policy, GameReading, MatchPlayer, PolicyExact, SkillResult, SweepConfig,
 };
 use anyhow::Context;
 use std::path::{Path, PathBuf};
@@ -114,9 +114,9 @@ impl TrainedPolicy {
 
     /// Reads the network's row of a sweep in the game as played (`sweep::read_in_game`), one
     /// network per worker thread asked for all of its matches at once.
-    pub fn read_in_game(&self, row: &mut SkillResult, matches: u64) -> anyhow::Result<()> {
+    pub fn read_in_game(&self, row: &mut SkillResult, reading: GameReading) -> anyhow::Result<()> {
         tch::set_num_threads(1);
-        read_in_game(row, matches, || self.chooser())
+        read_in_game(row, reading, || self.chooser())
     }
 
     /// A network of its own choosing greedily for many matches at once, one forward pass for

@@ -11,7 +11,7 @@ use crate::eval_log::{EvalRecord, Snapshot};
 use crate::figures::TrainingRun;
 use crate::report::outcome_table;
 use crate::run_report::RunEvaluation;
-use crate::sweep::{baselines_read, PolicyExact, SkillResult, SweepConfig};
+use crate::sweep::{baselines_read, GameReading, PolicyExact, SkillResult, SweepConfig};
 use crate::trained::TrainedPolicy;
 use anyhow::Context;
 use std::path::PathBuf;
@@ -39,8 +39,8 @@ pub struct WatchOptions {
     pub skills: Vec<f64>,
     pub matches: u64,
     pub seed: u64,
-    /// Matches per skill read in the game as played (`sweep --read`), if any.
-    pub read: Option<u64>,
+    /// What each snapshot's sweep reads in the game as played (`sweep --read`, `--price`), if any.
+    pub read: Option<GameReading>,
     /// A sweep once the newest snapshot is this many updates past the last one swept...
     pub every_updates: u64,
     /// ...or this long after the last sweep, if a newer snapshot has arrived.
@@ -112,9 +112,9 @@ impl<'a> Watcher<'a> {
         let started = Instant::now();
         let trained = TrainedPolicy::from_network(&name, &network);
         let mut results = trained.sweep(&self.options.skills, &config)?;
-        if let Some(matches) = self.options.read {
+        if let Some(reading) = self.options.read {
             for row in &mut results {
-                if let Err(error) = trained.read_in_game(row, matches) {
+                if let Err(error) = trained.read_in_game(row, reading) {
                     tracing::warn!(%error, skill = row.skill, "not read in the game as played");
                 }
             }

@@ -625,7 +625,7 @@ fn game_match_win(
         })
     };
     let seeds = (0..matches).map(|i| tennis_solve::match_seed(seed, skill, i));
-    let readings = tennis_solve::read_matches(&values, config, seeds, &mut ask);
+    let readings = tennis_solve::read_matches(&values, config, seeds, 0, &mut ask);
     if let Some(error) = failure {
         return Err(error);
     }

@@ -14,11 +14,18 @@
 //! match itself is played on, its shots the same choices. Where `V` is close to the policy's own
 //! values every `d_k` is near 0: a policy near the game's optimum is read to a few hundredths of a
 //! point from a few thousand matches, where counting wins needs millions.
+//!
+//! The first matches of a reading can also be **priced** (`Priced`): each of the policy's
+//! decisions in the played match given the regret the game's action values put on it at the state
+//! reached (score, both fatigues, the point's state), `max_a Q(s, a) - Q(s, chosen)`. By the
+//! performance difference lemma the regrets summed over a match have as their expectation the
+//! policy's shortfall from the game's optimum, `V*(s_0) - P(win)`, so the sum splits that shortfall
+//! by phase (serve, return, rally) up to the values' grid error.
 
 use crate::values::GameValues;
 use rayon::prelude::*;
 use tennis_sim::tennis_match::StepError;
-use tennis_sim::{derive_seed, Action, Match, MatchConfig, Player};
+use tennis_sim::{derive_seed, Action, Match, MatchConfig, Phase, Player, PHASE_COUNT};
 
 /// A point's continuation is followed until the chance that it is still going is below this.
 pub const DROPPED: f64 = 1e-7;
@@ -39,6 +46,43 @@ pub struct Reading {
     pub dropped: f64,
     /// The shots the policy was asked, its match's and the continuations'.
     pub shots: u64,
+    /// Its decisions in the played match priced by the game's action values, where asked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub priced: Option<Priced>,
+}
+
+/// One match's decisions priced by the game's action values, by phase (`Phase::index`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Priced {
+    /// The regret summed over the phase's decisions (match-win).
+    pub regret: [f64; PHASE_COUNT],
+    pub decisions: [u64; PHASE_COUNT],
+    /// The decisions that took a best action.
+    pub best: [u64; PHASE_COUNT],
+}
+
+impl Priced {
+    /// A regret this small is a tie with the best action.
+    const TIE: f64 = 1e-12;
+
+    /// Prices `action` in `state` by the game's action values.
+    fn add(&mut self, state: &Match, action: Action, values: &GameValues) -> Result<(), String> {
+        let q = values
+            .action_values(state)
+            .ok_or_else(|| format!("the game's values have no point reaching {state:?}"))?;
+        let best = q.iter().map(|&(_, v)| v).fold(f64::NEG_INFINITY, f64::max);
+        let chosen = q
+            .iter()
+            .find(|&&(a, _)| a == action)
+            .ok_or_else(|| format!("{action:?} is not an action of {state:?}"))?
+            .1;
+        let k = state.phase().index();
+        let regret = (best - chosen).max(0.0);
+        self.regret[k] += regret;
+        self.decisions[k] += 1;
+        self.best[k] += u64::from(regret <= Self::TIE);
+        Ok(())
+    }
 }
 
 /// One match being read: the match played on, the point's chain being valued.
@@ -59,10 +103,11 @@ struct Lane {
     dropped: f64,
     shots: u64,
     done: bool,
+    priced: Option<Priced>,
 }
 
 impl Lane {
-    fn new(played: Match, values: &GameValues) -> Lane {
+    fn new(played: Match, values: &GameValues, priced: bool) -> Lane {
         let start = values.at(&played);
         Lane {
             chain: played.clone(),
@@ -75,11 +120,20 @@ impl Lane {
             dropped: 0.0,
             shots: 0,
             done: false,
+            priced: priced.then(Priced::default),
         }
     }
 
     /// Plays `action` in the chain's state: each outcome weighed, the played match stepped if its
     /// point is still going, the chain moved on to the rally going on.
+    /// Prices `action` where this match is priced and the policy is asked the played state.
+    fn price(&mut self, action: Action, values: &GameValues) -> Result<(), String> {
+        match self.priced.as_mut().filter(|_| self.live) {
+            Some(priced) => priced.add(&self.played, action, values),
+            None => Ok(()),
+        }
+    }
+
     fn advance(&mut self, action: Action, values: &GameValues) -> Result<(), StepError> {
         self.shots += 1;
         let odds = self.chain.agent_shot_odds(action);
@@ -119,17 +173,19 @@ impl Lane {
             won: self.played.stats().agent_won(),
             dropped: self.dropped,
             shots: self.shots,
+            priced: self.priced,
         }
     }
 }
 
 /// Reads the policy `choose` (one action per state, asked for many matches at once) on the
 /// matches of `seeds` at `config` (the paper's opponent, fatigue on, the values' match length),
-/// all in lockstep.
+/// all in lockstep, the first `priced` of them priced.
 pub fn read_matches(
     values: &GameValues,
     config: MatchConfig,
     seeds: impl IntoIterator<Item = u64>,
+    priced: usize,
     choose: &mut dyn FnMut(&[&Match]) -> Vec<Action>,
 ) -> Result<Vec<Reading>, String> {
     if config.best_of != values.best_of() || config.skill != values.skill() {
@@ -141,9 +197,11 @@ pub fn read_matches(
             config.best_of
         ));
     }
-    let mut lanes = seeds
-        .into_iter()
-        .map(|seed| Ok(Lane::new(Match::new(config, seed).map_err(|e| e.to_string())?, values)))
+    let mut lanes = (seeds.into_iter().enumerate())
+        .map(|(k, seed)| {
+            let played = Match::new(config, seed).map_err(|e| e.to_string())?;
+            Ok(Lane::new(played, values, k < priced))
+        })
         .collect::<Result<Vec<_>, String>>()?;
     loop {
         let open: Vec<usize> = (0..lanes.len()).filter(|&k| !lanes[k].done).collect();
@@ -160,6 +218,7 @@ pub fn read_matches(
             ));
         }
         for (&k, action) in open.iter().zip(actions) {
+            lanes[k].price(action, values)?;
             lanes[k].advance(action, values).map_err(|e| e.to_string())?;
             if lanes[k].played.stats().truncated {
                 return Err("a match reached the evaluation's step cap".into());
@@ -169,13 +228,14 @@ pub fn read_matches(
     Ok(lanes.iter().map(Lane::reading).collect())
 }
 
-/// Reads `matches` matches of evaluation seed `seed` (`match_seed`), split across the worker
-/// threads, each reading its share in lockstep with a chooser of its own (`chooser`); the readings
-/// in the matches' order, whatever the threads.
+/// Reads `matches` matches of evaluation seed `seed` (`match_seed`), the first `priced` of them
+/// priced, split across the worker threads, each reading its share in lockstep with a chooser of
+/// its own (`chooser`); the readings in the matches' order, whatever the threads.
 pub fn read_policy<C: FnMut(&[&Match]) -> Vec<Action>>(
     values: &GameValues,
     config: MatchConfig,
     matches: u64,
+    priced: u64,
     seed: u64,
     chooser: impl Fn() -> C + Sync,
 ) -> Result<Vec<Reading>, String> {
@@ -186,7 +246,10 @@ pub fn read_policy<C: FnMut(&[&Match]) -> Vec<Action>>(
             let mut choose = chooser();
             let seeds =
                 (t as u64..matches).step_by(threads).map(|i| match_seed(seed, config.skill, i));
-            read_matches(values, config, seeds, &mut choose)
+            // This share's matches below `priced`: i = t, t + threads, ...
+            let share_priced =
+                priced.min(matches).saturating_sub(t as u64).div_ceil(threads as u64);
+            read_matches(values, config, seeds, share_priced as usize, &mut choose)
         })
         .collect::<Result<Vec<_>, String>>()?;
     // Match i is share (i mod threads)'s (i / threads)th.
@@ -219,6 +282,44 @@ pub struct GameValue {
     pub dropped: f64,
     /// The shots the policy was asked per match.
     pub shots_per_match: f64,
+    /// Its decisions priced by the game's action values, where the reading priced some.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regret: Option<GameRegret>,
+}
+
+/// What the priced matches of a reading say: the regret per match by phase (match-win, summed
+/// over the match's decisions of that phase) and in all (whose expectation is the shortfall from
+/// the game's optimum), with 95% intervals; the decisions per match and the share of them that
+/// took a best action, by phase.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct GameRegret {
+    pub matches: u64,
+    pub per_match: [Mean; PHASE_COUNT],
+    pub total: Mean,
+    pub decisions_per_match: [f64; PHASE_COUNT],
+    pub best_share: [f64; PHASE_COUNT],
+}
+
+impl GameRegret {
+    /// `None` where no reading was priced.
+    pub fn of(readings: &[Reading]) -> Option<GameRegret> {
+        let priced: Vec<&Priced> = readings.iter().filter_map(|r| r.priced.as_ref()).collect();
+        if priced.is_empty() {
+            return None;
+        }
+        let n = priced.len() as f64;
+        let by_phase = |k: usize| Mean::of(priced.iter().map(move |p| p.regret[k]));
+        let decisions = |k: usize| priced.iter().map(|p| p.decisions[k]).sum::<u64>();
+        let best = |k: usize| priced.iter().map(|p| p.best[k]).sum::<u64>();
+        Some(GameRegret {
+            matches: priced.len() as u64,
+            per_match: Phase::ALL.map(|phase| by_phase(phase.index())),
+            total: Mean::of(priced.iter().map(|p| p.regret.iter().sum::<f64>())),
+            decisions_per_match: Phase::ALL.map(|phase| decisions(phase.index()) as f64 / n),
+            best_share: Phase::ALL
+                .map(|phase| best(phase.index()) as f64 / decisions(phase.index()).max(1) as f64),
+        })
+    }
 }
 
 impl GameValue {
@@ -230,6 +331,7 @@ impl GameValue {
             sampled: Mean::of(readings.iter().map(|r| f64::from(u8::from(r.won)))),
             dropped: readings.iter().map(|r| r.dropped).sum::<f64>() / n,
             shots_per_match: readings.iter().map(|r| r.shots as f64).sum::<f64>() / n,
+            regret: GameRegret::of(readings),
         }
     }
 }

@@ -26,7 +26,8 @@
 //! - `sample`: it and the point optimum played on the same match seeds (`paired`);
 //! - `values`: the game's values at every point's start, kept from a solve (`GameValues`);
 //! - `game_value`: any policy's match-win in the game as played, from sampled matches with those
-//!   values as a control variate (`read_matches`).
+//!   values as a control variate (`read_matches`), and its decisions priced by the game's action
+//!   values (`GameRegret`: the shortfall from the game's optimum by phase).
 
 pub mod cache;
 pub mod game;
@@ -50,7 +51,8 @@ pub use game::{
     PointDecisions, Probe, Solution, Table,
 };
 pub use game_value::{
-    match_seed, paired_difference, read_matches, read_policy, GameValue, Mean, Reading,
+    match_seed, paired_difference, read_matches, read_policy, GameRegret, GameValue, Mean, Priced,
+    Reading,
 };
 pub use lattice::{FatigueRules, OpponentGrid, Rounding};
 pub use oracle::{

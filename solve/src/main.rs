@@ -518,7 +518,7 @@ fn read(args: &ReadArgs) -> Result<(), String> {
     let config = MatchConfig { best_of: args.best_of, ..MatchConfig::evaluation(args.skill) };
     let start = Instant::now();
     let optimum = optimum.as_ref();
-    let readings = read_policy(&values, config, args.matches, args.seed, || {
+    let readings = read_policy(&values, config, args.matches, 0, args.seed, || {
         let mut player = point_optimum.clone();
         move |states: &[&Match]| -> Vec<Action> {
             match optimum {

@@ -10,6 +10,7 @@ pub mod standing;
 pub mod sweep;
 pub mod watch;
 
+use tennis_evaluator::sweep::GameReading;
 use tennis_process::{exit_bad_input, parse_skill};
 use tennis_sim::Opponent;
 
@@ -33,6 +34,18 @@ pub struct RunSweepArgs {
     /// each skill, by the game's values (`sweep --read`; solved once by `tennis-solve values`).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
     pub read: Option<u64>,
+    /// Also price every decision of the first N read matches by the game's action values
+    /// (`sweep --price`; about a millisecond a decision).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
+    pub price: Option<u64>,
+}
+
+impl RunSweepArgs {
+    /// What the sweeps read in the game as played; a one-line error where `--price` asks for
+    /// more than `--read` reads.
+    pub fn reading(&self) -> Option<GameReading> {
+        GameReading::of(self.read, self.price).unwrap_or_else(|e| usage_error(e))
+    }
 }
 
 /// A playing style with a fixed table (what an exact best response is taken against).

@@ -32,7 +32,7 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
         &args.sweep.skills,
         args.sweep.matches,
         args.sweep.seed,
-        args.sweep.read,
+        args.sweep.reading(),
         StyleOptions { skill: args.styles_skill, map_style: args.map_opponent },
     )
     .unwrap_or_else(|e| usage_error(e));

@@ -3,10 +3,12 @@
 use super::{parse_opponent, usage_error};
 use std::path::PathBuf;
 use tennis_evaluator::report::{
-    action_usage_table, exact_table, game_read_table, outcome_table, policy_exact_table,
-    regret_table,
+    action_usage_table, exact_table, game_read_table, game_regret_table, outcome_table,
+    policy_exact_table, regret_table,
 };
-use tennis_evaluator::sweep::{sweep_baseline, Baseline, SkillResult, SweepConfig, DEFAULT_SKILLS};
+use tennis_evaluator::sweep::{
+    sweep_baseline, Baseline, GameReading, SkillResult, SweepConfig, DEFAULT_SKILLS,
+};
 use tennis_evaluator::trained::TrainedPolicy;
 use tennis_process::{parse_best_of, parse_skill};
 use tennis_runlog::JsonLines;
@@ -54,6 +56,12 @@ pub struct SweepArgs {
     /// a few thousand matches; the values solved once by `tennis-solve values`).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
     read: Option<u64>,
+    /// Also price every decision of the first N read matches by the game's action values at the
+    /// state reached (score, both fatigues, the point's state): the regret of each choice against
+    /// the best action, summed per match (its mean is the shortfall from the game's optimum), by
+    /// phase. About a millisecond a decision; needs `--read` of at least N matches.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(2..))]
+    price: Option<u64>,
     /// The opponent: paper (the default) or a playing style (baseliner, net-rusher,
     /// counterpuncher, big-server, adaptive): a checkpoint or random play against it, sampled
     /// (its exact values: `standing`).
@@ -86,14 +94,15 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             "--read: the game's values are solved against the paper's opponent with fatigue on"
         ));
     }
+    let reading = GameReading::of(args.read, args.price).unwrap_or_else(|e| usage_error(e));
     let started = std::time::Instant::now();
     let mut results = Vec::new();
     if !args.checkpoint.is_empty() {
         let trained = TrainedPolicy::ensemble(&args.checkpoint).unwrap_or_else(|e| usage_error(e));
         let mut rows = trained.sweep(&args.skills, &config)?;
-        if let Some(matches) = args.read {
+        if let Some(reading) = reading {
             for row in &mut rows {
-                trained.read_in_game(row, matches).unwrap_or_else(|e| usage_error(e));
+                trained.read_in_game(row, reading).unwrap_or_else(|e| usage_error(e));
             }
         }
         results.extend(rows);
@@ -107,9 +116,9 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     for baseline in baselines {
         let mut rows =
             sweep_baseline(baseline, &args.skills, &config).unwrap_or_else(|e| usage_error(e));
-        if let Some(matches) = args.read.filter(|_| baseline != Baseline::Random) {
+        if let Some(reading) = reading.filter(|_| baseline != Baseline::Random) {
             for row in &mut rows {
-                baseline.read_in_game(row, matches).unwrap_or_else(|e| usage_error(e));
+                baseline.read_in_game(row, reading).unwrap_or_else(|e| usage_error(e));
             }
         }
         results.extend(rows);
@@ -146,6 +155,15 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
             "Match-win in the game as played (fatigue on), read by the game's values on the first \
              {matches} matches (%):\n\n{}",
             game_read_table(&results)
+        );
+    }
+    if let Some(matches) = args.price {
+        println!(
+            "Regret priced by the game's action values on the first {matches} matches: per match, \
+             summed over each phase's decisions (points of match-win; the total's mean is the \
+             shortfall from the game's optimum), and the share of decisions that took a best \
+             action (%):\n\n{}",
+            game_regret_table(&results)
         );
     }
     write_sweep_json(args.json.as_deref(), &results)

@@ -38,13 +38,14 @@ pub struct WatchArgs {
 pub fn run(args: WatchArgs) -> anyhow::Result<()> {
     let shutdown = Shutdown::on_signals()?;
     rayon::ThreadPoolBuilder::new().num_threads(args.threads.max(1)).build_global()?;
+    let read = args.sweep.reading();
     let options = WatchOptions {
         directory: RunDirectory::of_run(&args.runs_dir, &args.run_id),
         run_id: args.run_id,
         skills: args.sweep.skills,
         matches: args.sweep.matches,
         seed: args.sweep.seed,
-        read: args.sweep.read,
+        read,
         every_updates: args.every_updates,
         every: Duration::from_secs_f64(args.every_seconds),
     };
