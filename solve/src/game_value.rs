@@ -17,7 +17,8 @@
 //!
 //! The first matches of a reading can also be **priced** (`Priced`): each of the policy's
 //! decisions in the played match given the regret the game's action values put on it at the state
-//! reached (score, both fatigues, the point's state), `max_a Q(s, a) - Q(s, chosen)`. By the
+//! reached (score, both fatigues, the point's state), `max_a Q(s, a) - Q(s, chosen)`
+//! (`GameValues::regret`). By the
 //! performance difference lemma the regrets summed over a match have as their expectation the
 //! policy's shortfall from the game's optimum, `V*(s_0) - P(win)`, so the sum splits that shortfall
 //! by phase (serve, return, rally) up to the values' grid error.
@@ -65,19 +66,12 @@ impl Priced {
     /// A regret this small is a tie with the best action.
     const TIE: f64 = 1e-12;
 
-    /// Prices `action` in `state` by the game's action values.
+    /// Prices `action` in `state` by the game's values (`GameValues::regret`).
     fn add(&mut self, state: &Match, action: Action, values: &GameValues) -> Result<(), String> {
-        let q = values
-            .action_values(state)
-            .ok_or_else(|| format!("the game's values have no point reaching {state:?}"))?;
-        let best = q.iter().map(|&(_, v)| v).fold(f64::NEG_INFINITY, f64::max);
-        let chosen = q
-            .iter()
-            .find(|&&(a, _)| a == action)
-            .ok_or_else(|| format!("{action:?} is not an action of {state:?}"))?
-            .1;
+        let regret = values
+            .regret(state, action)
+            .ok_or_else(|| format!("the game's values price no {action:?} in {state:?}"))?;
         let k = state.phase().index();
-        let regret = (best - chosen).max(0.0);
         self.regret[k] += regret;
         self.decisions[k] += 1;
         self.best[k] += u64::from(regret <= Self::TIE);

@@ -39,6 +39,9 @@ struct Stored {
     offsets: Vec<u64>,
 }
 
+/// Each action of a state's phase with its value at one grid row of the opponent's fatigue.
+type RowValues = Vec<(Action, f64)>;
+
 /// The game's optimum's values at every point's start of one skill and match length.
 pub struct GameValues {
     chain: ScoreChain,
@@ -141,6 +144,39 @@ impl GameValues {
     /// solved from the two successors' values, interpolated between the grid's rows as `at` is.
     /// `None` where the match is over or no point reaches the state.
     pub fn action_values(&self, state: &Match) -> Option<Vec<(Action, f64)>> {
+        let (low, high) = self.row_action_values(state)?;
+        let Some((high, t)) = high else { return Some(low) };
+        Some(
+            low.iter()
+                .zip(&high)
+                .map(|(&(action, x), &(_, y))| (action, x + t * (y - x)))
+                .collect(),
+        )
+    }
+
+    /// What playing `action` in `state` gives up against the best action, in match-win: each of
+    /// the two grid rows' regret (its best action's value less `action`'s, the point solved with
+    /// the opponent's fatigue at that row all through it), interpolated between them as `at` is.
+    /// Each row is one consistent solve of the point, so summed over a match the regrets keep
+    /// the shortfall from the game's optimum (the regret of the interpolated values would lose
+    /// the gap between the best of an interpolation and the interpolation of the bests). `None`
+    /// where the match is over, no point reaches the state or `action` is not of its phase.
+    pub fn regret(&self, state: &Match, action: Action) -> Option<f64> {
+        let row_regret = |q: &[(Action, f64)]| {
+            let best = q.iter().map(|&(_, v)| v).fold(f64::NEG_INFINITY, f64::max);
+            q.iter().find(|&&(a, _)| a == action).map(|&(_, v)| (best - v).max(0.0))
+        };
+        let (low, high) = self.row_action_values(state)?;
+        let low = row_regret(&low)?;
+        match high {
+            None => Some(low),
+            Some((high, t)) => Some(low + t * (row_regret(&high)? - low)),
+        }
+    }
+
+    /// Every action's value of `state` at the grid row below the opponent's fatigue at the
+    /// point's start and, where it lies between two rows, at the row above with its weight.
+    fn row_action_values(&self, state: &Match) -> Option<(RowValues, Option<(RowValues, f64)>)> {
         let s = self.chain.index_of(state.score())?;
         let [won, lost] = self.chain.successors(s)?;
         let Stored { skill, best_of, rules, grid, .. } = &self.stored;
@@ -177,16 +213,7 @@ impl GameValues {
         if low.is_empty() {
             return None;
         }
-        if t == 0.0 {
-            return Some(low);
-        }
-        let high = row(b);
-        Some(
-            low.iter()
-                .zip(&high)
-                .map(|(&(action, x), &(_, y))| (action, x + t * (y - x)))
-                .collect(),
-        )
+        Some((low, (t != 0.0).then(|| (row(b), t))))
     }
 
     /// Writes the values to `path` (MessagePack).
