@@ -1,4 +1,5 @@
-//! `tennis_rl._core`: the simulator (tennis-sim only: no tch, no zenoh) for Python. One match
+//! `tennis_rl._core`: the simulator and its exact tools (tennis-sim and tennis-solve: no tch, no
+//! zenoh) for Python. One match
 //! (`Core`, under `tennis_rl.TennisEnv`), many matches stepped together in Rust with NumPy arrays
 //! in and out (`VecCore`, under `tennis_rl.TennisVecEnv`), and the exact tools: the optimum's
 //! action and every action's exact regret for an observation, the exact point and match win
