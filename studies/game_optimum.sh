@@ -12,8 +12,8 @@
 # to docs/results/game-optimum/sample.jsonl): the optimum as a player beside the point optimum,
 # 2 M matches each on the same seeds; 5: best of one at 0.005, three skills (about 17 min a
 # skill); 6: best of three at 0.025, skill 0.90, the player kept in the per-user cache for
-# `--policy optimum` (about 30 min). 7: the bracket at best of three, spacings 0.1 and 0.05, three
-# skills, the lower and the upper bounds (about 50 min).
+# `--policy optimum` (about 30 min). 7: the bracket at best of three, the lower and the upper
+# bounds: a spacing of 0.1 at three skills (about 30 min), then 0.05 at 0.90 (over 40 min).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 case "${1:-}" in
@@ -49,5 +49,6 @@ if [[ $phase == all || $phase == 6 ]]; then
     $solve sample --best-of 3 --spacing 0.025 --skills 0.9 --out "$sampled"
 fi
 if [[ $phase == all || $phase == 7 ]]; then
-    $solve bracket --best-of 3 --spacings 0.1,0.05 --roundings down,up --out "$out"
+    $solve bracket --best-of 3 --spacings 0.1 --roundings down,up --out "$out"
+    $solve bracket --best-of 3 --spacings 0.05 --skills 0.9 --roundings down,up --out "$out"
 fi
