@@ -162,10 +162,11 @@ pub fn game_read_table(results: &[SkillResult]) -> String {
 }
 
 /// Each priced policy's regret by the game's action values (`--price`): per match, by phase and
-/// in all (points of match-win), and the share of decisions that took a best action.
+/// in all (points of match-win), and the share of decisions priced at zero (a best action at both
+/// grid rows around the state).
 pub fn game_regret_table(results: &[SkillResult]) -> String {
     let mut out = String::from(
-        "| policy | skill | matches | serve | return | rally | total (95%) | best action: serve / return / rally % |\n\
+        "| policy | skill | matches | serve | return | rally | total (95%) | priced at zero: serve / return / rally % |\n\
          |---|---|---|---|---|---|---|---|\n",
     );
     for r in results {
@@ -173,7 +174,7 @@ pub fn game_regret_table(results: &[SkillResult]) -> String {
             continue;
         };
         let [serve, ret, rally] = regret.per_match.map(|m| 100.0 * m.mean);
-        let [best_serve, best_return, best_rally] = regret.best_share;
+        let [zero_serve, zero_return, zero_rally] = regret.at_zero_share;
         let _ = writeln!(
             out,
             "| {} | {:.2} | {} | {serve:.3} | {ret:.3} | {rally:.3} | {:.3} ± {:.3} | {} / {} / {} |",
@@ -182,9 +183,9 @@ pub fn game_regret_table(results: &[SkillResult]) -> String {
             regret.matches,
             100.0 * regret.total.mean,
             100.0 * regret.total.half_width,
-            percent(best_serve),
-            percent(best_return),
-            percent(best_rally),
+            percent(zero_serve),
+            percent(zero_return),
+            percent(zero_rally),
         );
     }
     out

@@ -200,7 +200,7 @@ impl RunEvaluation {
                 text,
                 "\n## Regret priced by the game's action values: per match, by phase (points of \
                  match-win; the total's mean is the shortfall from the game's optimum), and the \
-                 share of decisions that took a best action (%)\n\n{}",
+                 share of decisions priced at zero (%)\n\n{}",
                 game_regret_table(&rows)
             );
         }

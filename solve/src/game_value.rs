@@ -58,8 +58,8 @@ pub struct Priced {
     /// The regret summed over the phase's decisions (match-win).
     pub regret: [f64; PHASE_COUNT],
     pub decisions: [u64; PHASE_COUNT],
-    /// The decisions that took a best action.
-    pub best: [u64; PHASE_COUNT],
+    /// The decisions priced at zero: a best action at both grid rows around the state.
+    pub at_zero: [u64; PHASE_COUNT],
 }
 
 impl Priced {
@@ -74,7 +74,7 @@ impl Priced {
         let k = state.phase().index();
         self.regret[k] += regret;
         self.decisions[k] += 1;
-        self.best[k] += u64::from(regret <= Self::TIE);
+        self.at_zero[k] += u64::from(regret <= Self::TIE);
         Ok(())
     }
 }
@@ -284,14 +284,14 @@ pub struct GameValue {
 /// What the priced matches of a reading say: the regret per match by phase (match-win, summed
 /// over the match's decisions of that phase) and in all (whose expectation is the shortfall from
 /// the game's optimum), with 95% intervals; the decisions per match and the share of them that
-/// took a best action, by phase.
+/// were priced at zero, by phase.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GameRegret {
     pub matches: u64,
     pub per_match: [Mean; PHASE_COUNT],
     pub total: Mean,
     pub decisions_per_match: [f64; PHASE_COUNT],
-    pub best_share: [f64; PHASE_COUNT],
+    pub at_zero_share: [f64; PHASE_COUNT],
 }
 
 impl GameRegret {
@@ -304,14 +304,15 @@ impl GameRegret {
         let n = priced.len() as f64;
         let by_phase = |k: usize| Mean::of(priced.iter().map(move |p| p.regret[k]));
         let decisions = |k: usize| priced.iter().map(|p| p.decisions[k]).sum::<u64>();
-        let best = |k: usize| priced.iter().map(|p| p.best[k]).sum::<u64>();
+        let at_zero = |k: usize| priced.iter().map(|p| p.at_zero[k]).sum::<u64>();
         Some(GameRegret {
             matches: priced.len() as u64,
             per_match: Phase::ALL.map(|phase| by_phase(phase.index())),
             total: Mean::of(priced.iter().map(|p| p.regret.iter().sum::<f64>())),
             decisions_per_match: Phase::ALL.map(|phase| decisions(phase.index()) as f64 / n),
-            best_share: Phase::ALL
-                .map(|phase| best(phase.index()) as f64 / decisions(phase.index()).max(1) as f64),
+            at_zero_share: Phase::ALL.map(|phase| {
+                at_zero(phase.index()) as f64 / decisions(phase.index()).max(1) as f64
+            }),
         })
     }
 }

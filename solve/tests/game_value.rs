@@ -196,7 +196,7 @@ fn priced_regrets_sum_to_the_shortfall_from_the_optimum() {
     let config = best_of_one(false);
     let oracle = OraclePolicy::new(SKILL);
     let none = priced(&values, config, 50, || point_optimum_chooser(&oracle));
-    assert!(none.total.mean.abs() < 1e-9 && none.best_share == [1.0; 3], "{none:?}");
+    assert!(none.total.mean.abs() < 1e-9 && none.at_zero_share == [1.0; 3], "{none:?}");
     let mut lobbing = LobInRallies(OraclePolicy::new(SKILL));
     let exact = PolicyTable::build(&mut lobbing, BestOf::One, 0.0).unwrap().value(SKILL);
     let shortfall = values.start() - exact.match_win;
@@ -212,7 +212,7 @@ fn priced_regrets_sum_to_the_shortfall_from_the_optimum() {
     // All of it in the rallies, and the serve and return are the optimum's.
     let [serve, ret, rally] = regret.per_match.map(|m| m.mean);
     assert!(serve.abs() < 1e-9 && ret.abs() < 1e-9 && rally > 0.05, "{regret:?}");
-    assert!(regret.best_share[Phase::Rally.index()] < 0.5, "{regret:?}");
+    assert!(regret.at_zero_share[Phase::Rally.index()] < 0.5, "{regret:?}");
 }
 
 #[test]

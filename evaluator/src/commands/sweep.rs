@@ -161,8 +161,8 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
         println!(
             "Regret priced by the game's action values on the first {matches} matches: per match, \
              summed over each phase's decisions (points of match-win; the total's mean is the \
-             shortfall from the game's optimum), and the share of decisions that took a best \
-             action (%):\n\n{}",
+             shortfall from the game's optimum), and the share of decisions priced at zero (a \
+             best action at both grid rows around the state; %):\n\n{}",
             game_regret_table(&results)
         );
     }
