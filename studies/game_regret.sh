@@ -6,8 +6,9 @@
 # (`tennis-evaluator sweep --read 300 --price 300`). Writes the sweeps' tables to
 # docs/results/game-optimum/priced/POLICY.md and their JSON lines beside. Needs the cache's
 # values and player at 0.90 (`tennis-solve values --skills 0.9`, `tennis-solve player --skills
-# 0.9`). About 5 minutes a policy on two cores.
-#   studies/game_regret.sh            POLICIES="point-optimum" studies/game_regret.sh
+# 0.9`). About 5 minutes a policy on two cores. MATCHES and THREADS (worker threads, one per core
+# by default) may be set.
+#   studies/game_regret.sh            POLICIES="point-optimum" THREADS=1 studies/game_regret.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh
@@ -23,7 +24,9 @@ for policy in ${POLICIES:-point-optimum optimum seed-3901 seed-3902 seed-3903}; 
   rm -f "$out/$policy.jsonl"
   started=$(date +%s)
   target/release/tennis-evaluator sweep "${what[@]}" --skills 0.9 --matches "$matches" \
-    --read "$matches" --price "$matches" --json "$out/$policy.jsonl" > "$out/$policy.md.part" 2> /dev/null
-  { cat "$out/$policy.md.part"; echo; echo "($(( $(date +%s) - started )) s on two cores.)"; } > "$out/$policy.md"
+    --read "$matches" --price "$matches" ${THREADS:+--threads "$THREADS"} \
+    --json "$out/$policy.jsonl" > "$out/$policy.md.part" 2> /dev/null
+  seconds=$(( $(date +%s) - started ))
+  { cat "$out/$policy.md.part"; echo; echo "($seconds s, ${THREADS:-one per core} worker threads.)"; } > "$out/$policy.md"
   rm "$out/$policy.md.part"
 done
