@@ -3,7 +3,7 @@
 //! strategy preset's network (the point's state, 64 hidden units), at its epsilon (0.5) and
 //! greedy (0), beside the same loop with every action random
 //! (no forward pass: the simulator's own rate); then the forward pass alone at each width, by the
-//! host kernels (`tennis_dqn::q_values` on the CPU) against libtorch (`QNetwork::q_values`), as a
+//! CPU kernels (`tennis_dqn::q_values` on the CPU) against libtorch (`QNetwork::q_values`), as a
 //! ratio measured in the same run. Run with `cargo bench -p tennis-actor` (`-- <seconds>` per
 //! measurement, default 2).
 
@@ -41,7 +41,7 @@ fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duratio
     lockstep.steps() as f64 / started.elapsed().as_secs_f64()
 }
 
-/// Microseconds per forward pass over `width` rows: (host kernels, libtorch).
+/// Microseconds per forward pass over `width` rows: (CPU kernels, libtorch).
 fn forward_micros(network: &QNetwork, width: usize, budget: Duration) -> (f64, f64) {
     let rows: Vec<f32> = (0..width * OBSERVATION_SIZE).map(|i| (i % 7) as f32 * 0.3).collect();
     let time = |pass: &mut dyn FnMut()| {
@@ -52,13 +52,13 @@ fn forward_micros(network: &QNetwork, width: usize, budget: Duration) -> (f64, f
         }
         started.elapsed().as_secs_f64() * 1e6 / calls as f64
     };
-    let host = time(&mut || {
+    let kernels = time(&mut || {
         std::hint::black_box(q_values(network, &rows));
     });
     let libtorch = time(&mut || {
         std::hint::black_box(network.q_values(&rows));
     });
-    (host, libtorch)
+    (kernels, libtorch)
 }
 
 fn main() {
@@ -73,10 +73,10 @@ fn main() {
         let rates = [1.0, 0.5, 0.0].map(|epsilon| lockstep_rate(&network, width, epsilon, budget));
         println!("| {width} | {:.0} | {:.0} | {:.0} |", rates[0], rates[1], rates[2]);
     }
-    println!("\n| rows | host kernels us | libtorch us | libtorch / host |");
+    println!("\n| rows | CPU kernels us | libtorch us | libtorch / kernels |");
     println!("|---|---|---|---|");
     for width in WIDTHS {
-        let (host, libtorch) = forward_micros(&network, width, budget);
-        println!("| {width} | {host:.1} | {libtorch:.1} | {:.2} |", libtorch / host);
+        let (kernels, libtorch) = forward_micros(&network, width, budget);
+        println!("| {width} | {kernels:.1} | {libtorch:.1} | {:.2} |", libtorch / kernels);
     }
 }

@@ -1,7 +1,7 @@
 //! Learner and actor costs on one thread. The update of the paper's Dueling Double DQN at batch
-//! 128 and 512 by the host route beside the autograd route (the same step by libtorch's autograd,
+//! 128 and 512 by the kernels route beside the autograd route (the same step by libtorch's autograd,
 //! the route a GPU takes), measured in the same run, with their ratio; the other algorithms;
-//! inference per state at batch 1 and 64; the host route's batch of 512 split over two threads
+//! inference per state at batch 1 and 64; the kernels route's batch of 512 split over two threads
 //! against one; the strategy preset's update at 128 hidden units against its 64, on two threads
 //! against one, and with a fifth of its rows ending their point against none, interleaved. Run
 //! with `cargo bench -p tennis-dqn` (after `source launch/env.sh`), on an otherwise idle machine.
@@ -10,12 +10,12 @@ use std::hint::black_box;
 use std::time::Instant;
 use tch::Device;
 use tennis_dqn::{
-    Algorithm, Compute, HostBatch, Inputs, QNetwork, Trainer, UpdateConfig, UpdateRoute,
+    Algorithm, Compute, CpuBatch, Inputs, QNetwork, Trainer, UpdateConfig, UpdateRoute,
 };
 use tennis_sim::{Phase, ACTION_COUNT, OBSERVATION_SIZE};
 
-fn random_batch(rows: usize, seed: usize) -> HostBatch {
-    let mut batch = HostBatch::with_capacity(rows);
+fn random_batch(rows: usize, seed: usize) -> CpuBatch {
+    let mut batch = CpuBatch::with_capacity(rows);
     let value = |i: usize| ((i * 2_654_435_761 + seed) % 1000) as f32 / 250.0;
     for row in 0..rows {
         let observation: Vec<f32> = (0..OBSERVATION_SIZE).map(|i| value(row * 31 + i)).collect();
@@ -69,33 +69,33 @@ fn interleaved<A, B>(mut a: impl FnMut() -> A, mut b: impl FnMut() -> B) -> (f64
 fn main() {
     tch::set_num_threads(1);
     let device = Device::Cpu;
-    let host_route = Compute::default();
-    let autograd_route = Compute { device, route: UpdateRoute::Autograd, host_threads: 1 };
+    let kernels_route = Compute::default();
+    let autograd_route = Compute { device, route: UpdateRoute::Autograd, kernel_threads: 1 };
     for rows in [128usize, 512] {
-        let host = random_batch(rows, 1);
+        let sampled = random_batch(rows, 1);
         let iterations = 150_000 / rows;
-        let mut trainer = Trainer::new(UpdateConfig::default(), 0, host_route);
+        let mut trainer = Trainer::new(UpdateConfig::default(), 0, kernels_route);
         let mut baseline = Trainer::new(UpdateConfig::default(), 0, autograd_route);
         let project = time_per_call(7, iterations, || {
-            black_box(trainer.update(&host));
+            black_box(trainer.update(&sampled));
         });
         let autograd = time_per_call(7, iterations, || {
-            black_box(baseline.update(&host));
+            black_box(baseline.update(&sampled));
         });
         println!(
-            "update dueling-double batch {rows}: host route {project:.1} us; autograd route {autograd:.1} us; ratio {:.2} ({:.0} and {:.0} samples per second)",
+            "update dueling-double batch {rows}: kernels route {project:.1} us; autograd route {autograd:.1} us; ratio {:.2} ({:.0} and {:.0} samples per second)",
             autograd / project,
             rows as f64 * 1e6 / project,
             rows as f64 * 1e6 / autograd,
         );
     }
-    // The host route with each batch split over two threads (`--threads 2`), against one, at the
+    // The kernels route with each batch split over two threads (`--threads 2`), against one, at the
     // strategy preset's batch of 512 and advantage learning.
-    let host = random_batch(512, 1);
+    let sampled = random_batch(512, 1);
     let preset = UpdateConfig { advantage_learning: 0.9, ..UpdateConfig::default() };
-    let mut one = Trainer::new(preset, 0, host_route);
-    let mut two = Trainer::new(preset, 0, Compute { host_threads: 2, ..host_route });
-    let (one_us, two_us) = interleaved(|| one.update(&host), || two.update(&host));
+    let mut one = Trainer::new(preset, 0, kernels_route);
+    let mut two = Trainer::new(preset, 0, Compute { kernel_threads: 2, ..kernels_route });
+    let (one_us, two_us) = interleaved(|| one.update(&sampled), || two.update(&sampled));
     println!(
         "update dueling-double with advantage learning batch 512: one thread {one_us:.1} us; two threads {two_us:.1} us; ratio {:.2}",
         one_us / two_us
@@ -103,9 +103,9 @@ fn main() {
     // The strategy preset's update (the point's state, advantage learning, batch 512) at the
     // paper's width against the preset's 64 hidden units.
     let strategy = UpdateConfig { inputs: Inputs::Point, ..preset };
-    let mut wide = Trainer::new(strategy, 0, host_route);
-    let mut narrow = Trainer::new(UpdateConfig { hidden_units: 64, ..strategy }, 0, host_route);
-    let (wide_us, narrow_us) = interleaved(|| wide.update(&host), || narrow.update(&host));
+    let mut wide = Trainer::new(strategy, 0, kernels_route);
+    let mut narrow = Trainer::new(UpdateConfig { hidden_units: 64, ..strategy }, 0, kernels_route);
+    let (wide_us, narrow_us) = interleaved(|| wide.update(&sampled), || narrow.update(&sampled));
     println!(
         "update of the strategy preset batch 512: 128 hidden units {wide_us:.1} us; 64 hidden units {narrow_us:.1} us; ratio {:.2}",
         wide_us / narrow_us
@@ -114,9 +114,9 @@ fn main() {
     let mut split = Trainer::new(
         UpdateConfig { hidden_units: 64, ..strategy },
         0,
-        Compute { host_threads: 2, ..host_route },
+        Compute { kernel_threads: 2, ..kernels_route },
     );
-    let (split_us, narrow_us) = interleaved(|| split.update(&host), || narrow.update(&host));
+    let (split_us, narrow_us) = interleaved(|| split.update(&sampled), || narrow.update(&sampled));
     println!(
         "update of the strategy preset batch 512: two threads {split_us:.1} us; one thread {narrow_us:.1} us; ratio {:.2}",
         narrow_us / split_us
@@ -124,13 +124,13 @@ fn main() {
     // The rows that end their point (a fifth of the strategy preset's buffer: 21% measured in
     // its run) skip their next states' forward passes; against a batch where every row
     // bootstraps.
-    let mut ending = host.clone();
+    let mut ending = sampled.clone();
     for (row, discount) in ending.discounts.iter_mut().enumerate() {
         *discount = if row % 5 == 0 { 0.0 } else { 1.0 };
     }
-    let mut bootstrapping = host.clone();
+    let mut bootstrapping = sampled.clone();
     bootstrapping.discounts.iter_mut().for_each(|d| *d = 1.0);
-    let mut twin = Trainer::new(UpdateConfig { hidden_units: 64, ..strategy }, 0, host_route);
+    let mut twin = Trainer::new(UpdateConfig { hidden_units: 64, ..strategy }, 0, kernels_route);
     let (ending_us, bootstrapping_us) =
         interleaved(|| narrow.update(&ending), || twin.update(&bootstrapping));
     println!(
@@ -140,26 +140,27 @@ fn main() {
     // The narrower widths an ensemble's members may have (`--ensemble`), against 64.
     for units in [32, 48] {
         let mut member =
-            Trainer::new(UpdateConfig { hidden_units: units, ..strategy }, 0, host_route);
-        let (member_us, narrow_us) = interleaved(|| member.update(&host), || narrow.update(&host));
+            Trainer::new(UpdateConfig { hidden_units: units, ..strategy }, 0, kernels_route);
+        let (member_us, narrow_us) =
+            interleaved(|| member.update(&sampled), || narrow.update(&sampled));
         println!(
             "update of the strategy preset batch 512: {units} hidden units {member_us:.1} us; 64 hidden units {narrow_us:.1} us; ratio {:.2}",
             member_us / narrow_us
         );
     }
-    let host = random_batch(128, 1);
+    let sampled = random_batch(128, 1);
     for algorithm in [Algorithm::Double, Algorithm::Dueling, Algorithm::Dqn] {
         let mut trainer =
-            Trainer::new(UpdateConfig { algorithm, ..UpdateConfig::default() }, 0, host_route);
+            Trainer::new(UpdateConfig { algorithm, ..UpdateConfig::default() }, 0, kernels_route);
         let micros = time_per_call(7, 1000, || {
-            black_box(trainer.update(&host));
+            black_box(trainer.update(&sampled));
         });
         println!("update {:<15} batch 128: {micros:>7.1} us", algorithm.name());
     }
     let advantage = UpdateConfig { advantage_learning: 0.9, ..UpdateConfig::default() };
-    let mut trainer = Trainer::new(advantage, 0, host_route);
+    let mut trainer = Trainer::new(advantage, 0, kernels_route);
     let micros = time_per_call(7, 1000, || {
-        black_box(trainer.update(&host));
+        black_box(trainer.update(&sampled));
     });
     println!("update dueling-double with advantage learning batch 128: {micros:>7.1} us");
     let net = QNetwork::new(tennis_dqn::Shape::paper(tennis_dqn::Architecture::Dueling), 0, device);

@@ -1,7 +1,7 @@
 //! Adam (PyTorch's algorithm, no weight decay) and the global gradient-norm clip, each a few
 //! operations on the network's one flat parameter buffer.
 
-use crate::host::host_slice;
+use crate::cpu::cpu_slice;
 use tch::Tensor;
 
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -81,27 +81,27 @@ impl Adam {
 }
 
 impl Adam {
-    /// `step` on host buffers: the same arithmetic, one pass over the parameters, no temporaries.
+    /// `step` on CPU buffers: the same arithmetic, one pass over the parameters, no temporaries.
     /// The moments are this optimiser's own tensors, which must be on the CPU.
-    pub(crate) fn step_host(&mut self, parameters: &mut [f32], gradient: &[f32]) {
+    pub(crate) fn step_cpu(&mut self, parameters: &mut [f32], gradient: &[f32]) {
         let c = self.config;
         self.steps += 1;
         let t = self.steps as i32;
         let bias_correction1 = 1.0 - c.beta1.powi(t);
         let bias_correction2 = 1.0 - c.beta2.powi(t);
         // SAFETY: the moments are this optimiser's own buffers, touched by nothing else here.
-        let (m, v) = unsafe { (host_slice(&self.first_moment), host_slice(&self.second_moment)) };
+        let (m, v) = unsafe { (cpu_slice(&self.first_moment), cpu_slice(&self.second_moment)) };
         let weights = ((1.0 - c.beta1) as f32, (1.0 - c.beta2) as f32);
         let root2 = bias_correction2.sqrt() as f32;
         let (epsilon, rate) = (c.epsilon as f32, (c.learning_rate / bias_correction1) as f32);
-        adam_host(parameters, gradient, m, v, weights, root2, epsilon, rate);
+        adam_cpu(parameters, gradient, m, v, weights, root2, epsilon, rate);
     }
 }
 
 /// Adam's element-wise step, compiled for the widest vector unit the CPU has.
 #[multiversion::multiversion(targets("x86_64+avx512f+avx512vl", "x86_64+avx2+fma"))]
 #[allow(clippy::too_many_arguments)]
-fn adam_host(
+fn adam_cpu(
     parameters: &mut [f32],
     gradient: &[f32],
     m: &mut [f32],
@@ -118,8 +118,8 @@ fn adam_host(
     }
 }
 
-/// `clip_grad_norm` on a host buffer; returns the norm before clipping.
-pub(crate) fn clip_grad_norm_host(gradient: &mut [f32], max_norm: f64) -> f64 {
+/// `clip_grad_norm` on a CPU buffer; returns the norm before clipping.
+pub(crate) fn clip_grad_norm_cpu(gradient: &mut [f32], max_norm: f64) -> f64 {
     // Sixteen partial sums, as a vector unit keeps them (and closer to libtorch's blocked sum
     // than one running total).
     let mut lanes = [0.0f32; 16];
@@ -141,7 +141,7 @@ pub(crate) fn clip_grad_norm_host(gradient: &mut [f32], max_norm: f64) -> f64 {
 }
 
 /// Scales `gradient` in place so its 2-norm is at most `max_norm` (PyTorch's `clip_grad_norm_`:
-/// the factor is `max_norm / (norm + 1e-6)`, capped at 1), without a round trip to the host.
+/// the factor is `max_norm / (norm + 1e-6)`, capped at 1), without a round trip to CPU memory.
 /// Returns the norm before clipping.
 pub fn clip_grad_norm(gradient: &mut Tensor, max_norm: f64) -> Tensor {
     tch::no_grad(|| {

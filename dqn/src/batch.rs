@@ -1,4 +1,4 @@
-//! A batch of transitions, as host arrays the replay buffer fills without allocating and as the
+//! A batch of transitions, as CPU arrays the replay buffer fills without allocating and as the
 //! tensors the autograd update takes.
 
 use tch::{Device, Kind, Tensor};
@@ -18,9 +18,9 @@ pub struct Batch {
     pub weights: Option<Tensor>,
 }
 
-/// A batch as host arrays, rows in order (what the replay buffer fills without allocating).
+/// A batch as CPU arrays, rows in order (what the replay buffer fills without allocating).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct HostBatch {
+pub struct CpuBatch {
     pub observations: Vec<f32>,
     pub actions: Vec<i64>,
     pub rewards: Vec<f32>,
@@ -31,9 +31,9 @@ pub struct HostBatch {
     pub weights: Vec<f32>,
 }
 
-impl HostBatch {
-    pub fn with_capacity(rows: usize) -> HostBatch {
-        HostBatch {
+impl CpuBatch {
+    pub fn with_capacity(rows: usize) -> CpuBatch {
+        CpuBatch {
             observations: Vec::with_capacity(rows * OBSERVATION_SIZE),
             actions: Vec::with_capacity(rows),
             rewards: Vec::with_capacity(rows),
@@ -85,7 +85,7 @@ impl HostBatch {
     }
 
     /// Rows `rows` of this batch into `out` (cleared first; its allocations kept).
-    pub fn rows_into(&self, rows: std::ops::Range<usize>, out: &mut HostBatch) {
+    pub fn rows_into(&self, rows: std::ops::Range<usize>, out: &mut CpuBatch) {
         let wide = rows.start * OBSERVATION_SIZE..rows.end * OBSERVATION_SIZE;
         out.clear();
         out.observations.extend_from_slice(&self.observations[wide.clone()]);

@@ -165,12 +165,12 @@ fn write_staging<T: Serialize>(
 ) -> Result<(), CheckpointError> {
     let write_network = |network: &QNetwork, file: &str| {
         let path = staging.join(file);
-        let on_host: Vec<(&str, Tensor)> = network
+        let on_cpu: Vec<(&str, Tensor)> = network
             .named_parameters()
             .into_iter()
             .map(|(name, view)| (name, view.to_device(tch::Device::Cpu)))
             .collect();
-        Tensor::write_safetensors(&on_host, &path).map_err(|e| invalid(&path, e.to_string()))
+        Tensor::write_safetensors(&on_cpu, &path).map_err(|e| invalid(&path, e.to_string()))
     };
     write_network(contents.online, ONLINE_FILE)?;
     if let Some(target) = contents.target {
@@ -235,7 +235,7 @@ pub fn load_network(path: &Path, network: &mut QNetwork) -> Result<(), Checkpoin
                 format!("{} has shape {:?}, expected {:?}", slot.name, tensor.size(), slot.shape),
             ));
         }
-        flat.extend(crate::host::host_floats(&tensor.to_kind(tch::Kind::Float)));
+        flat.extend(crate::cpu::cpu_floats(&tensor.to_kind(tch::Kind::Float)));
     }
     if let Some(extra) = by_name.keys().next() {
         return Err(invalid(

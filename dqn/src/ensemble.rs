@@ -75,7 +75,7 @@ pub fn compose_into(members: &[&QNetwork], composed: &mut QNetwork) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::host_update::q_values;
+    use crate::kernels::q_values;
     use crate::network::Architecture;
     use tennis_sim::OBSERVATION_SIZE;
 
@@ -93,7 +93,7 @@ mod tests {
             let each: Vec<Vec<f32>> = members.iter().map(|m| q_values(m, &observations)).collect();
             let mean: Vec<f32> =
                 (0..each[0].len()).map(|i| each.iter().map(|q| q[i]).sum::<f32>() / 3.0).collect();
-            // Both of the network's forward passes: the host kernels and libtorch's.
+            // Both of the network's forward passes: the CPU kernels and libtorch's.
             for got in [q_values(&composed, &observations), composed.q_values(&observations)] {
                 for (g, m) in got.iter().zip(&mean) {
                     assert!((g - m).abs() < 1e-5, "{architecture:?}: {g} against the mean {m}");

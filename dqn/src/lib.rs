@@ -2,15 +2,15 @@
 //! actions, the DDQN update and its ablations, weight snapshots and checkpoint files. No Zenoh.
 //!
 //! A guided tour, leaves first:
-//! - `host`: the CPU's view of tensor buffers (slices, host floats, the subnormal flush);
+//! - `cpu`: the CPU's view of tensor buffers (slices, CPU floats, the subnormal flush);
 //! - `network`: `Architecture`, its `Shape` at a width, their named parameter layout and
 //!   `QNetwork` (one flat buffer, a forward pass on any device, under autograd too);
 //! - `select`: greedy and epsilon-greedy actions over the valid ones, batched;
 //! - `player`: a network in the playing mode: the opponent's seat, its exact standing;
 //! - `config` and `batch`: what an update is configured by and the batches it takes;
-//! - `adam`: Adam and the gradient-norm clip, on tensors and on host buffers;
-//! - `host_update`: the fast CPU route, the one hand-written backward pass;
-//! - `update`: `Trainer`, the update itself, by autograd (any device) or the host route;
+//! - `adam`: Adam and the gradient-norm clip, on tensors and on CPU buffers;
+//! - `kernels`: the fast CPU route, the one hand-written backward pass;
+//! - `update`: `Trainer`, the update itself, by autograd (any device) or the kernels route;
 //! - `ensemble`: several networks playing as one, written as one wider network;
 //! - `snapshot`: a network as a weight snapshot carries it, and back;
 //! - `checkpoint`: checkpoint directories.
@@ -19,20 +19,20 @@ pub mod adam;
 pub mod batch;
 pub mod checkpoint;
 pub mod config;
+mod cpu;
 pub mod ensemble;
-mod host;
-mod host_update;
+mod kernels;
 pub mod network;
 pub mod player;
 pub mod select;
 pub mod snapshot;
 pub mod update;
 
-pub use batch::{Batch, HostBatch};
+pub use batch::{Batch, CpuBatch};
 pub use config::{AdvantageGap, Algorithm, Inputs, NextActions, OutputInit, UpdateConfig};
+pub use cpu::{cpu_floats, flush_denormals_on_this_thread};
 pub use ensemble::{compose, compose_into, composed_shape};
-pub use host::{flush_denormals_on_this_thread, host_floats};
-pub use host_update::q_values;
+pub use kernels::q_values;
 pub use network::{Architecture, QNetwork, Shape, PAPER_HIDDEN_UNITS};
 pub use player::{playing_table, point_game_actions, GreedyChoices, NetworkOpponent};
 pub use select::{epsilon_greedy_rows, laddered_epsilon, play_greedy_lockstep, EPSILON_RUNGS};

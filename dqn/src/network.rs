@@ -3,7 +3,7 @@
 //! PyTorch module would name them, so a checkpoint loads into PyTorch by name. Every layer is
 //! looked up by its name. The forward pass here is plain tensor operations, so it runs on any
 //! device and under autograd (the update's reference route); the CPU's fast route has its own
-//! kernels (`host_update`).
+//! kernels (`kernels`).
 //!
 //! - `Architecture::Dueling`, the paper's: 18 -> 128 -> ReLU -> 128 -> ReLU, then a value stream
 //!   128 -> 64 -> ReLU -> 1 and an advantage stream 128 -> 64 -> ReLU -> 10, combined as
@@ -22,7 +22,7 @@
 //!   shot (`tennis_sim::point_phase_state`), so that the first rally shot is not the serve's and
 //!   the return's neighbour in rally length alone. Same parameters.
 
-use crate::host::{flush_denormals_on_this_thread, host_floats};
+use crate::cpu::{cpu_floats, flush_denormals_on_this_thread};
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -114,7 +114,7 @@ impl Architecture {
     }
 
     /// The network's input from observations `[B, 18]`: as they are, scaled feature by feature, or
-    /// reduced to the point state; `host_inputs` does the same to rows of host floats.
+    /// reduced to the point state; `cpu_inputs` does the same to rows of CPU floats.
     fn inputs(self, observations: &Tensor) -> Tensor {
         let device = observations.device();
         let row = |values: &[f32]| Tensor::from_slice(values).to_device(device);
@@ -141,8 +141,8 @@ impl Architecture {
         }
     }
 
-    /// `inputs` on rows of 18 host floats, in place.
-    pub(crate) fn host_inputs(self, rows: &mut [f32]) {
+    /// `inputs` on rows of 18 CPU floats, in place.
+    pub(crate) fn cpu_inputs(self, rows: &mut [f32]) {
         let rows = rows.chunks_exact_mut(OBSERVATION_SIZE);
         match self {
             Architecture::ScaledDueling => {
@@ -297,7 +297,7 @@ impl QNetwork {
         }
     }
 
-    /// A network with the given parameters (host floats in layout order).
+    /// A network with the given parameters (CPU floats in layout order).
     pub fn from_flat(
         shape: Shape,
         values: &[f32],
@@ -417,21 +417,21 @@ impl QNetwork {
     }
 
     /// Q-values for a batch of observations given as rows of floats, by libtorch (`forward`),
-    /// copied out to the host; `crate::q_values` takes the host kernels on the CPU.
+    /// copied out to CPU memory; `crate::q_values` takes the CPU kernels on the CPU.
     pub fn q_values(&self, observations: &[f32]) -> Vec<f32> {
         let rows = (observations.len() / OBSERVATION_SIZE) as i64;
         let input =
             Tensor::from_slice(observations).view([rows, OBSERVATIONS]).to_device(self.device());
         let q = tch::no_grad(|| self.forward(&input));
-        host_floats(&q)
+        cpu_floats(&q)
     }
 
-    /// The parameters as host floats, in layout order (what travels in a weight snapshot).
+    /// The parameters as CPU floats, in layout order (what travels in a weight snapshot).
     pub fn to_flat_vec(&self) -> Vec<f32> {
-        host_floats(&self.parameters.detach())
+        cpu_floats(&self.parameters.detach())
     }
 
-    /// Loads parameters from host floats in layout order.
+    /// Loads parameters from CPU floats in layout order.
     pub fn load_flat(&mut self, values: &[f32]) -> Result<(), InvalidParameters> {
         let expected = self.shape.parameter_count() as usize;
         if values.len() != expected {
@@ -560,9 +560,9 @@ mod tests {
             let (weight, bias) = dense_names(layer);
             x.matmul(&named[weight.as_str()].tr()) + &named[bias.as_str()]
         };
-        // The input by the host's transform (the forward pass has its own, on tensors).
-        let mut rows = host_floats(x);
-        net.architecture().host_inputs(&mut rows);
+        // The input by the CPU transform (the forward pass has its own, on tensors).
+        let mut rows = cpu_floats(x);
+        net.architecture().cpu_inputs(&mut rows);
         let x = Tensor::from_slice(&rows).view([-1, OBSERVATIONS]);
         let h = dense(&dense(&x, "fc1").relu(), "fc2").relu();
         match net.architecture() {
@@ -611,7 +611,7 @@ mod tests {
     }
 
     #[test]
-    fn flat_round_trip_and_host_q_values() {
+    fn flat_round_trip_and_kernel_q_values() {
         let net = network(Architecture::Dueling);
         let mut other = network(Architecture::Dueling);
         tch::no_grad(|| {
@@ -630,13 +630,13 @@ mod tests {
     #[test]
     fn named_parameters_load_in_any_order_and_are_checked() {
         let net = network(Architecture::Dueling);
-        let host: Vec<(&str, Vec<i64>, Vec<f32>)> = net
+        let on_cpu: Vec<(&str, Vec<i64>, Vec<f32>)> = net
             .named_parameters()
             .into_iter()
-            .map(|(name, view)| (name, view.size(), host_floats(&view)))
+            .map(|(name, view)| (name, view.size(), cpu_floats(&view)))
             .rev()
             .collect();
-        let named = || host.iter().map(|(n, s, v)| (*n, s.clone(), v.as_slice()));
+        let named = || on_cpu.iter().map(|(n, s, v)| (*n, s.clone(), v.as_slice()));
         let mut other = QNetwork::zeros(Shape::paper(Architecture::Dueling), Device::Cpu);
         other.load_named(named()).unwrap();
         assert_eq!(other.to_flat_vec(), net.to_flat_vec());

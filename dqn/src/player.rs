@@ -4,7 +4,7 @@
 //! the exact point game, against which a best response, a style's exact value and its
 //! exploitability follow (`tennis_solve::PlayingTable`).
 
-use crate::host_update::q_values;
+use crate::kernels::q_values;
 use crate::network::QNetwork;
 use tennis_sim::tennis_match::OpponentPolicy;
 use tennis_sim::{decision_of, greedy_action, Action, BestOf, Match, Observation, ACTION_COUNT};

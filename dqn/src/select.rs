@@ -1,7 +1,7 @@
 //! Action selection over the phase's valid actions only: greedy, or epsilon-greedy with a seeded
 //! generator, for one state or a batch (one forward pass for the whole batch).
 
-use crate::host_update::q_values;
+use crate::kernels::q_values;
 use crate::network::QNetwork;
 use rand::Rng;
 use tennis_protocol::ExplorationWeights;

@@ -2,7 +2,7 @@
 //! its shape. The one home of both conversions, shared by the learner (which publishes), the
 //! actors and the evaluator (which read).
 
-use crate::host::host_floats;
+use crate::cpu::cpu_floats;
 use crate::network::{validate_hidden_units, Architecture, InvalidParameters, QNetwork, Shape};
 use tch::Device;
 use tennis_protocol::{FloatBlock, NamedTensor, WeightSnapshot};
@@ -15,7 +15,7 @@ pub fn named_tensors(network: &QNetwork) -> Vec<NamedTensor> {
         .map(|(name, view)| NamedTensor {
             name: name.to_string(),
             shape: view.size().iter().map(|&d| d as u32).collect(),
-            values: FloatBlock(host_floats(&view)),
+            values: FloatBlock(cpu_floats(&view)),
         })
         .collect()
 }

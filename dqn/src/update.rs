@@ -2,14 +2,14 @@
 //! the target network values it) with advantage learning, Huber loss, the gradient-norm clip and
 //! Adam. Truncated transitions are bootstrapped; only terminal ones are not. Two routes take the
 //! same step: `autograd`, written below with libtorch's autograd on any device (the reference, and
-//! the route on a GPU), and `host`, the hand-written CPU kernels of `host_update` (the fast route
+//! the route on a GPU), and `kernels`, the hand-written CPU kernels of `kernels.rs` (the fast route
 //! on the CPU, tested against the reference).
 
-use crate::adam::{clip_grad_norm, clip_grad_norm_host, Adam};
-use crate::batch::{Batch, HostBatch};
+use crate::adam::{clip_grad_norm, clip_grad_norm_cpu, Adam};
+use crate::batch::{Batch, CpuBatch};
 use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig};
-use crate::host::host_slice;
-use crate::host_update::HostUpdate;
+use crate::cpu::cpu_slice;
+use crate::kernels::KernelUpdate;
 use crate::network::QNetwork;
 use serde::{Deserialize, Serialize};
 use tch::{Device, Reduction, Tensor};
@@ -20,7 +20,7 @@ use tennis_sim::{Action, ACTION_COUNT};
 #[serde(rename_all = "kebab-case")]
 pub enum UpdateRoute {
     /// The hand-written CPU kernels (the CPU's default).
-    Host,
+    Kernels,
     /// libtorch's autograd on the networks' device (any device; a GPU's only route).
     Autograd,
 }
@@ -28,15 +28,15 @@ pub enum UpdateRoute {
 impl UpdateRoute {
     pub fn name(self) -> &'static str {
         match self {
-            UpdateRoute::Host => "host",
+            UpdateRoute::Kernels => "kernels",
             UpdateRoute::Autograd => "autograd",
         }
     }
 
-    /// The route a device takes unless one is chosen: the host kernels on the CPU.
+    /// The route a device takes unless one is chosen: the CPU kernels on the CPU.
     pub fn default_for(device: Device) -> UpdateRoute {
         if device == Device::Cpu {
-            UpdateRoute::Host
+            UpdateRoute::Kernels
         } else {
             UpdateRoute::Autograd
         }
@@ -46,26 +46,26 @@ impl UpdateRoute {
 impl std::str::FromStr for UpdateRoute {
     type Err = String;
     fn from_str(s: &str) -> Result<UpdateRoute, String> {
-        [UpdateRoute::Host, UpdateRoute::Autograd]
+        [UpdateRoute::Kernels, UpdateRoute::Autograd]
             .into_iter()
             .find(|r| r.name() == s)
-            .ok_or_else(|| format!("unknown update route {s:?} (host or autograd)"))
+            .ok_or_else(|| format!("unknown update route {s:?} (kernels or autograd)"))
     }
 }
 
-/// Where the networks live, which route updates them, and over how many threads the host route
+/// Where the networks live, which route updates them, and over how many threads the kernels route
 /// splits a batch (each takes a contiguous share of the rows, forward and backward, and their
 /// gradients are summed, weighted by rows: the same step up to the order of the additions).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Compute {
     pub device: Device,
     pub route: UpdateRoute,
-    pub host_threads: usize,
+    pub kernel_threads: usize,
 }
 
 impl Compute {
     /// `cpu`, `cuda` or `cuda:N`, and the route (the device's default if none is given). A device
-    /// this machine lacks, or the host route off the CPU, is an error.
+    /// this machine lacks, or the kernels route off the CPU, is an error.
     pub fn parse(device: &str, route: Option<UpdateRoute>) -> Result<Compute, String> {
         let device = match device {
             "cpu" => Device::Cpu,
@@ -85,44 +85,44 @@ impl Compute {
             }
         }
         let route = route.unwrap_or(UpdateRoute::default_for(device));
-        if route == UpdateRoute::Host && device != Device::Cpu {
-            return Err("the host route runs on the CPU only (--update autograd)".into());
+        if route == UpdateRoute::Kernels && device != Device::Cpu {
+            return Err("the kernels route runs on the CPU only (--update autograd)".into());
         }
-        Ok(Compute { device, route, host_threads: 1 })
+        Ok(Compute { device, route, kernel_threads: 1 })
     }
 }
 
 impl Default for Compute {
     fn default() -> Compute {
-        Compute { device: Device::Cpu, route: UpdateRoute::Host, host_threads: 1 }
+        Compute { device: Device::Cpu, route: UpdateRoute::Kernels, kernel_threads: 1 }
     }
 }
 
-/// The host route's batch split over threads: this thread's share of the rows, and the others,
+/// The kernels route's batch split over threads: this thread's share of the rows, and the others,
 /// each computed on a thread of the split's own pool (started once, asleep between steps).
 #[derive(Debug)]
-struct HostSplit {
-    share: HostBatch,
+struct KernelSplit {
+    share: CpuBatch,
     helpers: Vec<Helper>,
     pool: rayon::ThreadPool,
 }
 
-/// One more thread of the host route: its update's buffers, its share of the batch, and what
+/// One more thread of the kernels route: its update's buffers, its share of the batch, and what
 /// its share gave.
 #[derive(Debug)]
 struct Helper {
-    update: HostUpdate,
-    share: HostBatch,
+    update: KernelUpdate,
+    share: CpuBatch,
     gradient: Vec<f32>,
     td_errors: Vec<f32>,
     loss: f64,
 }
 
 impl Helper {
-    fn new(update: HostUpdate) -> Helper {
+    fn new(update: KernelUpdate) -> Helper {
         Helper {
             update,
-            share: HostBatch::default(),
+            share: CpuBatch::default(),
             gradient: Vec::new(),
             td_errors: Vec::new(),
             loss: 0.0,
@@ -130,21 +130,21 @@ impl Helper {
     }
 }
 
-impl HostSplit {
-    /// The host step over `1 + helpers` threads: this one (by `host`) takes the first share of
+impl KernelSplit {
+    /// The kernels step over `1 + helpers` threads: this one (by `kernels`) takes the first share of
     /// the rows, each helper the next, each its loss and mean gradient over its rows; then the
     /// gradients and losses are summed weighted by rows (the mean over the batch) and the TD
     /// errors joined in row order. Returns the batch's loss.
     fn step(
         &mut self,
-        host: &mut HostUpdate,
+        kernels: &mut KernelUpdate,
         config: &UpdateConfig,
         (online, target): (&[f32], Option<&[f32]>),
-        batch: &HostBatch,
+        batch: &CpuBatch,
         gradient: &mut [f32],
         td_errors: &mut Vec<f32>,
     ) -> f64 {
-        let HostSplit { share: first, helpers, pool } = self;
+        let KernelSplit { share: first, helpers, pool } = self;
         let rows = batch.len();
         let parts = helpers.len() + 1;
         let bounds: Vec<usize> = (0..=parts).map(|i| i * rows / parts).collect();
@@ -166,9 +166,9 @@ impl HostSplit {
                     );
                 });
             }
-            host.loss_and_gradient(config, online, target, first, gradient, td_errors)
+            kernels.loss_and_gradient(config, online, target, first, gradient, td_errors)
         });
-        let weight = |share: &HostBatch| share.len() as f32 / rows as f32;
+        let weight = |share: &CpuBatch| share.len() as f32 / rows as f32;
         let own = weight(first);
         gradient.iter_mut().for_each(|g| *g *= own);
         let mut total = loss * f64::from(own);
@@ -204,10 +204,10 @@ pub struct Trainer {
     gradient: Tensor,
     /// Row `a`: the valid-action mask of the phase that action `a` belongs to.
     phase_masks: Tensor,
-    /// The host route's buffers (the host route only).
-    host: Option<HostUpdate>,
-    /// The host route's split of each batch over threads (none: one thread).
-    split: Option<HostSplit>,
+    /// The kernels route's buffers (the kernels route only).
+    kernels: Option<KernelUpdate>,
+    /// The kernels route's split of each batch over threads (none: one thread).
+    split: Option<KernelSplit>,
     /// The last step's absolute TD error of each row (prioritized replay's new priorities).
     td_errors: Vec<f32>,
 }
@@ -219,7 +219,7 @@ impl Trainer {
         let device = compute.device;
         assert!(
             compute.route == UpdateRoute::Autograd || device == Device::Cpu,
-            "the host route runs on the CPU"
+            "the kernels route runs on the CPU"
         );
         let mut online = QNetwork::new(config.shape(), seed, device);
         if let Some(factor) = config.output_init.factor() {
@@ -237,15 +237,15 @@ impl Trainer {
         let phase_masks = Tensor::from_slice(&masks)
             .view([ACTION_COUNT as i64, ACTION_COUNT as i64])
             .to_device(device);
-        let host = (compute.route == UpdateRoute::Host)
-            .then(|| HostUpdate::new(config.shape(), online.layout()));
-        let split = (host.is_some() && compute.host_threads > 1).then(|| HostSplit {
-            share: HostBatch::default(),
-            helpers: (1..compute.host_threads)
-                .map(|_| Helper::new(HostUpdate::new(config.shape(), online.layout())))
+        let kernels = (compute.route == UpdateRoute::Kernels)
+            .then(|| KernelUpdate::new(config.shape(), online.layout()));
+        let split = (kernels.is_some() && compute.kernel_threads > 1).then(|| KernelSplit {
+            share: CpuBatch::default(),
+            helpers: (1..compute.kernel_threads)
+                .map(|_| Helper::new(KernelUpdate::new(config.shape(), online.layout())))
                 .collect(),
             pool: rayon::ThreadPoolBuilder::new()
-                .num_threads(compute.host_threads - 1)
+                .num_threads(compute.kernel_threads - 1)
                 .thread_name(|i| format!("update-helper-{i}"))
                 .build()
                 .expect("the update's helper threads start"),
@@ -258,7 +258,7 @@ impl Trainer {
             optimizer,
             gradient,
             phase_masks,
-            host,
+            kernels,
             split,
             td_errors: Vec::new(),
         }
@@ -319,28 +319,28 @@ impl Trainer {
     }
 
     /// One gradient step on a batch, by the trainer's route.
-    pub fn update(&mut self, batch: &HostBatch) -> UpdateStats {
-        match self.host.is_some() {
-            true => self.update_on_host(batch),
+    pub fn update(&mut self, batch: &CpuBatch) -> UpdateStats {
+        match self.kernels.is_some() {
+            true => self.update_on_kernels(batch),
             false => self.update_by_autograd(&batch.to_tensors(self.compute.device)),
         }
     }
 
-    /// The host route: the same step as `update_by_autograd`, by `host_update`'s kernels on the
+    /// The kernels route: the same step as `update_by_autograd`, by `kernels`'s kernels on the
     /// networks' own buffers.
-    fn update_on_host(&mut self, batch: &HostBatch) -> UpdateStats {
-        let host = self.host.as_mut().expect("the host route");
+    fn update_on_kernels(&mut self, batch: &CpuBatch) -> UpdateStats {
+        let kernels = self.kernels.as_mut().expect("the kernels route");
         // SAFETY: the online and target parameters and the gradient are three distinct buffers
         // this trainer owns; nothing else reads or writes them during the step.
         let (online, target, gradient) = unsafe {
             (
-                host_slice(self.online.parameters()),
-                self.target.as_ref().map(|t| &*host_slice(t.parameters())),
-                host_slice(&self.gradient),
+                cpu_slice(self.online.parameters()),
+                self.target.as_ref().map(|t| &*cpu_slice(t.parameters())),
+                cpu_slice(&self.gradient),
             )
         };
         let loss = match &mut self.split {
-            None => host.loss_and_gradient(
+            None => kernels.loss_and_gradient(
                 &self.config,
                 online,
                 target,
@@ -349,7 +349,7 @@ impl Trainer {
                 &mut self.td_errors,
             ),
             Some(split) => split.step(
-                host,
+                kernels,
                 &self.config,
                 (online, target),
                 batch,
@@ -357,8 +357,8 @@ impl Trainer {
                 &mut self.td_errors,
             ),
         };
-        let grad_norm = clip_grad_norm_host(gradient, self.config.max_grad_norm);
-        self.optimizer.step_host(online, gradient);
+        let grad_norm = clip_grad_norm_cpu(gradient, self.config.max_grad_norm);
+        self.optimizer.step_cpu(online, gradient);
         UpdateStats { loss, grad_norm }
     }
 
@@ -456,14 +456,14 @@ mod tests {
     use tennis_sim::{Phase, OBSERVATION_SIZE};
 
     const AUTOGRAD: Compute =
-        Compute { device: Device::Cpu, route: UpdateRoute::Autograd, host_threads: 1 };
-    const HOST: Compute =
-        Compute { device: Device::Cpu, route: UpdateRoute::Host, host_threads: 1 };
+        Compute { device: Device::Cpu, route: UpdateRoute::Autograd, kernel_threads: 1 };
+    const KERNELS: Compute =
+        Compute { device: Device::Cpu, route: UpdateRoute::Kernels, kernel_threads: 1 };
 
     /// A batch with every phase, terminal rows, and 1-, 2- and 3-step discounts (n-step returns
     /// differ from one-step ones only in the discount the replay buffer gives each row).
-    fn batch(rows: usize) -> HostBatch {
-        let mut host = HostBatch::with_capacity(rows);
+    fn batch(rows: usize) -> CpuBatch {
+        let mut sampled = CpuBatch::with_capacity(rows);
         for row in 0..rows {
             let observation: Vec<f32> =
                 (0..OBSERVATION_SIZE).map(|i| ((row * 7 + i * 3) % 5) as f32).collect();
@@ -472,7 +472,7 @@ mod tests {
             let phase = Phase::ALL[row % 3];
             let action = phase.actions()[row % phase.actions().len()].id();
             let discount = if row % 9 == 0 { 0.0 } else { 0.99f32.powi(1 + (row % 3) as i32) };
-            host.push(
+            sampled.push(
                 &observation,
                 action,
                 (row % 5) as f32 - 1.5,
@@ -481,28 +481,28 @@ mod tests {
                 discount,
             );
         }
-        host
+        sampled
     }
 
     #[test]
     fn the_autograd_loss_is_the_huber_loss_of_the_discounted_targets() {
         let mut trainer = Trainer::new(UpdateConfig::default(), 5, AUTOGRAD);
-        let mut host = batch(3);
-        host.discounts = vec![0.0, 0.99, 0.5];
-        let tensors = host.to_tensors(Device::Cpu);
+        let mut rows = batch(3);
+        rows.discounts = vec![0.0, 0.99, 0.5];
+        let tensors = rows.to_tensors(Device::Cpu);
         let next = tch::no_grad(|| trainer.next_values(&tensors));
         let targets: Vec<f64> = (0..3)
             .map(|i| {
-                f64::from(host.rewards[i])
-                    + next.double_value(&[i as i64]) * f64::from(host.discounts[i])
+                f64::from(rows.rewards[i])
+                    + next.double_value(&[i as i64]) * f64::from(rows.discounts[i])
             })
             .collect();
-        assert_eq!(targets[0], f64::from(host.rewards[0]), "a done transition is not bootstrapped");
+        assert_eq!(targets[0], f64::from(rows.rewards[0]), "a done transition is not bootstrapped");
         assert!(next.double_value(&[1]) != 0.0 && next.double_value(&[2]) != 0.0);
         let q = tch::no_grad(|| trainer.online.forward(&tensors.observations));
         let loss: f64 = (0..3)
             .map(|i| {
-                let d = (q.double_value(&[i as i64, host.actions[i]]) - targets[i]).abs();
+                let d = (q.double_value(&[i as i64, rows.actions[i]]) - targets[i]).abs();
                 if d < 1.0 {
                     0.5 * d * d
                 } else {
@@ -512,11 +512,11 @@ mod tests {
             .sum::<f64>()
             / 3.0;
         let before = trainer.online.to_flat_vec();
-        let stats = trainer.update(&host);
+        let stats = trainer.update(&rows);
         assert!((stats.loss - loss).abs() < 1e-5, "{} vs {loss}", stats.loss);
         // Adam's first step moves every parameter with a non-zero gradient by about the learning
         // rate, against the sign of its gradient.
-        let gradient = crate::host_floats(&trainer.gradient);
+        let gradient = crate::cpu_floats(&trainer.gradient);
         let after = trainer.online.to_flat_vec();
         for ((b, a), g) in before.iter().zip(&after).zip(&gradient) {
             assert!((a - b) * g <= 0.0, "a parameter moved along its gradient");
@@ -527,14 +527,14 @@ mod tests {
 
     #[test]
     fn a_row_weighted_loss_is_the_weighted_mean_of_the_huber_losses() {
-        for compute in [AUTOGRAD, HOST] {
+        for compute in [AUTOGRAD, KERNELS] {
             let mut plain = Trainer::new(UpdateConfig::default(), 5, compute);
             let mut weighted = Trainer::new(UpdateConfig::default(), 5, compute);
-            let mut host = batch(3);
-            let unweighted = plain.update(&host).loss;
+            let mut rows = batch(3);
+            let unweighted = plain.update(&rows).loss;
             let errors = plain.td_errors().to_vec();
-            host.weights = vec![2.0, 0.0, 0.5];
-            let loss = weighted.update(&host).loss;
+            rows.weights = vec![2.0, 0.0, 0.5];
+            let loss = weighted.update(&rows).loss;
             assert_eq!(weighted.td_errors(), &errors[..], "the same errors before the step");
             let huber = |d: f32| f64::from(if d < 1.0 { 0.5 * d * d } else { d - 0.5 });
             let expected = (2.0 * huber(errors[0]) + 0.5 * huber(errors[2])) / 3.0;
@@ -549,12 +549,12 @@ mod tests {
         let config = UpdateConfig { advantage_learning: 0.5, ..UpdateConfig::default() };
         let trainer = Trainer::new(config, 8, AUTOGRAD);
         let plain = Trainer::new(UpdateConfig::default(), 8, AUTOGRAD);
-        let host = batch(12);
-        let tensors = host.to_tensors(Device::Cpu);
+        let rows = batch(12);
+        let tensors = rows.to_tensors(Device::Cpu);
         let (with, without) = tch::no_grad(|| (trainer.targets(&tensors), plain.targets(&tensors)));
         let q = tch::no_grad(|| trainer.target.as_ref().unwrap().forward(&tensors.observations));
         for row in 0..12 {
-            let action = Action::from_id(host.actions[row] as usize).unwrap();
+            let action = Action::from_id(rows.actions[row] as usize).unwrap();
             let best = action
                 .phase()
                 .actions()
@@ -598,12 +598,12 @@ mod tests {
             ..UpdateConfig::default()
         };
         let mut trainer = Trainer::new(config, 8, AUTOGRAD);
-        let host = batch(48);
+        let rows = batch(48);
         // Steps apart from the target network, so that the two networks choose differently.
         for _ in 0..30 {
-            trainer.update(&host);
+            trainer.update(&rows);
         }
-        let tensors = host.to_tensors(Device::Cpu);
+        let tensors = rows.to_tensors(Device::Cpu);
         let (with, without, q, online) = tch::no_grad(|| {
             let without = &tensors.rewards + trainer.next_values(&tensors) * &tensors.discounts;
             let q = trainer.target.as_ref().unwrap().forward(&tensors.observations);
@@ -612,7 +612,7 @@ mod tests {
         let (mut taken_by_online, mut not_targets_best) = (0, 0);
         for row in 0..48 {
             let value = |t: &Tensor, a: Action| t.double_value(&[row as i64, a.id() as i64]);
-            let action = Action::from_id(host.actions[row] as usize).unwrap();
+            let action = Action::from_id(rows.actions[row] as usize).unwrap();
             let valid = action.phase().actions();
             let chosen = *valid
                 .iter()
@@ -664,7 +664,7 @@ mod tests {
         (a - b).abs().max().double_value(&[])
     }
 
-    /// The host route against the autograd reference, step by step for 40 steps with the targets
+    /// The kernels route against the autograd reference, step by step for 40 steps with the targets
     /// moving and the target network synchronised now and then: the loss, the gradient norm, the
     /// clipped gradient element by element, Adam's moments and the parameters; on one thread, and
     /// with the batch split over five (shares of 19 and 20 rows).
@@ -674,18 +674,18 @@ mod tests {
     }
 
     #[test]
-    fn the_host_route_skips_no_bootstrap_it_needs() {
-        // Batches in which every row, or none, ends its horizon (the host route evaluates only
+    fn the_kernels_route_skips_no_bootstrap_it_needs() {
+        // Batches in which every row, or none, ends its horizon (the kernels route evaluates only
         // the next states of the rows that bootstrap), with and without advantage learning.
         for advantage_learning in [0.0, 0.9] {
             let config = UpdateConfig { advantage_learning, ..UpdateConfig::default() };
             for discount in [0.0, 0.99] {
                 let mut batch = batch(40);
                 batch.discounts.iter_mut().for_each(|d| *d = discount);
-                let mut host = Trainer::new(config, 4, HOST);
+                let mut kernels = Trainer::new(config, 4, KERNELS);
                 let mut reference = Trainer::new(config, 4, AUTOGRAD);
-                let (a, b) = (host.update(&batch), reference.update(&batch));
-                let gap = td_error_gap(&host, &reference);
+                let (a, b) = (kernels.update(&batch), reference.update(&batch));
+                let gap = td_error_gap(&kernels, &reference);
                 assert!(gap < 1e-5, "discount {discount}, alpha {advantage_learning}: {gap}");
                 assert!((a.loss - b.loss).abs() < 1e-6 * b.loss.max(1.0));
             }
@@ -693,7 +693,7 @@ mod tests {
     }
 
     #[test]
-    fn the_host_route_follows_the_autograd_reference() {
+    fn the_kernels_route_follows_the_autograd_reference() {
         let cases = [
             (Algorithm::DuelingDouble, 0.0, AdvantageGap::Max, Inputs::Raw, NextActions::Valid),
             (
@@ -746,7 +746,8 @@ mod tests {
                 ..UpdateConfig::default()
             };
             let case = format!("{config:?} on {threads} threads");
-            let mut host = Trainer::new(config, 4, Compute { host_threads: threads, ..HOST });
+            let mut kernels =
+                Trainer::new(config, 4, Compute { kernel_threads: threads, ..KERNELS });
             let mut reference = Trainer::new(config, 4, AUTOGRAD);
             for step in 0..40 {
                 let mut batch = batch(96);
@@ -758,10 +759,10 @@ mod tests {
                 if step % 2 == 1 {
                     batch.weights = (0..96).map(|row| 0.2 + (row % 5) as f32 * 0.2).collect();
                 }
-                let a = host.update(&batch);
+                let a = kernels.update(&batch);
                 let b = reference.update(&batch);
-                let td_gap = td_error_gap(&host, &reference);
-                assert_eq!(host.td_errors().len(), 96, "{case}");
+                let td_gap = td_error_gap(&kernels, &reference);
+                assert_eq!(kernels.td_errors().len(), 96, "{case}");
                 assert!(td_gap < 1e-4, "{case} step {step}: TD errors differ by {td_gap}");
                 assert!(
                     (a.loss - b.loss).abs() < 1e-5 * b.loss.max(1.0),
@@ -779,22 +780,22 @@ mod tests {
                     // The same clipped gradient, element by element, while the parameters are
                     // still within rounding of each other.
                     let scale = reference.gradient.abs().max().double_value(&[]);
-                    let gap = max_difference(&host.gradient, &reference.gradient);
+                    let gap = max_difference(&kernels.gradient, &reference.gradient);
                     assert!(
                         gap < 1e-5 * scale,
                         "{case}: gradients differ by {gap} (scale {scale})"
                     );
                 }
                 if step % 10 == 9 {
-                    host.sync_target();
+                    kernels.sync_target();
                     reference.sync_target();
                 }
             }
             // 40 Adam steps of at most 5e-4 each: the parameters agree far inside one step.
-            let gap = max_difference(host.online.parameters(), reference.online.parameters());
+            let gap = max_difference(kernels.online.parameters(), reference.online.parameters());
             assert!(gap < 5e-5, "{case}: parameters differ by {gap} after 40 steps");
-            assert_eq!((host.updates(), reference.updates()), (40, 40));
-            let (m, v, _) = host.optimizer.state();
+            assert_eq!((kernels.updates(), reference.updates()), (40, 40));
+            let (m, v, _) = kernels.optimizer.state();
             let (m_ref, v_ref, _) = reference.optimizer.state();
             assert!(max_difference(m, m_ref) < 1e-6 && max_difference(v, v_ref) < 1e-7, "{case}");
         }
@@ -807,10 +808,14 @@ mod tests {
     #[test]
     fn output_layers_start_at_zero_or_scaled_and_learn() {
         for algorithm in [Algorithm::DuelingDouble, Algorithm::Double] {
-            let host = batch(32);
-            let observations = host.observations.clone();
+            let rows = batch(32);
+            let observations = rows.observations.clone();
             let trainer = |output_init| {
-                Trainer::new(UpdateConfig { algorithm, output_init, ..Default::default() }, 3, HOST)
+                Trainer::new(
+                    UpdateConfig { algorithm, output_init, ..Default::default() },
+                    3,
+                    KERNELS,
+                )
             };
             let values = |trainer: &Trainer| trainer.online().q_values(&observations);
             let uniform = values(&trainer(OutputInit::Uniform));
@@ -819,7 +824,7 @@ mod tests {
             assert!(values(&zero).iter().all(|&q| q == 0.0), "{algorithm:?}");
             let target = zero.target().unwrap().q_values(&observations);
             assert!(target.iter().all(|&q| q == 0.0), "{algorithm:?}");
-            zero.update(&host);
+            zero.update(&rows);
             assert!(values(&zero).iter().any(|&q| q != 0.0), "{algorithm:?}: one step moves them");
             let scaled = values(&trainer(OutputInit::Scaled(0.1)));
             for (s, u) in scaled.iter().zip(&uniform) {
@@ -837,7 +842,7 @@ mod tests {
 
     #[test]
     fn devices_and_routes_are_checked() {
-        assert_eq!(Compute::parse("cpu", None).unwrap(), HOST);
+        assert_eq!(Compute::parse("cpu", None).unwrap(), KERNELS);
         assert_eq!(Compute::parse("cpu", Some(UpdateRoute::Autograd)).unwrap(), AUTOGRAD);
         assert!(Compute::parse("tpu", None).unwrap_err().contains("unknown device"));
         assert!(Compute::parse("cuda:x", None).is_err());

@@ -1,6 +1,6 @@
 //! Replay sampling and the learner's update rate against the buffer's size: batches of 512 (the
 //! strategy preset's) drawn from full buffers of 0.5 M, 5 M and 20 M transitions into a reused
-//! host batch, alone and followed by the preset's gradient step (updates per second, sampling
+//! CPU batch, alone and followed by the preset's gradient step (updates per second, sampling
 //! included), with each buffer's memory and the ratio to 0.5 M measured in the same run; beside
 //! the paper's 128 from 20,000 and the conversion into tensors; then the same by priority
 //! (`--prioritized 0.6,0.4`: the draw, the weighted step and the new priorities). Run with
@@ -9,7 +9,7 @@
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::time::Instant;
-use tennis_dqn::{HostBatch, Trainer};
+use tennis_dqn::{CpuBatch, Trainer};
 use tennis_learner::{Horizon, Preset, Prioritized, ReplayBuffer};
 use tennis_protocol::TransitionBatch;
 
@@ -41,7 +41,7 @@ fn main() {
     tch::set_num_threads(1);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
     let mut paper = full_buffer(20_000, None);
-    let mut batch = HostBatch::with_capacity(128);
+    let mut batch = CpuBatch::with_capacity(128);
     let sample = micros(20_000, || paper.sample_into(128, &mut rng, &mut batch));
     let tensors = micros(20_000, || {
         std::hint::black_box(batch.to_tensors(tch::Device::Cpu));
@@ -51,7 +51,7 @@ fn main() {
     println!("|---|---|---|---|---|---|---|");
     let config = Preset::Strategy.config();
     let mut trainer = Trainer::new(config.update, 1, Default::default());
-    let mut batch = HostBatch::with_capacity(512);
+    let mut batch = CpuBatch::with_capacity(512);
     let mut baseline = None;
     let by_priority = Prioritized { alpha: 0.6, beta: 0.4 };
     for prioritized in [None, Some(by_priority)] {

@@ -94,7 +94,7 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_xoshiro::Xoshiro256PlusPlus;
-    use tennis_dqn::HostBatch;
+    use tennis_dqn::CpuBatch;
     use tennis_sim::{Action, Phase, Player, StepOutcome};
 
     /// A stream of shots with reward k for shot k; a point ends at every `point_every`-th shot,
@@ -128,13 +128,13 @@ mod tests {
 
     /// Every transition in the buffer as (first shot, reward, discount).
     fn contents(replay: &mut ReplayBuffer, len: usize) -> Vec<(u32, f32, f32)> {
-        let mut host = HostBatch::with_capacity(1);
+        let mut sampled = CpuBatch::with_capacity(1);
         let mut seen: Vec<(u32, f32, f32)> = Vec::new();
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
         // Sampling with replacement long enough sees every row.
         for _ in 0..200 * len {
-            replay.sample_into(1, &mut rng, &mut host);
-            let row = (host.observations[0] as u32, host.rewards[0], host.discounts[0]);
+            replay.sample_into(1, &mut rng, &mut sampled);
+            let row = (sampled.observations[0] as u32, sampled.rewards[0], sampled.discounts[0]);
             if !seen.contains(&row) {
                 seen.push(row);
             }

@@ -11,7 +11,7 @@ use rand::Rng;
 use rayon::prelude::*;
 use std::cell::OnceCell;
 use tch::Tensor;
-use tennis_dqn::{compose, Compute, HostBatch, QNetwork, Trainer};
+use tennis_dqn::{compose, Compute, CpuBatch, QNetwork, Trainer};
 use tennis_sim::Stream;
 
 /// One network of the run with everything that trains it.
@@ -19,7 +19,7 @@ struct Member {
     trainer: Trainer,
     /// The average of the online weights that plays, in a run with `average_over`.
     average: Option<QNetwork>,
-    batch: HostBatch,
+    batch: CpuBatch,
 }
 
 impl Member {
@@ -83,7 +83,7 @@ impl Networks {
                     average.copy_from(online);
                     average
                 });
-                Member { trainer, average, batch: HostBatch::with_capacity(config.batch_size) }
+                Member { trainer, average, batch: CpuBatch::with_capacity(config.batch_size) }
             })
             .collect();
         Networks { members, composed_online: OnceCell::new(), composed_average: OnceCell::new() }
@@ -214,7 +214,7 @@ impl Networks {
                 networks.extend(target.map(|t| ("target", t)));
                 networks.extend(member.average.as_mut().map(|a| ("average", a)));
                 for (name, network) in networks {
-                    let values = tennis_dqn::host_floats(&tensor(&format!("{prefix}{name}"))?);
+                    let values = tennis_dqn::cpu_floats(&tensor(&format!("{prefix}{name}"))?);
                     network
                         .load_flat(&values)
                         .map_err(|e| anyhow::anyhow!("{prefix}{name}: {e}"))?;

@@ -1,7 +1,7 @@
 //! The replay buffer: a ring of transitions, each held as one row (`Stored`: the state, action,
 //! reward, next state and its valid actions, the flags, and how many shots it spans; a k-step
 //! transition's reward is the discounted sum of k rewards), so that a draw reads three or four
-//! cache lines a transition where columns cost eleven; sampled uniformly into a reused host batch
+//! cache lines a transition where columns cost eleven; sampled uniformly into a reused CPU batch
 //! without per-sample allocation, each row with its discount (gamma^k, or 0 where it ends the
 //! horizon); saved into checkpoints as the wire's columns (`TransitionBatch`), oldest first. With prioritized replay (`priority`) the draw follows each slot's priority and
 //! the batch carries the importance weights.
@@ -11,7 +11,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use tch::{Kind, Tensor};
-use tennis_dqn::HostBatch;
+use tennis_dqn::CpuBatch;
 use tennis_protocol::TransitionBatch;
 use tennis_sim::{Feature, ACTION_COUNT, OBSERVATION_SIZE};
 
@@ -213,7 +213,7 @@ impl ReplayBuffer {
     /// Fills `batch` with `count` transitions drawn with replacement, uniformly or by priority
     /// (then with their importance weights); a transition is done (not bootstrapped) when it
     /// ends the buffer's horizon.
-    pub fn sample_into(&mut self, count: usize, rng: &mut impl Rng, batch: &mut HostBatch) {
+    pub fn sample_into(&mut self, count: usize, rng: &mut impl Rng, batch: &mut CpuBatch) {
         let len = self.slots.len();
         assert!(len > 0, "sampling an empty replay buffer");
         batch.clear();
@@ -476,12 +476,15 @@ mod tests {
             for i in 0..3 {
                 buffer.push(&batch, i);
             }
-            let mut host = HostBatch::with_capacity(64);
-            buffer.sample_into(64, &mut Xoshiro256PlusPlus::seed_from_u64(3), &mut host);
+            let mut sampled = CpuBatch::with_capacity(64);
+            buffer.sample_into(64, &mut Xoshiro256PlusPlus::seed_from_u64(3), &mut sampled);
             for row in 0..64 {
-                let k = (host.rewards[row] / 10.0).round() as usize;
+                let k = (sampled.rewards[row] / 10.0).round() as usize;
                 let expected = 10.0 * k as f32 + price * priced[k];
-                assert!((host.rewards[row] - expected).abs() < 1e-6, "{horizon:?}, transition {k}");
+                assert!(
+                    (sampled.rewards[row] - expected).abs() < 1e-6,
+                    "{horizon:?}, transition {k}"
+                );
             }
         }
     }
@@ -498,7 +501,7 @@ mod tests {
     #[test]
     fn samples_are_whole_transitions_and_uniform() {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(9);
-        let mut host = HostBatch::with_capacity(128);
+        let mut sampled = CpuBatch::with_capacity(128);
         let mut counts = [0u32; 50];
         // The match, the point, and the match discounted by 0.25 at each point's end.
         let horizons = [(Horizon::Match, 1.0), (Horizon::Point, 1.0), (Horizon::Match, 0.25)];
@@ -507,15 +510,15 @@ mod tests {
                 ReplayBuffer::new(100, horizon, 0.5).point_discounted(f64::from(point_discount));
             fill(&mut buffer, 0..50);
             for _ in 0..100 {
-                buffer.sample_into(128, &mut rng, &mut host);
-                assert_eq!(host.len(), 128);
+                buffer.sample_into(128, &mut rng, &mut sampled);
+                assert_eq!(sampled.len(), 128);
                 for row in 0..128 {
-                    let k = host.observations[row * OBSERVATION_SIZE] as u32;
-                    assert_eq!(host.actions[row], i64::from(k) % 10);
-                    assert_eq!(host.rewards[row], k as f32 * 0.5);
-                    assert_eq!(host.next_observations[row * OBSERVATION_SIZE], k as f32 + 0.25);
+                    let k = sampled.observations[row * OBSERVATION_SIZE] as u32;
+                    assert_eq!(sampled.actions[row], i64::from(k) % 10);
+                    assert_eq!(sampled.rewards[row], k as f32 * 0.5);
+                    assert_eq!(sampled.next_observations[row * OBSERVATION_SIZE], k as f32 + 0.25);
                     assert_eq!(
-                        &host.next_masks[row * 10..row * 10 + 10],
+                        &sampled.next_masks[row * 10..row * 10 + 10],
                         &Phase::ALL[k as usize % 3].mask()
                     );
                     let point_over = k.is_multiple_of(3);
@@ -525,7 +528,7 @@ mod tests {
                         (false, true) => point_discount * 0.5,
                         (false, false) => 0.5,
                     };
-                    assert_eq!(host.discounts[row], discount, "transition {k}, {horizon:?}");
+                    assert_eq!(sampled.discounts[row], discount, "transition {k}, {horizon:?}");
                     counts[k as usize] += 1;
                 }
             }
@@ -542,12 +545,12 @@ mod tests {
         let mut buffer = ReplayBuffer::new(8, Horizon::Point, 0.5).prioritized(settings);
         fill(&mut buffer, 0..10);
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
-        let mut host = HostBatch::with_capacity(4);
-        buffer.sample_into(4, &mut rng, &mut host);
-        assert_eq!(host.weights, vec![1.0; 4], "new transitions share the largest priority");
+        let mut sampled = CpuBatch::with_capacity(4);
+        buffer.sample_into(4, &mut rng, &mut sampled);
+        assert_eq!(sampled.weights, vec![1.0; 4], "new transitions share the largest priority");
         // Transition k's row gets TD error k: its priority k + 0.001.
         let errors: Vec<f32> =
-            (0..4).map(|row| host.observations[row * OBSERVATION_SIZE]).collect();
+            (0..4).map(|row| sampled.observations[row * OBSERVATION_SIZE]).collect();
         buffer.update_priorities(&errors);
         let tensors: HashMap<String, Tensor> = buffer.to_tensors().into_iter().collect();
         let mut restored = ReplayBuffer::new(8, Horizon::Point, 0.5).prioritized(settings);
@@ -566,8 +569,8 @@ mod tests {
         }
         let mut uniform = ReplayBuffer::new(8, Horizon::Point, 0.5);
         uniform.restore(&tensors).unwrap();
-        uniform.sample_into(4, &mut rng, &mut host);
-        assert!(host.weights.is_empty(), "a uniform buffer weighs nothing");
+        uniform.sample_into(4, &mut rng, &mut sampled);
+        assert!(sampled.weights.is_empty(), "a uniform buffer weighs nothing");
     }
 
     #[test]

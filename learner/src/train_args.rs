@@ -36,7 +36,7 @@ pub struct TrainArgs {
     /// replay buffer is most of a checkpoint's bytes).
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=1000))]
     training_states: u64,
-    /// Threads of the update: the host route splits each batch over this many (each a share of
+    /// Threads of the update: the kernels route splits each batch over this many (each a share of
     /// the rows; the same step up to rounding), libtorch's autograd uses them as its own (default:
     /// the preset's: the paper's 1, so that its log stays the reference; the strategy and pacing
     /// presets' 2, both cores, which the actors paced by the learner leave mostly idle).
@@ -45,8 +45,8 @@ pub struct TrainArgs {
     /// Where the networks live and train: cpu, cuda or cuda:N.
     #[arg(long, default_value = "cpu")]
     device: String,
-    /// Which code takes the gradient step: host (the CPU's kernels, its default) or autograd
-    /// (libtorch's autograd, on any device; a GPU's default and only route).
+    /// Which code takes the gradient step: kernels (the hand-written CPU kernels, the CPU's
+    /// default) or autograd (libtorch's autograd, on any device; a GPU's default and only route).
     #[arg(long)]
     update: Option<UpdateRoute>,
     /// Log as JSON lines.
@@ -434,7 +434,7 @@ impl TrainArgs {
         }
         let threads = self.threads.unwrap_or(self.preset.threads());
         let compute = Compute::parse(&self.device, self.update)
-            .map(|compute| Compute { host_threads: threads as usize, ..compute })
+            .map(|compute| Compute { kernel_threads: threads as usize, ..compute })
             .unwrap_or_else(|e| exit_bad_input(format!("--device {}: {e}", self.device)));
         tch::set_num_threads(threads);
         let directory = self.runs_dir.join(&run_id);

@@ -2,7 +2,7 @@
 //! checkpoint as if never interrupted, and refusing a checkpoint made with other settings.
 
 use std::path::{Path, PathBuf};
-use tennis_dqn::{checkpoint, compose, host_floats, Compute, QNetwork, UpdateRoute};
+use tennis_dqn::{checkpoint, compose, cpu_floats, Compute, QNetwork, UpdateRoute};
 use tennis_learner::{Curriculum, FinalWeights, Keeping, Learner, LocalRun, TrainConfig};
 use tennis_runlog::{read_json_lines, MatchRecord, RunDirectory};
 
@@ -69,25 +69,25 @@ fn the_same_seed_gives_the_same_training_log() {
     std::fs::remove_dir_all(&root).unwrap();
 }
 
-/// The same run trained by the host route and by the autograd route (on the CPU): the two take
+/// The same run trained by the kernels route and by the autograd route (on the CPU): the two take
 /// the same steps within float rounding, so the matches played and the losses logged agree.
 #[test]
-fn the_autograd_route_trains_as_the_host_route_does() {
+fn the_autograd_route_trains_as_the_kernels_route_does() {
     // One libtorch thread, as the learner runs by default: the autograd route's sums then come
     // in one order.
     tch::set_num_threads(1);
     let root = scratch("routes");
     let config = TrainConfig { max_steps: 200, ..small(24) };
-    let host = run_on(&root.join("host"), config.clone(), Compute::default());
+    let kernels = run_on(&root.join("kernels"), config.clone(), Compute::default());
     let autograd = Compute { route: UpdateRoute::Autograd, ..Compute::default() };
     let reference = run_on(&root.join("autograd"), config, autograd);
-    assert_eq!(host.len(), reference.len());
-    let same_play = host
+    assert_eq!(kernels.len(), reference.len());
+    let same_play = kernels
         .iter()
         .zip(&reference)
         .filter(|(a, b)| (a.steps, a.won, a.episode_return) == (b.steps, b.won, b.episode_return))
         .count();
-    let losses: Vec<(f64, f64)> = host
+    let losses: Vec<(f64, f64)> = kernels
         .iter()
         .zip(&reference)
         .filter_map(|(a, b)| Some((a.mean_loss?, b.mean_loss?)))
@@ -100,12 +100,12 @@ fn the_autograd_route_trains_as_the_host_route_does() {
     eprintln!(
         "routes: {same_play} of {} matches played alike; the losses of the first 5 matches \
          within {early:.1e}, of every match within {worst:.1e}, of the run within {overall:.1e}",
-        host.len()
+        kernels.len()
     );
     // Rounding differences grow as the two runs go on (this seed, measured: 3e-2 in the
     // first 5 matches, 8e-2 at worst, 3e-2 over the run; 21 of 24 matches played alike).
     assert!(losses.len() >= 20, "training happened in most matches");
-    assert!(4 * same_play >= 3 * host.len(), "{same_play} matches played alike");
+    assert!(4 * same_play >= 3 * kernels.len(), "{same_play} matches played alike");
     assert!(early < 0.05 && worst < 0.2 && overall < 0.08);
     std::fs::remove_dir_all(&root).unwrap();
 }
@@ -230,7 +230,7 @@ fn an_ensemble_plays_its_members_mean() {
     let state = checkpoint::load_state(&last).unwrap();
     let members: Vec<QNetwork> = (0..3)
         .map(|k| {
-            let values = host_floats(&state[&format!("member{k}.online")]);
+            let values = cpu_floats(&state[&format!("member{k}.online")]);
             QNetwork::from_flat(member_shape, &values, tch::Device::Cpu).unwrap()
         })
         .collect();

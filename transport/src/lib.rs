@@ -1,6 +1,6 @@
 //! tennis-transport: the Zenoh side of the system. Every process opens its session here, from the
-//! same options and with multicast scouting off (`session`); actors and the evaluator follow the
-//! learner's weights with one client (`weights`). The messages themselves are
+//! same options and with multicast scouting off (`session`); the learner serves its weights and
+//! its league, and actors and the evaluator follow them, through `weights`. The messages themselves are
 //! `tennis-protocol`'s.
 
 pub mod session;
@@ -10,4 +10,4 @@ pub use session::{
     open_session, open_session_blocking, transport_error, zenoh_config, SessionError,
     TransportError, ZenohArgs,
 };
-pub use weights::{LeagueClient, WeightClient};
+pub use weights::{LeagueClient, LeagueServer, WeightClient, WeightServer};

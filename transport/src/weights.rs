@@ -1,12 +1,20 @@
-//! The weights client of actors and evaluators (Acme's variable client): the newest snapshot by
-//! query (for late joiners) and by subscription; and the league client of self-playing actors:
-//! every league member, those published before it joined by query, the others as they come.
+//! The weights channel, both ends. The learner's: `WeightServer` publishes each snapshot and keeps
+//! the newest for late joiners' queries; `LeagueServer` publishes each league member (self-play)
+//! on its own key and keeps the newest few for queries. The followers': `WeightClient` (Acme's
+//! variable client: the newest snapshot by query and by subscription) for actors and evaluators,
+//! and `LeagueClient` for self-playing actors: every league member, those published before it
+//! joined by query, the others as they come.
 
 use crate::session::{transport_error, TransportError};
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
-use tennis_protocol::{receive, Keys, Message, WeightSnapshot, MAX_LEAGUE};
+use tennis_protocol::{encode, receive, Keys, Message, WeightSnapshot, MAX_LEAGUE};
+use zenoh::bytes::ZBytes;
 use zenoh::handlers::{RingChannel, RingChannelHandler};
 use zenoh::pubsub::Subscriber;
+use zenoh::qos::CongestionControl;
+use zenoh::query::Queryable;
 use zenoh::sample::Sample;
 use zenoh::{Session, Wait};
 
@@ -116,5 +124,126 @@ impl LeagueClient {
                 return Some(member);
             }
         }
+    }
+}
+
+/// Encoded snapshots kept for queries, oldest first, each as (key, bytes); shared with the
+/// queryable's callback.
+type Kept = Arc<Mutex<VecDeque<(String, ZBytes)>>>;
+
+/// Answers every query on `key` with what `kept` holds then, each reply on its own key.
+fn declare_kept_queryable(
+    session: &Session,
+    key: String,
+    kept: &Kept,
+    what: &'static str,
+) -> Result<Queryable<()>, TransportError> {
+    let kept = kept.clone();
+    session
+        .declare_queryable(key)
+        .callback(move |query| {
+            for (key, bytes) in kept.lock().expect("kept snapshots").iter() {
+                if let Err(e) = query.reply(key.clone(), bytes.clone()).wait() {
+                    tracing::warn!("answering {what}: {e}");
+                }
+            }
+        })
+        .wait()
+        .map_err(transport_error(what))
+}
+
+/// Keeps `bytes` under `key` as the newest of at most `size`, then publishes them; only a publish
+/// that must not drop (`block`) waits for room.
+fn keep_and_put(
+    session: &Session,
+    kept: &Kept,
+    size: usize,
+    (key, bytes): (String, ZBytes),
+    block: bool,
+    what: &'static str,
+) -> Result<(), TransportError> {
+    {
+        let mut kept = kept.lock().expect("kept snapshots");
+        kept.push_back((key.clone(), bytes.clone()));
+        while kept.len() > size {
+            kept.pop_front();
+        }
+    }
+    let congestion = if block { CongestionControl::Block } else { CongestionControl::Drop };
+    session.put(key, bytes).congestion_control(congestion).wait().map_err(transport_error(what))
+}
+
+/// The learner's end of the weights: each snapshot published on the run's weights key, the newest
+/// answered to queries (late joiners) while the server lives.
+pub struct WeightServer {
+    session: Session,
+    keys: Keys,
+    newest: Kept,
+    _queryable: Queryable<()>,
+}
+
+impl WeightServer {
+    pub fn new(session: &Session, keys: &Keys) -> Result<WeightServer, TransportError> {
+        let newest = Kept::default();
+        let queryable =
+            declare_kept_queryable(session, keys.weights(), &newest, "a weights query")?;
+        Ok(WeightServer {
+            session: session.clone(),
+            keys: keys.clone(),
+            newest,
+            _queryable: queryable,
+        })
+    }
+
+    /// Publishes a snapshot and keeps it as the newest; "latest wins", so only the `last` one
+    /// waits for room where the link is congested. Returns the bytes sent.
+    pub fn publish(&self, snapshot: WeightSnapshot, last: bool) -> Result<usize, TransportError> {
+        let bytes = encode(&Message::Weights(snapshot));
+        let sent = bytes.len();
+        let entry = (self.keys.weights(), ZBytes::from(bytes));
+        keep_and_put(&self.session, &self.newest, 1, entry, last, "publishing weights")?;
+        Ok(sent)
+    }
+}
+
+/// The learner's end of the league (self-play): each member published on its own key, the newest
+/// `size` answered to queries on the league's key while the server lives.
+pub struct LeagueServer {
+    session: Session,
+    keys: Keys,
+    size: usize,
+    members: Kept,
+    _queryable: Queryable<()>,
+}
+
+impl LeagueServer {
+    pub fn new(
+        session: &Session,
+        keys: &Keys,
+        size: usize,
+    ) -> Result<LeagueServer, TransportError> {
+        let members = Kept::default();
+        let queryable = declare_kept_queryable(session, keys.league(), &members, "a league query")?;
+        Ok(LeagueServer {
+            session: session.clone(),
+            keys: keys.clone(),
+            size,
+            members,
+            _queryable: queryable,
+        })
+    }
+
+    /// Publishes a member (never dropped) and keeps it, the oldest going once `size` are kept.
+    pub fn publish(&self, member: WeightSnapshot) -> Result<(), TransportError> {
+        let key = self.keys.league_member(member.version);
+        let entry = (key, ZBytes::from(encode(&Message::Weights(member))));
+        keep_and_put(
+            &self.session,
+            &self.members,
+            self.size,
+            entry,
+            true,
+            "publishing a league member",
+        )
     }
 }

@@ -1,5 +1,5 @@
 //! The CPU's view of the networks' buffers: a float tensor's storage as a slice, tensors copied
-//! out to host floats, and the flush of subnormal floats that every pass through a network sets.
+//! out to CPU floats, and the flush of subnormal floats that every pass through a network sets.
 
 use tch::{Device, Kind, Tensor};
 
@@ -10,7 +10,7 @@ use tch::{Device, Kind, Tensor};
 /// tensor is a handle to storage that libtorch itself mutates through shared handles, hence a
 /// mutable slice from a shared reference.)
 #[allow(clippy::mut_from_ref)]
-pub(crate) unsafe fn host_slice(tensor: &Tensor) -> &mut [f32] {
+pub(crate) unsafe fn cpu_slice(tensor: &Tensor) -> &mut [f32] {
     assert!(
         tensor.device() == Device::Cpu && tensor.kind() == Kind::Float && tensor.is_contiguous(),
         "a contiguous float tensor on the CPU"
@@ -20,8 +20,8 @@ pub(crate) unsafe fn host_slice(tensor: &Tensor) -> &mut [f32] {
     unsafe { std::slice::from_raw_parts_mut(tensor.data_ptr() as *mut f32, len) }
 }
 
-/// A float tensor's elements, flattened, on the host.
-pub fn host_floats(tensor: &Tensor) -> Vec<f32> {
+/// A float tensor's elements, flattened, in CPU memory.
+pub fn cpu_floats(tensor: &Tensor) -> Vec<f32> {
     Vec::<f32>::try_from(tensor.detach().to_device(Device::Cpu).flatten(0, -1))
         .expect("a float tensor")
 }

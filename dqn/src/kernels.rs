@@ -7,7 +7,7 @@
 //! has it); the element-wise loops are compiled for the widest vector unit (`multiversion`). It is
 //! the one hand-written backward pass, tested against the autograd route (`update.rs`).
 
-use crate::batch::HostBatch;
+use crate::batch::CpuBatch;
 use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig};
 use crate::network::{dense_names, slot, Architecture, ParameterSlot, QNetwork, Shape};
 use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SIZE};
@@ -241,7 +241,7 @@ impl Pass {
         for part in observations {
             self.input.extend_from_slice(part);
         }
-        layers.architecture.host_inputs(&mut self.input);
+        layers.architecture.cpu_inputs(&mut self.input);
         resize(&mut self.q, rows * ACTION_COUNT);
         if rows == 0 {
             return;
@@ -321,16 +321,16 @@ impl Pass {
     }
 }
 
-/// Q-values of `network` for `observations` (rows of 18), copied out to the host: the forward
-/// pass of acting and evaluation. On the CPU by the host kernels, with no libtorch operation on
+/// Q-values of `network` for `observations` (rows of 18), copied out to CPU memory: the forward
+/// pass of acting and evaluation. On the CPU by the CPU kernels, with no libtorch operation on
 /// it (the same numbers as `QNetwork::forward` within 1e-5, tested); elsewhere by libtorch.
 pub fn q_values(network: &QNetwork, observations: &[f32]) -> Vec<f32> {
     if network.device() != tch::Device::Cpu {
         return network.q_values(observations);
     }
-    crate::host::flush_denormals_on_this_thread();
+    crate::cpu::flush_denormals_on_this_thread();
     // SAFETY: read only, while `network` is borrowed; the buffer is contiguous floats.
-    let parameters = unsafe { crate::host::host_slice(network.parameters()) };
+    let parameters = unsafe { crate::cpu::cpu_slice(network.parameters()) };
     let mut pass = Pass::default();
     let layers = Layers::of(network.shape(), network.layout());
     pass.forward(&layers, parameters, &[observations]);
@@ -348,9 +348,9 @@ fn best(q: &[f32], mask: Option<&[bool]>) -> (usize, f32) {
     best
 }
 
-/// The preallocated state of the host update.
+/// The preallocated state of the kernels route.
 #[derive(Debug)]
-pub(crate) struct HostUpdate {
+pub(crate) struct KernelUpdate {
     layers: Layers,
     online: Pass,
     target: Pass,
@@ -369,9 +369,9 @@ pub(crate) struct HostUpdate {
     phase_masks: [[bool; ACTION_COUNT]; ACTION_COUNT],
 }
 
-impl HostUpdate {
-    pub fn new(shape: Shape, layout: &[ParameterSlot]) -> HostUpdate {
-        HostUpdate {
+impl KernelUpdate {
+    pub fn new(shape: Shape, layout: &[ParameterSlot]) -> KernelUpdate {
+        KernelUpdate {
             layers: Layers::of(shape, layout),
             online: Pass::default(),
             target: Pass::default(),
@@ -396,7 +396,7 @@ impl HostUpdate {
         config: &UpdateConfig,
         online: &[f32],
         target: Option<&[f32]>,
-        batch: &HostBatch,
+        batch: &CpuBatch,
     ) {
         let rows = batch.len();
         let layers = self.layers;
@@ -464,11 +464,11 @@ impl HostUpdate {
         config: &UpdateConfig,
         online: &[f32],
         target: Option<&[f32]>,
-        batch: &HostBatch,
+        batch: &CpuBatch,
         gradient: &mut [f32],
         td_errors: &mut Vec<f32>,
     ) -> f64 {
-        crate::host::flush_denormals_on_this_thread();
+        crate::cpu::flush_denormals_on_this_thread();
         let rows = batch.len();
         self.compute_targets(config, online, target, batch);
         let beta = config.huber_beta as f32;
@@ -594,7 +594,7 @@ mod tests {
     use tch::{Device, Kind, Tensor};
 
     #[test]
-    fn the_host_forward_pass_is_libtorchs() {
+    fn the_kernels_forward_pass_is_libtorchs() {
         for architecture in Architecture::ALL {
             for hidden_units in [crate::network::PAPER_HIDDEN_UNITS, 64] {
                 let shape = Shape { architecture, hidden_units };
@@ -603,10 +603,10 @@ mod tests {
                     * 3.0
                     + 2.0;
                 let rows = Vec::<f32>::try_from(x.flatten(0, -1)).unwrap();
-                let host =
+                let kernels =
                     Tensor::from_slice(&q_values(&net, &rows)).view([64, ACTION_COUNT as i64]);
                 let expected = tch::no_grad(|| net.forward(&x));
-                assert!(host.allclose(&expected, 1e-5, 1e-5, false), "{shape:?}");
+                assert!(kernels.allclose(&expected, 1e-5, 1e-5, false), "{shape:?}");
             }
         }
     }
