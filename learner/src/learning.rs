@@ -6,6 +6,7 @@
 
 use crate::checkpoints::{Checkpoints, Keeping, Write};
 use crate::config::{FinalWeights, TrainConfig};
+use crate::league::League;
 use crate::n_step::NStep;
 use crate::networks::Networks;
 use crate::replay::ReplayBuffer;
@@ -63,10 +64,7 @@ pub struct Learner {
     /// With `FinalWeights::Online`, the share of the newest states on which the online network's
     /// greedy choice is the playing average's, measured when the last match is counted.
     end_agreement: Option<f64>,
-    /// League members taken so far (self-play): one each `league_every` updates.
-    league_members: u64,
-    /// The networks of the configuration's opponent checkpoints: the league's first members.
-    opponent_networks: Vec<QNetwork>,
+    league: League,
     wall_seconds_before: f64,
     session_started: Instant,
     steps_at_session_start: u64,
@@ -95,18 +93,6 @@ fn greedy_agreement(
     agreeing as f64 / masks.len().max(1) as f64
 }
 
-/// The networks of a configuration's opponent checkpoints (loaded before anything is written).
-fn opponent_networks(config: &TrainConfig) -> anyhow::Result<Vec<QNetwork>> {
-    config
-        .opponent_checkpoints
-        .iter()
-        .map(|path| {
-            checkpoint::load_playing_network(path)
-                .with_context(|| format!("opponent checkpoint {}", path.display()))
-        })
-        .collect()
-}
-
 impl Learner {
     fn fresh(
         run_id: &str,
@@ -114,7 +100,7 @@ impl Learner {
         files: RunFiles,
         keeping: Keeping,
         compute: Compute,
-        opponent_networks: Vec<QNetwork>,
+        league: League,
     ) -> anyhow::Result<Learner> {
         config.validate()?;
         anyhow::ensure!(keeping.every > 0, "checkpoint interval must be at least one match");
@@ -142,8 +128,7 @@ impl Learner {
             recent_wins: VecDeque::with_capacity(WIN_RATE_WINDOW),
             loss_since_match: (0.0, 0),
             end_agreement: None,
-            league_members: 0,
-            opponent_networks,
+            league,
             wall_seconds_before: 0.0,
             session_started: Instant::now(),
             steps_at_session_start: 0,
@@ -159,9 +144,9 @@ impl Learner {
         compute: Compute,
     ) -> anyhow::Result<Learner> {
         config.validate()?;
-        let opponents = opponent_networks(&config)?;
+        let league = League::new(&config)?;
         let files = RunFiles::create(directory, &config)?;
-        Learner::fresh(run_id, config, files, keeping, compute, opponents)
+        Learner::fresh(run_id, config, files, keeping, compute, league)
     }
 
     /// Continues the run in `directory` from its latest checkpoint that holds the training state
@@ -197,7 +182,7 @@ impl Learner {
             );
         }
         config.validate()?;
-        let opponents = opponent_networks(&config)?;
+        let league = League::new(&config)?;
         // The run goes back to that checkpoint: the newer ones (networks only) are remade.
         for newer in all.iter().filter(|c| **c > checkpoint) {
             tracing::warn!(checkpoint = %newer.display(), "dropped: newer than the training state");
@@ -205,7 +190,7 @@ impl Learner {
                 .with_context(|| format!("removing {}", newer.display()))?;
         }
         let files = RunFiles::reopen(directory, progress.matches)?;
-        let mut learner = Learner::fresh(run_id, config, files, keeping, compute, opponents)?;
+        let mut learner = Learner::fresh(run_id, config, files, keeping, compute, league)?;
         if shape != learner.networks.online().shape() {
             anyhow::bail!("checkpoint {} holds a {shape:?} network", checkpoint.display());
         }
@@ -230,9 +215,8 @@ impl Learner {
         learner.wall_seconds_before = progress.wall_seconds;
         learner.checkpoints.resumed(progress.matches, progress.updates);
         learner.follow_schedules();
-        // The league is not in checkpoints: a resumed run's starts again from its next member.
-        learner.league_members =
-            learner.league_every().map_or(0, |every| learner.updates() / every);
+        let updates = learner.updates();
+        learner.league.resumed(updates);
         tracing::info!(checkpoint = %checkpoint.display(), matches = learner.matches, "resuming");
         Ok(learner)
     }
@@ -245,24 +229,15 @@ impl Learner {
         }
     }
 
-    /// A new league member every this many updates, in a self-playing run.
-    fn league_every(&self) -> Option<u64> {
-        self.config.sparring.as_ref().filter(|s| s.league_share > 0.0).map(|s| s.league_every)
-    }
-
     /// The opponent checkpoints' networks: the league's first members.
     pub fn opponent_networks(&self) -> &[QNetwork] {
-        &self.opponent_networks
+        self.league.opponents()
     }
 
-    /// Whether the online network is to join the league now: once each time the updates pass a
-    /// multiple of `league_every` (never outside self-play).
+    /// Whether the online network is to join the league now (`League::member_due`).
     pub fn league_member_due(&mut self) -> bool {
-        let Some(every) = self.league_every() else { return false };
-        let members = self.updates() / every;
-        let due = members > self.league_members;
-        self.league_members = members;
-        due
+        let updates = self.updates();
+        self.league.member_due(updates)
     }
 
     pub fn run_id(&self) -> &str {

@@ -6,12 +6,14 @@
 //! `replay` (the buffer), `priority` (prioritized replay's draw) and `n_step` (n-step returns);
 //! `run_files` (what the learner writes into its run directory); `checkpoints` (which
 //! checkpoints and training states a run keeps); `networks` (the networks a run
-//! trains: one, or an ensemble playing as one); `learning` (`Learner`: networks, buffer, schedules, the bookkeeping of a finished match, checkpoints); `snapshot` (its weights
+//! trains: one, or an ensemble playing as one); `learning` (`Learner`: networks, buffer, schedules, the bookkeeping of a finished match, checkpoints); `league` (its first members and when the
+//! online network joins it); `snapshot` (its weights
 //! as a message); `local` (the loop in one process); `rate_limiter` and `service` (the learner
 //! over Zenoh).
 
 pub mod checkpoints;
 pub mod config;
+pub mod league;
 pub mod learning;
 pub mod local;
 pub mod n_step;

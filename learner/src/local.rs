@@ -11,6 +11,7 @@
 //! a checkpoint holds networks, optimiser and replay buffer, so a resumed run continues exactly as
 //! the uninterrupted one.
 
+use crate::league::member_copy;
 use crate::learning::Learner;
 use indicatif::{ProgressBar, ProgressStyle};
 use rand::SeedableRng;
@@ -37,9 +38,7 @@ impl LocalRun {
         let schedule = learner.play_schedule();
         let mut actor = Lockstep::new(learner.updates(), schedule, 1, seed, learner.matches())?;
         for network in learner.opponent_networks() {
-            let mut member = tennis_dqn::QNetwork::zeros(network.shape(), network.device());
-            member.copy_from(network);
-            actor.join_league(member);
+            actor.join_league(member_copy(network));
         }
         let batch = TransitionBatch::new(learner.run_id(), ACTOR_ID, 0, 0, 1);
         Ok(LocalRun { learner, actor, batch })
@@ -68,10 +67,7 @@ impl LocalRun {
                 learner.update(&mut sampling);
             }
             if learner.league_member_due() {
-                let online = learner.online();
-                let mut member = tennis_dqn::QNetwork::zeros(online.shape(), online.device());
-                member.copy_from(online);
-                self.actor.join_league(member);
+                self.actor.join_league(member_copy(learner.online()));
             }
         }
         let done = finished.pop().expect("a finished match");

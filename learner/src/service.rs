@@ -13,8 +13,7 @@ use crate::snapshot::{network_snapshot, weight_snapshot};
 use anyhow::Context;
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use std::collections::{BTreeMap, BTreeSet, VecDeque};
-use std::sync::{Arc, Mutex};
+use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 use tennis_process::Shutdown;
 use tennis_protocol::{
@@ -22,8 +21,7 @@ use tennis_protocol::{
     FLOW_HEARTBEAT,
 };
 use tennis_sim::Stream;
-use tennis_transport::transport_error;
-use zenoh::bytes::ZBytes;
+use tennis_transport::{transport_error, LeagueServer, WeightServer};
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
 
@@ -157,11 +155,10 @@ pub struct LearnerService<'a> {
     sampling: Xoshiro256PlusPlus,
     limiter: RateLimiter,
     counters: Counters,
-    /// The newest encoded snapshot, answered to queries.
-    latest_snapshot: Arc<Mutex<ZBytes>>,
-    /// The league's members (self-play), oldest first, as (version, encoded snapshot): answered
-    /// to queries on the league's key.
-    league: Arc<Mutex<VecDeque<(u64, ZBytes)>>>,
+    /// The weights' channel: each snapshot published, the newest answered to queries.
+    weights: WeightServer,
+    /// The league's channel (self-play): each member published, the newest answered to queries.
+    league: LeagueServer,
     /// The update count and the schedule (skill, epsilon) of the last snapshot published.
     published: Option<(u64, (f64, f64))>,
     started: Instant,
@@ -178,17 +175,19 @@ impl<'a> LearnerService<'a> {
             Stream::ServiceSampling.seed(seed, &[learner.matches()]),
         );
         let run_id = learner.run_id().to_string();
+        let keys = Keys::new(&run_id)?;
+        let league_size = learner.config().sparring.as_ref().map_or(1, |s| s.league_size);
         Ok(LearnerService {
             session,
-            keys: Keys::new(&run_id)?,
+            weights: WeightServer::new(session, &keys)?,
+            league: LeagueServer::new(session, &keys, league_size)?,
+            keys,
             run_id,
             learner,
             limiter: RateLimiter::new(options.tolerance_updates),
             options,
             sampling,
             counters: Counters::default(),
-            latest_snapshot: Arc::new(Mutex::new(ZBytes::new())),
-            league: Arc::default(),
             published: None,
             started: Instant::now(),
         })
@@ -202,16 +201,9 @@ impl<'a> LearnerService<'a> {
     fn publish_weights(&mut self, last: bool) -> anyhow::Result<()> {
         let training_over = last && self.learner.training_over();
         let snapshot = weight_snapshot(&self.learner, &self.run_id, training_over);
-        let bytes = ZBytes::from(encode(&Message::Weights(snapshot)));
-        *self.latest_snapshot.lock().expect("snapshot lock") = bytes.clone();
+        let bytes = self.weights.publish(snapshot, last)?;
         self.counters.snapshots += 1;
-        self.counters.snapshot_bytes += bytes.len() as u64;
-        let congestion = if last { CongestionControl::Block } else { CongestionControl::Drop };
-        self.session
-            .put(self.keys.weights(), bytes)
-            .congestion_control(congestion)
-            .wait()
-            .map_err(transport_error("publishing weights"))?;
+        self.counters.snapshot_bytes += bytes as u64;
         self.published = Some((self.learner.updates(), self.schedule()));
         Ok(())
     }
@@ -227,49 +219,16 @@ impl<'a> LearnerService<'a> {
         snapshots.into_iter().try_for_each(|snapshot| self.publish_to_league(snapshot))
     }
 
-    /// Publishes the online network as the league's newest member.
+    /// Publishes the playing network as the league's newest member.
     fn publish_league_member(&mut self) -> anyhow::Result<()> {
         self.publish_to_league(weight_snapshot(&self.learner, &self.run_id, false))
     }
 
-    /// Publishes a league member, and keeps it for queries.
-    fn publish_to_league(&mut self, snapshot: WeightSnapshot) -> anyhow::Result<()> {
-        let (version, bytes) =
-            (snapshot.version, ZBytes::from(encode(&Message::Weights(snapshot))));
-        let size = self.learner.config().sparring.as_ref().map_or(1, |s| s.league_size);
-        {
-            let mut league = self.league.lock().expect("league lock");
-            league.push_back((version, bytes.clone()));
-            while league.len() > size {
-                league.pop_front();
-            }
-        }
-        self.session
-            .put(self.keys.league_member(version), bytes)
-            .congestion_control(CongestionControl::Block)
-            .wait()
-            .map_err(transport_error("publishing a league member"))?;
+    fn publish_to_league(&mut self, member: WeightSnapshot) -> anyhow::Result<()> {
+        let version = member.version;
+        self.league.publish(member)?;
         tracing::info!(version, "league member");
         Ok(())
-    }
-
-    /// Answers league queries with every member, each on its own key.
-    fn declare_league_queryable(&self) -> anyhow::Result<zenoh::query::Queryable<()>> {
-        let league = self.league.clone();
-        let keys = self.keys.clone();
-        self.session
-            .declare_queryable(self.keys.league())
-            .callback(move |query| {
-                for (version, bytes) in league.lock().expect("league lock").iter() {
-                    if let Err(e) = query.reply(keys.league_member(*version), bytes.clone()).wait()
-                    {
-                        tracing::warn!("answering a league query: {e}");
-                    }
-                }
-            })
-            .wait()
-            .map_err(transport_error("declaring the league queryable"))
-            .map_err(anyhow::Error::from)
     }
 
     /// What actors are to play now: the curriculum's skill and the exploration rate.
@@ -465,25 +424,6 @@ impl<'a> LearnerService<'a> {
         Ok(())
     }
 
-    /// Answers weight queries with the newest snapshot, from a callback of the session's.
-    fn declare_weights_queryable(&self) -> anyhow::Result<zenoh::query::Queryable<()>> {
-        let latest = self.latest_snapshot.clone();
-        self.session
-            .declare_queryable(self.keys.weights())
-            .callback(move |query| {
-                let bytes = latest.lock().expect("snapshot lock").clone();
-                if !bytes.is_empty() {
-                    let key = query.key_expr().clone();
-                    if let Err(e) = query.reply(key, bytes).wait() {
-                        tracing::warn!("answering a weights query: {e}");
-                    }
-                }
-            })
-            .wait()
-            .map_err(transport_error("declaring the weights queryable"))
-            .map_err(anyhow::Error::from)
-    }
-
     /// Takes in what has arrived: transitions first, so that a match's summary is never counted
     /// before its transitions.
     fn ingest(&mut self, inbox: &Inbox) -> anyhow::Result<()> {
@@ -571,8 +511,6 @@ impl<'a> LearnerService<'a> {
             transitions: subscribe(self.keys.all_transitions(), "subscribing to transitions")?,
             summaries: subscribe(self.keys.all_summaries(), "subscribing to summaries")?,
         };
-        let _queryable = self.declare_weights_queryable()?;
-        let _league = self.declare_league_queryable()?;
         self.publish_opponent_checkpoints()?;
         self.publish_weights(false)?;
         tracing::info!(
