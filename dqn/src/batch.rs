@@ -14,8 +14,6 @@ pub struct Batch {
     /// The factor on the next state's value in the target: gamma^k for a k-step transition, 0
     /// where the transition ends its episode (truncation does not: it is bootstrapped).
     pub discounts: Tensor,
-    /// Each row's weight in the loss (prioritized replay's importance correction); none: all 1.
-    pub weights: Option<Tensor>,
 }
 
 /// A batch as CPU arrays, rows in order (what the replay buffer fills without allocating).
@@ -27,8 +25,6 @@ pub struct CpuBatch {
     pub next_observations: Vec<f32>,
     pub next_masks: Vec<bool>,
     pub discounts: Vec<f32>,
-    /// Each row's weight in the loss (prioritized replay's importance correction); empty: all 1.
-    pub weights: Vec<f32>,
 }
 
 impl CpuBatch {
@@ -40,7 +36,6 @@ impl CpuBatch {
             next_observations: Vec::with_capacity(rows * OBSERVATION_SIZE),
             next_masks: Vec::with_capacity(rows * ACTION_COUNT),
             discounts: Vec::with_capacity(rows),
-            weights: Vec::with_capacity(rows),
         }
     }
 
@@ -51,12 +46,6 @@ impl CpuBatch {
         self.next_observations.clear();
         self.next_masks.clear();
         self.discounts.clear();
-        self.weights.clear();
-    }
-
-    /// Row `row`'s weight in the loss.
-    pub fn weight(&self, row: usize) -> f32 {
-        self.weights.get(row).copied().unwrap_or(1.0)
     }
 
     pub fn len(&self) -> usize {
@@ -95,10 +84,7 @@ impl CpuBatch {
         );
         out.actions.extend_from_slice(&self.actions[rows.clone()]);
         out.rewards.extend_from_slice(&self.rewards[rows.clone()]);
-        out.discounts.extend_from_slice(&self.discounts[rows.clone()]);
-        if !self.weights.is_empty() {
-            out.weights.extend_from_slice(&self.weights[rows]);
-        }
+        out.discounts.extend_from_slice(&self.discounts[rows]);
     }
 
     pub fn to_tensors(&self, device: Device) -> Batch {
@@ -119,8 +105,6 @@ impl CpuBatch {
                 .to_kind(Kind::Bool)
                 .to_device(device),
             discounts: Tensor::from_slice(&self.discounts).to_device(device),
-            weights: (!self.weights.is_empty())
-                .then(|| Tensor::from_slice(&self.weights).to_device(device)),
         }
     }
 }

@@ -480,13 +480,11 @@ impl KernelUpdate {
             let action = batch.actions[row] as usize;
             let difference = self.online.q_row(row)[action] - self.targets[row];
             let size = difference.abs();
-            let weight = batch.weight(row);
             td_errors.push(size);
-            loss += f64::from(
-                weight * if size < beta { 0.5 * size * size / beta } else { size - 0.5 * beta },
-            );
+            loss +=
+                f64::from(if size < beta { 0.5 * size * size / beta } else { size - 0.5 * beta });
             self.q_gradient[row * ACTION_COUNT + action] =
-                weight * (difference / beta).clamp(-1.0, 1.0) / rows as f32;
+                (difference / beta).clamp(-1.0, 1.0) / rows as f32;
         }
         self.backward(online, rows, gradient);
         loss / rows as f64

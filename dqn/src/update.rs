@@ -208,7 +208,7 @@ pub struct Trainer {
     kernels: Option<KernelUpdate>,
     /// The kernels route's split of each batch over threads (none: one thread).
     split: Option<KernelSplit>,
-    /// The last step's absolute TD error of each row (prioritized replay's new priorities).
+    /// The last step's absolute TD error of each row.
     td_errors: Vec<f32>,
 }
 
@@ -362,20 +362,15 @@ impl Trainer {
         UpdateStats { loss, grad_norm }
     }
 
-    /// The autograd route: Huber loss between Q(s, a) and the targets (each row by its weight,
-    /// where the batch has weights), its gradient by libtorch's autograd, the clip, Adam.
+    /// The autograd route: Huber loss between Q(s, a) and the targets, its gradient by
+    /// libtorch's autograd, the clip, Adam.
     fn update_by_autograd(&mut self, batch: &Batch) -> UpdateStats {
         let targets = tch::no_grad(|| self.targets(batch));
         let parameters = self.online.parameters().set_requires_grad(true);
         let q = self.online.forward(&batch.observations);
         let predicted = q.gather(1, &batch.actions.unsqueeze(1), false).squeeze_dim(1);
         let beta = self.config.huber_beta;
-        let loss = match &batch.weights {
-            None => predicted.smooth_l1_loss(&targets, Reduction::Mean, beta),
-            Some(weights) => {
-                (predicted.smooth_l1_loss(&targets, Reduction::None, beta) * weights).mean(None)
-            }
-        };
+        let loss = predicted.smooth_l1_loss(&targets, Reduction::Mean, beta);
         self.td_errors = Vec::<f32>::try_from(
             tch::no_grad(|| (&predicted - &targets).abs()).to_device(Device::Cpu),
         )
@@ -523,25 +518,6 @@ mod tests {
             assert!((a - b).abs() <= 5e-4 * 1.0001);
         }
         assert_eq!(trainer.updates(), 1);
-    }
-
-    #[test]
-    fn a_row_weighted_loss_is_the_weighted_mean_of_the_huber_losses() {
-        for compute in [AUTOGRAD, KERNELS] {
-            let mut plain = Trainer::new(UpdateConfig::default(), 5, compute);
-            let mut weighted = Trainer::new(UpdateConfig::default(), 5, compute);
-            let mut rows = batch(3);
-            let unweighted = plain.update(&rows).loss;
-            let errors = plain.td_errors().to_vec();
-            rows.weights = vec![2.0, 0.0, 0.5];
-            let loss = weighted.update(&rows).loss;
-            assert_eq!(weighted.td_errors(), &errors[..], "the same errors before the step");
-            let huber = |d: f32| f64::from(if d < 1.0 { 0.5 * d * d } else { d - 0.5 });
-            let expected = (2.0 * huber(errors[0]) + 0.5 * huber(errors[2])) / 3.0;
-            let mean = (huber(errors[0]) + huber(errors[1]) + huber(errors[2])) / 3.0;
-            assert!((unweighted - mean).abs() < 1e-5, "{compute:?}: {unweighted} vs {mean}");
-            assert!((loss - expected).abs() < 1e-5, "{compute:?}: {loss} vs {expected}");
-        }
     }
 
     #[test]
@@ -754,10 +730,6 @@ mod tests {
                 // Rewards change with the step so that the targets move.
                 for r in &mut batch.rewards {
                     *r += (step % 7) as f32 * 0.3;
-                }
-                // Every other step weighs its rows (prioritized replay's correction).
-                if step % 2 == 1 {
-                    batch.weights = (0..96).map(|row| 0.2 + (row % 5) as f32 * 0.2).collect();
                 }
                 let a = kernels.update(&batch);
                 let b = reference.update(&batch);

@@ -2,7 +2,6 @@
 //! that fill it: `paper` (the paper's values, the default) and `strategy` (the recipe that learns
 //! the optimum's strategy). Each field has its own command-line flag; the defaults live here only.
 
-use crate::priority::Prioritized;
 use crate::replay::Horizon;
 use crate::schedule::{Curriculum, EpsilonSchedule, LearningRateDecay};
 use serde::{Deserialize, Serialize};
@@ -143,9 +142,6 @@ pub struct TrainConfig {
     /// against; with no self-play the league stays these).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub opponent_checkpoints: Vec<std::path::PathBuf>,
-    /// Prioritized replay (none: uniform draws, the paper's and the presets').
-    #[serde(default)]
-    pub prioritized: Option<Prioritized>,
     /// The network that plays (the actors', the evaluator's, the checkpoints' policy): an
     /// exponential average of the online weights over about this many updates (a running mean
     /// until then), or the online network itself (none).
@@ -248,7 +244,6 @@ impl Preset {
             opponent: Opponent::Paper,
             sparring: None,
             opponent_checkpoints: Vec::new(),
-            prioritized: None,
             average_over: None,
             average_share: None,
             init_seed: None,
@@ -375,12 +370,6 @@ impl TrainConfig {
             );
         }
         if self.ensemble > 1 {
-            if self.prioritized.is_some() {
-                return Err(
-                    "prioritized replay follows one network's TD errors: it needs --ensemble 1"
-                        .into(),
-                );
-            }
             validate_hidden_units(self.update.hidden_units * self.ensemble as i64).map_err(
                 |e| format!("an ensemble of {} plays as one network of {e}", self.ensemble),
             )?;
@@ -427,9 +416,6 @@ impl TrainConfig {
                 )
                 .into());
             }
-        }
-        if let Some(prioritized) = self.prioritized {
-            prioritized.validate()?;
         }
         let e = &self.epsilon;
         if ![e.start, e.decay, e.floor].iter().all(|v| (0.0..=1.0).contains(v)) {
@@ -516,15 +502,12 @@ mod tests {
     }
 
     #[test]
-    fn an_ensemble_is_refused_outside_its_range_and_with_priorities() {
+    fn an_ensemble_is_refused_outside_its_range_and_too_wide() {
         let strategy = Preset::Strategy.config();
         TrainConfig { ensemble: 3, ..strategy.clone() }.validate().unwrap();
         let refused = |config: TrainConfig| config.validate().unwrap_err().to_string();
         assert!(refused(TrainConfig { ensemble: 0, ..strategy.clone() }).contains("1 to 8"));
         assert!(refused(TrainConfig { ensemble: 9, ..strategy.clone() }).contains("1 to 8"));
-        let prioritized = Some(Prioritized { alpha: 0.6, beta: 0.4 });
-        let message = refused(TrainConfig { ensemble: 2, prioritized, ..strategy.clone() });
-        assert!(message.contains("--ensemble 1"), "{message}");
         let wide = UpdateConfig { hidden_units: 512, ..strategy.update };
         let message = refused(TrainConfig { ensemble: 3, update: wide, ..strategy });
         assert!(message.contains("1536 hidden units"), "{message}");

@@ -63,7 +63,7 @@ mod tests {
     use super::*;
     use tennis_protocol::Sparring;
 
-    fn league(share: f64, every: u64) -> League {
+    fn league_of(share: f64, every: u64) -> League {
         let sparring =
             Sparring { league_share: share, league_every: every, ..Sparring::styles(vec![]) };
         League::new(&TrainConfig { sparring: Some(sparring), ..TrainConfig::default() }).unwrap()
@@ -71,7 +71,7 @@ mod tests {
 
     #[test]
     fn the_online_network_joins_once_each_time_the_updates_pass_a_multiple() {
-        let mut league = league(0.5, 10);
+        let mut league = league_of(0.5, 10);
         let due: Vec<u64> = (0..=35).filter(|&updates| league.member_due(updates)).collect();
         assert_eq!(due, [10, 20, 30]);
         // Updates taken several at a time still give one member per multiple passed.
@@ -80,11 +80,11 @@ mod tests {
 
     #[test]
     fn a_resumed_league_waits_for_its_next_multiple_and_no_share_means_no_members() {
-        let mut league = league(0.5, 10);
+        let mut league = league_of(0.5, 10);
         league.resumed(47);
         assert!(!league.member_due(49));
         assert!(league.member_due(50));
-        let mut styles_only = league(0.0, 10);
+        let mut styles_only = league_of(0.0, 10);
         assert!((0..100).all(|updates| !styles_only.member_due(updates)));
     }
 }

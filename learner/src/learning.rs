@@ -108,16 +108,9 @@ impl Learner {
         Ok(Learner {
             run_id: run_id.to_string(),
             networks: Networks::new(&config, compute),
-            replay: {
-                let replay =
-                    ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma)
-                        .point_discounted(config.point_discount.unwrap_or(1.0))
-                        .fatigue_priced(config.fatigue_price.unwrap_or(0.0));
-                match config.prioritized {
-                    Some(settings) => replay.prioritized(settings),
-                    None => replay,
-                }
-            },
+            replay: ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma)
+                .point_discounted(config.point_discount.unwrap_or(1.0))
+                .fatigue_priced(config.fatigue_price.unwrap_or(0.0)),
             n_step: NStep::new(config.n_step, config.update.gamma, config.horizon),
             config,
             files,
@@ -221,12 +214,9 @@ impl Learner {
         Ok(learner)
     }
 
-    /// The learning rate and prioritized replay's importance exponent of the next match.
+    /// The learning rate of the next match.
     fn follow_schedules(&mut self) {
         self.networks.set_learning_rate(self.config.learning_rate(self.matches));
-        if let Some(prioritized) = self.config.prioritized {
-            self.replay.set_priority_beta(prioritized.beta_at(self.matches, self.config.matches));
-        }
     }
 
     /// The opponent checkpoints' networks: the league's first members.
@@ -364,12 +354,11 @@ impl Learner {
         self.updates_owed >= 1.0
     }
 
-    /// One gradient step (for each network of an ensemble) on a sample of the buffer (uniform,
-    /// or by priority, whose priorities then follow the step's TD errors), paying one owed step
-    /// (if any); returns the TD loss.
+    /// One gradient step (for each network of an ensemble) on a uniform sample of the buffer,
+    /// paying one owed step (if any); returns the TD loss.
     pub fn update(&mut self, sampling: &mut impl Rng) -> f64 {
         self.updates_owed = (self.updates_owed - 1.0).max(0.0);
-        let loss = self.networks.update(&mut self.replay, &self.config, sampling);
+        let loss = self.networks.update(&self.replay, &self.config, sampling);
         self.loss_since_match.0 += loss;
         self.loss_since_match.1 += 1;
         loss

@@ -107,12 +107,11 @@ impl Networks {
         }
     }
 
-    /// One gradient step for every member, each on its own draw from `replay` (uniform, or by
-    /// priority, whose priorities then follow the step's TD errors: a single network only);
-    /// the members' mean TD loss.
+    /// One gradient step for every member, each on its own uniform draw from `replay`; the
+    /// members' mean TD loss.
     pub fn update(
         &mut self,
-        replay: &mut ReplayBuffer,
+        replay: &ReplayBuffer,
         config: &TrainConfig,
         sampling: &mut impl Rng,
     ) -> f64 {
@@ -122,9 +121,7 @@ impl Networks {
         self.composed_online.take();
         self.composed_average.take();
         if let [member] = self.members.as_mut_slice() {
-            let loss = member.update(config);
-            replay.update_priorities(member.trainer.td_errors());
-            return loss;
+            return member.update(config);
         }
         let losses: f64 = self.members.par_iter_mut().map(|m| m.update(config)).sum();
         losses / self.members.len() as f64

@@ -3,10 +3,8 @@
 //! transition's reward is the discounted sum of k rewards), so that a draw reads three or four
 //! cache lines a transition where columns cost eleven; sampled uniformly into a reused CPU batch
 //! without per-sample allocation, each row with its discount (gamma^k, or 0 where it ends the
-//! horizon); saved into checkpoints as the wire's columns (`TransitionBatch`), oldest first. With prioritized replay (`priority`) the draw follows each slot's priority and
-//! the batch carries the importance weights.
+//! horizon); saved into checkpoints as the wire's columns (`TransitionBatch`), oldest first.
 
-use crate::priority::{Priorities, Prioritized};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -74,8 +72,6 @@ pub struct ReplayBuffer {
     /// then overwritten oldest first.
     slots: Vec<Stored>,
     next: usize,
-    /// Prioritized replay's priorities (none: uniform draws).
-    priorities: Option<Priorities>,
 }
 
 /// How many rows ahead of the copy `sample_into` asks for a row's memory.
@@ -105,7 +101,6 @@ impl ReplayBuffer {
             discount_by_steps: (0..=u8::MAX).map(|k| gamma.powi(i32::from(k)) as f32).collect(),
             slots: Vec::with_capacity(capacity),
             next: 0,
-            priorities: None,
         }
     }
 
@@ -126,32 +121,10 @@ impl ReplayBuffer {
         self
     }
 
-    /// The same buffer drawing by priority.
-    pub fn prioritized(mut self, settings: Prioritized) -> ReplayBuffer {
-        self.priorities = Some(Priorities::new(self.capacity, settings));
-        self
-    }
-
-    /// The importance exponent of the next prioritized draws (nothing for uniform ones).
-    pub fn set_priority_beta(&mut self, beta: f64) {
-        if let Some(priorities) = &mut self.priorities {
-            priorities.set_beta(beta);
-        }
-    }
-
-    /// The last batch's rows get priorities from their absolute TD errors (nothing for uniform
-    /// draws).
-    pub fn update_priorities(&mut self, td_errors: &[f32]) {
-        if let Some(priorities) = &mut self.priorities {
-            priorities.update(td_errors);
-        }
-    }
-
     /// The memory it holds once full (allocated whole, filled or not).
     pub fn memory_bytes(&self) -> usize {
         self.capacity * std::mem::size_of::<Stored>()
             + std::mem::size_of_val(self.discount_by_steps.as_slice())
-            + self.priorities.as_ref().map_or(0, Priorities::memory_bytes)
     }
 
     pub fn len(&self) -> usize {
@@ -205,31 +178,18 @@ impl ReplayBuffer {
         } else {
             self.slots[at] = stored;
         }
-        if let Some(priorities) = &mut self.priorities {
-            priorities.inserted(at);
-        }
     }
 
-    /// Fills `batch` with `count` transitions drawn with replacement, uniformly or by priority
-    /// (then with their importance weights); a transition is done (not bootstrapped) when it
-    /// ends the buffer's horizon.
-    pub fn sample_into(&mut self, count: usize, rng: &mut impl Rng, batch: &mut CpuBatch) {
+    /// Fills `batch` with `count` transitions drawn uniformly with replacement; a transition is
+    /// done (not bootstrapped) when it ends the buffer's horizon.
+    pub fn sample_into(&self, count: usize, rng: &mut impl Rng, batch: &mut CpuBatch) {
         let len = self.slots.len();
         assert!(len > 0, "sampling an empty replay buffer");
         batch.clear();
         // The slots are drawn first, in the order they are copied, so that each row's memory can
         // be asked for a few rows before it is read: at millions of transitions nearly every row
         // is a cache miss, and these overlap.
-        let slots: Vec<usize> = match &mut self.priorities {
-            None => (0..count).map(|_| rng.random_range(0..len)).collect(),
-            Some(priorities) => {
-                let mut slots = Vec::with_capacity(count);
-                let mut weights = std::mem::take(&mut batch.weights);
-                priorities.draw(count, len, || rng.random(), &mut slots, &mut weights);
-                batch.weights = weights;
-                slots
-            }
-        };
+        let slots: Vec<usize> = (0..count).map(|_| rng.random_range(0..len)).collect();
         for (k, &i) in slots.iter().enumerate() {
             if let Some(&ahead) = slots.get(k + PREFETCH_ROWS) {
                 self.prefetch(ahead);
@@ -319,7 +279,7 @@ impl ReplayBuffer {
         let masks: Vec<u8> = order.iter().flat_map(|row| row.next_mask.map(u8::from)).collect();
         let actions: Vec<i64> = order.iter().map(|row| i64::from(row.action)).collect();
         let rewards: Vec<f32> = order.iter().map(|row| row.reward).collect();
-        let mut tensors = vec![
+        vec![
             ("replay.observations".into(), states(|row| &row.observation)),
             ("replay.actions".into(), Tensor::from_slice(&actions)),
             ("replay.rewards".into(), Tensor::from_slice(&rewards)),
@@ -328,16 +288,10 @@ impl ReplayBuffer {
             ("replay.terminated".into(), bytes(|row| u8::from(row.terminated))),
             ("replay.point_over".into(), bytes(|row| u8::from(row.point_over))),
             ("replay.steps".into(), bytes(|row| row.steps)),
-        ];
-        if let Some(priorities) = &self.priorities {
-            let values: Vec<f64> = self.age_order().map(|i| priorities.priority(i)).collect();
-            tensors.push(("replay.priorities".into(), Tensor::from_slice(&values)));
-        }
-        tensors
+        ]
     }
 
-    /// Refills the buffer from `to_tensors` output (a prioritized buffer takes the priorities
-    /// saved with it, or gives every transition the same where none were).
+    /// Refills the buffer from `to_tensors` output.
     pub fn restore(&mut self, tensors: &HashMap<String, Tensor>) -> Result<(), InvalidReplay> {
         let get = |name: &str| tensors.get(name).ok_or_else(|| format!("missing {name}"));
         let floats = |name: &str| -> Result<Vec<f32>, String> {
@@ -388,18 +342,6 @@ impl ReplayBuffer {
             terminated: terminated[i] != 0,
             point_over: point_over[i] != 0,
         }));
-        if let Some(priorities) = &mut self.priorities {
-            let saved = match tensors.get("replay.priorities") {
-                Some(t) => Vec::<f64>::try_from(t).map_err(|e| format!("priorities: {e}"))?,
-                None => vec![1.0; n],
-            };
-            if saved.len() != n || saved.iter().any(|p| !(p.is_finite() && *p > 0.0)) {
-                return Err("replay priorities must be one positive number per transition".into());
-            }
-            for k in 0..kept {
-                priorities.restore(k, saved[skip + k]);
-            }
-        }
         self.next = kept % self.capacity;
         Ok(())
     }
@@ -537,40 +479,6 @@ mod tests {
         for &c in &counts {
             assert!((c as f64 - 768.0).abs() < 4.5 * 27.4, "{counts:?}");
         }
-    }
-
-    #[test]
-    fn prioritized_draws_carry_weights_and_their_priorities_round_trip() {
-        let settings = Prioritized { alpha: 1.0, beta: 1.0 };
-        let mut buffer = ReplayBuffer::new(8, Horizon::Point, 0.5).prioritized(settings);
-        fill(&mut buffer, 0..10);
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
-        let mut sampled = CpuBatch::with_capacity(4);
-        buffer.sample_into(4, &mut rng, &mut sampled);
-        assert_eq!(sampled.weights, vec![1.0; 4], "new transitions share the largest priority");
-        // Transition k's row gets TD error k: its priority k + 0.001.
-        let errors: Vec<f32> =
-            (0..4).map(|row| sampled.observations[row * OBSERVATION_SIZE]).collect();
-        buffer.update_priorities(&errors);
-        let tensors: HashMap<String, Tensor> = buffer.to_tensors().into_iter().collect();
-        let mut restored = ReplayBuffer::new(8, Horizon::Point, 0.5).prioritized(settings);
-        restored.restore(&tensors).unwrap();
-        let priorities = |b: &ReplayBuffer| -> Vec<f64> {
-            b.age_order().map(|i| b.priorities.as_ref().unwrap().priority(i)).collect()
-        };
-        assert_eq!(priorities(&restored), priorities(&buffer));
-        for (row, &k) in errors.iter().enumerate() {
-            let slot = buffer.age_order().nth(k as usize - 2).unwrap();
-            assert!(
-                (buffer.priorities.as_ref().unwrap().priority(slot) - (f64::from(k) + 1e-3)).abs()
-                    < 1e-9,
-                "row {row}"
-            );
-        }
-        let mut uniform = ReplayBuffer::new(8, Horizon::Point, 0.5);
-        uniform.restore(&tensors).unwrap();
-        uniform.sample_into(4, &mut rng, &mut sampled);
-        assert!(sampled.weights.is_empty(), "a uniform buffer weighs nothing");
     }
 
     #[test]

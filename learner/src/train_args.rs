@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 use tennis_dqn::{AdvantageGap, Algorithm, Compute, Inputs, NextActions, OutputInit, UpdateRoute};
 use tennis_learner::{
-    Curriculum, FinalWeights, Horizon, Keeping, Learner, LearningRateDecay, Preset, Prioritized,
-    TargetSync, TrainConfig,
+    Curriculum, FinalWeights, Horizon, Keeping, Learner, LearningRateDecay, Preset, TargetSync,
+    TrainConfig,
 };
 use tennis_process::exit_bad_input;
 use tennis_protocol::{Branching, ExplorationWeights, Keys, PhaseShares, Sparring, MAX_LEAGUE};
@@ -216,10 +216,6 @@ pub struct TrainArgs {
     /// League members kept (the newest).
     #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u64).range(1..=MAX_LEAGUE as u64))]
     league_size: u64,
-    /// Prioritized replay: ALPHA,BETA (proportional to (|TD error| + 0.001)^ALPHA, importance
-    /// exponent BETA rising to 1 over the run; Schaul et al.: 0.6,0.4), or none (uniform).
-    #[arg(long, value_parser = prioritized)]
-    prioritized: Option<Replay>,
     /// The network that plays (actors, evaluator, checkpoints): an exponential average of the
     /// online weights over about UPDATES updates, or none (the online network itself).
     #[arg(long, value_parser = average_over)]
@@ -275,14 +271,6 @@ fn average_over(text: &str) -> Result<Average, String> {
         _ => Err(format!("{text:?} is neither a number of updates (1 or more) nor none")),
     })?;
     Ok(Average(updates))
-}
-
-/// `--prioritized`: its settings, or none (uniform draws).
-#[derive(Clone, Copy)]
-struct Replay(Option<Prioritized>);
-
-fn prioritized(text: &str) -> Result<Replay, String> {
-    or_none(text, str::parse).map(Replay)
 }
 
 /// A positive number, or none.
@@ -392,9 +380,6 @@ impl TrainArgs {
         }
         if !self.opponent_checkpoint.is_empty() {
             c.opponent_checkpoints = self.opponent_checkpoint.clone();
-        }
-        if let Some(Replay(prioritized)) = self.prioritized {
-            c.prioritized = prioritized;
         }
         if let Some(Average(updates)) = self.average_over {
             c.average_over = updates;

@@ -100,8 +100,6 @@ fn values_out_of_range_are_refused() {
             &["local", "--epsilon-ladder", "20"],
             &["local", "--explore-weights", "approach=3"],
             &["local", "--explore-weights", "approach_net=0"],
-            &["local", "--prioritized", "0.6"],
-            &["local", "--prioritized", "2,0.4"],
             &["local", "--opponent-mix", "paper"],
             &["local", "--opponent-mix", "baseliner,tiger"],
             &["local", "--league", "1.5", "--opponent-mix", "baseliner"],
