@@ -9,7 +9,7 @@
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::rc::Rc;
-use tennis_dqn::{epsilon_greedy_rows, laddered_epsilon, NetworkOpponent, QNetwork};
+use tennis_dqn::{epsilon_greedy_rows, NetworkOpponent, QNetwork};
 use tennis_protocol::{FinishedMatch, PlaySchedule, TransitionBatch};
 use tennis_sim::{
     Action, ActionMask, Match, MatchConfig, Observation, Opponent, StepOutcome, Stream,
@@ -18,11 +18,6 @@ use tennis_sim::{
 
 /// The most matches an actor plays side by side (each in a lockstep slot of its own).
 pub const MAX_LOCKSTEP: usize = 256;
-
-/// The exploration rate of match `index` under `schedule`, on its ladder.
-fn epsilon_of(schedule: &PlaySchedule, index: u64) -> f64 {
-    laddered_epsilon(schedule.epsilon, schedule.epsilon_ladder, index)
-}
 
 /// Who plays a match's opponent.
 enum Rival {
@@ -71,7 +66,6 @@ pub struct Lockstep {
     steps: u64,
     observations: Vec<f32>,
     masks: Vec<ActionMask>,
-    epsilons: Vec<f64>,
     /// The league's members, oldest first (at most the sparring's `league_size`).
     league: Vec<Rc<QNetwork>>,
 }
@@ -102,7 +96,6 @@ impl Lockstep {
             steps: 0,
             observations: Vec::with_capacity(matches * OBSERVATION_SIZE),
             masks: Vec::with_capacity(matches),
-            epsilons: Vec::with_capacity(matches),
             league: Vec::new(),
         })
     }
@@ -179,21 +172,20 @@ impl Lockstep {
         self.start_matches()?;
         self.observations.clear();
         self.masks.clear();
-        self.epsilons.clear();
         for slot in self.slots.iter().flatten() {
             self.observations.extend_from_slice(&slot.observation);
             self.masks.push(slot.state.action_mask());
-            self.epsilons.push(epsilon_of(&self.schedule, slot.index));
         }
         let actions = epsilon_greedy_rows(
             network,
             &self.observations,
             &self.masks,
-            (&self.epsilons, &self.schedule.exploration_weights),
+            self.schedule.epsilon,
             &mut self.explore,
         );
-        for (index, (((place, action), &epsilon), keep)) in
-            self.slots.iter_mut().zip(actions).zip(&self.epsilons).zip(&mut self.keep).enumerate()
+        let epsilon = self.schedule.epsilon;
+        for (index, ((place, action), keep)) in
+            self.slots.iter_mut().zip(actions).zip(&mut self.keep).enumerate()
         {
             let slot = place.as_mut().expect("every slot holds a match");
             let index = u8::try_from(index).expect("at most MAX_LOCKSTEP matches");
@@ -254,9 +246,7 @@ mod tests {
     use super::*;
     use tch::Device;
     use tennis_dqn::{Architecture, Shape};
-    use tennis_protocol::{
-        validate, Branching, ExplorationWeights, Message, PhaseShares, Sparring,
-    };
+    use tennis_protocol::{validate, Branching, Message, PhaseShares, Sparring};
     use tennis_sim::{Phase, RewardMode};
 
     /// The weights' version every test's schedule comes with.
@@ -266,8 +256,6 @@ mod tests {
         PlaySchedule {
             match_config: MatchConfig::training(skill),
             epsilon,
-            epsilon_ladder: 0.0,
-            exploration_weights: ExplorationWeights::default(),
             branching: Branching::None,
             phase_shares: PhaseShares::default(),
             sparring: None,
@@ -401,51 +389,11 @@ mod tests {
         }
     }
 
-    #[test]
-    fn each_match_explores_at_its_rung_of_the_ladder() {
-        let network = network();
-        let laddered = PlaySchedule { epsilon_ladder: 7.0, ..schedule(0.5, 0.6) };
-        let mut actor = Lockstep::new(VERSION, laddered, 4, 11, 0).unwrap();
-        let mut batch = TransitionBatch::new("run", "a", 0, 3, 1 << 16);
-        let mut finished = Vec::new();
-        while finished.len() < 10 {
-            actor.step(&network, &mut batch, &mut finished).unwrap();
-        }
-        for done in &finished {
-            assert_eq!(done.epsilon, laddered_epsilon(0.6, 7.0, done.index));
-        }
-        let rates: std::collections::BTreeSet<u64> =
-            finished.iter().map(|m| m.epsilon.to_bits()).collect();
-        assert!(rates.len() >= 4, "matches spread over the rungs: {rates:?}");
-    }
-
-    #[test]
-    fn exploring_matches_draw_their_actions_by_the_schedules_odds() {
-        let network = network();
-        let weights = "approach_net=9".parse().unwrap();
-        let biased = PlaySchedule { exploration_weights: weights, ..schedule(0.5, 1.0) };
-        let mut actor = Lockstep::new(VERSION, biased, 4, 3, 0).unwrap();
-        let mut batch = TransitionBatch::new("run", "a", 0, 3, 1 << 16);
-        let mut finished = Vec::new();
-        while finished.len() < 8 {
-            actor.step(&network, &mut batch, &mut finished).unwrap();
-        }
-        let counts = finished.iter().fold([0u64; 10], |mut sum, m| {
-            sum.iter_mut().zip(m.stats.action_counts).for_each(|(s, c)| *s += c);
-            sum
-        });
-        let rally: u64 = counts[6..].iter().sum();
-        // Odds 1 : 1 : 9 : 1 at every rally shot: p = 0.75.
-        let share = counts[Action::ApproachNet.id()] as f64 / rally as f64;
-        let sd = (0.75 * 0.25 / rally as f64).sqrt();
-        assert!(rally > 1000 && (share - 0.75).abs() < 4.5 * sd, "{share} of {rally}: {counts:?}");
-    }
-
     /// Every match's (index, steps, return) over a run of `lockstep` side by side.
     fn play(lockstep: usize, first_match: u64, matches: usize) -> Vec<(u64, u32, u64)> {
         let network = network();
-        let laddered = PlaySchedule { epsilon_ladder: 7.0, ..schedule(0.4, 0.5) };
-        let mut actor = Lockstep::new(VERSION, laddered, lockstep, 5, first_match).unwrap();
+        let mut actor =
+            Lockstep::new(VERSION, schedule(0.4, 0.5), lockstep, 5, first_match).unwrap();
         let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
         let mut finished = Vec::new();
         while finished.len() < matches {

@@ -9,7 +9,7 @@ use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::network::validate_hidden_units;
 use tennis_dqn::{Inputs, OutputInit, UpdateConfig};
-use tennis_protocol::{Branching, PhaseShares, Sparring, MAX_EPSILON_LADDER};
+use tennis_protocol::{Branching, PhaseShares, Sparring};
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
 use thiserror::Error;
@@ -271,7 +271,7 @@ impl Preset {
             Preset::Strategy => TrainConfig {
                 matches: 54_000,
                 curriculum: Curriculum::Fixed(0.9),
-                epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5, ..paper.epsilon },
+                epsilon: EpsilonSchedule { start: 0.5, decay: 1.0, floor: 0.5 },
                 replay_capacity: 5_000_000,
                 batch_size: 512,
                 learning_starts: 10_000,
@@ -421,14 +421,6 @@ impl TrainConfig {
         if ![e.start, e.decay, e.floor].iter().all(|v| (0.0..=1.0).contains(v)) {
             return Err("epsilon start, decay and floor must lie in [0, 1]".into());
         }
-        if !(0.0..=MAX_EPSILON_LADDER).contains(&e.ladder) {
-            return Err(format!(
-                "the epsilon ladder {} must lie in [0, {MAX_EPSILON_LADDER}]",
-                e.ladder
-            )
-            .into());
-        }
-        e.weights.validate()?;
         if self.average_over == Some(0) {
             return Err("an average over 0 updates: give at least 1, or none".into());
         }

@@ -298,23 +298,20 @@ impl Learner {
         self.wall_seconds_before + self.session_started.elapsed().as_secs_f64()
     }
 
-    /// The opponent skill of the next match to start.
     /// What actors are to play next, from the schedules: the curriculum's skill and the run's
-    /// rules, the exploration rate, and the configuration's exploration, branching, shares and
-    /// sparring (the one place a weight snapshot's schedule and the local actor's are made).
+    /// rules, the exploration rate, and the configuration's branching, shares and sparring (the one place a weight snapshot's schedule and the local actor's are made).
     pub fn play_schedule(&self) -> PlaySchedule {
         let config = &self.config;
         PlaySchedule {
             match_config: config.match_config(self.skill()),
             epsilon: self.epsilon(),
-            epsilon_ladder: config.epsilon.ladder,
-            exploration_weights: config.epsilon.weights,
             branching: config.branching,
             phase_shares: config.phase_shares,
             sparring: config.sparring.clone(),
         }
     }
 
+    /// The opponent skill of the next match to start.
     pub fn skill(&self) -> f64 {
         self.config.curriculum.skill(self.matches)
     }

@@ -3,7 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
-use tennis_protocol::ExplorationWeights;
 
 /// Opponent skill by match index.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -77,29 +76,17 @@ impl std::str::FromStr for Curriculum {
 }
 
 /// Epsilon for exploration: starts at `start`, multiplied by `decay` after every match, floored;
-/// each match then explores at its rung of the `ladder` below it (`tennis_dqn::laddered_epsilon`;
-/// 0, the default: every match at the schedule's epsilon), drawing its random actions by the
-/// `weights`' odds (uniform, the default, is left out of the configuration file).
+/// an exploring shot draws uniformly among the valid actions.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EpsilonSchedule {
     pub start: f64,
     pub decay: f64,
     pub floor: f64,
-    #[serde(default)]
-    pub ladder: f64,
-    #[serde(default, skip_serializing_if = "ExplorationWeights::is_uniform")]
-    pub weights: ExplorationWeights,
 }
 
 impl Default for EpsilonSchedule {
     fn default() -> EpsilonSchedule {
-        EpsilonSchedule {
-            start: 1.0,
-            decay: 0.9975,
-            floor: 0.01,
-            ladder: 0.0,
-            weights: ExplorationWeights::default(),
-        }
+        EpsilonSchedule { start: 1.0, decay: 0.9975, floor: 0.01 }
     }
 }
 

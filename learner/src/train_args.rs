@@ -9,7 +9,7 @@ use tennis_learner::{
     TrainConfig,
 };
 use tennis_process::exit_bad_input;
-use tennis_protocol::{Branching, ExplorationWeights, Keys, PhaseShares, Sparring, MAX_LEAGUE};
+use tennis_protocol::{Branching, Keys, PhaseShares, Sparring, MAX_LEAGUE};
 use tennis_sim::{Opponent, RewardMode};
 
 /// What both modes share: the run, its run-time knobs and its training configuration, a preset
@@ -157,14 +157,6 @@ pub struct TrainArgs {
     /// The lowest exploration rate the decay reaches.
     #[arg(long)]
     epsilon_floor: Option<f64>,
-    /// Spread of exploration over matches, as Ape-X spreads it over actors: match i explores at
-    /// epsilon^(1 + ladder * (i mod 8) / 7) (0: every match at epsilon; Ape-X: 7 from 0.4).
-    #[arg(long)]
-    epsilon_ladder: Option<f64>,
-    /// The odds of each action when a match explores, by action name: approach_net=3 draws the
-    /// approach three times as often as each other rally shot (unnamed actions: 1; `uniform`).
-    #[arg(long)]
-    explore_weights: Option<ExplorationWeights>,
     /// Where actors also try every other action, each on a copy of the match drawing the same
     /// random numbers, and send its one-shot transition too: none, first-shot (the serve and
     /// the return) or all (needs --n-step 1).
@@ -343,8 +335,6 @@ impl TrainArgs {
         set(&mut c.epsilon.start, &self.epsilon_start);
         set(&mut c.epsilon.decay, &self.epsilon_decay);
         set(&mut c.epsilon.floor, &self.epsilon_floor);
-        set(&mut c.epsilon.ladder, &self.epsilon_ladder);
-        set(&mut c.epsilon.weights, &self.explore_weights);
         set(&mut c.branching, &self.branching);
         set(&mut c.phase_shares, &self.phase_shares);
         if self.argmax_all_actions {

@@ -12,7 +12,7 @@ use tennis_sim::{
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
-pub const PROTOCOL_VERSION: u16 = 11;
+pub const PROTOCOL_VERSION: u16 = 12;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -229,61 +229,6 @@ pub struct MatchSummary {
     pub finished: FinishedMatch,
 }
 
-/// The steepest exploration ladder: its last rung explores at `epsilon^(1 + 16)`.
-pub const MAX_EPSILON_LADDER: f64 = 16.0;
-
-/// The largest odds an action may be given when a match explores.
-pub const MAX_EXPLORATION_WEIGHT: f64 = 1000.0;
-
-/// The relative odds of each action when a match explores: its random action is drawn among the
-/// phase's valid actions in proportion to their weights (all 1, the default: uniformly). Written
-/// `approach_net=3,defensive_lob=0.5` (unnamed actions keep 1), or `uniform`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ExplorationWeights(pub [f64; ACTION_COUNT]);
-
-impl Default for ExplorationWeights {
-    fn default() -> ExplorationWeights {
-        ExplorationWeights([1.0; ACTION_COUNT])
-    }
-}
-
-impl ExplorationWeights {
-    pub fn is_uniform(&self) -> bool {
-        *self == ExplorationWeights::default()
-    }
-
-    pub fn validate(&self) -> Result<(), String> {
-        match self.0.iter().position(|w| !(*w > 0.0 && *w <= MAX_EXPLORATION_WEIGHT)) {
-            Some(id) => Err(format!(
-                "the exploration weight of {} is {}, not in (0, {MAX_EXPLORATION_WEIGHT}]",
-                Action::ALL[id],
-                self.0[id]
-            )),
-            None => Ok(()),
-        }
-    }
-}
-
-impl std::str::FromStr for ExplorationWeights {
-    type Err = String;
-
-    fn from_str(text: &str) -> Result<ExplorationWeights, String> {
-        let mut weights = ExplorationWeights::default();
-        if text.trim() == "uniform" {
-            return Ok(weights);
-        }
-        for (action, weight) in named_numbers(
-            text,
-            (&Action::ALL, "action", Action::name),
-            "ACTION=WEIGHT (approach_net=3, say)",
-        )? {
-            weights.0[action.id()] = weight;
-        }
-        weights.validate()?;
-        Ok(weights)
-    }
-}
-
 /// `NAME=NUMBER,...` read against `items` (each a `kind`) by their `name`: each pair, in the order
 /// written (`form` says what a pair looks like, for the error).
 fn named_numbers<T: Copy>(
@@ -307,19 +252,6 @@ fn named_numbers<T: Copy>(
             Ok((item, value))
         })
         .collect()
-}
-
-impl std::fmt::Display for ExplorationWeights {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.is_uniform() {
-            return f.write_str("uniform");
-        }
-        let named: Vec<String> = (Action::ALL.iter().zip(self.0))
-            .filter(|(_, w)| *w != 1.0)
-            .map(|(a, w)| format!("{a}={w}"))
-            .collect();
-        f.write_str(&named.join(","))
-    }
 }
 
 /// Which decisions an actor branches at: besides the action it plays, it tries every other valid
@@ -501,11 +433,6 @@ pub struct PlaySchedule {
     pub match_config: MatchConfig,
     /// The exploration rate to act with now.
     pub epsilon: f64,
-    /// How far each match's rate falls below `epsilon` by its rung (`tennis_dqn::laddered_epsilon`;
-    /// 0: every match at `epsilon`), at most `MAX_EPSILON_LADDER`.
-    pub epsilon_ladder: f64,
-    /// The odds of each action when a match explores.
-    pub exploration_weights: ExplorationWeights,
     /// The decisions also tried with every other action, on copies of the match.
     pub branching: Branching,
     /// The share of each phase's decisions sent (the others are played and not sent).

@@ -138,13 +138,6 @@ pub fn validate_transitions(batch: &TransitionBatch) -> Result<(), Rejection> {
 fn validate_schedule(schedule: &PlaySchedule) -> Result<(), Rejection> {
     schedule.match_config.validate().map_err(|e| malformed(format!("match configuration: {e}")))?;
     unit_interval(schedule.epsilon, "epsilon")?;
-    if !(0.0..=MAX_EPSILON_LADDER).contains(&schedule.epsilon_ladder) {
-        return Err(malformed(format!(
-            "epsilon ladder {} is outside [0, {MAX_EPSILON_LADDER}]",
-            schedule.epsilon_ladder
-        )));
-    }
-    schedule.exploration_weights.validate().map_err(malformed)?;
     schedule.phase_shares.validate().map_err(malformed)?;
     if let Some(sparring) = &schedule.sparring {
         sparring.validate().map_err(|e| malformed(format!("sparring: {e}")))?;

@@ -4,7 +4,7 @@
 use proptest::prelude::*;
 use tennis_protocol::*;
 use tennis_sim::{
-    play_out, Action, Match, MatchConfig, Opponent, Phase, Policy, RandomPolicy, OBSERVATION_SIZE,
+    play_out, Match, MatchConfig, Opponent, Phase, Policy, RandomPolicy, OBSERVATION_SIZE,
 };
 
 const RUN: &str = "test-run";
@@ -43,8 +43,6 @@ fn snapshot() -> WeightSnapshot {
         schedule: PlaySchedule {
             match_config: MatchConfig::training(0.44),
             epsilon: 0.9,
-            epsilon_ladder: 7.0,
-            exploration_weights: "approach_net=3,defensive_lob=0.5".parse().unwrap(),
             branching: Branching::FirstShot,
             phase_shares: PhaseShares([0.25, 1.0, 0.5]),
             sparring: Some(Sparring {
@@ -254,18 +252,6 @@ fn bad_snapshots_are_rejected() {
     let mut skill = snapshot();
     skill.schedule.match_config.skill = 1.5;
     assert_eq!(rejected(&Message::Weights(skill)).reason(), "malformed");
-    for ladder in [-1.0, 17.0, f64::NAN] {
-        let mut steep = snapshot();
-        steep.schedule.epsilon_ladder = ladder;
-        assert_eq!(rejected(&Message::Weights(steep)).reason(), "malformed", "ladder {ladder}");
-    }
-    for weight in [0.0, -1.0, 1001.0, f64::NAN] {
-        let mut odd = snapshot();
-        odd.schedule.exploration_weights.0[8] = weight;
-        let rejection = rejected(&Message::Weights(odd));
-        assert_eq!(rejection.reason(), "malformed", "weight {weight}");
-        assert!(rejection.to_string().contains("approach_net"), "{rejection}");
-    }
     let spar = |edit: fn(&mut Sparring)| {
         let mut s = snapshot();
         edit(s.schedule.sparring.as_mut().unwrap());
@@ -361,27 +347,6 @@ fn phase_shares_are_read_by_phase_name_and_printed_back() {
         ("rally=NaN", "not in (0, 1]"),
     ] {
         let error = bad.parse::<PhaseShares>().unwrap_err();
-        assert!(error.contains(says), "{bad}: {error}");
-    }
-}
-
-#[test]
-fn exploration_weights_are_read_by_action_name_and_printed_back() {
-    let weights: ExplorationWeights = "approach_net=3, defensive_lob=0.5".parse().unwrap();
-    assert_eq!(weights.0[Action::ApproachNet.id()], 3.0);
-    assert_eq!(weights.0[Action::DefensiveLob.id()], 0.5);
-    assert_eq!(weights.0.iter().filter(|&&w| w == 1.0).count(), 8, "the others keep 1");
-    assert_eq!(weights.to_string(), "approach_net=3,defensive_lob=0.5");
-    assert_eq!(weights.to_string().parse::<ExplorationWeights>(), Ok(weights));
-    assert!("uniform".parse::<ExplorationWeights>().unwrap().is_uniform());
-    for (bad, says) in [
-        ("approach=3", "no action is called 'approach'"),
-        ("approach_net", "not ACTION=WEIGHT"),
-        ("approach_net=many", "not a number"),
-        ("approach_net=0", "not in (0, 1000]"),
-        ("approach_net=inf", "not in (0, 1000]"),
-    ] {
-        let error = bad.parse::<ExplorationWeights>().unwrap_err();
         assert!(error.contains(says), "{bad}: {error}");
     }
 }

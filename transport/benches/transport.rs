@@ -38,8 +38,6 @@ fn snapshot(version: u64) -> Vec<u8> {
         schedule: PlaySchedule {
             match_config: MatchConfig::training(0.4),
             epsilon: 1.0,
-            epsilon_ladder: 0.0,
-            exploration_weights: Default::default(),
             branching: Default::default(),
             phase_shares: Default::default(),
             sparring: None,
