@@ -11,6 +11,10 @@ use thiserror::Error;
 #[error("{0}")]
 pub struct InvalidUpdateConfig(pub String);
 
+/// The smooth-L1 (Huber) threshold of the TD loss: PyTorch's default, the paper's (other
+/// thresholds were measured and retired: `docs/training.md`, "Retired levers").
+pub const HUBER_BETA: f64 = 1.0;
+
 impl From<String> for InvalidUpdateConfig {
     fn from(message: String) -> InvalidUpdateConfig {
         InvalidUpdateConfig(message)
@@ -89,8 +93,6 @@ pub struct UpdateConfig {
     pub gamma: f64,
     pub adam: AdamConfig,
     pub max_grad_norm: f64,
-    /// Smooth-L1 threshold (PyTorch's default 1.0).
-    pub huber_beta: f64,
     pub next_actions: NextActions,
     /// Advantage learning (Bellemare et al. 2016): the target loses
     /// `alpha * (max_b Q'(s, b) - Q'(s, a))`, by the target network, which widens the gap between
@@ -269,9 +271,6 @@ impl UpdateConfig {
                 return Err(format!("value bound {bound} must be positive").into());
             }
         }
-        if !(self.huber_beta > 0.0 && self.huber_beta.is_finite()) {
-            return Err(format!("Huber threshold {} must be positive", self.huber_beta).into());
-        }
         if !(0.0..=1.0).contains(&self.gamma) {
             return Err(format!("gamma {} must lie in [0, 1]", self.gamma).into());
         }
@@ -304,7 +303,6 @@ impl Default for UpdateConfig {
             gamma: 0.99,
             adam: AdamConfig::default(),
             max_grad_norm: 1.0,
-            huber_beta: 1.0,
             next_actions: NextActions::Valid,
             advantage_learning: 0.0,
             advantage_gap: AdvantageGap::Max,

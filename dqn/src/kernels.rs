@@ -8,7 +8,7 @@
 //! the one hand-written backward pass, tested against the autograd route (`update.rs`).
 
 use crate::batch::CpuBatch;
-use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig};
+use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig, HUBER_BETA};
 use crate::network::{dense_names, slot, Architecture, ParameterSlot, QNetwork, Shape};
 use tennis_sim::{Action, ACTION_COUNT, OBSERVATION_SIZE};
 
@@ -471,7 +471,7 @@ impl KernelUpdate {
         crate::cpu::flush_denormals_on_this_thread();
         let rows = batch.len();
         self.compute_targets(config, online, target, batch);
-        let beta = config.huber_beta as f32;
+        let beta = HUBER_BETA as f32;
         resize(&mut self.q_gradient, rows * ACTION_COUNT);
         self.q_gradient.fill(0.0);
         let mut loss = 0.0f64;

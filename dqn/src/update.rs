@@ -7,7 +7,7 @@
 
 use crate::adam::{clip_grad_norm, clip_grad_norm_cpu, Adam};
 use crate::batch::{Batch, CpuBatch};
-use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig};
+use crate::config::{AdvantageGap, Algorithm, NextActions, UpdateConfig, HUBER_BETA};
 use crate::cpu::cpu_slice;
 use crate::kernels::KernelUpdate;
 use crate::network::QNetwork;
@@ -369,7 +369,7 @@ impl Trainer {
         let parameters = self.online.parameters().set_requires_grad(true);
         let q = self.online.forward(&batch.observations);
         let predicted = q.gather(1, &batch.actions.unsqueeze(1), false).squeeze_dim(1);
-        let beta = self.config.huber_beta;
+        let beta = HUBER_BETA;
         let loss = predicted.smooth_l1_loss(&targets, Reduction::Mean, beta);
         self.td_errors = Vec::<f32>::try_from(
             tch::no_grad(|| (&predicted - &targets).abs()).to_device(Device::Cpu),

@@ -122,12 +122,6 @@ pub struct TrainArgs {
     /// as Double DQN picks the next action).
     #[arg(long)]
     advantage_gap: Option<AdvantageGap>,
-    /// The Huber loss's threshold: errors beyond it count linearly (1, PyTorch's default). At 2
-    /// or more with rewards in [-1, 1], every error counts squared and each value is fitted to
-    /// the mean of its targets; below, to an M-estimate that is not the mean where the targets
-    /// are coin flips of +1 and -1.
-    #[arg(long)]
-    huber_beta: Option<f64>,
     /// Adam's learning rate (at the first match, where it decays).
     #[arg(long)]
     lr: Option<f64>,
@@ -320,7 +314,6 @@ impl TrainArgs {
             c.update.value_bound = bound;
         }
         set(&mut c.update.advantage_gap, &self.advantage_gap);
-        set(&mut c.update.huber_beta, &self.huber_beta);
         set(&mut c.update.adam.learning_rate, &self.lr);
         if let Some(LastRate(decay)) = self.lr_last {
             c.lr_decay = decay;

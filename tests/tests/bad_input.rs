@@ -113,7 +113,6 @@ fn values_out_of_range_are_refused() {
             &["local", "--phase-shares", "rally=0"],
             &["local", "--advantage-gap", "min"],
             &["local", "--advantage-gap", "online"],
-            &["local", "--huber-beta", "0"],
             &["local", "--hidden-units", "63"],
             &["local", "--value-bound", "0"],
             &["local", "--value-bound", "wide"],
