@@ -21,7 +21,6 @@ fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duratio
     let schedule = PlaySchedule {
         match_config: MatchConfig::training(0.9),
         epsilon,
-        branching: Default::default(),
         phase_shares: Default::default(),
         sparring: None,
     };

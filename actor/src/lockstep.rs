@@ -1,8 +1,7 @@
 //! The actor's only job, as in Acme: select actions, observe, take new orders. `Lockstep` runs V
 //! matches side by side with one batched epsilon-greedy forward pass per step through the network
-//! it is given, appends every transition to the batch being filled (where the schedule branches,
-//! also one for each other valid action, played on a copy of the match), and starts a new match in a
-//! finished one's place at the next step, at the skill of the newest schedule. Match `i` of an
+//! it is given, appends every transition it sends to the batch being filled, and starts a new
+//! match in a finished one's place at the next step, at the skill of the newest schedule. Match `i` of an
 //! actor has its own random streams, derived from (seed, i), for the match and for exploration, so play
 //! does not depend on V, and a run that starts again at match `i` plays as it would have.
 
@@ -193,23 +192,6 @@ impl Lockstep {
             let share = self.schedule.phase_shares.of(phase);
             // No coin is drawn where everything is sent, so such a run plays as before.
             let sent = share >= 1.0 || keep.random::<f64>() < share;
-            if sent && self.schedule.branching.branches(phase) {
-                // Each copy holds the match's generator as it stands, so it draws what the shot
-                // played is about to.
-                for &other in slot.state.valid_actions().iter().filter(|&&a| a != action) {
-                    let mut copy = slot.state.clone();
-                    let outcome = play_shot(&mut copy, other, &slot.rival, network)?;
-                    batch.push(
-                        index,
-                        &slot.observation,
-                        other,
-                        outcome.reward as f32,
-                        &copy.observation(),
-                        &copy.action_mask(),
-                        &outcome,
-                    );
-                }
-            }
             let outcome = play_shot(&mut slot.state, action, &slot.rival, network)?;
             let next_observation = slot.state.observation();
             let next_mask = slot.state.action_mask();
@@ -246,8 +228,8 @@ mod tests {
     use super::*;
     use tch::Device;
     use tennis_dqn::{Architecture, Shape};
-    use tennis_protocol::{validate, Branching, Message, PhaseShares, Sparring};
-    use tennis_sim::{Phase, RewardMode};
+    use tennis_protocol::{validate, Message, PhaseShares, Sparring};
+    use tennis_sim::Phase;
 
     /// The weights' version every test's schedule comes with.
     const VERSION: u64 = 3;
@@ -256,7 +238,6 @@ mod tests {
         PlaySchedule {
             match_config: MatchConfig::training(skill),
             epsilon,
-            branching: Branching::None,
             phase_shares: PhaseShares::default(),
             sparring: None,
         }
@@ -264,62 +245,6 @@ mod tests {
 
     fn network() -> QNetwork {
         QNetwork::new(Shape::paper(Architecture::Dueling), 7, Device::Cpu)
-    }
-
-    #[test]
-    fn a_branched_first_shot_sends_every_action_drawn_with_the_same_numbers() {
-        let network = network();
-        let schedule = PlaySchedule {
-            branching: Branching::FirstShot,
-            match_config: MatchConfig {
-                reward_mode: RewardMode::Points,
-                ..MatchConfig::training(0.5)
-            },
-            ..schedule(0.5, 1.0)
-        };
-        let mut actor = Lockstep::new(VERSION, schedule, 1, 3, 0).unwrap();
-        let mut batch = TransitionBatch::new("run", "a", 0, 3, 4096);
-        let mut finished = Vec::new();
-        while finished.len() < 6 {
-            actor.step(&network, &mut batch, &mut finished).unwrap();
-        }
-        let row =
-            |i: usize| &batch.observations.0[i * OBSERVATION_SIZE..(i + 1) * OBSERVATION_SIZE];
-        let (mut start, mut first_shots, mut serves, mut both_flat_serves_win) = (0, 0, 0, 0);
-        while start < batch.len() {
-            let mut end = start + 1;
-            while end < batch.len() && row(end) == row(start) {
-                end += 1;
-            }
-            let actions: Vec<Action> =
-                (start..end).map(|i| Action::ALL[usize::from(batch.actions.0[i])]).collect();
-            let phase = actions[0].phase();
-            let mut sorted = actions.clone();
-            sorted.sort_by_key(|a| a.id());
-            if phase == Phase::Rally {
-                assert_eq!(actions.len(), 1, "a rally shot is not branched");
-            } else {
-                assert_eq!(sorted, phase.actions(), "a first shot is sent with every action");
-                first_shots += 1;
-            }
-            if phase == Phase::Serve {
-                serves += 1;
-                let won = |action: Action| {
-                    let i = start + actions.iter().position(|&a| a == action).unwrap();
-                    batch.rewards.0[i] > 0.0
-                };
-                if won(Action::ServeFlatWide) && won(Action::ServeFlatT) {
-                    both_flat_serves_win += 1;
-                }
-            }
-            start = end;
-        }
-        assert_eq!(batch.len() as u64, actor.steps() + 2 * first_shots);
-        // With one draw for both serves, both win whenever the draw is below the lesser of their
-        // odds (about 0.40 at skill 0.5); drawn apart, both would win about 0.40 x 0.42 = 0.17 of
-        // the time. Over these 386 serves the two lie 4 and 5 standard errors either side of 0.28.
-        let share = f64::from(both_flat_serves_win) / f64::from(serves);
-        assert!(serves > 300 && share > 0.28, "both flat serves won {share:.3} of {serves} serves");
     }
 
     #[test]

@@ -242,18 +242,8 @@ pub fn data_bound_table(bounds: &[DecisionBound], matches: &[u64], min_visits: f
             ),
             phase => phase.name().to_string(),
         };
-        // A branched decision samples both actions at every visit, with one draw.
-        let (samples, spread) = if b.branched {
-            (
-                format!("{:.1} each (branched)", b.visits_per_match),
-                format!("{:.3} (their difference)", b.paired_spread),
-            )
-        } else {
-            (
-                format!("{:.1} / {:.1}", b.best.per_match, b.runner_up.per_match),
-                format!("{:.3} / {:.3}", b.best.spread, b.runner_up.spread),
-            )
-        };
+        let samples = format!("{:.1} / {:.1}", b.best.per_match, b.runner_up.per_match);
+        let spread = format!("{:.3} / {:.3}", b.best.spread, b.runner_up.spread);
         let _ = write!(
             out,
             "| {place}{} | {} / {} | {:.4} | {samples} | {spread} |",

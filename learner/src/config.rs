@@ -9,7 +9,7 @@ use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::network::validate_hidden_units;
 use tennis_dqn::{Inputs, OutputInit, UpdateConfig};
-use tennis_protocol::{Branching, PhaseShares, Sparring};
+use tennis_protocol::{PhaseShares, Sparring};
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
 use thiserror::Error;
@@ -155,10 +155,6 @@ pub struct TrainConfig {
     /// the network that plays (the default) or the online network.
     #[serde(default, skip_serializing_if = "FinalWeights::is_playing")]
     pub final_weights: FinalWeights,
-    /// The decisions at which actors also try every other action on a copy of the match
-    /// (`tennis_protocol::Branching`; none: the paper's and the presets').
-    #[serde(default, skip_serializing_if = "is_unbranched")]
-    pub branching: Branching,
     /// The share of each phase's decisions actors send (`tennis_protocol::PhaseShares`; all: the
     /// paper's).
     #[serde(default, skip_serializing_if = "PhaseShares::is_all")]
@@ -191,10 +187,6 @@ fn one_network() -> usize {
 
 fn is_one_network(ensemble: &usize) -> bool {
     *ensemble == 1
-}
-
-fn is_unbranched(branching: &Branching) -> bool {
-    *branching == Branching::None
 }
 
 /// The named starting points of a configuration; flags then change single fields.
@@ -249,7 +241,6 @@ impl Preset {
             init_seed: None,
             ensemble: 1,
             final_weights: FinalWeights::Playing,
-            branching: Branching::None,
             phase_shares: PhaseShares::default(),
         };
         match self {
@@ -346,14 +337,6 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<(), InvalidTrainConfig> {
         if !(1..=255).contains(&self.n_step) {
             return Err(format!("n-step returns of {} shots: 1 to 255", self.n_step).into());
-        }
-        if self.branching != Branching::None && self.n_step != 1 {
-            return Err(format!(
-                "branching sends one-shot transitions beside the match's: n-step returns of {} \
-                 shots need --branching none",
-                self.n_step
-            )
-            .into());
         }
         if !self.phase_shares.is_all() && self.n_step != 1 {
             return Err(format!(

@@ -299,13 +299,12 @@ impl Learner {
     }
 
     /// What actors are to play next, from the schedules: the curriculum's skill and the run's
-    /// rules, the exploration rate, and the configuration's branching, shares and sparring (the one place a weight snapshot's schedule and the local actor's are made).
+    /// rules, the exploration rate, and the configuration's phase shares and sparring (the one place a weight snapshot's schedule and the local actor's are made).
     pub fn play_schedule(&self) -> PlaySchedule {
         let config = &self.config;
         PlaySchedule {
             match_config: config.match_config(self.skill()),
             epsilon: self.epsilon(),
-            branching: config.branching,
             phase_shares: config.phase_shares,
             sparring: config.sparring.clone(),
         }

@@ -9,7 +9,7 @@ use tennis_learner::{
     TrainConfig,
 };
 use tennis_process::exit_bad_input;
-use tennis_protocol::{Branching, Keys, PhaseShares, Sparring, MAX_LEAGUE};
+use tennis_protocol::{Keys, PhaseShares, Sparring, MAX_LEAGUE};
 use tennis_sim::{Opponent, RewardMode};
 
 /// What both modes share: the run, its run-time knobs and its training configuration, a preset
@@ -151,11 +151,6 @@ pub struct TrainArgs {
     /// The lowest exploration rate the decay reaches.
     #[arg(long)]
     epsilon_floor: Option<f64>,
-    /// Where actors also try every other action, each on a copy of the match drawing the same
-    /// random numbers, and send its one-shot transition too: none, first-shot (the serve and
-    /// the return) or all (needs --n-step 1).
-    #[arg(long)]
-    branching: Option<Branching>,
     /// The share of each phase's decisions actors send to the learner, by phase name:
     /// rally=0.25 sends one rally shot in four, chosen at random (unnamed phases: 1; `all`).
     /// With more --matches, the learner's intake and updates go to the scarce decisions (needs
@@ -328,7 +323,6 @@ impl TrainArgs {
         set(&mut c.epsilon.start, &self.epsilon_start);
         set(&mut c.epsilon.decay, &self.epsilon_decay);
         set(&mut c.epsilon.floor, &self.epsilon_floor);
-        set(&mut c.branching, &self.branching);
         set(&mut c.phase_shares, &self.phase_shares);
         if self.argmax_all_actions {
             c.update.next_actions = NextActions::All;

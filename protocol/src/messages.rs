@@ -254,60 +254,12 @@ fn named_numbers<T: Copy>(
         .collect()
 }
 
-/// Which decisions an actor branches at: besides the action it plays, it tries every other valid
-/// action on a copy of the match, which draws the same random numbers (common random numbers, as
-/// PEGASUS fixes them), and sends each copy's one-shot transition with the one played. The match
-/// goes on with the action played only. Written `none`, `first-shot` (the serve and the return)
-/// or `all`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Branching {
-    #[default]
-    None,
-    FirstShot,
-    All,
-}
-
-impl Branching {
-    /// Whether a decision in `phase` is branched.
-    pub fn branches(self, phase: Phase) -> bool {
-        match self {
-            Branching::None => false,
-            Branching::FirstShot => phase != Phase::Rally,
-            Branching::All => true,
-        }
-    }
-}
-
-impl std::str::FromStr for Branching {
-    type Err = String;
-
-    fn from_str(text: &str) -> Result<Branching, String> {
-        match text {
-            "none" => Ok(Branching::None),
-            "first-shot" => Ok(Branching::FirstShot),
-            "all" => Ok(Branching::All),
-            _ => Err(format!("branching {text:?}: none, first-shot or all")),
-        }
-    }
-}
-
-impl std::fmt::Display for Branching {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Branching::None => "none",
-            Branching::FirstShot => "first-shot",
-            Branching::All => "all",
-        })
-    }
-}
-
 /// The share of each phase's decisions an actor sends to the learner, each decision kept by a coin
 /// of the match's own (`tennis_sim::Stream::Keep`): all 1 (the default) sends everything. Playing
 /// more matches while sending a share of the decisions whose data is plentiful spends the
 /// learner's intake and updates where the data is scarce (the return's, in the strategy preset).
 /// Written `serve=0.25,rally=0.25` (unnamed phases keep 1), or `all`. A share applies to the
-/// one-shot transitions of n-step 1 (a kept decision sends its branches too).
+/// one-shot transitions of n-step 1.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PhaseShares(pub [f64; PHASE_COUNT]);
 
@@ -433,8 +385,6 @@ pub struct PlaySchedule {
     pub match_config: MatchConfig,
     /// The exploration rate to act with now.
     pub epsilon: f64,
-    /// The decisions also tried with every other action, on copies of the match.
-    pub branching: Branching,
     /// The share of each phase's decisions sent (the others are played and not sent).
     pub phase_shares: PhaseShares,
     /// Whom matches are played against, where not only the match rules' opponent.

@@ -43,7 +43,6 @@ fn snapshot() -> WeightSnapshot {
         schedule: PlaySchedule {
             match_config: MatchConfig::training(0.44),
             epsilon: 0.9,
-            branching: Branching::FirstShot,
             phase_shares: PhaseShares([0.25, 1.0, 0.5]),
             sparring: Some(Sparring {
                 styles: vec![Opponent::Baseliner, Opponent::Adaptive],

@@ -8,9 +8,6 @@
 //! what it learns between like states lies between the two, and no learner that values a kind
 //! from its samples does better than the pooled bound. Samples per match are counted in training
 //! matches (fatigue on, truncated as training is) played epsilon-greedily around the optimum.
-//! Where a decision is branched (the actors try every action on copies of the match, drawing the
-//! same number), each visit samples both actions, and their difference has the spread of one
-//! shared draw.
 
 use crate::oracle::{OraclePolicy, PointModel};
 use rand::{Rng, SeedableRng};
@@ -21,7 +18,6 @@ use tennis_sim::config::MatchConfig;
 use tennis_sim::decisions::{DecisionKind, DecisionState, DecisionTally};
 use tennis_sim::policy::{play_out, Policy, RandomPolicy};
 use tennis_sim::seed::Stream;
-use tennis_sim::shot::ShotOdds;
 use tennis_sim::tennis_match::Match;
 
 /// One action's samples at a decision state: how many a training match gives, and the spread of
@@ -45,10 +41,6 @@ pub struct DecisionBound {
     pub runner_up: ActionSamples,
     /// Decisions made in this state per training match.
     pub visits_per_match: f64,
-    /// The standard deviation of (best's target - runner-up's) when both come from one draw.
-    pub paired_spread: f64,
-    /// Every visit samples every action (branched), or only the action played.
-    pub branched: bool,
 }
 
 impl DecisionBound {
@@ -59,9 +51,6 @@ impl DecisionBound {
 
     /// The margin in standard errors of the ideal learner's estimate of it after `matches`.
     pub fn z(&self, matches: f64) -> f64 {
-        if self.branched {
-            return self.margin() / (self.paired_spread / (self.visits_per_match * matches).sqrt());
-        }
         let variance = |a: &ActionSamples| a.spread * a.spread / (a.per_match * matches);
         self.margin() / (variance(&self.best) + variance(&self.runner_up)).sqrt()
     }
@@ -98,12 +87,10 @@ impl Policy for ExploringOracle {
 }
 
 /// Every reached decision state's bound at opponent skill `skill`, from `probe_matches` training
-/// matches played epsilon-greedily around the optimum, with the phases `branched` says branched;
-/// in the order of the states.
+/// matches played epsilon-greedily around the optimum; in the order of the states.
 pub fn decision_bounds(
     skill: f64,
     epsilon: f64,
-    branched: impl Fn(Phase) -> bool,
     probe_matches: u64,
     seed: u64,
 ) -> Vec<DecisionBound> {
@@ -148,8 +135,6 @@ pub fn decision_bounds(
                 best,
                 runner_up,
                 visits_per_match: samples.iter().map(|a| a.per_match).sum(),
-                paired_spread: paired_spread(model, state, best.action, runner_up.action),
-                branched: branched(phase),
             }
         })
         .collect()
@@ -165,34 +150,6 @@ fn action_samples(
     let value = odds.win + odds.carry_on() * next;
     let second_moment = odds.win + odds.carry_on() * next * next;
     ActionSamples { action, value, per_match, spread: (second_moment - value * value).sqrt() }
-}
-
-/// The standard deviation of `a`'s target minus `b`'s when one uniform draw `u` decides both
-/// shots, as the simulator draws it: won below the win odds, lost below win + lose, else the rally
-/// goes on (its value then).
-fn paired_spread(model: &PointModel, state: DecisionState, a: Action, b: Action) -> f64 {
-    let [(odds_a, next_a), (odds_b, next_b)] =
-        [a, b].map(|action| model.action_outcomes(state, action));
-    let target = |odds: ShotOdds, next: f64, u: f64| {
-        if u < odds.win {
-            1.0
-        } else if u < odds.win + odds.lose {
-            0.0
-        } else {
-            next
-        }
-    };
-    let mut cuts =
-        [0.0, odds_a.win, odds_a.win + odds_a.lose, odds_b.win, odds_b.win + odds_b.lose, 1.0];
-    cuts.sort_by(f64::total_cmp);
-    let (mut mean, mut square) = (0.0, 0.0);
-    for piece in cuts.windows(2) {
-        let (width, middle) = (piece[1] - piece[0], 0.5 * (piece[0] + piece[1]));
-        let difference = target(odds_a, next_a, middle) - target(odds_b, next_b, middle);
-        mean += width * difference;
-        square += width * difference * difference;
-    }
-    (square - mean * mean).sqrt()
 }
 
 /// The margin in standard errors of an ideal learner that pools every state of `kind` after

@@ -55,7 +55,7 @@ fn estimate(run: u64, oracle: &mut OraclePolicy) -> f64 {
 
 #[test]
 fn the_bound_is_the_spread_of_the_ideal_estimate() {
-    let bound = decision_bounds(SKILL, EPSILON, |_| false, 400, 7)
+    let bound = decision_bounds(SKILL, EPSILON, 400, 7)
         .into_iter()
         .find(|b| b.phase == Phase::Return && !b.state.pressure)
         .expect("returns at normal points are reached");
@@ -84,57 +84,4 @@ fn the_bound_is_the_spread_of_the_ideal_estimate() {
     );
     // And the point of the bound: so few matches cannot tell block from neutral.
     assert!(bound.z(MATCHES_PER_RUN as f64) < 0.2);
-}
-
-#[test]
-fn a_branched_decision_spreads_as_one_shared_draw() {
-    let bound = decision_bounds(SKILL, EPSILON, |phase| phase == Phase::Return, 400, 7)
-        .into_iter()
-        .find(|b| b.phase == Phase::Return && !b.state.pressure)
-        .expect("returns at normal points are reached");
-    let model = OraclePolicy::new(SKILL).model().clone();
-    let target = |game: &mut Match, action: Action| {
-        let (_, next) = model.action_outcomes(bound.state, action);
-        match game.step(action).unwrap().point_winner {
-            Some(Player::Agent) => 1.0,
-            Some(Player::Opponent) => 0.0,
-            None => next,
-        }
-    };
-    let mut random = RandomPolicy::new(5);
-    let mut differences = Vec::new();
-    for seed in 0..60 {
-        let mut game = Match::new(MatchConfig::training(SKILL), 9_000 + seed).unwrap();
-        while !game.is_over() {
-            if game.phase() == Phase::Return && !game.is_pressure_point() {
-                // Two copies hold the same generator: one draw decides both returns.
-                let (mut block, mut neutral) = (game.clone(), game.clone());
-                differences.push(
-                    target(&mut block, Action::ReturnBlock)
-                        - target(&mut neutral, Action::ReturnNeutral),
-                );
-            }
-            let action = random.select_action(&game);
-            game.step(action).unwrap();
-        }
-    }
-    let n = differences.len() as f64;
-    let mean = differences.iter().sum::<f64>() / n;
-    let sd = (differences.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-    // About 3,000 pairs: the sample sd is within 10% of the true one with room to spare.
-    assert!(n > 2_000.0, "{n} returns");
-    assert!(
-        (sd / bound.paired_spread - 1.0).abs() < 0.1,
-        "paired differences spread {sd:.4}, the bound says {:.4}",
-        bound.paired_spread
-    );
-    // Shared draws spread the difference less than independent ones would.
-    let apart = (bound.best.spread.powi(2) + bound.runner_up.spread.powi(2)).sqrt();
-    assert!(bound.paired_spread < 0.9 * apart);
-    // And every visit now samples both: the margin is far better resolved.
-    let unbranched = decision_bounds(SKILL, EPSILON, |_| false, 400, 7)
-        .into_iter()
-        .find(|b| b.phase == Phase::Return && !b.state.pressure)
-        .unwrap();
-    assert!(bound.z(4500.0) > 2.0 * unbranched.z(4500.0));
 }

@@ -38,7 +38,6 @@ fn snapshot(version: u64) -> Vec<u8> {
         schedule: PlaySchedule {
             match_config: MatchConfig::training(0.4),
             epsilon: 1.0,
-            branching: Default::default(),
             phase_shares: Default::default(),
             sparring: None,
         },

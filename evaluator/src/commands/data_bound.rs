@@ -2,7 +2,6 @@
 
 use tennis_evaluator::report::data_bound_table;
 use tennis_process::parse_skill;
-use tennis_protocol::Branching;
 use tennis_solve::sample_bound::decision_bounds;
 
 #[derive(clap::Args)]
@@ -19,10 +18,6 @@ pub struct DataBoundArgs {
     /// Matches played to count each state's samples per match.
     #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u64).range(1..))]
     probe_matches: u64,
-    /// The decisions the actors branch at (`--branching` of the learner): none, first-shot or
-    /// all.
-    #[arg(long, default_value = "none")]
-    branching: Branching,
     /// List the states reached at least this often per match.
     #[arg(long, default_value_t = 1.0, value_parser = parse_visits)]
     min_visits: f64,
@@ -46,11 +41,10 @@ fn parse_visits(text: &str) -> Result<f64, String> {
 }
 
 pub fn run(args: DataBoundArgs) -> anyhow::Result<()> {
-    let branched = |phase| args.branching.branches(phase);
-    let bounds = decision_bounds(args.skill, args.epsilon, branched, args.probe_matches, args.seed);
+    let bounds = decision_bounds(args.skill, args.epsilon, args.probe_matches, args.seed);
     println!(
-        "# Data bound at skill {:.2}, epsilon {:.2}, branching {} ({} probe matches, seed {})\n",
-        args.skill, args.epsilon, args.branching, args.probe_matches, args.seed
+        "# Data bound at skill {:.2}, epsilon {:.2} ({} probe matches, seed {})\n",
+        args.skill, args.epsilon, args.probe_matches, args.seed
     );
     print!("{}", data_bound_table(&bounds, &args.matches, args.min_visits));
     Ok(())
