@@ -137,7 +137,7 @@ fn main() {
         "update of the strategy preset batch 512: a fifth of the rows ending their point {ending_us:.1} us; none {bootstrapping_us:.1} us; ratio {:.2}",
         bootstrapping_us / ending_us
     );
-    // The narrower widths an ensemble's members may have (`--ensemble`), against 64.
+    // Narrower networks (32 and 48 hidden units) against 64.
     for units in [32, 48] {
         let mut member =
             Trainer::new(UpdateConfig { hidden_units: units, ..strategy }, 0, kernels_route);

@@ -7,15 +7,11 @@ use crate::schedule::{Curriculum, EpsilonSchedule, LearningRateDecay};
 use serde::{Deserialize, Serialize};
 use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::config::InvalidUpdateConfig;
-use tennis_dqn::network::validate_hidden_units;
 use tennis_dqn::{Inputs, OutputInit, UpdateConfig};
 use tennis_protocol::{PhaseShares, Sparring};
 use tennis_sim::rules::TRAINING_MAX_STEPS;
 use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
 use thiserror::Error;
-
-/// The most networks an ensemble trains side by side.
-pub const MAX_ENSEMBLE: usize = 8;
 
 /// A training setting outside its range, or settings that do not go together.
 #[derive(Debug, Error, PartialEq)]
@@ -92,10 +88,6 @@ pub struct TrainConfig {
     /// The seed the network's first weights are drawn from (none: `seed`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub init_seed: Option<u64>,
-    /// Networks trained side by side, each from its own first weights and on its own draws from
-    /// the buffer, playing as one: the mean of their Q-values (1: a single network).
-    #[serde(default = "one_network", skip_serializing_if = "is_one_network")]
-    pub ensemble: usize,
     /// Training matches (episodes).
     pub matches: u64,
     /// Agent shots after which a training match is truncated.
@@ -181,14 +173,6 @@ impl FinalWeights {
     }
 }
 
-fn one_network() -> usize {
-    1
-}
-
-fn is_one_network(ensemble: &usize) -> bool {
-    *ensemble == 1
-}
-
 /// The named starting points of a configuration; flags then change single fields.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Preset {
@@ -239,7 +223,6 @@ impl Preset {
             average_over: None,
             average_share: None,
             init_seed: None,
-            ensemble: 1,
             final_weights: FinalWeights::Playing,
             phase_shares: PhaseShares::default(),
         };
@@ -347,16 +330,6 @@ impl TrainConfig {
             .into());
         }
         self.phase_shares.validate()?;
-        if !(1..=MAX_ENSEMBLE).contains(&self.ensemble) {
-            return Err(
-                format!("an ensemble of {} networks: 1 to {MAX_ENSEMBLE}", self.ensemble).into()
-            );
-        }
-        if self.ensemble > 1 {
-            validate_hidden_units(self.update.hidden_units * self.ensemble as i64).map_err(
-                |e| format!("an ensemble of {} plays as one network of {e}", self.ensemble),
-            )?;
-        }
         if self.matches == 0 {
             return Err("a run trains at least one match".into());
         }
@@ -474,18 +447,6 @@ mod tests {
         // Without it, the point's state (the score cleared) needs the point as the horizon.
         let undiscounted = TrainConfig { point_discount: None, ..pacing };
         assert!(refused(undiscounted).contains("point inputs clear the score"));
-    }
-
-    #[test]
-    fn an_ensemble_is_refused_outside_its_range_and_too_wide() {
-        let strategy = Preset::Strategy.config();
-        TrainConfig { ensemble: 3, ..strategy.clone() }.validate().unwrap();
-        let refused = |config: TrainConfig| config.validate().unwrap_err().to_string();
-        assert!(refused(TrainConfig { ensemble: 0, ..strategy.clone() }).contains("1 to 8"));
-        assert!(refused(TrainConfig { ensemble: 9, ..strategy.clone() }).contains("1 to 8"));
-        let wide = UpdateConfig { hidden_units: 512, ..strategy.update };
-        let message = refused(TrainConfig { ensemble: 3, update: wide, ..strategy });
-        assert!(message.contains("1536 hidden units"), "{message}");
     }
 
     #[test]

@@ -260,7 +260,6 @@ impl Learner {
         self.networks.updates()
     }
 
-    /// The online network (an ensemble's members' composed).
     pub fn online(&self) -> &QNetwork {
         self.networks.online()
     }
@@ -350,7 +349,7 @@ impl Learner {
         self.updates_owed >= 1.0
     }
 
-    /// One gradient step (for each network of an ensemble) on a uniform sample of the buffer,
+    /// One gradient step on a uniform sample of the buffer,
     /// paying one owed step (if any); returns the TD loss.
     pub fn update(&mut self, sampling: &mut impl Rng) -> f64 {
         self.updates_owed = (self.updates_owed - 1.0).max(0.0);
@@ -476,8 +475,8 @@ impl Learner {
         Ok(directory)
     }
 
-    /// The networks' part of the training state (the optimiser's moments; an ensemble's
-    /// members), each tensor a copy of its own, so that training can go on while it is written.
+    /// The networks' part of the training state (the optimiser's moments), each tensor a copy of
+    /// its own, so that training can go on while it is written.
     fn networks_state(&self) -> Vec<(String, tch::Tensor)> {
         self.networks.state_tensors().into_iter().map(|(name, t)| (name, t.copy())).collect()
     }
@@ -507,10 +506,9 @@ impl Learner {
         state: Option<Vec<(String, tch::Tensor)>>,
     ) -> anyhow::Result<()> {
         let progress = self.progress();
-        let target = self.networks.target();
         let contents = CheckpointContents {
             online: self.networks.online(),
-            target: target.as_ref(),
+            target: self.networks.target(),
             policy: self.networks.average().map(|_| self.policy()),
             state,
             record: &progress,

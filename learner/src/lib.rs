@@ -6,7 +6,7 @@
 //! `replay` (the buffer), `priority` (prioritized replay's draw) and `n_step` (n-step returns);
 //! `run_files` (what the learner writes into its run directory); `checkpoints` (which
 //! checkpoints and training states a run keeps); `networks` (the networks a run
-//! trains: one, or an ensemble playing as one); `learning` (`Learner`: networks, buffer, schedules, the bookkeeping of a finished match, checkpoints); `league` (its first members and when the
+//! trains: the online network, its target and its playing average); `learning` (`Learner`: networks, buffer, schedules, the bookkeeping of a finished match, checkpoints); `league` (its first members and when the
 //! online network joins it); `snapshot` (its weights
 //! as a message); `local` (the loop in one process); `rate_limiter` and `service` (the learner
 //! over Zenoh).

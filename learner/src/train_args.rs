@@ -62,10 +62,6 @@ pub struct TrainArgs {
     /// them from S): the same data with other first weights, or the reverse.
     #[arg(long)]
     init_seed: Option<u64>,
-    /// Networks trained side by side, each from its own first weights and on its own draws from
-    /// the buffer, updated in parallel and playing as one: the mean of their Q-values (1 to 8).
-    #[arg(long)]
-    ensemble: Option<usize>,
     /// Training matches (episodes).
     #[arg(long)]
     matches: Option<u64>,
@@ -285,7 +281,6 @@ impl TrainArgs {
             }
         }
         set(&mut c.seed, &self.seed);
-        set(&mut c.ensemble, &self.ensemble);
         if self.init_seed.is_some() {
             c.init_seed = self.init_seed;
         }

@@ -2,7 +2,7 @@
 //! checkpoint as if never interrupted, and refusing a checkpoint made with other settings.
 
 use std::path::{Path, PathBuf};
-use tennis_dqn::{checkpoint, compose, cpu_floats, Compute, QNetwork, UpdateRoute};
+use tennis_dqn::{checkpoint, Compute, UpdateRoute};
 use tennis_learner::{Curriculum, FinalWeights, Keeping, Learner, LocalRun, TrainConfig};
 use tennis_runlog::{read_json_lines, MatchRecord, RunDirectory};
 
@@ -110,13 +110,12 @@ fn the_autograd_route_trains_as_the_kernels_route_does() {
     std::fs::remove_dir_all(&root).unwrap();
 }
 
-/// Also with a playing average of the online weights, which the checkpoints hold as the policy,
-/// and for an ensemble, whose members go with the training state.
+/// Also with a playing average of the online weights, which the checkpoints hold as the policy.
 #[test]
 fn a_resumed_run_continues_exactly() {
-    for (average_over, ensemble) in [(None, 1), (Some(50), 1), (Some(50), 2)] {
-        let root = scratch(&format!("resume-{average_over:?}-{ensemble}"));
-        let config = |matches| TrainConfig { average_over, ensemble, ..small(matches) };
+    for average_over in [None, Some(50)] {
+        let root = scratch(&format!("resume-{average_over:?}"));
+        let config = |matches| TrainConfig { average_over, ..small(matches) };
         let whole = run(&root.join("whole"), config(9));
         let split = root.join("split");
         run(&split, config(4)); // checkpoints at 3 and 4; the 4th match will be replayed from 3
@@ -138,7 +137,7 @@ fn a_resumed_run_continues_exactly() {
         let resumed = read_log(&split);
         assert_eq!(resumed.len(), 9, "the log keeps matches 0-2 and continues from 3");
         let strip = |log: Vec<MatchRecord>| log.into_iter().map(deterministic).collect::<Vec<_>>();
-        assert_eq!(strip(resumed), strip(whole), "{average_over:?}, ensemble {ensemble}");
+        assert_eq!(strip(resumed), strip(whole), "{average_over:?}");
         let last = run_directory.checkpoint(9);
         let online = checkpoint::load_playing_network(&last.join(checkpoint::ONLINE_FILE));
         let playing = checkpoint::load_playing_network(&last).unwrap().to_flat_vec();
@@ -214,30 +213,6 @@ fn the_first_weights_can_come_from_another_seed() {
     let crossed = first_weights("crossed", TrainConfig { seed: 1, init_seed: Some(2), ..small(3) });
     assert_ne!(seed_one, seed_two);
     assert_eq!(crossed, seed_two, "seed 1's run with seed 2's first weights");
-    std::fs::remove_dir_all(&root).unwrap();
-}
-
-/// An ensemble's checkpoint plays the mean of its members, which start from different weights
-/// and stay different, as a network as wide as all of them.
-#[test]
-fn an_ensemble_plays_its_members_mean() {
-    let root = scratch("ensemble");
-    run(&root, TrainConfig { ensemble: 3, ..small(6) });
-    let last = RunDirectory::new(&root).checkpoint(6);
-    let online = checkpoint::load_playing_network(&last.join(checkpoint::ONLINE_FILE)).unwrap();
-    let member_shape = TrainConfig::default().update.shape();
-    assert_eq!(online.shape().hidden_units, 3 * member_shape.hidden_units);
-    let state = checkpoint::load_state(&last).unwrap();
-    let members: Vec<QNetwork> = (0..3)
-        .map(|k| {
-            let values = cpu_floats(&state[&format!("member{k}.online")]);
-            QNetwork::from_flat(member_shape, &values, tch::Device::Cpu).unwrap()
-        })
-        .collect();
-    assert_ne!(members[0].to_flat_vec(), members[1].to_flat_vec());
-    assert_ne!(members[1].to_flat_vec(), members[2].to_flat_vec());
-    let composed = compose(&members.iter().collect::<Vec<_>>());
-    assert_eq!(composed.to_flat_vec(), online.to_flat_vec());
     std::fs::remove_dir_all(&root).unwrap();
 }
 
