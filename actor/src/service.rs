@@ -19,11 +19,10 @@ use std::time::{Duration, Instant};
 use tennis_dqn::{network_from_snapshot, QNetwork};
 use tennis_process::Shutdown;
 use tennis_protocol::{
-    encode, receive, FinishedMatch, FlowControl, Header, Keys, MatchSummary, Message, PlaySchedule,
-    Rejection, TransitionBatch, WeightSnapshot,
+    encode, FinishedMatch, FlowControl, Header, Keys, MatchSummary, Message, PlaySchedule,
+    TransitionBatch, WeightSnapshot,
 };
-use tennis_transport::{transport_error, LeagueClient, WeightClient};
-use zenoh::handlers::RingChannel;
+use tennis_transport::{transport_error, FlowFrom, FlowInbox, LeagueClient, WeightClient};
 use zenoh::qos::CongestionControl;
 use zenoh::{Session, Wait};
 
@@ -242,7 +241,7 @@ impl<'a> ActorService<'a> {
         let until = Instant::now() + NUMBERING_WAIT;
         let mut rounds = 0;
         while Instant::now() < until && rounds < 2 {
-            match flow.try_next(&self.options.run_id) {
+            match flow.try_next() {
                 Some((FlowFrom::Own, signal)) => {
                     let id = &self.options.actor_id;
                     self.sequence = signal.received.get(id).map_or(0, |last| last + 1);
@@ -286,7 +285,7 @@ impl<'a> ActorService<'a> {
             summaries: blocking(keys.summaries(&self.options.actor_id)?)?,
         };
         let weights = WeightClient::new(self.session, &self.options.run_id)?;
-        let flow = FlowInbox::open(self.session, keys, &self.options.actor_id)?;
+        let flow = FlowInbox::open(self.session, &self.options.run_id, &self.options.actor_id)?;
         let Some(snapshot) = self.first_snapshot(&weights, shutdown)? else {
             return Ok(self.report(0, false));
         };
@@ -326,7 +325,7 @@ impl<'a> ActorService<'a> {
                 lockstep.join_league(network_from_snapshot(&member)?);
                 self.league_members += 1;
             }
-            match flow.try_next(&self.options.run_id) {
+            match flow.try_next() {
                 Some((FlowFrom::Own, signal)) => {
                     self.acknowledged(&signal);
                     let id = &self.options.actor_id;
@@ -365,7 +364,7 @@ impl<'a> ActorService<'a> {
         }
         self.publish_batch(&publishers, lockstep.policy_version())?;
         // The learner's last flow signal goes out before its last snapshot.
-        while let Some((from, signal)) = flow.try_next(&self.options.run_id) {
+        while let Some((from, signal)) = flow.try_next() {
             if from == FlowFrom::Own {
                 self.acknowledged(&signal);
             }
@@ -390,58 +389,4 @@ impl<'a> ActorService<'a> {
             steps_per_second: steps as f64 / self.started.elapsed().as_secs_f64(),
         }
     }
-}
-
-type FlowSubscriber =
-    zenoh::pubsub::Subscriber<zenoh::handlers::RingChannelHandler<zenoh::sample::Sample>>;
-
-/// Which way a flow signal came.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum FlowFrom {
-    /// On this actor's own key: its acknowledgements with the pause and the window.
-    Own,
-    /// On everyone's: the pause and the window, after a round of own signals.
-    Everyone,
-}
-
-/// The two subscriptions the learner's flow signal comes by, each keeping only the newest.
-struct FlowInbox {
-    own: FlowSubscriber,
-    everyone: FlowSubscriber,
-}
-
-impl FlowInbox {
-    fn open(session: &Session, keys: &Keys, actor_id: &str) -> anyhow::Result<FlowInbox> {
-        let subscribe = |key: String| {
-            session
-                .declare_subscriber(key)
-                .with(RingChannel::new(1))
-                .wait()
-                .map_err(transport_error("subscribing to the flow signal"))
-        };
-        Ok(FlowInbox {
-            own: subscribe(keys.acknowledgements(actor_id)?)?,
-            everyone: subscribe(keys.flow())?,
-        })
-    }
-
-    /// The next signal, own first (the learner sends a round's own signals before the one to
-    /// everyone), if one has come; one that is rejected is logged and skipped.
-    fn try_next(&self, run_id: &str) -> Option<(FlowFrom, FlowControl)> {
-        for (from, subscriber) in [(FlowFrom::Own, &self.own), (FlowFrom::Everyone, &self.everyone)]
-        {
-            if let Ok(Some(sample)) = subscriber.try_recv() {
-                match receive(&sample.payload().to_bytes(), run_id) {
-                    Ok(Message::Flow(signal)) => return Some((from, signal)),
-                    Ok(_) => {}
-                    Err(rejection) => log_rejection(&rejection),
-                }
-            }
-        }
-        None
-    }
-}
-
-fn log_rejection(rejection: &Rejection) {
-    tracing::warn!(reason = rejection.reason(), "ignored a message: {rejection}");
 }

@@ -21,8 +21,7 @@ use tennis_protocol::{
     FLOW_HEARTBEAT,
 };
 use tennis_sim::Stream;
-use tennis_transport::{transport_error, LeagueServer, WeightServer};
-use zenoh::qos::CongestionControl;
+use tennis_transport::{transport_error, FlowSender, LeagueServer, WeightServer};
 use zenoh::{Session, Wait};
 
 /// Transition batches taken from the queue before the learner trains again. Ingesting is cheap
@@ -159,6 +158,8 @@ pub struct LearnerService<'a> {
     weights: WeightServer,
     /// The league's channel (self-play): each member published, the newest answered to queries.
     league: LeagueServer,
+    /// The flow signal's channel: to each actor on its own key, and to everyone.
+    flow: FlowSender,
     /// The update count and the schedule (skill, epsilon) of the last snapshot published.
     published: Option<(u64, (f64, f64))>,
     started: Instant,
@@ -181,6 +182,7 @@ impl<'a> LearnerService<'a> {
             session,
             weights: WeightServer::new(session, &keys)?,
             league: LeagueServer::new(session, &keys, league_size)?,
+            flow: FlowSender::new(session, &keys),
             keys,
             run_id,
             learner,
@@ -282,7 +284,6 @@ impl<'a> LearnerService<'a> {
             Recipients::WithNews => self.counters.news.clone(),
         };
         self.counters.news.clear();
-        let congestion = if last { CongestionControl::Block } else { CongestionControl::Drop };
         let signal = |received, summaries_received| FlowControl {
             header: Header::new(&self.run_id),
             paused: self.limiter.paused(),
@@ -299,28 +300,21 @@ impl<'a> LearnerService<'a> {
                 acknowledged(&self.counters.last_sequence),
                 acknowledged(&self.counters.last_summary),
             );
-            messages.push((self.keys.acknowledgements(&actor)?, Some(actor), flow));
+            messages.push((Some(actor), flow));
         }
         if recipients == Recipients::Everyone {
-            messages.push((self.keys.flow(), None, signal(BTreeMap::new(), BTreeMap::new())));
+            messages.push((None, signal(BTreeMap::new(), BTreeMap::new())));
             clock.last_heartbeat = Instant::now();
         }
         clock.last_news = Instant::now();
-        for (key, actor, flow) in messages {
-            let bytes = encode(&Message::Flow(flow));
+        for (actor, flow) in messages {
+            let bytes = self.flow.send(actor.as_deref(), flow, last)? as u64;
             self.counters.flows += 1;
-            self.counters.flow_bytes += bytes.len() as u64;
+            self.counters.flow_bytes += bytes;
             match actor {
-                Some(actor) => {
-                    *self.counters.flow_bytes_to.entry(actor).or_default() += bytes.len() as u64
-                }
-                None => self.counters.flow_bytes_to_everyone += bytes.len() as u64,
+                Some(actor) => *self.counters.flow_bytes_to.entry(actor).or_default() += bytes,
+                None => self.counters.flow_bytes_to_everyone += bytes,
             }
-            self.session
-                .put(key, bytes)
-                .congestion_control(congestion)
-                .wait()
-                .map_err(transport_error("publishing the flow signal"))?;
         }
         Ok(())
     }

@@ -30,7 +30,7 @@ pub struct WeightClient {
     latest: Subscriber<RingChannelHandler<Sample>>,
 }
 
-fn keys_of(run_id: &str) -> Result<Keys, TransportError> {
+pub(crate) fn keys_of(run_id: &str) -> Result<Keys, TransportError> {
     Keys::new(run_id).map_err(|e| TransportError { what: "the run id", message: e.to_string() })
 }
 
