@@ -2,29 +2,26 @@
 //! never waits for the next publication), then plays in lockstep, applying each new snapshot
 //! between steps; publishes transition batches (by size or by time, whichever comes first, and at
 //! the end of each match so that no summary overtakes its transitions) and match summaries with
-//! blocking congestion control, and logs its status now and then. The learner's flow signal holds it
-//! back while the rate limiter pauses actors or while too many of its batches are not yet taken
-//! in (until the first signal arrives, a window of four batches). A hold is a lease that lapses
-//! if the learner goes quiet, so an actor whose learner went away keeps playing on its last
-//! weights and feeds the learner again when it returns. What the flow signal has not
-//! acknowledged is kept and sent again (`Outbox`), so nothing published while the learner was
-//! out of reach is lost; an actor restarted under its id numbers on from what the learner took.
-//! In a self-playing run it follows the league too, each member joining its pool of opponents.
-//! It stops on the learner's last snapshot or on a shutdown request.
+//! blocking congestion control, and logs its status now and then. The learner's flow signal
+//! holds it back while the rate limiter pauses actors or while too many of its batches are not
+//! yet taken in (until the first signal arrives, a window of four batches). A hold is a lease
+//! that lapses if the learner goes quiet, so an actor whose learner went away keeps playing on
+//! its last weights and feeds the learner again when it returns. What the flow signal has not
+//! acknowledged is kept and sent again (`tennis_transport::ActorSender`), so nothing published
+//! while the learner was out of reach is lost; an actor restarted under its id numbers on from
+//! what the learner took. In a self-playing run it follows the league too, each member joining
+//! its pool of opponents. It stops on the learner's last snapshot or on a shutdown request.
 
 use crate::flow_lease::FlowLease;
 use crate::lockstep::Lockstep;
-use crate::outbox::Outbox;
 use std::time::{Duration, Instant};
 use tennis_dqn::{network_from_snapshot, QNetwork};
 use tennis_process::Shutdown;
 use tennis_protocol::{
-    encode, FinishedMatch, FlowControl, Header, Keys, MatchSummary, Message, PlaySchedule,
-    TransitionBatch, WeightSnapshot,
+    FinishedMatch, Header, Keys, MatchSummary, PlaySchedule, TransitionBatch, WeightSnapshot,
 };
-use tennis_transport::{transport_error, FlowFrom, FlowInbox, LeagueClient, WeightClient};
-use zenoh::qos::CongestionControl;
-use zenoh::{Session, Wait};
+use tennis_transport::{ActorSender, FlowFrom, FlowInbox, LeagueClient, WeightClient};
+use zenoh::Session;
 
 /// How often a paused actor looks at its subscriptions again.
 const PAUSED_POLL: Duration = Duration::from_millis(2);
@@ -71,11 +68,6 @@ pub struct ActorReport {
     pub steps_per_second: f64,
 }
 
-struct Publishers<'a> {
-    transitions: zenoh::pubsub::Publisher<'a>,
-    summaries: zenoh::pubsub::Publisher<'a>,
-}
-
 pub struct ActorService<'a> {
     session: &'a Session,
     keys: Keys,
@@ -86,8 +78,6 @@ pub struct ActorService<'a> {
     summary_sequence: u64,
     /// Batches published this session, and their numbering's start.
     batches: u64,
-    transitions_out: Outbox,
-    summaries_out: Outbox,
     matches: u64,
     snapshots_applied: u64,
     league_members: u64,
@@ -116,8 +106,6 @@ impl<'a> ActorService<'a> {
             sequence: 0,
             summary_sequence: 0,
             batches: 0,
-            transitions_out: Outbox::default(),
-            summaries_out: Outbox::default(),
             matches: 0,
             snapshots_applied: 0,
             league_members: 0,
@@ -159,7 +147,7 @@ impl<'a> ActorService<'a> {
 
     fn publish_batch(
         &mut self,
-        publishers: &Publishers,
+        sender: &mut ActorSender,
         policy_version: u64,
     ) -> anyhow::Result<()> {
         if !self.batch.is_empty() {
@@ -170,15 +158,7 @@ impl<'a> ActorService<'a> {
                 policy_version,
                 self.options.batch_transitions,
             );
-            let batch = std::mem::replace(&mut self.batch, next);
-            let (sequence, count) = (batch.sequence, batch.len() as u64);
-            let bytes = encode(&Message::Transitions(batch));
-            publishers
-                .transitions
-                .put(bytes.clone())
-                .wait()
-                .map_err(transport_error("publishing transitions"))?;
-            self.transitions_out.keep(sequence, count, bytes);
+            sender.send_transitions(std::mem::replace(&mut self.batch, next))?;
             self.sequence += 1;
             self.batches += 1;
         }
@@ -189,7 +169,7 @@ impl<'a> ActorService<'a> {
 
     fn publish_summary(
         &mut self,
-        publishers: &Publishers,
+        sender: &mut ActorSender,
         done: FinishedMatch,
     ) -> anyhow::Result<()> {
         let summary = MatchSummary {
@@ -200,37 +180,7 @@ impl<'a> ActorService<'a> {
         };
         self.summary_sequence += 1;
         self.matches += 1;
-        let (sequence, bytes) = (summary.sequence, encode(&Message::Summary(summary)));
-        publishers
-            .summaries
-            .put(bytes.clone())
-            .wait()
-            .map_err(transport_error("publishing a match summary"))?;
-        self.summaries_out.keep(sequence, 1, bytes);
-        Ok(())
-    }
-
-    /// What the learner's flow signal acknowledges of this actor's messages.
-    fn acknowledged(&mut self, signal: &FlowControl) {
-        let id = &self.options.actor_id;
-        if let Some(&last) = signal.received.get(id) {
-            self.transitions_out.acknowledge(last);
-        }
-        if let Some(&last) = signal.summaries_received.get(id) {
-            self.summaries_out.acknowledge(last);
-        }
-    }
-
-    /// Sends again, oldest first, what has waited too long for an acknowledgement.
-    fn resend_due(&mut self, publishers: &Publishers) -> anyhow::Result<()> {
-        for (outbox, publisher) in [
-            (&mut self.transitions_out, &publishers.transitions),
-            (&mut self.summaries_out, &publishers.summaries),
-        ] {
-            for bytes in outbox.due() {
-                publisher.put(bytes.to_vec()).wait().map_err(transport_error("sending again"))?;
-            }
-        }
+        sender.send_summary(summary)?;
         Ok(())
     }
 
@@ -272,22 +222,12 @@ impl<'a> ActorService<'a> {
 
     /// Plays until the learner's last snapshot arrives or a shutdown is requested.
     pub fn serve(mut self, shutdown: &Shutdown) -> anyhow::Result<ActorReport> {
-        let keys = &self.keys;
-        let blocking = |key: String| {
-            self.session
-                .declare_publisher(key)
-                .congestion_control(CongestionControl::Block)
-                .wait()
-                .map_err(transport_error("declaring a publisher"))
-        };
-        let publishers = Publishers {
-            transitions: blocking(keys.transitions(&self.options.actor_id)?)?,
-            summaries: blocking(keys.summaries(&self.options.actor_id)?)?,
-        };
+        let mut sender =
+            ActorSender::open(self.session, &self.options.run_id, &self.options.actor_id)?;
         let weights = WeightClient::new(self.session, &self.options.run_id)?;
         let flow = FlowInbox::open(self.session, &self.options.run_id, &self.options.actor_id)?;
         let Some(snapshot) = self.first_snapshot(&weights, shutdown)? else {
-            return Ok(self.report(0, false));
+            return Ok(self.report(&sender, 0, false));
         };
         self.number_on(&flow);
         tracing::info!(
@@ -327,7 +267,7 @@ impl<'a> ActorService<'a> {
             }
             match flow.try_next() {
                 Some((FlowFrom::Own, signal)) => {
-                    self.acknowledged(&signal);
+                    sender.acknowledged(&signal);
                     let id = &self.options.actor_id;
                     lease.observe_own(signal, id, self.sequence, Instant::now());
                 }
@@ -339,10 +279,10 @@ impl<'a> ActorService<'a> {
             let now = Instant::now();
             // Only while the learner is heard from: before, nothing has a route to it.
             if lease.is_live(now) {
-                self.resend_due(&publishers)?;
+                sender.resend_due()?;
             }
             let held = lease.holds(&self.options.actor_id, self.sequence, now);
-            let paused = held || self.transitions_out.full() || self.summaries_out.full();
+            let paused = held || sender.full();
             if last_status.elapsed() >= self.options.status_every {
                 self.log_status(&lockstep, paused);
                 last_status = Instant::now();
@@ -356,33 +296,33 @@ impl<'a> ActorService<'a> {
                 || self.batch_started.elapsed() >= self.options.flush_every
                 || !finished.is_empty()
             {
-                self.publish_batch(&publishers, lockstep.policy_version())?;
+                self.publish_batch(&mut sender, lockstep.policy_version())?;
             }
             for done in finished.drain(..) {
-                self.publish_summary(&publishers, done)?;
+                self.publish_summary(&mut sender, done)?;
             }
         }
-        self.publish_batch(&publishers, lockstep.policy_version())?;
+        self.publish_batch(&mut sender, lockstep.policy_version())?;
         // The learner's last flow signal goes out before its last snapshot.
         while let Some((from, signal)) = flow.try_next() {
             if from == FlowFrom::Own {
-                self.acknowledged(&signal);
+                sender.acknowledged(&signal);
             }
         }
         self.log_status(&lockstep, false);
-        let report = self.report(lockstep.steps(), training_over);
+        let report = self.report(&sender, lockstep.steps(), training_over);
         tracing::info!(actor = %self.options.actor_id, ?report, "actor stopped");
         Ok(report)
     }
 
-    fn report(&self, steps: u64, training_over: bool) -> ActorReport {
+    fn report(&self, sender: &ActorSender, steps: u64, training_over: bool) -> ActorReport {
         ActorReport {
             matches: self.matches,
             steps,
             batches: self.batches,
-            transitions_acknowledged: self.transitions_out.counts().0,
-            transitions_unacknowledged: self.transitions_out.counts().1,
-            resent: self.transitions_out.resent() + self.summaries_out.resent(),
+            transitions_acknowledged: sender.transition_counts().0,
+            transitions_unacknowledged: sender.transition_counts().1,
+            resent: sender.resent(),
             snapshots_applied: self.snapshots_applied,
             league_members: self.league_members,
             training_over,

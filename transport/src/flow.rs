@@ -4,7 +4,7 @@
 //! subscribes to both, keeping only the newest of each.
 
 use crate::session::{transport_error, TransportError};
-use crate::weights::keys_of;
+use crate::weights::{id_error, keys_of};
 use tennis_protocol::{encode, receive, FlowControl, Keys, Message};
 use zenoh::handlers::{RingChannel, RingChannelHandler};
 use zenoh::pubsub::Subscriber;
@@ -19,10 +19,6 @@ pub enum FlowFrom {
     Own,
     /// On everyone's: the pause and the window, after a round of own signals.
     Everyone,
-}
-
-fn id_error(e: impl std::fmt::Display) -> TransportError {
-    TransportError { what: "an actor id", message: e.to_string() }
 }
 
 /// The learner's end: one signal at a time, to one actor or to everyone.

@@ -30,6 +30,11 @@ pub struct WeightClient {
     latest: Subscriber<RingChannelHandler<Sample>>,
 }
 
+/// An actor id a key cannot be made of.
+pub(crate) fn id_error(e: impl std::fmt::Display) -> TransportError {
+    TransportError { what: "an actor id", message: e.to_string() }
+}
+
 pub(crate) fn keys_of(run_id: &str) -> Result<Keys, TransportError> {
     Keys::new(run_id).map_err(|e| TransportError { what: "the run id", message: e.to_string() })
 }
