@@ -21,7 +21,7 @@ use tennis_protocol::{
     FLOW_HEARTBEAT,
 };
 use tennis_sim::Stream;
-use tennis_transport::{transport_error, FlowSender, LeagueServer, WeightServer};
+use tennis_transport::{transport_error, FlowSender, LeagueServer, LearnerInbox, WeightServer};
 use zenoh::{Session, Wait};
 
 /// Transition batches taken from the queue before the learner trains again. Ingesting is cheap
@@ -420,14 +420,14 @@ impl<'a> LearnerService<'a> {
 
     /// Takes in what has arrived: transitions first, so that a match's summary is never counted
     /// before its transitions.
-    fn ingest(&mut self, inbox: &Inbox) -> anyhow::Result<()> {
+    fn ingest(&mut self, inbox: &LearnerInbox) -> anyhow::Result<()> {
         for _ in 0..BATCHES_PER_ROUND {
-            match inbox.transitions.try_recv() {
-                Ok(Some(sample)) => self.take_transitions(&sample),
-                _ => break,
+            match inbox.try_transitions() {
+                Some(sample) => self.take_transitions(&sample),
+                None => break,
             }
         }
-        while let Ok(Some(sample)) = inbox.summaries.try_recv() {
+        while let Some(sample) = inbox.try_summary() {
             self.take_summary(&sample)?;
         }
         Ok(())
@@ -444,7 +444,7 @@ impl<'a> LearnerService<'a> {
     }
 
     /// One round of the service loop: ingest, pace, train, publish, report.
-    fn round(&mut self, inbox: &Inbox, clock: &mut Clock) -> anyhow::Result<()> {
+    fn round(&mut self, inbox: &LearnerInbox, clock: &mut Clock) -> anyhow::Result<()> {
         self.ingest(inbox)?;
         self.pace(clock)?;
         let trained = self.train_round();
@@ -455,7 +455,7 @@ impl<'a> LearnerService<'a> {
             self.publish_weights(false)?;
         }
         if !trained {
-            if let Ok(Some(sample)) = inbox.transitions.recv_timeout(IDLE_WAIT) {
+            if let Some(sample) = inbox.transitions_within(IDLE_WAIT) {
                 self.take_transitions(&sample);
             }
         }
@@ -478,7 +478,7 @@ impl<'a> LearnerService<'a> {
     /// its actors send everything again every second, and its router close its link.
     fn pay_what_is_owed(
         &mut self,
-        inbox: &Inbox,
+        inbox: &LearnerInbox,
         shutdown: &Shutdown,
         clock: &mut Clock,
     ) -> anyhow::Result<()> {
@@ -498,13 +498,7 @@ impl<'a> LearnerService<'a> {
     /// Serves until the run has its matches or a shutdown is requested; then saves the final
     /// checkpoint and publishes the final weights.
     pub fn serve(mut self, shutdown: &Shutdown) -> anyhow::Result<ServiceReport> {
-        let subscribe = |key: String, what: &'static str| {
-            self.session.declare_subscriber(key).wait().map_err(transport_error(what))
-        };
-        let inbox = Inbox {
-            transitions: subscribe(self.keys.all_transitions(), "subscribing to transitions")?,
-            summaries: subscribe(self.keys.all_summaries(), "subscribing to summaries")?,
-        };
+        let inbox = LearnerInbox::open(self.session, &self.run_id)?;
         self.publish_opponent_checkpoints()?;
         self.publish_weights(false)?;
         tracing::info!(
@@ -532,9 +526,7 @@ impl<'a> LearnerService<'a> {
         if finished {
             self.pay_what_is_owed(&inbox, shutdown, &mut clock)?;
         }
-        for subscriber in [inbox.transitions, inbox.summaries] {
-            subscriber.undeclare().wait().map_err(transport_error("undeclaring"))?;
-        }
+        inbox.close()?;
         self.learner.final_checkpoint().context("final checkpoint")?;
         // The acknowledgement of the last batches taken, before the snapshot that ends the run.
         self.publish_flow(Recipients::Everyone, true, &mut clock)?;
@@ -582,14 +574,6 @@ impl<'a> LearnerService<'a> {
         );
         Ok(report)
     }
-}
-
-/// The subscriptions the service reads.
-struct Inbox {
-    transitions:
-        zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
-    summaries:
-        zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
 }
 
 /// When the service last signalled and reported.

@@ -1,14 +1,18 @@
-//! The actor's sending end of its transitions and match summaries: each kind on the actor's own
-//! key through a publisher that waits for room (blocking congestion control), each message kept
-//! in that kind's `Outbox` until the learner's flow signal acknowledges it, and sent again while
-//! acknowledgements stall (what makes delivery exactly once with the learner's `Admission`).
+//! Transitions and match summaries, both ends. The actor's `ActorSender` sends each kind on the
+//! actor's own key through a publisher that waits for room (blocking congestion control), keeps
+//! each message in that kind's `Outbox` until the learner's flow signal acknowledges it, and sends
+//! it again while acknowledgements stall (what makes delivery exactly once with the learner's
+//! `Admission`); the learner's `LearnerInbox` queues what every actor sent.
 
 use crate::outbox::Outbox;
 use crate::session::{transport_error, TransportError};
 use crate::weights::{id_error, keys_of};
+use std::time::Duration;
 use tennis_protocol::{encode, FlowControl, MatchSummary, Message, TransitionBatch};
-use zenoh::pubsub::Publisher;
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::pubsub::{Publisher, Subscriber};
 use zenoh::qos::CongestionControl;
+use zenoh::sample::Sample;
 use zenoh::{Session, Wait};
 
 /// One kind of message: its publisher and what it has not seen acknowledged.
@@ -103,5 +107,48 @@ impl ActorSender {
     /// Messages of both kinds sent again so far.
     pub fn resent(&self) -> u64 {
         self.transitions.outbox.resent() + self.summaries.outbox.resent()
+    }
+}
+
+/// The learner's receiving end: every actor's transitions and summaries, each kind in the order
+/// it came (an unbounded queue: the learner drains it every round).
+pub struct LearnerInbox {
+    transitions: Subscriber<FifoChannelHandler<Sample>>,
+    summaries: Subscriber<FifoChannelHandler<Sample>>,
+}
+
+impl LearnerInbox {
+    pub fn open(session: &Session, run_id: &str) -> Result<LearnerInbox, TransportError> {
+        let keys = keys_of(run_id)?;
+        let subscribe = |key: String, what: &'static str| {
+            session.declare_subscriber(key).wait().map_err(transport_error(what))
+        };
+        Ok(LearnerInbox {
+            transitions: subscribe(keys.all_transitions(), "subscribing to transitions")?,
+            summaries: subscribe(keys.all_summaries(), "subscribing to summaries")?,
+        })
+    }
+
+    /// The next transition batch that has come, if any.
+    pub fn try_transitions(&self) -> Option<Sample> {
+        self.transitions.try_recv().ok().flatten()
+    }
+
+    /// The next transition batch, waiting at most `timeout` for one.
+    pub fn transitions_within(&self, timeout: Duration) -> Option<Sample> {
+        self.transitions.recv_timeout(timeout).ok().flatten()
+    }
+
+    /// The next match summary that has come, if any.
+    pub fn try_summary(&self) -> Option<Sample> {
+        self.summaries.try_recv().ok().flatten()
+    }
+
+    /// Stops both subscriptions (what comes after is not queued).
+    pub fn close(self) -> Result<(), TransportError> {
+        for subscriber in [self.transitions, self.summaries] {
+            subscriber.undeclare().wait().map_err(transport_error("undeclaring"))?;
+        }
+        Ok(())
     }
 }

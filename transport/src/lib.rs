@@ -11,7 +11,7 @@ pub mod outbox;
 pub mod session;
 pub mod weights;
 
-pub use deliver::ActorSender;
+pub use deliver::{ActorSender, LearnerInbox};
 pub use flow::{FlowFrom, FlowInbox, FlowSender};
 pub use outbox::{Outbox, OUTBOX_LIMIT, RESEND_AFTER};
 pub use session::{
