@@ -42,23 +42,26 @@ for (policy, best_of, skill, spacing), by in sorted(
 
 
 def finest(policy, best_of, skill):
-    """The finest grid's bracket of a play as text: [lower, upper] or the estimate."""
+    """A play's finest bracket as text, [lower, upper] (spacing), where one was solved; else the
+    estimate of its finest grid."""
     grids = sorted((k[3], by) for k, by in solves.items() if k[:3] == (policy, best_of, skill))
-    if not grids:
-        return "-", None
-    spacing, by = grids[0]
-    if "down" in by and "up" in by:
+    brackets = [(spacing, by) for spacing, by in grids if "down" in by and "up" in by]
+    if brackets:
+        spacing, by = brackets[0]
         low, high = by["down"]["match_win"], by["up"]["match_win"]
         return f"[{100 * low:.3f}, {100 * high:.3f}] ({spacing:g})", (low, high)
-    return f"{100 * by['interpolate']['match_win']:.3f} est. ({spacing:g})", None
+    if grids:
+        spacing, by = grids[0]
+        return f"{100 * by['interpolate']['match_win']:.3f} est. ({spacing:g})", None
+    return "-", None
 
 
 APPROACH, LOB = 8, 9
 print()
-print("| best of | skill | player's grid | matches each | the optimum, sampled % | its bracket | inside "
-      "| the point optimum, sampled % | its bracket | inside | paired gain (points) "
+print("| best of | skill | player's grid | matches each | the optimum, sampled % | its solve's estimate % "
+      "| its bracket | inside | the point optimum, sampled % | its bracket | inside | paired gain (points) "
       "| approach / lob, % of the optimum's shots | approach / lob, % of the point optimum's shots |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for line in open(sample_path):
     r = json.loads(line)
     cells = []
@@ -66,7 +69,10 @@ for line in open(sample_path):
         rate, half = r[key]["rate"], r[key]["half_width"]
         text, bounds = finest(play, r["best_of"], r["skill"])
         inside = "-" if bounds is None else ("yes" if bounds[0] <= rate <= bounds[1] else "no")
-        cells += [f"{100 * rate:.3f} ± {100 * half:.3f}", text, inside]
+        cells += [f"{100 * rate:.3f} ± {100 * half:.3f}"]
+        if play == "optimum":
+            cells += [f"{100 * r['estimate']:.3f}"]
+        cells += [text, inside]
     shares = [f"{100 * r[k]['action_shares'][APPROACH]:.1f} / {100 * r[k]['action_shares'][LOB]:.1f}"
               for k in ("optimum", "point_optimum")]
     print(f"| {r['best_of']} | {r['skill']:.2f} | {r['spacing']:g} | {r['matches']:,} | " + " | ".join(cells)
