@@ -18,8 +18,12 @@ use zenoh::query::Queryable;
 use zenoh::sample::Sample;
 use zenoh::{Session, Wait};
 
-/// How long one query for the weights waits for answers.
+/// How long one query for the weights waits for answers (a follower that got none asks again).
 const QUERY_TIMEOUT: Duration = Duration::from_millis(500);
+/// How long a joining actor's one query for the league waits: it is not asked again, and under
+/// load, through a secure router, half a second was seen to pass before the members came (the
+/// query ends as soon as the learner has answered, so a long wait costs only where none does).
+const LEAGUE_QUERY_TIMEOUT: Duration = Duration::from_secs(5);
 
 /// Follows a run's weights: only the newest snapshot is kept; what fails validation is logged and
 /// skipped.
@@ -51,15 +55,16 @@ fn decode(sample: &Sample, run_id: &str) -> Option<WeightSnapshot> {
     }
 }
 
-/// Every snapshot that answers a query on `key` within half a second.
+/// Every snapshot that answers a query on `key` within `timeout`.
 fn query_all(
     session: &Session,
     key: String,
     run_id: &str,
+    timeout: Duration,
 ) -> Result<Vec<WeightSnapshot>, TransportError> {
     let replies = session
         .get(key)
-        .timeout(QUERY_TIMEOUT)
+        .timeout(timeout)
         .wait()
         .map_err(transport_error("querying the weights"))?;
     let mut snapshots = Vec::new();
@@ -83,7 +88,7 @@ impl WeightClient {
     /// Asks for the newest snapshot (the learner keeps it for late joiners); none if nobody
     /// answers within half a second.
     pub fn query(&self) -> Result<Option<WeightSnapshot>, TransportError> {
-        let snapshots = query_all(&self.session, self.keys.weights(), &self.run_id)?;
+        let snapshots = query_all(&self.session, self.keys.weights(), &self.run_id, QUERY_TIMEOUT)?;
         Ok(snapshots.into_iter().max_by_key(|s| s.version))
     }
 
@@ -113,7 +118,7 @@ impl LeagueClient {
             .with(RingChannel::new(MAX_LEAGUE))
             .wait()
             .map_err(transport_error("subscribing to the league"))?;
-        let mut pending = query_all(session, keys.league(), run_id)?;
+        let mut pending = query_all(session, keys.league(), run_id, LEAGUE_QUERY_TIMEOUT)?;
         pending.sort_by_key(|s| std::cmp::Reverse(s.version));
         Ok(LeagueClient { run_id: run_id.to_string(), members, seen: Default::default(), pending })
     }
