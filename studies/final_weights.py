@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Which of a run's networks would make the better final weights: its last checkpoints (from
 match FROM on, every STEP matches) swept at skill 0.90 (100 matches, fatigue on, the sweeps'
-evaluation seed) once with the playing network (`policy.safetensors`: the average in a run with
+evaluation seed) once with the playing network (`playing.safetensors`: the average in a run with
 --average-over) and once with the online one (`online.safetensors`), each against the targets at
 0.90: exact gap at most 0.3 points (shown both fatigues at 1), regret at most 0.01 pp, agreement
 at least 80% at the baseline and 99.5% at the net. Prints one row per checkpoint and network and,
@@ -18,7 +18,7 @@ import sys
 from time_to_strategy import sweep
 
 NAN = float("nan")
-NETWORKS = ("policy", "online")
+NETWORKS = ("playing", "online")
 
 
 def agreement(regret: dict, kind: str) -> float:

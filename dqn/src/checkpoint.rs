@@ -1,7 +1,7 @@
 //! Checkpoint files. A checkpoint is a directory: `online.safetensors` and `target.safetensors`
 //! (tensors named as PyTorch names them, so `load_state_dict` takes them as they are),
-//! `policy.safetensors` in runs whose playing network is an average of the online weights (what
-//! evaluation then loads),
+//! `playing.safetensors` in runs whose playing network is an average of the online weights (what
+//! evaluation then loads; `policy.safetensors` in checkpoints written before 2026-12-25),
 //! `optimizer.safetensors.zst` (the training state: Adam's moments and the replay buffer's
 //! contents, in the checkpoints that a run can resume from; safetensors compressed by zstd, about
 //! an eighth of its size, since most of a transition's floats are small whole numbers), and
@@ -17,7 +17,9 @@ use thiserror::Error;
 
 pub const ONLINE_FILE: &str = "online.safetensors";
 pub const TARGET_FILE: &str = "target.safetensors";
-pub const POLICY_FILE: &str = "policy.safetensors";
+pub const PLAYING_FILE: &str = "playing.safetensors";
+/// The playing network's file in checkpoints written before it took the name (still read).
+pub const EARLIER_PLAYING_FILE: &str = "policy.safetensors";
 pub const STATE_FILE: &str = "optimizer.safetensors.zst";
 /// The training state as checkpoints before compression held it (read, not written).
 const UNCOMPRESSED_STATE_FILE: &str = "optimizer.safetensors";
@@ -72,7 +74,7 @@ pub struct CheckpointContents<'a, T> {
     pub online: &'a QNetwork,
     pub target: Option<&'a QNetwork>,
     /// The network that plays, where it is not the online one (an average of its weights).
-    pub policy: Option<&'a QNetwork>,
+    pub playing: Option<&'a QNetwork>,
     /// The training state's named tensors (optimizer state, replay buffer), if this checkpoint
     /// holds it.
     pub state: Option<Vec<(String, Tensor)>>,
@@ -176,8 +178,8 @@ fn write_staging<T: Serialize>(
     if let Some(target) = contents.target {
         write_network(target, TARGET_FILE)?;
     }
-    if let Some(policy) = contents.policy {
-        write_network(policy, POLICY_FILE)?;
+    if let Some(playing) = contents.playing {
+        write_network(playing, PLAYING_FILE)?;
     }
     if let Some(state) = &contents.state {
         write_state_file(state, &staging.join(STATE_FILE))?;
@@ -286,7 +288,7 @@ pub fn checkpoint_directory(path: &Path) -> &Path {
     }
 }
 
-/// The network a checkpoint plays with: from a directory, its `policy.safetensors` where it has
+/// The network a checkpoint plays with: from a directory, its `playing.safetensors` where it has
 /// one, else its `online.safetensors`; or the network file named.
 pub fn load_playing_network(path: &Path) -> Result<QNetwork, CheckpointError> {
     if !path.exists() {
@@ -305,11 +307,15 @@ pub fn load_playing_network(path: &Path) -> Result<QNetwork, CheckpointError> {
 
 /// The file of the network a checkpoint directory plays with.
 pub fn playing_file(directory: &Path) -> PathBuf {
-    let policy = directory.join(POLICY_FILE);
-    match policy.is_file() {
-        true => policy,
-        false => directory.join(ONLINE_FILE),
-    }
+    averaged_file(directory).unwrap_or_else(|| directory.join(ONLINE_FILE))
+}
+
+/// The file of a checkpoint's averaged playing network, where it has one (under either name).
+pub fn averaged_file(directory: &Path) -> Option<PathBuf> {
+    [PLAYING_FILE, EARLIER_PLAYING_FILE]
+        .map(|name| directory.join(name))
+        .into_iter()
+        .find(|file| file.is_file())
 }
 
 #[cfg(test)]
@@ -340,7 +346,7 @@ mod tests {
             &CheckpointContents {
                 online: &online,
                 target: Some(&target),
-                policy: None,
+                playing: None,
                 state: Some(state),
                 record: &Progress { matches: 100 },
             },
@@ -363,7 +369,7 @@ mod tests {
         let contents = CheckpointContents {
             online: &online,
             target: None,
-            policy: None,
+            playing: None,
             state: None,
             record: &record,
         };
@@ -373,13 +379,16 @@ mod tests {
             load_playing_network(&networks_only).unwrap().to_flat_vec(),
             online.to_flat_vec()
         );
-        // With an averaged policy, the directory plays it; the online file stays loadable.
+        // With an averaged playing network, the directory plays it; the online file stays loadable.
         let averaged = root.join("match-00300");
-        let policy = QNetwork::new(Shape::paper(Architecture::Dueling), 5, Device::Cpu);
-        save(&averaged, &CheckpointContents { policy: Some(&policy), ..contents }).unwrap();
-        assert_eq!(load_playing_network(&averaged).unwrap().to_flat_vec(), policy.to_flat_vec());
+        let playing = QNetwork::new(Shape::paper(Architecture::Dueling), 5, Device::Cpu);
+        save(&averaged, &CheckpointContents { playing: Some(&playing), ..contents }).unwrap();
+        assert_eq!(load_playing_network(&averaged).unwrap().to_flat_vec(), playing.to_flat_vec());
         let online_file = averaged.join(ONLINE_FILE);
         assert_eq!(load_playing_network(&online_file).unwrap().to_flat_vec(), online.to_flat_vec());
+        // A checkpoint written before the file took its name still plays its average.
+        std::fs::rename(averaged.join(PLAYING_FILE), averaged.join(EARLIER_PLAYING_FILE)).unwrap();
+        assert_eq!(load_playing_network(&averaged).unwrap().to_flat_vec(), playing.to_flat_vec());
 
         // A network file of another architecture is refused by name.
         let mut plain = QNetwork::zeros(Shape::paper(Architecture::Plain), Device::Cpu);
@@ -393,7 +402,7 @@ mod tests {
         let narrow_contents = CheckpointContents {
             online: &narrow_online,
             target: None,
-            policy: None,
+            playing: None,
             state: None,
             record: &record,
         };

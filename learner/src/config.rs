@@ -134,7 +134,7 @@ pub struct TrainConfig {
     /// against; with no self-play the league stays these).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub opponent_checkpoints: Vec<std::path::PathBuf>,
-    /// The network that plays (the actors', the evaluator's, the checkpoints' policy): an
+    /// The network that plays (the actors', the evaluator's, the checkpoints' playing network): an
     /// exponential average of the online weights over about this many updates (a running mean
     /// until then), or the online network itself (none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -143,7 +143,7 @@ pub struct TrainConfig {
     /// (none: it stays `average_over`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub average_share: Option<f64>,
-    /// The weights the run ends with, in its last checkpoint's policy and its final snapshot:
+    /// The weights the run ends with, in its last checkpoint's playing network and its final snapshot:
     /// the network that plays (the default) or the online network.
     #[serde(default, skip_serializing_if = "FinalWeights::is_playing")]
     pub final_weights: FinalWeights,

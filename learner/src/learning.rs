@@ -191,13 +191,14 @@ impl Learner {
         let tensor =
             |name: &str| state.get(name).with_context(|| format!("checkpoint lacks {name}"));
         let file = |name: &str| match name {
-            "online" => checkpoint::ONLINE_FILE,
-            "target" => checkpoint::TARGET_FILE,
-            _ => checkpoint::POLICY_FILE,
+            "online" => checkpoint.join(checkpoint::ONLINE_FILE),
+            "target" => checkpoint.join(checkpoint::TARGET_FILE),
+            _ => checkpoint::averaged_file(&checkpoint)
+                .unwrap_or_else(|| checkpoint.join(checkpoint::PLAYING_FILE)),
         };
         learner.networks.restore(
             |name| tensor(name).map(|t| t.shallow_clone()),
-            |name, network| Ok(checkpoint::load_network(&checkpoint.join(file(name)), network)?),
+            |name, network| Ok(checkpoint::load_network(&file(name), network)?),
         )?;
         learner.replay.restore(&state)?;
         learner.matches = progress.matches;
@@ -267,7 +268,7 @@ impl Learner {
     /// The network that plays: the average of the online weights, or the online network; once
     /// the last match is played, the online network where the run ends with it, unless the last
     /// updates tipped it (`END_AGREEMENT`).
-    pub fn policy(&self) -> &QNetwork {
+    pub fn playing(&self) -> &QNetwork {
         let ends_online = self.config.final_weights == FinalWeights::Online
             && self.matches >= self.config.matches
             && self.end_agreement.is_none_or(|agreement| agreement >= END_AGREEMENT);
@@ -509,7 +510,7 @@ impl Learner {
         let contents = CheckpointContents {
             online: self.networks.online(),
             target: self.networks.target(),
-            policy: self.networks.average().map(|_| self.policy()),
+            playing: self.networks.average().map(|_| self.playing()),
             state,
             record: &progress,
         };

@@ -61,7 +61,7 @@ impl LocalRun {
         while finished.is_empty() {
             self.batch.clear();
             self.batch.sequence += 1;
-            self.actor.step(learner.policy(), &mut self.batch, &mut finished)?;
+            self.actor.step(learner.playing(), &mut self.batch, &mut finished)?;
             learner.insert(&self.batch);
             while learner.owes_update() {
                 learner.update(&mut sampling);

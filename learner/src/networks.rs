@@ -110,7 +110,7 @@ impl Networks {
     }
 
     /// Restores what `state_tensors` and the checkpoint's network files (`load`: online, target,
-    /// policy) saved.
+    /// playing) saved.
     pub fn restore(
         &mut self,
         tensor: impl Fn(&str) -> anyhow::Result<Tensor>,
@@ -122,7 +122,7 @@ impl Networks {
             load("target", target)?;
         }
         if let Some(average) = &mut self.average {
-            load("policy", average)?;
+            load("playing", average)?;
         }
         let steps = tensor("adam.steps")?.int64_value(&[0]) as u64;
         optimizer.restore(&tensor("adam.first_moment")?, &tensor("adam.second_moment")?, steps);

@@ -1,5 +1,5 @@
 //! Weight snapshots on the learner's side: its playing network (the online one, or their
-//! average: `Learner::policy`; `tennis_dqn::snapshot`) and schedule position as a protocol
+//! average: `Learner::playing`; `tennis_dqn::snapshot`) and schedule position as a protocol
 //! message.
 
 use crate::learning::Learner;
@@ -8,7 +8,7 @@ use tennis_protocol::{Header, WeightSnapshot};
 
 /// The learner's current weights, every tensor by its PyTorch name with its shape.
 pub fn weight_snapshot(learner: &Learner, run_id: &str, training_over: bool) -> WeightSnapshot {
-    network_snapshot(learner, learner.policy(), learner.updates(), run_id, training_over)
+    network_snapshot(learner, learner.playing(), learner.updates(), run_id, training_over)
 }
 
 /// `network` as a snapshot numbered `version`, with the learner's schedule.

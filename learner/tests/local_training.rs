@@ -110,7 +110,7 @@ fn the_autograd_route_trains_as_the_kernels_route_does() {
     std::fs::remove_dir_all(&root).unwrap();
 }
 
-/// Also with a playing average of the online weights, which the checkpoints hold as the policy.
+/// Also with a playing average of the online weights, which the checkpoints hold as the playing network.
 #[test]
 fn a_resumed_run_continues_exactly() {
     for average_over in [None, Some(50)] {
@@ -151,7 +151,7 @@ fn a_resumed_run_continues_exactly() {
 }
 
 /// With `FinalWeights::Online` the average plays until the last match, and the run ends with the
-/// online weights (the last checkpoint's policy, where earlier ones hold the average) where their
+/// online weights (the last checkpoint's playing network, where earlier ones hold the average) where their
 /// greedy choices are the average's on the newest states, and with the average where not.
 #[test]
 fn a_run_ends_with_its_online_weights_unless_they_drifted_from_the_average() {

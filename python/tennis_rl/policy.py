@@ -15,7 +15,8 @@ from . import _core
 
 _SIDECAR = "checkpoint.json"
 _ONLINE = "online.safetensors"
-_POLICY = "policy.safetensors"
+# The averaged playing network, under its name and the one it had before 2026-12-25.
+_PLAYING = ("playing.safetensors", "policy.safetensors")
 _DUELING_LAYERS = ("fc1", "fc2", "value_fc", "adv_fc", "value_out", "adv_out")
 _PLAIN_LAYERS = ("fc1", "fc2", "out")
 _ARCHITECTURES = {
@@ -124,7 +125,7 @@ class Policy:
 
 
 def load_policy(path: str) -> Policy:
-    """The network a checkpoint plays with: from its directory, ``policy.safetensors`` where the
+    """The network a checkpoint plays with: from its directory, ``playing.safetensors`` where the
     run averaged the online weights, else ``online.safetensors``; or the network file named."""
     path = os.fspath(path)
     if not os.path.exists(path):
@@ -140,8 +141,8 @@ def load_policy(path: str) -> Policy:
     if architecture not in _ARCHITECTURES:
         raise ValueError(f"checkpoint {directory}: unknown architecture {architecture!r}")
     if os.path.isdir(path):
-        averaged = os.path.join(directory, _POLICY)
-        network = averaged if os.path.isfile(averaged) else os.path.join(directory, _ONLINE)
+        averaged = [os.path.join(directory, name) for name in _PLAYING]
+        network = next(filter(os.path.isfile, averaged), os.path.join(directory, _ONLINE))
     else:
         network = path
     tensors = load_file(network)

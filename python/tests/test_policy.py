@@ -124,9 +124,9 @@ def test_load_policy_gives_the_rust_evaluators_values_and_actions(checkpoint, si
     assert gap < Q_TOLERANCE, gap
     # One observation at a time, and through the file rather than the directory.
     assert policy.act(rows[7]) == actions[7]
-    same = tennis_rl.load_policy(os.path.join(checkpoint, "policy.safetensors"))
+    same = tennis_rl.load_policy(os.path.join(checkpoint, "playing.safetensors"))
     assert np.allclose(same.q_values(rows[:50]), q[:50], rtol=0, atol=1e-6)
-    # The online network, named by its file, is another: the policy is its average.
+    # The online network, named by its file, is another: the playing network is its average.
     online = tennis_rl.load_policy(os.path.join(checkpoint, "online.safetensors"))
     assert not np.allclose(online.q_values(rows[:50]), q[:50], rtol=0, atol=1e-6)
     # The greedy choice is the binary's even where most actions differ: not a constant policy.

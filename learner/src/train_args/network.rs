@@ -34,7 +34,7 @@ pub struct NetworkArgs {
     /// --average-over's (0.3: about the last 30% of the run at its end).
     #[arg(long)]
     average_share: Option<f64>,
-    /// The weights the run ends with (its last checkpoint's policy, its final snapshot): the
+    /// The weights the run ends with (its last checkpoint's playing network, its final snapshot): the
     /// network that plays, or the online network.
     #[arg(long, value_enum)]
     final_weights: Option<FinalWeights>,
