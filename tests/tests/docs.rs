@@ -122,7 +122,8 @@ fn the_results_pages_quote_what_their_files_give() {
     }
 }
 
-/// Every relative link of the README and the docs names a file or folder that is there.
+/// Every relative link of the README and the docs names a file or folder that is there, and a
+/// heading of it where the link names one (`page.md#anchor`, as GitHub makes a heading's anchor).
 #[test]
 fn every_link_of_the_docs_resolves() {
     let mut pages = vec![repository().join("README.md")];
@@ -143,14 +144,66 @@ fn every_link_of_the_docs_resolves() {
         for (at, _) in text.match_indices("](") {
             let rest = &text[at + 2..];
             let Some(end) = rest.find(')') else { continue };
-            let target = rest[..end].split('#').next().unwrap_or("");
-            if target.is_empty() || target.contains("://") || target.contains(' ') {
+            let (target, anchor) = rest[..end].split_once('#').unwrap_or((&rest[..end], ""));
+            if target.contains("://") || target.contains(' ') || rest[..end].is_empty() {
                 continue;
             }
-            if !page.parent().unwrap().join(target).exists() {
+            let file = match target.is_empty() {
+                true => page.clone(),
+                false => page.parent().unwrap().join(target),
+            };
+            if !file.exists() {
                 broken.push(format!("{}: {target}", page.display()));
+            } else if !anchor.is_empty() && file.extension().is_some_and(|e| e == "md") {
+                let page_text = std::fs::read_to_string(&file).unwrap();
+                if !heading_anchors(&page_text).iter().any(|a| a == anchor) {
+                    broken.push(format!("{}: {target}#{anchor}", page.display()));
+                }
             }
         }
     }
     assert!(broken.is_empty(), "broken links: {broken:#?}");
+}
+
+/// The anchors of a page's headings as GitHub makes them: lower case, spaces to hyphens, every
+/// other character but letters, digits, `-` and `_` dropped, a repeated one numbered from 1.
+fn heading_anchors(page: &str) -> Vec<String> {
+    let mut anchors = Vec::new();
+    let mut seen = std::collections::HashMap::<String, usize>::new();
+    let mut in_code = false;
+    for line in page.lines() {
+        if line.starts_with("```") {
+            in_code = !in_code;
+        }
+        let heading = line.trim_start_matches('#');
+        if in_code || heading.len() == line.len() || !heading.starts_with(' ') {
+            continue;
+        }
+        let slug: String = heading
+            .trim()
+            .to_lowercase()
+            .chars()
+            .filter_map(|c| match c {
+                ' ' => Some('-'),
+                c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c),
+                _ => None,
+            })
+            .collect();
+        let repeats = seen.entry(slug.clone()).or_default();
+        *repeats += 1;
+        anchors.push(match *repeats - 1 {
+            0 => slug,
+            n => format!("{slug}-{n}"),
+        });
+    }
+    anchors
+}
+
+#[test]
+fn heading_anchors_are_githubs() {
+    let page = "# The sweep (`tennis-evaluator sweep`)\n```\n# not a heading\n```\n## Seeds 1-3, again\n## Seeds 1-3, again\n#hashtag\n";
+    assert_eq!(
+        heading_anchors(page),
+        ["the-sweep-tennis-evaluator-sweep", "seeds-1-3-again", "seeds-1-3-again-1"]
+    );
 }
