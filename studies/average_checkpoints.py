@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The mean of several checkpoints' online weights, as a new checkpoint directory (a copy of the
 last one with its online.safetensors replaced): a first look at whether averaged weights play
-better than the final ones (`docs/results/strategy.md`). Standard library only.
+better than the final ones (`docs/results/journal/strategy.md`). Standard library only.
 
     studies/average_checkpoints.py OUT_DIR CHECKPOINT_DIR...
     target/release/tennis-evaluator sweep --checkpoint OUT_DIR --skills 0.9

@@ -3,9 +3,9 @@
 each trained by the single-process learner (`tennis-learner local`, one core) for several seeds,
 two runs at a time; every checkpoint of every run is scored by `time_to_strategy.sweep` (exact
 regret per decision at skill 0.90 and the exact match-win of the greedy choices) against the
-transitions taken and the wall time. Each run's rows go to docs/results/strategy/study/CELL-seedS.json
+transitions taken and the wall time. Each run's rows go to docs/results/strategy/2026-12-15-study/CELL-seedS.json
 as it finishes (a run already there is skipped, so the study resumes); its run directory
-under runs/study/ keeps the checkpoints' networks, not their training state. `--summary` prints the tables of docs/results/strategy.md from those files.
+under runs/study/ keeps the checkpoints' networks, not their training state. `--summary` prints the tables of docs/results/journal/strategy.md from those files.
 
     studies/strategy_study.sh [--cells A,B] [--seeds 1,2,3] [--jobs 2]   (builds, then runs this)
     studies/strategy_study.sh --summary
@@ -22,7 +22,7 @@ from strategy_summary import t_interval
 from time_to_strategy import sweep
 
 LEARNER = "target/release/tennis-learner"
-OUT = pathlib.Path("docs/results/strategy/study")
+OUT = pathlib.Path("docs/results/strategy/2026-12-15-study")
 RUNS = pathlib.Path("runs/study")
 GRID_MATCHES = "2000"  # about 1.3 M transitions: the budget every grid cell takes
 ABLATION_MATCHES = "2000"  # about 1.3 M transitions, a third of the preset's, as the grid
@@ -71,7 +71,7 @@ add_grid_cells(GRID[-1:])  # 0.125 over 0.5 M: the preset before (last: the cost
 
 
 # The strategy preset as the study was made: before its point inputs, falling learning rate and
-# playing average (docs/results/strategy.md).
+# playing average (docs/results/journal/strategy.md).
 STRATEGY_BEFORE = ["--preset", "strategy", "--inputs", "raw", "--lr-last", "none",
                    "--average-over", "none"]
 

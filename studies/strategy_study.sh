@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The strategy study (docs/results/strategy.md): the replay-ratio x buffer grid, the recipe's
+# The strategy study (docs/results/journal/strategy.md): the replay-ratio x buffer grid, the recipe's
 # ablations and the paper's settings at a low replay ratio, three training seeds per cell, every
 # checkpoint scored by its exact regret and exact match-win; results go to
-# docs/results/strategy/study/ as each run ends, and a run already there is skipped.
+# docs/results/strategy/2026-12-15-study/ as each run ends, and a run already there is skipped.
 #
 #   studies/strategy_study.sh [--cells A,B] [--seeds 1,2,3] [--jobs 2]
 #   studies/strategy_study.sh --summary        # the tables, from the results on disk

@@ -1,6 +1,8 @@
 //! The `tennis-learner` binary: argument parsing around the library. `local` runs the paper's loop
-//! in one process; `run` serves actors over Zenoh (`run_command`); both read `train_args`.
+//! in one process; `run` serves actors over Zenoh (`run_command`); `config` prints what either
+//! would train with (`config_command`); all read `train_args`.
 
+mod config_command;
 mod run_command;
 mod train_args;
 
@@ -26,12 +28,16 @@ enum Command {
     Local(TrainArgs),
     /// The learner service: actors feed it over Zenoh; it publishes weights.
     Run(RunArgs),
+    /// Print the configuration these flags train with (the preset, the flags applied, checked),
+    /// one row a setting; nothing is written.
+    Config(TrainArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Local(args) => local(args),
         Command::Run(args) => run_command::run(args),
+        Command::Config(args) => config_command::print(&args),
     }
 }
 

@@ -92,7 +92,7 @@ fn repository() -> &'static Path {
 /// paste its tables.
 #[test]
 fn the_results_pages_quote_what_their_files_give() {
-    let quoted: [(&str, Command); 3] = [
+    let quoted: [(&str, Command); 5] = [
         ("docs/results/game-optimum.md", {
             let mut c = Command::new("python3");
             c.arg("studies/game_optimum_summary.py");
@@ -106,6 +106,16 @@ fn the_results_pages_quote_what_their_files_give() {
         ("docs/results/pacing-protocol/screens.md", {
             let mut c = Command::new(binary("tennis-evaluator"));
             c.args(["judge", "--table", "docs/results/pacing-protocol/screens.jsonl"]);
+            c
+        }),
+        ("docs/results/strategy.md", {
+            let mut c = Command::new(binary("tennis-learner"));
+            c.args(["config", "--preset", "strategy"]);
+            c
+        }),
+        ("docs/results/strategy.md", {
+            let mut c = Command::new(binary("tennis-evaluator"));
+            c.args(["judge", "--table", "docs/results/game-optimum/read/verdicts.jsonl"]);
             c
         }),
     ];

@@ -24,7 +24,7 @@ pub enum Preset {
 
 impl Preset {
     /// The update's threads unless `--threads` says: the paper's one, so that its log stays the
-    /// reference; the others' two, both cores of the main job (`docs/results/strategy.md`, "The
+    /// reference; the others' two, both cores of the main job (`docs/results/journal/strategy.md`, "The
     /// update on both cores").
     pub fn threads(self) -> i32 {
         match self {

@@ -122,13 +122,19 @@ impl TrainArgs {
         })
     }
 
-    /// A new learner, or the one its latest checkpoint holds, with the run's files; a bad setting
-    /// is refused before anything is written.
-    pub fn open(&self, mode: &str) -> anyhow::Result<Learner> {
+    /// The configuration the flags give, or a one-line error and exit 2 where it is not valid.
+    pub fn checked_config(&self) -> TrainConfig {
         let config = self.config();
         if let Err(problem) = config.validate() {
             exit_bad_input(problem);
         }
+        config
+    }
+
+    /// A new learner, or the one its latest checkpoint holds, with the run's files; a bad setting
+    /// is refused before anything is written.
+    pub fn open(&self, mode: &str) -> anyhow::Result<Learner> {
+        let config = self.checked_config();
         let run_id = self.run_id(mode, &config);
         if let Err(problem) = Keys::new(&run_id) {
             exit_bad_input(format!("--run-id {run_id:?}: {problem}"));
