@@ -3,15 +3,15 @@
 # (`launch/local.sh --preset strategy --seed S`: the distributed system on two cores), then its
 # final weights swept with the baselines at 0.70, 0.90 and 1.00 (4000 matches per skill, fatigue
 # on, the sweeps' evaluation seed, unlike any training seed), with the exact match-win of its greedy
-# choices. Writes docs/results/strategy/2026-12-15-product/seed-S.txt (the main job's summary and the sweep's
-# tables) as each seed finishes. Run it on an otherwise idle machine: about 20 minutes.
+# choices. Writes docs/results/strategy/DATE-product/seed-S.txt, DATE the day it starts (the main
+# job's summary and the sweep's tables), as each seed finishes. Run it on an otherwise idle machine: about 20 minutes.
 #
 #   studies/strategy_seeds.sh [-- LEARNER FLAGS]   # flags on top of the preset, passed to local.sh
 #   OUT=DIR SEEDS="1 2" studies/strategy_seeds.sh   # another results folder, other seeds
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source launch/env.sh
-out=${OUT:-docs/results/strategy/2026-12-15-product}
+out=${OUT:-docs/results/strategy/$(date -u +%F)-product}
 [ "${1:-}" = "--" ] && shift
 mkdir -p "$out"
 for seed in ${SEEDS:-1 2 3}; do
