@@ -16,8 +16,7 @@ import pathlib
 import random
 import sys
 
-from final_weights import scored
-from time_to_strategy import sweep
+from study_kit import point_targets, sweep
 
 
 def main(argv: list[str]) -> None:
@@ -35,7 +34,7 @@ def main(argv: list[str]) -> None:
     print("|---|---|---|---|---|")
     passed: dict[int, list[int]] = {}
     for group in groups:
-        gap, pp, baseline, net, ok = scored(sweep([finals[i] for i in group], matches=100))
+        gap, pp, baseline, net, ok = point_targets(sweep([finals[i] for i in group], matches=100))
         tally = passed.setdefault(len(group), [0, 0])
         tally[0] += ok
         tally[1] += 1

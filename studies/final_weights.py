@@ -15,27 +15,10 @@ import json
 import pathlib
 import sys
 
-from time_to_strategy import sweep
+from study_kit import point_targets, sweep
 
-NAN = float("nan")
 NETWORKS = ("playing", "online")
-
-
-def agreement(regret: dict, kind: str) -> float:
-    """The agreement in % at a kind of decision; nan where the 100 matches never met it (a
-    network that never comes to the net), which no target then asks of it."""
-    return 100 * regret[kind]["agreement"] if kind in regret else NAN
-
-
-def scored(result: dict) -> tuple[float, float, float, float, bool]:
-    exact = result["policy_exact"]
-    match_win = next(r["match_win"] for r in exact["readings"] if r["fatigue"] == 1.0)
-    gap = 100 * (exact["optimum_match_win"] - match_win)
-    regret = result["regret"]
-    pp = 100 * regret["all"]["regret"]
-    baseline, net = agreement(regret, "rally_baseline"), agreement(regret, "rally_net")
-    ok = gap <= 0.3 and pp <= 0.01 and not baseline < 80 and not net < 99.5
-    return gap, pp, baseline, net, ok
+FILES = {"playing": ("playing", "policy"), "online": ("online",)}
 
 
 def main(argv: list[str]) -> None:
@@ -55,7 +38,12 @@ def main(argv: list[str]) -> None:
             if matches < start or (matches - start) % step:
                 continue
             for network in NETWORKS:
-                gap, pp, baseline, net, ok = scored(sweep(checkpoint / f"{network}.safetensors", matches=100))
+                # The playing network's file took its name on 2026-12-25 (policy.safetensors before).
+                files = [checkpoint / f"{name}.safetensors" for name in FILES[network]]
+                present = [f for f in files if f.is_file()]
+                if not present:
+                    continue
+                gap, pp, baseline, net, ok = point_targets(sweep(present[0], matches=100))
                 passed[network][0] += ok
                 passed[network][1] += 1
                 print(f"| {matches} | {network} | {max(gap, 0.0):.2f} | {pp:.4f} | {baseline:.1f} / {net:.1f} |"

@@ -13,14 +13,7 @@ import math
 import numpy as np
 
 import tennis_rl
-
-
-def wilson(wins: int, n: int) -> tuple[float, float]:
-    z = 1.96
-    p = wins / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return centre - half, centre + half
+from study_kit import wilson
 
 
 def main() -> None:

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The strategy study: cells of learner settings (the strategy preset with some flags changed),
 each trained by the single-process learner (`tennis-learner local`, one core) for several seeds,
-two runs at a time; every checkpoint of every run is scored by `time_to_strategy.sweep` (exact
+two runs at a time; every checkpoint of every run is scored by `study_kit.sweep` (exact
 regret per decision at skill 0.90 and the exact match-win of the greedy choices) against the
 transitions taken and the wall time. Each run's rows go to docs/results/strategy/2026-12-15-study/CELL-seedS.json
 as it finishes (a run already there is skipped, so the study resumes); its run directory
@@ -18,8 +18,7 @@ import shutil
 import statistics
 import subprocess
 
-from strategy_summary import t_interval
-from time_to_strategy import sweep
+from study_kit import sweep, t_interval
 
 LEARNER = "target/release/tennis-learner"
 OUT = pathlib.Path("docs/results/strategy/2026-12-15-study")
@@ -127,7 +126,7 @@ def budget_table(records: dict[str, list[dict]], key: str, limits: list[float], 
                  scale: float) -> None:
     """Mean regret and gap over seeds at each budget (`limit * scale` of `key`); where a run
     ended before nine tenths of it, the final values marked "(over)"; "-" before any checkpoint."""
-    print(f"\n| cell | " + " | ".join(f"regret pp / gap pp at {limit:g} {unit}" for limit in limits)
+    print("\n| cell | " + " | ".join(f"regret pp / gap pp at {limit:g} {unit}" for limit in limits)
           + " |")
     print("|---|" + "---|" * len(limits))
     for cell, runs in records.items():

@@ -16,26 +16,12 @@ difference (95% Student-t intervals).
 """
 import math
 import re
-import statistics
 import sys
 from pathlib import Path
 
+from study_kit import NAN, t_interval
+
 SKILLS = ("0.70", "0.90", "1.00")
-NAN = float("nan")
-
-
-# The 97.5% quantile of Student's t, by degrees of freedom (1-30; beyond, the normal's).
-T975 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
-        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
-        2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
-
-
-def t_interval(values):
-    """Mean and the half-width of a 95% Student-t interval (no width for one value)."""
-    if len(values) < 2:
-        return values[0], 0.0
-    t = T975[len(values) - 2] if len(values) - 1 <= len(T975) else 1.960
-    return statistics.mean(values), t * statistics.stdev(values) / math.sqrt(len(values))
 
 
 def cells(line):

@@ -11,23 +11,9 @@ about 20 s on one core).
 """
 import json
 import pathlib
-import subprocess
 import sys
-import tempfile
 
-EVALUATOR = "target/release/tennis-evaluator"
-
-
-def sweep(checkpoint: pathlib.Path | list[pathlib.Path], matches: int = 400) -> dict:
-    """A checkpoint (or one of its network files; several: their ensemble, the mean of their
-    Q-values) swept at 0.90: the sweep's JSON line."""
-    paths = checkpoint if isinstance(checkpoint, list) else [checkpoint]
-    with tempfile.NamedTemporaryFile(suffix=".jsonl") as out:
-        subprocess.run(
-            [EVALUATOR, "sweep", "--checkpoint", *map(str, paths), "--skills", "0.9",
-             "--matches", str(matches), "--json", out.name],
-            check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        return json.loads(pathlib.Path(out.name).read_text().splitlines()[0])
+from study_kit import sweep
 
 
 def main(argv: list[str]) -> None:

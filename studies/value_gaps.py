@@ -15,7 +15,8 @@ import json
 import pathlib
 import subprocess
 
-EVALUATOR = "target/release/tennis-evaluator"
+from study_kit import EVALUATOR
+
 # (what, predict flags): the baseline rally at three scores of a game.
 SITUATIONS = [("0-0 serving", ["--serving", "--score", "0-0"]),
               ("30-40 serving", ["--serving", "--score", "30-40"]),
@@ -57,7 +58,7 @@ def main() -> None:
             print(f"| {sidecar['matches']} | " + " | ".join(f"{g:+.4f}" for g in gaps)
                   + f" | {sum(errors) / len(errors):.4f} |", flush=True)
         print("| exact | " + " | ".join(f"{e:+.4f}" for e in exact_row) + " | 0 |")
-        print(f"| exact x 1/(1-alpha) | " + " | ".join(f"{e * widen:+.4f}" for e in exact_row)
+        print("| exact x 1/(1-alpha) | " + " | ".join(f"{e * widen:+.4f}" for e in exact_row)
               + " | |")
 
 
