@@ -20,7 +20,7 @@ fn the_judge_pairs_the_network_with_both_optima_on_the_sweeps_matches() {
     let contents = CheckpointContents {
         online: &online,
         target: None,
-        policy: None,
+        playing: None,
         state: None,
         record: &record,
     };

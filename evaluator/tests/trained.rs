@@ -18,7 +18,7 @@ fn a_checkpoint_plays_greedily_and_reproducibly() {
         &CheckpointContents {
             online: &online,
             target: None,
-            policy: None,
+            playing: None,
             state: None,
             record: &record,
         },

@@ -17,12 +17,12 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 use tennis_process::Shutdown;
 use tennis_protocol::{
-    encode, receive, Admission, FlowControl, Header, Keys, LearnerStatus, Message, WeightSnapshot,
+    receive, Admission, FlowControl, Header, Keys, LearnerStatus, Message, WeightSnapshot,
     FLOW_HEARTBEAT,
 };
 use tennis_sim::Stream;
-use tennis_transport::{transport_error, FlowSender, LeagueServer, LearnerInbox, WeightServer};
-use zenoh::{Session, Wait};
+use tennis_transport::{FlowSender, LeagueServer, LearnerInbox, StatusSender, WeightServer};
+use zenoh::Session;
 
 /// Transition batches taken from the queue before the learner trains again. Ingesting is cheap
 /// (millions of transitions a second), and the rate limiter can only hold back what it has seen,
@@ -147,7 +147,6 @@ impl Counters {
 
 pub struct LearnerService<'a> {
     session: &'a Session,
-    keys: Keys,
     run_id: String,
     learner: Learner,
     options: ServiceOptions,
@@ -160,6 +159,8 @@ pub struct LearnerService<'a> {
     league: LeagueServer,
     /// The flow signal's channel: to each actor on its own key, and to everyone.
     flow: FlowSender,
+    /// The status line's channel.
+    status: StatusSender,
     /// The update count and the schedule (skill, epsilon) of the last snapshot published.
     published: Option<(u64, (f64, f64))>,
     started: Instant,
@@ -183,7 +184,7 @@ impl<'a> LearnerService<'a> {
             weights: WeightServer::new(session, &keys)?,
             league: LeagueServer::new(session, &keys, league_size)?,
             flow: FlowSender::new(session, &keys),
-            keys,
+            status: StatusSender::new(session, &keys),
             run_id,
             learner,
             limiter: RateLimiter::new(options.tolerance_updates),
@@ -411,11 +412,7 @@ impl<'a> LearnerService<'a> {
             epsilon = format!("{:.3}", self.learner.epsilon()),
             "status"
         );
-        self.session
-            .put(self.keys.learner_status(), encode(&Message::LearnerStatus(status)))
-            .wait()
-            .map_err(transport_error("publishing the status"))?;
-        Ok(())
+        Ok(self.status.send(status)?)
     }
 
     /// Takes in what has arrived: transitions first, so that a match's summary is never counted
