@@ -155,6 +155,9 @@ echo
 echo "training: $((trained - started)) s; with the final evaluation: $((finished - started)) s"
 grep -h "learner stopped" "$logs/learner.log" | tail -1 | sed 's/.*INFO //'
 grep -h "actor stopped" "$logs"/actor-*.log 2> /dev/null | sed 's/.*INFO //' || true
+# Which weights the run ended with, and whether they play below its second half's best snapshot.
+grep -ho "final weights: .*" "$logs/learner.log" | tail -1 || true
+grep -ho "the run .*degraded at its end.*" "$logs/evaluator.log" | tail -1 || true
 if [ -n "$secure" ]; then
   # One session per Zenoh id; the router's access control names each by its certificate.
   sessions=$(grep -o '[0-9a-f]* on [^ ]*CertCommonName([^)]*)' "$logs/router.log" | sort -u)

@@ -47,6 +47,7 @@ mkdir -p "$out/screens"
   echo
   grep -E "^training:" "$log"
   grep -ho "final weights: .*" "runs/$run_id/logs/learner.log" || true
+  grep -ho "the run .*degraded at its end.*" "runs/$run_id/logs/evaluator.log" || true
   echo
   target/release/tennis-evaluator judge --targets pacing-2 --checkpoint "$checkpoint" --skills 0.9 \
     --seed 801801 --label screen="$name" --label seed="$seed" --label preset="$preset" \

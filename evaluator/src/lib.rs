@@ -7,7 +7,8 @@
 //! policy over skills, the baselines beside it); `trained` (a checkpoint as a policy); `report`
 //! (tables); `standing` (exact standings against playing opponents: best response,
 //! exploitability, styles); `figures` (the paper's figures and the strategy map); `eval_log`
-//! (`eval.jsonl`); `judge` (a checkpoint against a protocol's targets, paired with the game's
+//! (`eval.jsonl`); `end_of_run` (whether a run's final weights play below its second half's best);
+//! `judge` (a checkpoint against a protocol's targets, paired with the game's
 //! optimum on the same matches, and the protocol's table);
 //! `run_report` (a run's report page); `watch` (following a run over Zenoh, the only module that
 //! opens a session); `advisor` and `demo` (asking a policy about situations; the predictor itself is
@@ -15,6 +16,7 @@
 
 pub mod advisor;
 pub mod demo;
+pub mod end_of_run;
 pub mod eval_log;
 pub mod figures;
 pub mod judge;

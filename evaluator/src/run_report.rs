@@ -1,8 +1,9 @@
 //! A run's reports: `eval-report.md` (the newest snapshot's tables beside the random policy and
-//! the optimum, and the history of snapshots) and `report.html`, the same page with every figure
+//! the optimum, the history of snapshots, and whether the run degraded at its end) and `report.html`, the same page with every figure
 //! inline and the configuration, self-contained (no network). `watch` rewrites both after every
 //! sweep; `tennis-evaluator report RUN_DIR` makes them for any run, local or distributed.
 
+use crate::end_of_run::EndOfRun;
 use crate::eval_log::{read_eval_log, Snapshot};
 use crate::figures::{
     history_figure, standings_figure, sweep_figures, training_figure, Figure, TrainingRun,
@@ -187,6 +188,9 @@ impl RunEvaluation {
                 let _ = write!(text, " {:.1} |", 100.0 * r.summary.win_rate);
             }
             text.push('\n');
+        }
+        if let Some(end) = EndOfRun::of(&self.history) {
+            text.push_str(&end.markdown());
         }
         if rows.iter().any(|r| r.game_read.is_some()) {
             let _ = write!(

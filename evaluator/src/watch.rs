@@ -5,8 +5,10 @@
 //! standing: exploitability, match-win against each style), TensorBoard scalars under
 //! `eval-tensorboard/`, a table in its log
 //! per sweep, and after every sweep `eval-report.md` and `report.html` (`run_report`): the newest
-//! snapshot beside the random baseline and the exact optimum, the figures, the history.
+//! snapshot beside the random baseline and the exact optimum, the figures, the history; after the
+//! last, whether the run degraded at its end (`end_of_run`), in the log too.
 
+use crate::end_of_run::EndOfRun;
 use crate::eval_log::{EvalRecord, Snapshot};
 use crate::figures::TrainingRun;
 use crate::report::outcome_table;
@@ -156,6 +158,11 @@ impl<'a> Watcher<'a> {
             results,
             standings,
         });
+        match EndOfRun::of(&self.history) {
+            Some(end) if end.degraded() => tracing::warn!("the run {}", end.verdict()),
+            Some(end) => tracing::info!("the run {}", end.verdict()),
+            None => {}
+        }
         self.report = Some(self.write_reports(&config)?);
         Ok(())
     }
