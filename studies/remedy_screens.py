@@ -36,7 +36,7 @@ def row(path: pathlib.Path) -> str:
 def main(argv: list[str]) -> None:
     name = argv[0] if argv else "avg-half"
     print("| seed | training s | return | rally shots: neutral / approach / lob % | exact match-win % "
-          "| short of the point optimum (pp) | agreement, all decisions % | end of run |")
+          "| short of the point optimum (points) | agreement, all decisions % | end of run |")
     print("|---|---|---|---|---|---|---|---|")
     for path in sorted(SCREENS.glob(f"{name}-seed-*.md")):
         print(row(path))
