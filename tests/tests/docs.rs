@@ -86,38 +86,37 @@ fn repository() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
 }
 
+/// `program` with `args`.
+fn command(program: impl AsRef<std::ffi::OsStr>, args: &[&str]) -> Command {
+    let mut c = Command::new(program);
+    c.args(args);
+    c
+}
+
 /// The result tables the pages quote, each with the command that makes it from the result files:
 /// every table row the command prints must be in the page, so that a figure changed in the files
 /// or in the page (and not by the command) fails here. After new results: rerun the command and
 /// paste its tables.
 #[test]
 fn the_results_pages_quote_what_their_files_give() {
-    let quoted: [(&str, Command); 5] = [
-        ("docs/results/game-optimum.md", {
-            let mut c = Command::new("python3");
-            c.arg("studies/game_optimum_summary.py");
-            c
-        }),
-        ("docs/results/pacing-protocol/table.md", {
-            let mut c = Command::new(binary("tennis-evaluator"));
-            c.args(["judge", "--table", "docs/results/pacing-protocol/verdicts.jsonl"]);
-            c
-        }),
-        ("docs/results/pacing-protocol/screens.md", {
-            let mut c = Command::new(binary("tennis-evaluator"));
-            c.args(["judge", "--table", "docs/results/pacing-protocol/screens.jsonl"]);
-            c
-        }),
-        ("docs/results/strategy.md", {
-            let mut c = Command::new(binary("tennis-learner"));
-            c.args(["config", "--preset", "strategy"]);
-            c
-        }),
-        ("docs/results/strategy.md", {
-            let mut c = Command::new(binary("tennis-evaluator"));
-            c.args(["judge", "--table", "docs/results/game-optimum/read/verdicts.jsonl"]);
-            c
-        }),
+    let (evaluator, learner) = (binary("tennis-evaluator"), binary("tennis-learner"));
+    let judge_table = |verdicts: &str| command(&evaluator, &["judge", "--table", verdicts]);
+    let quoted = [
+        ("docs/results/game-optimum.md", command("python3", &["studies/game_optimum_summary.py"])),
+        (
+            "docs/results/pacing-protocol/causes/README.md",
+            command("python3", &["studies/remedy_screens.py"]),
+        ),
+        (
+            "docs/results/pacing-protocol/table.md",
+            judge_table("docs/results/pacing-protocol/verdicts.jsonl"),
+        ),
+        (
+            "docs/results/pacing-protocol/screens.md",
+            judge_table("docs/results/pacing-protocol/screens.jsonl"),
+        ),
+        ("docs/results/strategy.md", command(&learner, &["config", "--preset", "strategy"])),
+        ("docs/results/strategy.md", judge_table("docs/results/game-optimum/read/verdicts.jsonl")),
     ];
     for (page, mut command) in quoted {
         let output = command.current_dir(repository()).output().expect("the command runs");
