@@ -8,11 +8,12 @@
 # play and the equilibrium). The league is the method's (selfplay.md's declared candidates):
 #   league     a member every 2000 updates, the newest 16 kept (today's method)
 #   current    a member every 100 updates, one kept: the opponent is the online network itself
+#   league-explore, current-explore   the same, the members exploring (--league-epsilon 0.1)
 # Writes OUT/NAME-seedS.txt as each finishes (OUT: docs/results/opponents; NAME: selfplay, or
 # selfplay-NAME with --name, or the method's name with --method); flags after -- go to the learner.
 #
 #   studies/selfplay_study.sh [--matches N] [--seeds "1 2 3"] [--league SHARE] [--name NAME]
-#                            [--method league|current] [--out DIR] [--jobs N] [-- LEARNER FLAGS]
+#                            [--method M] [--out DIR] [--jobs N] [-- LEARNER FLAGS]
 #                            (default 12000 matches, league share 0.95, method league, 2 runs at a time)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -40,7 +41,9 @@ done
 case "$method" in
   league) members=(--league-every 2000 --league-size 16) ;;
   current) members=(--league-every 100 --league-size 1) ;;
-  *) echo "unknown method $method (league, current)" >&2; exit 2 ;;
+  league-explore) members=(--league-every 2000 --league-size 16 --league-epsilon 0.1) ;;
+  current-explore) members=(--league-every 100 --league-size 1 --league-epsilon 0.1) ;;
+  *) echo "unknown method $method (league, current, league-explore, current-explore)" >&2; exit 2 ;;
 esac
 extra=("$@")
 cargo build --release --quiet -p tennis-learner -p tennis-evaluator --bins

@@ -8,7 +8,7 @@
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::rc::Rc;
-use tennis_dqn::{epsilon_greedy_rows, NetworkOpponent, QNetwork};
+use tennis_dqn::{epsilon_greedy_rows, ExploringOpponent, QNetwork};
 use tennis_protocol::{FinishedMatch, PlaySchedule, TransitionBatch};
 use tennis_sim::{
     Action, ActionMask, Match, MatchConfig, Observation, Opponent, StepOutcome, Stream,
@@ -35,20 +35,21 @@ struct Slot {
     rival: Rival,
 }
 
-/// One shot of `state` by `action`, against `rival` (`network`: the actor's own).
+/// One shot of `state` by `action`, against `rival` (`network`: the actor's own), a network
+/// rival exploring with `epsilon` from `rng`.
 fn play_shot(
     state: &mut Match,
     action: Action,
     rival: &Rival,
     network: &QNetwork,
+    (epsilon, rng): (f64, &mut Xoshiro256PlusPlus),
 ) -> anyhow::Result<StepOutcome> {
-    Ok(match rival {
-        Rival::Rules => state.step(action)?,
-        Rival::Current => state.step_against(action, &mut NetworkOpponent { network })?,
-        Rival::Member(member) => {
-            state.step_against(action, &mut NetworkOpponent { network: member })?
-        }
-    })
+    let network = match rival {
+        Rival::Rules => return Ok(state.step(action)?),
+        Rival::Current => network,
+        Rival::Member(member) => member,
+    };
+    Ok(state.step_against(action, &mut ExploringOpponent { network, epsilon, rng })?)
 }
 
 pub struct Lockstep {
@@ -61,6 +62,8 @@ pub struct Lockstep {
     explore: Vec<Xoshiro256PlusPlus>,
     /// Each slot's stream for the coin that keeps a decision (its match's).
     keep: Vec<Xoshiro256PlusPlus>,
+    /// Each slot's stream for its network rival's exploration (its match's).
+    rival_explore: Vec<Xoshiro256PlusPlus>,
     next_match: u64,
     steps: u64,
     observations: Vec<f32>,
@@ -91,6 +94,7 @@ impl Lockstep {
             slots: (0..matches).map(|_| None).collect(),
             explore: (0..matches).map(|_| Xoshiro256PlusPlus::seed_from_u64(0)).collect(),
             keep: (0..matches).map(|_| Xoshiro256PlusPlus::seed_from_u64(0)).collect(),
+            rival_explore: (0..matches).map(|_| Xoshiro256PlusPlus::seed_from_u64(0)).collect(),
             next_match: first_match,
             steps: 0,
             observations: Vec::with_capacity(matches * OBSERVATION_SIZE),
@@ -153,6 +157,9 @@ impl Lockstep {
                 );
                 self.keep[place] =
                     Xoshiro256PlusPlus::seed_from_u64(Stream::Keep.seed(self.seed, &[index]));
+                self.rival_explore[place] = Xoshiro256PlusPlus::seed_from_u64(
+                    Stream::RivalExploration.seed(self.seed, &[index]),
+                );
                 self.slots[place] =
                     Some(Slot { index, observation: state.observation(), state, rival });
             }
@@ -183,8 +190,12 @@ impl Lockstep {
             &mut self.explore,
         );
         let epsilon = self.schedule.epsilon;
-        for (index, ((place, action), keep)) in
-            self.slots.iter_mut().zip(actions).zip(&mut self.keep).enumerate()
+        let rival_epsilon = self.schedule.sparring.as_ref().map_or(0.0, |s| s.league_epsilon);
+        for (index, (((place, action), keep), rival_rng)) in (self.slots.iter_mut())
+            .zip(actions)
+            .zip(&mut self.keep)
+            .zip(&mut self.rival_explore)
+            .enumerate()
         {
             let slot = place.as_mut().expect("every slot holds a match");
             let index = u8::try_from(index).expect("at most MAX_LOCKSTEP matches");
@@ -192,7 +203,8 @@ impl Lockstep {
             let share = self.schedule.phase_shares.of(phase);
             // No coin is drawn where everything is sent, so such a run plays as before.
             let sent = share >= 1.0 || keep.random::<f64>() < share;
-            let outcome = play_shot(&mut slot.state, action, &slot.rival, network)?;
+            let rival = (rival_epsilon, rival_rng);
+            let outcome = play_shot(&mut slot.state, action, &slot.rival, network, rival)?;
             let next_observation = slot.state.observation();
             let next_mask = slot.state.action_mask();
             if sent {
@@ -367,6 +379,7 @@ mod tests {
             league_share: 0.5,
             league_every: 10,
             league_size: 2,
+            league_epsilon: 0.0,
         };
         let schedule = PlaySchedule {
             sparring: Some(sparring),

@@ -34,7 +34,9 @@ pub use cpu::{cpu_floats, flush_denormals_on_this_thread};
 pub use ensemble::{compose, compose_into, composed_shape};
 pub use kernels::q_values;
 pub use network::{Architecture, QNetwork, Shape, PAPER_HIDDEN_UNITS};
-pub use player::{playing_table, point_game_actions, GreedyChoices, NetworkOpponent};
+pub use player::{
+    playing_table, point_game_actions, ExploringOpponent, GreedyChoices, NetworkOpponent,
+};
 pub use select::{epsilon_greedy_rows, play_greedy_lockstep};
 pub use snapshot::{named_tensors, network_from_snapshot};
 pub use update::{Compute, Trainer, UpdateRoute, UpdateStats};

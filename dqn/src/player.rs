@@ -6,6 +6,8 @@
 
 use crate::kernels::q_values;
 use crate::network::QNetwork;
+use crate::select::random_action;
+use rand::Rng;
 use tennis_sim::tennis_match::OpponentPolicy;
 use tennis_sim::{decision_of, greedy_action, Action, BestOf, Match, Observation, ACTION_COUNT};
 use tennis_solve::{ObservationPolicy, PlayingTable, PointNode};
@@ -19,6 +21,25 @@ impl OpponentPolicy for NetworkOpponent<'_> {
     fn choose(&mut self, state: &Match) -> Action {
         let q = q_values(self.network, &state.opponent_observation());
         greedy_action(&q, &state.opponent_phase().mask())
+    }
+}
+
+/// A network choosing the playing opponent's shots, exploring: each shot a uniformly random valid
+/// one with probability `epsilon` (drawn from `rng`), else its greedy one. A self-playing
+/// learner meets the states an opponent's other choices lead to only where its rivals make them.
+pub struct ExploringOpponent<'a, R: Rng> {
+    pub network: &'a QNetwork,
+    pub epsilon: f64,
+    pub rng: &'a mut R,
+}
+
+impl<R: Rng> OpponentPolicy for ExploringOpponent<'_, R> {
+    fn choose(&mut self, state: &Match) -> Action {
+        // No coin is drawn where it never explores, so such a rival plays as a greedy one.
+        if self.epsilon > 0.0 && self.rng.random::<f64>() < self.epsilon {
+            return random_action(&state.opponent_phase().mask(), self.rng);
+        }
+        NetworkOpponent { network: self.network }.choose(state)
     }
 }
 

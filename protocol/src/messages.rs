@@ -333,18 +333,22 @@ pub const MAX_LEAGUE: usize = 64;
 /// learner's past snapshots, published every `league_every` updates, the newest `league_size`
 /// kept; while there is none, the actor's current network), otherwise a style of `styles`
 /// uniformly (none: the match rules' opponent). Fictitious play: mostly past selves, some styles.
+/// A league member plays greedily but for `league_epsilon`, the chance that a shot of its is a
+/// random valid one (`tennis_sim::Stream::RivalExploration`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Sparring {
     pub styles: Vec<Opponent>,
     pub league_share: f64,
     pub league_every: u64,
     pub league_size: usize,
+    #[serde(default)]
+    pub league_epsilon: f64,
 }
 
 impl Sparring {
     /// A mix of styles only: each match against one of them.
     pub fn styles(styles: Vec<Opponent>) -> Sparring {
-        Sparring { styles, league_share: 0.0, league_every: 1, league_size: 1 }
+        Sparring { styles, league_share: 0.0, league_every: 1, league_size: 1, league_epsilon: 0.0 }
     }
 
     pub fn validate(&self) -> Result<(), String> {
@@ -354,6 +358,9 @@ impl Sparring {
         }
         if !(0.0..=1.0).contains(&self.league_share) {
             return Err(format!("league share {} is outside [0, 1]", self.league_share));
+        }
+        if !(0.0..=1.0).contains(&self.league_epsilon) {
+            return Err(format!("league epsilon {} is outside [0, 1]", self.league_epsilon));
         }
         if self.league_share < 1.0 && self.styles.is_empty() {
             return Err("matches not against the league need styles to play".into());

@@ -49,6 +49,7 @@ fn snapshot() -> WeightSnapshot {
                 league_share: 0.8,
                 league_every: 500,
                 league_size: 8,
+                league_epsilon: 0.25,
             }),
         },
         training_over: false,
@@ -260,6 +261,8 @@ fn bad_snapshots_are_rejected() {
     assert!(spar(|s| s.styles.push(Opponent::External)).contains("not a playing style"));
     assert!(spar(|s| s.league_share = 1.5).contains("league share"));
     assert!(spar(|s| s.league_share = f64::NAN).contains("league share"));
+    assert!(spar(|s| s.league_epsilon = -0.1).contains("league epsilon"));
+    assert!(spar(|s| s.league_epsilon = f64::NAN).contains("league epsilon"));
     assert!(spar(|s| s.styles.clear()).contains("need styles"));
     assert!(spar(|s| s.league_size = MAX_LEAGUE + 1).contains("kept"));
     assert!(spar(|s| s.league_every = 0).contains("kept"));

@@ -32,6 +32,9 @@ pub enum Stream {
     /// A match's coin for which decisions its actor sends (`PhaseShares`), by (seed, stream,
     /// match index).
     Keep = 7,
+    /// A match's coin and random shots for an exploring network opponent (a league member's,
+    /// `Sparring::league_epsilon`), by (seed, stream, match index).
+    RivalExploration = 8,
 }
 
 impl Stream {

@@ -31,6 +31,10 @@ pub struct OpponentArgs {
     /// not against --opponent-mix's styles is against one of them).
     #[arg(long, num_args = 1..)]
     opponent_checkpoint: Vec<PathBuf>,
+    /// The league's members explore: each of their shots a random valid one with this
+    /// probability (default 0: greedy), so that the learner meets what other choices lead to.
+    #[arg(long)]
+    league_epsilon: Option<f64>,
     /// League members kept (the newest).
     #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u64).range(1..=MAX_LEAGUE as u64))]
     league_size: u64,
@@ -76,6 +80,7 @@ impl OpponentArgs {
                 league_share,
                 league_every,
                 league_size: self.league_size as usize,
+                league_epsilon: self.league_epsilon.unwrap_or(0.0),
             });
         }
         if !self.opponent_checkpoint.is_empty() {
