@@ -10,7 +10,8 @@
 #   current    a member every 100 updates, one kept: the opponent is the online network itself
 #   league-explore, current-explore   the same, the members exploring (--league-epsilon 0.1)
 # Writes OUT/NAME-seedS.txt as each finishes (OUT: docs/results/opponents; NAME: selfplay, or
-# selfplay-NAME with --name, or the method's name with --method); flags after -- go to the learner.
+# selfplay-NAME with --name, or the method's name with --method, -mN added for N matches other
+# than 12000); flags after -- go to the learner.
 #
 #   studies/selfplay_study.sh [--matches N] [--seeds "1 2 3"] [--league SHARE] [--name NAME]
 #                            [--method M] [--out DIR] [--jobs N] [-- LEARNER FLAGS]
@@ -46,6 +47,8 @@ case "$method" in
   *) echo "unknown method $method (league, current, league-explore, current-explore)" >&2; exit 2 ;;
 esac
 extra=("$@")
+# A method's run of another length than the default is named by it too (league-m54000).
+if [ "$name" = "$method" ] && [ "$matches" != 12000 ]; then name="$method-m$matches"; fi
 cargo build --release --quiet -p tennis-learner -p tennis-evaluator --bins
 mkdir -p "$out" runs/selfplay
 one() {

@@ -108,4 +108,34 @@ mod tests {
         assert!(standing.against_best_response < standing.against_styles["baseliner"]);
         assert_eq!(standing.against_styles.len(), tennis_sim::Opponent::STYLES.len());
     }
+
+    #[test]
+    fn an_exploring_rival_plays_its_greedy_shot_but_for_epsilon_and_draws_nothing_at_zero() {
+        use rand::SeedableRng;
+        use rand_xoshiro::Xoshiro256PlusPlus;
+        let network = QNetwork::new(Shape::paper(Architecture::Dueling), 5, tch::Device::Cpu);
+        let config = MatchConfig { opponent: Opponent::External, ..MatchConfig::evaluation(0.5) };
+        let state = Match::new(config, 2).unwrap();
+        let greedy = NetworkOpponent { network: &network }.choose(&state);
+        let valid = state.opponent_phase().actions();
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        let untouched = rng.clone();
+        let mut rival = ExploringOpponent { network: &network, epsilon: 0.0, rng: &mut rng };
+        assert!((0..100).all(|_| rival.choose(&state) == greedy));
+        assert_eq!(rng, untouched, "no coin drawn at epsilon 0");
+        // At 0.4 each valid shot is random with 0.4 / k, the greedy one 0.6 more: 20,000
+        // choices, every share within 4.5 standard deviations.
+        let (epsilon, n) = (0.4, 20_000);
+        let mut rival = ExploringOpponent { network: &network, epsilon, rng: &mut rng };
+        let mut counts = [0usize; ACTION_COUNT];
+        (0..n).for_each(|_| counts[rival.choose(&state).id()] += 1);
+        for action in valid {
+            let p = epsilon / valid.len() as f64 + if *action == greedy { 1.0 - epsilon } else { 0.0 };
+            let sd = (n as f64 * p * (1.0 - p)).sqrt();
+            let seen = counts[action.id()] as f64;
+            assert!((seen - n as f64 * p).abs() < 4.5 * sd, "{action:?}: {seen} of {n}, p {p}");
+        }
+        let inside: usize = valid.iter().map(|a| counts[a.id()]).sum();
+        assert_eq!(inside, n, "only the phase's valid shots");
+    }
 }
