@@ -7,12 +7,16 @@
 #
 #   launch/local.sh [--preset paper|strategy|pacing] [--seed S] [--actors N] [--matches N]
 #                   [--run-id ID] [--resume] [--port P] [--quick] [--secure]
-#                   [--hub ADDRESS [--hosts H1,H2...]] [-- LEARNER FLAGS...]
+#                   [--hub ADDRESS [--hosts H1,H2...]] [--sweep-every UPDATES]
+#                   [--sweep-skills S1,S2...] [-- LEARNER FLAGS...]
 #
 # Everything after `--` goes to the learner as it is (`-- --lr 1e-5 --replay-capacity 5000000`:
 # any flag of `tennis-learner run`, docs/flags.md), so a setting can be tried in the main job;
 # every preset's learner but the paper's splits its updates over both cores (the preset's
 # `--threads 2`) unless they say.
+# --sweep-every: the evaluator sweeps once the newest snapshot is this many updates past the
+# last one swept (default 50000; a self-playing run's exact exploitability is logged at each
+# sweep); --sweep-skills: the skills it sweeps (default 0.5,0.7,0.9,1).
 # --quick: 60 matches and small sweeps, about half a minute. --secure: a throwaway CA and
 # certificates for the run (runs/<run-id>/secure/), a tennis-router in the middle with mutual TLS
 # and each role's access control (launch/zenoh/secure.sh), every process its client. --hub: a
@@ -39,6 +43,7 @@ hub=""
 hosts=""
 eval_matches=200
 every_updates=50000
+sweep_skills=0.5,0.7,0.9,1
 learner_flags=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -53,12 +58,16 @@ while [ $# -gt 0 ]; do
     --secure) secure=1; shift ;;
     --hub) hub="$2"; shift 2 ;;
     --hosts) hosts="$2"; shift 2 ;;
+    --sweep-every) every_updates="$2"; shift 2 ;;
+    --sweep-skills) sweep_skills="$2"; shift 2 ;;
     --) shift; learner_flags=("$@"); break ;;
-    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
 [[ "$actors" =~ ^[0-9]{1,4}$ ]] || { echo "error: --actors $actors is not a count" >&2; exit 2; }
+[[ "$every_updates" =~ ^[1-9][0-9]{0,9}$ ]] || { echo "error: --sweep-every $every_updates is not a count of updates" >&2; exit 2; }
+[[ "$sweep_skills" =~ ^[0-9.]+(,[0-9.]+)*$ ]] || { echo "error: --sweep-skills $sweep_skills is not a list of skills (0.5,0.9)" >&2; exit 2; }
 if [ -n "$hub" ]; then
   [[ "$hub" =~ ^[0-9.]+$ ]] || { echo "error: --hub $hub is not an IPv4 address" >&2; exit 2; }
   if [ -n "$secure" ]; then
@@ -124,7 +133,8 @@ fi
 learner=$!
 pids+=("$learner")
 "${cores[@]}" "$bin/tennis-evaluator" watch --run-id "$run_id" $(zenoh_of evaluator) \
-  --matches "$eval_matches" --every-updates "$every_updates" 2> "$logs/evaluator.log" &
+  --matches "$eval_matches" --every-updates "$every_updates" --skills "$sweep_skills" \
+  2> "$logs/evaluator.log" &
 evaluator=$!
 pids+=("$evaluator")
 actor_pids=()

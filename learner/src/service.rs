@@ -222,9 +222,11 @@ impl<'a> LearnerService<'a> {
         snapshots.into_iter().try_for_each(|snapshot| self.publish_to_league(snapshot))
     }
 
-    /// Publishes the playing network as the league's newest member.
+    /// Publishes the online network as the league's newest member (as a local run's actor takes
+    /// it: `LocalRun`).
     fn publish_league_member(&mut self) -> anyhow::Result<()> {
-        self.publish_to_league(weight_snapshot(&self.learner, &self.run_id, false))
+        let (online, version) = (self.learner.online(), self.learner.updates());
+        self.publish_to_league(network_snapshot(&self.learner, online, version, &self.run_id, false))
     }
 
     fn publish_to_league(&mut self, member: WeightSnapshot) -> anyhow::Result<()> {

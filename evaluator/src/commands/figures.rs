@@ -3,7 +3,8 @@
 use super::usage_error;
 use std::path::PathBuf;
 use tennis_evaluator::figures::{
-    fatigue_figure, pacing_map_figure, sweep_figures, training_figure, write_figures, TrainingRun,
+    exploitability_figure, fatigue_figure, pacing_map_figure, sweep_figures, training_figure,
+    write_figures, ExploitabilityCurve, TrainingRun,
 };
 use tennis_evaluator::sweep::read_sweep;
 use tennis_process::parse_skill;
@@ -14,7 +15,7 @@ use tennis_solve::{OptimumPolicy, Sampled};
 #[derive(clap::Args)]
 pub struct FiguresArgs {
     /// Sweep results as JSON lines (`sweep --json`): the agent, the random policy and the optimum.
-    #[arg(long, required_unless_present_any = ["train", "game_sample", "game_map"])]
+    #[arg(long, required_unless_present_any = ["train", "game_sample", "game_map", "selfplay"])]
     sweep: Option<PathBuf>,
     /// The game's optimum beside the point optimum in sampled matches (`tennis-solve sample`'s
     /// JSON lines, up to four): both players' fatigue through a match.
@@ -27,6 +28,10 @@ pub struct FiguresArgs {
     /// Training logs (`train.jsonl`), drawn on one figure.
     #[arg(long, num_args = 1..)]
     train: Vec<PathBuf>,
+    /// Self-playing runs' directories (their `eval.jsonl`): each one's exact exploitability over
+    /// training, beside random play's and the equilibrium's.
+    #[arg(long, num_args = 1..)]
+    selfplay: Vec<PathBuf>,
     /// The directory the figures are written to.
     #[arg(long)]
     out: PathBuf,
@@ -59,6 +64,13 @@ pub fn run(args: FiguresArgs) -> anyhow::Result<()> {
             .collect::<anyhow::Result<_>>()
             .unwrap_or_else(|e| usage_error(e));
         figures.push(training_figure(&runs)?);
+    }
+    if !args.selfplay.is_empty() {
+        let runs: Vec<ExploitabilityCurve> = (args.selfplay.iter())
+            .map(|run| ExploitabilityCurve::read(run))
+            .collect::<anyhow::Result<_>>()
+            .unwrap_or_else(|e| usage_error(e));
+        figures.push(exploitability_figure(&runs).unwrap_or_else(|e| usage_error(e)));
     }
     for path in write_figures(&figures, &args.out)? {
         println!("{}", path.display());

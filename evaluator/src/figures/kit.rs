@@ -94,6 +94,7 @@ pub(crate) fn policies(results: &[SkillResult]) -> Vec<PolicyRows<'_>> {
 type BandedPoint = (f64, f64, Option<(f64, f64)>);
 
 /// A line with an optional band.
+#[derive(Clone)]
 pub(crate) struct Curve {
     pub(crate) name: String,
     pub(crate) colour: RGBColor,

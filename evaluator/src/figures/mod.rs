@@ -7,6 +7,7 @@
 //!   names in legends);
 //! - `sweep`: the figures of a sweep (against skill, by phase and action, the strategy map);
 //! - `training`: the snapshot history and the training curves;
+//! - `selfplay`: self-play runs' exact exploitability over training;
 //! - `game`: the game's optimum (fatigue on) beside the point optimum: fatigue through a match,
 //!   and its shot by both fatigues;
 //! - `raster`: PNG images and writing figures to a directory.
@@ -15,6 +16,7 @@ mod game;
 mod kit;
 mod raster;
 mod runs;
+mod selfplay;
 mod sweep;
 mod training;
 
@@ -22,6 +24,7 @@ pub use game::{fatigue_figure, pacing_map_figure};
 pub use kit::{display_name, rolling_mean, short_name};
 pub use raster::{write_figures, Rasteriser};
 pub use runs::TrainingRun;
+pub use selfplay::{exploitability_figure, ExploitabilityCurve};
 pub use sweep::{style_map_figure, sweep_figures, MapCell};
 pub use training::{history_figure, standings_figure, training_figure};
 

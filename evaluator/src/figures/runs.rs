@@ -19,10 +19,15 @@ impl TrainingRun {
         let records: Vec<MatchRecord> = read_json_lines(path)?;
         anyhow::ensure!(!records.is_empty(), "{} has no matches", path.display());
         let run = RunDirectory::new(path.parent().unwrap_or(Path::new(".")));
-        let best_of = std::fs::read_to_string(run.config())
-            .ok()
-            .and_then(|text| serde_json::from_str::<MatchRules>(&text).ok())
-            .map_or(BestOf::Three, |rules| rules.best_of);
-        Ok(TrainingRun { name: run.name(), records, best_of })
+        Ok(TrainingRun { name: run.name(), records, best_of: run_best_of(&run) })
     }
+}
+
+/// The sets a run's matches were played best of, as its `config.json` says (three if there is
+/// none).
+pub fn run_best_of(run: &RunDirectory) -> BestOf {
+    std::fs::read_to_string(run.config())
+        .ok()
+        .and_then(|text| serde_json::from_str::<MatchRules>(&text).ok())
+        .map_or(BestOf::Three, |rules| rules.best_of)
 }
