@@ -97,7 +97,7 @@ pub fn exploitability_figure(runs: &[ExploitabilityCurve]) -> anyhow::Result<Fig
     for (value, name) in TARGET_LINES {
         close.push(Curve {
             name: name.into(),
-            colour: shade(RANDOM_COLOUR, 0.3),
+            colour: RANDOM_COLOUR,
             dashed: true,
             points: flat(value),
         });
