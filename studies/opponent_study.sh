@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Agents trained against each playing style (docs/results/opponents.md): for each style and
 # skill, one training seed of the strategy preset against it (`tennis-learner local --preset
-# strategy --opponent STYLE --curriculum fixed:SKILL --no-fatigue`, one core, two runs at a time),
+# strategy --opponent STYLE --curriculum fixed:SKILL --no-fatigue --threads 1`, two runs at a time),
 # then its final weights against the style over 4000 matches (studies/opponent_eval.py: fatigue
 # off, the sweeps' evaluation seed) beside the exact best response. Writes
 # docs/results/opponents/trained-STYLE-SKILL-mMATCHES.txt as each finishes.
@@ -22,7 +22,7 @@ one() {
   local style=$1 skill=$2 run="$1-$2-m$matches-seed1"
   rm -rf "runs/opponents/$run"
   target/release/tennis-learner local --preset strategy --opponent "$style" \
-    --curriculum "fixed:$skill" --no-fatigue --matches "$matches" --seed 1 \
+    --curriculum "fixed:$skill" --no-fatigue --matches "$matches" --seed 1 --threads 1 \
     --runs-dir runs/opponents --run-id "$run" > "runs/opponents/$run.log" 2>&1
   {
     grep "training finished" "runs/opponents/$run.log" | sed 's/.*INFO //'

@@ -429,4 +429,36 @@ mod tests {
             actor.step(&network, &mut batch, &mut finished).unwrap();
         }
     }
+
+    #[test]
+    fn a_league_member_explores_only_where_the_sparring_says() {
+        let play = |league_epsilon: f64| {
+            let sparring = Sparring {
+                styles: vec![],
+                league_share: 1.0,
+                league_every: 10,
+                league_size: 1,
+                league_epsilon,
+            };
+            let schedule = PlaySchedule {
+                sparring: Some(sparring),
+                match_config: MatchConfig {
+                    reward_mode: tennis_sim::RewardMode::Points,
+                    ..MatchConfig::evaluation(0.5)
+                },
+                ..schedule(0.5, 0.0)
+            };
+            let mut actor = Lockstep::new(VERSION, schedule, 2, 5, 0).unwrap();
+            actor.join_league(QNetwork::new(Shape::paper(Architecture::Dueling), 1, Device::Cpu));
+            let mut batch = TransitionBatch::new("run", "a", 0, 0, 64);
+            let mut finished = Vec::new();
+            let network = network();
+            while finished.len() < 2 {
+                actor.step(&network, &mut batch, &mut finished).unwrap();
+            }
+            format!("{:?}", finished.iter().map(|f| &f.stats).collect::<Vec<_>>())
+        };
+        assert_eq!(play(0.0), play(0.0), "a greedy member plays the same matches");
+        assert_ne!(play(0.0), play(1.0), "a member that always explores plays other shots");
+    }
 }

@@ -130,7 +130,8 @@ mod tests {
         let mut counts = [0usize; ACTION_COUNT];
         (0..n).for_each(|_| counts[rival.choose(&state).id()] += 1);
         for action in valid {
-            let p = epsilon / valid.len() as f64 + if *action == greedy { 1.0 - epsilon } else { 0.0 };
+            let p =
+                epsilon / valid.len() as f64 + if *action == greedy { 1.0 - epsilon } else { 0.0 };
             let sd = (n as f64 * p * (1.0 - p)).sqrt();
             let seen = counts[action.id()] as f64;
             assert!((seen - n as f64 * p).abs() < 4.5 * sd, "{action:?}: {seen} of {n}, p {p}");
