@@ -372,6 +372,18 @@ mod tests {
         assert_eq!(finished.last().unwrap().skill, 0.9, "a match started after the schedule");
     }
 
+    /// Points matches at skill 0.5 against `sparring`, greedily.
+    fn sparring_schedule(sparring: Sparring) -> PlaySchedule {
+        PlaySchedule {
+            sparring: Some(sparring),
+            match_config: MatchConfig {
+                reward_mode: tennis_sim::RewardMode::Points,
+                ..MatchConfig::evaluation(0.5)
+            },
+            ..schedule(0.5, 0.0)
+        }
+    }
+
     #[test]
     fn matches_draw_their_opponents_from_the_sparring_and_the_league_keeps_its_newest() {
         let sparring = Sparring {
@@ -381,15 +393,7 @@ mod tests {
             league_size: 2,
             league_epsilon: 0.0,
         };
-        let schedule = PlaySchedule {
-            sparring: Some(sparring),
-            match_config: MatchConfig {
-                reward_mode: tennis_sim::RewardMode::Points,
-                ..MatchConfig::evaluation(0.5)
-            },
-            ..schedule(0.5, 0.0)
-        };
-        let mut actor = Lockstep::new(VERSION, schedule, 1, 5, 0).unwrap();
+        let mut actor = Lockstep::new(VERSION, sparring_schedule(sparring), 1, 5, 0).unwrap();
         let mut counts = std::collections::HashMap::new();
         let draws = 4000;
         for index in 0..draws {
@@ -440,15 +444,7 @@ mod tests {
                 league_size: 1,
                 league_epsilon,
             };
-            let schedule = PlaySchedule {
-                sparring: Some(sparring),
-                match_config: MatchConfig {
-                    reward_mode: tennis_sim::RewardMode::Points,
-                    ..MatchConfig::evaluation(0.5)
-                },
-                ..schedule(0.5, 0.0)
-            };
-            let mut actor = Lockstep::new(VERSION, schedule, 2, 5, 0).unwrap();
+            let mut actor = Lockstep::new(VERSION, sparring_schedule(sparring), 2, 5, 0).unwrap();
             actor.join_league(QNetwork::new(Shape::paper(Architecture::Dueling), 1, Device::Cpu));
             let mut batch = TransitionBatch::new("run", "a", 0, 0, 64);
             let mut finished = Vec::new();

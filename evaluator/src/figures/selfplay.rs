@@ -48,15 +48,13 @@ impl ExploitabilityCurve {
 /// The protocol's lines, as shares of random play's exploitability.
 const TARGET_LINES: [(f64, &str); 2] = [(0.03, "3% (final target)"), (0.05, "5% (last third)")];
 
-/// Colours for up to six runs (then repeated).
-const RUN_COLOURS: [RGBColor; 6] = [
-    RGBColor(31, 78, 156),
-    RGBColor(214, 96, 39),
-    RGBColor(44, 141, 60),
-    RGBColor(148, 70, 160),
-    RGBColor(180, 30, 60),
-    RGBColor(20, 150, 170),
-];
+/// Two colours after the agents' four, for up to six runs (then repeated).
+const MORE_RUN_COLOURS: [RGBColor; 2] = [RGBColor(180, 30, 60), RGBColor(20, 150, 170)];
+
+fn run_colour(i: usize) -> RGBColor {
+    let i = i % (AGENT_COLOURS.len() + MORE_RUN_COLOURS.len());
+    AGENT_COLOURS.get(i).copied().unwrap_or_else(|| MORE_RUN_COLOURS[i - AGENT_COLOURS.len()])
+}
 
 /// The runs' exploitability over training; every run must be at the same skill and length of match.
 pub fn exploitability_figure(runs: &[ExploitabilityCurve]) -> anyhow::Result<Figure> {
@@ -79,7 +77,7 @@ pub fn exploitability_figure(runs: &[ExploitabilityCurve]) -> anyhow::Result<Fig
     let mut curves: Vec<Curve> = (runs.iter().enumerate())
         .map(|(i, run)| Curve {
             name: run.name.clone(),
-            colour: RUN_COLOURS[i % RUN_COLOURS.len()],
+            colour: run_colour(i),
             dashed: false,
             points: run.points.iter().map(|&(m, e)| (m as f64, e / random, None)).collect(),
         })
