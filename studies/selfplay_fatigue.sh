@@ -3,7 +3,7 @@
 # learned best responses (the strategy preset trained against a frozen checkpoint, `tennis-learner
 # local --opponent-checkpoint C`, 54,000 matches, one update thread, two runs at a time), each
 # sampled against the checkpoint it answers beside the checkpoint against itself
-# (studies/selfplay_fatigue.py, 10,000 matches on seeds 4240 on):
+# (studies/selfplay_fatigue.py, 4,000 matches on seeds 4240 on):
 #   calibration  fatigue off, against a checkpoint whose exact exploitability is 1.15 points
 #   fatigue-free the judged league-m54000 seed 4201 (0.05 points exactly, fatigue off), with fatigue on
 #   fatigue-on   a self-play run of the chosen method with fatigue on (seed 4211), with fatigue on
@@ -29,12 +29,12 @@ a=$!
 learner --seed 4223 --no-fatigue --opponent-checkpoint "$blocking" --run-id reply-calibration > runs/selfplay-fatigue/c.log 2>&1
 learner --seed 4221 --opponent-checkpoint "$free" --run-id reply-fatigue-free > runs/selfplay-fatigue/b.log 2>&1
 wait "$a"
-learner --seed 4222 --opponent-checkpoint "$(last selfplay-fatigue-on-seed4211)" --run-id reply-fatigue-on > runs/selfplay-fatigue/d.log 2>&1 &
-d=$!
-sample() { OPENBLAS_NUM_THREADS=1 "$venv/bin/python" studies/selfplay_fatigue.py "$@" --matches 10000; }
-sample "$(last reply-calibration)" "$blocking" --fatigue off > "$out/calibration.txt"
-sample "$(last reply-fatigue-free)" "$free" --fatigue on > "$out/fatigue-free.txt"
-wait "$d"
-sample "$(last reply-fatigue-on)" "$(last selfplay-fatigue-on-seed4211)" --fatigue on > "$out/fatigue-on.txt"
+learner --seed 4222 --opponent-checkpoint "$(last selfplay-fatigue-on-seed4211)" --run-id reply-fatigue-on > runs/selfplay-fatigue/d.log 2>&1
+# The three samples side by side (about 37 ms a match in one process).
+sample() { OPENBLAS_NUM_THREADS=1 "$venv/bin/python" studies/selfplay_fatigue.py "$@" --matches 4000; }
+sample "$(last reply-calibration)" "$blocking" --fatigue off > "$out/calibration.txt" &
+sample "$(last reply-fatigue-free)" "$free" --fatigue on > "$out/fatigue-free.txt" &
+sample "$(last reply-fatigue-on)" "$(last selfplay-fatigue-on-seed4211)" --fatigue on > "$out/fatigue-on.txt" &
+wait
 for f in a b c d; do grep -h "training finished" runs/selfplay-fatigue/$f.log | sed 's/.*INFO //'; done > "$out/training.txt"
 echo done
