@@ -1,10 +1,15 @@
 //! The game's optimum's figures: fatigue through a match from sampled records, and the shot map
-//! drawn from a player (here the fatigue-free game's, whose shots are the point optimum's: flat
-//! wide, the block, the approach, never the lob).
+//! and the first rally shot by the point's stake drawn from a player (here the fatigue-free
+//! game's, whose shots are the point optimum's: flat wide, the block, the approach, never the
+//! lob, whatever the fatigues).
 
-use tennis_evaluator::figures::{fatigue_figure, pacing_map_figure};
+use tennis_evaluator::figures::{
+    fatigue_figure, pacing_by_score_figure, pacing_map_figure, rally_by_score,
+};
+use tennis_sim::{Phase, Player};
 use tennis_sim::BestOf;
-use tennis_solve::{paired, solve, GameSpec, OptimumPolicy, Rounding, Sampled};
+use tennis_solve::score_chain::ScoreChain;
+use tennis_solve::{paired, point_optimum, solve, GameSpec, OptimumPolicy, Rounding, Sampled};
 
 #[test]
 fn the_games_figures_draw_what_they_are_given() {
@@ -41,4 +46,24 @@ fn the_games_figures_draw_what_they_are_given() {
         assert!(map.svg.contains(shot), "{shot}");
     }
     assert!(!map.svg.contains("lob"));
+
+    // By the point's stake: every score in play, its first rally shot the point optimum's over the
+    // whole fatigue plane, each stake in (0, 1].
+    let chain = ScoreChain::new(BestOf::Three);
+    let by_score = rally_by_score(&player);
+    let playing = chain.playing();
+    assert_eq!(by_score.len(), playing.len());
+    let point_optimum = point_optimum(skill);
+    for (row, &i) in by_score.iter().zip(&playing) {
+        let score = chain.score(i);
+        let serving = score.server() == Player::Agent;
+        let shot = point_optimum(Phase::of(1, serving), score.is_pressure_point(), 1, false);
+        assert_eq!(row.shares[shot.id()], 1.0, "score {i}");
+        assert_eq!(row.agent_serving, serving);
+        assert!(row.stake > 0.0 && row.stake <= 1.0, "score {i}: {}", row.stake);
+    }
+    let figure = pacing_by_score_figure(&player).unwrap();
+    for caption in ["the agent serving", "the agent returning", "approach", "neutral", "lob"] {
+        assert!(figure.svg.contains(caption), "{caption}");
+    }
 }

@@ -3,7 +3,7 @@
 use super::usage_error;
 use std::path::PathBuf;
 use tennis_evaluator::figures::{
-    exploitability_figure, fatigue_figure, pacing_map_figure, sweep_figures, training_figure,
+    exploitability_figure, fatigue_figure, pacing_by_score_figure, pacing_map_figure, sweep_figures, training_figure,
     write_figures, ExploitabilityCurve, TrainingRun,
 };
 use tennis_evaluator::sweep::read_sweep;
@@ -21,8 +21,9 @@ pub struct FiguresArgs {
     /// JSON lines, up to four): both players' fatigue through a match.
     #[arg(long)]
     game_sample: Option<PathBuf>,
-    /// The game's optimum's shot by both fatigues at `--map-skill`, best of three, from the
-    /// per-user cache (`tennis-solve player`).
+    /// The game's optimum's shot by both fatigues at `--map-skill`, best of three, and its first
+    /// rally shot by the point's stake over every score, from the per-user cache (`tennis-solve
+    /// player`).
     #[arg(long)]
     game_map: bool,
     /// Training logs (`train.jsonl`), drawn on one figure.
@@ -55,6 +56,7 @@ pub fn run(args: FiguresArgs) -> anyhow::Result<()> {
         let player = OptimumPolicy::cached(args.map_skill, best_of)
             .unwrap_or_else(|e| usage_error(anyhow::anyhow!(e)));
         figures.push(pacing_map_figure(&player)?);
+        figures.push(pacing_by_score_figure(&player)?);
     }
     if !args.train.is_empty() {
         let runs: Vec<TrainingRun> = args

@@ -1,6 +1,7 @@
 //! The game's optimum (fatigue on) beside the point optimum: both players' fatigue through a
-//! match under each (`tennis-solve sample`'s records), and the optimum's shot by both fatigues at
-//! the serve, the return and the first rally shot (its player, from the per-user cache).
+//! match under each (`tennis-solve sample`'s records), the optimum's shot by both fatigues at
+//! the serve, the return and the first rally shot, and how its first rally shot moves with the
+//! point's stake over every score (its player, from the per-user cache).
 
 use super::kit::*;
 use super::Figure;
@@ -8,7 +9,8 @@ use plotters::coord::types::RangedCoordi32;
 use plotters::prelude::*;
 use tennis_sim::{Action, ACTION_COUNT};
 use tennis_solve::score_chain::ScoreChain;
-use tennis_solve::{OptimumPolicy, Sampled};
+use tennis_sim::Player;
+use tennis_solve::{OptimumPolicy, PointModel, PointObjective, Sampled};
 
 /// The points of a match the fatigue figure shows (both players near their ceiling after).
 const PROFILE_POINTS: usize = 40;
@@ -178,4 +180,102 @@ fn draw_action_legend<'a>(
         .label_font((FONT, 12))
         .draw()?;
     Ok(())
+}
+
+/// A score's first rally shot over the fatigue plane: its stake (points of match-win) and the
+/// share of the map's cells any point reaches where the optimum plays each rally shot.
+#[derive(Clone, Copy, Debug)]
+pub struct RallyByScore {
+    pub stake: f64,
+    pub agent_serving: bool,
+    pub tiebreak: bool,
+    /// Indexed by `Action::id`, shares of the reached cells (rally shots only).
+    pub shares: [f64; ACTION_COUNT],
+}
+
+/// For every score in play: the stake of its point (the fatigue-free scoring chain with the point
+/// optimum's point odds: the match-win after the point won less after it lost) and the game's
+/// optimum's first rally shot over the map's fatigue cells (0, 0.05, ..., 1 both ways; the
+/// opponent's at the point's start, the agent's at the shot).
+pub fn rally_by_score(player: &OptimumPolicy) -> Vec<RallyByScore> {
+    let chain = ScoreChain::new(player.best_of());
+    let points =
+        PointModel::solve(player.skill(), PointObjective::WinMaximising).point_win_probabilities();
+    let stakes = chain.stakes(&chain.match_wins(&chain.point_wins(&points)));
+    let fatigue = |v: i32| f64::from(v) / f64::from(MAP_STEPS);
+    (chain.playing().into_iter())
+        .map(|i| {
+            let score = chain.score(i);
+            let mut counts = [0usize; ACTION_COUNT];
+            for (row, column) in
+                (0..=MAP_STEPS).flat_map(|row| (0..=MAP_STEPS).map(move |column| (row, column)))
+            {
+                if let Some(action) =
+                    player.action_at_start(score, 1, false, fatigue(row), fatigue(column))
+                {
+                    counts[action.id()] += 1;
+                }
+            }
+            let reached = counts.iter().sum::<usize>().max(1) as f64;
+            RallyByScore {
+                stake: stakes[i],
+                agent_serving: score.server() == Player::Agent,
+                tiebreak: score.in_tiebreak(),
+                shares: counts.map(|c| c as f64 / reached),
+            }
+        })
+        .collect()
+}
+
+/// The game's optimum's first rally shot against the point's stake, a dot per score: the share
+/// of the fatigue plane where it approaches, plays neutral and lobs, on the agent's serve and on
+/// its return.
+pub fn pacing_by_score_figure(player: &OptimumPolicy) -> anyhow::Result<Figure> {
+    let scores = rally_by_score(player);
+    let widest = scores.iter().map(|s| s.stake).fold(0.0, f64::max);
+    let title = format!(
+        "The game's optimum's first rally shot by the point's stake, every score, skill {:.2}, best of {}",
+        player.skill(),
+        player.best_of().sets_to_win() * 2 - 1
+    );
+    let shown = [
+        (Action::ApproachNet, "approach", ACTION_COLOURS[Action::ApproachNet.id()]),
+        (Action::RallyNeutral, "neutral", RGBColor(120, 120, 120)),
+        (Action::DefensiveLob, "lob", ACTION_COLOURS[Action::DefensiveLob.id()]),
+    ];
+    svg_figure("pacing_by_score", title, (1400, 560), |root| {
+        for (area, serving) in root.split_evenly((1, 2)).iter().zip([true, false]) {
+            let caption = if serving { "the agent serving" } else { "the agent returning" };
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, (FONT, 16))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(56)
+                .build_cartesian_2d(0.0..100.0 * widest * 1.05, 0.0..100.0)?;
+            chart
+                .configure_mesh()
+                .light_line_style(WHITE.mix(0.0))
+                .x_desc("the point's stake (points of match-win, won less lost)")
+                .y_desc("share of the fatigue plane (%)")
+                .draw()?;
+            for (action, name, colour) in shown {
+                let dots = (scores.iter().filter(|s| s.agent_serving == serving)).map(|s| {
+                    let centre = (100.0 * s.stake, 100.0 * s.shares[action.id()]);
+                    let style = if s.tiebreak { colour.stroke_width(1) } else { colour.filled() };
+                    Circle::new(centre, 2, style)
+                });
+                chart.draw_series(dots)?.label(format!("{name} (rings: tiebreak points)")).legend(
+                    move |(x, y)| Circle::new((x + 6, y), 4, colour.filled()),
+                );
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK.mix(0.4))
+                .label_font((FONT, 13))
+                .draw()?;
+        }
+        Ok(())
+    })
 }

@@ -9,7 +9,7 @@
 //! - `training`: the snapshot history and the training curves;
 //! - `selfplay`: self-play runs' exact exploitability over training;
 //! - `game`: the game's optimum (fatigue on) beside the point optimum: fatigue through a match,
-//!   and its shot by both fatigues;
+//!   its shot by both fatigues, and its first rally shot by the point's stake;
 //! - `raster`: PNG images and writing figures to a directory.
 
 mod game;
@@ -20,7 +20,7 @@ mod selfplay;
 mod sweep;
 mod training;
 
-pub use game::{fatigue_figure, pacing_map_figure};
+pub use game::{fatigue_figure, pacing_by_score_figure, pacing_map_figure, rally_by_score, RallyByScore};
 pub use kit::{display_name, rolling_mean, short_name};
 pub use raster::{write_figures, Rasteriser};
 pub use runs::TrainingRun;
