@@ -174,6 +174,32 @@ pub enum Agent<'a> {
     /// the score and both fatigues: its value in the game as played (the point optimum's:
     /// `point_optimum`).
     PointPolicy(&'a (dyn Fn(Phase, bool, u16, bool) -> Action + Sync)),
+    /// A policy of the point's state and both fatigues, whatever the score but for who serves and
+    /// whether the point is a pressure point: its value in the game as played (a priced point
+    /// optimum's: `crate::priced`).
+    Decided(&'a FatiguePolicy),
+}
+
+/// A point's decisions at every state of the point and both fatigues, by whether the point is a
+/// pressure point and whether the agent serves it, and by the opponent's grid point at its start
+/// (a solve's grid).
+pub struct FatiguePolicy {
+    /// `[pressure][serving][j]`.
+    pub decisions: [[Vec<PointDecisions>; 2]; 2],
+}
+
+impl FatiguePolicy {
+    /// The same policy with `to` played wherever `from` was.
+    pub fn replaced(&self, from: Action, to: Action) -> FatiguePolicy {
+        let decisions = self.decisions.each_ref().map(|by_serving| {
+            by_serving.each_ref().map(|rows| rows.iter().map(|d| d.replaced(from, to)).collect())
+        });
+        FatiguePolicy { decisions }
+    }
+
+    fn at(&self, pressure: bool, serving: bool, j: usize) -> &PointDecisions {
+        &self.decisions[usize::from(pressure)][usize::from(serving)][j]
+    }
 }
 
 impl Agent<'_> {
@@ -185,6 +211,9 @@ impl Agent<'_> {
                 let action = policy(phase, pressure, rally, at_net);
                 std::slice::from_ref(&Action::ALL[action.id()])
             }
+            // Its actions vary with the agent's fatigue: every action of the phase is weighed,
+            // each only where it is the one decided (`PointProblem::solve_row`).
+            Agent::Decided(_) => phase.actions(),
         }
     }
 }
@@ -217,6 +246,17 @@ impl PointDecisions {
     fn new(width: usize, tail: u16) -> PointDecisions {
         let actions = vec![u8::MAX; usize::from(tail) * 2 * width];
         PointDecisions { width, tail, actions, tail_actions: [u8::MAX; 2] }
+    }
+
+    /// The same decisions with `to` played wherever `from` was.
+    pub fn replaced(&self, from: Action, to: Action) -> PointDecisions {
+        let swap = |id: u8| if id == from.id() as u8 { to.id() as u8 } else { id };
+        PointDecisions {
+            width: self.width,
+            tail: self.tail,
+            actions: self.actions.iter().map(|&id| swap(id)).collect(),
+            tail_actions: self.tail_actions.map(swap),
+        }
     }
 
     /// The rally length from which the state stops changing (the stationary tail's).
@@ -341,11 +381,18 @@ impl PointProblem<'_> {
         self.end_column(self.lost, rules.opponent_point_end(o_tail), pad, &mut lost_end);
         let d_tail = cap as f64 * unit - o_tail;
         let (w_end, l_end) = (won_end[cap], lost_end[cap]);
+        let decided = match self.agent {
+            Agent::Decided(policy) => Some(policy.at(self.pressure, self.serving, j)),
+            _ => None,
+        };
         let shots: [Vec<(Action, (f64, f64))>; 2] = std::array::from_fn(|net| {
             let at_net = net == 1;
             let choices = self.agent.choices(Phase::Rally, self.pressure, self.tail, at_net);
             let line = |a| ShotLine::new(a, spec.skill, self.pressure, self.tail, at_net);
-            choices.iter().map(|&a| (a, line(a).at(d_tail))).collect()
+            (choices.iter())
+                .filter(|&&a| decided.is_none_or(|map| map.action(self.tail, at_net, cap) == Some(a)))
+                .map(|&a| (a, line(a).at(d_tail)))
+                .collect()
         });
         let mut tail = [0.0f64; 2];
         for _ in 0..100_000 {
@@ -413,6 +460,9 @@ impl PointProblem<'_> {
                     let step = rules.agent_steps[action.id()];
                     let cont = &next[usize::from(Court::agent_at_net_after(action, net))];
                     for i in low..width {
+                        if decided.is_some_and(|map| map.action(r, net, i) != Some(action)) {
+                            continue;
+                        }
                         let x = i + step;
                         let q = shot_value(line.at(d[i]), won_end[x], lost_end[x], cont[x]);
                         if q > out[i] {
@@ -482,6 +532,32 @@ pub fn decisions(solution: &Solution, agent: Agent<'_>, s: usize, j: usize) -> P
     let width = spec.rules.agent_cap + 1;
     let mut map = PointDecisions::new(width, problem.tail);
     problem.solve_row(j, &mut vec![0.0; width], Some(&mut map), None);
+    map
+}
+
+/// The best decisions of a point played for the terminal values `won` and `lost` (tables over the
+/// opponent's grid and the agent's lattice at the next point's start, in any units), from the
+/// opponent's grid point `j` at its start; every action's value at `probe`'s state where given.
+pub(crate) fn decisions_for(
+    spec: &GameSpec,
+    [pressure, serving]: [bool; 2],
+    [won, lost]: [&Table; 2],
+    j: usize,
+    probe: Option<&mut Probe>,
+) -> PointDecisions {
+    let problem = PointProblem {
+        spec,
+        rounding: Rounding::Interpolate,
+        agent: Agent::Optimum,
+        pressure,
+        serving,
+        won,
+        lost,
+        tail: tail_length(&spec.rules),
+    };
+    let width = spec.rules.agent_cap + 1;
+    let mut map = PointDecisions::new(width, problem.tail);
+    problem.solve_row(j, &mut vec![0.0; width], Some(&mut map), probe);
     map
 }
 

@@ -23,6 +23,8 @@
 //!   the bounds' premise checked on every table (`Solution::monotone_breach`);
 //! - `player`: the game's optimum as a player of the simulator (`OptimumPolicy`);
 //! - `price`: the price of fatigue the game's values imply (`fatigue_price`);
+//! - `priced`: the learner's priced objective (`--fatigue-price`, the point as the horizon)
+//!   solved exactly (`priced_policy`), to be valued in the game as played (`Agent::Decided`);
 //! - `sample`: it and the point optimum played on the same match seeds (`paired`);
 //! - `values`: the game's values at every point's start, kept from a solve (`GameValues`);
 //! - `game_value`: any policy's match-win in the game as played, from sampled matches with those
@@ -40,6 +42,7 @@ pub mod point_game;
 pub mod policy_value;
 pub mod predictor;
 pub mod price;
+pub mod priced;
 pub mod sample;
 pub mod sample_bound;
 pub mod score_chain;
@@ -47,8 +50,8 @@ pub mod values;
 
 pub use cache::cache_root;
 pub use game::{
-    action_values, decisions, evaluate, point_optimum, solve, Agent, Breach, GameSpec,
-    PointDecisions, Probe, Solution, Table,
+    action_values, decisions, evaluate, point_optimum, solve, Agent, Breach, FatiguePolicy,
+    GameSpec, PointDecisions, Probe, Solution, Table,
 };
 pub use game_value::{
     match_seed, paired_difference, read_matches, read_policy, GameRegret, GameValue, Mean, Priced,

@@ -3,7 +3,8 @@
 //! and appends one JSON line per solve (the match-win, the time, the bounds' premise checked) to
 //! a results file as it goes; `player` and `values` keep a solve's player and values in the
 //! per-user cache; `sample` and `read` measure players in the simulator (counted, or read by the
-//! game's values); `map` and `price` show what a solve's optimum does and what fatigue costs.
+//! game's values); `map` and `price` show what a solve's optimum does and what fatigue costs;
+//! `priced` values the learner's priced objective, solved exactly, in the game as played.
 
 use clap::{Parser, Subcommand};
 use std::io::Write;
@@ -12,11 +13,12 @@ use std::time::Instant;
 use tennis_process::{exit_bad_input, parse_best_of, parse_skill};
 use tennis_sim::{Action, BestOf, Match, MatchConfig, Phase, Player, Policy as _};
 use tennis_solve::score_chain::ScoreChain;
+use tennis_solve::priced::{priced_action_values, priced_policy};
 use tennis_solve::OraclePolicy;
 use tennis_solve::{
     cache_path, decisions, evaluate, fatigue_price, paired, point_optimum, read_policy, solve,
-    values_path, Agent, Breach, GameSpec, GameValue, GameValues, OptimumPolicy, Rounding, Sampled,
-    PLAYER_SPACING, VALUES_SPACING,
+    values_path, Agent, Breach, FatiguePolicy, GameSpec, Probe, GameValue, GameValues, OptimumPolicy,
+    Rounding, Sampled, PLAYER_SPACING, VALUES_SPACING,
 };
 
 #[derive(Parser)]
@@ -44,6 +46,11 @@ enum Command {
     /// The price of fatigue the game's values imply at a point's start, by the score and both
     /// fatigues: what a unit of each player's fatigue is worth in the points reward's units.
     Price(PriceArgs),
+    /// What pricing fatigue can reach: the best play of each point for its result plus a price on
+    /// the fatigues it leaves (the learner's `--fatigue-price` with the point as the horizon),
+    /// solved exactly at each price and valued in the game as played beside the game's optimum
+    /// and the point optimum.
+    Priced(PricedArgs),
     /// Solve the game's values at every point's start at each skill and keep them in the per-user
     /// cache, where the reading of a policy in the game as played (`read`, the evaluator's
     /// `judge`) takes them as its control variate.
@@ -102,6 +109,26 @@ struct PriceArgs {
     /// The scores, as the points won in a row from the start.
     #[arg(long, value_delimiter = ',', default_value = "0,4,8,12,20")]
     points_won: Vec<usize>,
+}
+
+#[derive(clap::Args)]
+struct PricedArgs {
+    #[command(flatten)]
+    game: GameArgs,
+    /// The prices (`--fatigue-price`), each at least 0.
+    #[arg(long, value_delimiter = ',', default_value = "0,1,2,3,4,5", value_parser = parse_price)]
+    prices: Vec<f64>,
+    /// Also value each priced play with the neutral rally shot wherever it lobs (what the lob
+    /// adds over the neutral rally).
+    #[arg(long)]
+    lob_as_neutral: bool,
+}
+
+fn parse_price(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(price) if price.is_finite() && price >= 0.0 => Ok(price),
+        _ => Err(format!("{text:?} is not a price (a number at least 0)")),
+    }
 }
 
 /// What `player` and `values` keep in the per-user cache.
@@ -465,6 +492,114 @@ fn price(args: &PriceArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// The first rally shot of the match's first point over the fatigue plane (0, 0.1, ..., 1 both
+/// ways): the share of the cells any point reaches where `choose` approaches, plays neutral and
+/// lobs, in percent.
+fn first_rally_shares(spec: &GameSpec, choose: impl Fn(usize, usize) -> Option<Action>) -> String {
+    let mut counts = [0usize; 3];
+    for step in 0..=10 {
+        for column in 0..=10 {
+            let i = (f64::from(step) / 10.0 / spec.rules.agent_unit).round() as usize;
+            let j = (f64::from(column) / 10.0 / spec.grid.spacing).round() as usize;
+            let shown = [Action::ApproachNet, Action::RallyNeutral, Action::DefensiveLob];
+            if let Some(k) = choose(j, i).and_then(|a| shown.iter().position(|&s| s == a)) {
+                counts[k] += 1;
+            }
+        }
+    }
+    let total = counts.iter().sum::<usize>().max(1) as f64;
+    let share = |k: usize| 100.0 * counts[k] as f64 / total;
+    format!("{:.0} / {:.0} / {:.0}", share(0), share(1), share(2))
+}
+
+fn priced(args: &PricedArgs) -> Result<(), String> {
+    let (spec, game) = (args.game.spec(), &args.game);
+    let started = Instant::now();
+    let keep_first = |t: usize| ScoreChain::new(game.best_of).successors(0).is_some_and(|n| n.contains(&t));
+    let optimum = solve(&spec, Rounding::Interpolate, keep_first);
+    let optimum_seconds = started.elapsed().as_secs_f64();
+    let rule = point_optimum(game.skill);
+    let point = evaluate(&spec, Rounding::Interpolate, Agent::PointPolicy(&rule), |_| false);
+    println!(
+        "skill {:.2}, best of {}, grid {} (the estimate's rounding): the priced point optimum in the game as played",
+        game.skill,
+        game.best_of.sets_to_win() * 2 - 1,
+        game.spacing
+    );
+    println!();
+    println!("| play | match-win % | short of the game's optimum (points) | above the point optimum (points) | first rally shot, 0-0: approach / neutral / lob % of the fatigue plane | seconds (2 threads) |");
+    println!("|---|---|---|---|---|---|");
+    let row = |name: &str, win: f64, shares: String, seconds: f64| {
+        println!(
+            "| {name} | {:.3} | {:+.3} | {:+.3} | {shares} | {seconds:.0} |",
+            100.0 * win,
+            100.0 * (optimum.match_win() - win),
+            100.0 * (win - point.match_win())
+        );
+    };
+    let first = |j: usize, i: usize| decisions(&optimum, Agent::Optimum, 0, j).action(1, false, i);
+    row("the game's optimum", optimum.match_win(), first_rally_shares(&spec, first), optimum_seconds);
+    let point_first = |_: usize, _: usize| Some(rule(Phase::Rally, false, 1, false));
+    row("the point optimum", point.match_win(), first_rally_shares(&spec, point_first), 0.0);
+    let mut margins = Vec::new();
+    // A decided policy valued in the game as played, its row timed from `started` (its solve included).
+    let played_row = |label: &str, policy: &FatiguePolicy, started: Instant| {
+        let played = evaluate(&spec, Rounding::Interpolate, Agent::Decided(policy), |_| false);
+        let first = |j: usize, i: usize| policy.decisions[0][1][j].action(1, false, i);
+        let shares = first_rally_shares(&spec, first);
+        row(label, played.match_win(), shares, started.elapsed().as_secs_f64());
+    };
+    for &price in &args.prices {
+        margins.push(priced_margins(&spec, price));
+        let started = Instant::now();
+        let policy = priced_policy(&spec, price);
+        played_row(&format!("priced at {price}"), &policy, started);
+        if args.lob_as_neutral {
+            let policy = policy.replaced(Action::DefensiveLob, Action::RallyNeutral);
+            played_row(&format!("priced at {price}, neutral for the lob"), &policy, Instant::now());
+        }
+    }
+    println!();
+    println!("The priced values a learner must tell apart at the first rally shot of a normal point it serves (the shaped values, `E[±1 + P F(end)] - P F(now)`), less the approach's:");
+    println!();
+    println!("| price | agent fatigue | opponent fatigue at the point's start | aggressive | neutral | lob | best |");
+    println!("|---|---|---|---|---|---|---|");
+    for (price, rows) in args.prices.iter().zip(margins) {
+        for row in rows {
+            println!("| {price} | {row} |");
+        }
+    }
+    Ok(())
+}
+
+/// The priced rally shots' values less the approach's at the first rally shot, at a few pairs of
+/// fatigues: rows of a table.
+fn priced_margins(spec: &GameSpec, price: f64) -> Vec<String> {
+    let pairs = [(0.0, 0.0), (0.2, 0.2), (0.5, 0.5), (0.8, 0.8), (0.3, 0.1), (0.1, 0.3)];
+    let mut rows = Vec::new();
+    for (agent, opponent) in pairs {
+        let j = (opponent / spec.grid.spacing).round() as usize;
+        // The agent's fatigue at the shot: its serve's cost after the point's start.
+        let serve = spec.rules.agent_steps[Action::ServeFlatWide.id()];
+        let at_shot = (agent / spec.rules.agent_unit).round() as usize + serve;
+        let mut probe = Probe { rally: 1, net: false, agent: at_shot, values: Vec::new() };
+        priced_action_values(spec, price, j, &mut probe);
+        let value = |a: Action| probe.values.iter().find(|(b, _)| *b == a).map(|(_, v)| *v);
+        let Some(approach) = value(Action::ApproachNet) else { continue };
+        let margin = |a: Action| value(a).map_or("-".into(), |v| format!("{:+.4}", v - approach));
+        let best = (probe.values.iter().copied())
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+            .map_or("-", |(a, _)| a.name());
+        rows.push(format!(
+            "{agent:.1} | {opponent:.1} | {} | {} | {} | {best}",
+            margin(Action::RallyAggressive),
+            margin(Action::RallyNeutral),
+            margin(Action::DefensiveLob)
+        ));
+    }
+    rows
+}
+
 fn values(args: &CachedArgs) -> Result<(), String> {
     for &skill in &args.skills {
         let path = values_path(skill, args.best_of, VALUES_SPACING);
@@ -567,6 +702,11 @@ fn main() {
         }
         Command::Price(args) => {
             if let Err(error) = price(&args) {
+                exit_bad_input(error);
+            }
+        }
+        Command::Priced(args) => {
+            if let Err(error) = priced(&args) {
                 exit_bad_input(error);
             }
         }

@@ -5,6 +5,7 @@
 //! score (`policy_value`, `playing_value`) are built on it.
 
 use std::collections::HashMap;
+use crate::oracle::PointWinProbabilities;
 use tennis_sim::score::{BestOf, Player, Score};
 
 /// A score as the chain keys it.
@@ -153,5 +154,29 @@ impl ScoreChain {
             }
         }
         win
+    }
+
+    /// The agent's point-win probability at every score from its probabilities on serve and on
+    /// return (normal and pressure points; 0 where the match is over).
+    pub fn point_wins(&self, points: &PointWinProbabilities) -> Vec<f64> {
+        (self.links.iter())
+            .map(|link| {
+                let score = &link.score;
+                let pressure = usize::from(score.is_pressure_point());
+                match (score.is_over(), score.server()) {
+                    (true, _) => 0.0,
+                    (false, Player::Agent) => points.serve[pressure],
+                    (false, Player::Opponent) => points.ret[pressure],
+                }
+            })
+            .collect()
+    }
+
+    /// Each score's stake: the agent's match-win after winning its point less that after losing
+    /// it (0 where the match is over), given the match-win from every score (`match_wins`).
+    pub fn stakes(&self, win: &[f64]) -> Vec<f64> {
+        (self.links.iter())
+            .map(|link| if link.score.is_over() { 0.0 } else { win[link.won] - win[link.lost] })
+            .collect()
     }
 }

@@ -4,6 +4,7 @@
 
 use tennis_sim::Phase;
 use tennis_sim::{BestOf, Player};
+use tennis_sim::score::Score;
 use tennis_solve::score_chain::ScoreChain;
 use tennis_solve::{decisions, evaluate, point_optimum, solve, Agent, GameSpec, Rounding};
 use tennis_solve::{PointModel, PointObjective, ScoringProbabilities};
@@ -30,16 +31,7 @@ fn without_fatigue_the_game_is_the_point_model_at_every_score() {
                 assert!((played.match_win() - expected).abs() < 1e-12);
                 // Every score, against the chain's sweeps over the same point probabilities.
                 let chain = ScoreChain::new(best_of);
-                let point: Vec<f64> = (0..chain.len())
-                    .map(|s| {
-                        let score = chain.score(s);
-                        let p = usize::from(score.is_pressure_point());
-                        match score.server() {
-                            Player::Agent => points.serve[p],
-                            Player::Opponent => points.ret[p],
-                        }
-                    })
-                    .collect();
+                let point = chain.point_wins(&points);
                 // The best shot in every state of the point is the point optimum's.
                 if best_of == BestOf::One && rounding == Rounding::Down {
                     for s in [0, 1, chain.after_points_won(3)] {
@@ -66,5 +58,37 @@ fn without_fatigue_the_game_is_the_point_model_at_every_score() {
                 }
             }
         }
+    }
+}
+
+/// A point's stake (its match-win won less lost): the match points' is all that losing leaves,
+/// a break point down is worth more than a game point up, and every score's match-win is its
+/// point's odds times the stake over what losing leaves.
+#[test]
+fn a_points_stake_is_what_winning_it_adds_to_losing_it() {
+    let points = PointModel::solve(0.9, PointObjective::WinMaximising).point_win_probabilities();
+    let chain = ScoreChain::new(BestOf::One);
+    let (point, win) = {
+        let point = chain.point_wins(&points);
+        let win = chain.match_wins(&point);
+        (point, win)
+    };
+    let stakes = chain.stakes(&win);
+    let at = |points: [u16; 2], games: [u8; 2], server: Player| {
+        let score = Score::at(BestOf::One, points, games, [0, 0], server);
+        chain.index_of(&score).expect("a score of the chain")
+    };
+    // 40-0 serving at 5-1 (the seventh game is the agent's): winning the point wins the match.
+    let match_point = at([3, 0], [5, 1], Player::Agent);
+    let [_, lost] = chain.successors(match_point).expect("in play");
+    assert!((stakes[match_point] - (1.0 - win[lost])).abs() < 1e-12);
+    // Serving the first game: 30-40 (a break point down) against 40-0 (a game point up).
+    let (break_point, game_point) =
+        (at([2, 3], [0, 0], Player::Agent), at([3, 0], [0, 0], Player::Agent));
+    assert!(stakes[break_point] > 2.0 * stakes[game_point], "{stakes:?}");
+    for i in chain.playing() {
+        let [_, lost] = chain.successors(i).expect("in play");
+        assert!((win[i] - win[lost] - point[i] * stakes[i]).abs() < 1e-12, "score {i}");
+        assert!(stakes[i] > 0.0 && stakes[i] <= 1.0, "score {i}: {}", stakes[i]);
     }
 }
