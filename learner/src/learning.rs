@@ -110,7 +110,7 @@ impl Learner {
             networks: Networks::new(&config, compute),
             replay: ReplayBuffer::new(config.replay_capacity, config.horizon, config.update.gamma)
                 .point_discounted(config.point_discount.unwrap_or(1.0))
-                .fatigue_priced(config.fatigue_price.unwrap_or(0.0)),
+                .fatigue_priced(config.fatigue_price_at(0)),
             n_step: NStep::new(config.n_step, config.update.gamma, config.horizon),
             config,
             files,
@@ -215,9 +215,10 @@ impl Learner {
         Ok(learner)
     }
 
-    /// The learning rate of the next match.
+    /// The learning rate and the price of fatigue of the next match.
     fn follow_schedules(&mut self) {
         self.networks.set_learning_rate(self.config.learning_rate(self.matches));
+        self.replay.set_fatigue_price(self.config.fatigue_price_at(self.matches));
     }
 
     /// The opponent checkpoints' networks: the league's first members.

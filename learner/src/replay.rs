@@ -77,13 +77,14 @@ pub struct ReplayBuffer {
 /// How many rows ahead of the copy `sample_into` asks for a row's memory.
 const PREFETCH_ROWS: usize = 8;
 
-/// What the fatigues are worth to the agent, in units of the price: `g(opponent's) - g(agent's)`,
-/// `g(f) = f - f^3 / 3`, so that a unit of fatigue costs `1 - f^2` of the price at fatigue `f` (a
-/// fresh player's fatigue costs most; a nearly capped one's, which the cap soon erases, least):
-/// the shape of the game's values (`docs/results/pacing-protocol.md`, "The price of fatigue").
+/// What the fatigues are worth to the agent, in units of the price
+/// (`tennis_solve::priced::fatigue_potential`: a unit of fatigue costs `1 - f^2` of the price at
+/// fatigue `f`, the shape of the game's values, `docs/results/pacing-protocol.md`, "The price of
+/// fatigue").
 fn fatigue_potential(observation: &[f32]) -> f32 {
-    let g = |f: f32| f - f * f * f / 3.0;
-    g(Feature::OpponentFatigue.of(observation)) - g(Feature::AgentFatigue.of(observation))
+    let of = |feature: Feature| f64::from(feature.of(observation));
+    tennis_solve::priced::fatigue_potential(of(Feature::AgentFatigue), of(Feature::OpponentFatigue))
+        as f32
 }
 
 fn rows<T>(column: &[T], width: usize, i: usize) -> &[T] {
@@ -119,6 +120,11 @@ impl ReplayBuffer {
     pub fn fatigue_priced(mut self, price: f64) -> ReplayBuffer {
         self.fatigue_price = price as f32;
         self
+    }
+
+    /// The price from now on (a schedule's: `TrainConfig::fatigue_price_at`).
+    pub fn set_fatigue_price(&mut self, price: f64) {
+        self.fatigue_price = price as f32;
     }
 
     /// The memory it holds once full (allocated whole, filled or not).

@@ -61,6 +61,15 @@ impl TrainConfig {
                 return Err(format!("a fatigue price of {price}: a finite number").into());
             }
         }
+        if let Some(first) = self.fatigue_price_from {
+            if !first.is_finite() || self.fatigue_price.is_none() {
+                return Err(format!(
+                    "a fatigue price from {first}: a finite number, with --fatigue-price (the \
+                     price it falls to)"
+                )
+                .into());
+            }
+        }
         Ok(self.update.validate()?)
     }
 
@@ -170,5 +179,29 @@ mod tests {
         // Without it, the point's state (the score cleared) needs the point as the horizon.
         let undiscounted = TrainConfig { point_discount: None, ..pacing };
         assert!(refused(undiscounted).contains("point inputs clear the score"));
+    }
+
+    #[test]
+    fn a_price_schedule_falls_linearly_to_the_price_and_needs_one() {
+        let strategy = Preset::Strategy.config();
+        let scheduled = TrainConfig {
+            fatigue_price: Some(3.0),
+            fatigue_price_from: Some(8.0),
+            matches: 101,
+            ..strategy.clone()
+        };
+        scheduled.validate().unwrap();
+        assert_eq!(scheduled.fatigue_price_at(0), 8.0);
+        assert_eq!(scheduled.fatigue_price_at(50), 5.5);
+        assert_eq!(scheduled.fatigue_price_at(100), 3.0);
+        assert_eq!(scheduled.fatigue_price_at(500), 3.0, "after the last match it stays");
+        let flat = TrainConfig { fatigue_price: Some(3.0), ..strategy.clone() };
+        assert_eq!(flat.fatigue_price_at(0), 3.0);
+        assert_eq!(strategy.fatigue_price_at(7), 0.0);
+        let refused = |config: TrainConfig| config.validate().unwrap_err().to_string();
+        let alone = TrainConfig { fatigue_price_from: Some(8.0), ..strategy.clone() };
+        assert!(refused(alone).contains("with --fatigue-price"));
+        let infinite = TrainConfig { fatigue_price_from: Some(f64::INFINITY), ..scheduled };
+        assert!(refused(infinite).contains("a finite number"));
     }
 }

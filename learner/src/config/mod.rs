@@ -119,6 +119,12 @@ pub struct TrainConfig {
     /// the horizon (`ReplayBuffer::fatigue_priced`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fatigue_price: Option<f64>,
+    /// The price at the run's first match, falling linearly to `fatigue_price` at its last
+    /// (none: `fatigue_price` throughout): a high price first makes the rest of the rally cheap,
+    /// the play under which the objective's margins are wide (`docs/results/pacing-protocol.md`,
+    /// "What pricing can reach, exactly").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fatigue_price_from: Option<f64>,
     /// Shots per transition (n-step returns, cut at the horizon; the paper: 1).
     pub n_step: usize,
     pub best_of: BestOf,
@@ -192,6 +198,15 @@ impl TrainConfig {
             max_steps: self.max_steps,
             opponent: self.opponent,
         }
+    }
+
+    /// The price of fatigue during match `match_index` (0 where none).
+    pub fn fatigue_price_at(&self, match_index: u64) -> f64 {
+        let last = self.fatigue_price.unwrap_or(0.0);
+        self.fatigue_price_from.map_or(last, |first| {
+            let progress = (match_index as f64 / (self.matches.max(2) - 1) as f64).min(1.0);
+            first + (last - first) * progress
+        })
     }
 
     /// Adam's learning rate during match `match_index`.

@@ -50,6 +50,7 @@ impl Preset {
             horizon: Horizon::Match,
             point_discount: None,
             fatigue_price: None,
+            fatigue_price_from: None,
             n_step: 1,
             best_of: BestOf::Three,
             fatigue: true,

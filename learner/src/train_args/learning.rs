@@ -39,6 +39,10 @@ pub struct LearningArgs {
     /// horizon.
     #[arg(long)]
     fatigue_price: Option<f64>,
+    /// The price at the first match, falling linearly to --fatigue-price's at the last: the rest
+    /// of the rally made cheap first, where the priced objective's margins are wide.
+    #[arg(long)]
+    fatigue_price_from: Option<f64>,
     /// Shots per transition: n-step returns, cut at the horizon (1 to 255).
     #[arg(long)]
     n_step: Option<usize>,
@@ -98,6 +102,9 @@ impl LearningArgs {
         }
         if self.fatigue_price.is_some() {
             c.fatigue_price = self.fatigue_price;
+        }
+        if self.fatigue_price_from.is_some() {
+            c.fatigue_price_from = self.fatigue_price_from;
         }
         set(&mut c.n_step, &self.n_step);
         set(&mut c.update.advantage_learning, &self.advantage_learning);
