@@ -6,8 +6,8 @@
 use tennis_evaluator::figures::{
     fatigue_figure, pacing_by_score_figure, pacing_map_figure, rally_by_score,
 };
-use tennis_sim::{Phase, Player};
 use tennis_sim::BestOf;
+use tennis_sim::{Phase, Player};
 use tennis_solve::score_chain::ScoreChain;
 use tennis_solve::{paired, point_optimum, solve, GameSpec, OptimumPolicy, Rounding, Sampled};
 

@@ -226,7 +226,13 @@ impl<'a> LearnerService<'a> {
     /// it: `LocalRun`).
     fn publish_league_member(&mut self) -> anyhow::Result<()> {
         let (online, version) = (self.learner.online(), self.learner.updates());
-        self.publish_to_league(network_snapshot(&self.learner, online, version, &self.run_id, false))
+        self.publish_to_league(network_snapshot(
+            &self.learner,
+            online,
+            version,
+            &self.run_id,
+            false,
+        ))
     }
 
     fn publish_to_league(&mut self, member: WeightSnapshot) -> anyhow::Result<()> {

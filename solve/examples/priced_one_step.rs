@@ -82,8 +82,9 @@ fn main() {
         "skill 0.90, the match's first rally shot, {reached} points reached it: each shot less the approach (points reward units, paired, 95%)"
     );
     println!();
-    let header: Vec<String> =
-        std::iter::once("points".to_string()).chain(prices.iter().map(|p| format!("priced at {p}"))).collect();
+    let header: Vec<String> = std::iter::once("points".to_string())
+        .chain(prices.iter().map(|p| format!("priced at {p}")))
+        .collect();
     println!("| shot | {} |", header.join(" | "));
     println!("|---|{}", "---|".repeat(header.len()));
     for (k, shot) in SHOTS.iter().enumerate() {

@@ -390,7 +390,9 @@ impl PointProblem<'_> {
             let choices = self.agent.choices(Phase::Rally, self.pressure, self.tail, at_net);
             let line = |a| ShotLine::new(a, spec.skill, self.pressure, self.tail, at_net);
             (choices.iter())
-                .filter(|&&a| decided.is_none_or(|map| map.action(self.tail, at_net, cap) == Some(a)))
+                .filter(|&&a| {
+                    decided.is_none_or(|map| map.action(self.tail, at_net, cap) == Some(a))
+                })
                 .map(|&a| (a, line(a).at(d_tail)))
                 .collect()
         });

@@ -12,13 +12,13 @@ use std::path::PathBuf;
 use std::time::Instant;
 use tennis_process::{exit_bad_input, parse_best_of, parse_skill};
 use tennis_sim::{Action, BestOf, Match, MatchConfig, Phase, Player, Policy as _};
-use tennis_solve::score_chain::ScoreChain;
 use tennis_solve::priced::{priced_action_values, priced_policy};
+use tennis_solve::score_chain::ScoreChain;
 use tennis_solve::OraclePolicy;
 use tennis_solve::{
     cache_path, decisions, evaluate, fatigue_price, paired, point_optimum, read_policy, solve,
-    values_path, Agent, Breach, FatiguePolicy, GameSpec, Probe, GameValue, GameValues, OptimumPolicy,
-    Rounding, Sampled, PLAYER_SPACING, VALUES_SPACING,
+    values_path, Agent, Breach, FatiguePolicy, GameSpec, GameValue, GameValues, OptimumPolicy,
+    Probe, Rounding, Sampled, PLAYER_SPACING, VALUES_SPACING,
 };
 
 #[derive(Parser)]
@@ -515,7 +515,8 @@ fn first_rally_shares(spec: &GameSpec, choose: impl Fn(usize, usize) -> Option<A
 fn priced(args: &PricedArgs) -> Result<(), String> {
     let (spec, game) = (args.game.spec(), &args.game);
     let started = Instant::now();
-    let keep_first = |t: usize| ScoreChain::new(game.best_of).successors(0).is_some_and(|n| n.contains(&t));
+    let keep_first =
+        |t: usize| ScoreChain::new(game.best_of).successors(0).is_some_and(|n| n.contains(&t));
     let optimum = solve(&spec, Rounding::Interpolate, keep_first);
     let optimum_seconds = started.elapsed().as_secs_f64();
     let rule = point_optimum(game.skill);
@@ -538,7 +539,12 @@ fn priced(args: &PricedArgs) -> Result<(), String> {
         );
     };
     let first = |j: usize, i: usize| decisions(&optimum, Agent::Optimum, 0, j).action(1, false, i);
-    row("the game's optimum", optimum.match_win(), first_rally_shares(&spec, first), optimum_seconds);
+    row(
+        "the game's optimum",
+        optimum.match_win(),
+        first_rally_shares(&spec, first),
+        optimum_seconds,
+    );
     let point_first = |_: usize, _: usize| Some(rule(Phase::Rally, false, 1, false));
     row("the point optimum", point.match_win(), first_rally_shares(&spec, point_first), 0.0);
     let mut margins = Vec::new();

@@ -4,8 +4,8 @@
 //! its match-win follows by sweeps over the chain. The exact values of policies that read the
 //! score (`policy_value`, `playing_value`) are built on it.
 
-use std::collections::HashMap;
 use crate::oracle::PointWinProbabilities;
+use std::collections::HashMap;
 use tennis_sim::score::{BestOf, Player, Score};
 
 /// A score as the chain keys it.

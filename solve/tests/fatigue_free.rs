@@ -2,9 +2,9 @@
 //! at every score as the oracle's point probabilities carried through the scoring chain, and the
 //! point optimum's play evaluated is worth exactly as much; its shot is the best in every state.
 
+use tennis_sim::score::Score;
 use tennis_sim::Phase;
 use tennis_sim::{BestOf, Player};
-use tennis_sim::score::Score;
 use tennis_solve::score_chain::ScoreChain;
 use tennis_solve::{decisions, evaluate, point_optimum, solve, Agent, GameSpec, Rounding};
 use tennis_solve::{PointModel, PointObjective, ScoringProbabilities};

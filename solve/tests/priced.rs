@@ -20,7 +20,8 @@ fn a_decided_policy_holding_the_point_optimum_is_worth_what_it_is() {
         (chain.playing().into_iter())
             .find(|&s| {
                 let score = chain.score(s);
-                score.is_pressure_point() == pressure && (score.server() == Player::Agent) == serving
+                score.is_pressure_point() == pressure
+                    && (score.server() == Player::Agent) == serving
             })
             .expect("every kind of point is played")
     };

@@ -3,8 +3,8 @@
 use super::usage_error;
 use std::path::PathBuf;
 use tennis_evaluator::figures::{
-    exploitability_figure, fatigue_figure, pacing_by_score_figure, pacing_map_figure, sweep_figures, training_figure,
-    write_figures, ExploitabilityCurve, TrainingRun,
+    exploitability_figure, fatigue_figure, pacing_by_score_figure, pacing_map_figure,
+    sweep_figures, training_figure, write_figures, ExploitabilityCurve, TrainingRun,
 };
 use tennis_evaluator::sweep::read_sweep;
 use tennis_process::parse_skill;

@@ -7,9 +7,9 @@ use super::kit::*;
 use super::Figure;
 use plotters::coord::types::RangedCoordi32;
 use plotters::prelude::*;
+use tennis_sim::Player;
 use tennis_sim::{Action, ACTION_COUNT};
 use tennis_solve::score_chain::ScoreChain;
-use tennis_sim::Player;
 use tennis_solve::{OptimumPolicy, PointModel, PointObjective, Sampled};
 
 /// The points of a match the fatigue figure shows (both players near their ceiling after).
@@ -264,9 +264,10 @@ pub fn pacing_by_score_figure(player: &OptimumPolicy) -> anyhow::Result<Figure> 
                     let style = if s.tiebreak { colour.stroke_width(1) } else { colour.filled() };
                     Circle::new(centre, 2, style)
                 });
-                chart.draw_series(dots)?.label(format!("{name} (rings: tiebreak points)")).legend(
-                    move |(x, y)| Circle::new((x + 6, y), 4, colour.filled()),
-                );
+                chart
+                    .draw_series(dots)?
+                    .label(format!("{name} (rings: tiebreak points)"))
+                    .legend(move |(x, y)| Circle::new((x + 6, y), 4, colour.filled()));
             }
             chart
                 .configure_series_labels()

@@ -20,7 +20,9 @@ mod selfplay;
 mod sweep;
 mod training;
 
-pub use game::{fatigue_figure, pacing_by_score_figure, pacing_map_figure, rally_by_score, RallyByScore};
+pub use game::{
+    fatigue_figure, pacing_by_score_figure, pacing_map_figure, rally_by_score, RallyByScore,
+};
 pub use kit::{display_name, rolling_mean, short_name};
 pub use raster::{write_figures, Rasteriser};
 pub use runs::TrainingRun;
