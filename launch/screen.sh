@@ -7,9 +7,10 @@
 # time is not judged: screens run beside other work), and the verdict is
 # appended to docs/results/pacing-protocol/screens.jsonl labelled with NAME, the seed and the
 # flags; the judge's table, the run's training line and a 4,000-match sweep of its final weights
-# at 0.90 (what it plays: the action usage by phase) go to screens/NAME-seed-S.md beside it. The
-# run's directory is deleted once judged (its final checkpoint copied to DIR first with `--keep
-# DIR`).
+# at 0.90 (what it plays: the action usage by phase) go to screens/NAME-seed-S.md beside it; where
+# the run trained a tabular learner (--tabular-bins), it is judged and swept the same way, its
+# verdict labelled learner=tabular. The run's directory is deleted once judged (its final
+# checkpoint copied to DIR first with `--keep DIR`).
 #
 #   launch/screen.sh --name NAME --seed S [--preset P] [--keep DIR] [-- LEARNER FLAGS...]
 set -euo pipefail
@@ -26,7 +27,7 @@ while [ $# -gt 0 ]; do
     --preset) preset="$2"; shift 2 ;;
     --keep) keep="$2"; shift 2 ;;
     --) shift; break ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *) echo "error: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -55,6 +56,19 @@ mkdir -p "$out/screens"
   echo
   target/release/tennis-evaluator sweep --checkpoint "$checkpoint" --skills 0.9 --matches 4000 \
     --threads 2 2> /dev/null
+  if [ -f "$checkpoint/tabular.msgpack" ]; then
+    # The tabular learner trained beside the network on the same batches (--tabular-bins),
+    # judged on the same matches (a verdict of its own, labelled learner=tabular), and what it
+    # plays.
+    echo
+    target/release/tennis-evaluator judge --learner tabular --targets pacing-2 \
+      --checkpoint "$checkpoint" --skills 0.9 --seed 801801 --label screen="$name" \
+      --label seed="$seed" --label preset="$preset" --label flags="$*" --label learner=tabular \
+      --json "$out/screens.jsonl"
+    echo
+    target/release/tennis-evaluator sweep --tabular "$checkpoint" --skills 0.9 --matches 4000 \
+      --threads 2 2> /dev/null
+  fi
 } > "$out/screens/$name-seed-$seed.md"
 tail -1 "$out/screens/$name-seed-$seed.md"
 if [ -n "$keep" ]; then

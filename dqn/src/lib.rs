@@ -13,6 +13,7 @@
 //! - `update`: `Trainer`, the update itself, by autograd (any device) or the kernels route;
 //! - `ensemble`: several networks playing as one, written as one wider network;
 //! - `snapshot`: a network as a weight snapshot carries it, and back;
+//! - `tabular`: the tabular learner trained beside a network on the same batches;
 //! - `checkpoint`: checkpoint directories.
 
 pub mod adam;
@@ -26,6 +27,7 @@ pub mod network;
 pub mod player;
 pub mod select;
 pub mod snapshot;
+pub mod tabular;
 pub mod update;
 
 pub use batch::{Batch, CpuBatch};
@@ -39,4 +41,5 @@ pub use player::{
 };
 pub use select::{epsilon_greedy_rows, play_greedy_lockstep};
 pub use snapshot::{named_tensors, network_from_snapshot};
+pub use tabular::TabularQ;
 pub use update::{Compute, Trainer, UpdateRoute, UpdateStats};

@@ -14,7 +14,7 @@
 
 use crate::metrics::wilson_interval;
 use crate::sweep::{MatchPlayer, OneAtATime};
-use crate::trained::TrainedPolicy;
+use crate::trained::{TabularPolicy, Trained, TrainedPolicy};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -413,7 +413,7 @@ pub struct Yardstick {
 /// references' (the game's optimum, the point optimum, random play), each on the match seeds of
 /// evaluation seed `seed`; the references are read from `cache` where they were played before.
 fn judge_skill(
-    network: &TrainedPolicy,
+    network: &dyn Trained,
     yardstick: &Yardstick,
     target: Target,
     matches: u64,
@@ -498,11 +498,31 @@ fn judge_skill(
     Ok(judged)
 }
 
-/// Judges the checkpoint at `checkpoint` against `targets`, those of the protocol `name`, read
+/// Which of a run's learners a checkpoint is judged by.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Learner {
+    /// The network it plays with.
+    #[default]
+    Network,
+    /// The tabular learner trained beside it on the same batches (`--tabular-bins`).
+    Tabular,
+}
+
+impl Learner {
+    /// This learner of the checkpoint at `checkpoint` (a directory, or one of its files).
+    pub fn load(self, checkpoint: &Path) -> anyhow::Result<Box<dyn Trained>> {
+        Ok(match self {
+            Learner::Network => Box::new(TrainedPolicy::load(checkpoint)?),
+            Learner::Tabular => Box::new(TabularPolicy::load(checkpoint)?),
+        })
+    }
+}
+
+/// Judges a checkpoint's learner (`Learner::load`) against `targets`, those of the protocol `name`, read
 /// as `read_by` says (the game's optimum and its values read from the per-user cache, where
 /// `tennis-solve player` and `tennis-solve values` keep them).
 pub fn judge(
-    checkpoint: &Path,
+    policy: &dyn Trained,
     name: &str,
     targets: &[Target],
     best_of: BestOf,
@@ -510,7 +530,6 @@ pub fn judge(
     matches: u64,
     seed: u64,
 ) -> anyhow::Result<Verdict> {
-    let network = TrainedPolicy::load(checkpoint)?;
     let yardsticks = (targets.iter())
         .map(|t| -> Result<Yardstick, String> {
             Ok(Yardstick {
@@ -524,7 +543,7 @@ pub fn judge(
         .collect::<Result<Vec<_>, String>>()
         .map_err(anyhow::Error::msg)?;
     let references = cache_root().join("judge");
-    judge_policy(&network, &yardsticks, name, targets, matches, seed, Some(&references))
+    judge_policy(policy, &yardsticks, name, targets, matches, seed, Some(&references))
 }
 
 /// `network` judged against `targets`, one yardstick per target (of one match length; read by
@@ -532,7 +551,7 @@ pub fn judge(
 /// from `references` where given (the per-user cache's `judge/` for the cached players: they
 /// must be the players the files were played by).
 pub fn judge_policy(
-    network: &TrainedPolicy,
+    network: &dyn Trained,
     yardsticks: &[Yardstick],
     name: &str,
     targets: &[Target],
@@ -567,7 +586,7 @@ pub fn judge_policy(
         .collect::<anyhow::Result<Vec<_>>>()?;
     Ok(Verdict {
         targets: name.to_string(),
-        policy: network.name.clone(),
+        policy: network.name().to_string(),
         seed,
         best_of,
         met: rows.iter().all(|r| r.met),
@@ -738,6 +757,10 @@ pub struct JudgeArgs {
     /// network files.
     #[arg(long, required_unless_present = "table", conflicts_with = "table")]
     pub checkpoint: Option<std::path::PathBuf>,
+    /// The checkpoint's learner judged: its network, or the tabular learner the run trained
+    /// beside it on the same batches (the checkpoint's `tabular.msgpack`, `--tabular-bins`).
+    #[arg(long, value_enum, default_value_t)]
+    pub learner: Learner,
     /// The protocol whose targets it is judged by.
     #[arg(long, default_value = "pacing", value_parser = Targets::named)]
     pub targets: Targets,
@@ -793,6 +816,7 @@ pub fn run(args: JudgeArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let checkpoint = args.checkpoint.expect("clap requires --checkpoint without --table");
+    let policy = args.learner.load(&checkpoint)?;
     let matches = args.matches.unwrap_or(args.targets.matches);
     let seed = args.seed.unwrap_or(args.targets.evaluation_seed);
     let protocol = args.targets;
@@ -807,7 +831,7 @@ pub fn run(args: JudgeArgs) -> anyhow::Result<()> {
         (protocol.targets.iter()).map(|t| format!("{:.2}", t.skill)).collect::<Vec<_>>().join(", ")
     );
     let mut verdict =
-        judge(&checkpoint, protocol.name, &targets, args.best_of, protocol.read_by, matches, seed)?;
+        judge(&*policy, protocol.name, &targets, args.best_of, protocol.read_by, matches, seed)?;
     if let Some(seconds) = args.training_seconds {
         verdict = verdict.timed(seconds, protocol.max_training_seconds);
     }

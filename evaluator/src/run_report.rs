@@ -14,7 +14,7 @@ use crate::report::{
 };
 use crate::standing::AgainstStyles;
 use crate::sweep::{baselines_read, GameReading, SkillResult, SweepConfig};
-use crate::trained::TrainedPolicy;
+use crate::trained::{Trained, TrainedPolicy};
 use anyhow::Context;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

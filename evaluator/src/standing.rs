@@ -7,7 +7,7 @@
 use crate::figures::{style_map_figure, Figure, MapCell};
 use crate::metrics::Summary;
 use crate::sweep::SweepConfig;
-use crate::trained::TrainedPolicy;
+use crate::trained::{Trained, TrainedPolicy};
 use std::collections::BTreeMap;
 use std::path::Path;
 use tennis_dqn::checkpoint::load_playing_network;

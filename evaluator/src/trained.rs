@@ -1,5 +1,6 @@
-//! Evaluating a trained network: its checkpoint's online weights played greedily (epsilon 0), and
-//! the same greedy choices valued exactly over every state of the fatigue-free model.
+//! Evaluating what a run trained: its checkpoint's network played greedily (epsilon 0), or the
+//! tabular learner trained beside it (`--tabular-bins`), and the same greedy choices valued
+//! exactly over every state of the fatigue-free model.
 
 use crate::sweep::{
     read_in_game, sweep_policy, GameReading, MatchPlayer, PolicyExact, SkillResult, SweepConfig,
@@ -8,8 +9,9 @@ use anyhow::Context;
 use std::path::{Path, PathBuf};
 use tch::Device;
 use tennis_dqn::checkpoint::{checkpoint_directory, load_playing_network};
-use tennis_dqn::{play_greedy_lockstep, GreedyChoices, QNetwork, Shape};
-use tennis_sim::{Action, BestOf, Match, Observation};
+use tennis_dqn::tabular::TABULAR_FILE;
+use tennis_dqn::{play_greedy_lockstep, GreedyChoices, QNetwork, Shape, TabularQ};
+use tennis_sim::{play_out, Action, Match, Observation, Policy};
 use tennis_solve::{ObservationPolicy, PolicyTable};
 
 /// Matches played together, one forward pass per step for all of them.
@@ -83,20 +85,38 @@ impl TrainedPolicy {
             weights: network.to_flat_vec(),
         }
     }
+}
 
-    /// A player of its greedy choices (a network of its own, for one worker thread).
-    pub(crate) fn player(&self) -> GreedyPlayer {
-        let network = QNetwork::from_flat(self.shape, &self.weights, Device::Cpu)
-            .expect("weights checked when they were loaded");
-        GreedyPlayer(network)
+/// A greedy player for one worker thread: of whole matches (a sweep) and of many observations
+/// at once (the exact tables, readings in the game as played).
+pub trait GreedyPlayerOf: MatchPlayer + ObservationPolicy {}
+
+impl<T: MatchPlayer + ObservationPolicy> GreedyPlayerOf for T {}
+
+impl MatchPlayer for Box<dyn GreedyPlayerOf + '_> {
+    fn play(&mut self, matches: &mut [Match]) -> anyhow::Result<()> {
+        (**self).play(matches)
     }
+}
 
-    /// Plays the sweep greedily, 64 matches in lockstep per worker. libtorch runs one thread per
-    /// worker (the sweep already uses every core).
-    pub fn sweep(&self, skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<SkillResult>> {
+/// Greedy choices for many matches at once (`tennis_solve::read_policy`'s chooser).
+pub type Chooser<'a> = Box<dyn FnMut(&[&Match]) -> Vec<Action> + 'a>;
+
+/// What a run trained, played greedily: a checkpoint's network (`TrainedPolicy`) or its tabular
+/// learner (`TabularPolicy`), swept, read and judged the same way.
+pub trait Trained: Sync {
+    fn name(&self) -> &str;
+
+    /// A player of its own, for one worker thread.
+    fn player(&self) -> Box<dyn GreedyPlayerOf + '_>;
+
+    /// Plays the sweep greedily, 64 matches a group per worker; libtorch runs one thread per
+    /// worker (the sweep already uses every core). Against the paper's opponent each row has the
+    /// same choices valued exactly over every state of the fatigue-free model.
+    fn sweep(&self, skills: &[f64], config: &SweepConfig) -> anyhow::Result<Vec<SkillResult>> {
         tch::set_num_threads(1);
         let mut results = sweep_policy(
-            &self.name,
+            self.name(),
             skills,
             config,
             LOCKSTEP_MATCHES,
@@ -104,7 +124,11 @@ impl TrainedPolicy {
             |_| None,
         )?;
         if config.against_paper() {
-            let tables = self.exact_tables(config.best_of)?;
+            let mut player = self.player();
+            let tables = PolicyExact::READINGS
+                .iter()
+                .map(|&fatigue| Ok(PolicyTable::build(&mut *player, config.best_of, fatigue)?))
+                .collect::<anyhow::Result<Vec<_>>>()?;
             for result in &mut results {
                 result.policy_exact = Some(PolicyExact::of(&tables, result.skill));
             }
@@ -112,29 +136,84 @@ impl TrainedPolicy {
         Ok(results)
     }
 
-    /// Reads the network's row of a sweep in the game as played (`sweep::read_in_game`), one
-    /// network per worker thread asked for all of its matches at once.
-    pub fn read_in_game(&self, row: &mut SkillResult, reading: GameReading) -> anyhow::Result<()> {
+    /// Reads its row of a sweep in the game as played (`sweep::read_in_game`), one player per
+    /// worker thread asked for all of its matches at once.
+    fn read_in_game(&self, row: &mut SkillResult, reading: GameReading) -> anyhow::Result<()> {
         tch::set_num_threads(1);
         read_in_game(row, reading, || self.chooser())
     }
 
-    /// A network of its own choosing greedily for many matches at once, one forward pass for
-    /// all (`tennis_solve::read_policy`'s chooser).
-    pub fn chooser(&self) -> impl FnMut(&[&Match]) -> Vec<Action> {
+    /// A player of its own choosing greedily for many matches at once (`tennis_solve::read_policy`'s
+    /// chooser).
+    fn chooser(&self) -> Chooser<'_> {
         let mut player = self.player();
-        move |states: &[&Match]| {
+        Box::new(move |states: &[&Match]| {
             let observations: Vec<Observation> = states.iter().map(|m| m.observation()).collect();
             player.choose(&observations)
-        }
+        })
+    }
+}
+
+impl Trained for TrainedPolicy {
+    fn name(&self) -> &str {
+        &self.name
     }
 
-    /// The network's greedy choices in every state of a match, once per fatigue reading.
-    pub fn exact_tables(&self, best_of: BestOf) -> anyhow::Result<Vec<PolicyTable>> {
-        let mut player = self.player();
-        PolicyExact::READINGS
-            .iter()
-            .map(|&fatigue| Ok(PolicyTable::build(&mut player, best_of, fatigue)?))
-            .collect()
+    /// A network of its own playing 64 matches in lockstep.
+    fn player(&self) -> Box<dyn GreedyPlayerOf + '_> {
+        let network = QNetwork::from_flat(self.shape, &self.weights, Device::Cpu)
+            .expect("weights checked when they were loaded");
+        Box::new(GreedyPlayer(network))
+    }
+}
+
+/// A run's tabular learner played greedily (`tennis_dqn::tabular`).
+pub struct TabularPolicy {
+    pub name: String,
+    table: TabularQ,
+}
+
+/// The table's greedy choices, one match or many observations at a time.
+struct TabularPlayer<'a>(&'a TabularQ);
+
+impl Policy for TabularPlayer<'_> {
+    fn select_action(&mut self, state: &Match) -> Action {
+        self.0.choose(&[state.observation()])[0]
+    }
+}
+
+impl MatchPlayer for TabularPlayer<'_> {
+    fn play(&mut self, matches: &mut [Match]) -> anyhow::Result<()> {
+        for state in matches {
+            play_out(state, self)?;
+        }
+        Ok(())
+    }
+}
+
+impl ObservationPolicy for TabularPlayer<'_> {
+    fn choose(&mut self, observations: &[Observation]) -> Vec<Action> {
+        self.0.choose(observations)
+    }
+}
+
+impl TabularPolicy {
+    /// The table in a checkpoint directory (its `tabular.msgpack`) or in a file, checked.
+    pub fn load(path: &Path) -> anyhow::Result<TabularPolicy> {
+        let file = if path.is_dir() { path.join(TABULAR_FILE) } else { path.to_path_buf() };
+        let table = TabularQ::load(&file)?;
+        let name =
+            format!("tabular{}:{}", table.fatigue_bins(), checkpoint_directory(&file).display());
+        Ok(TabularPolicy { name, table })
+    }
+}
+
+impl Trained for TabularPolicy {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn player(&self) -> Box<dyn GreedyPlayerOf + '_> {
+        Box::new(TabularPlayer(&self.table))
     }
 }

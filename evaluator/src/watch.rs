@@ -14,7 +14,7 @@ use crate::figures::TrainingRun;
 use crate::report::outcome_table;
 use crate::run_report::RunEvaluation;
 use crate::sweep::{baselines_read, GameReading, PolicyExact, SkillResult, SweepConfig};
-use crate::trained::TrainedPolicy;
+use crate::trained::{Trained, TrainedPolicy};
 use anyhow::Context;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};

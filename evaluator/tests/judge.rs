@@ -7,7 +7,7 @@ use tennis_dqn::checkpoint::{save, CheckpointContents};
 use tennis_dqn::{Architecture, QNetwork, Shape};
 use tennis_evaluator::judge::{judge_policy, protocol_table, Target, Verdict, Yardstick};
 use tennis_evaluator::sweep::SweepConfig;
-use tennis_evaluator::trained::TrainedPolicy;
+use tennis_evaluator::trained::{Trained, TrainedPolicy};
 use tennis_sim::{BestOf, Opponent, RewardMode};
 use tennis_solve::{paired, solve, GameSpec, GameValues, OptimumPolicy, Rounding};
 

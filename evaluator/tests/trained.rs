@@ -1,11 +1,13 @@
-//! Evaluating a checkpoint: greedy play is reproducible, and a broken checkpoint is refused.
+//! Evaluating a checkpoint: greedy play is reproducible, and a broken checkpoint is refused; a
+//! run's tabular learner plays what its table learned.
 
 use tch::Device;
 use tennis_dqn::checkpoint::{save, CheckpointContents, ONLINE_FILE};
-use tennis_dqn::{Architecture, QNetwork, Shape};
+use tennis_dqn::tabular::TABULAR_FILE;
+use tennis_dqn::{Architecture, CpuBatch, QNetwork, Shape, TabularQ};
 use tennis_evaluator::sweep::{sweep_baseline, Baseline, PolicyExact, SweepConfig};
-use tennis_evaluator::trained::TrainedPolicy;
-use tennis_sim::{BestOf, RewardMode};
+use tennis_evaluator::trained::{TabularPolicy, Trained, TrainedPolicy};
+use tennis_sim::{Action, BestOf, Feature, Match, MatchConfig, RewardMode, ACTION_COUNT};
 
 #[test]
 fn a_checkpoint_plays_greedily_and_reproducibly() {
@@ -65,5 +67,47 @@ fn a_checkpoint_plays_greedily_and_reproducibly() {
     std::fs::write(dir.join("match-00001").join(ONLINE_FILE), b"not a tensor file").unwrap();
     let message = TrainedPolicy::load(&dir.join("match-00001")).err().unwrap().to_string();
     assert!(message.contains("not a safetensors file"), "{message}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_tabular_learner_plays_the_serve_its_table_learned_at_every_fatigue() {
+    let dir = std::env::temp_dir().join(format!("tennis-evaluator-tabular-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // One bin a fatigue: the kick serve won its one sample, on pressure points and off them.
+    let mut table = TabularQ::new(1).unwrap();
+    let mut batch = CpuBatch::with_capacity(2);
+    let serve = Match::new(MatchConfig::evaluation(0.9), 1).unwrap().observation();
+    for pressure_points in [0.0, 3.0] {
+        let mut observation = serve;
+        observation[Feature::AgentPoints.index()] = pressure_points;
+        observation[Feature::OpponentPoints.index()] = pressure_points;
+        let end = [true; ACTION_COUNT];
+        batch.push(&observation, Action::ServeKickBody.id(), 1.0, &observation, &end, 0.0);
+    }
+    table.learn(&batch);
+    table.save(&dir.join(TABULAR_FILE)).unwrap();
+    let tabular = TabularPolicy::load(&dir).unwrap();
+    assert!(tabular.name.starts_with("tabular1:"), "{}", tabular.name);
+    let config = SweepConfig {
+        matches: 20,
+        seed: 3,
+        best_of: BestOf::One,
+        reward_mode: RewardMode::Paper,
+        fatigue: true,
+        opponent: tennis_sim::Opponent::Paper,
+    };
+    let rows = tabular.sweep(&[0.9], &config).unwrap();
+    let serves = &rows[0].summary.action_usage["serve"];
+    assert!(serves["serve_kick_body"] > 0.0, "{serves:?}");
+    for other in ["serve_flat_wide", "serve_flat_t"] {
+        assert_eq!(serves.get(other).copied().unwrap_or(0.0), 0.0, "{serves:?}");
+    }
+    assert!(rows[0].policy_exact.is_some(), "valued exactly as a network is");
+
+    std::fs::write(dir.join(TABULAR_FILE), b"not a table").unwrap();
+    let message = TabularPolicy::load(&dir).err().unwrap().to_string();
+    assert!(message.contains("not a tabular learner's table"), "{message}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -18,6 +18,7 @@ use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tennis_dqn::checkpoint::{self, CheckpointContents};
+use tennis_dqn::tabular::TABULAR_FILE;
 use tennis_dqn::{Compute, QNetwork};
 use tennis_protocol::{FinishedMatch, PlaySchedule, TransitionBatch};
 use tennis_runlog::{MatchRecord, RunDirectory};
@@ -152,6 +153,12 @@ impl Learner {
         keeping: Keeping,
         compute: Compute,
     ) -> anyhow::Result<Learner> {
+        if config.tabular_bins.is_some() {
+            anyhow::bail!(
+                "--resume with --tabular-bins: the tabular learner's table is not part of the \
+                 training state"
+            );
+        }
         let all = RunDirectory::new(directory).all_checkpoints();
         let checkpoint =
             all.iter().rev().find(|c| checkpoint::has_training_state(c)).cloned().ok_or_else(
@@ -461,6 +468,9 @@ impl Learner {
                 });
                 self.save_checkpoint(&directory, state)?;
             }
+        }
+        if let (true, Some(tabular)) = (last, self.networks.tabular()) {
+            tabular.save(&directory.join(TABULAR_FILE))?;
         }
         let at = (self.matches, self.updates());
         self.checkpoints.saved(self.files.directory(), at, write, started)?;

@@ -1,11 +1,12 @@
 //! The networks a run trains: the online network with its target and optimiser (`Trainer`), the
-//! playing average where the run keeps one, and the batch each update draws into.
+//! playing average where the run keeps one, the tabular learner beside them where the run has one
+//! (`--tabular-bins`, learning from the same batches), and the batch each update draws into.
 
 use crate::config::{TargetSync, TrainConfig};
 use crate::replay::ReplayBuffer;
 use rand::Rng;
 use tch::Tensor;
-use tennis_dqn::{Compute, CpuBatch, QNetwork, Trainer};
+use tennis_dqn::{Compute, CpuBatch, QNetwork, TabularQ, Trainer};
 use tennis_sim::Stream;
 
 /// The playing average after the online network's `updates`-th update: a running mean over the
@@ -26,6 +27,8 @@ pub struct Networks {
     trainer: Trainer,
     /// The average of the online weights that plays, in a run with `average_over`.
     average: Option<QNetwork>,
+    /// The tabular learner, in a run with `tabular_bins`.
+    tabular: Option<TabularQ>,
     batch: CpuBatch,
 }
 
@@ -39,7 +42,10 @@ impl Networks {
             average.copy_from(online);
             average
         });
-        Networks { trainer, average, batch: CpuBatch::with_capacity(config.batch_size) }
+        let tabular = config
+            .tabular_bins
+            .map(|bins| TabularQ::new(bins).expect("bins checked with the configuration"));
+        Networks { trainer, average, tabular, batch: CpuBatch::with_capacity(config.batch_size) }
     }
 
     pub fn updates(&self) -> u64 {
@@ -70,6 +76,9 @@ impl Networks {
     ) -> f64 {
         replay.sample_into(config.batch_size, sampling, &mut self.batch);
         let loss = self.trainer.update(&self.batch).loss;
+        if let Some(tabular) = &mut self.tabular {
+            tabular.learn(&self.batch);
+        }
         if let (Some(average), Some(span)) = (&mut self.average, config.average_over) {
             let (online, updates) = (self.trainer.online(), self.trainer.updates());
             follow_average(average, online, updates, span, config.average_share);
@@ -91,6 +100,11 @@ impl Networks {
     /// The playing average, in a run with one.
     pub fn average(&self) -> Option<&QNetwork> {
         self.average.as_ref()
+    }
+
+    /// The tabular learner, in a run with one.
+    pub fn tabular(&self) -> Option<&TabularQ> {
+        self.tabular.as_ref()
     }
 
     /// The target network, where the algorithm has one.

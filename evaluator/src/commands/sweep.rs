@@ -9,7 +9,7 @@ use tennis_evaluator::report::{
 use tennis_evaluator::sweep::{
     sweep_baseline, Baseline, GameReading, SkillResult, SweepConfig, DEFAULT_SKILLS,
 };
-use tennis_evaluator::trained::TrainedPolicy;
+use tennis_evaluator::trained::{TabularPolicy, Trained, TrainedPolicy};
 use tennis_process::{parse_best_of, parse_skill};
 use tennis_runlog::JsonLines;
 use tennis_sim::{BestOf, Opponent, RewardMode};
@@ -17,13 +17,17 @@ use tennis_sim::{BestOf, Opponent, RewardMode};
 #[derive(clap::Args)]
 pub struct SweepArgs {
     /// A baseline policy to evaluate.
-    #[arg(long, value_enum, required_unless_present = "checkpoint")]
+    #[arg(long, value_enum, required_unless_present_any = ["checkpoint", "tabular"])]
     policy: Option<Baseline>,
     /// A trained network to evaluate greedily: a checkpoint directory (the network it plays
     /// with) or one of its network files; several (of one shape) are played as one, the mean
     /// of their Q-values.
     #[arg(long, conflicts_with = "policy", num_args = 1..)]
     checkpoint: Vec<PathBuf>,
+    /// A run's tabular learner to evaluate greedily, in the table's own rows beside the network's:
+    /// a checkpoint directory holding `tabular.msgpack` (a run with `--tabular-bins`) or the file.
+    #[arg(long, conflicts_with = "policy")]
+    tabular: Option<PathBuf>,
     /// Put both baselines (random and the oracle) in the same table.
     #[arg(long)]
     baselines: bool,
@@ -97,12 +101,19 @@ pub fn run(args: SweepArgs) -> anyhow::Result<()> {
     let reading = GameReading::of(args.read, args.price).unwrap_or_else(|e| usage_error(e));
     let started = std::time::Instant::now();
     let mut results = Vec::new();
+    let mut trained: Vec<Box<dyn Trained>> = Vec::new();
     if !args.checkpoint.is_empty() {
-        let trained = TrainedPolicy::ensemble(&args.checkpoint).unwrap_or_else(|e| usage_error(e));
-        let mut rows = trained.sweep(&args.skills, &config)?;
+        let network = TrainedPolicy::ensemble(&args.checkpoint).unwrap_or_else(|e| usage_error(e));
+        trained.push(Box::new(network));
+    }
+    if let Some(path) = &args.tabular {
+        trained.push(Box::new(TabularPolicy::load(path).unwrap_or_else(|e| usage_error(e))));
+    }
+    for policy in &trained {
+        let mut rows = policy.sweep(&args.skills, &config)?;
         if let Some(reading) = reading {
             for row in &mut rows {
-                trained.read_in_game(row, reading).unwrap_or_else(|e| usage_error(e));
+                policy.read_in_game(row, reading).unwrap_or_else(|e| usage_error(e));
             }
         }
         results.extend(rows);

@@ -116,6 +116,14 @@ impl TrainConfig {
                         point) or discounted at each point's end (--point-discount)"
                 .into());
         }
+        if let Some(bins) = self.tabular_bins {
+            if !matches!(self.update.inputs, Inputs::Point | Inputs::PointPhase) {
+                return Err("--tabular-bins: the table's cells are the point state's; it needs \
+                            --inputs point or point-phase"
+                    .into());
+            }
+            tennis_dqn::TabularQ::new(bins).map_err(|e| e.to_string())?;
+        }
         if self.average_over == Some(0) {
             return Err("an average over 0 updates: give at least 1, or none".into());
         }
@@ -179,6 +187,17 @@ mod tests {
         // Without it, the point's state (the score cleared) needs the point as the horizon.
         let undiscounted = TrainConfig { point_discount: None, ..pacing };
         assert!(refused(undiscounted).contains("point inputs clear the score"));
+    }
+
+    #[test]
+    fn a_tabular_learner_needs_point_inputs_and_bins_in_range() {
+        let strategy = Preset::Strategy.config();
+        TrainConfig { tabular_bins: Some(20), ..strategy.clone() }.validate().unwrap();
+        let refused = |config: TrainConfig| config.validate().unwrap_err().to_string();
+        let none = TrainConfig { tabular_bins: Some(0), ..strategy.clone() };
+        assert!(refused(none).contains("1 to 100 fatigue bins"));
+        let paper = TrainConfig { tabular_bins: Some(20), ..Preset::Paper.config() };
+        assert!(refused(paper).contains("needs --inputs point"));
     }
 
     #[test]

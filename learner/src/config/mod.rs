@@ -160,6 +160,10 @@ pub struct TrainConfig {
     /// paper's).
     #[serde(default, skip_serializing_if = "PhaseShares::is_all")]
     pub phase_shares: PhaseShares,
+    /// A tabular learner trained beside the network on the same batches, each fatigue in this many
+    /// bins (`tennis_dqn::tabular`; none: no table), saved in the last checkpoint.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tabular_bins: Option<u16>,
 }
 
 /// The weights a run ends with. A playing average lags the online weights (by about `average_over`

@@ -63,6 +63,7 @@ impl Preset {
             init_seed: None,
             final_weights: FinalWeights::Playing,
             phase_shares: PhaseShares::default(),
+            tabular_bins: None,
         };
         match self {
             Preset::Paper => paper,

@@ -1,5 +1,5 @@
-//! The network flags: its first weights, what it is shown, its width, and the network that plays
-//! (the playing average, and the weights a run ends with).
+//! The network flags: its first weights, what it is shown, its width, the network that plays (the
+//! playing average, and the weights a run ends with), and the tabular learner beside it.
 
 use super::{or_none, set};
 use tennis_dqn::{Inputs, OutputInit};
@@ -38,6 +38,11 @@ pub struct NetworkArgs {
     /// network that plays, or the online network.
     #[arg(long, value_enum)]
     final_weights: Option<FinalWeights>,
+    /// Train a tabular learner beside the network on the same batches, each fatigue in BINS equal
+    /// bins (1 to 100; needs point inputs, the table's cells): saved as tabular.msgpack in the last
+    /// checkpoint, for `tennis-evaluator sweep --tabular`.
+    #[arg(long, value_name = "BINS")]
+    tabular_bins: Option<u16>,
 }
 
 /// `--average-over`: the average's span in updates, or none (the online network plays).
@@ -68,6 +73,9 @@ impl NetworkArgs {
         }
         if let Some(final_weights) = self.final_weights {
             c.final_weights = final_weights;
+        }
+        if self.tabular_bins.is_some() {
+            c.tabular_bins = self.tabular_bins;
         }
     }
 }
