@@ -1,7 +1,8 @@
 //! A run's tabular learner read at a decision: each action's value and samples in the cell of the
-//! match's first rally shot (the agent serving, 0-0) or its serve, at given fatigues.
+//! match's first rally shot (the agent serving, 0-0, at the baseline; `rally=N`: its N-th) or its
+//! serve, at given fatigues.
 //!
-//!   cargo run --release -p tennis-dqn --example tabular_cells -- TABLE [rally|serve] A,O ...
+//!   cargo run --release -p tennis-dqn --example tabular_cells -- TABLE rally|rally=N|serve A,O ...
 
 use std::path::Path;
 use tennis_dqn::TabularQ;
@@ -10,13 +11,16 @@ use tennis_sim::{Match, MatchConfig, Situation};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [table, decision, fatigues @ ..] = args.as_slice() else {
-        return Err("usage: tabular_cells TABLE rally|serve AGENT,OPPONENT ...".into());
+        return Err("usage: tabular_cells TABLE rally|rally=N|serve AGENT,OPPONENT ...".into());
     };
     let table = TabularQ::load(Path::new(table))?;
     let rally_length = match decision.as_str() {
         "rally" => 1,
         "serve" => 0,
-        other => return Err(format!("{other:?}: rally or serve").into()),
+        other => other
+            .strip_prefix("rally=")
+            .and_then(|n| n.parse().ok())
+            .ok_or(format!("{other:?}: rally, rally=N or serve"))?,
     };
     println!("| fatigues (agent, opponent) | action | value | samples |\n|---|---|---|---|");
     for pair in fatigues {

@@ -2,18 +2,25 @@
 //! point inputs, `tennis_sim::point_phase_state`, with each fatigue in equal bins), learned by
 //! double Q-learning from the very batches the network is updated on, so that a run's table shows
 //! what its data give a learner that shares nothing between cells (the network shares everything).
-//! A cell keeps two halves of estimates; each sample updates one (rows alternate), towards
-//! `reward + discount * v`, `v` the other half's value of the next cell's valid action that its own
-//! half ranks first (van Hasselt 2010: the tabular form of Double DQN, so that one half's noise
-//! does not both pick and value; with one table, the maximum over noisy estimates of the sparse
-//! cells deep in a rally biases every shot that prolongs it upwards). Each half's value is the
-//! mean of its samples' targets; an action's value is both halves' sample-weighted mean. A cell
-//! never visited values every action at 0 and plays the phase's first valid one. A table is
-//! saved as MessagePack.
+//! A cell keeps two halves of estimates; each transition belongs to one (by a hash of it, so that
+//! the halves learn from disjoint data however often a transition is drawn) and moves its action's
+//! value towards `reward + discount * v`, `v` the other half's value of the next cell's valid
+//! action that its own half ranks first (van Hasselt 2010, the tabular form of Double DQN), by a
+//! step of `n^-0.7` at its n-th sample (a polynomial step: with `1/n`, Q-learning forgets its
+//! first, immature targets exponentially slowly, Even-Dar and Mansour 2003). An action's value is
+//! both halves' sample-weighted mean. Only sampled actions are ranked; a row is not learned from
+//! (yet) where the next cell's half has no sampled valid action or the other half no sample of
+//! the one it ranks first (no value is invented: an unsampled action valued 0 is optimistic
+//! wherever the point is more likely lost than won, and the bias climbs the rally), and a cell
+//! without a sampled valid action plays the phase's first one. Measured against the point model's
+//! exact values in the fatigue-free game (the example `tabular_check`), from random play: about
+//! 0.02-0.04 below them at the serve and the first rally shot (one table with `1/n` steps: 0.10-0.30
+//! above). A table is saved as MessagePack.
 
 use crate::batch::CpuBatch;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
 use std::path::Path;
 use tennis_sim::{
     decision_of, greedy_action, point_phase_state, Action, ActionMask, Feature, Observation,
@@ -23,6 +30,9 @@ use thiserror::Error;
 
 /// The file a run's table is saved to, in its last checkpoint's directory.
 pub const TABULAR_FILE: &str = "tabular.msgpack";
+
+/// A value's step at its n-th sample is n^-STEP_EXPONENT (1/n at 1).
+const STEP_EXPONENT: f64 = 0.7;
 
 /// The most fatigue bins a table may have.
 pub const MAX_FATIGUE_BINS: u16 = 100;
@@ -49,6 +59,15 @@ struct Half {
     samples: [u64; ACTION_COUNT],
 }
 
+impl Half {
+    /// One sample of `action`'s target.
+    fn learn(&mut self, action: usize, target: f64) {
+        self.samples[action] += 1;
+        let step = (self.samples[action] as f64).powf(-STEP_EXPONENT);
+        self.values[action] += step * (target - self.values[action]);
+    }
+}
+
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 struct Cell {
     halves: [Half; 2],
@@ -73,16 +92,19 @@ impl Cell {
     }
 
     /// The value half `side`'s target takes from this cell as the next one: the other half's
-    /// value of the valid action `side` ranks first (both halves' where the other has no sample).
-    fn next_value(&self, side: usize, mask: &ActionMask) -> f64 {
-        let picked = greedy_action(&self.halves[side].values.map(|v| v as f32), mask).id();
-        let other = &self.halves[1 - side];
-        if other.samples[picked] > 0 {
-            other.values[picked]
-        } else {
-            self.values()[picked]
-        }
+    /// value of the sampled valid action `side` ranks first; none where `side` has no sampled
+    /// valid action or the other half no sample of that one.
+    fn next_value(&self, side: usize, mask: &ActionMask) -> Option<f64> {
+        let (own, other) = (&self.halves[side], &self.halves[1 - side]);
+        best_sampled(own, mask).filter(|&picked| other.samples[picked] > 0).map(|p| other.values[p])
     }
+}
+
+/// The valid action of highest value among those `half` has a sample of.
+fn best_sampled(half: &Half, mask: &ActionMask) -> Option<usize> {
+    (0..ACTION_COUNT)
+        .filter(|&i| mask[i] && half.samples[i] > 0)
+        .max_by(|&a, &b| half.values[a].total_cmp(&half.values[b]).then(b.cmp(&a)))
 }
 
 #[derive(Debug, Error)]
@@ -93,13 +115,21 @@ pub enum TabularError {
     File { path: String, reason: String },
 }
 
+/// The half a transition belongs to: a bit of a hash of it (the same on every draw).
+fn half_of(observation: &[f32], action: usize, next: &[f32], reward: f32) -> usize {
+    let mut hasher = std::hash::DefaultHasher::new();
+    for value in observation.iter().chain(next).chain([&reward]) {
+        value.to_bits().hash(&mut hasher);
+    }
+    action.hash(&mut hasher);
+    (hasher.finish() & 1) as usize
+}
+
 /// Action values by point state and fatigue bins.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TabularQ {
     fatigue_bins: u16,
     cells: HashMap<CellKey, Cell>,
-    /// Rows learned so far: a row's parity is the half it updates.
-    rows: u64,
 }
 
 impl TabularQ {
@@ -107,7 +137,7 @@ impl TabularQ {
         if !(1..=MAX_FATIGUE_BINS).contains(&fatigue_bins) {
             return Err(TabularError::Bins(fatigue_bins));
         }
-        Ok(TabularQ { fatigue_bins, cells: HashMap::new(), rows: 0 })
+        Ok(TabularQ { fatigue_bins, cells: HashMap::new() })
     }
 
     pub fn fatigue_bins(&self) -> u16 {
@@ -135,6 +165,11 @@ impl TabularQ {
         key
     }
 
+    /// The cell an observation falls in, as its key's numbers.
+    pub fn key_of(&self, observation: &[f32]) -> Vec<u16> {
+        self.key(observation).to_vec()
+    }
+
     fn values(&self, observation: &[f32]) -> Option<[f64; ACTION_COUNT]> {
         self.cells.get(&self.key(observation)).map(Cell::values)
     }
@@ -151,33 +186,40 @@ impl TabularQ {
         let next_rows = batch.next_observations.chunks_exact(OBSERVATION_SIZE);
         let next_masks = batch.next_masks.chunks_exact(ACTION_COUNT);
         for (i, ((row, next), mask)) in rows.zip(next_rows).zip(next_masks).enumerate() {
-            let side = (self.rows % 2) as usize;
-            self.rows += 1;
+            let action = usize::try_from(batch.actions[i]).expect("action ids are 0 to 9");
+            let side = half_of(row, action, next, batch.rewards[i]);
             let discount = f64::from(batch.discounts[i]);
-            let next_value = match self.cells.get(&self.key(next)) {
-                Some(cell) if discount != 0.0 => {
-                    cell.next_value(side, mask.try_into().expect("masks of ten"))
+            let next_value = if discount == 0.0 {
+                0.0
+            } else {
+                let mask = mask.try_into().expect("masks of ten");
+                match self.cells.get(&self.key(next)).and_then(|c| c.next_value(side, mask)) {
+                    Some(value) => value,
+                    // Not learned from until a sample reaches the next cell.
+                    None => continue,
                 }
-                _ => 0.0,
             };
             let target = f64::from(batch.rewards[i]) + discount * next_value;
-            let action = usize::try_from(batch.actions[i]).expect("action ids are 0 to 9");
-            let half = &mut self.cells.entry(self.key(row)).or_default().halves[side];
-            half.samples[action] += 1;
-            let step = 1.0 / half.samples[action] as f64;
-            half.values[action] += step * (target - half.values[action]);
+            self.cells.entry(self.key(row)).or_default().halves[side].learn(action, target);
         }
     }
 
-    /// The valid action of highest value at each observation; in a cell never visited, the
-    /// phase's first valid action.
+    /// The valid action of highest value among those with a sample at each observation; where
+    /// none has one, the phase's first valid action.
     pub fn choose(&self, observations: &[Observation]) -> Vec<Action> {
         observations
             .iter()
             .map(|o| {
                 let (phase, _) = decision_of(o).expect("observations the rules make");
-                let values = self.values(o).unwrap_or_default();
-                greedy_action(&values.map(|v| v as f32), &phase.mask())
+                let mut mask = phase.mask();
+                if let Some(cell) = self.cells.get(&self.key(o)) {
+                    let samples = cell.samples();
+                    if mask.iter().zip(samples).any(|(&valid, n)| valid && n > 0) {
+                        mask = std::array::from_fn(|i| mask[i] && samples[i] > 0);
+                    }
+                    return greedy_action(&cell.values().map(|v| v as f32), &mask);
+                }
+                greedy_action(&[0.0; ACTION_COUNT], &mask)
             })
             .collect()
     }
@@ -221,7 +263,7 @@ impl TabularQ {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use tennis_sim::{Match, MatchConfig};
+    use tennis_sim::{Match, MatchConfig, Situation};
 
     /// A batch of one transition from `observation` by `action`, ending the point or going on.
     fn one_row(
@@ -240,46 +282,70 @@ mod tests {
     }
 
     #[test]
-    fn values_are_the_mean_of_their_targets_and_bootstrap_from_the_next_cell() {
+    fn a_value_steps_by_n_to_the_minus_0_7_towards_each_target() {
+        let mut half = Half::default();
+        half.learn(4, 1.0);
+        assert_eq!(half.values[4], 1.0, "the first step is the whole way");
+        half.learn(4, -1.0);
+        let second = 1.0 - 2.0 * 2f64.powf(-0.7);
+        assert!((half.values[4] - second).abs() < 1e-12, "{}", half.values[4]);
+        assert_eq!(half.samples[4], 2);
+    }
+
+    #[test]
+    fn each_transition_keeps_to_one_half_and_plays_before_unsampled_actions() {
         let serve = Match::new(MatchConfig::evaluation(0.9), 5).unwrap();
         let observation = serve.observation();
         let first = serve.valid_actions()[0];
         let second = serve.valid_actions()[1];
         let mut table = TabularQ::new(10).unwrap();
         assert_eq!(table.choose(&[observation]), vec![first], "unvisited: the first valid action");
-        for reward in [1.0, -1.0, 1.0, 1.0] {
-            table.learn(&one_row(&observation, second, reward, None));
-        }
-        assert_eq!(table.values(&observation).unwrap()[second.id()], 0.5);
+        // A point lost by the second serve: still played before the unsampled first one (0).
+        table.learn(&one_row(&observation, second, -1.0, None));
         assert_eq!(table.choose(&[observation]), vec![second]);
-        assert_eq!(table.cells(), 1);
-        // The rows alternated halves: the first half's samples of the second action were 1 and 1,
-        // the second's -1 and 1. A transition into the served cell, learned by the first half,
-        // takes the second half's value (0) of the action the first ranks best (the second, at 1).
+        assert_eq!(table.cell(&observation).unwrap().0[second.id()], -1.0);
+        // A transition drawn three times: all three samples in one half.
+        for _ in 0..3 {
+            table.learn(&one_row(&observation, first, 0.5, None));
+        }
+        let cell = &table.cells[&table.key(&observation)];
+        let samples: Vec<u64> = cell.halves.iter().map(|h| h.samples[first.id()]).collect();
+        assert!(samples == [3, 0] || samples == [0, 3], "{samples:?}");
+        assert_eq!(table.choose(&[observation]), vec![first]);
         let mut elsewhere = observation;
         elsewhere[Feature::AgentFatigue.index()] = 0.95;
-        table.learn(&one_row(&elsewhere, first, 0.25, Some(&serve)));
-        assert_eq!(table.values(&elsewhere).unwrap()[first.id()], 0.25);
-        // The next row is the second half's, whose best is a tie at 0 (the first valid action,
-        // which the first half has no sample of: both halves' mean, 0).
-        table.learn(&one_row(&elsewhere, first, 0.25, Some(&serve)));
-        assert_eq!(
-            table.cell(&elsewhere).unwrap(),
-            (
-                {
-                    let mut values = [0.0; ACTION_COUNT];
-                    values[first.id()] = 0.25;
-                    values
-                },
-                {
-                    let mut samples = [0; ACTION_COUNT];
-                    samples[first.id()] = 2;
-                    samples
-                }
-            )
-        );
-        assert_eq!(table.cells(), 2, "fatigue 0.95 is another bin than the serve's 0");
-        assert_eq!(table.unvisited_share(&[observation, elsewhere]), 0.0);
+        assert_eq!(table.unvisited_share(&[observation, elsewhere]), 0.5);
+        // A transition into a cell with no sample is not learned from.
+        let tired = Situation { fatigue: [0.7, 0.7], ..Situation::default() };
+        let unreached = Match::at(MatchConfig::evaluation(0.9), &tired, 1).unwrap();
+        table.learn(&one_row(&elsewhere, first, 0.0, Some(&unreached)));
+        assert_eq!(table.cells(), 1, "fatigue 0.95 is another bin, not reached");
+    }
+
+    #[test]
+    fn a_half_bootstraps_from_the_other_halfs_value_of_its_own_best() {
+        let serve = Match::new(MatchConfig::evaluation(0.9), 5).unwrap();
+        let mask = serve.action_mask();
+        let [a, b, _] = serve.valid_actions() else { panic!("three serves") };
+        let mut next = Cell::default();
+        // Half 0 ranks `a` first (0.9 against 0.1), half 1 values `a` at 0.2 and `b` at 0.8.
+        next.halves[0].values[a.id()] = 0.9;
+        next.halves[0].values[b.id()] = 0.1;
+        next.halves[1].values[a.id()] = 0.2;
+        next.halves[1].values[b.id()] = 0.8;
+        for half in &mut next.halves {
+            half.samples[a.id()] = 1;
+            half.samples[b.id()] = 1;
+        }
+        assert_eq!(next.next_value(0, &mask), Some(0.2), "half 0 picks a, half 1 values it");
+        assert_eq!(next.next_value(1, &mask), Some(0.1), "half 1 picks b, half 0 values it");
+        // Unsampled actions are not ranked: half 0's only sampled one, a at -0.5, is its pick.
+        next.halves[0].values[a.id()] = -0.5;
+        next.halves[0].samples[b.id()] = 0;
+        assert_eq!(next.next_value(0, &mask), Some(0.2));
+        assert_eq!(next.next_value(1, &mask), None, "no sample of b in half 0: no value");
+        next.halves[0].samples[a.id()] = 0;
+        assert_eq!(next.next_value(0, &mask), None, "half 0 has no sample: no value");
     }
 
     #[test]
