@@ -2,8 +2,9 @@
 //! point inputs, `tennis_sim::point_phase_state`, with each fatigue in equal bins), learned by
 //! double Q-learning from the very batches the network is updated on, so that a run's table shows
 //! what its data give a learner that shares nothing between cells (the network shares everything).
-//! A cell keeps two halves of estimates; each transition belongs to one (by a hash of it, so that
-//! the halves learn from disjoint data however often a transition is drawn) and moves its action's
+//! A cell keeps two halves of estimates; each transition belongs to one (by a hash of where it
+//! starts and leads, not of its outcome, so that the halves learn from disjoint data however often
+//! a transition is drawn) and moves its action's
 //! value towards `reward + discount * v`, `v` the other half's value of the next cell's valid
 //! action that its own half ranks first (van Hasselt 2010, the tabular form of Double DQN), by a
 //! step of `n^-0.7` at its n-th sample (a polynomial step: with `1/n`, Q-learning forgets its
@@ -115,10 +116,15 @@ pub enum TabularError {
     File { path: String, reason: String },
 }
 
-/// The half a transition belongs to: a bit of a hash of it (the same on every draw).
-fn half_of(observation: &[f32], action: usize, next: &[f32], reward: f32) -> usize {
+/// The half a transition belongs to, the same on every draw: a bit of a hash of where it starts
+/// (the whole observation, the score included), its action and the point state it leads to. The
+/// reward and the next score are left out, so that a state's won and lost points do not fall into
+/// halves by their outcome where the same observation recurs (the fatigue-free game).
+fn half_of(observation: &[f32], action: usize, next: &[f32]) -> usize {
+    let mut next: Observation = next.try_into().expect("observations of 18 floats");
+    point_phase_state(&mut next);
     let mut hasher = std::hash::DefaultHasher::new();
-    for value in observation.iter().chain(next).chain([&reward]) {
+    for value in observation.iter().chain(&next) {
         value.to_bits().hash(&mut hasher);
     }
     action.hash(&mut hasher);
@@ -187,7 +193,7 @@ impl TabularQ {
         let next_masks = batch.next_masks.chunks_exact(ACTION_COUNT);
         for (i, ((row, next), mask)) in rows.zip(next_rows).zip(next_masks).enumerate() {
             let action = usize::try_from(batch.actions[i]).expect("action ids are 0 to 9");
-            let side = half_of(row, action, next, batch.rewards[i]);
+            let side = half_of(row, action, next);
             let discount = f64::from(batch.discounts[i]);
             let next_value = if discount == 0.0 {
                 0.0
@@ -346,6 +352,45 @@ mod tests {
         assert_eq!(next.next_value(1, &mask), None, "no sample of b in half 0: no value");
         next.halves[0].samples[a.id()] = 0;
         assert_eq!(next.next_value(0, &mask), None, "half 0 has no sample: no value");
+    }
+
+    /// A serve whose rally shot's four actions each win the point 45% of the time: every value
+    /// is -0.1. Samples come from 400 scores (contexts), drawn in batches as a replay buffer draws
+    /// them. The serve's value, bootstrapped from the rally shot's, must be -0.1 within 0.03 (a
+    /// half bootstrapping from its own maximum over four noisy means read -0.034 here, 0.066 too
+    /// high: tried, it fails).
+    #[test]
+    fn bootstrapping_from_noisy_equal_values_is_not_biased_upwards() {
+        use rand::{Rng, SeedableRng};
+        let config = MatchConfig::evaluation(0.9);
+        let rally =
+            Match::at(config, &Situation { rally_length: 1, ..Situation::default() }, 1).unwrap();
+        let serve = Match::new(config, 1).unwrap();
+        let at_score = |state: &Match, games: u16| {
+            let mut observation = state.observation();
+            observation[Feature::AgentGames.index()] = f32::from(games % 20);
+            observation[Feature::OpponentGames.index()] = f32::from(games / 20);
+            observation
+        };
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut table = TabularQ::new(1).unwrap();
+        let end = [true; ACTION_COUNT];
+        for _ in 0..400 {
+            let mut batch = CpuBatch::with_capacity(64);
+            for _ in 0..32 {
+                let score = rng.random_range(0..400);
+                let (from, to) = (at_score(&serve, score), at_score(&rally, score));
+                batch.push(&from, Action::ServeFlatWide.id(), 0.0, &to, &rally.action_mask(), 1.0);
+                let shot = rally.valid_actions()[rng.random_range(0..4)];
+                let won = if rng.random_bool(0.45) { 1.0 } else { -1.0 };
+                batch.push(&to, shot.id(), won, &to, &end, 0.0);
+            }
+            table.learn(&batch);
+        }
+        let (values, samples) = table.cell(&serve.observation()).unwrap();
+        let served = values[Action::ServeFlatWide.id()];
+        assert!(samples[Action::ServeFlatWide.id()] > 10_000);
+        assert!((served + 0.1).abs() < 0.03, "the serve's value {served}");
     }
 
     #[test]

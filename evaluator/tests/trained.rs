@@ -9,6 +9,18 @@ use tennis_evaluator::sweep::{sweep_baseline, Baseline, PolicyExact, SweepConfig
 use tennis_evaluator::trained::{TabularPolicy, Trained, TrainedPolicy};
 use tennis_sim::{Action, BestOf, Feature, Match, MatchConfig, RewardMode, ACTION_COUNT};
 
+/// Twenty best-of-one matches a skill against the paper's opponent, fatigue on.
+fn short_sweep() -> SweepConfig {
+    SweepConfig {
+        matches: 20,
+        seed: 3,
+        best_of: BestOf::One,
+        reward_mode: RewardMode::Paper,
+        fatigue: true,
+        opponent: tennis_sim::Opponent::Paper,
+    }
+}
+
 #[test]
 fn a_checkpoint_plays_greedily_and_reproducibly() {
     let dir = std::env::temp_dir().join(format!("tennis-evaluator-trained-{}", std::process::id()));
@@ -27,14 +39,7 @@ fn a_checkpoint_plays_greedily_and_reproducibly() {
     )
     .unwrap();
     let trained = TrainedPolicy::load(&dir.join("match-00001").join(ONLINE_FILE)).unwrap();
-    let config = SweepConfig {
-        matches: 20,
-        seed: 3,
-        best_of: BestOf::One,
-        reward_mode: RewardMode::Paper,
-        fatigue: true,
-        opponent: tennis_sim::Opponent::Paper,
-    };
+    let config = short_sweep();
     let first = trained.sweep(&[0.5, 0.9], &config).unwrap();
     let again = trained.sweep(&[0.5, 0.9], &config).unwrap();
     assert_eq!(first.len(), 2);
@@ -90,14 +95,7 @@ fn a_tabular_learner_plays_the_serve_its_table_learned_at_every_fatigue() {
     table.save(&dir.join(TABULAR_FILE)).unwrap();
     let tabular = TabularPolicy::load(&dir).unwrap();
     assert!(tabular.name.starts_with("tabular1:"), "{}", tabular.name);
-    let config = SweepConfig {
-        matches: 20,
-        seed: 3,
-        best_of: BestOf::One,
-        reward_mode: RewardMode::Paper,
-        fatigue: true,
-        opponent: tennis_sim::Opponent::Paper,
-    };
+    let config = short_sweep();
     let rows = tabular.sweep(&[0.9], &config).unwrap();
     let serves = &rows[0].summary.action_usage["serve"];
     assert!(serves["serve_kick_body"] > 0.0, "{serves:?}");
