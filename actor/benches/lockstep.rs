@@ -23,6 +23,7 @@ fn lockstep_rate(network: &QNetwork, width: usize, epsilon: f64, budget: Duratio
         epsilon,
         phase_shares: Default::default(),
         sparring: None,
+        start_fatigue: Default::default(),
     };
     let mut lockstep = Lockstep::new(0, schedule, width, 1, 0).expect("a valid width");
     let mut batch = TransitionBatch::new("bench", "bench", 0, 0, 8192);

@@ -151,7 +151,11 @@ impl Lockstep {
                 let index = self.next_match;
                 self.next_match += 1;
                 let (config, rival) = self.opponent_of(index);
-                let state = Match::new(config, Stream::Match.seed(self.seed, &[index]))?;
+                let mut start = Xoshiro256PlusPlus::seed_from_u64(
+                    Stream::StartFatigue.seed(self.seed, &[index]),
+                );
+                let state = Match::new(config, Stream::Match.seed(self.seed, &[index]))?
+                    .starting_with_fatigue(self.schedule.start_fatigue.draw(&mut start));
                 self.explore[place] = Xoshiro256PlusPlus::seed_from_u64(
                     Stream::Exploration.seed(self.seed, &[index]),
                 );
@@ -241,7 +245,7 @@ mod tests {
     use tch::Device;
     use tennis_dqn::{Architecture, Shape};
     use tennis_protocol::{validate, Message, PhaseShares, Sparring};
-    use tennis_sim::Phase;
+    use tennis_sim::{Feature, Phase, StartFatigue};
 
     /// The weights' version every test's schedule comes with.
     const VERSION: u64 = 3;
@@ -252,6 +256,7 @@ mod tests {
             epsilon,
             phase_shares: PhaseShares::default(),
             sparring: None,
+            start_fatigue: StartFatigue::Fresh,
         }
     }
 
@@ -304,6 +309,47 @@ mod tests {
         let sd = (0.25 * 0.75 / n).sqrt();
         let share = some[rally] as f64 / n;
         assert!(n > 2000.0 && (share - 0.25).abs() < 4.5 * sd, "{share} of {n} rally shots sent");
+    }
+
+    #[test]
+    fn exploring_starts_draw_each_match_its_fatigues_by_its_index_alone() {
+        let network = network();
+        // One shot a match: every transition is a match's first, its observation the start.
+        let starts = |start_fatigue: StartFatigue, width: usize| {
+            let schedule = PlaySchedule {
+                match_config: MatchConfig { max_steps: 1, ..MatchConfig::training(0.5) },
+                start_fatigue,
+                ..schedule(0.5, 0.5)
+            };
+            let mut actor = Lockstep::new(VERSION, schedule, width, 5, 0).unwrap();
+            let mut batch = TransitionBatch::new("run", "a", 0, 3, 1 << 16);
+            let mut finished = Vec::new();
+            while finished.len() < 400 {
+                actor.step(&network, &mut batch, &mut finished).unwrap();
+            }
+            let mut by_match: Vec<(u64, [f32; 2])> = (0..batch.len())
+                .map(|row| {
+                    let o = &batch.observations.0[row * OBSERVATION_SIZE..][..OBSERVATION_SIZE];
+                    let fatigue = |f: Feature| o[f.index()];
+                    (
+                        finished[row].index,
+                        [Feature::AgentFatigue, Feature::OpponentFatigue].map(fatigue),
+                    )
+                })
+                .collect();
+            by_match.sort_by_key(|&(index, _)| index);
+            by_match.truncate(400);
+            by_match
+        };
+        let fresh = starts(StartFatigue::Fresh, 4);
+        assert!(fresh.iter().all(|(_, f)| *f == [0.0; 2]));
+        let drawn = starts(StartFatigue::Uniform, 4);
+        assert_eq!(drawn, starts(StartFatigue::Uniform, 1), "a match's start is its own");
+        // 800 uniform draws: mean 0.5 with sd 0.0102; within 4.5 of them.
+        let values: Vec<f64> = drawn.iter().flat_map(|(_, f)| f.map(f64::from)).collect();
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        assert!((mean - 0.5).abs() < 4.5 * 0.0102, "mean start fatigue {mean}");
+        assert!(values.iter().all(|f| (0.0..=1.0).contains(f)));
     }
 
     #[test]

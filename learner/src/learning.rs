@@ -315,6 +315,7 @@ impl Learner {
             epsilon: self.epsilon(),
             phase_shares: config.phase_shares,
             sparring: config.sparring.clone(),
+            start_fatigue: config.start_fatigue,
         }
     }
 

@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Duration;
 use tennis_sim::{
-    Action, MatchConfig, MatchStats, Observation, Opponent, Phase, StepOutcome, ACTION_COUNT,
-    OBSERVATION_SIZE, PHASE_COUNT,
+    Action, MatchConfig, MatchStats, Observation, Opponent, Phase, StartFatigue, StepOutcome,
+    ACTION_COUNT, OBSERVATION_SIZE, PHASE_COUNT,
 };
 
 /// Bumped whenever a message changes meaning; a process rejects other versions.
@@ -396,6 +396,9 @@ pub struct PlaySchedule {
     pub phase_shares: PhaseShares,
     /// Whom matches are played against, where not only the match rules' opponent.
     pub sparring: Option<Sparring>,
+    /// Where a match's fatigues start (fresh, as in the game, unless the run explores starts).
+    #[serde(default, skip_serializing_if = "StartFatigue::is_fresh")]
+    pub start_fatigue: StartFatigue,
 }
 
 /// The learner's weights and schedule position; "latest wins".

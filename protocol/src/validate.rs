@@ -139,6 +139,9 @@ fn validate_schedule(schedule: &PlaySchedule) -> Result<(), Rejection> {
     schedule.match_config.validate().map_err(|e| malformed(format!("match configuration: {e}")))?;
     unit_interval(schedule.epsilon, "epsilon")?;
     schedule.phase_shares.validate().map_err(malformed)?;
+    if !schedule.start_fatigue.is_fresh() && !schedule.match_config.fatigue {
+        return Err(malformed("fatigues drawn at the start of matches played without fatigue"));
+    }
     if let Some(sparring) = &schedule.sparring {
         sparring.validate().map_err(|e| malformed(format!("sparring: {e}")))?;
     }

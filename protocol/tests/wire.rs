@@ -4,7 +4,8 @@
 use proptest::prelude::*;
 use tennis_protocol::*;
 use tennis_sim::{
-    play_out, Match, MatchConfig, Opponent, Phase, Policy, RandomPolicy, OBSERVATION_SIZE,
+    play_out, Match, MatchConfig, Opponent, Phase, Policy, RandomPolicy, StartFatigue,
+    OBSERVATION_SIZE,
 };
 
 const RUN: &str = "test-run";
@@ -51,6 +52,7 @@ fn snapshot() -> WeightSnapshot {
                 league_size: 8,
                 league_epsilon: 0.25,
             }),
+            start_fatigue: StartFatigue::Uniform,
         },
         training_over: false,
         architecture: "dueling".into(),
@@ -252,6 +254,12 @@ fn bad_snapshots_are_rejected() {
     let mut skill = snapshot();
     skill.schedule.match_config.skill = 1.5;
     assert_eq!(rejected(&Message::Weights(skill)).reason(), "malformed");
+    let mut drawn_without_fatigue = snapshot();
+    drawn_without_fatigue.schedule.match_config.fatigue = false;
+    let rejection = rejected(&Message::Weights(drawn_without_fatigue.clone()));
+    assert!(rejection.to_string().contains("fatigues drawn at the start"), "{rejection}");
+    drawn_without_fatigue.schedule.start_fatigue = StartFatigue::Fresh;
+    assert!(validate(&Message::Weights(drawn_without_fatigue), RUN).is_ok());
     let spar = |edit: fn(&mut Sparring)| {
         let mut s = snapshot();
         edit(s.schedule.sparring.as_mut().unwrap());

@@ -5,6 +5,7 @@ use crate::opponent::Opponent;
 use crate::reward::RewardMode;
 use crate::rules::{EVALUATION_SAFETY_CAP_STEPS, TRAINING_MAX_STEPS};
 use crate::score::BestOf;
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -49,6 +50,56 @@ impl MatchConfig {
             return Err(ConfigError::ZeroStepLimit);
         }
         Ok(())
+    }
+}
+
+/// Where a training match's fatigues start: fresh, as every match of the game does, or drawn
+/// uniformly over the plane of both fatigues, each on thousandths (exploring starts: every pair
+/// of fatigues gets data, not only the one climb from fresh to the cap a match passes through).
+/// The game is the same from there on; only where its data come from changes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StartFatigue {
+    #[default]
+    Fresh,
+    Uniform,
+}
+
+impl StartFatigue {
+    pub fn is_fresh(&self) -> bool {
+        *self == StartFatigue::Fresh
+    }
+
+    /// The agent's and the opponent's fatigue at the first shot, drawn from `rng` where uniform
+    /// (nothing is drawn where fresh).
+    pub fn draw(self, rng: &mut impl Rng) -> [f64; 2] {
+        match self {
+            StartFatigue::Fresh => [0.0; 2],
+            StartFatigue::Uniform => {
+                [0; 2].map(|_| f64::from(rng.random_range(0..=1000u16)) / 1000.0)
+            }
+        }
+    }
+}
+
+impl std::str::FromStr for StartFatigue {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<StartFatigue, String> {
+        match text {
+            "fresh" => Ok(StartFatigue::Fresh),
+            "uniform" => Ok(StartFatigue::Uniform),
+            other => Err(format!("start fatigue {other:?}: fresh or uniform")),
+        }
+    }
+}
+
+impl std::fmt::Display for StartFatigue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            StartFatigue::Fresh => "fresh",
+            StartFatigue::Uniform => "uniform",
+        })
     }
 }
 

@@ -47,6 +47,6 @@ pub use shot::{shot_odds, ShotContext, ShotOdds};
 pub use situation::{game_points, Situation, SituationError};
 pub use stats::{MatchStats, PointSplit, PointTally};
 pub use tennis_match::{
-    BallDepth, ConfigError, Court, Match, MatchConfig, OpponentPolicy, Position, StepError,
-    StepOutcome,
+    BallDepth, ConfigError, Court, Match, MatchConfig, OpponentPolicy, Position, StartFatigue,
+    StepError, StepOutcome,
 };

@@ -35,6 +35,9 @@ pub enum Stream {
     /// A match's coin and random shots for an exploring network opponent (a league member's,
     /// `Sparring::league_epsilon`), by (seed, stream, match index).
     RivalExploration = 8,
+    /// A training match's starting fatigues where they are drawn (`StartFatigue::Uniform`), by
+    /// (seed, stream, match index).
+    StartFatigue = 9,
 }
 
 impl Stream {

@@ -3,7 +3,7 @@
 //! a playing opponent, the opponent's shots until the agent's next decision).
 
 use crate::action::{Action, Phase, ACTION_COUNT};
-pub use crate::config::{ConfigError, MatchConfig};
+pub use crate::config::{ConfigError, MatchConfig, StartFatigue};
 pub use crate::court::{BallDepth, Court, Position};
 use crate::decisions::{DecisionState, DecisionTally};
 use crate::observation::{Feature, Observation, OBSERVATION_SIZE};
@@ -161,6 +161,16 @@ impl Match {
             (court.agent, court.opponent, court.depth);
         [state.agent_fatigue, state.opponent_fatigue] = fatigue;
         Ok(state)
+    }
+
+    /// This match with both fatigues set before its first shot (a training match's exploring
+    /// start, `StartFatigue`), each clamped to [0, 1]; with fatigue off both stay 0.
+    pub fn starting_with_fatigue(mut self, fatigue: [f64; 2]) -> Match {
+        if self.config.fatigue {
+            [self.agent_fatigue, self.opponent_fatigue] =
+                fatigue.map(|f| f.clamp(0.0, MAX_FATIGUE));
+        }
+        self
     }
 
     pub fn config(&self) -> &MatchConfig {

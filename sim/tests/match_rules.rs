@@ -310,3 +310,46 @@ fn greedy_ignores_invalid_actions() {
     // Ties go to the lowest id.
     assert_eq!(greedy_action(&q, &Phase::Rally.mask()), Action::RallyNeutral);
 }
+
+#[test]
+fn exploring_starts_cover_the_fatigue_plane_uniformly_and_fresh_draws_nothing() {
+    use rand::SeedableRng;
+    let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
+    assert_eq!(StartFatigue::Fresh.draw(&mut rng), [0.0; 2]);
+    let mut untouched = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(11);
+    assert_eq!(
+        rand::Rng::random::<u64>(&mut rng),
+        rand::Rng::random::<u64>(&mut untouched),
+        "a fresh start draws nothing from the stream"
+    );
+    // 40,000 pairs in a 4 x 4 grid of the plane: 2,500 expected a cell (sd 48.4); each cell
+    // within 5 sd, both fatigues on thousandths, the two uncorrelated within 0.03 (sd 0.005).
+    let draws: Vec<[f64; 2]> = (0..40_000).map(|_| StartFatigue::Uniform.draw(&mut rng)).collect();
+    let mut cells = [0u32; 16];
+    for &[agent, opponent] in &draws {
+        assert!((0.0..=1.0).contains(&agent) && (0.0..=1.0).contains(&opponent));
+        assert!([agent, opponent].iter().all(|f| ((f * 1000.0).round() - f * 1000.0).abs() < 1e-9));
+        let cell = |f: f64| ((f * 4.0) as usize).min(3);
+        cells[cell(agent) * 4 + cell(opponent)] += 1;
+    }
+    for count in cells {
+        assert!((f64::from(count) - 2500.0).abs() < 5.0 * 48.4, "{cells:?}");
+    }
+    let mean = |i: usize| draws.iter().map(|d| d[i]).sum::<f64>() / draws.len() as f64;
+    let (ma, mo) = (mean(0), mean(1));
+    let cov = draws.iter().map(|d| (d[0] - ma) * (d[1] - mo)).sum::<f64>() / draws.len() as f64;
+    assert!((cov / (1.0 / 12.0)).abs() < 0.03, "correlation {}", cov * 12.0);
+    assert!(draws.iter().any(|d| d[0] == 0.0) && draws.iter().any(|d| d[1] == 1.0));
+
+    let tired = Match::new(training(0.5), 1).unwrap().starting_with_fatigue([0.3, 1.7]);
+    assert_eq!(tired.fatigue(), (0.3, 1.0));
+    let off = MatchConfig { fatigue: false, ..training(0.5) };
+    assert_eq!(Match::new(off, 1).unwrap().starting_with_fatigue([0.3, 0.7]).fatigue(), (0.0, 0.0));
+    assert_eq!("uniform".parse::<StartFatigue>(), Ok(StartFatigue::Uniform));
+    assert_eq!(
+        StartFatigue::Uniform.to_string().parse::<StartFatigue>(),
+        Ok(StartFatigue::Uniform)
+    );
+    let error = "tired".parse::<StartFatigue>().unwrap_err();
+    assert_eq!(error, "start fatigue \"tired\": fresh or uniform");
+}

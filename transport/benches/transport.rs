@@ -40,6 +40,7 @@ fn snapshot(version: u64) -> Vec<u8> {
             epsilon: 1.0,
             phase_shares: Default::default(),
             sparring: None,
+            start_fatigue: Default::default(),
         },
         training_over: false,
         architecture: "dueling".into(),

@@ -25,6 +25,9 @@ impl TrainConfig {
         if self.matches == 0 {
             return Err("a run trains at least one match".into());
         }
+        if !self.start_fatigue.is_fresh() && !self.fatigue {
+            return Err("--start-fatigue draws fatigues: it needs fatigue on".into());
+        }
         Ok(self.match_config(self.curriculum.skill(0)).validate()?)
     }
 
@@ -170,6 +173,7 @@ mod tests {
     use super::super::Preset;
     use super::*;
     use tennis_protocol::PhaseShares;
+    use tennis_sim::StartFatigue;
 
     #[test]
     fn a_point_discount_goes_with_the_match_as_the_horizon_and_one_shot_transitions() {
@@ -198,6 +202,15 @@ mod tests {
         assert!(refused(none).contains("1 to 100 fatigue bins"));
         let paper = TrainConfig { tabular_bins: Some(20), ..Preset::Paper.config() };
         assert!(refused(paper).contains("needs --inputs point"));
+    }
+
+    #[test]
+    fn exploring_starts_need_fatigue() {
+        let drawn =
+            TrainConfig { start_fatigue: StartFatigue::Uniform, ..Preset::Strategy.config() };
+        drawn.validate().unwrap();
+        let error = TrainConfig { fatigue: false, ..drawn }.validate().unwrap_err().to_string();
+        assert!(error.contains("needs fatigue on"), "{error}");
     }
 
     #[test]

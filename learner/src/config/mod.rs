@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use tennis_dqn::config::InvalidUpdateConfig;
 use tennis_dqn::UpdateConfig;
 use tennis_protocol::{PhaseShares, Sparring};
-use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode};
+use tennis_sim::{BestOf, ConfigError, MatchConfig, Opponent, RewardMode, StartFatigue};
 use thiserror::Error;
 
 /// A training setting outside its range, or settings that do not go together.
@@ -129,6 +129,10 @@ pub struct TrainConfig {
     pub n_step: usize,
     pub best_of: BestOf,
     pub fatigue: bool,
+    /// Where training matches' fatigues start: fresh (the game's start) or drawn over the plane
+    /// (exploring starts; evaluation always starts fresh).
+    #[serde(default, skip_serializing_if = "StartFatigue::is_fresh")]
+    pub start_fatigue: StartFatigue,
     /// Adam's rate falls from `update.adam`'s to this over the run (none: constant).
     #[serde(default)]
     pub lr_decay: Option<LearningRateDecay>,

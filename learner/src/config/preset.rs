@@ -8,7 +8,7 @@ use tennis_dqn::adam::AdamConfig;
 use tennis_dqn::{Inputs, OutputInit, UpdateConfig};
 use tennis_protocol::PhaseShares;
 use tennis_sim::rules::TRAINING_MAX_STEPS;
-use tennis_sim::{BestOf, Opponent, RewardMode};
+use tennis_sim::{BestOf, Opponent, RewardMode, StartFatigue};
 
 /// The named starting points of a configuration; flags then change single fields.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -54,6 +54,7 @@ impl Preset {
             n_step: 1,
             best_of: BestOf::Three,
             fatigue: true,
+            start_fatigue: StartFatigue::Fresh,
             lr_decay: None,
             opponent: Opponent::Paper,
             sparring: None,

@@ -21,6 +21,7 @@ use replay::ReplayArgs;
 use tennis_learner::{Curriculum, Learner, Preset, TrainConfig};
 use tennis_process::exit_bad_input;
 use tennis_protocol::Keys;
+use tennis_sim::StartFatigue;
 
 /// What both modes share: the run, its run-time knobs and its training configuration, a preset
 /// with any of its fields changed by a flag (the defaults are the preset's).
@@ -47,6 +48,11 @@ pub struct TrainArgs {
     /// Play without fatigue (both fatigues stay 0: the exactly solvable model).
     #[arg(long)]
     no_fatigue: bool,
+    /// Where training matches' fatigues start: fresh (the game's start) or uniform (both drawn
+    /// over [0, 1] on thousandths, each match from its own stream: exploring starts, so that
+    /// every pair of fatigues gets data; evaluation matches start fresh)
+    #[arg(long, value_name = "fresh|uniform")]
+    start_fatigue: Option<StartFatigue>,
     #[command(flatten)]
     files: FilesArgs,
     #[command(flatten)]
@@ -101,6 +107,7 @@ impl TrainArgs {
         if self.no_fatigue {
             c.fatigue = false;
         }
+        set(&mut c.start_fatigue, &self.start_fatigue);
         self.learning.apply(&mut c);
         self.replay.apply(&mut c);
         self.exploration.apply(&mut c);
