@@ -41,7 +41,7 @@ sweep="$out/sweep.jsonl"
 : > "$sweep"
 train=()
 for run in "${runs[@]}"; do
-  checkpoint="$run/checkpoints/$(ls "$run/checkpoints" | sort | tail -1)"
+  checkpoint="$run/checkpoints/$(ls "$run/checkpoints" | sort -V | tail -1)"
   "$evaluator" sweep --checkpoint "$checkpoint" --matches "$matches" \
     --reward "$reward" --json "$sweep" > /dev/null
   train+=("$run/train.jsonl")

@@ -48,7 +48,7 @@ for seed in $(seq "$first" "$last"); do
     summary="$out/$recipe-seed-$seed.md"
     launch/local.sh --preset "$recipe" --seed "$seed" --run-id "$run_id" > "$summary.log" 2>&1
     seconds=$(sed -n 's/^training: \([0-9]*\) s.*/\1/p' "$summary.log")
-    checkpoint=$(ls -d "runs/$run_id"/checkpoints/match-* | sort | tail -1)
+    checkpoint=$(ls -d "runs/$run_id"/checkpoints/match-* | sort -V | tail -1)
     {
       echo "# $recipe, seed $seed: run $run_id, final checkpoint $checkpoint"
       echo

@@ -41,7 +41,7 @@ rm -rf "runs/$run_id"
 log="runs/$run_id.log"
 mkdir -p runs
 launch/local.sh --preset "$preset" --seed "$seed" --run-id "$run_id" -- "$@" > "$log" 2>&1
-checkpoint=$(ls -d "runs/$run_id"/checkpoints/match-* | sort | tail -1)
+checkpoint=$(ls -d "runs/$run_id"/checkpoints/match-* | sort -V | tail -1)
 mkdir -p "$out/screens"
 {
   echo "# Screen $name, seed $seed: --preset $preset $*"

@@ -17,7 +17,7 @@ import pathlib
 import subprocess
 import sys
 
-from study_kit import EVALUATOR
+from study_kit import checkpoints, EVALUATOR
 
 FATIGUES = ["--skill", "0.9", "--fatigue", "1", "--opponent-fatigue", "1", "--json"]
 SITUATIONS = {
@@ -49,16 +49,16 @@ def main(argv: list[str]) -> None:
         return v[first]["value"] - v[second]["value"]
 
     for run in map(pathlib.Path, argv):
-        checkpoints = sorted((run / "checkpoints").glob("match-*"))
-        if not checkpoints:
+        kept = checkpoints(run)
+        if not kept:
             sys.exit(f"error: {run} has no checkpoints (a run directory: runs/RUN)")
-        last = values(checkpoints[-1] / "online.safetensors", situation)
+        last = values(kept[-1] / "online.safetensors", situation)
         exact = last[second]["regret"] - last[first]["regret"]
         print(f"\n{run.name}: the point model's point-win gap, {label}: {exact:+.5f}\n")
         print(f"| matches | online: {label} | playing: {label} |")
         print("|---|---|---|")
         flips, previous = 0, None
-        for checkpoint in checkpoints:
+        for checkpoint in kept:
             matches = int(checkpoint.name.split("-")[1])
             if matches % every:
                 continue

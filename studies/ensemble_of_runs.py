@@ -16,7 +16,7 @@ import pathlib
 import random
 import sys
 
-from study_kit import point_targets, sweep
+from study_kit import checkpoints, point_targets, sweep
 
 
 def main(argv: list[str]) -> None:
@@ -24,7 +24,7 @@ def main(argv: list[str]) -> None:
     if argv[:1] == ["--triples"]:
         triples, argv = int(argv[1]), argv[2:]
     runs = [pathlib.Path(run) for run in argv]
-    finals = [max((run / "checkpoints").glob("match-*")) / "online.safetensors" for run in runs]
+    finals = [checkpoints(run)[-1] / "online.safetensors" for run in runs]
     names = [run.name for run in runs]
     sample = list(itertools.combinations(range(len(runs)), 3))
     random.Random(5).shuffle(sample)

@@ -15,7 +15,7 @@ import json
 import pathlib
 import sys
 
-from study_kit import point_targets, sweep
+from study_kit import checkpoints, point_targets, sweep
 
 NETWORKS = ("playing", "online")
 FILES = {"playing": ("playing", "policy"), "online": ("online",)}
@@ -33,7 +33,7 @@ def main(argv: list[str]) -> None:
         print(f"\n{run.name}\n\n| matches | network | exact gap pp (0.90) | regret pp | agreement % baseline / net | meets the targets at 0.90 |")
         print("|---|---|---|---|---|---|")
         passed = {network: [0, 0] for network in NETWORKS}
-        for checkpoint in sorted((run / "checkpoints").glob("match-*")):
+        for checkpoint in checkpoints(run):
             matches = json.loads((checkpoint / "checkpoint.json").read_text())["matches"]
             if matches < start or (matches - start) % step:
                 continue

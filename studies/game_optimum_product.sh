@@ -17,7 +17,7 @@ mkdir -p "$out"
 for seed in ${SEEDS:-3901 3902 3903}; do
   run_id="game-optimum-product-seed$seed-$(date -u +%Y%m%dT%H%M%SZ)"
   launch/local.sh --preset strategy --seed "$seed" --run-id "$run_id" > "$out/seed-$seed.main.log" 2>&1
-  checkpoint=$(ls -d runs/"$run_id"/checkpoints/match-* | sort | tail -1)
+  checkpoint=$(ls -d runs/"$run_id"/checkpoints/match-* | sort -V | tail -1)
   {
     echo "# seed $seed: run $run_id, final checkpoint $checkpoint"
     grep -E "^training:|learner stopped" "$out/seed-$seed.main.log"

@@ -23,7 +23,7 @@ for seed in ${SEEDS:-3901 3902 3903}; do
   rm -rf "runs/$run_id"
   log="runs/$run_id.log"
   launch/local.sh --preset strategy --seed "$seed" --run-id "$run_id" > "$log" 2>&1
-  checkpoint=$(ls -d "runs/$run_id"/checkpoints/match-* | sort | tail -1)
+  checkpoint=$(ls -d "runs/$run_id"/checkpoints/match-* | sort -V | tail -1)
   kept="runs/game-value-product/seed-$seed"
   rm -rf "$kept" && cp -r "$checkpoint" "$kept"
   {

@@ -63,7 +63,7 @@ for seed in $seeds; do
     echo "# self-play seed $seed: runs/$run (method $method, league share $league${extra[*]:+; learner flags: ${extra[*]}})"
     grep "^training:" "runs/$run.log"
     target/release/tennis-evaluator standing --skills 0.5 \
-      --checkpoint $(ls -d "runs/$run"/checkpoints/match-* | sort) 2> /dev/null
+      --checkpoint $(ls -d "runs/$run"/checkpoints/match-* | sort -V) 2> /dev/null
   } > "$out/$name-seed$seed.txt"
   echo "seed $seed done"
 done

@@ -18,7 +18,7 @@ import shutil
 import statistics
 import subprocess
 
-from study_kit import sweep, t_interval
+from study_kit import checkpoints, sweep, t_interval
 
 LEARNER = "target/release/tennis-learner"
 OUT = pathlib.Path("docs/results/strategy/2026-12-15-study")
@@ -93,7 +93,7 @@ def train_and_score(cell: str, seed: int) -> str:
                         "--checkpoint-every", "250", "--runs-dir", str(RUNS),
                         "--run-id", run.name], check=True, stdout=out, stderr=out)
     rows = []
-    for checkpoint in sorted((run / "checkpoints").glob("match-*")):
+    for checkpoint in checkpoints(run):
         sidecar = json.loads((checkpoint / "checkpoint.json").read_text())
         result = sweep(checkpoint)
         exact = result["policy_exact"]

@@ -1,4 +1,4 @@
-"""What the study scripts share: the evaluator they ask, a checkpoint swept at 0.90, the point
+"""What the study scripts share: the evaluator they ask, a run's checkpoints in order, a checkpoint swept at 0.90, the point
 targets a sweep is scored by, and the intervals their tables give (a mean's Student-t, a rate's
 Wilson). Standard library only; the scripts run from the repository root after `source
 launch/env.sh`."""
@@ -11,6 +11,13 @@ import tempfile
 
 EVALUATOR = "target/release/tennis-evaluator"
 NAN = float("nan")
+
+
+def checkpoints(run: pathlib.Path) -> list[pathlib.Path]:
+    """A run's checkpoints, the fewest matches first by number (the names are padded to five
+    digits only: `match-99750` before `match-130000`)."""
+    found = (run / "checkpoints").glob("match-*")
+    return sorted(found, key=lambda checkpoint: int(checkpoint.name.removeprefix("match-")))
 
 
 def sweep(checkpoint: pathlib.Path | list[pathlib.Path], matches: int = 400) -> dict:

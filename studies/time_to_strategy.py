@@ -13,7 +13,7 @@ import json
 import pathlib
 import sys
 
-from study_kit import sweep
+from study_kit import checkpoints, sweep
 
 
 def main(argv: list[str]) -> None:
@@ -24,7 +24,7 @@ def main(argv: list[str]) -> None:
         print(f"\n{run.name}\n\n| matches | minutes | regret pp (0.90) | exact match-win % | gap pp |")
         print("|---|---|---|---|---|")
         reached = {0.02: None, 0.01: None}
-        for checkpoint in sorted((run / "checkpoints").glob("match-*")):
+        for checkpoint in checkpoints(run):
             sidecar = json.loads((checkpoint / "checkpoint.json").read_text())
             if sidecar["matches"] % every:
                 continue

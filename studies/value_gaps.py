@@ -15,7 +15,7 @@ import json
 import pathlib
 import subprocess
 
-from study_kit import EVALUATOR
+from study_kit import checkpoints, EVALUATOR
 
 # (what, predict flags): the baseline rally at three scores of a game.
 SITUATIONS = [("0-0 serving", ["--serving", "--score", "0-0"]),
@@ -42,7 +42,7 @@ def main() -> None:
               + " | best value error |")
         print("|---|" + "---|" * (len(SITUATIONS) + 1))
         exact_row = []
-        for checkpoint in sorted((run / "checkpoints").glob("match-*")):
+        for checkpoint in checkpoints(run):
             gaps, errors = [], []
             for _, flags in SITUATIONS:
                 actions = ask(checkpoint, flags)

@@ -65,7 +65,9 @@ impl RunDirectory {
         self.checkpoints().join(format!("{CHECKPOINT_PREFIX}{matches:05}"))
     }
 
-    /// Every checkpoint, the fewest matches first (none if there is no checkpoint directory).
+    /// Every checkpoint, the fewest matches first by number, not by name (`match-99750` comes
+    /// before `match-130000`: the names are padded to five digits only); none if there is no
+    /// checkpoint directory.
     pub fn all_checkpoints(&self) -> Vec<PathBuf> {
         let Ok(entries) = std::fs::read_dir(self.checkpoints()) else { return Vec::new() };
         let mut found: Vec<PathBuf> = entries
@@ -74,7 +76,7 @@ impl RunDirectory {
             .filter(|e| e.path().is_dir())
             .map(|e| e.path())
             .collect();
-        found.sort();
+        found.sort_by_key(|c| (RunDirectory::matches_of(c), c.clone()));
         found
     }
 
@@ -126,6 +128,14 @@ mod tests {
         std::fs::create_dir_all(run.checkpoints().join(".staging-match-00200")).unwrap();
         assert_eq!(run.latest_checkpoint(), Some(run.checkpoint(100)));
         assert!(run.checkpoint(100).ends_with("checkpoints/match-00100"));
+        // Past five digits the names no longer sort as the numbers do.
+        for matches in [99_750, 130_000] {
+            std::fs::create_dir_all(run.checkpoint(matches)).unwrap();
+        }
+        assert_eq!(run.latest_checkpoint(), Some(run.checkpoint(130_000)));
+        let order: Vec<u64> =
+            run.all_checkpoints().iter().map(|c| RunDirectory::matches_of(c).unwrap()).collect();
+        assert_eq!(order, [5, 40, 100, 99_750, 130_000]);
         std::fs::remove_dir_all(&root).unwrap();
     }
 }
