@@ -209,7 +209,8 @@ impl std::str::FromStr for AdvantageGap {
 /// What the network is shown of an observation: the observation itself, scaled feature by feature
 /// (`Architecture::ScaledDueling`), or the point's state, the score cleared
 /// (`Architecture::PointDueling`: for runs that bootstrap within the point only), or that with a
-/// flag for a rally shot (`Architecture::PointPhaseDueling`).
+/// flag for a rally shot (`Architecture::PointPhaseDueling`), or the point's state with the shapes
+/// of both fatigues (`Architecture::PointFatigueDueling`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Inputs {
@@ -218,15 +219,23 @@ pub enum Inputs {
     Scaled,
     Point,
     PointPhase,
+    PointFatigue,
 }
 
 impl Inputs {
+    /// The point's state, the score cleared (with or without more shown): values may depend only
+    /// on the point.
+    pub fn is_point(self) -> bool {
+        matches!(self, Inputs::Point | Inputs::PointPhase | Inputs::PointFatigue)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Inputs::Raw => "raw",
             Inputs::Scaled => "scaled",
             Inputs::Point => "point",
             Inputs::PointPhase => "point-phase",
+            Inputs::PointFatigue => "point-fatigue",
         }
     }
 }
@@ -234,10 +243,12 @@ impl Inputs {
 impl std::str::FromStr for Inputs {
     type Err = String;
     fn from_str(s: &str) -> Result<Inputs, String> {
-        [Inputs::Raw, Inputs::Scaled, Inputs::Point, Inputs::PointPhase]
+        [Inputs::Raw, Inputs::Scaled, Inputs::Point, Inputs::PointPhase, Inputs::PointFatigue]
             .into_iter()
             .find(|i| i.name() == s)
-            .ok_or_else(|| format!("unknown inputs {s:?} (raw, scaled, point, point-phase)"))
+            .ok_or_else(|| {
+                format!("unknown inputs {s:?} (raw, scaled, point, point-phase, point-fatigue)")
+            })
     }
 }
 
@@ -248,6 +259,7 @@ impl UpdateConfig {
             (Architecture::Dueling, Inputs::Scaled) => Architecture::ScaledDueling,
             (Architecture::Dueling, Inputs::Point) => Architecture::PointDueling,
             (Architecture::Dueling, Inputs::PointPhase) => Architecture::PointPhaseDueling,
+            (Architecture::Dueling, Inputs::PointFatigue) => Architecture::PointFatigueDueling,
             (architecture, _) => architecture,
         }
     }

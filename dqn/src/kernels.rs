@@ -64,7 +64,8 @@ impl Layers {
             Architecture::Dueling
             | Architecture::ScaledDueling
             | Architecture::PointDueling
-            | Architecture::PointPhaseDueling => {
+            | Architecture::PointPhaseDueling
+            | Architecture::PointFatigueDueling => {
                 let (value, advantage) =
                     (dense("value_fc", hidden, stream), dense("adv_fc", hidden, stream));
                 assert!(

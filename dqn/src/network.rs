@@ -21,6 +21,9 @@
 //! - `Architecture::PointPhaseDueling`: the same on the point's state with a flag for a rally
 //!   shot (`tennis_sim::point_phase_state`), so that the first rally shot is not the serve's and
 //!   the return's neighbour in rally length alone. Same parameters.
+//! - `Architecture::PointFatigueDueling`: the dueling network on the point's state with the shapes
+//!   of both fatigues in places it clears (`tennis_sim::point_fatigue_state`: the fatigue price's
+//!   weights `1 - f^2` and hats of the fatigue difference). Same parameters.
 
 use crate::cpu::{cpu_floats, flush_denormals_on_this_thread};
 use rand::{Rng, SeedableRng};
@@ -29,7 +32,8 @@ use serde::{Deserialize, Serialize};
 use tch::{Device, Kind, Tensor};
 use tennis_sim::rules::PRESSURE_POINTS;
 use tennis_sim::{
-    point_phase_state, point_state, Feature, ACTION_COUNT, OBSERVATION_SCALE, OBSERVATION_SIZE,
+    point_fatigue_state, point_phase_state, point_state, Feature, ACTION_COUNT,
+    FATIGUE_DIFFERENCE_KNOTS, OBSERVATION_SCALE, OBSERVATION_SIZE, POINT_STATE_FATIGUE_SHAPES,
     POINT_STATE_KEPT, POINT_STATE_PRESSURE, POINT_STATE_RALLY,
 };
 use thiserror::Error;
@@ -49,6 +53,7 @@ pub enum Architecture {
     ScaledDueling,
     PointDueling,
     PointPhaseDueling,
+    PointFatigueDueling,
 }
 
 /// Parameters that do not fit a network: a wrong count, name or shape, or a non-finite value.
@@ -85,12 +90,13 @@ impl ParameterSlot {
 }
 
 impl Architecture {
-    pub const ALL: [Architecture; 5] = [
+    pub const ALL: [Architecture; 6] = [
         Architecture::Dueling,
         Architecture::Plain,
         Architecture::ScaledDueling,
         Architecture::PointDueling,
         Architecture::PointPhaseDueling,
+        Architecture::PointFatigueDueling,
     ];
 
     /// The name a checkpoint sidecar or a weight snapshot gives it.
@@ -101,6 +107,7 @@ impl Architecture {
             Architecture::ScaledDueling => "scaled_dueling",
             Architecture::PointDueling => "point_dueling",
             Architecture::PointPhaseDueling => "point_phase_dueling",
+            Architecture::PointFatigueDueling => "point_fatigue_dueling",
         }
     }
 
@@ -120,7 +127,9 @@ impl Architecture {
         let row = |values: &[f32]| Tensor::from_slice(values).to_device(device);
         match self {
             Architecture::ScaledDueling => observations * row(&OBSERVATION_SCALE),
-            Architecture::PointDueling | Architecture::PointPhaseDueling => {
+            Architecture::PointDueling
+            | Architecture::PointPhaseDueling
+            | Architecture::PointFatigueDueling => {
                 let feature = |f: Feature| observations.narrow(1, f.index() as i64, 1);
                 let flag = |on: Tensor, at: Feature| {
                     let mut place = [0.0; OBSERVATION_SIZE];
@@ -132,10 +141,32 @@ impl Architecture {
                     .ge(f64::from(PRESSURE_POINTS));
                 let point =
                     observations * row(&POINT_STATE_KEPT) + flag(pressure, POINT_STATE_PRESSURE);
-                if self == Architecture::PointDueling {
-                    return point;
+                match self {
+                    Architecture::PointPhaseDueling => {
+                        point + flag(feature(Feature::RallyLength).ge(1.0), POINT_STATE_RALLY)
+                    }
+                    Architecture::PointFatigueDueling => {
+                        let (agent, opponent) =
+                            (feature(Feature::AgentFatigue), feature(Feature::OpponentFatigue));
+                        let width =
+                            f64::from(FATIGUE_DIFFERENCE_KNOTS[1] - FATIGUE_DIFFERENCE_KNOTS[0]);
+                        let difference = (&agent - &opponent).clamp(
+                            f64::from(FATIGUE_DIFFERENCE_KNOTS[0]),
+                            f64::from(FATIGUE_DIFFERENCE_KNOTS[4]),
+                        );
+                        let hats = FATIGUE_DIFFERENCE_KNOTS.map(|knot| {
+                            ((&difference - f64::from(knot)).abs() / -width + 1.0).relu()
+                        });
+                        let shapes = [-(&agent * &agent) + 1.0, -(&opponent * &opponent) + 1.0]
+                            .into_iter()
+                            .chain(hats);
+                        POINT_STATE_FATIGUE_SHAPES
+                            .iter()
+                            .zip(shapes)
+                            .fold(point, |inputs, (&place, shape)| inputs + flag(shape, place))
+                    }
+                    _ => point,
                 }
-                point + flag(feature(Feature::RallyLength).ge(1.0), POINT_STATE_RALLY)
             }
             Architecture::Dueling | Architecture::Plain => observations.shallow_clone(),
         }
@@ -152,6 +183,7 @@ impl Architecture {
             }
             Architecture::PointDueling => rows.for_each(point_state),
             Architecture::PointPhaseDueling => rows.for_each(point_phase_state),
+            Architecture::PointFatigueDueling => rows.for_each(point_fatigue_state),
             Architecture::Dueling | Architecture::Plain => {}
         }
     }
@@ -198,7 +230,8 @@ impl Shape {
             Architecture::Dueling
             | Architecture::ScaledDueling
             | Architecture::PointDueling
-            | Architecture::PointPhaseDueling => {
+            | Architecture::PointPhaseDueling
+            | Architecture::PointFatigueDueling => {
                 vec![
                     ("fc1.weight", vec![hidden, OBSERVATIONS], OBSERVATIONS),
                     ("fc1.bias", vec![hidden], OBSERVATIONS),
@@ -388,7 +421,8 @@ impl QNetwork {
             Architecture::Dueling
             | Architecture::ScaledDueling
             | Architecture::PointDueling
-            | Architecture::PointPhaseDueling => {
+            | Architecture::PointPhaseDueling
+            | Architecture::PointFatigueDueling => {
                 // value_fc and adv_fc run as one layer as wide as the hidden ones: their
                 // weights, and their biases, are adjacent in the buffer.
                 let streams =
@@ -570,7 +604,8 @@ mod tests {
             Architecture::Dueling
             | Architecture::ScaledDueling
             | Architecture::PointDueling
-            | Architecture::PointPhaseDueling => {
+            | Architecture::PointPhaseDueling
+            | Architecture::PointFatigueDueling => {
                 let value = dense(&dense(&h, "value_fc").relu(), "value_out");
                 let advantage = dense(&dense(&h, "adv_fc").relu(), "adv_out");
                 &value + &advantage - advantage.mean_dim(1, true, Kind::Float)

@@ -723,19 +723,24 @@ fn observation_masks<'py>(
     PyArray1::from_vec(py, masks).reshape([rows.nrows(), ACTION_COUNT])
 }
 
-/// Observations `[n, 18]` reduced to the point state (`tennis_sim::point_state`): what the
-/// `point_dueling` networks are shown; with `phase`, also the flag for a rally shot
-/// (`tennis_sim::point_phase_state`): what the `point_phase_dueling` networks are shown.
+/// Observations `[n, 18]` as a point network is shown them, by its architecture's name:
+/// `point_dueling` the point state (`tennis_sim::point_state`), `point_phase_dueling` that with
+/// the flag for a rally shot (`tennis_sim::point_phase_state`), `point_fatigue_dueling` that with
+/// the shapes of both fatigues (`tennis_sim::point_fatigue_state`).
 #[pyfunction]
-#[pyo3(signature = (observations, phase=false))]
 fn point_states<'py>(
     py: Python<'py>,
     observations: PyReadonlyArray2<'py, f32>,
-    phase: bool,
+    architecture: &str,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let reduce = match architecture {
+        "point_dueling" => tennis_sim::point_state,
+        "point_phase_dueling" => tennis_sim::point_phase_state,
+        "point_fatigue_dueling" => tennis_sim::point_fatigue_state,
+        other => return Err(value_error(format!("{other:?} is not a point network"))),
+    };
     let rows = observation_rows(&observations)?;
     let mut states: Vec<f32> = rows.iter().copied().collect();
-    let reduce = if phase { tennis_sim::point_phase_state } else { tennis_sim::point_state };
     states.chunks_exact_mut(OBSERVATION_SIZE).for_each(reduce);
     PyArray1::from_vec(py, states).reshape([rows.nrows(), OBSERVATION_SIZE])
 }

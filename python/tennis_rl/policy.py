@@ -24,6 +24,7 @@ _ARCHITECTURES = {
     "scaled_dueling": _DUELING_LAYERS,
     "point_dueling": _DUELING_LAYERS,
     "point_phase_dueling": _DUELING_LAYERS,
+    "point_fatigue_dueling": _DUELING_LAYERS,
     "plain": _PLAIN_LAYERS,
 }
 _OBSERVATION_SCALE = np.array(_core.OBSERVATION_SCALE, dtype=np.float32)
@@ -55,9 +56,8 @@ class Policy:
         x = x.reshape(-1, 18)
         if self.architecture == "scaled_dueling":
             x = x * _OBSERVATION_SCALE
-        elif self.architecture in ("point_dueling", "point_phase_dueling"):
-            phase = self.architecture == "point_phase_dueling"
-            x = _core.point_states(np.ascontiguousarray(x), phase)
+        elif self.architecture.startswith("point_"):
+            x = _core.point_states(np.ascontiguousarray(x), self.architecture)
         hidden = _relu(self._dense(_relu(self._dense(x, "fc1")), "fc2"))
         if self.architecture == "plain":
             q = self._dense(hidden, "out")

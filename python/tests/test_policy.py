@@ -133,22 +133,26 @@ def test_load_policy_gives_the_rust_evaluators_values_and_actions(checkpoint, si
     assert len(set(actions.tolist())) >= 3
 
 
-def test_a_network_shown_the_phase_gives_the_rust_evaluators_values(tmp_path, situations):
+@pytest.mark.parametrize("inputs", ["point-phase", "point-fatigue"])
+def test_a_network_shown_more_than_the_point_gives_the_rust_evaluators_values(
+        tmp_path, situations, inputs):
     rows, specs = situations
-    checkpoint = trained(tmp_path, "python-phase", "--inputs", "point-phase")
+    checkpoint = trained(tmp_path, f"python-{inputs}", "--inputs", inputs)
     policy = tennis_rl.load_policy(checkpoint)
-    assert policy.architecture == "point_phase_dueling"
+    assert policy.architecture == inputs.replace("-", "_") + "_dueling"
     rust = rust_predictions(["--checkpoint", checkpoint], specs[:2000])
     q = policy.q_values(rows[:2000])
     ids = {name: i for i, name in enumerate(tennis_rl.ACTION_NAMES)}
     gap = max(abs(q[i, ids[advice["action"]]] - advice["value"])
               for i, answer in enumerate(rust) for advice in answer["actions"])
     assert gap < Q_TOLERANCE, gap
-    # The flag is read: the same weights shown the point state without it answer otherwise.
-    rally = rows[:2000][:, FEATURES["rally_length"]] >= 1
-    assert rally.any()
+    # What it is shown beside the point is read: the same weights shown the point state alone
+    # answer otherwise (at rally shots for the phase's flag; everywhere for the fatigue shapes).
+    shown = rows[:2000][:, FEATURES["rally_length"]] >= 1 if inputs == "point-phase" else slice(None)
     blind = tennis_rl.Policy(checkpoint, "point_dueling", policy._layers)
-    assert not np.allclose(blind.q_values(rows[:2000][rally]), q[rally], rtol=0, atol=1e-6)
+    assert not np.allclose(blind.q_values(rows[:2000][shown]), q[shown], rtol=0, atol=1e-6)
+    with pytest.raises(ValueError, match="not a point network"):
+        tennis_rl.Policy(checkpoint, "point_pixels", policy._layers).q_values(rows[:5])
 
 
 def close(python, rust, path="answer"):

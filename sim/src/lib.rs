@@ -35,8 +35,9 @@ pub mod tennis_match;
 pub use action::{greedy_action, Action, ActionMask, Phase, ACTION_COUNT, PHASE_COUNT};
 pub use decisions::{DecisionKind, DecisionState, DecisionTally};
 pub use observation::{
-    decision_of, point_phase_state, point_state, Feature, Observation, OBSERVATION_SCALE,
-    OBSERVATION_SIZE, POINT_STATE_KEPT, POINT_STATE_PRESSURE, POINT_STATE_RALLY,
+    decision_of, fatigue_shapes, point_fatigue_state, point_phase_state, point_state, Feature,
+    Observation, FATIGUE_DIFFERENCE_KNOTS, OBSERVATION_SCALE, OBSERVATION_SIZE,
+    POINT_STATE_FATIGUE_SHAPES, POINT_STATE_KEPT, POINT_STATE_PRESSURE, POINT_STATE_RALLY,
 };
 pub use opponent::Opponent;
 pub use policy::{play_out, Policy, RandomPolicy, StylePolicy};

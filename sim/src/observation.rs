@@ -221,6 +221,55 @@ pub fn point_phase_state(observation: &mut [f32]) {
     observation[POINT_STATE_RALLY.index()] = f32::from(u8::from(rally));
 }
 
+/// Where the point-and-fatigue state carries the shapes of both fatigues (`point_fatigue_state`),
+/// in places the point state clears: the weights `1 - f^2` of the agent's fatigue and the
+/// opponent's (the fatigue price's, `--fatigue-price`), then a hat function of their difference
+/// at each of `FATIGUE_DIFFERENCE_KNOTS`.
+pub const POINT_STATE_FATIGUE_SHAPES: [Feature; 7] = [
+    Feature::AgentPoints,
+    Feature::OpponentPoints,
+    Feature::AgentGames,
+    Feature::OpponentGames,
+    Feature::AgentSets,
+    Feature::OpponentSets,
+    Feature::AgentAdvantage,
+];
+
+/// The fatigue differences (the agent's less the opponent's, the one thing a shot's odds read of
+/// fatigue) where the point-and-fatigue state's hats peak, a hat's half-width apart; differences
+/// beyond the outer ones read as those.
+pub const FATIGUE_DIFFERENCE_KNOTS: [f32; 5] = [-0.3, -0.15, 0.0, 0.15, 0.3];
+
+/// The shapes of both fatigues in `POINT_STATE_FATIGUE_SHAPES`' order: `1 - f^2` of each, then
+/// the hats of their difference, which sum to 1 (a piecewise-linear code of it).
+pub fn fatigue_shapes(agent: f32, opponent: f32) -> [f32; 7] {
+    let width = FATIGUE_DIFFERENCE_KNOTS[1] - FATIGUE_DIFFERENCE_KNOTS[0];
+    let (low, high) = (FATIGUE_DIFFERENCE_KNOTS[0], FATIGUE_DIFFERENCE_KNOTS[4]);
+    let difference = (agent - opponent).clamp(low, high);
+    let mut shapes = [0.0; 7];
+    shapes[0] = 1.0 - agent * agent;
+    shapes[1] = 1.0 - opponent * opponent;
+    for (shape, knot) in shapes[2..].iter_mut().zip(FATIGUE_DIFFERENCE_KNOTS) {
+        *shape = (1.0 - (difference - knot).abs() / width).max(0.0);
+    }
+    shapes
+}
+
+/// The point state with the shapes of both fatigues beside them (`fatigue_shapes`, in the places
+/// `POINT_STATE_FATIGUE_SHAPES` names): what a fatigue-priced objective's margins are made of,
+/// given to the network as inputs rather than left for its first layer to bend out of two raw
+/// fatigues.
+pub fn point_fatigue_state(observation: &mut [f32]) {
+    let shapes = fatigue_shapes(
+        Feature::AgentFatigue.of(observation),
+        Feature::OpponentFatigue.of(observation),
+    );
+    point_state(observation);
+    for (place, shape) in POINT_STATE_FATIGUE_SHAPES.iter().zip(shapes) {
+        observation[place.index()] = shape;
+    }
+}
+
 /// An observation the rules cannot make: the wrong size, or a rally length that is not a count.
 #[derive(Debug, Error, PartialEq, Eq)]
 #[error("{0}")]
@@ -268,6 +317,38 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), OBSERVATION_SIZE);
         assert_eq!(OBSERVATION_SCALE[Feature::RallyLength.index()], 0.125);
+    }
+
+    #[test]
+    fn the_point_fatigue_state_adds_the_fatigue_shapes_in_cleared_places() {
+        for place in POINT_STATE_FATIGUE_SHAPES {
+            assert_eq!(POINT_STATE_KEPT[place.index()], 0.0, "{place:?} is a cleared place");
+            assert_ne!(place, POINT_STATE_PRESSURE);
+        }
+        let mut game = crate::Match::new(crate::MatchConfig::evaluation(0.5), 3).unwrap();
+        game = game.starting_with_fatigue([0.8, 0.6]);
+        let observation = game.observation();
+        let (mut point, mut fatigue) = (observation, observation);
+        point_state(&mut point);
+        point_fatigue_state(&mut fatigue);
+        let shapes: Vec<f32> =
+            POINT_STATE_FATIGUE_SHAPES.iter().map(|place| fatigue[place.index()]).collect();
+        // 1 - 0.64, 1 - 0.36; the difference 0.2 between the knots 0.15 and 0.3: 2/3 and 1/3.
+        let expected = [0.36, 0.64, 0.0, 0.0, 0.0, 2.0 / 3.0, 1.0 / 3.0];
+        for (got, want) in shapes.iter().zip(expected) {
+            assert!((got - want).abs() < 1e-5, "{shapes:?}");
+        }
+        for place in POINT_STATE_FATIGUE_SHAPES {
+            fatigue[place.index()] = point[place.index()];
+        }
+        assert_eq!(fatigue, point, "the point state elsewhere");
+        // The hats are a partition of unity, and clamp beyond the outer knots.
+        for (agent, opponent) in [(0.0, 1.0), (1.0, 0.0), (0.31, 0.3), (0.5, 0.5), (0.97, 0.93)] {
+            let shapes = fatigue_shapes(agent, opponent);
+            assert!((shapes[2..].iter().sum::<f32>() - 1.0).abs() < 1e-6, "{shapes:?}");
+        }
+        assert_eq!(fatigue_shapes(0.0, 1.0)[2..], [1.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(fatigue_shapes(1.0, 0.0)[2..], [0.0, 0.0, 0.0, 0.0, 1.0]);
     }
 
     #[test]

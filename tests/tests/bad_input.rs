@@ -129,6 +129,8 @@ fn values_out_of_range_are_refused() {
             &["local", "--preset", "strategy", "--tabular-bins", "0"],
             &["local", "--preset", "strategy", "--tabular-bins", "101"],
             &["local", "--preset", "strategy", "--tabular-bins", "many"],
+            &["local", "--start-fatigue", "tired"],
+            &["local", "--start-fatigue", "uniform", "--no-fatigue"],
             &["local", "--algo", "double", "--inputs", "scaled"],
             &["local", "--reward", "goals"],
             &["local", "--resume", "--run-id", "never-made"],

@@ -5,7 +5,6 @@
 
 use super::{InvalidTrainConfig, TrainConfig};
 use crate::replay::Horizon;
-use tennis_dqn::Inputs;
 use tennis_sim::RewardMode;
 
 type Checked = Result<(), InvalidTrainConfig>;
@@ -110,7 +109,7 @@ impl TrainConfig {
     fn check_network(&self) -> Checked {
         // With a point discount the score reaches a value only through the match's end, which
         // the discount makes small: the point's state is then allowed too.
-        if matches!(self.update.inputs, Inputs::Point | Inputs::PointPhase)
+        if self.update.inputs.is_point()
             && (self.reward_mode != RewardMode::Points
                 || (self.horizon != Horizon::Point && self.point_discount.is_none()))
         {
@@ -120,9 +119,9 @@ impl TrainConfig {
                 .into());
         }
         if let Some(bins) = self.tabular_bins {
-            if !matches!(self.update.inputs, Inputs::Point | Inputs::PointPhase) {
+            if !self.update.inputs.is_point() {
                 return Err("--tabular-bins: the table's cells are the point state's; it needs \
-                            --inputs point or point-phase"
+                            --inputs point, point-phase or point-fatigue"
                     .into());
             }
             tennis_dqn::TabularQ::new(bins).map_err(|e| e.to_string())?;

@@ -13,8 +13,9 @@ pub struct NetworkArgs {
     #[arg(long)]
     init_seed: Option<u64>,
     /// What the network is shown: raw (the observation), scaled (each feature to about [0, 1]),
-    /// point (the point's state: the score cleared, pressure kept; needs --horizon point) or
-    /// point-phase (that and a flag for a rally shot).
+    /// point (the point's state: the score cleared, pressure kept; needs --horizon point),
+    /// point-phase (that and a flag for a rally shot) or point-fatigue (the point's state and the
+    /// shapes of both fatigues: 1 - f^2 of each, hats of their difference at -0.3 to 0.3).
     #[arg(long)]
     inputs: Option<Inputs>,
     /// The output layers' first weights: uniform (PyTorch's, as the hidden layers'), scaled:F
